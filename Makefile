@@ -1,0 +1,35 @@
+# `make test` and `make demo` work from a fresh clone: they create .venv when it is missing.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+
+.PHONY: test demo bench clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+$(VENV)/.installed-test: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e '.[test,plot]'
+	touch $@
+
+$(VENV)/.installed-plot: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e '.[plot]'
+	touch $@
+
+$(VENV)/.installed-bench: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e '.[bench]'
+	touch $@
+
+test: $(VENV)/.installed-test
+	$(BIN)/python -m pytest
+
+demo: $(VENV)/.installed-plot
+	$(BIN)/eulerfilter demo
+
+bench: $(VENV)/.installed-bench
+	$(BIN)/python benchmarks/bench_unroll.py
+	$(BIN)/python benchmarks/bench_bvh.py
+
+clean:
+	rm -rf $(VENV) build dist .pytest_cache .hypothesis

@@ -1,0 +1,168 @@
+"""Input validation shared by every public function, with one wording for each error.
+
+Public functions validate here and then call unchecked kernels; kernels never re-check.
+Messages follow one pattern: the parameter, what was expected, what was received and, for a
+batch, the index of the first bad item.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def _first_bad_index(bad: np.ndarray) -> str:
+    """Describe the index of the first True item of ``bad`` (over the leading dimensions)."""
+    index = tuple(int(i) for i in np.argwhere(bad)[0])
+    if len(index) == 0:
+        return ""
+    if len(index) == 1:
+        return f" at index {index[0]}"
+    return f" at index {index}"
+
+
+def as_float_array(value: object, name: str) -> np.ndarray:
+    """Return ``value`` as a float64 array, or raise TypeError for non-numeric input."""
+    try:
+        array = np.asarray(value)
+    except Exception as exc:  # pragma: no cover - numpy raises for truly odd objects only
+        raise TypeError(f"{name}: expected an array of numbers, got {type(value).__name__}") from exc
+    if array.dtype == object or not (
+        np.issubdtype(array.dtype, np.floating)
+        or np.issubdtype(array.dtype, np.integer)
+        or array.dtype == np.bool_
+    ):
+        raise TypeError(
+            f"{name}: expected an array of real numbers, got dtype {array.dtype} "
+            f"({type(value).__name__})"
+        )
+    if array.dtype == np.bool_:
+        raise TypeError(f"{name}: expected an array of real numbers, got booleans")
+    return np.asarray(array, dtype=np.float64)
+
+
+def check_last_axis(array: np.ndarray, name: str, length: int, what: str) -> None:
+    """Require ``array.shape[-1] == length`` (``what`` names the components)."""
+    if array.ndim == 0 or array.shape[-1] != length:
+        raise ValueError(
+            f"{name}: expected shape (..., {length}) ({what}), got shape {array.shape}"
+        )
+
+
+def check_finite(array: np.ndarray, name: str, item_ndim: int = 1) -> None:
+    """Raise if any value is NaN or infinite, naming the first bad item."""
+    if array.size == 0:
+        return
+    finite = np.isfinite(array)
+    if finite.all():
+        return
+    bad = ~finite.reshape(array.shape[: array.ndim - item_ndim] + (-1,)).all(axis=-1)
+    raise ValueError(f"{name}: expected finite values, got NaN or inf{_first_bad_index(bad)}")
+
+
+def check_angles(value: object, name: str = "angles") -> np.ndarray:
+    """Validate Euler angles: real, shape (..., 3), finite."""
+    array = as_float_array(value, name)
+    check_last_axis(array, name, 3, "three Euler angles in sequence order")
+    check_finite(array, name)
+    return array
+
+
+def check_reference(value: object, angles_shape: tuple[int, ...]) -> np.ndarray:
+    """Validate a reference triplet array that must broadcast against the angles."""
+    reference = check_angles(value, "reference")
+    try:
+        np.broadcast_shapes(reference.shape, angles_shape)
+    except ValueError:
+        raise ValueError(
+            f"reference: expected a shape that broadcasts against {angles_shape}, "
+            f"got shape {reference.shape}"
+        ) from None
+    return reference
+
+
+def check_quat(value: object) -> np.ndarray:
+    """Validate quaternions: real, shape (..., 4), finite and not zero.
+
+    A scipy ``Rotation`` is accepted through its ``as_quat()`` method (scalar-last).
+    """
+    if hasattr(value, "as_quat") and callable(value.as_quat):
+        value = value.as_quat()
+    quat = as_float_array(value, "quat")
+    check_last_axis(quat, "quat", 4, "quaternion components")
+    check_finite(quat, "quat")
+    if quat.size:
+        zero = ~quat.any(axis=-1)
+        if zero.any():
+            raise ValueError(
+                f"quat: expected a quaternion with norm > 0, got a zero quaternion"
+                f"{_first_bad_index(zero)}"
+            )
+    return quat
+
+
+#: Largest deviation of ``R.T @ R`` from the identity that still counts as a rotation matrix.
+ORTHONORMAL_TOL = 1e-6
+
+
+def check_matrix(value: object) -> np.ndarray:
+    """Validate rotation matrices: real, shape (..., 3, 3), finite, orthonormal, det > 0."""
+    matrix = as_float_array(value, "matrix")
+    if matrix.ndim < 2 or matrix.shape[-2:] != (3, 3):
+        raise ValueError(f"matrix: expected shape (..., 3, 3), got shape {matrix.shape}")
+    check_finite(matrix, "matrix", item_ndim=2)
+    if matrix.size == 0:
+        return matrix
+    det = np.linalg.det(matrix)
+    bad_det = det <= 0
+    if bad_det.any():
+        first = np.argwhere(bad_det)[0] if bad_det.ndim else ()
+        got = float(det[tuple(first)]) if bad_det.ndim else float(det)
+        raise ValueError(
+            f"matrix: expected a rotation (determinant > 0), got determinant {got:.6g}"
+            f"{_first_bad_index(bad_det) if bad_det.ndim else ''}"
+        )
+    gram = np.swapaxes(matrix, -1, -2) @ matrix
+    error = np.abs(gram - np.eye(3)).max(axis=(-2, -1))
+    bad = error > ORTHONORMAL_TOL
+    if bad.any():
+        got = float(error.max())
+        raise ValueError(
+            f"matrix: expected an orthonormal matrix (|R.T @ R - I| <= {ORTHONORMAL_TOL:g}), "
+            f"got a deviation of {got:.3g}{_first_bad_index(bad) if bad.ndim else ''}"
+        )
+    return matrix
+
+
+def check_lock_tol(value: object) -> float:
+    """Validate ``lock_tol``: a finite float in [0, 1e-3] radians."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise TypeError(f"lock_tol: expected a float (radians), got {type(value).__name__}")
+    tol = float(value)
+    if not math.isfinite(tol) or tol < 0 or tol > 1e-3:
+        raise ValueError(f"lock_tol: expected a value in [0, 1e-3] radians, got {value!r}")
+    return tol
+
+
+def check_flag(value: object, name: str) -> bool:
+    """Require a real boolean for keyword flags such as ``degrees``."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name}: expected True or False, got {type(value).__name__}")
+    return bool(value)
+
+
+def check_axis(axis: object, ndim: int, name: str = "axis") -> int:
+    """Normalise a time-axis index; the component (last) axis is not allowed."""
+    if isinstance(axis, bool) or not isinstance(axis, (int, np.integer)):
+        raise TypeError(f"{name}: expected an int, got {type(axis).__name__}")
+    axis = int(axis)
+    if not -ndim <= axis < ndim:
+        raise ValueError(f"{name}: expected an axis in [{-ndim}, {ndim - 1}], got {axis}")
+    axis %= ndim
+    if axis == ndim - 1:
+        raise ValueError(
+            f"{name}: expected a time axis other than the last axis, which holds the "
+            f"components, got {axis}"
+        )
+    return axis

@@ -1,0 +1,400 @@
+"""Conversions between Euler angles, quaternions and rotation matrices for all 24 sequences.
+
+Conventions (the same in every docstring): ``seq`` is three letters, lowercase = extrinsic
+(``"xyz"``: ``R = Rz(c) @ Ry(b) @ Rx(a)``), uppercase = intrinsic (``"ZXY"``:
+``R = Rz(a) @ Rx(b) @ Ry(c)``); angles are in sequence order on the last axis; rotations are
+active, right-handed, acting on column vectors; quaternions are scalar-last ``(x, y, z, w)``
+unless ``scalar_first=True``.
+
+Quaternion to Euler uses a direct method (Bernardes & Viollet, PLoS ONE 17(11) e0276302, 2022):
+the middle angle and the half sum and half difference of the outer angles each come from one
+``atan2``, so the result is accurate to rounding at every distance from gimbal lock, without the
+tolerance band of scipy's ``as_euler`` or the lost digits of an ``arcsin`` formula.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _checks
+from ._seq import Sequence, parse_seq
+from .closest import closest_kernel
+
+_TWO_PI = 2.0 * np.pi
+
+
+def _axis_quat(angle: np.ndarray, axis: int) -> np.ndarray:
+    """Quaternions (scalar-last) of rotations by ``angle`` about a coordinate axis."""
+    half = 0.5 * angle
+    quat = np.zeros(angle.shape + (4,))
+    quat[..., axis] = np.sin(half)
+    quat[..., 3] = np.cos(half)
+    return quat
+
+
+def _quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Hamilton product ``p * q`` of scalar-last quaternions."""
+    px, py, pz, pw = np.moveaxis(p, -1, 0)
+    qx, qy, qz, qw = np.moveaxis(q, -1, 0)
+    return np.stack(
+        [
+            pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx,
+            pw * qz + px * qy - py * qx + pz * qw,
+            pw * qw - px * qx - py * qy - pz * qz,
+        ],
+        axis=-1,
+    )
+
+
+def _intrinsic_angles(angles: np.ndarray, seq: Sequence) -> np.ndarray:
+    """Angles in intrinsic order: an extrinsic triplet is the reversed intrinsic one."""
+    return angles[..., ::-1] if seq.extrinsic else angles
+
+
+def _euler_to_quat_kernel(angles: np.ndarray, seq: Sequence) -> np.ndarray:
+    """Unit quaternions (scalar-last) of radian angles; no validation."""
+    a, b, c = np.moveaxis(_intrinsic_angles(angles, seq), -1, 0)
+    i, j, k = seq.axes
+    return _quat_multiply(_quat_multiply(_axis_quat(a, i), _axis_quat(b, j)), _axis_quat(c, k))
+
+
+def _quat_to_matrix_kernel(quat: np.ndarray) -> np.ndarray:
+    """Rotation matrices of unit scalar-last quaternions."""
+    x, y, z, w = np.moveaxis(quat, -1, 0)
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    rows = [
+        [1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)],
+        [2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)],
+        [2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)],
+    ]
+    return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
+
+
+def _matrix_to_quat_kernel(matrix: np.ndarray) -> np.ndarray:
+    """Scalar-last quaternions of rotation matrices, robust for every angle.
+
+    Each matrix is read through the largest of ``w, x, y, z`` (Shepperd's choice), so no
+    component is found by dividing by a small number; the result is the quaternion of the
+    nearest rotation for matrices that are orthonormal to rounding.
+    """
+    m = matrix
+    trace = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
+    # 4*w^2 - 1 = trace, 4*x^2 - 1 = 2*m00 - trace, ...: pick the largest square per item.
+    squares = np.stack(
+        [
+            2 * m[..., 0, 0] - trace,
+            2 * m[..., 1, 1] - trace,
+            2 * m[..., 2, 2] - trace,
+            trace,
+        ],
+        axis=-1,
+    )
+    choice = np.argmax(squares, axis=-1)
+    # Off-diagonal sums and differences: 4*w*x = m21 - m12, 4*x*y = m10 + m01, ...
+    wx = m[..., 2, 1] - m[..., 1, 2]
+    wy = m[..., 0, 2] - m[..., 2, 0]
+    wz = m[..., 1, 0] - m[..., 0, 1]
+    xy = m[..., 1, 0] + m[..., 0, 1]
+    xz = m[..., 0, 2] + m[..., 2, 0]
+    yz = m[..., 2, 1] + m[..., 1, 2]
+    # Row r holds 4*q_r*(x, y, z, w) for the chosen component r.
+    candidates = np.stack(
+        [
+            np.stack([1 + squares[..., 0], xy, xz, wx], axis=-1),
+            np.stack([xy, 1 + squares[..., 1], yz, wy], axis=-1),
+            np.stack([xz, yz, 1 + squares[..., 2], wz], axis=-1),
+            np.stack([wx, wy, wz, 1 + squares[..., 3]], axis=-1),
+        ],
+        axis=-2,
+    )
+    quat = np.take_along_axis(candidates, choice[..., None, None], axis=-2)[..., 0, :]
+    return quat / np.linalg.norm(quat, axis=-1, keepdims=True)
+
+
+def _quat_to_euler_kernel(quat: np.ndarray, seq: Sequence) -> np.ndarray:
+    """Canonical radian angles (sequence order) of non-zero scalar-last quaternions.
+
+    The first and third angles are in [-pi, pi], the middle one in [-pi/2, pi/2] (Tait-Bryan)
+    or [0, pi] (proper Euler). At an exact lock, where the outer angles are indeterminate, the
+    third angle in sequence order is 0.
+    """
+    # Scaling leaves every atan2 unchanged; it only guards the sums below against overflow.
+    scale = np.max(np.abs(quat), axis=-1, keepdims=True)
+    if quat.size and not (np.all(scale > 1e-150) and np.all(scale < 1e150)):
+        quat = quat / scale
+    i, j, k = seq.axes
+    e = seq.parity
+    w = quat[..., 3]
+    qi, qj = quat[..., i], quat[..., j]
+    if seq.proper:
+        # q = q_i(a) q_j(b) q_i(c) = cos(b/2) (cos hs + sin hs e_i)
+        #                            + sin(b/2) (cos hd e_j + parity * sin hd e_k)
+        # with hs = (a + c) / 2 and hd = (a - c) / 2.
+        qk = quat[..., 3 - i - j]
+        p_w, p_i, p_j, p_k = w, qi, qj, e * qk
+    else:
+        # q * q_j(pi/2) is the proper sequence (i, j, i) with middle b + pi/2 and third
+        # angle -parity * c (a quarter turn about j carries axis i onto -parity * axis k).
+        qk = quat[..., k]
+        p_w, p_i, p_j, p_k = w - qj, qi - e * qk, qj + w, e * qk + qi
+    outer_cos = np.hypot(p_w, p_i)
+    outer_sin = np.hypot(p_j, p_k)
+    middle = 2.0 * np.arctan2(outer_sin, outer_cos)
+    half_sum = np.arctan2(p_i, p_w)
+    half_diff = np.arctan2(p_k, p_j)
+    first = half_sum + half_diff
+    third = half_sum - half_diff
+
+    # Exact lock: one of the half angles is atan2(0, 0), meaningless. Then only the other one is
+    # known, and the convention puts all of it into the first angle (in sequence order).
+    lock_low = outer_sin == 0
+    lock_high = outer_cos == 0
+    if np.any(lock_low) or np.any(lock_high):
+        zero_intrinsic_first = seq.extrinsic  # the sequence's third angle is intrinsic first
+        if zero_intrinsic_first:
+            first = np.where(lock_low | lock_high, 0.0, first)
+            third = np.where(lock_low, 2.0 * half_sum, third)
+            third = np.where(lock_high, -2.0 * half_diff, third)
+        else:
+            third = np.where(lock_low | lock_high, 0.0, third)
+            first = np.where(lock_low, 2.0 * half_sum, first)
+            first = np.where(lock_high, 2.0 * half_diff, first)
+
+    if not seq.proper:
+        middle = middle - 0.5 * np.pi
+        third = -e * third
+    first = _wrap_to_pi(first)
+    third = _wrap_to_pi(third)
+    angles = np.stack([first, middle, third], axis=-1)
+    return angles[..., ::-1] if seq.extrinsic else angles
+
+
+def _wrap_to_pi(angle: np.ndarray) -> np.ndarray:
+    """Map angles in [-2*pi, 2*pi] to [-pi, pi], leaving values already in range untouched."""
+    angle = np.where(angle > np.pi, angle - _TWO_PI, angle)
+    return np.where(angle < -np.pi, angle + _TWO_PI, angle)
+
+
+def _to_radians(angles: np.ndarray, degrees: bool) -> np.ndarray:
+    return np.deg2rad(angles) if degrees else angles
+
+
+def _finish(angles_rad: np.ndarray, seq: Sequence, reference: object, degrees: bool,
+            lock_tol: float) -> np.ndarray:
+    """Convert canonical radians to the caller's unit and move them next to ``reference``."""
+    angles = np.rad2deg(angles_rad) if degrees else angles_rad
+    if reference is None:
+        return angles
+    ref = _checks.check_reference(reference, angles.shape)
+    return closest_kernel(angles, ref, seq, degrees, lock_tol)
+
+
+def euler_to_quat(angles, seq, *, degrees=False, scalar_first=False):
+    """Convert Euler angles to unit quaternions.
+
+    Parameters
+    ----------
+    angles : array_like, shape (..., 3)
+        Angles in sequence order (angle ``a`` belongs to the first letter of ``seq``).
+    seq : str
+        Three letters; lowercase = extrinsic (``"xyz"``: ``R = Rz(c) @ Ry(b) @ Rx(a)``),
+        uppercase = intrinsic (``"ZXY"``: ``R = Rz(a) @ Rx(b) @ Ry(c)``), scipy's rule.
+    degrees : bool, optional
+        Angles are in degrees instead of radians.
+    scalar_first : bool, optional
+        Return ``(w, x, y, z)`` instead of the default scalar-last ``(x, y, z, w)``.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        Unit quaternions (Hamilton product, active rotation of column vectors), float64.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from eulerfilter import euler_to_quat
+    >>> np.round(euler_to_quat([90, 0, 0], "xyz", degrees=True), 6)
+    array([0.707107, 0.      , 0.      , 0.707107])
+    """
+    seq_info = parse_seq(seq)
+    degrees = _checks.check_flag(degrees, "degrees")
+    scalar_first = _checks.check_flag(scalar_first, "scalar_first")
+    angles = _checks.check_angles(angles)
+    quat = _euler_to_quat_kernel(_to_radians(angles, degrees), seq_info)
+    return np.roll(quat, 1, axis=-1) if scalar_first else quat
+
+
+def euler_to_matrix(angles, seq, *, degrees=False):
+    """Convert Euler angles to rotation matrices.
+
+    Parameters
+    ----------
+    angles : array_like, shape (..., 3)
+        Angles in sequence order (angle ``a`` belongs to the first letter of ``seq``).
+    seq : str
+        Three letters; lowercase = extrinsic (``"xyz"``: ``R = Rz(c) @ Ry(b) @ Rx(a)``),
+        uppercase = intrinsic (``"ZXY"``: ``R = Rz(a) @ Rx(b) @ Ry(c)``), scipy's rule.
+    degrees : bool, optional
+        Angles are in degrees instead of radians.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        Rotation matrices ``R`` acting on column vectors (``v' = R @ v``), float64.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from eulerfilter import euler_to_matrix
+    >>> np.round(euler_to_matrix([90, 0, 0], "ZYX", degrees=True), 6) + 0.0
+    array([[ 0., -1.,  0.],
+           [ 1.,  0.,  0.],
+           [ 0.,  0.,  1.]])
+    """
+    seq_info = parse_seq(seq)
+    degrees = _checks.check_flag(degrees, "degrees")
+    angles = _checks.check_angles(angles)
+    quat = _euler_to_quat_kernel(_to_radians(angles, degrees), seq_info)
+    return _quat_to_matrix_kernel(quat)
+
+
+def quat_to_euler(quat, seq, *, reference=None, degrees=False, scalar_first=False, lock_tol=1e-9):
+    """Convert quaternions to Euler angles: canonical, or the triplet closest to a reference.
+
+    Parameters
+    ----------
+    quat : array_like, shape (..., 4), or scipy.spatial.transform.Rotation
+        Quaternions, scalar-last ``(x, y, z, w)`` unless ``scalar_first=True``. Any norm > 0 and
+        either sign is accepted. A scipy ``Rotation`` is read through ``as_quat()`` (always
+        scalar-last, so ``scalar_first`` does not apply to it).
+    seq : str
+        Three letters; lowercase = extrinsic (``"xyz"``: ``R = Rz(c) @ Ry(b) @ Rx(a)``),
+        uppercase = intrinsic (``"ZXY"``: ``R = Rz(a) @ Rx(b) @ Ry(c)``), scipy's rule.
+    reference : array_like, shape broadcastable to (..., 3), optional
+        Triplets (in the output unit) to stay close to; see :func:`closest_euler`.
+    degrees : bool, optional
+        Return (and read ``reference``) in degrees instead of radians.
+    scalar_first : bool, optional
+        Read the quaternion as ``(w, x, y, z)``.
+    lock_tol : float, optional
+        With ``reference``: radians from gimbal lock within which the middle angle counts as
+        locked (see :func:`closest_euler`).
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Angles in sequence order. Without ``reference`` the canonical triplet: first and third
+        angle in [-pi, pi], middle in [-pi/2, pi/2] (Tait-Bryan) or [0, pi] (proper Euler); at
+        an exact gimbal lock the third angle is 0. With ``reference``, the equivalent triplet
+        with the smallest L1 distance to it. Every result encodes the input rotation to
+        rounding (about 1e-15 rad), also next to gimbal lock.
+
+    Raises
+    ------
+    ValueError
+        For a bad ``seq``, shape, a non-finite value or a zero quaternion (with its index).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from eulerfilter import quat_to_euler
+    >>> s = np.sqrt(0.5)
+    >>> quat_to_euler([0.0, 0.0, s, s], "xyz", degrees=True)
+    array([ 0.,  0., 90.])
+    >>> quat_to_euler([0.0, 0.0, s, s], "xyz", degrees=True, reference=[0, 0, 400])
+    array([  0.,   0., 450.])
+    """
+    seq_info = parse_seq(seq)
+    degrees = _checks.check_flag(degrees, "degrees")
+    scalar_first = _checks.check_flag(scalar_first, "scalar_first")
+    lock_tol = _checks.check_lock_tol(lock_tol)
+    from_rotation = hasattr(quat, "as_quat")
+    quat = _checks.check_quat(quat)
+    if scalar_first and not from_rotation:
+        quat = np.roll(quat, -1, axis=-1)
+    return _finish(_quat_to_euler_kernel(quat, seq_info), seq_info, reference, degrees, lock_tol)
+
+
+def matrix_to_euler(matrix, seq, *, reference=None, degrees=False, lock_tol=1e-9):
+    """Convert rotation matrices to Euler angles: canonical, or closest to a reference.
+
+    Parameters
+    ----------
+    matrix : array_like, shape (..., 3, 3)
+        Rotation matrices acting on column vectors; orthonormal to 1e-6 with determinant > 0.
+    seq : str
+        Three letters; lowercase = extrinsic (``"xyz"``: ``R = Rz(c) @ Ry(b) @ Rx(a)``),
+        uppercase = intrinsic (``"ZXY"``: ``R = Rz(a) @ Rx(b) @ Ry(c)``), scipy's rule.
+    reference : array_like, shape broadcastable to (..., 3), optional
+        Triplets (in the output unit) to stay close to; see :func:`closest_euler`.
+    degrees : bool, optional
+        Return (and read ``reference``) in degrees instead of radians.
+    lock_tol : float, optional
+        With ``reference``: radians from gimbal lock within which the middle angle counts as
+        locked (see :func:`closest_euler`).
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Angles in sequence order, with the ranges of :func:`quat_to_euler`. The matrix is read
+        through its quaternion (largest-component method) and never through ``arcsin``, so the
+        result stays accurate next to gimbal lock.
+
+    Raises
+    ------
+    ValueError
+        For a bad ``seq`` or shape, non-finite values, a determinant <= 0 or a matrix that is
+        not orthonormal, with the index of the first bad matrix.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from eulerfilter import matrix_to_euler
+    >>> rz90 = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]
+    >>> matrix_to_euler(rz90, "ZYX", degrees=True)
+    array([90.,  0.,  0.])
+    """
+    seq_info = parse_seq(seq)
+    degrees = _checks.check_flag(degrees, "degrees")
+    lock_tol = _checks.check_lock_tol(lock_tol)
+    matrix = _checks.check_matrix(matrix)
+    quat = _matrix_to_quat_kernel(matrix)
+    return _finish(_quat_to_euler_kernel(quat, seq_info), seq_info, reference, degrees, lock_tol)
+
+
+def reorder(angles, seq, new_seq, *, reference=None, degrees=False):
+    """Express the rotations of ``angles`` (in ``seq``) as Euler angles of ``new_seq``.
+
+    Parameters
+    ----------
+    angles : array_like, shape (..., 3)
+        Angles in the order of ``seq``.
+    seq, new_seq : str
+        Source and target sequences; lowercase = extrinsic (``"xyz"``:
+        ``R = Rz(c) @ Ry(b) @ Rx(a)``), uppercase = intrinsic (``"ZXY"``:
+        ``R = Rz(a) @ Rx(b) @ Ry(c)``).
+    reference : array_like, shape broadcastable to (..., 3), optional
+        Triplets of ``new_seq`` to stay close to; without it the canonical triplet.
+    degrees : bool, optional
+        Angles (input, output and reference) are in degrees.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        The same rotations in ``new_seq``.
+
+    Examples
+    --------
+    >>> from eulerfilter import reorder
+    >>> reorder([30.0, 0.0, 0.0], "xyz", "ZYX", degrees=True)
+    array([ 0.,  0., 30.])
+    """
+    seq_info = parse_seq(seq)
+    new_info = parse_seq(new_seq)
+    degrees = _checks.check_flag(degrees, "degrees")
+    angles = _checks.check_angles(angles)
+    quat = _euler_to_quat_kernel(_to_radians(angles, degrees), seq_info)
+    return _finish(_quat_to_euler_kernel(quat, new_info), new_info, reference, degrees, 1e-9)
