@@ -148,10 +148,13 @@ def _quat_to_euler_kernel(quat: np.ndarray, seq: Sequence) -> np.ndarray:
     first = half_sum + half_diff
     third = half_sum - half_diff
 
-    # Exact lock: one of the half angles is atan2(0, 0), meaningless. Then only the other one is
-    # known, and the convention puts all of it into the first angle (in sequence order).
-    lock_low = outer_sin == 0
-    lock_high = outer_cos == 0
+    # Lock to rounding: one half angle is atan2 of rounding noise (at an exact lock, atan2(0, 0)).
+    # Then only the other is known, and the convention puts all of it into the first angle (in
+    # sequence order). Within this band (about 1e-15 rad of lock) dropping the noise moves the
+    # rotation by less than 3e-15 rad.
+    noise = 2.0 * np.finfo(np.float64).eps
+    lock_low = outer_sin <= noise * outer_cos
+    lock_high = outer_cos <= noise * outer_sin
     if np.any(lock_low) or np.any(lock_high):
         zero_intrinsic_first = seq.extrinsic  # the sequence's third angle is intrinsic first
         if zero_intrinsic_first:
@@ -165,7 +168,8 @@ def _quat_to_euler_kernel(quat: np.ndarray, seq: Sequence) -> np.ndarray:
 
     if not seq.proper:
         middle = middle - 0.5 * np.pi
-        third = -e * third
+        if e == 1:
+            third = 0.0 - third  # not -third: a zero third angle stays +0.0
     first = _wrap_to_pi(first)
     third = _wrap_to_pi(third)
     angles = np.stack([first, middle, third], axis=-1)
@@ -288,7 +292,8 @@ def quat_to_euler(quat, seq, *, reference=None, degrees=False, scalar_first=Fals
     ndarray, shape (..., 3)
         Angles in sequence order. Without ``reference`` the canonical triplet: first and third
         angle in [-pi, pi], middle in [-pi/2, pi/2] (Tait-Bryan) or [0, pi] (proper Euler); at
-        an exact gimbal lock the third angle is 0. With ``reference``, the equivalent triplet
+        gimbal lock (within rounding, about 1e-15 rad, where the outer angles are numerically
+        indeterminate) the third angle is 0, as in scipy. With ``reference``, the equivalent triplet
         with the smallest L1 distance to it. Every result encodes the input rotation to
         rounding (about 1e-15 rad), also next to gimbal lock.
 
