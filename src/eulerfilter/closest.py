@@ -31,8 +31,7 @@ def shift_nearest(angle: np.ndarray, target: np.ndarray, period: float) -> np.nd
 
     Values that need no shift are returned as they are (also ``-0.0``).
     """
-    turns = np.round((target - angle) / period)
-    return np.where(turns == 0, angle, angle + turns * period)
+    return apply_turns(angle, np.round((target - angle) / period), period)
 
 
 def other_branch(angles: np.ndarray, seq: Sequence, half: float) -> np.ndarray:
@@ -98,6 +97,35 @@ def continuum_point(
     return np.where(keep, outer_first, split_first), np.where(keep, outer_third, split_third)
 
 
+def nearest_branch(
+    angles: np.ndarray, reference: np.ndarray, seq: Sequence, period: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Off-lock optimum: which branch, and how many whole turns per angle.
+
+    Returns
+    -------
+    second : ndarray, shape (..., 3)
+        The second-branch triplets of ``angles`` (before any shift).
+    use_second : ndarray of bool, shape (...)
+        True where the second branch is strictly closer (ties go to the first).
+    turns : ndarray, shape (..., 3)
+        Whole turns to add to the chosen branch, per angle.
+    """
+    second = other_branch(angles, seq, 0.5 * period)
+    turns_first = np.round((reference - angles) / period)
+    turns_second = np.round((reference - second) / period)
+    dist_first = np.abs(angles + turns_first * period - reference).sum(axis=-1)
+    dist_second = np.abs(second + turns_second * period - reference).sum(axis=-1)
+    use_second = dist_second < dist_first
+    turns = np.where(use_second[..., None], turns_second, turns_first)
+    return second, use_second, turns
+
+
+def apply_turns(angles: np.ndarray, turns: np.ndarray, period: float) -> np.ndarray:
+    """``angles + turns * period``, leaving the values with no turn bit-identical."""
+    return np.where(turns == 0, angles, angles + turns * period)
+
+
 def closest_kernel(
     angles: np.ndarray, reference: np.ndarray, seq: Sequence, degrees: bool, lock_tol: float
 ) -> np.ndarray:
@@ -106,23 +134,18 @@ def closest_kernel(
     ``lock_tol`` is in radians whatever the working unit.
     """
     period = period_of(degrees)
-    half = 0.5 * period
     angles, reference = np.broadcast_arrays(angles, reference)
-    first = shift_nearest(angles, reference, period)
-    second = shift_nearest(other_branch(angles, seq, half), reference, period)
-    dist_first = np.abs(first - reference).sum(axis=-1)
-    dist_second = np.abs(second - reference).sum(axis=-1)
-    use_second = dist_second < dist_first  # ties go to the first branch
-    result = np.where(use_second[..., None], second, first)
+    second, use_second, turns = nearest_branch(angles, reference, seq, period)
+    result = apply_turns(np.where(use_second[..., None], second, angles), turns, period)
 
     tol = np.rad2deg(lock_tol) if degrees else lock_tol
     locked, sign = lock_sign_and_mask(angles[..., 1], seq, period, tol)
     if np.any(locked):
-        # At lock both branches lie on one continuum: the middle angle picks the branch, the
-        # outer angles the closest continuum point.
-        first_l, second_l, ref_l = first[locked], second[locked], reference[locked]
-        use_second_l = np.abs(second_l[:, 1] - ref_l[:, 1]) < np.abs(first_l[:, 1] - ref_l[:, 1])
-        chosen = np.where(use_second_l[:, None], second_l, first_l)
+        # At lock both branches lie on one continuum, and their middle angles differ by at
+        # most 2 * tol (mirror images about the lock value): the given branch is kept, so the
+        # given outer angles can be kept too, and the outer angles take the closest point.
+        ref_l = reference[locked]
+        chosen = shift_nearest(angles[locked], ref_l, period)
         new_first, new_third = continuum_point(
             chosen[:, 0], chosen[:, 2], ref_l[:, 0], ref_l[:, 2], sign[locked], period
         )
@@ -154,7 +177,8 @@ def closest_euler(angles, seq, *, reference, degrees=False, lock_tol=1e-9):
     lock_tol : float, optional
         A middle angle within ``lock_tol`` radians of gimbal lock counts as locked. The outer
         angles are then chosen on the continuum, which moves the rotation by at most
-        ``pi * lock_tol``.
+        ``pi * lock_tol``; the middle angle keeps its branch (the mirrored one is at most
+        ``2 * lock_tol`` closer).
 
     Returns
     -------
