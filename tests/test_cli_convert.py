@@ -12,6 +12,11 @@ from eulerfilter.cli import main
 SEQS = ["ZXY", "xyz", "ZXZ", "yzy"]
 
 
+@pytest.fixture
+def rng():
+    return np.random.default_rng(5)
+
+
 def random_quats(rng, n=200):
     """A smooth random motion: integrated angular velocity, returned scalar-last, random signs."""
     omega = np.cumsum(rng.normal(0, 0.15, (n, 3)), axis=0)  # big enough to wrap and flip
