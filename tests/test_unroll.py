@@ -1,0 +1,336 @@
+"""Tests of unroll, unwrap_angles and unflip_quat (the curve functions).
+
+The oracle is an independent brute force written here: for each frame, every candidate triplet
+(both branches times whole-turn shifts in [-4, 4]^3 around the reference, plus the lock
+continuum) is scored, and unroll's step must be the smallest one.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+from eulerfilter import euler_to_quat, quat_to_euler, unflip_quat, unroll
+from eulerfilter.closest import closest_kernel
+from eulerfilter._seq import ALL_SEQUENCES, parse_seq
+from eulerfilter.unroll import unwrap_angles
+
+LOCK_TOL = 1e-9
+SHIFTS = np.array(list(itertools.product(range(-4, 5), repeat=3)), dtype=float)
+
+
+def is_proper(seq: str) -> bool:
+    return seq[0].lower() == seq[2].lower()
+
+
+def lock_values(seq: str) -> tuple[float, float]:
+    return (0.0, np.pi) if is_proper(seq) else (np.pi / 2, -np.pi / 2)
+
+
+def brute_force_best(angles: np.ndarray, reference: np.ndarray, seq: str) -> np.ndarray:
+    """Smallest L1 distance (radians) from ``reference`` to any triplet equivalent to ``angles``.
+
+    Written independently of the library: the second branch, a grid of whole turns around
+    the reference, and at lock the continuum, whose optimum follows from the invariant
+    ``a + s*c``; ``s`` is found numerically from the rotation itself.
+    """
+    two_pi = 2 * np.pi
+    a, b, c = angles[..., 0], angles[..., 1], angles[..., 2]
+    middle2 = -b if is_proper(seq) else np.pi - b
+    branches = [angles, np.stack([a + np.pi, middle2, c + np.pi], axis=-1)]
+    best = np.full(angles.shape[:-1], np.inf)
+    for branch in branches:
+        centre = branch + two_pi * np.round((reference - branch) / two_pi)
+        candidates = centre[None] + two_pi * SHIFTS.reshape((-1,) + (1,) * (angles.ndim - 1) + (3,))
+        best = np.minimum(best, np.abs(candidates - reference).sum(axis=-1).min(axis=0))
+    for lock in lock_values(seq):
+        near = np.abs(np.angle(np.exp(1j * (b - lock)))) <= LOCK_TOL
+        if not near.any():
+            continue
+        # s with a + s*c fixed, found numerically: moving a by +0.2 and c by -0.2 keeps the
+        # rotation exactly when s = +1.
+        probe = euler_to_quat([0.3, lock, 0.0], seq)
+        moved = euler_to_quat([0.5, lock, -0.2], seq)
+        sign = 1.0 if abs(abs(probe @ moved) - 1.0) < 1e-12 else -1.0
+        residual = (a + sign * c) - (reference[..., 0] + sign * reference[..., 2])
+        outer = np.abs(np.angle(np.exp(1j * residual)))
+        mids = [b, middle2]
+        mid_best = np.min(
+            [np.abs(m + two_pi * np.round((reference[..., 1] - m) / two_pi) - reference[..., 1])
+             for m in mids],
+            axis=0,
+        )
+        best = np.where(near, np.minimum(best, outer + mid_best), best)
+    return best
+
+
+def rotation_error(angles: np.ndarray, quat: np.ndarray, seq: str) -> np.ndarray:
+    """Angle (radians) between the rotation of ``angles`` and the quaternions ``quat``."""
+    q = euler_to_quat(angles, seq)
+    p = quat / np.linalg.norm(quat, axis=-1, keepdims=True)
+    # Chord between unit quaternions (closer sign): |q - p| = 2 sin(angle / 4); accurate near 0,
+    # unlike arccos of the dot product.
+    chord = np.minimum(np.linalg.norm(q - p, axis=-1), np.linalg.norm(q + p, axis=-1))
+    return 4 * np.arcsin(np.clip(chord / 2, 0.0, 1.0))
+
+
+def assert_steps_minimal(out: np.ndarray, raw: np.ndarray, seq: str, slack: float = 3e-9):
+    """Every step of ``out`` is the smallest possible given the previous output frame."""
+    steps = np.abs(np.diff(out, axis=0)).sum(axis=-1)
+    best = brute_force_best(raw[1:], out[:-1], seq)
+    assert np.all(steps <= best + slack), float(np.max(steps - best))
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(20261212)
+
+
+def axis_spin(seq: str, position: int, step_deg: float, frames: int) -> np.ndarray:
+    """Triplets of a constant spin about the axis of letter ``position`` of ``seq``."""
+    angles = np.zeros((frames, 3))
+    angles[:, position] = step_deg * np.arange(frames)
+    return angles
+
+
+class TestConstantSpin:
+    @pytest.mark.parametrize("seq", ALL_SEQUENCES)
+    @pytest.mark.parametrize("position", [0, 1, 2])
+    @pytest.mark.parametrize("degrees", [True, False])
+    def test_spin_gives_linear_ramp(self, seq, position, degrees):
+        frames, step = 200, 7.0  # 1393 degrees: almost four turns, with exact locks sampled
+        truth = axis_spin(seq, position, step, frames)
+        quat = euler_to_quat(truth, seq, degrees=True)
+        unit = 1.0 if degrees else np.pi / 180
+        naive = quat_to_euler(quat, seq, degrees=degrees)
+        out = unroll(naive, seq, degrees=degrees)
+        if is_proper(seq) and position != 1:
+            # First and last axis are the same axis and b = 0 is a lock: only a + c is fixed,
+            # and the spin shows up as a ramp of the first angle (the third stays put).
+            np.testing.assert_allclose(out[:, 0] + out[:, 2], truth[:, position] * unit,
+                                       atol=1e-9 * unit * 360)
+            np.testing.assert_allclose(out[:, 2], 0.0, atol=1e-9)
+            np.testing.assert_allclose(out[:, 1], 0.0, atol=1e-9)
+        else:
+            np.testing.assert_allclose(out, truth * unit, atol=1e-9 * unit * 360)
+        # The naive curve really had sawtooths or flips for the test to mean something.
+        assert np.abs(np.diff(naive, axis=0)).max() > 90 * unit
+
+
+class TestSmoothMotion:
+    @settings(max_examples=40, deadline=None)
+    @given(
+        seq=st.sampled_from(ALL_SEQUENCES),
+        seed=st.integers(0, 2**32 - 1),
+        speed=st.floats(0.01, 0.6),
+        near_lock=st.booleans(),
+    )
+    def test_steps_minimal_and_rotation_kept(self, seq, seed, speed, near_lock):
+        rng = np.random.default_rng(seed)
+        frames = 120
+        angles = np.cumsum(rng.normal(0, speed, (frames, 3)), axis=0)
+        if near_lock:
+            # A middle angle that sweeps through lock, with some frames exactly on it.
+            lock = lock_values(seq)[seed % 2]
+            angles[:, 1] = lock + np.linspace(-0.5, 0.5, frames) * speed
+            angles[rng.choice(frames, 10, replace=False), 1] = lock
+        quat = euler_to_quat(angles, seq)
+        naive = quat_to_euler(quat, seq)
+        out = unroll(naive, seq)
+        assert np.array_equal(out[0], naive[0])
+        assert rotation_error(out, quat, seq).max() <= np.pi * LOCK_TOL + 1e-12
+        assert_steps_minimal(out, naive, seq)
+
+    @settings(max_examples=30, deadline=None)
+    @given(seq=st.sampled_from(ALL_SEQUENCES), seed=st.integers(0, 2**32 - 1))
+    def test_matches_per_frame_closest_off_lock(self, seq, seed):
+        rng = np.random.default_rng(seed)
+        quat = Rotation.from_rotvec(np.cumsum(rng.normal(0, 0.2, (150, 3)), axis=0)).as_quat()
+        naive = quat_to_euler(quat, seq)
+        expected = naive.copy()
+        for frame in range(1, len(expected)):
+            expected[frame] = closest_kernel(naive[frame], expected[frame - 1], parse_seq(seq),
+                                             False, LOCK_TOL)
+        np.testing.assert_allclose(unroll(naive, seq), expected, atol=1e-12)
+
+    @settings(max_examples=30, deadline=None)
+    @given(seq=st.sampled_from(ALL_SEQUENCES), seed=st.integers(0, 2**32 - 1),
+           lock_frames=st.booleans())
+    def test_fixed_point_and_idempotent(self, seq, seed, lock_frames):
+        rng = np.random.default_rng(seed)
+        angles = np.cumsum(rng.normal(0, 0.3, (100, 3)), axis=0)
+        if lock_frames:
+            angles[rng.choice(100, 25, replace=False), 1] = lock_values(seq)[seed % 2]
+            angles[40:60, 1] = lock_values(seq)[seed % 2]
+        once = unroll(quat_to_euler(euler_to_quat(angles, seq), seq), seq)
+        twice = unroll(once, seq)
+        assert np.array_equal(once, twice)
+
+
+class TestRepairs:
+    @pytest.mark.parametrize("seq", ALL_SEQUENCES)
+    def test_added_flips_and_turns_are_undone(self, seq, rng):
+        frames = 300
+        # A continuous curve that stays away from lock.
+        base = np.cumsum(rng.normal(0, 0.05, (frames, 3)), axis=0)
+        centre = 1.0 if is_proper(seq) else 0.0
+        base[:, 1] = centre + 0.6 * np.sin(np.linspace(0, 6, frames))
+        damaged = base.copy()
+        flip = rng.random(frames) < 0.2
+        flip[0] = False
+        a, b, c = damaged[flip].T
+        damaged[flip] = np.stack([a + np.pi, (-b if is_proper(seq) else np.pi - b), c + np.pi], -1)
+        turns = rng.integers(-3, 4, (frames, 3))
+        turns[0] = 0
+        damaged += 2 * np.pi * turns
+        out = unroll(damaged, seq)
+        np.testing.assert_allclose(out, base, atol=1e-12)
+        untouched = ~flip & np.all(turns == 0, axis=1)
+        assert np.array_equal(out[untouched], base[untouched])
+
+    def test_multi_turn_winding_kept(self):
+        degrees = np.linspace(0, 720, 73)
+        quat = euler_to_quat(np.stack([np.zeros(73), np.zeros(73), degrees], -1), "xyz",
+                             degrees=True)
+        out = unroll(quat_to_euler(quat, "xyz", degrees=True), "xyz", degrees=True)
+        assert out[-1, 2] == pytest.approx(720.0, abs=1e-9)
+        np.testing.assert_allclose(out[:, 2], degrees, atol=1e-9)
+
+    def test_real_jump_stays(self):
+        # A genuine 120-degree jump of the rotation between frames 20 and 21.
+        angles = np.zeros((40, 3))
+        angles[:, 0] = np.linspace(0, 30, 40)
+        angles[21:, 2] = 120.0
+        out = unroll(angles, "ZYX", degrees=True)
+        quat = euler_to_quat(angles, "ZYX", degrees=True)
+        assert rotation_error(np.deg2rad(out), quat, "ZYX").max() < 1e-12
+        assert np.abs(out[21] - out[20]).sum() > 100
+        assert np.array_equal(out, angles)
+
+    def test_reference_moves_frame_zero(self):
+        naive = np.array([[10.0, 20.0, 30.0], [11.0, 21.0, 31.0]])
+        out = unroll(naive, "XYZ", degrees=True, reference=[370.0, 20.0, 30.0])
+        np.testing.assert_allclose(out, naive + [360.0, 0.0, 0.0])
+
+    def test_constant_exact_lock_is_bit_identical(self):
+        # Like the eyes in the iClone BVH files: Y exactly -90 in every frame.
+        eyes = np.tile([0.0, -90.0, 180.0001], (500, 1))
+        assert np.array_equal(unroll(eyes, "ZYX", degrees=True), eyes)
+
+    def test_locked_run_with_moving_outer_angles(self, rng):
+        # Locked for 80 frames while a - s*c drifts: canonical output piles it into one angle.
+        frames = 80
+        outer = np.cumsum(rng.normal(0, 0.1, frames))
+        angles = np.stack([outer, np.full(frames, np.pi / 2), 0.3 * outer], -1)
+        quat = euler_to_quat(angles, "XYZ")
+        naive = quat_to_euler(quat, "XYZ")
+        out = unroll(naive, "XYZ")
+        assert rotation_error(out, quat, "XYZ").max() < 1e-12
+        assert_steps_minimal(out, naive, "XYZ")
+
+
+class TestShapes:
+    def test_time_axis_anywhere(self, rng):
+        curves = rng.normal(0, 3, (4, 50, 5, 3))
+        out = unroll(curves, "zxz", axis=1)
+        for i, j in itertools.product(range(4), range(5)):
+            np.testing.assert_array_equal(out[i, :, j], unroll(curves[i, :, j], "zxz"))
+
+    def test_negative_axis(self, rng):
+        curves = rng.normal(0, 3, (30, 2, 3))
+        np.testing.assert_array_equal(unroll(curves, "xyz", axis=-3), unroll(curves, "xyz"))
+
+    def test_component_axis_rejected(self):
+        with pytest.raises(ValueError, match=r"axis: expected a time axis other than the last"):
+            unroll(np.zeros((5, 3)), "xyz", axis=1)
+
+    def test_single_triplet_rejected(self):
+        with pytest.raises(ValueError, match=r"angles: expected a time axis"):
+            unroll([1.0, 2.0, 3.0], "xyz")
+
+    @pytest.mark.parametrize("shape", [(0, 3), (0, 4, 3), (5, 0, 3)])
+    def test_empty(self, shape):
+        assert unroll(np.zeros(shape), "xyz").shape == shape
+
+    def test_single_frame(self):
+        np.testing.assert_array_equal(unroll([[1.0, 2.0, 3.0]], "xyz"), [[1.0, 2.0, 3.0]])
+
+    def test_float32_input(self, rng):
+        curve = rng.normal(0, 3, (40, 3)).astype(np.float32)
+        out = unroll(curve, "xyz")
+        assert out.dtype == np.float64
+        np.testing.assert_allclose(out, unroll(curve.astype(np.float64), "xyz"))
+
+    def test_nan_names_index(self):
+        curve = np.zeros((6, 3))
+        curve[4, 1] = np.nan
+        with pytest.raises(ValueError, match=r"angles: expected finite values.*index 4"):
+            unroll(curve, "xyz")
+
+    def test_reference_shape_checked(self):
+        with pytest.raises(ValueError, match=r"reference: expected a shape that broadcasts"):
+            unroll(np.zeros((5, 2, 3)), "xyz", reference=np.zeros((3, 3)))
+
+    def test_reference_broadcasts_per_curve(self):
+        curves = np.zeros((3, 2, 3))
+        out = unroll(curves, "xyz", reference=[[0, 0, 2 * np.pi], [0, 0, 0]])
+        np.testing.assert_allclose(out[:, 0, 2], 2 * np.pi)
+        np.testing.assert_allclose(out[:, 1, 2], 0.0)
+
+    def test_bad_seq(self):
+        with pytest.raises(ValueError, match=r"seq: .*mixed case"):
+            unroll(np.zeros((2, 3)), "xYz")
+
+
+class TestUnwrapAngles:
+    @settings(max_examples=50, deadline=None)
+    @given(seed=st.integers(0, 2**32 - 1), degrees=st.booleans())
+    def test_recovers_continuous_curve(self, seed, degrees):
+        rng = np.random.default_rng(seed)
+        period = 360.0 if degrees else 2 * np.pi
+        truth = np.cumsum(rng.uniform(-0.45, 0.45, (200, 2)) * period, axis=0)
+        wrapped = (truth + period / 2) % period - period / 2
+        out = unwrap_angles(wrapped, degrees=degrees)
+        np.testing.assert_allclose(out - out[0] + truth[0], truth, atol=1e-9 * period)
+        assert np.all(np.abs(np.diff(out, axis=0)) <= period / 2 + 1e-9)
+
+    def test_continuous_is_bit_identical(self):
+        values = np.array([-0.0, 10.0, 20.0, 30.0])
+        out = unwrap_angles(values, degrees=True)
+        assert np.array_equal(out, values) and np.signbit(out[0])
+
+
+class TestUnflipQuat:
+    @settings(max_examples=50, deadline=None)
+    @given(seed=st.integers(0, 2**32 - 1))
+    def test_recovers_signs(self, seed):
+        rng = np.random.default_rng(seed)
+        truth = Rotation.from_rotvec(np.cumsum(rng.normal(0, 0.1, (100, 3)), axis=0)).as_quat()
+        truth *= np.sign(truth[0, 3]) if truth[0, 3] else 1.0
+        for frame in range(1, 100):  # make the truth itself sign-continuous
+            if truth[frame] @ truth[frame - 1] < 0:
+                truth[frame] *= -1
+        signs = rng.choice([-1.0, 1.0], 100)
+        signs[0] = 1.0
+        out = unflip_quat(truth * signs[:, None])
+        np.testing.assert_array_equal(out, truth)
+        assert np.all(np.einsum("ij,ij->i", out[1:], out[:-1]) >= 0)
+
+    def test_axis_and_batch(self, rng):
+        quat = rng.normal(size=(3, 20, 4))
+        out = unflip_quat(quat, axis=1)
+        assert np.all(np.einsum("bij,bij->bi", out[:, 1:], out[:, :-1]) >= 0)
+        assert np.all(np.abs(out) == np.abs(quat))
+
+    def test_zero_quaternion_rejected(self):
+        with pytest.raises(ValueError, match=r"quat: .*zero quaternion at index 2"):
+            unflip_quat([[0, 0, 0, 1], [0, 0, 0, 1], [0, 0, 0, 0]])
+
+    def test_component_axis_rejected(self):
+        with pytest.raises(ValueError, match=r"axis: expected a time axis other than the last"):
+            unflip_quat(np.ones((4, 4)), axis=-1)
