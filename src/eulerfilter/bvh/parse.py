@@ -1,0 +1,411 @@
+"""Read BVH text: the hierarchy, the ``MOTION`` header and the frame table.
+
+Accepted: any CHANNELS layout (positions on any joint, one to three rotation channels in any
+order, different orders per joint), CRLF or LF, tabs or spaces, ``Frames:`` and
+``Frame Time:`` with any whitespace, numbers such as ``.0083333``, ``5.`` or ``5.1072e-06``,
+a UTF-8 byte-order mark. Everything else raises :class:`BvhError` with the file and line.
+
+The frame table is parsed by numpy's C reader when the layout is plain (one frame per line);
+any doubt (blank lines, a bad token, wrong counts) falls back to a line-by-line pass that is
+the reference grammar and names the exact line of the problem.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import os
+import re
+
+import numpy as np
+
+from .channels import canonical_channel, channels_to_seq
+from .errors import BvhError
+from .model import Joint, Motion
+
+#: One number token: optional sign, digits with an optional dot (or a leading dot), exponent.
+NUMBER = re.compile(rb"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
+_NUMBER_TEXT = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
+_FRAMES = re.compile(r"\s*frames\s*:\s*(\S*)\s*\Z", re.IGNORECASE)
+_FRAME_TIME = re.compile(r"\s*frame\s+time\s*:\s*(\S*)\s*\Z", re.IGNORECASE)
+_BOM = b"\xef\xbb\xbf"
+_COUNT = re.compile(r"[0-9]+\Z")
+
+# Bytes that may appear in the frame table: digits, sign, dot, exponent and ASCII whitespace.
+_ALLOWED = np.zeros(256, dtype=bool)
+_ALLOWED[np.frombuffer(b"0123456789+-.eE \t\r\n\x0b\x0c", dtype=np.uint8)] = True
+
+
+def read_bvh(path) -> Motion:
+    """Read a BVH file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file; it is read as bytes, so line endings and every byte are kept.
+
+    Returns
+    -------
+    Motion
+        Hierarchy, frame table (degrees for rotations, as in the file) and original bytes.
+
+    Raises
+    ------
+    BvhError
+        For a malformed file, naming the file and line.
+    OSError
+        If the file cannot be read.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "one.bvh"
+    >>> _ = path.write_text("HIERARCHY\\nROOT Hips\\n{\\n OFFSET 0 0 0\\n"
+    ...                     " CHANNELS 3 Zrotation Xrotation Yrotation\\n}\\n"
+    ...                     "MOTION\\nFrames: 1\\nFrame Time: 0.01\\n10 20 30\\n")
+    >>> read_bvh(path).joints[0].seq
+    'ZXY'
+    """
+    with open(path, "rb") as handle:
+        data = handle.read()
+    return parse_bvh(data, source=os.fspath(path))
+
+
+def parse_bvh(text, source: str = "<string>") -> Motion:
+    """Parse BVH text.
+
+    Parameters
+    ----------
+    text : str or bytes
+        The whole file. ``str`` is encoded as UTF-8 (lone surrogates from
+        ``surrogateescape`` decoding turn back into their bytes).
+    source : str, optional
+        Name used in error messages and kept as :attr:`Motion.source`.
+
+    Returns
+    -------
+    Motion
+        Each joint's ``seq`` follows its CHANNELS: ``Zrotation Xrotation Yrotation`` is
+        ``"ZXY"``, ``R = Rz(a) @ Rx(b) @ Ry(c)`` with angles in channel order (uppercase =
+        intrinsic); None for fewer than three rotation channels.
+
+    Raises
+    ------
+    BvhError
+        For a malformed file: its message names ``source`` and the 1-based line.
+
+    Examples
+    --------
+    >>> motion = parse_bvh(
+    ...     "HIERARCHY\\nROOT Hips\\n{\\n\\tOFFSET 0 0 0\\n"
+    ...     "\\tCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\\n"
+    ...     "\\tEnd Site\\n\\t{\\n\\t\\tOFFSET 0 1 0\\n\\t}\\n}\\n"
+    ...     "MOTION\\nFrames: 2\\nFrame Time: .0083333\\n"
+    ...     "0 0 0 170 0 0\\n0 0 0 -175 0 5.1072e-06\\n")
+    >>> motion.frame_count, motion.joints[0].seq, motion.joints[0].rotation_columns
+    (2, 'ZYX', (3, 4, 5))
+    >>> motion.values[1]
+    array([ 0.0000e+00,  0.0000e+00,  0.0000e+00, -1.7500e+02,  0.0000e+00,  5.1072e-06])
+    """
+    if isinstance(text, str):
+        data = text.encode("utf-8", "surrogateescape")
+    elif isinstance(text, (bytes, bytearray, memoryview)):
+        data = bytes(text)
+    else:
+        raise TypeError(f"text: expected str or bytes, got {type(text).__name__}")
+    source = os.fspath(source)
+    header = _Header(data, source)
+    joints, channel_count = header.hierarchy()
+    frame_count, frame_time, data_start, data_line = header.motion()
+    values, spans, lines = _parse_frames(
+        data, data_start, data_line, channel_count, frame_count, source
+    )
+    values.flags.writeable = False
+    return Motion(
+        joints=tuple(joints),
+        values=values,
+        frame_time=frame_time,
+        source=source,
+        data=data,
+        data_start=data_start,
+        frame_spans=spans,
+        frame_lines=lines,
+    )
+
+
+class _Header:
+    """Line-by-line reader for everything before the frame table."""
+
+    def __init__(self, data: bytes, source: str):
+        self.data = data
+        self.source = source
+        self.pos = len(_BOM) if data.startswith(_BOM) else 0
+        self.line = 0  # 1-based number of the last line read
+        self.tokens: list[tuple[str, int]] = []
+        self.index = 0
+
+    def error(self, message: str, line: int | None = None) -> BvhError:
+        return BvhError(message, path=self.source, line=self.line if line is None else line)
+
+    def next_line(self) -> str | None:
+        """The next line as text (without its line ending), or None at the end of the data."""
+        if self.pos >= len(self.data):
+            return None
+        end = self.data.find(b"\n", self.pos)
+        end = len(self.data) if end < 0 else end
+        raw = self.data[self.pos : end]
+        self.pos = end + 1
+        self.line += 1
+        return raw.decode("utf-8", "surrogateescape")
+
+    # -- the hierarchy -------------------------------------------------------------------------
+    def hierarchy(self) -> tuple[list[Joint], int]:
+        """Tokenise up to the MOTION line, then parse the joints."""
+        while True:
+            text = self.next_line()
+            if text is None:
+                raise self.error("no MOTION section: the file ends inside the hierarchy")
+            words = text.split()
+            if words and words[0].upper() == "MOTION" and len(words) == 1:
+                self.motion_line = self.line
+                break
+            self.tokens.extend((word, self.line) for word in words)
+        if not self.tokens or self.tokens[0][0].upper() != "HIERARCHY":
+            got = repr(self.tokens[0][0]) if self.tokens else "nothing"
+            line = self.tokens[0][1] if self.tokens else self.line
+            raise self.error(f"expected 'HIERARCHY' at the start of the file, got {got}", line)
+        self.index = 1
+        self.joints: list[Joint | None] = []
+        self.columns = 0
+        while self.index < len(self.tokens):
+            word, line = self.take()
+            if word.upper() != "ROOT":
+                raise self.error(f"expected 'ROOT' or 'MOTION', got {word!r}", line)
+            self.joint(None, line)
+        if not self.joints:
+            raise self.error("the hierarchy has no ROOT joint", self.motion_line)
+        if self.columns == 0:
+            raise self.error("the hierarchy declares no channels", self.motion_line)
+        return self.joints, self.columns
+
+    def take(self) -> tuple[str, int]:
+        if self.index >= len(self.tokens):
+            raise self.error("the hierarchy ends too early (a '}' is missing)", self.motion_line)
+        token = self.tokens[self.index]
+        self.index += 1
+        return token
+
+    def expect(self, expected: str, context: str) -> int:
+        word, line = self.take()
+        if word.upper() != expected.upper():
+            raise self.error(f"expected {expected!r} {context}, got {word!r}", line)
+        return line
+
+    def number(self, context: str) -> float:
+        word, line = self.take()
+        if not _NUMBER_TEXT.match(word):
+            raise self.error(f"expected a number {context}, got {word!r}", line)
+        value = float(word)
+        if not math.isfinite(value):
+            raise self.error(f"expected a finite number {context}, got {word!r}", line)
+        return value
+
+    def offset(self, context: str) -> tuple[float, float, float]:
+        return tuple(self.number(f"in the OFFSET of {context}") for _ in range(3))
+
+    def joint(self, parent: int | None, line: int) -> int:
+        """Parse one ROOT/JOINT block (the keyword is already taken); return its index."""
+        name_words = []
+        while self.index < len(self.tokens) and self.tokens[self.index][1] == line:
+            if self.tokens[self.index][0] == "{":
+                break
+            name_words.append(self.tokens[self.index][0])
+            self.index += 1
+        if not name_words:
+            raise self.error("a joint has no name", line)
+        name = " ".join(name_words)
+        self.expect("{", f"after joint {name!r}")
+        index = len(self.joints)
+        self.joints.append(None)  # pre-order index; filled in once the block is read
+        offset = channels = columns = end_site = None
+        while True:
+            word, word_line = self.take()
+            keyword = word.upper()
+            if keyword == "}":
+                break
+            if keyword == "OFFSET":
+                if offset is not None:
+                    raise self.error(f"joint {name!r} has a second OFFSET", word_line)
+                offset = self.offset(f"joint {name!r}")
+            elif keyword == "CHANNELS":
+                if channels is not None:
+                    raise self.error(f"joint {name!r} has a second CHANNELS", word_line)
+                channels = self.channels(name, word_line)
+                columns = tuple(range(self.columns, self.columns + len(channels)))
+                self.columns += len(channels)
+            elif keyword == "JOINT":
+                self.joint(index, word_line)
+            elif keyword == "END":
+                self.expect("Site", "after 'End'")
+                if end_site is not None:
+                    raise self.error(f"joint {name!r} has a second End Site", word_line)
+                self.expect("{", "after 'End Site'")
+                self.expect("OFFSET", "in End Site")
+                end_site = self.offset(f"the End Site of {name!r}")
+                self.expect("}", "to close End Site")
+            else:
+                raise self.error(
+                    f"unexpected {word!r} in joint {name!r} "
+                    "(expected OFFSET, CHANNELS, JOINT, End Site or '}')",
+                    word_line,
+                )
+        if offset is None:
+            raise self.error(f"joint {name!r} has no OFFSET", line)
+        channels = channels or ()
+        columns = columns or ()
+        rotation_columns = tuple(
+            column for column, channel in zip(columns, channels) if channel.endswith("rotation")
+        )
+        self.joints[index] = Joint(
+            name=name,
+            index=index,
+            parent=parent,
+            offset=offset,
+            channels=channels,
+            columns=columns,
+            rotation_columns=rotation_columns,
+            seq=channels_to_seq(channels),
+            end_site=end_site,
+            line=line,
+        )
+        return index
+
+    def channels(self, name: str, line: int) -> tuple[str, ...]:
+        word, count_line = self.take()
+        if not _COUNT.match(word):
+            raise self.error(f"expected the number of channels of {name!r}, got {word!r}", line)
+        count = int(word)
+        channels: list[str] = []
+        for _ in range(count):
+            word, word_line = self.take()
+            try:
+                channel = canonical_channel(word)
+            except BvhError as exc:
+                if word.upper() in {"JOINT", "END", "}", "OFFSET", "CHANNELS"}:
+                    raise self.error(
+                        f"CHANNELS of {name!r} declares {count} channels but lists "
+                        f"{len(channels)}",
+                        line,
+                    ) from None
+                raise self.error(f"{exc.reason} in joint {name!r}", word_line) from None
+            if channel in channels:
+                raise self.error(f"channel {channel} is listed twice in joint {name!r}", word_line)
+            channels.append(channel)
+        return tuple(channels)
+
+    # -- the MOTION header ---------------------------------------------------------------------
+    def motion(self) -> tuple[int, float, int, int]:
+        """Read ``Frames:`` and ``Frame Time:``; return them, the data offset and its line."""
+        frames_text = self.value_line(_FRAMES, "Frames: <count>")
+        if not _COUNT.match(frames_text):
+            raise self.error(f"expected a whole number of frames, got {frames_text!r}")
+        frame_count = int(frames_text)
+        time_text = self.value_line(_FRAME_TIME, "Frame Time: <seconds>")
+        if not _NUMBER_TEXT.match(time_text) or not math.isfinite(float(time_text)):
+            raise self.error(f"expected the frame time in seconds, got {time_text!r}")
+        frame_time = float(time_text)
+        if frame_time < 0:
+            raise self.error(f"expected a frame time >= 0, got {time_text!r}")
+        return frame_count, frame_time, self.pos, self.line + 1
+
+    def value_line(self, pattern: re.Pattern, expected: str) -> str:
+        while True:
+            text = self.next_line()
+            if text is None:
+                raise self.error(f"expected '{expected}', got the end of the file", self.line + 1)
+            if text.strip():
+                break
+        match = pattern.match(text)
+        if match is None:
+            raise self.error(f"expected '{expected}', got {text.strip()!r}")
+        return match.group(1)
+
+
+def _parse_frames(
+    data: bytes, start: int, first_line: int, channels: int, frames: int, source: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The frame table, each frame's byte span and line number."""
+    body = data[start:]
+    buffer = np.frombuffer(body, dtype=np.uint8)
+    newlines = np.flatnonzero(buffer == 10)
+    starts = np.concatenate([[0], newlines + 1])
+    ends = np.concatenate([newlines, [len(body)]])
+    if body[starts[-1] :].strip() == b"":
+        starts, ends = starts[:-1], ends[:-1]  # text after the last newline is not a line
+    if len(starts) == frames:
+        values = _fast_table(body, buffer, frames, channels)
+        if values is not None:
+            return values, np.stack([starts, ends], axis=1) + start, first_line + np.arange(frames)
+    return _slow_table(body, starts, ends, start, first_line, channels, frames, source)
+
+
+def _fast_table(body: bytes, buffer: np.ndarray, frames: int, channels: int) -> np.ndarray | None:
+    """numpy's C reader for one frame per line; None whenever the line pass must decide."""
+    if frames == 0 or not _ALLOWED[buffer].all():
+        return None
+    try:
+        values = np.loadtxt(io.BytesIO(body), dtype=np.float64, comments=None, ndmin=2)
+    except ValueError:
+        return None
+    if values.shape != (frames, channels) or not np.isfinite(values).all():
+        return None
+    return values
+
+
+def _slow_table(body, starts, ends, offset, first_line, channels, frames, source):
+    """The reference grammar: one frame per non-blank line, ``channels`` numbers each."""
+    rows, spans, lines = [], [], []
+    for index, (begin, end) in enumerate(zip(starts.tolist(), ends.tolist())):
+        line = first_line + index
+        tokens = body[begin:end].split()
+        if not tokens:
+            continue
+        if len(rows) == frames:
+            raise BvhError(
+                f"more frames than the {frames} declared by 'Frames:'", path=source, line=line
+            )
+        if len(tokens) != channels:
+            raise BvhError(
+                f"expected {channels} values in frame {len(rows)} (one per channel of the "
+                f"hierarchy), got {len(tokens)}",
+                path=source,
+                line=line,
+            )
+        for position, token in enumerate(tokens):
+            if not NUMBER.match(token):
+                raise BvhError(
+                    f"expected a number, got {token.decode('utf-8', 'replace')!r} "
+                    f"(value {position + 1} of frame {len(rows)})",
+                    path=source,
+                    line=line,
+                )
+        row = [float(token) for token in tokens]
+        if not all(math.isfinite(value) for value in row):
+            bad = next(t for t, v in zip(tokens, row) if not math.isfinite(v))
+            raise BvhError(
+                f"expected a finite number, got {bad.decode()!r} (frame {len(rows)})",
+                path=source,
+                line=line,
+            )
+        rows.append(row)
+        spans.append((offset + begin, offset + end))
+        lines.append(line)
+    if len(rows) < frames:
+        raise BvhError(
+            f"the file ends after {len(rows)} of the {frames} frames declared by 'Frames:'",
+            path=source,
+            line=first_line + len(starts),
+        )
+    values = np.array(rows, dtype=np.float64).reshape(frames, channels)
+    spans_array = np.array(spans, dtype=np.int64).reshape(frames, 2)
+    return values, spans_array, np.array(lines, dtype=np.int64)
