@@ -1,0 +1,141 @@
+"""``eulerfilter plot`` through ``cli.main``, and the plotting module on plain arrays."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from eulerfilter.bvh import JointSpec, format_bvh, parse_bvh, repair
+from eulerfilter.cli import main
+from eulerfilter.commands.plot import joint_curves
+from eulerfilter.plot import INSTALL_HINT, JointCurves, frame_runs, plot_joints, png_size
+
+ROOT = ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")
+SKELETON = [
+    JointSpec("Hips", None, (0, 90, 0), ROOT),
+    JointSpec("Spine", "Hips", (0, 10, 0), ("Zrotation", "Yrotation", "Xrotation")),
+    JointSpec("Elbow", "Spine", (10, 0, 0), ("Zrotation", "Xrotation"), end_site=(5, 0, 0)),
+    JointSpec("Prop", "Hips", (0, 0, 5), (), end_site=(0, 0, 1)),
+]
+
+
+@pytest.fixture
+def bvh(tmp_path):
+    """A 60-frame file: the hips spin (360 wraps), the elbow wraps at 180, the spine is calm."""
+    t = np.linspace(0, 1, 60)
+    spin = (np.degrees(np.unwrap(np.radians(720 * t))) + 180) % 360 - 180
+    values = np.column_stack([
+        np.zeros(60), 90 + t, 100 * t, np.zeros(60), 5 * np.sin(6 * t), spin,
+        10 * t, 88 * np.sin(3 * t), np.zeros(60),
+        (160 + 60 * t + 180) % 360 - 180, np.zeros(60),
+    ])
+    path = tmp_path / "walk.bvh"
+    path.write_text(format_bvh(SKELETON, values, 1 / 30))
+    return path
+
+
+def test_plot_writes_a_png(tmp_path, bvh, capsys):
+    out = tmp_path / "hips.png"
+    before = bvh.read_bytes()
+    assert main(["plot", str(bvh), "--joint", "Hips", "-o", str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert png_size(out) == (1300, 430)
+    assert bvh.read_bytes() == before  # the input is only read
+    message = capsys.readouterr().out
+    assert f"wrote {out}: Hips (ZXY)" in message
+    assert "of 60 frames changed" in message
+
+
+def test_plot_default_output_in_current_folder(tmp_path, bvh, monkeypatch):
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    assert main(["plot", str(bvh), "--joint", "Elbow"]) == 0
+    assert png_size(work / "walk-Elbow.png")[0] == 1300
+
+
+def test_joint_curves_match_the_repair(bvh):
+    motion = parse_bvh(bvh.read_bytes())
+    result = repair(motion)
+    curves = joint_curves(result, 0)
+    assert curves.labels == ("Zrotation", "Xrotation", "Yrotation")
+    assert curves.changed.sum() == len(result.joints[0].changed_frames) > 0
+    np.testing.assert_array_equal(curves.before, motion.values[:, 3:6])
+    # Two rotation channels: whole-turn unwrapping only, order = the axis letters.
+    elbow = joint_curves(result, 2)
+    assert elbow.order == "ZX"
+    assert np.abs(np.diff(elbow.after, axis=0)).max() < 10
+
+
+def test_unknown_joint_lists_the_joints(bvh, capsys):
+    assert main(["plot", str(bvh), "--joint", "Knee", "-o", "x.png"]) == 1
+    err = capsys.readouterr().err
+    assert "eulerfilter plot: error: " in err
+    assert "no joint named 'Knee'; joints: Hips, Spine, Elbow, Prop" in err
+
+
+def test_joint_without_rotations(tmp_path, bvh, capsys):
+    assert main(["plot", str(bvh), "--joint", "Prop", "-o", str(tmp_path / "p.png")]) == 1
+    assert "joint 'Prop' has no rotation channels" in capsys.readouterr().err
+
+
+def test_missing_file(tmp_path, capsys):
+    assert main(["plot", str(tmp_path / "none.bvh"), "--joint", "Hips"]) == 1
+    assert "none.bvh: No such file or directory" in capsys.readouterr().err
+
+
+def test_malformed_bvh_names_file_and_line(tmp_path, bvh, capsys):
+    lines = bvh.read_text().splitlines()
+    lines[-3] = lines[-3] + " 1.0"
+    bvh.write_text("\n".join(lines) + "\n")
+    assert main(["plot", str(bvh), "--joint", "Hips", "-o", str(tmp_path / "p.png")]) == 1
+    err = capsys.readouterr().err
+    assert f"{bvh}:{len(lines) - 2}:" in err
+    assert not (tmp_path / "p.png").exists()
+
+
+def test_output_must_be_png(bvh, capsys):
+    assert main(["plot", str(bvh), "--joint", "Hips", "-o", "curves.svg"]) == 2
+    assert "-o: expected a file name ending in .png, got 'curves.svg'" in capsys.readouterr().err
+
+
+def test_joint_is_required(bvh, capsys):
+    assert main(["plot", str(bvh)]) == 2
+    assert "the following arguments are required: --joint" in capsys.readouterr().err
+
+
+def test_without_matplotlib(tmp_path, bvh, capsys, monkeypatch):
+    for name in ("matplotlib", "matplotlib.figure", "matplotlib.backends.backend_agg"):
+        monkeypatch.setitem(__import__("sys").modules, name, None)  # import now fails
+    assert main(["plot", str(bvh), "--joint", "Hips", "-o", str(tmp_path / "p.png")]) == 1
+    err = capsys.readouterr().err
+    assert INSTALL_HINT in err
+    assert "pip install 'eulerfilter[plot]'" in err
+    assert not (tmp_path / "p.png").exists()
+
+
+def test_plot_joints_rows_and_markings(tmp_path):
+    before = np.array([[170.0, 80, 0], [-175, 89, 0], [-160, 95, 0], [-150, 80, 0]])
+    after = before.copy()
+    after[1:, 0] += 360
+    curves = JointCurves("J", "ZXY", before, after, near_lock=np.array([0, 1, 1, 0], bool))
+    assert curves.changed.tolist() == [False, True, True, True]
+    path = tmp_path / "two.png"
+    plot_joints([curves, curves], path, title="two joints")
+    assert png_size(path) == (1300, 760)
+
+
+def test_plot_joints_needs_a_joint(tmp_path):
+    with pytest.raises(ValueError, match="at least one joint"):
+        plot_joints([], tmp_path / "x.png", title="none")
+
+
+def test_frame_runs():
+    assert frame_runs([True, True, False, True]) == [(0, 1), (3, 3)]
+    assert frame_runs([]) == []
+
+
+def test_png_size_rejects_other_files(tmp_path):
+    (tmp_path / "a.png").write_bytes(b"GIF89a" + bytes(30))
+    with pytest.raises(ValueError, match="not a PNG file"):
+        png_size(tmp_path / "a.png")
