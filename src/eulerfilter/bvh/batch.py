@@ -1,0 +1,124 @@
+"""Run one job per BVH file: collect the files, use a process pool, show progress on stderr."""
+
+from __future__ import annotations
+
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+
+def collect_bvh_files(paths, *, skip_suffix: str | None = None):
+    """Expand files and folders (recursively, ``*.bvh`` in any case) into ``(file, root)``.
+
+    Parameters
+    ----------
+    paths : sequence of str or os.PathLike
+        Files are taken as given (any extension); folders are searched recursively, sorted.
+    skip_suffix : str, optional
+        Inside folders, skip files whose stem already ends with it (earlier outputs of
+        ``eulerfilter fix --suffix``).
+
+    Returns
+    -------
+    list of (Path, Path or None)
+        Each file with the folder argument it was found in (None for a file argument).
+        A path that does not exist is returned with root None; reading it reports the error.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> for name in ("b.bvh", "a.BVH", "a.fixed.bvh", "notes.txt"):
+    ...     _ = (folder / name).write_text("")
+    >>> [p.name for p, _ in collect_bvh_files([folder], skip_suffix=".fixed")]
+    ['a.BVH', 'b.bvh']
+    """
+    found = []
+    for path in map(Path, paths):
+        if path.is_dir():
+            for file in sorted(path.rglob("*")):
+                if file.suffix.lower() != ".bvh" or not file.is_file():
+                    continue
+                if skip_suffix and file.stem.endswith(skip_suffix):
+                    continue
+                found.append((file, path))
+        else:
+            found.append((path, None))
+    return found
+
+
+class Progress:
+    """A one-line progress bar (``[#####-----] 5/10 name``) redrawn with carriage returns.
+
+    Examples
+    --------
+    >>> import io
+    >>> stream = io.StringIO()
+    >>> bar = Progress(2, stream, enabled=True)
+    >>> bar.update("a.bvh"); bar.update("b.bvh"); bar.close()
+    >>> stream.getvalue().split("\\r")[-1].strip()
+    '[####################] 2/2 b.bvh'
+    """
+
+    def __init__(self, total: int, stream=None, *, enabled: bool | None = None, width: int = 20):
+        self.total = total
+        self.stream = sys.stderr if stream is None else stream
+        if enabled is None:
+            enabled = total > 1 and getattr(self.stream, "isatty", lambda: False)()
+        self.enabled = enabled
+        self.width = width
+        self.done = 0
+
+    def update(self, name: str) -> None:
+        """Count one finished item and redraw."""
+        self.done += 1
+        if not self.enabled:
+            return
+        filled = self.width * self.done // max(self.total, 1)
+        bar = "#" * filled + "-" * (self.width - filled)
+        self.stream.write(f"\r[{bar}] {self.done}/{self.total} {name}\x1b[K")
+        self.stream.flush()
+
+    def close(self) -> None:
+        """End the bar's line."""
+        if self.enabled and self.done:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def run_batch(function, tasks, *, jobs: int = 1, progress: Progress | None = None) -> list:
+    """``[function(task) for task in tasks]``, in parallel processes when ``jobs > 1``.
+
+    ``function`` must be importable at module level and must not raise (return errors as
+    values) so one bad file never stops the others. Results keep the order of ``tasks``.
+
+    Examples
+    --------
+    >>> run_batch(abs, [-2, 3, -4], jobs=1)
+    [2, 3, 4]
+    """
+    tasks = list(tasks)
+    results: list = [None] * len(tasks)
+    workers = min(jobs, len(tasks))
+    if workers <= 1:
+        for index, task in enumerate(tasks):
+            results[index] = function(task)
+            if progress:
+                progress.update(_name(task))
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(function, task): index for index, task in enumerate(tasks)}
+            for future in as_completed(futures):
+                index = futures[future]
+                results[index] = future.result()
+                if progress:
+                    progress.update(_name(tasks[index]))
+    if progress:
+        progress.close()
+    return results
+
+
+def _name(task) -> str:
+    first = task[0] if isinstance(task, tuple) else task
+    return os.path.basename(str(first))
