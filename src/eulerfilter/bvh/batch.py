@@ -57,7 +57,7 @@ class Progress:
     >>> stream = io.StringIO()
     >>> bar = Progress(2, stream, enabled=True)
     >>> bar.update("a.bvh"); bar.update("b.bvh"); bar.close()
-    >>> stream.getvalue().split("\\r")[-1].strip()
+    >>> stream.getvalue().split("\\r")[-1].replace("\\x1b[K", "").strip()
     '[####################] 2/2 b.bvh'
     """
 

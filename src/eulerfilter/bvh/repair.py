@@ -221,13 +221,22 @@ def joint_quats(motion: Motion, values: np.ndarray, frames=slice(None)) -> np.nd
 def rotation_distance(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Angle in degrees of the rotation taking ``p`` to ``q`` (unit quaternions, any sign).
 
-    ``2 * atan2(|q - p|, |q + p|)`` after putting ``q`` on ``p``'s hemisphere: accurate for
-    small angles too, where ``arccos`` of a dot product loses half the digits.
+    ``4 * atan2(|q - p|, |q + p|)`` after putting ``q`` on ``p``'s hemisphere (the two norms
+    are ``2 sin(angle / 4)`` and ``2 cos(angle / 4)``): accurate for small angles too, where
+    ``arccos`` of a dot product loses half the digits.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> half = np.deg2rad(60.0) / 2
+    >>> float(rotation_distance(np.array([0, 0, 0, 1.0]),
+    ...                         np.array([np.sin(half), 0, 0, -np.cos(half)])))
+    60.0...
     """
     sign = np.where(np.einsum("...i,...i->...", p, q) < 0, -1.0, 1.0)[..., None]
     q = q * sign
     return np.rad2deg(
-        2.0 * np.arctan2(np.linalg.norm(q - p, axis=-1), np.linalg.norm(q + p, axis=-1))
+        4.0 * np.arctan2(np.linalg.norm(q - p, axis=-1), np.linalg.norm(q + p, axis=-1))
     )
 
 
@@ -336,6 +345,30 @@ def _is_turns(delta: np.ndarray) -> np.ndarray:
     return np.abs(delta - 360.0 * np.round(delta / 360.0)) <= _TURN_TOL
 
 
+def _representation_state(before: np.ndarray, after: np.ndarray) -> np.ndarray:
+    """Per frame, how ``after`` re-writes ``before``: (branch, turns of each angle).
+
+    Branch 0 is ``before`` shifted by whole turns, branch 1 the other branch
+    ``(a + 180, 180 - b, c + 180)`` shifted by whole turns; anything else (a move along the
+    gimbal-lock continuum) gets a code unique to its frame. A step is repaired where the state
+    changes from one frame to the next.
+    """
+    frames, width = before.shape
+    delta = after - before
+    same = _is_turns(delta).all(axis=1)
+    state = np.zeros((frames, width + 1))
+    state[:, 1:] = np.round(delta / 360.0)
+    if width == 3:
+        other = before + np.array([180.0, 0.0, 180.0])
+        other[:, 1] = 180.0 - before[:, 1]
+        flipped = ~same & _is_turns(after - other).all(axis=1)
+        state[flipped, 0] = 1
+        state[flipped, 1:] = np.round((after - other)[flipped] / 360.0)
+        loose = ~same & ~flipped
+        state[loose, 0] = 2 + np.flatnonzero(loose)
+    return state
+
+
 def _reports(motion, fixed, changed, threshold, lock_margin) -> tuple[JointReport, ...]:
     values = motion.values
     frame_count = motion.frame_count
@@ -344,7 +377,6 @@ def _reports(motion, fixed, changed, threshold, lock_margin) -> tuple[JointRepor
         steps = rotation_distance(quats[:-1], quats[1:])  # (frames - 1, joints)
         before = np.abs(np.diff(values, axis=0))
         after = np.abs(np.diff(fixed, axis=0))
-        step_change = np.abs(np.diff(fixed - values, axis=0)) > _TURN_TOL
     reports = []
     for joint in motion.joints:
         rc = list(joint.rotation_columns)
@@ -355,7 +387,8 @@ def _reports(motion, fixed, changed, threshold, lock_margin) -> tuple[JointRepor
         if rc and frame_count >= 2:
             jumps = np.flatnonzero(steps[:, joint.index] > threshold)
             real = tuple((int(f) + 1, float(steps[f, joint.index])) for f in jumps)
-            repaired = np.flatnonzero(step_change[:, rc].any(axis=1)) + 1
+            state = _representation_state(values[:, rc], fixed[:, rc])
+            repaired = np.flatnonzero((state[1:] != state[:-1]).any(axis=1)) + 1
             worst = (float(before[:, rc].max()), float(after[:, rc].max()))
         else:
             real, repaired, worst = (), np.zeros(0, dtype=int), (0.0, 0.0)

@@ -173,8 +173,8 @@ def fix_table(summaries: list[dict]) -> str:
     Examples
     --------
     >>> print(fix_table([{"file": "a.bvh", "error": "a.bvh:3: bad"}]))
-    file   channels  frames  wraps  flips  worst step (deg)  near-lock joints  real jumps  output
-    -----  --------  ------  -----  -----  ----------------  ----------------  ----------  ------
+    file   channels changed  frames changed  wraps  flips  worst step (deg)  near-lock joints  real jumps  output
+    -----  ----------------  --------------  -----  -----  ----------------  ----------------  ----------  ------
     a.bvh  error: a.bvh:3: bad
     """
     headers = ["file", "channels changed", "frames changed", "wraps", "flips", "worst step (deg)",
