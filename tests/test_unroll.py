@@ -334,3 +334,25 @@ class TestUnflipQuat:
     def test_component_axis_rejected(self):
         with pytest.raises(ValueError, match=r"axis: expected a time axis other than the last"):
             unflip_quat(np.ones((4, 4)), axis=-1)
+
+
+class TestExactTie:
+    def test_tie_goes_to_the_given_branch(self):
+        # From (0, 0, 0), (135, 0, 135) and its other branch (-45, 180, -45) are both 270
+        # degrees away: the tie keeps the given branch, and later frames follow it.
+        naive = np.array([[0.0, 0.0, 0.0], [135.0, 0.0, 135.0], [136.0, 1.0, 136.0]])
+        out = unroll(naive, "xyz", degrees=True)
+        np.testing.assert_array_equal(out, naive)
+
+    def test_tie_after_second_branch_returns_to_given_branch(self):
+        # Frame 1 is a flip (second branch is closer); frame 2 is an exact tie (250 degrees
+        # to (135, 20, 155) and to its other branch (-45, 160, -25)), so it takes its own
+        # (given) branch, as closest_euler does.
+        frame1 = np.array([10.0 + 180.0, 180.0 - 20.0, 30.0 + 180.0])
+        reference = np.array([10.0, 20.0, 30.0])
+        expected1 = reference.copy()
+        tie_frame = expected1 + [125.0, 0.0, 125.0]
+        naive = np.array([reference, frame1, tie_frame])
+        out = unroll(naive, "xyz", degrees=True)
+        np.testing.assert_allclose(out[1], expected1 + [0.0, 0.0, 0.0], atol=1e-12)
+        np.testing.assert_array_equal(out[2], tie_frame)

@@ -83,23 +83,39 @@ def check_reference(value: object, angles_shape: tuple[int, ...]) -> np.ndarray:
 
 
 def check_quat(value: object) -> np.ndarray:
-    """Validate quaternions: real, shape (..., 4), finite and not zero.
+    """Validate quaternions: real and of shape (..., 4).
 
-    A scipy ``Rotation`` is accepted through its ``as_quat()`` method (scalar-last).
+    A scipy ``Rotation`` is accepted through its ``as_quat()`` method (scalar-last). Finite
+    values and a non-zero norm are checked on the squared norms the kernels compute anyway
+    (:func:`check_quat_norms`), which costs one pass instead of two reductions.
     """
     if hasattr(value, "as_quat") and callable(value.as_quat):
         value = value.as_quat()
     quat = as_float_array(value, "quat")
     check_last_axis(quat, "quat", 4, "quaternion components")
-    check_finite(quat, "quat")
-    if quat.size:
-        zero = ~quat.any(axis=-1)
-        if zero.any():
-            raise ValueError(
-                f"quat: expected a quaternion with norm > 0, got a zero quaternion"
-                f"{_first_bad_index(zero)}"
-            )
     return quat
+
+
+def check_quat_norms(norm2: np.ndarray, components: np.ndarray) -> None:
+    """Raise for NaN/inf components or zero quaternions, given the squared norms.
+
+    ``components`` is the (4, ...) component-major array the norms were computed from; it is
+    read only where a norm is 0, to tell a zero quaternion from one whose squares underflowed.
+    """
+    if norm2.size == 0 or (np.isfinite(norm2).all() and norm2.min() > 0):
+        return
+    # A NaN or inf component makes the squared norm NaN or inf (so can overflow: look).
+    bad = ~np.isfinite(norm2)
+    if bad.any():
+        bad &= ~np.isfinite(components).all(axis=0)
+    if bad.any():
+        raise ValueError(f"quat: expected finite values, got NaN or inf{_first_bad_index(bad)}")
+    zero = (norm2 == 0) & ~components.any(axis=0)
+    if zero.any():
+        raise ValueError(
+            f"quat: expected a quaternion with norm > 0, got a zero quaternion"
+            f"{_first_bad_index(zero)}"
+        )
 
 
 #: Largest deviation of ``R.T @ R`` from the identity that still counts as a rotation matrix.

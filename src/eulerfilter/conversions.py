@@ -20,9 +20,6 @@ from . import _checks
 from ._seq import Sequence, parse_seq
 from .closest import closest_kernel
 
-_TWO_PI = 2.0 * np.pi
-
-
 def _axis_quat(angle: np.ndarray, axis: int) -> np.ndarray:
     """Quaternions (scalar-last) of rotations by ``angle`` about a coordinate axis."""
     half = 0.5 * angle
@@ -118,68 +115,73 @@ def _quat_to_euler_kernel(quat: np.ndarray, seq: Sequence) -> np.ndarray:
     """Canonical radian angles (sequence order) of non-zero scalar-last quaternions.
 
     The first and third angles are in [-pi, pi], the middle one in [-pi/2, pi/2] (Tait-Bryan)
-    or [0, pi] (proper Euler). At an exact lock, where the outer angles are indeterminate, the
-    third angle in sequence order is 0.
+    or [0, pi] (proper Euler). At lock to rounding, where the outer angles are numerically
+    indeterminate, the third angle in sequence order is 0.
     """
-    # Scaling leaves every atan2 unchanged; it only guards the sums below against overflow.
-    scale = np.max(np.abs(quat), axis=-1, keepdims=True)
-    if quat.size and not (np.all(scale > 1e-150) and np.all(scale < 1e150)):
-        quat = quat / scale
     i, j, k = seq.axes
     e = seq.parity
-    w = quat[..., 3]
-    qi, qj = quat[..., i], quat[..., j]
+    # Component-major copies: every ufunc below then runs over contiguous memory.
+    comps = np.ascontiguousarray(np.moveaxis(quat, -1, 0))
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        norm2 = np.einsum("i...,i...->...", comps, comps)
+    _checks.check_quat_norms(norm2, comps)
+    if norm2.size and not (norm2.min() > 1e-200 and norm2.max() < 1e200):
+        # Scaling leaves every atan2 unchanged; it guards the products below against overflow
+        # and underflow.
+        comps = comps / np.abs(comps).max(axis=0)
+    w, qi, qj = comps[3], comps[i], comps[j]
     if seq.proper:
         # q = q_i(a) q_j(b) q_i(c) = cos(b/2) (cos hs + sin hs e_i)
         #                            + sin(b/2) (cos hd e_j + parity * sin hd e_k)
         # with hs = (a + c) / 2 and hd = (a - c) / 2.
-        qk = quat[..., 3 - i - j]
-        p_w, p_i, p_j, p_k = w, qi, qj, e * qk
+        qk = comps[3 - i - j]
+        p_w, p_i, p_j = w, qi, qj
+        p_k = qk if e == 1 else -qk
     else:
         # q * q_j(pi/2) is the proper sequence (i, j, i) with middle b + pi/2 and third
         # angle -parity * c (a quarter turn about j carries axis i onto -parity * axis k).
-        qk = quat[..., k]
-        p_w, p_i, p_j, p_k = w - qj, qi - e * qk, qj + w, e * qk + qi
-    outer_cos = np.hypot(p_w, p_i)
-    outer_sin = np.hypot(p_j, p_k)
-    middle = 2.0 * np.arctan2(outer_sin, outer_cos)
-    half_sum = np.arctan2(p_i, p_w)
-    half_diff = np.arctan2(p_k, p_j)
-    first = half_sum + half_diff
-    third = half_sum - half_diff
+        qk = comps[k]
+        p_w = w - qj
+        p_j = qj + w
+        p_i = qi - qk if e == 1 else qi + qk
+        p_k = qk + qi if e == 1 else qi - qk
+    outer = p_w * p_w + p_i * p_i  # cos^2(b/2), up to the common scale
+    inner = p_j * p_j + p_k * p_k  # sin^2(b/2)
+    angles = np.empty(quat.shape[:-1] + (3,))
+    # b = 2 atan2(sqrt(inner), sqrt(outer)) = atan2(2 sqrt(inner * outer), outer - inner).
+    middle = np.arctan2(2.0 * np.sqrt(outer * inner), outer - inner)
+    # first = hs + hd and third = hs - hd are the arguments of (p_w + i p_i)(p_j +- i p_k):
+    # one atan2 each, already in [-pi, pi].
+    first = np.arctan2(p_i * p_j + p_w * p_k, p_w * p_j - p_i * p_k)
+    third = np.arctan2(p_i * p_j - p_w * p_k, p_w * p_j + p_i * p_k)
 
-    # Lock to rounding: one half angle is atan2 of rounding noise (at an exact lock, atan2(0, 0)).
-    # Then only the other is known, and the convention puts all of it into the first angle (in
-    # sequence order). Within this band (about 1e-15 rad of lock) dropping the noise moves the
+    # Lock to rounding: one half angle is atan2 of rounding noise (at an exact lock, of zeros).
+    # Only the other is known, and the convention puts all of it into the first angle (in
+    # sequence order). In this band (about 1e-15 rad of lock) dropping the noise moves the
     # rotation by less than 3e-15 rad.
-    noise = 2.0 * np.finfo(np.float64).eps
-    lock_low = outer_sin <= noise * outer_cos
-    lock_high = outer_cos <= noise * outer_sin
-    if np.any(lock_low) or np.any(lock_high):
-        zero_intrinsic_first = seq.extrinsic  # the sequence's third angle is intrinsic first
-        if zero_intrinsic_first:
-            first = np.where(lock_low | lock_high, 0.0, first)
-            third = np.where(lock_low, 2.0 * half_sum, third)
-            third = np.where(lock_high, -2.0 * half_diff, third)
+    noise = (2.0 * np.finfo(np.float64).eps) ** 2
+    lock_low = inner <= noise * outer
+    lock_high = outer <= noise * inner
+    lock_any = lock_low | lock_high
+    if np.any(lock_any):
+        twice_sum = np.arctan2(2.0 * p_w * p_i, p_w * p_w - p_i * p_i)  # 2 hs
+        twice_diff = np.arctan2(2.0 * p_j * p_k, p_j * p_j - p_k * p_k)  # 2 hd
+        if seq.extrinsic:  # the sequence's third angle is the intrinsic first one
+            first = np.where(lock_any, 0.0, first)
+            third = np.where(lock_low, twice_sum, np.where(lock_high, -twice_diff, third))
         else:
-            third = np.where(lock_low | lock_high, 0.0, third)
-            first = np.where(lock_low, 2.0 * half_sum, first)
-            first = np.where(lock_high, 2.0 * half_diff, first)
+            third = np.where(lock_any, 0.0, third)
+            first = np.where(lock_low, twice_sum, np.where(lock_high, twice_diff, first))
 
     if not seq.proper:
-        middle = middle - 0.5 * np.pi
+        middle -= 0.5 * np.pi
         if e == 1:
-            third = 0.0 - third  # not -third: a zero third angle stays +0.0
-    first = _wrap_to_pi(first)
-    third = _wrap_to_pi(third)
-    angles = np.stack([first, middle, third], axis=-1)
-    return angles[..., ::-1] if seq.extrinsic else angles
-
-
-def _wrap_to_pi(angle: np.ndarray) -> np.ndarray:
-    """Map angles in [-2*pi, 2*pi] to [-pi, pi], leaving values already in range untouched."""
-    angle = np.where(angle > np.pi, angle - _TWO_PI, angle)
-    return np.where(angle < -np.pi, angle + _TWO_PI, angle)
+            third = np.subtract(0.0, third, out=third)  # not -third: a zero stays +0.0
+    order = (2, 1, 0) if seq.extrinsic else (0, 1, 2)
+    angles[..., order[0]] = first
+    angles[..., 1] = middle
+    angles[..., order[2]] = third
+    return angles
 
 
 def _to_radians(angles: np.ndarray, degrees: bool) -> np.ndarray:

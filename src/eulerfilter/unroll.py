@@ -53,7 +53,7 @@ def unwrap_angles(values, *, axis=0, degrees=False):
 
     Examples
     --------
-    >>> from eulerfilter.unroll import unwrap_angles
+    >>> from eulerfilter import unwrap_angles
     >>> unwrap_angles([170.0, -175.0, -160.0, 179.0], degrees=True)
     array([170., 185., 200., 179.])
     """
@@ -108,6 +108,10 @@ def unflip_quat(quat, *, axis=0):
     """
     quat = _checks.check_quat(quat)
     axis = _checks.check_axis(axis, quat.ndim)
+    components = np.moveaxis(quat, -1, 0)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        norm2 = np.einsum("i...,i...->...", components, components)
+    _checks.check_quat_norms(norm2, components)
     moved = np.moveaxis(quat, axis, 0)
     if moved.shape[0] < 2:
         return quat.copy()
@@ -230,6 +234,81 @@ def _lock_run_steps(curves: _Curves) -> tuple[np.ndarray, np.ndarray]:
     return turns, offset
 
 
+def _unroll_off_lock(
+    x: np.ndarray, reference: np.ndarray | None, seq, period: float, tol: float
+) -> np.ndarray | None:
+    """Fast path of :func:`_unroll_kernel` for curves with no locked frame and no exact tie.
+
+    Returns None when the general path is needed. Same recurrence as :class:`_Curves`, but
+    component-major and in place, since this is the case that decides unroll's speed.
+    """
+    half = 0.5 * period
+    comps = np.ascontiguousarray(np.moveaxis(x, -1, 0))  # (3, T, N)
+    a, b, c = comps
+    wrapped_mid = np.abs(b - period * np.rint(b / period))
+    if seq.proper:
+        near_lock = (wrapped_mid <= tol) | (wrapped_mid >= half - tol)
+    else:
+        near_lock = np.abs(wrapped_mid - 0.5 * half) <= tol
+    if near_lock.any():
+        return None
+    steps = comps[:, 1:] - comps[:, :-1]
+    same_turns = np.rint(steps / period)
+    wrapped = np.abs(steps - same_turns * period)
+    same = wrapped[0] + wrapped[1] + wrapped[2]
+    mid_cross = b[1:] + b[:-1]
+    if not seq.proper:
+        mid_cross -= half
+    mid_cross -= period * np.rint(mid_cross / period)
+    cross = np.abs(mid_cross)
+    cross += period
+    cross -= wrapped[0]
+    cross -= wrapped[2]
+    if np.any(cross == same):
+        return None
+    swap = cross < same
+
+    branch = np.empty(b.shape, dtype=np.int8)  # 1 = second branch
+    start_turns = np.zeros((3,) + b.shape[1:])
+    branch[0] = 0
+    if reference is not None:
+        _, use_second, turns = nearest_branch(x[0], reference, seq, period)
+        branch[0] = use_second
+        start_turns = np.ascontiguousarray(turns.T)
+    np.cumsum(swap, axis=0, dtype=np.int8, out=branch[1:])  # int8 wraps, parity survives
+    branch[1:] &= 1
+    branch[1:] ^= branch[0]
+
+    # Whole turns per frame: the nearest shift between consecutive chosen branch triplets.
+    # Outer angles of the second branch are a + half; its middle is half - b (Tait-Bryan)
+    # or -b (proper): z_b = b + branch * (mid_offset - 2 b).
+    change = branch[:-1] - branch[1:].astype(np.float64)  # branch[f-1] - branch[f]
+    turns = np.empty(comps.shape)
+    turns[:, 0] = start_turns
+    for col in (0, 2):
+        t = change * half
+        t -= steps[col]
+        t /= period
+        np.rint(t, out=turns[col, 1:])
+    mid_offset = 0.0 if seq.proper else half
+    mid_shift = branch * (mid_offset - 2.0 * b)
+    z_mid = b + mid_shift
+    t = z_mid[:-1] - z_mid[1:]
+    t /= period
+    np.rint(t, out=turns[1, 1:])
+    np.cumsum(turns, axis=1, out=turns)
+
+    out = x.copy()
+    offset = turns
+    offset *= period
+    offset[0] += branch * half
+    offset[2] += branch * half
+    offset[1] += mid_shift
+    for col in range(3):
+        np.add(x[..., col], offset[col], out=out[..., col], where=offset[col] != 0)
+    return out
+
+
 def _unroll_kernel(
     x: np.ndarray, reference: np.ndarray | None, seq, degrees: bool, lock_tol: float
 ) -> np.ndarray:
@@ -237,6 +316,10 @@ def _unroll_kernel(
     period = period_of(degrees)
     tol = np.rad2deg(lock_tol) if degrees else lock_tol
     count, series = x.shape[:2]
+    if count > 1:
+        fast = _unroll_off_lock(x, reference, seq, period, tol)
+        if fast is not None:
+            return fast
     curves = _Curves(x, seq, period, tol)
     locked = curves.locked
 

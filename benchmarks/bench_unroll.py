@@ -1,0 +1,101 @@
+"""Speed of continuous Euler curves from quaternions, side by side with scipy in one run.
+
+Run: ``make bench`` or ``python benchmarks/bench_unroll.py [--sizes 10000 100000 1000000]``.
+
+Every method gets the same quaternions: a smooth random motion (a random walk of the rotation
+vector), so the naive conversions are full of wraps and flips. For each size it prints ns per
+rotation (best of several repeats) and the ratio to scipy's plain ``as_euler``:
+
+- scipy ``Rotation.from_quat(q).as_euler(seq)``: canonical angles, discontinuous;
+- scipy plus ``np.unwrap``: continuous per channel, but 180-degree flips remain;
+- a per-frame Python loop calling ``closest_euler`` with the previous frame (what a user
+  writes today; timed on the first 10,000 frames and reported per rotation);
+- eulerfilter ``unroll(quat_to_euler(q, seq), seq)``: continuous, no flips.
+
+It also reports eulerfilter's peak memory (tracemalloc, which sees NumPy's buffers) relative
+to the size of the input array.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import tracemalloc
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from eulerfilter import closest_euler, quat_to_euler, unroll
+
+LOOP_FRAMES = 10_000
+
+
+def smooth_motion(count: int, seed: int = 0) -> np.ndarray:
+    """Scalar-last quaternions of a random walk of the rotation vector (0.05 rad per step)."""
+    rng = np.random.default_rng(seed)
+    rotvec = np.cumsum(rng.normal(0.0, 0.05, (count, 3)), axis=0)
+    return Rotation.from_rotvec(rotvec).as_quat()
+
+
+def best_time(function, repeats: int) -> float:
+    """Shortest wall time of ``repeats`` calls, in seconds."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def python_loop(quat: np.ndarray, seq: str) -> np.ndarray:
+    """The per-frame loop a user writes without a vectorised unroll."""
+    canonical = Rotation.from_quat(quat).as_euler(seq)
+    out = canonical.copy()
+    for frame in range(1, len(out)):
+        out[frame] = closest_euler(canonical[frame], seq, reference=out[frame - 1])
+    return out
+
+
+def peak_memory_ratio(quat: np.ndarray, seq: str) -> float:
+    """Peak traced memory of the eulerfilter pipeline over the input's size."""
+    tracemalloc.start()
+    unroll(quat_to_euler(quat, seq), seq)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return peak / quat.nbytes
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[10_000, 100_000, 1_000_000])
+    parser.add_argument("--seq", default="xyz")
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    seq = args.seq
+
+    print(f"sequence {seq!r}; ns per rotation, best of {args.repeats}; ratio = time / scipy")
+    print()
+    print("| rotations | scipy as_euler | scipy + np.unwrap | Python loop + closest_euler "
+          "| eulerfilter unroll(quat_to_euler) | eulerfilter / scipy | peak memory / input |")
+    print("|---:|---:|---:|---:|---:|---:|---:|")
+    for count in args.sizes:
+        quat = smooth_motion(count)
+        scipy_time = best_time(lambda q=quat: Rotation.from_quat(q).as_euler(seq), args.repeats)
+        unwrap_time = best_time(
+            lambda q=quat: np.unwrap(Rotation.from_quat(q).as_euler(seq), axis=0), args.repeats
+        )
+        loop_quat = quat[:LOOP_FRAMES]
+        loop_time = best_time(lambda q=loop_quat: python_loop(q, seq), 1) * count / len(loop_quat)
+        ours_time = best_time(lambda q=quat: unroll(quat_to_euler(q, seq), seq), args.repeats)
+        memory = peak_memory_ratio(quat, seq)
+        per = 1e9 / count
+        print(
+            f"| {count:,} | {scipy_time * per:.0f} ns | {unwrap_time * per:.0f} ns "
+            f"({unwrap_time / scipy_time:.2f}x) | {loop_time * per:,.0f} ns "
+            f"({loop_time / scipy_time:.0f}x) | {ours_time * per:.0f} ns "
+            f"| {ours_time / scipy_time:.2f}x | {memory:.1f}x |"
+        )
+
+
+if __name__ == "__main__":
+    main()
