@@ -234,6 +234,14 @@ def test_unknown_extension_exit_2(tmp_path, capsys, inp, out):
     assert "unknown table format" in capsys.readouterr().err
 
 
+def test_missing_input_with_existing_output(tmp_path, capsys):
+    (tmp_path / "out.csv").write_text("keep")
+    code, err = run_convert(tmp_path, capsys, None, *QUAT, name="nope.csv")
+    assert code == 1
+    assert "nope.csv: No such file or directory" in err
+    assert (tmp_path / "out.csv").read_text() == "keep"
+
+
 def test_refuses_to_overwrite_input(tmp_path, capsys):
     path = tmp_path / "in.csv"
     path.write_text("qx,qy,qz,qw\n0,0,0,1\n")

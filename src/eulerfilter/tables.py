@@ -433,8 +433,25 @@ def atomic_output(path: str | os.PathLike, mode: str = "w", **kwargs):
         encoding = None if "b" in mode else kwargs.pop("encoding", "utf-8")
         with os.fdopen(fd, mode, encoding=encoding, **kwargs) as file:
             yield file
+            file.flush()
+            os.fsync(file.fileno())  # the data is on disk before the name points to it
         os.replace(temp, target)
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(temp)
         raise
+
+
+def describe_error(exc: Exception) -> str:
+    """One line for an error message: an OSError as ``file: reason``, anything else as is.
+
+    Examples
+    --------
+    >>> describe_error(FileNotFoundError(2, "No such file or directory", "a.csv"))
+    'a.csv: No such file or directory'
+    >>> describe_error(TableError("a.csv: line 3: bad"))
+    'a.csv: line 3: bad'
+    """
+    if isinstance(exc, OSError) and exc.filename is not None:
+        return f"{exc.filename}: {exc.strerror or exc}"
+    return str(exc)

@@ -30,6 +30,7 @@ import numpy as np
 from .. import euler_to_quat, quat_to_euler, unflip_quat, unroll
 from .. import tables
 from .._seq import parse_seq
+from .fix import usage_error
 
 PROG = "eulerfilter convert"
 
@@ -198,11 +199,6 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(run=run)
 
 
-def _usage_error(message: str) -> int:
-    print(f"{PROG}: error: {message}", file=sys.stderr)
-    return 2
-
-
 def run(args) -> int:
     """Convert one table; return the exit code (0, 1 processing failure, 2 usage error)."""
     source, target = args.source, args.target
@@ -210,21 +206,22 @@ def run(args) -> int:
         tables.table_format(args.input)
         tables.table_format(args.output)
     except ValueError as exc:
-        return _usage_error(str(exc))
+        return usage_error("convert", str(exc))
     if args.degrees and "euler" not in (source.kind, target.kind):
-        return _usage_error(
-            "--degrees applies to Euler angles, but neither --from nor --to is euler"
+        return usage_error(
+            "convert", "--degrees applies to Euler angles, but neither --from nor --to is euler"
         )
     requested = None
     if args.columns is not None:
         requested = [name.strip() for name in args.columns.split(",")]
         if len(requested) != source.count:
-            return _usage_error(
+            return usage_error(
+                "convert",
                 f"--columns: expected {source.count} columns for --from {source}, "
                 f"got {len(requested)} ({args.columns})"
             )
-    if os.path.exists(args.output) and os.path.samefile(args.input, args.output):
-        return _usage_error(f"OUT is the same file as IN ({args.input}); name a new file")
+    if _same_file(args.input, args.output):
+        return usage_error("convert", f"OUT is the same file as IN ({args.input}); name another")
     try:
         table = tables.read_table(args.input)
         indices = tables.select_columns(table, source.count, source.order.lower(), requested)
@@ -239,8 +236,7 @@ def run(args) -> int:
         line_ending = "\n" if table.lines is None else tables.csv_line_ending(args.input)
         tables.write_table(output, args.output, line_ending=line_ending)
     except (OSError, ValueError) as exc:
-        detail = _describe(exc)
-        print(f"{PROG}: error: {detail}", file=sys.stderr)
+        print(f"{PROG}: error: {tables.describe_error(exc)}", file=sys.stderr)
         return 1
     unit = " (degrees)" if args.degrees else ""
     print(f"{args.input} -> {args.output}: {table.n_frames} frames, {source} -> {target}{unit}")
@@ -252,11 +248,14 @@ def _check_nonzero(table: tables.Table, quat: np.ndarray) -> None:
     zero = ~quat.any(axis=1)
     if zero.any():
         frame = int(np.argmax(zero))
-        raise tables.TableError(f"{table.where(frame)}: expected a quaternion with norm > 0, got 0")
+        raise tables.TableError(
+            f"{table.where(frame)}: expected a quaternion with norm > 0, got 0"
+        )
 
 
-def _describe(exc: Exception) -> str:
-    """One-line message for an error: OSErrors as ``file: reason``, others as they are."""
-    if isinstance(exc, OSError) and exc.filename is not None:
-        return f"{exc.filename}: {exc.strerror or exc}"
-    return str(exc)
+def _same_file(first: str, second: str) -> bool:
+    """True if both names exist and are one file (links included)."""
+    try:
+        return os.path.samefile(first, second)
+    except OSError:
+        return False

@@ -21,6 +21,7 @@ from .. import demo_motion
 from ..bvh import format_bvh, parse_bvh, read_bvh, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ..bvh.report import check_text, fix_table
+from ..tables import describe_error
 from .check import check_file
 from .fix import fix_file
 
@@ -64,7 +65,7 @@ def run(args) -> int:
         os.makedirs(out, exist_ok=True)
         write_bvh(parse_bvh(text, source=naive_path), naive_path)
     except OSError as exc:
-        return _error(f"{exc.filename or out}: {exc.strerror or exc}")
+        return _error(describe_error(exc))
     seconds = demo_motion.FRAMES * demo_motion.FRAME_TIME
     orders = ", ".join(f"{j.name} {j.seq}" for j in demo_motion.SKELETON)
     print(
@@ -106,5 +107,5 @@ def _draw(result, png_path: str) -> int:
     except plot.MissingMatplotlibError as exc:
         return _error(f"{exc}; demo.png was not drawn")
     except OSError as exc:
-        return _error(f"{exc.filename or png_path}: {exc.strerror or exc}")
+        return _error(describe_error(exc))
     return 0

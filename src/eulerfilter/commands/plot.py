@@ -20,6 +20,9 @@ import re
 import sys
 from pathlib import Path
 
+from ..tables import describe_error
+from .fix import usage_error
+
 PROG = "eulerfilter plot"
 
 
@@ -56,40 +59,40 @@ def default_output(input_path: str, joint: str) -> str:
     return f"{Path(input_path).stem}-{safe}.png"
 
 
-def _error(message: str, code: int) -> int:
+def _error(message: str) -> int:
     print(f"{PROG}: error: {message}", file=sys.stderr)
-    return code
+    return 1
 
 
 def run(args) -> int:
     """Draw the picture; return the exit code (0, 1 processing failure, 2 usage error)."""
     output = args.output or default_output(args.input, args.joint)
     if Path(output).suffix.lower() != ".png":
-        return _error(f"-o: expected a file name ending in .png, got {output!r}", 2)
-    from .. import plot  # numpy-only until here; matplotlib itself loads in plot_joints
+        return usage_error("plot", f"-o: expected a file name ending in .png, got {output!r}")
+    from .. import plot  # matplotlib itself is imported by load_matplotlib, on demand
 
     try:
         plot.load_matplotlib()
     except plot.MissingMatplotlibError as exc:
-        return _error(str(exc), 1)
+        return _error(str(exc))
     from ..bvh import BvhError, read_bvh, repair
 
     try:
         motion = read_bvh(args.input)
         joint = motion.joint(args.joint)
     except (OSError, BvhError) as exc:
-        return _error(_describe(exc), 1)
+        return _error(describe_error(exc))
     except KeyError as exc:
-        return _error(f"{args.input}: {exc.args[0]}", 1)
+        return _error(f"{args.input}: {exc.args[0]}")
     if not joint.rotation_columns:
-        return _error(f"{args.input}: joint {joint.name!r} has no rotation channels", 1)
+        return _error(f"{args.input}: joint {joint.name!r} has no rotation channels")
     result = repair(motion)
     curves = joint_curves(result, joint.index)
     title = f"{os.path.basename(args.input)}: joint {joint.name}, before and after eulerfilter"
     try:
         plot.plot_joints([curves], output, title=title, before_title="as in the file")
     except OSError as exc:
-        return _error(_describe(exc), 1)
+        return _error(describe_error(exc))
     changed = int(curves.changed.sum())
     locked = int(curves.near_lock.sum())
     print(
@@ -137,9 +140,3 @@ def joint_curves(result, index: int):
         near_lock=near_lock,
     )
 
-
-def _describe(exc: Exception) -> str:
-    """One-line message: OSErrors as ``file: reason``; BvhErrors already name file and line."""
-    if isinstance(exc, OSError) and exc.filename is not None:
-        return f"{exc.filename}: {exc.strerror or exc}"
-    return str(exc)
