@@ -234,6 +234,30 @@ def _lock_run_steps(curves: _Curves) -> tuple[np.ndarray, np.ndarray]:
     return turns, offset
 
 
+def _locked_runs(locked: np.ndarray, sign: np.ndarray):
+    """Maximal runs of locked frames with one lock sign, ordered by (series, start frame).
+
+    Returns ``starts`` (R, 2) as (frame, series) pairs, the last frame of each run (R,), and
+    each run's ordinal within its series (R,).
+    """
+    run_start = locked.copy()
+    run_start[1:] &= ~locked[:-1] | (sign[1:] != sign[:-1])
+    continues = np.zeros(locked.shape, dtype=bool)
+    continues[1:] = locked[1:] & ~run_start[1:]
+    run_end = locked.copy()
+    run_end[:-1] &= ~continues[1:]
+
+    def by_series(pairs: np.ndarray) -> np.ndarray:
+        return pairs[np.lexsort((pairs[:, 0], pairs[:, 1]))]
+
+    starts = by_series(np.argwhere(run_start))
+    ends = by_series(np.argwhere(run_end))
+    new_series = np.r_[True, starts[1:, 1] != starts[:-1, 1]]
+    index = np.arange(len(starts))
+    ordinal = index - np.maximum.accumulate(np.where(new_series, index, 0))
+    return starts, ends[:, 0], ordinal
+
+
 def _unroll_off_lock(
     x: np.ndarray, reference: np.ndarray | None, seq, period: float, tol: float
 ) -> np.ndarray | None:
@@ -343,23 +367,7 @@ def _unroll_kernel(
     z_second, turns_second = curves.trajectory(np.ones((count, series), dtype=bool))
     run_turns, run_offset = _lock_run_steps(curves)
     sign = curves.sign
-    previous_sign = np.roll(sign, 1, axis=0)
-    run_start = locked.copy()
-    run_start[1:] &= ~locked[:-1] | (sign[1:] != previous_sign[1:])
-    starts = np.argwhere(run_start)
-    starts = starts[np.lexsort((starts[:, 0], starts[:, 1]))]
-    ordinal = np.zeros(len(starts), dtype=np.int64)
-    if len(starts):
-        new_series = np.r_[True, starts[1:, 1] != starts[:-1, 1]]
-        first_of_series = np.maximum.accumulate(np.where(new_series, np.arange(len(starts)), 0))
-        ordinal = np.arange(len(starts)) - first_of_series
-    run_end_frame = np.empty(len(starts), dtype=np.int64)
-    continues = np.zeros(locked.shape, dtype=bool)
-    continues[1:] = locked[1:] & ~run_start[1:]
-    # A run ends where the next frame does not continue it.
-    ends = np.argwhere(locked & ~np.r_[continues[1:], np.zeros((1, series), dtype=bool)])
-    ends = ends[np.lexsort((ends[:, 0], ends[:, 1]))]
-    run_end_frame[:] = ends[:, 0]
+    starts, run_end_frame, ordinal = _locked_runs(locked, sign)
 
     entry = np.empty((len(starts), 3))
     last_output = np.empty((series, 3))
@@ -387,7 +395,7 @@ def _unroll_kernel(
                               turns_first[frame, n] - turns_first[s, n])
         return apply_turns(z, start_turns[s, n] + cumulative, period)
 
-    for level in range(int(ordinal.max()) + 1 if len(ordinal) else 0):
+    for level in range(int(ordinal.max()) + 1):
         run = np.flatnonzero(ordinal == level)
         f0, n = starts[run, 0], starts[run, 1]
         before = f0 - 1
