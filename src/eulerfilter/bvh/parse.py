@@ -145,7 +145,8 @@ class _Header:
         self.index = 0
 
     def error(self, message: str, line: int | None = None) -> BvhError:
-        return BvhError(message, path=self.source, line=self.line if line is None else line)
+        line = self.line if line is None else line
+        return BvhError(message, path=self.source, line=max(line, 1))
 
     def next_line(self) -> str | None:
         """The next line as text (without its line ending), or None at the end of the data."""
