@@ -80,7 +80,7 @@ SKELETON: tuple[DemoJoint, ...] = (
 
 
 def true_angles(frames: int = FRAMES) -> np.ndarray:
-    """The smooth motion of every joint, shape (frames, joints, 3), degrees in ``seq`` order.
+    """Return the smooth true motion, shape (frames, joints, 3), degrees in ``seq`` order.
 
     Examples
     --------
@@ -98,7 +98,7 @@ def true_angles(frames: int = FRAMES) -> np.ndarray:
 
 
 def naive_angles(frames: int = FRAMES) -> np.ndarray:
-    """The same motion converted frame by frame without reference: full of wraps and flips.
+    """Convert the motion frame by frame without reference: full of wraps and flips.
 
     Each joint's rotation goes to a quaternion and back with ``quat_to_euler(q, seq,
     degrees=True)``: the canonical triplet, first and third angle in [-180, 180], middle in
@@ -124,7 +124,7 @@ def naive_angles(frames: int = FRAMES) -> np.ndarray:
 
 
 def root_positions(frames: int = FRAMES) -> np.ndarray:
-    """The root walks 2 m along z, bobbing a little: shape (frames, 3), centimetres.
+    """Return the root's path, walking 2 m along z, bobbing: shape (frames, 3), centimetres.
 
     Examples
     --------
@@ -132,11 +132,12 @@ def root_positions(frames: int = FRAMES) -> np.ndarray:
     array([  0., 95., 200.])
     """
     t = np.linspace(0.0, 1.0, frames)
-    return np.column_stack([np.zeros(frames), 95 + 3 * np.sin(2 * np.pi * 4 * t) ** 2, 200 * t])
+    bob = 3 * np.sin(8 * np.pi * t) ** 2
+    return np.column_stack([np.zeros(frames), 95 + bob, 200 * t])
 
 
 def demo_values(frames: int = FRAMES) -> np.ndarray:
-    """The BVH frame table of the naive motion, shape (frames, channels).
+    """Return the BVH frame table of the naive motion, shape (frames, channels).
 
     Channels are those of :data:`SKELETON` in file order: root positions, then each joint's
     rotations; angles from :func:`naive_angles`.

@@ -64,7 +64,7 @@ class JointCurves:
         return (np.asarray(self.before) != np.asarray(self.after)).any(axis=1)
 
     def curve_labels(self) -> tuple[str, ...]:
-        """The legend labels: :attr:`labels` or the axis letter and its place in the order.
+        """Return the legend labels: :attr:`labels`, or each axis letter and its place.
 
         Examples
         --------
@@ -94,7 +94,7 @@ def load_matplotlib():
 
 
 def frame_runs(mask) -> list[tuple[int, int]]:
-    """Runs of consecutive True frames as ``(first, last)`` pairs.
+    """Find the runs of consecutive True frames, as ``(first, last)`` pairs.
 
     Examples
     --------
@@ -105,7 +105,7 @@ def frame_runs(mask) -> list[tuple[int, int]]:
     edges = np.diff(np.concatenate([[False], mask, [False]]).astype(np.int8))
     starts = np.flatnonzero(edges == 1)
     ends = np.flatnonzero(edges == -1) - 1
-    return [(int(s), int(e)) for s, e in zip(starts, ends)]
+    return [(int(s), int(e)) for s, e in zip(starts, ends, strict=True)]
 
 
 def _mark_frames(ax, mask, color, height, label) -> None:
@@ -183,7 +183,7 @@ def plot_joints(joints, path, *, title: str, before_title: str = "before",
     figure = Figure(figsize=(13, 1.0 + 3.3 * len(joints)), dpi=100, layout="constrained")
     FigureCanvasAgg(figure)
     axes = figure.subplots(len(joints), 2, squeeze=False)
-    for row, curves in zip(axes, joints):
+    for row, curves in zip(axes, joints, strict=True):
         n_changed = int(curves.changed.sum())
         frames = len(curves.after)
         heading = f"{curves.name} ({curves.order})"
@@ -191,8 +191,8 @@ def plot_joints(joints, path, *, title: str, before_title: str = "before",
         _draw_panel(row[1], curves, np.asarray(curves.after),
                     f"{heading}: {after_title} ({n_changed} of {frames} frames changed)")
         # One legend per row: the curves, then the markings, each once.
-        entries = dict(zip(*reversed(row[1].get_legend_handles_labels())))
-        for label, handle in zip(*reversed(row[0].get_legend_handles_labels())):
+        entries = dict(zip(*reversed(row[1].get_legend_handles_labels()), strict=True))
+        for label, handle in zip(*reversed(row[0].get_legend_handles_labels()), strict=True):
             entries.setdefault(label, handle)
         order = [*curves.curve_labels(), "changed frames", "near gimbal lock"]
         labels = [label for label in order if label in entries]

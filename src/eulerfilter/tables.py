@@ -103,7 +103,7 @@ def table_format(path: str | os.PathLike) -> str:
 
 
 def read_table(path: str | os.PathLike) -> Table:
-    """Read a CSV (with a header row) or NPY (2-D, frames x columns) table.
+    r"""Read a CSV (with a header row) or NPY (2-D, frames x columns) table.
 
     Parameters
     ----------
@@ -130,7 +130,7 @@ def read_table(path: str | os.PathLike) -> Table:
     >>> import os, tempfile
     >>> path = os.path.join(tempfile.mkdtemp(), "q.csv")
     >>> with open(path, "w") as f:
-    ...     _ = f.write("time,qx,qy,qz,qw\\n0.0,0,0,0,1\\n")
+    ...     _ = f.write("time,qx,qy,qz,qw\n0.0,0,0,0,1\n")
     >>> table = read_table(path)
     >>> table.names, table.columns[0], table.lines
     (['time', 'qx', 'qy', 'qz', 'qw'], ['0.0'], [2])
@@ -340,7 +340,7 @@ def replace_columns(
     first = min(indices)
     names_out: list[str] = []
     columns_out: list = []
-    for i, (name, column) in enumerate(zip(table.names, table.columns)):
+    for i, (name, column) in enumerate(zip(table.names, table.columns, strict=True)):
         if i == first:
             names_out.extend(names)
             columns_out.extend(values[:, k] for k in range(values.shape[1]))
@@ -351,7 +351,7 @@ def replace_columns(
 
 
 def write_table(table: Table, path: str | os.PathLike, *, line_ending: str = "\n") -> None:
-    """Write a table atomically as CSV or NPY, chosen by the extension of ``path``.
+    r"""Write a table atomically as CSV or NPY, chosen by the extension of ``path``.
 
     Float columns are written with the shortest text that reads back to the same float64
     (``repr``); text columns as they were read. An NPY output needs every column numeric.
@@ -362,7 +362,7 @@ def write_table(table: Table, path: str | os.PathLike, *, line_ending: str = "\n
     >>> path = os.path.join(tempfile.mkdtemp(), "out.csv")
     >>> write_table(Table(["t", "x"], [["0.0"], np.array([0.1])], "in.csv"), path)
     >>> Path(path).read_text()
-    't,x\\n0.0,0.1\\n'
+    't,x\n0.0,0.1\n'
     """
     if table_format(path) == "npy":
         columns = [
@@ -377,7 +377,7 @@ def write_table(table: Table, path: str | os.PathLike, *, line_ending: str = "\n
     with atomic_output(path, "w", newline="") as file:
         writer = csv.writer(file, lineterminator=line_ending)
         writer.writerow(table.names)
-        writer.writerows(zip(*text))
+        writer.writerows(zip(*text, strict=True))
 
 
 def csv_line_ending(path: str | os.PathLike) -> str:
@@ -398,7 +398,7 @@ def csv_line_ending(path: str | os.PathLike) -> str:
 
 
 def _new_file_mode(target: Path) -> int:
-    """The permissions a plain ``open(target, "w")`` would leave: kept if it exists, else umask."""
+    """Return the mode ``open(target, "w")`` would give: the old file's, else per umask."""
     try:
         return target.stat().st_mode & 0o7777
     except OSError:

@@ -27,8 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import euler_to_quat, quat_to_euler, unflip_quat, unroll
-from .. import tables
+from .. import euler_to_quat, quat_to_euler, tables, unflip_quat, unroll
 from .._seq import parse_seq
 from .fix import usage_error
 
@@ -254,7 +253,7 @@ def _check_nonzero(table: tables.Table, quat: np.ndarray) -> None:
 
 
 def _same_file(first: str, second: str) -> bool:
-    """True if both names exist and are one file (links included)."""
+    """Tell whether both names exist and are one file (links included)."""
     try:
         return os.path.samefile(first, second)
     except OSError:

@@ -103,7 +103,7 @@ def run(args) -> int:
 
 
 def joint_curves(result, index: int):
-    """The :class:`~eulerfilter.plot.JointCurves` of joint ``index`` of a repair result.
+    r"""Collect the :class:`~eulerfilter.plot.JointCurves` of one joint of a repair result.
 
     Parameters
     ----------
@@ -115,9 +115,9 @@ def joint_curves(result, index: int):
     Examples
     --------
     >>> from eulerfilter.bvh import parse_bvh, repair
-    >>> motion = parse_bvh("HIERARCHY\\nROOT Hips\\n{\\n OFFSET 0 0 0\\n"
-    ...                    " CHANNELS 3 Zrotation Xrotation Yrotation\\n}\\n"
-    ...                    "MOTION\\nFrames: 2\\nFrame Time: 0.01\\n170 0 0\\n-170 0 0\\n")
+    >>> motion = parse_bvh("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
+    ...                    " CHANNELS 3 Zrotation Xrotation Yrotation\n}\n"
+    ...                    "MOTION\nFrames: 2\nFrame Time: 0.01\n170 0 0\n-170 0 0\n")
     >>> curves = joint_curves(repair(motion), 0)
     >>> curves.order, curves.labels, curves.after[:, 0]
     ('ZXY', ('Zrotation', 'Xrotation', 'Yrotation'), array([170., 190.]))
