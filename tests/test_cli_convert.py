@@ -201,6 +201,13 @@ def test_missing_input_exit_1(tmp_path, capsys):
     assert "nope.csv: No such file or directory" in err
 
 
+def test_text_in_default_columns_hints_at_columns(tmp_path, capsys):
+    code, err = run_convert(tmp_path, capsys, "qx,qy,qz,qw,note\n0,0,0,1,a\n", *QUAT)
+    assert code == 1
+    assert "line 2: column 'note': expected a number, got 'a'" in err
+    assert "(the rotation columns default to the last 4; name them with --columns)" in err
+
+
 def test_unknown_column_exit_1(tmp_path, capsys):
     code, err = run_convert(tmp_path, capsys, "a,b,c,d\n0,0,0,1\n", *QUAT, "--columns", "a,b,c,w")
     assert code == 1

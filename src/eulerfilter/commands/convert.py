@@ -171,7 +171,8 @@ def add_parser(subparsers) -> None:
             "continuous Euler curves in any sequence (no 360-degree sawtooth, no 180-degree "
             "flip) or to sign-continuous quaternions. Other columns are passed through. The "
             "rotation columns are the last 3 (Euler) or 4 (quaternion) columns unless --columns "
-            "names them."
+            "names them; headers that name axes or components (qw, rx, rot_z, Yrotation...) "
+            "must agree with the declared order."
         ),
         epilog="example: eulerfilter convert poses.csv curves.csv --from quat --to euler:ZXY "
         "--degrees",
@@ -224,7 +225,7 @@ def run(args) -> int:
     try:
         table = tables.read_table(args.input)
         indices = tables.select_columns(table, source.count, source.order.lower(), requested)
-        values = np.column_stack([tables.parse_numbers(table, i) for i in indices])
+        values = _rotation_values(table, indices, defaulted=requested is None)
         if source.kind == "quat":
             _check_nonzero(table, values)
         result = convert_rotations(values, source, target, degrees=args.degrees)
@@ -240,6 +241,19 @@ def run(args) -> int:
     unit = " (degrees)" if args.degrees else ""
     print(f"{args.input} -> {args.output}: {table.n_frames} frames, {source} -> {target}{unit}")
     return 0
+
+
+def _rotation_values(table: tables.Table, indices: list[int], *, defaulted: bool) -> np.ndarray:
+    """Parse the rotation columns; when they were chosen by default, say how to choose."""
+    try:
+        return np.column_stack([tables.parse_numbers(table, i) for i in indices])
+    except tables.TableError as exc:
+        if not defaulted:
+            raise
+        raise tables.TableError(
+            f"{exc} (the rotation columns default to the last {len(indices)}; "
+            "name them with --columns)"
+        ) from None
 
 
 def _check_nonzero(table: tables.Table, quat: np.ndarray) -> None:
