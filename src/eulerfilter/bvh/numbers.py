@@ -67,3 +67,37 @@ def format_like(value: float, token: bytes, extra: int = 0) -> bytes:
     if sign == b"+" and not text.startswith("-"):
         text = "+" + text
     return text.encode()
+
+
+def format_tokens(values, tokens, extra) -> list[bytes]:
+    """:func:`format_like` for many values at once, with a fast path for plain decimals.
+
+    Parameters
+    ----------
+    values : sequence of float
+    tokens : sequence of bytes
+        The tokens being replaced, one per value.
+    extra : sequence of int
+        Extra decimals per value.
+
+    Examples
+    --------
+    >>> format_tokens([180.5, 360.0, -0.5], [b"-179.50", b"0", b"-.5"], [0, 0, 0])
+    [b'180.50', b'360', b'-.5']
+    """
+    out = []
+    for value, token, more in zip(values, tokens, extra):
+        dot = token.find(b".")
+        # Plain: optional '-', digits, optionally '.' and at least one decimal; no exponent.
+        plain = (
+            token[0] != 43  # '+'
+            and b"e" not in token
+            and b"E" not in token
+            and (dot < 0 or (dot > (token[0] == 45) and dot < len(token) - 1))
+        )
+        if plain and more <= MAX_EXTRA_DECIMALS:
+            decimals = (len(token) - dot - 1 if dot >= 0 else 0) + more
+            out.append(b"%.*f" % (decimals, value))
+        else:
+            out.append(format_like(value, token, more))
+    return out

@@ -32,9 +32,7 @@ _BOM = b"\xef\xbb\xbf"
 _COUNT = re.compile(r"[0-9]+\Z")
 
 # Bytes that may appear in the frame table: digits, sign, dot, exponent and ASCII whitespace.
-_ALLOWED = np.zeros(256, dtype=bool)
-_ALLOWED[np.frombuffer(b"0123456789+-.eE \t\r\n\x0b\x0c", dtype=np.uint8)] = True
-
+_ALLOWED_BYTES = b"0123456789+-.eE \t\r\n\x0b\x0c"
 
 def read_bvh(path) -> Motion:
     """Read a BVH file.
@@ -344,15 +342,15 @@ def _parse_frames(
     if body[starts[-1] :].strip() == b"":
         starts, ends = starts[:-1], ends[:-1]  # text after the last newline is not a line
     if len(starts) == frames:
-        values = _fast_table(body, buffer, frames, channels)
+        values = _fast_table(body, frames, channels)
         if values is not None:
             return values, np.stack([starts, ends], axis=1) + start, first_line + np.arange(frames)
     return _slow_table(body, starts, ends, start, first_line, channels, frames, source)
 
 
-def _fast_table(body: bytes, buffer: np.ndarray, frames: int, channels: int) -> np.ndarray | None:
+def _fast_table(body: bytes, frames: int, channels: int) -> np.ndarray | None:
     """numpy's C reader for one frame per line; None whenever the line pass must decide."""
-    if frames == 0 or not _ALLOWED[buffer].all():
+    if frames == 0 or body.translate(None, _ALLOWED_BYTES):
         return None
     try:
         values = np.loadtxt(io.BytesIO(body), dtype=np.float64, comments=None, ndmin=2)

@@ -12,7 +12,6 @@ a change.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,7 +20,7 @@ from ..conversions import euler_to_quat
 from ..unroll import unroll, unwrap_angles
 from .channels import padded_seq
 from .model import Motion
-from .numbers import MAX_EXTRA_DECIMALS, format_like
+from .numbers import MAX_EXTRA_DECIMALS, format_tokens
 
 #: Largest rotation change (degrees) a rewritten joint-frame may show against the input.
 ROTATION_TOL_DEG = 1e-6
@@ -30,8 +29,10 @@ REAL_JUMP_DEG = 30.0
 #: Default distance (degrees) of the middle angle from gimbal lock that counts as near lock.
 LOCK_MARGIN_DEG = 10.0
 
-_TOKEN = re.compile(rb"\S+")
 _TURN_TOL = 1e-6  # degrees: a difference this close to whole turns is a wrap, not a flip
+_FIXED_STEP_DEG = 60.0  # below this per-channel step (and off lock) a curve is already unrolled
+_LOCK_GUARD_DEG = 1e-6  # wider than unroll's lock_tol (1e-9 rad = 5.7e-8 degrees)
+_HALF_TURN_SAFE = 179.0  # unwrap_angles leaves every step of at most half a turn as it is
 
 
 @dataclass(frozen=True)
@@ -161,6 +162,10 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
             target[:, columns] = unroll(values[:, columns], seq, axis=0, degrees=True)
         partial = [c for j in motion.joints if j.seq is None for c in j.rotation_columns]
         if partial:
+            # unwrap_angles only moves a curve with a step over half a turn.
+            steps = np.abs(np.diff(values[:, partial], axis=0)).max(axis=0)
+            partial = [c for c, step in zip(partial, steps) if step > _HALF_TURN_SAFE]
+        if partial:
             target[:, partial] = unwrap_angles(values[:, partial], axis=0, degrees=True)
     fixed, changed, data, spans = _render(motion, target)
     fixed.flags.writeable = False
@@ -188,34 +193,28 @@ def _positive(value, name: str) -> float:
 
 
 def _three_channel_groups(motion: Motion) -> dict[str, np.ndarray]:
-    """Rotation columns, shape (joints, 3), of the three-channel joints sharing each seq."""
-    groups: dict[str, list[tuple[int, ...]]] = {}
-    for joint in motion.joints:
-        if joint.seq is not None:
-            groups.setdefault(joint.seq, []).append(joint.rotation_columns)
-    return {seq: np.array(columns, dtype=np.intp) for seq, columns in groups.items()}
+    """Rotation columns, shape (joints, 3), of the three-channel joints sharing each seq.
 
-
-def joint_quats(motion: Motion, values: np.ndarray, frames=slice(None)) -> np.ndarray:
-    """Quaternions, shape (frames, joints, 4), of every joint's rotation channels.
-
-    Joints without rotation channels get the identity; joints with one or two get their
-    partial product (missing angles 0, see :func:`padded_seq`).
+    A joint whose curve is already a fixed point of ``unroll`` is left out (unroll would
+    return it bit-identical): every channel step is under ``_FIXED_STEP_DEG`` and no middle
+    angle is near lock. Then any other triplet of the same rotation is farther from the
+    previous frame: the other branch moves both outer angles by 180 (at least
+    ``2 * (180 - 60) = 240`` more than the step's ``3 * 60 = 180``), a whole turn adds at
+    least ``360 - 60``, and away from lock there is no continuum.
     """
-    rows = values[frames]
-    quats = np.zeros((rows.shape[0], len(motion.joints), 4))
-    quats[..., 3] = 1.0
-    groups: dict[str, list] = {}
-    for joint in motion.joints:
-        if joint.rotation_columns:
-            groups.setdefault(padded_seq(joint.channels), []).append(joint)
-    for seq, joints in groups.items():
-        angles = np.zeros((rows.shape[0], len(joints), 3))
-        for slot, joint in enumerate(joints):
-            count = len(joint.rotation_columns)
-            angles[:, slot, :count] = rows[:, joint.rotation_columns]
-        quats[:, [j.index for j in joints]] = euler_to_quat(angles, seq, degrees=True)
-    return quats
+    joints = [j for j in motion.joints if j.seq is not None]
+    if not joints or motion.frame_count < 2:
+        return {}
+    columns = np.array([j.rotation_columns for j in joints], dtype=np.intp)
+    angles = motion.values[:, columns]  # (frames, joints, 3)
+    big_step = np.abs(np.diff(angles, axis=0)).max(axis=(0, 2)) >= _FIXED_STEP_DEG
+    offset = np.mod(angles[:, :, 1] - 90.0, 180.0)
+    near_lock = (np.minimum(offset, 180.0 - offset) <= _LOCK_GUARD_DEG).any(axis=0)
+    groups: dict[str, list[tuple[int, ...]]] = {}
+    for joint, active in zip(joints, big_step | near_lock):
+        if active:
+            groups.setdefault(joint.seq, []).append(joint.rotation_columns)
+    return {seq: np.array(cols, dtype=np.intp) for seq, cols in groups.items()}
 
 
 def rotation_distance(p: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -229,9 +228,9 @@ def rotation_distance(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     --------
     >>> import numpy as np
     >>> half = np.deg2rad(60.0) / 2
-    >>> float(rotation_distance(np.array([0, 0, 0, 1.0]),
-    ...                         np.array([np.sin(half), 0, 0, -np.cos(half)])))
-    60.0...
+    >>> round(float(rotation_distance(np.array([0, 0, 0, 1.0]),
+    ...                               np.array([np.sin(half), 0, 0, -np.cos(half)]))), 9)
+    60.0
     """
     sign = np.where(np.einsum("...i,...i->...", p, q) < 0, -1.0, 1.0)[..., None]
     q = q * sign
@@ -249,21 +248,23 @@ def _render(motion: Motion, target: np.ndarray):
     if frames.size == 0:
         return fixed, np.zeros(values.shape, dtype=bool), motion.data, spans
     data = motion.data
-    # Token spans only of the lines that change.
-    line_tokens = {}
-    for frame in np.unique(frames).tolist():
-        start, end = spans[frame]
-        line_tokens[frame] = [m.span() for m in _TOKEN.finditer(data, start, end)]
-    originals = [data[slice(*line_tokens[f][c])] for f, c in zip(frames.tolist(), columns.tolist())]
+    token_starts, token_ends = _token_spans(motion, int(frames.min()), int(frames.max()))
+    first = int(frames.min()) * motion.channel_count
+    where = frames * motion.channel_count + columns - first
+    starts, ends = token_starts[where].tolist(), token_ends[where].tolist()
+    originals = [data[s:e] for s, e in zip(starts, ends)]
     wanted = target[frames, columns].tolist()
     extra = np.zeros(frames.size, dtype=np.intp)
     texts = list(originals)
     owner = _column_owner(motion)
     pending = np.arange(frames.size)
     while pending.size:
-        for i in pending.tolist():
-            texts[i] = format_like(wanted[i], originals[i], int(extra[i]))
-            fixed[frames[i], columns[i]] = float(texts[i])
+        chosen = pending.tolist()
+        written = format_tokens([wanted[i] for i in chosen], [originals[i] for i in chosen],
+                                extra[pending].tolist())
+        for i, text in zip(chosen, written):
+            texts[i] = text
+        fixed[frames[pending], columns[pending]] = np.array(written, dtype="S").astype(float)
         bad = _drifted(motion, values, fixed, frames[pending], owner[columns[pending]])
         # Every changed value of a drifted joint-frame gets one more decimal.
         retry = np.isin(frames * len(motion.joints) + owner[columns], bad)
@@ -273,7 +274,29 @@ def _render(motion: Motion, target: np.ndarray):
     fixed[frames[same], columns[same]] = values[frames[same], columns[same]]
     changed = np.zeros(values.shape, dtype=bool)
     changed[frames[~same], columns[~same]] = True
-    return fixed, changed, *_splice(data, spans, line_tokens, frames, columns, texts, same)
+    return fixed, changed, *_splice(data, spans, frames, starts, ends, texts, same)
+
+
+_SPACE = np.zeros(256, dtype=bool)
+_SPACE[np.frombuffer(b" \t\r\n\x0b\x0c", dtype=np.uint8)] = True
+
+
+def _token_spans(motion: Motion, first: int, last: int) -> tuple[np.ndarray, np.ndarray]:
+    """Byte offsets of every token in frames ``first..last``, in frame-major order.
+
+    The parser guarantees exactly ``channel_count`` tokens per frame line and nothing else
+    between them, so token ``c`` of frame ``f`` is item ``(f - first) * channel_count + c``.
+    """
+    begin, end = int(motion.frame_spans[first, 0]), int(motion.frame_spans[last, 1])
+    space = _SPACE[np.frombuffer(motion.data, dtype=np.uint8, count=end - begin, offset=begin)]
+    # Positions where space and text alternate; they come in (start, end) pairs once the
+    # region is padded with space on both sides.
+    edges = np.flatnonzero(space[1:] != space[:-1]) + 1
+    if not space[0]:
+        edges = np.concatenate([[0], edges])
+    if not space[-1]:
+        edges = np.concatenate([edges, [space.size]])
+    return edges[0::2] + begin, edges[1::2] + begin
 
 
 def _column_owner(motion: Motion) -> np.ndarray:
@@ -305,31 +328,23 @@ def _drifted(motion, values, fixed, frames, joints) -> np.ndarray:
     return np.concatenate(bad) if bad else np.zeros(0, dtype=np.intp)
 
 
-def _splice(data, spans, line_tokens, frames, columns, texts, same):
+def _splice(data, spans, frames, starts, ends, texts, same):
     """New file bytes with the changed tokens replaced, and the new frame spans."""
-    replacements: dict[int, dict[int, bytes]] = {}
-    for frame, column, text, keep in zip(frames.tolist(), columns.tolist(), texts, same):
-        if not keep:
-            replacements.setdefault(frame, {})[column] = text
-    if not replacements:
+    keep = np.asarray(same, dtype=bool)
+    if keep.all():
         return data, spans
+    order = np.argsort(np.asarray(starts)[~keep], kind="stable")
+    chosen = np.flatnonzero(~keep)[order].tolist()
     pieces = []
-    previous = 0
+    cursor = 0
+    for i in chosen:
+        pieces.append(data[cursor : starts[i]])
+        pieces.append(texts[i])
+        cursor = ends[i]
+    pieces.append(data[cursor:])
     growth = np.zeros(len(spans), dtype=np.int64)
-    for frame in sorted(replacements):
-        tokens = line_tokens[frame]
-        line_start, line_end = (int(x) for x in spans[frame])
-        pieces.append(data[previous:line_start])
-        cursor = line_start
-        for column, text in sorted(replacements[frame].items()):
-            start, end = tokens[column]
-            pieces.append(data[cursor:start])
-            pieces.append(text)
-            growth[frame] += len(text) - (end - start)
-            cursor = end
-        pieces.append(data[cursor:line_end])
-        previous = line_end
-    pieces.append(data[previous:])
+    sizes = np.array([len(texts[i]) - (ends[i] - starts[i]) for i in chosen], dtype=np.int64)
+    np.add.at(growth, frames[chosen], sizes)
     total = np.cumsum(growth)
     new_spans = spans + np.stack([total - growth, total], axis=1)
     return b"".join(pieces), new_spans
@@ -343,6 +358,35 @@ def _near_lock(middle: np.ndarray, margin: float) -> np.ndarray:
 
 def _is_turns(delta: np.ndarray) -> np.ndarray:
     return np.abs(delta - 360.0 * np.round(delta / 360.0)) <= _TURN_TOL
+
+
+def _real_jumps(motion: Motion, threshold: float):
+    """``(joint, frame, degrees)`` for every one-frame rotation change above ``threshold``.
+
+    The rotation distance of a step is at most the sum of its channel steps (each factor of
+    ``R = R1 R2 R3`` moves by at most its angle change), so quaternions are only computed for
+    the few steps whose channels move more than ``threshold`` in total.
+    """
+    values = motion.values
+    steps = np.abs(np.diff(values, axis=0))
+    found = []
+    for joint in motion.joints:
+        if not joint.rotation_columns:
+            continue
+        total = steps[:, list(joint.rotation_columns)].sum(axis=1)
+        frames = np.flatnonzero(total > threshold * (1 - 1e-12)) + 1
+        if frames.size == 0:
+            continue
+        seq = padded_seq(joint.channels)
+        count = len(joint.rotation_columns)
+        pairs = np.zeros((2, frames.size, 3))
+        pairs[0, :, :count] = values[np.ix_(frames - 1, joint.rotation_columns)]
+        pairs[1, :, :count] = values[np.ix_(frames, joint.rotation_columns)]
+        quats = euler_to_quat(pairs, seq, degrees=True)
+        distance = rotation_distance(quats[0], quats[1])
+        found += [(joint.index, int(f), float(d)) for f, d in zip(frames, distance)
+                  if d > threshold]
+    return found
 
 
 def _representation_state(before: np.ndarray, after: np.ndarray) -> np.ndarray:
@@ -372,29 +416,32 @@ def _representation_state(before: np.ndarray, after: np.ndarray) -> np.ndarray:
 def _reports(motion, fixed, changed, threshold, lock_margin) -> tuple[JointReport, ...]:
     values = motion.values
     frame_count = motion.frame_count
+    # Whole-table work first; the per-joint loop below only slices small results.
+    real_by_joint: dict[int, tuple] = {}
+    worst_before = worst_after = np.zeros(motion.channel_count)
     if frame_count >= 2:
-        quats = joint_quats(motion, values)
-        steps = rotation_distance(quats[:-1], quats[1:])  # (frames - 1, joints)
-        before = np.abs(np.diff(values, axis=0))
-        after = np.abs(np.diff(fixed, axis=0))
+        for joint_index, frame, degrees in _real_jumps(motion, threshold):
+            real_by_joint.setdefault(joint_index, []).append((frame, degrees))
+        worst_before = np.abs(np.diff(values, axis=0)).max(axis=0)
+        worst_after = np.abs(np.diff(fixed, axis=0)).max(axis=0)
+    locked = {}
+    three = [j for j in motion.joints if j.seq is not None]
+    if three and frame_count:
+        middles = _near_lock(values[:, [j.rotation_columns[1] for j in three]], lock_margin)
+        locked = {j.index: middles[:, slot] for slot, j in enumerate(three)}
+    changed_columns = changed.any(axis=0)
     reports = []
     for joint in motion.joints:
         rc = list(joint.rotation_columns)
-        rows = np.flatnonzero(changed[:, rc].any(axis=1)) if rc else np.zeros(0, dtype=np.intp)
+        rows = np.zeros(0, dtype=np.intp)
         wraps = np.ones(0, dtype=bool)
-        if rows.size:
+        repaired = np.zeros(0, dtype=np.intp)
+        if rc and changed_columns[rc].any():
+            rows = np.flatnonzero(changed[:, rc].any(axis=1))
             wraps = _is_turns(fixed[np.ix_(rows, rc)] - values[np.ix_(rows, rc)]).all(axis=1)
-        if rc and frame_count >= 2:
-            jumps = np.flatnonzero(steps[:, joint.index] > threshold)
-            real = tuple((int(f) + 1, float(steps[f, joint.index])) for f in jumps)
             state = _representation_state(values[:, rc], fixed[:, rc])
             repaired = np.flatnonzero((state[1:] != state[:-1]).any(axis=1)) + 1
-            worst = (float(before[:, rc].max()), float(after[:, rc].max()))
-        else:
-            real, repaired, worst = (), np.zeros(0, dtype=int), (0.0, 0.0)
-        near = ()
-        if joint.seq is not None:
-            near = tuple(np.flatnonzero(_near_lock(values[:, rc[1]], lock_margin)).tolist())
+        near = np.flatnonzero(locked[joint.index]) if joint.index in locked else rows[:0]
         reports.append(
             JointReport(
                 name=joint.name,
@@ -402,11 +449,12 @@ def _reports(motion, fixed, changed, threshold, lock_margin) -> tuple[JointRepor
                 wrap_frames=tuple(rows[wraps].tolist()),
                 flip_frames=tuple(rows[~wraps].tolist()),
                 repaired_steps=tuple(repaired.tolist()),
-                changed_channels=int(changed[:, rc].any(axis=0).sum()) if rc else 0,
-                real_jumps=real,
-                near_lock_frames=near,
-                worst_step_before=worst[0],
-                worst_step_after=worst[1],
+                changed_channels=int(changed_columns[rc].sum()) if rc else 0,
+                real_jumps=tuple(real_by_joint.get(joint.index, ())),
+                near_lock_frames=tuple(near.tolist()),
+                worst_step_before=float(worst_before[rc].max()) if rc else 0.0,
+                worst_step_after=float(worst_after[rc].max()) if rc else 0.0,
             )
         )
     return tuple(reports)
+
