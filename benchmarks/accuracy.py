@@ -1,0 +1,72 @@
+"""Worst rotation error of Euler results, ours vs scipy's ``as_euler``, per distance from lock.
+
+For each distance d in 0, 1e-15, 1e-12, 1e-9, 1e-6 (radians) and for random rotations, over all
+24 sequences, both locks and both signs of the offset, N random outer angles: the rotation of
+``(a, lock +- d, c)`` goes through ``quat_to_euler``, ``matrix_to_euler``,
+``quat_to_euler(degrees=True)`` and scipy's ``Rotation.as_euler``; the table shows the largest
+angle of ``R_in.T @ R_out`` (radians), measured with matrices built by hand from the angles.
+
+Run: ``python benchmarks/accuracy.py [N]``.
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from strategies import ALL_SEQS, lock_values, matrix_from_euler, matrix_from_quat  # noqa: E402
+from strategies import rotation_error  # noqa: E402
+
+import eulerfilter as ef  # noqa: E402
+
+DISTANCES = [0.0, 1e-15, 1e-12, 1e-9, 1e-6, None]  # None: random rotations
+
+
+def worst_errors(n: int, distance: float | None, rng: np.random.Generator) -> dict[str, float]:
+    worst = {"quat_to_euler": 0.0, "matrix_to_euler": 0.0, "quat_to_euler deg": 0.0,
+             "scipy as_euler": 0.0}
+    for seq in ALL_SEQS:
+        for lock in lock_values(seq):
+            for side in (1.0, -1.0):
+                angles = rng.uniform(-np.pi, np.pi, (n, 3))
+                if distance is not None:
+                    angles[:, 1] = lock + side * distance
+                rot = Rotation.from_euler(seq, angles)
+                quat = rot.as_quat()
+                target = matrix_from_quat(quat)
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", UserWarning)  # scipy's gimbal-lock warning
+                    theirs = rot.as_euler(seq)
+                results = {
+                    "quat_to_euler": (ef.quat_to_euler(quat, seq), False),
+                    "matrix_to_euler": (ef.matrix_to_euler(target, seq), False),
+                    "quat_to_euler deg": (ef.quat_to_euler(quat, seq, degrees=True), True),
+                    "scipy as_euler": (theirs, False),
+                }
+                for name, (out, degrees) in results.items():
+                    err = rotation_error(matrix_from_euler(out, seq, degrees), target).max()
+                    worst[name] = max(worst[name], float(err))
+    return worst
+
+
+def main() -> None:
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 2000
+    rng = np.random.default_rng(7)
+    header = ["distance from lock", "quat_to_euler", "matrix_to_euler", "quat_to_euler deg",
+              "scipy as_euler"]
+    print(f"worst rotation error (rad), 24 sequences x 2 locks x 2 signs x {n} rotations")
+    print("| " + " | ".join(header) + " |")
+    print("|" + "---|" * len(header))
+    for distance in DISTANCES:
+        worst = worst_errors(n, distance, rng)
+        label = "random" if distance is None else f"{distance:g}"
+        print("| " + " | ".join([label] + [f"{worst[h]:.1e}" for h in header[1:]]) + " |")
+
+
+if __name__ == "__main__":
+    main()
