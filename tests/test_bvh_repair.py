@@ -367,3 +367,39 @@ def test_repair_rejects_bad_thresholds(bad):
     motion = parse_bvh(format_bvh([JointSpec("A", None, (0, 0, 0), ("Zrotation",))], [[0]], 1))
     with pytest.raises((TypeError, ValueError), match="threshold"):
         repair(motion, threshold=bad)
+
+
+@pytest.mark.parametrize("name", FLAWED)
+def test_joints_left_out_of_the_batch_are_fixed_points_of_unroll(repaired, name):
+    """The speed-up that skips smooth joints must not change what unroll would decide."""
+    from eulerfilter import unroll
+    from eulerfilter.bvh.repair import _three_channel_groups
+
+    motion, result, _ = repaired(name)
+    batched = {tuple(c) for cols in _three_channel_groups(motion).values() for c in cols}
+    skipped = [j for j in motion.joints if j.seq and tuple(j.rotation_columns) not in batched]
+    assert skipped and batched
+    for joint in skipped:
+        angles = motion.values[:, list(joint.rotation_columns)]
+        np.testing.assert_array_equal(unroll(angles, joint.seq, degrees=True), angles)
+
+
+@pytest.mark.parametrize(
+    ("previous", "token", "expected"),
+    [
+        ("170", "-175.00", "185.00"),
+        ("170", "-175", "185"),
+        ("170", "-175.", "185."),
+        ("-170", "+170.0", "-190.0"),
+        ("-.5", "+359.5", "-0.5"),
+        ("350", ".5", "360.5"),
+        ("170", "-1.75e+02", "1.85e+02"),
+        ("170", "-1.75E+02", "1.85E+02"),
+    ],
+)
+def test_rewritten_tokens_keep_their_own_style(previous, token, expected):
+    text = ("HIERARCHY\nROOT A\n{\n\tOFFSET 0 0 0\n\tCHANNELS 1 Zrotation\n}\n"
+            f"MOTION\nFrames: 2\nFrame Time: 0.1\n{previous}\n {token} \n")
+    result = repair(parse_bvh(text))
+    assert result.data.decode() == text.replace(f" {token} ", f" {expected} ")
+    assert result.joints[0].wrap_frames == (1,)
