@@ -100,7 +100,7 @@ def test_only_changed_rotation_values_differ_in_the_bytes(repaired, name):
     assert gaps_out == gaps_in  # every space, tab and line ending is where it was
     changed = result.changed.ravel()
     assert changed.any()
-    differs = np.array([a != b for a, b in zip(tokens_in, tokens_out)])
+    differs = np.array([a != b for a, b in zip(tokens_in, tokens_out, strict=True)])
     np.testing.assert_array_equal(differs, changed)
     rotation = np.zeros(motion.channel_count, dtype=bool)
     for joint in motion.joints:
@@ -255,7 +255,7 @@ def test_mixed_orders_in_one_file_each_use_their_own_seq(rng):
                  for i, o in enumerate(orders) if i]
     text = format_bvh(skeleton, np.hstack([corrupt(c, rng) for c in curves]), 0.01)
     result = repair(parse_bvh(text))
-    for joint, curve in zip(result.motion.joints, curves):
+    for joint, curve in zip(result.motion.joints, curves, strict=True):
         np.testing.assert_allclose(result.motion.values[:, list(joint.rotation_columns)],
                                    curve, atol=2e-6)
     assert [j.seq for j in result.motion.joints] == orders

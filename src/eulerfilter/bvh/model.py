@@ -55,7 +55,8 @@ class Joint:
     @property
     def position_columns(self) -> tuple[int, ...]:
         """Columns of the position channels, in channel order."""
-        return tuple(c for c, n in zip(self.columns, self.channels) if n.endswith("position"))
+        pairs = zip(self.columns, self.channels, strict=True)
+        return tuple(column for column, name in pairs if name.endswith("position"))
 
 
 @dataclass(frozen=True, eq=False)

@@ -86,7 +86,7 @@ def format_tokens(values, tokens, extra) -> list[bytes]:
     [b'180.50', b'360', b'-.5']
     """
     out = []
-    for value, token, more in zip(values, tokens, extra):
+    for value, token, more in zip(values, tokens, extra, strict=True):
         dot = token.find(b".")
         # Plain: optional '-', digits, optionally '.' and at least one decimal; no exponent.
         plain = (

@@ -263,7 +263,9 @@ class _Header:
         channels = channels or ()
         columns = columns or ()
         rotation_columns = tuple(
-            column for column, channel in zip(columns, channels) if channel.endswith("rotation")
+            column
+            for column, channel in zip(columns, channels, strict=True)
+            if channel.endswith("rotation")
         )
         self.joints[index] = Joint(
             name=name,
@@ -349,7 +351,7 @@ def _parse_frames(
 
 
 def _fast_table(body: bytes, frames: int, channels: int) -> np.ndarray | None:
-    """numpy's C reader for one frame per line; None whenever the line pass must decide."""
+    """Parse with numpy's C reader (one frame per line); None if the line pass must decide."""
     if frames == 0 or body.translate(None, _ALLOWED_BYTES):
         return None
     try:
@@ -364,7 +366,7 @@ def _fast_table(body: bytes, frames: int, channels: int) -> np.ndarray | None:
 def _slow_table(body, starts, ends, offset, first_line, channels, frames, source):
     """The reference grammar: one frame per non-blank line, ``channels`` numbers each."""
     rows, spans, lines = [], [], []
-    for index, (begin, end) in enumerate(zip(starts.tolist(), ends.tolist())):
+    for index, (begin, end) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True)):
         line = first_line + index
         tokens = body[begin:end].split()
         if not tokens:
@@ -390,7 +392,7 @@ def _slow_table(body, starts, ends, offset, first_line, channels, frames, source
                 )
         row = [float(token) for token in tokens]
         if not all(math.isfinite(value) for value in row):
-            bad = next(t for t, v in zip(tokens, row) if not math.isfinite(v))
+            bad = next(t for t, v in zip(tokens, row, strict=True) if not math.isfinite(v))
             raise BvhError(
                 f"expected a finite number, got {bad.decode()!r} (frame {len(rows)})",
                 path=source,

@@ -164,7 +164,7 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
         if partial:
             # unwrap_angles only moves a curve with a step over half a turn.
             steps = np.abs(np.diff(values[:, partial], axis=0)).max(axis=0)
-            partial = [c for c, step in zip(partial, steps) if step > _HALF_TURN_SAFE]
+            partial = [c for c, step in zip(partial, steps, strict=True) if step > _HALF_TURN_SAFE]
         if partial:
             target[:, partial] = unwrap_angles(values[:, partial], axis=0, degrees=True)
     fixed, changed, data, spans = _render(motion, target)
@@ -211,7 +211,7 @@ def _three_channel_groups(motion: Motion) -> dict[str, np.ndarray]:
     offset = np.mod(angles[:, :, 1] - 90.0, 180.0)
     near_lock = (np.minimum(offset, 180.0 - offset) <= _LOCK_GUARD_DEG).any(axis=0)
     groups: dict[str, list[tuple[int, ...]]] = {}
-    for joint, active in zip(joints, big_step | near_lock):
+    for joint, active in zip(joints, big_step | near_lock, strict=True):
         if active:
             groups.setdefault(joint.seq, []).append(joint.rotation_columns)
     return {seq: np.array(cols, dtype=np.intp) for seq, cols in groups.items()}
@@ -252,7 +252,7 @@ def _render(motion: Motion, target: np.ndarray):
     first = int(frames.min()) * motion.channel_count
     where = frames * motion.channel_count + columns - first
     starts, ends = token_starts[where].tolist(), token_ends[where].tolist()
-    originals = [data[s:e] for s, e in zip(starts, ends)]
+    originals = [data[s:e] for s, e in zip(starts, ends, strict=True)]
     wanted = target[frames, columns].tolist()
     extra = np.zeros(frames.size, dtype=np.intp)
     texts = list(originals)
@@ -262,7 +262,7 @@ def _render(motion: Motion, target: np.ndarray):
         chosen = pending.tolist()
         written = format_tokens([wanted[i] for i in chosen], [originals[i] for i in chosen],
                                 extra[pending].tolist())
-        for i, text in zip(chosen, written):
+        for i, text in zip(chosen, written, strict=True):
             texts[i] = text
         fixed[frames[pending], columns[pending]] = np.array(written, dtype="S").astype(float)
         bad = _drifted(motion, values, fixed, frames[pending], owner[columns[pending]])
@@ -270,7 +270,7 @@ def _render(motion: Motion, target: np.ndarray):
         retry = np.isin(frames * len(motion.joints) + owner[columns], bad)
         extra[retry] += 1
         pending = np.flatnonzero(retry & (extra <= MAX_EXTRA_DECIMALS + 1))
-    same = np.array([new == old for new, old in zip(texts, originals)], dtype=bool)
+    same = np.array([new == old for new, old in zip(texts, originals, strict=True)], dtype=bool)
     fixed[frames[same], columns[same]] = values[frames[same], columns[same]]
     changed = np.zeros(values.shape, dtype=bool)
     changed[frames[~same], columns[~same]] = True
@@ -384,7 +384,7 @@ def _real_jumps(motion: Motion, threshold: float):
         pairs[1, :, :count] = values[np.ix_(frames, joint.rotation_columns)]
         quats = euler_to_quat(pairs, seq, degrees=True)
         distance = rotation_distance(quats[0], quats[1])
-        found += [(joint.index, int(f), float(d)) for f, d in zip(frames, distance)
+        found += [(joint.index, int(f), float(d)) for f, d in zip(frames, distance, strict=True)
                   if d > threshold]
     return found
 

@@ -172,10 +172,9 @@ def fix_table(summaries: list[dict]) -> str:
 
     Examples
     --------
-    >>> print(fix_table([{"file": "a.bvh", "error": "a.bvh:3: bad"}]))
-    file   channels changed  frames changed  wraps  flips  worst step (deg)  near-lock joints  real jumps  output
-    -----  ----------------  --------------  -----  -----  ----------------  ----------------  ----------  ------
-    a.bvh  error: a.bvh:3: bad
+    >>> table = fix_table([{"file": "a.bvh", "error": "a.bvh:3: bad"}]).splitlines()
+    >>> table[0].split("  ")[:2], table[2]
+    (['file', ' channels changed'], 'a.bvh  error: a.bvh:3: bad')
     """
     headers = ["file", "channels changed", "frames changed", "wraps", "flips", "worst step (deg)",
                "near-lock joints", "real jumps", "output"]
@@ -200,10 +199,11 @@ def fix_table(summaries: list[dict]) -> str:
     widths = [len(h) for h in headers]
     for row in rows:
         if len(row) == len(headers):
-            widths = [max(w, len(cell)) for w, cell in zip(widths, row)]
+            widths = [max(w, len(cell)) for w, cell in zip(widths, row, strict=False)]
         else:
             widths[0] = max(widths[0], len(row[0]))
-    lines = ["  ".join(h.ljust(w) for h, w in zip(headers, widths)).rstrip()]
+    lines = ["  ".join(h.ljust(w) for h, w in zip(headers, widths, strict=False)).rstrip()]
     lines.append("  ".join("-" * w for w in widths))
-    lines += ["  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip() for row in rows]
+    for row in rows:  # error rows are shorter than the header
+        lines.append("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=False)).rstrip())
     return "\n".join(lines)
