@@ -143,7 +143,7 @@ def check_matrix(value: object) -> np.ndarray:
     error = np.abs(gram - np.eye(3)).max(axis=(-2, -1))
     bad = error > ORTHONORMAL_TOL
     if bad.any():
-        got = float(error.max())
+        got = float(error[tuple(np.argwhere(bad)[0])]) if bad.ndim else float(error)
         raise ValueError(
             f"matrix: expected an orthonormal matrix (|R.T @ R - I| <= {ORTHONORMAL_TOL:g}), "
             f"got a deviation of {got:.3g}{_first_bad_index(bad) if bad.ndim else ''}"

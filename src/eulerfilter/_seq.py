@@ -72,6 +72,13 @@ class Sequence:
 
 @lru_cache(maxsize=64)
 def _parse(seq: str) -> Sequence:
+    if len(seq) == 4 and seq[0] in "sr" and all(ch in "xyz" for ch in seq[1:]):
+        # transforms3d writes the frame as a prefix: 's' static (extrinsic), 'r' rotating.
+        equivalent = seq[1:] if seq[0] == "s" else seq[1:].upper()
+        raise ValueError(
+            f"seq: expected 3 axis letters, got {seq!r}, a transforms3d name; here it is "
+            f"{equivalent!r} (lowercase = extrinsic, uppercase = intrinsic)"
+        )
     if len(seq) != 3:
         raise ValueError(
             f"seq: expected 3 axis letters such as 'xyz' or 'ZXZ', got {seq!r} "

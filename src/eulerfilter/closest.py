@@ -54,13 +54,15 @@ def lock_sign_and_mask(
         ``s`` such that only ``a + s*c`` is fixed at that lock (meaningful where locked).
     """
     half = 0.5 * period
-    wrapped = np.mod(middle, period)
+    # Wrap to [-half, half] with round (not mod): exact for small angles, so b = +tol and
+    # b = -tol are the same distance from the lock at 0.
+    wrapped = middle - period * np.rint(middle / period)
     if seq.proper:
-        lower = np.minimum(wrapped, period - wrapped)  # distance to b = 0
-        upper = np.abs(wrapped - half)  # distance to b = pi
+        lower = np.abs(wrapped)  # distance to b = 0
+        upper = half - np.abs(wrapped)  # distance to b = pi
     else:
         upper = np.abs(wrapped - 0.5 * half)  # distance to b = +pi/2
-        lower = np.abs(wrapped - 1.5 * half)  # distance to b = -pi/2
+        lower = np.abs(wrapped + 0.5 * half)  # distance to b = -pi/2
     is_upper = upper <= tol
     locked = is_upper | (lower <= tol)
     sign = np.where(is_upper, seq.lock_sign(True), seq.lock_sign(False))

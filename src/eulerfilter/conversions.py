@@ -176,7 +176,7 @@ def _quat_to_euler_kernel(quat: np.ndarray, seq: Sequence) -> np.ndarray:
     if not seq.proper:
         middle -= 0.5 * np.pi
         if e == 1:
-            third = np.subtract(0.0, third, out=third)  # not -third: a zero stays +0.0
+            third = 0.0 - third  # not -third: a zero third angle stays +0.0
     order = (2, 1, 0) if seq.extrinsic else (0, 1, 2)
     angles[..., order[0]] = first
     angles[..., 1] = middle
