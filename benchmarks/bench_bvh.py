@@ -47,7 +47,7 @@ def bvhio_read_write(source: Path, target: Path) -> None:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3, help="runs per side (best counts)")
+    parser.add_argument("--repeat", type=int, default=5, help="runs per side (best counts)")
     parser.add_argument("--data", type=Path, default=DATA, help="folder of .bvh files")
     args = parser.parse_args(argv)
     files = sorted(args.data.glob("*.bvh"))

@@ -403,3 +403,12 @@ def test_rewritten_tokens_keep_their_own_style(previous, token, expected):
     result = repair(parse_bvh(text))
     assert result.data.decode() == text.replace(f" {token} ", f" {expected} ")
     assert result.joints[0].wrap_frames == (1,)
+
+
+def test_near_lock_follows_the_kind_of_sequence():
+    from eulerfilter.bvh.repair import _lock_distance
+
+    np.testing.assert_allclose(_lock_distance(np.array([89.0, -92.0, 270.5, 0.0]), False),
+                               [1.0, 2.0, 0.5, 90.0])
+    np.testing.assert_allclose(_lock_distance(np.array([1.0, 179.0, -3.0, 90.0]), True),
+                               [1.0, 1.0, 3.0, 90.0])

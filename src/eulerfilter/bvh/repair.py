@@ -56,7 +56,8 @@ class JointReport:
         ``(frame, degrees)`` where the rotation itself moves more than the threshold from the
         previous frame (marker swap, spliced T-pose). Reported, never changed.
     near_lock_frames : tuple of int
-        Frames whose middle angle is within the lock margin of +-90 degrees.
+        Frames whose middle angle is within the lock margin of gimbal lock (+-90 degrees;
+        0 or 180 for a proper Euler order, which the parser never produces).
     worst_step_before, worst_step_after : float
         Largest one-frame change of any rotation channel, degrees, before and after.
     """
@@ -208,8 +209,8 @@ def _three_channel_groups(motion: Motion) -> dict[str, np.ndarray]:
     columns = np.array([j.rotation_columns for j in joints], dtype=np.intp)
     angles = motion.values[:, columns]  # (frames, joints, 3)
     big_step = np.abs(np.diff(angles, axis=0)).max(axis=(0, 2)) >= _FIXED_STEP_DEG
-    offset = np.mod(angles[:, :, 1] - 90.0, 180.0)
-    near_lock = (np.minimum(offset, 180.0 - offset) <= _LOCK_GUARD_DEG).any(axis=0)
+    proper = np.array([j.seq[0] == j.seq[2] for j in joints])
+    near_lock = (_lock_distance(angles[:, :, 1], proper) <= _LOCK_GUARD_DEG).any(axis=0)
     groups: dict[str, list[tuple[int, ...]]] = {}
     for joint, active in zip(joints, big_step | near_lock, strict=True):
         if active:
@@ -277,10 +278,6 @@ def _render(motion: Motion, target: np.ndarray):
     return fixed, changed, *_splice(data, spans, frames, starts, ends, texts, same)
 
 
-_SPACE = np.zeros(256, dtype=bool)
-_SPACE[np.frombuffer(b" \t\r\n\x0b\x0c", dtype=np.uint8)] = True
-
-
 def _token_spans(motion: Motion, first: int, last: int) -> tuple[np.ndarray, np.ndarray]:
     """Byte offsets of every token in frames ``first..last``, in frame-major order.
 
@@ -288,7 +285,8 @@ def _token_spans(motion: Motion, first: int, last: int) -> tuple[np.ndarray, np.
     between them, so token ``c`` of frame ``f`` is item ``(f - first) * channel_count + c``.
     """
     begin, end = int(motion.frame_spans[first, 0]), int(motion.frame_spans[last, 1])
-    space = _SPACE[np.frombuffer(motion.data, dtype=np.uint8, count=end - begin, offset=begin)]
+    # Validated frame lines hold only number bytes (all >= b"+") and ASCII whitespace (<= b" ").
+    space = np.frombuffer(motion.data, dtype=np.uint8, count=end - begin, offset=begin) <= 32
     # Positions where space and text alternate; they come in (start, end) pairs once the
     # region is padded with space on both sides.
     edges = np.flatnonzero(space[1:] != space[:-1]) + 1
@@ -350,10 +348,10 @@ def _splice(data, spans, frames, starts, ends, texts, same):
     return b"".join(pieces), new_spans
 
 
-def _near_lock(middle: np.ndarray, margin: float) -> np.ndarray:
-    """Middle angles (degrees) within ``margin`` of +-90 (mod 360)."""
-    offset = np.mod(middle - 90.0, 180.0)
-    return np.minimum(offset, 180.0 - offset) <= margin
+def _lock_distance(middle: np.ndarray, proper) -> np.ndarray:
+    """Degrees from the middle angle to gimbal lock: +-90 (Tait-Bryan) or 0/180 (proper)."""
+    offset = np.mod(middle - np.where(proper, 0.0, 90.0), 180.0)
+    return np.minimum(offset, 180.0 - offset)
 
 
 def _is_turns(delta: np.ndarray) -> np.ndarray:
@@ -427,7 +425,9 @@ def _reports(motion, fixed, changed, threshold, lock_margin) -> tuple[JointRepor
     locked = {}
     three = [j for j in motion.joints if j.seq is not None]
     if three and frame_count:
-        middles = _near_lock(values[:, [j.rotation_columns[1] for j in three]], lock_margin)
+        proper = np.array([j.seq[0] == j.seq[2] for j in three])
+        middle = values[:, [j.rotation_columns[1] for j in three]]
+        middles = _lock_distance(middle, proper) <= lock_margin
         locked = {j.index: middles[:, slot] for slot, j in enumerate(three)}
     changed_columns = changed.any(axis=0)
     reports = []
