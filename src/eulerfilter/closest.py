@@ -41,6 +41,20 @@ def other_branch(angles: np.ndarray, seq: Sequence, half: float) -> np.ndarray:
     return np.stack([a + half, middle, c + half], axis=-1)
 
 
+def lock_distances(middle: np.ndarray, seq: Sequence, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """Distances of middle angles from the upper and the lower gimbal lock, modulo a turn.
+
+    Upper lock: ``+pi/2`` (Tait-Bryan) or ``pi`` (proper); lower: ``-pi/2`` or ``0``.
+    """
+    half = 0.5 * period
+    # Wrap to [-half, half] with round (not mod): exact for small angles, so b = +tol and
+    # b = -tol are the same distance from the lock at 0.
+    wrapped = middle - period * np.rint(middle / period)
+    if seq.proper:
+        return half - np.abs(wrapped), np.abs(wrapped)
+    return np.abs(wrapped - 0.5 * half), np.abs(wrapped + 0.5 * half)
+
+
 def lock_sign_and_mask(
     middle: np.ndarray, seq: Sequence, period: float, tol: float
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -53,16 +67,7 @@ def lock_sign_and_mask(
     sign : ndarray of int
         ``s`` such that only ``a + s*c`` is fixed at that lock (meaningful where locked).
     """
-    half = 0.5 * period
-    # Wrap to [-half, half] with round (not mod): exact for small angles, so b = +tol and
-    # b = -tol are the same distance from the lock at 0.
-    wrapped = middle - period * np.rint(middle / period)
-    if seq.proper:
-        lower = np.abs(wrapped)  # distance to b = 0
-        upper = half - np.abs(wrapped)  # distance to b = pi
-    else:
-        upper = np.abs(wrapped - 0.5 * half)  # distance to b = +pi/2
-        lower = np.abs(wrapped + 0.5 * half)  # distance to b = -pi/2
+    upper, lower = lock_distances(middle, seq, period)
     is_upper = upper <= tol
     locked = is_upper | (lower <= tol)
     sign = np.where(is_upper, seq.lock_sign(True), seq.lock_sign(False))

@@ -14,6 +14,7 @@ from ._seq import parse_seq
 from .closest import (
     apply_turns,
     closest_kernel,
+    lock_distances,
     lock_sign_and_mask,
     nearest_branch,
     other_branch,
@@ -268,13 +269,9 @@ def _unroll_off_lock(
     """
     half = 0.5 * period
     comps = np.ascontiguousarray(np.moveaxis(x, -1, 0))  # (3, T, N)
-    a, b, c = comps
-    wrapped_mid = np.abs(b - period * np.rint(b / period))
-    if seq.proper:
-        near_lock = (wrapped_mid <= tol) | (wrapped_mid >= half - tol)
-    else:
-        near_lock = np.abs(wrapped_mid - 0.5 * half) <= tol
-    if near_lock.any():
+    b = comps[1]
+    upper, lower = lock_distances(b, seq, period)
+    if (upper <= tol).any() or (lower <= tol).any():
         return None
     steps = comps[:, 1:] - comps[:, :-1]
     same_turns = np.rint(steps / period)
