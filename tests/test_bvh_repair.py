@@ -12,14 +12,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eulerfilter import closest_euler, euler_to_quat, quat_to_euler
+from eulerfilter import closest_euler, euler_to_quat, quat_to_euler, unroll
 from eulerfilter.bvh import JointSpec, bvh_bytes, format_bvh, parse_bvh, read_bvh, repair
 from eulerfilter.bvh.repair import ROTATION_TOL_DEG, rotation_distance
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "bvh"
 CLEAN = "cmu_crlf_02_01.bvh"
+# Only a real jump (the T-pose spliced onto frame 0): nothing to fix, the jump is reported.
+SPLICED = "cmu_cgspeed_01_01.bvh"
 FLAWED = [
-    "cmu_cgspeed_01_01.bvh",
     "cmu_crlf_05_06.bvh",
     "cmu_iclone_002_05.bvh",
     "cmu_iclone_005_06.bvh",
@@ -64,6 +65,29 @@ def test_clean_walk_comes_back_byte_identical_and_passes(repaired):
     assert all(not j.changed_frames and not j.real_jumps for j in result.joints)
 
 
+def test_spliced_t_pose_is_a_real_jump_not_a_flip(repaired):
+    # From the T-pose at frame 0, the other branch of LeftForeArm's frame 1 is nearer in L1;
+    # a plain filter would carry all 2751 later frames onto it. A real jump restarts it.
+    motion, result, _ = repaired(SPLICED)
+    assert result.data == (DATA / SPLICED).read_bytes()
+    assert not result.needs_fix
+    forearm = result.joints[motion.joint("LeftForeArm").index]
+    assert [frame for frame, _ in forearm.real_jumps] == [1]
+    columns = list(motion.joint("LeftForeArm").rotation_columns)
+    greedy = unroll(motion.values[:, columns], "ZYX", degrees=True)
+    assert np.abs(greedy[1:] - motion.values[1:, columns]).max() > 90
+
+
+def test_real_jump_frame_keeps_its_own_branch(repaired):
+    # LeftFoot in cmu_crlf_05_06 turns 135 degrees between frames 269 and 270 (source glitch).
+    motion, result, output = repaired("cmu_crlf_05_06.bvh")
+    joint = motion.joint("LeftFoot")
+    assert 270 in {frame for frame, _ in result.joints[joint.index].real_jumps}
+    columns = list(joint.rotation_columns)
+    turns = (output.values[270, columns] - motion.values[270, columns]) / 360.0
+    np.testing.assert_allclose(turns, np.round(turns), atol=1e-9)
+
+
 @pytest.mark.parametrize("name", FLAWED)
 def test_every_joint_frame_keeps_its_rotation(repaired, name):
     motion, result, output = repaired(name)
@@ -76,13 +100,17 @@ def test_every_joint_frame_keeps_its_rotation(repaired, name):
 @pytest.mark.parametrize("name", FLAWED)
 def test_no_step_is_left_that_an_equivalent_triplet_would_shorten(repaired, name):
     motion, result, output = repaired(name)
-    for joint in output.joints:
+    for joint, report in zip(output.joints, result.joints, strict=True):
         angles = output.values[:, list(joint.rotation_columns)]
         previous, current = angles[:-1], angles[1:]
         best = closest_euler(current, joint.seq, reference=previous, degrees=True)
         taken = np.abs(current - previous).sum(axis=1)
         shortest = np.abs(best - previous).sum(axis=1)
-        assert (taken <= shortest + 1e-4).all(), joint.name
+        # Across a real jump the frame keeps its own branch (whole turns only): exempt.
+        jumps = np.array([frame - 1 for frame, _ in report.real_jumps], dtype=int)
+        optimal = taken <= shortest + 1e-4
+        optimal[jumps] = True
+        assert optimal.all(), joint.name
     # ...whereas the input had such steps (otherwise the test above proves nothing).
     steps_in = max(
         (np.abs(np.diff(motion.values[:, list(j.rotation_columns)], axis=0)).max())
@@ -166,7 +194,7 @@ def test_real_jumps_stay_and_are_reported(repaired, name, joint_name, frames):
 # (file, joint, frames) of wraps and branch flips listed in the README: the steps repaired.
 REPAIRS = [
     ("cmu_crlf_05_06.bvh", "Hips", [231, 266, 310, 311, 312, 411], "wrap"),
-    ("cmu_crlf_05_06.bvh", "LeftFoot", [270, 273, 279, 301, 312], None),
+    ("cmu_crlf_05_06.bvh", "LeftFoot", [273, 279, 301, 312], None),  # 270: real jump
     ("cmu_iclone_002_05.bvh", "CC_Base_Hip", [328, 586, 679], None),
     ("cmu_iclone_005_06.bvh", "CC_Base_R_Hand", [110, 121, 176, 177, 252], None),
     ("cmu_iclone_005_07.bvh", "CC_Base_R_Hand", [205, 249, 250], None),
@@ -346,7 +374,7 @@ def test_quaternion_round_trip_curves_are_repaired_like_unroll(rng):
     angles = np.round(quat_to_euler(quats, "YXZ", degrees=True), 6)
     text = format_bvh([JointSpec("A", None, (0, 0, 0), ("Yrotation", "Xrotation", "Zrotation"))],
                       angles, 0.1)
-    result = repair(parse_bvh(text))
+    result = repair(parse_bvh(text), threshold=180.0)  # random poses: no step counts as a jump
     out = result.motion.values
     best = closest_euler(out[1:], "YXZ", reference=out[:-1], degrees=True)
     assert (np.abs(out[1:] - out[:-1]).sum(1) <= np.abs(best - out[:-1]).sum(1) + 1e-4).all()

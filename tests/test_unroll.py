@@ -356,3 +356,39 @@ class TestExactTie:
         out = unroll(naive, "xyz", degrees=True)
         np.testing.assert_allclose(out[1], expected1 + [0.0, 0.0, 0.0], atol=1e-12)
         np.testing.assert_array_equal(out[2], tie_frame)
+
+
+class TestJumpThreshold:
+    def make_spliced_pose(self):
+        # A T-pose spliced onto frame 0, then a smooth motion whose given branch is the
+        # canonical one; from the T-pose, the *other* branch of frame 1 is nearer in L1.
+        motion = np.stack([np.linspace(150, 170, 50), np.linspace(60, 70, 50),
+                           np.linspace(-150, -140, 50)], -1)
+        return np.vstack([[[0.0, 0.0, 0.0]], motion])
+
+    def test_without_threshold_the_jump_moves_the_branch(self):
+        curve = self.make_spliced_pose()
+        out = unroll(curve, "ZYX", degrees=True)
+        assert not np.allclose(out[1:], curve[1:])  # greedy: the rest changes branch
+
+    def test_real_jump_keeps_the_given_branch(self):
+        curve = self.make_spliced_pose()
+        out = unroll(curve, "ZYX", degrees=True, jump_threshold=30.0)
+        np.testing.assert_array_equal(out, curve)
+
+    def test_whole_turns_still_follow_across_a_jump(self):
+        curve = np.array([[0.0, 0.0, 700.0], [90.0, 0.0, 0.0], [91.0, 0.0, 1.0]])
+        out = unroll(curve, "xyz", degrees=True, jump_threshold=30.0)
+        np.testing.assert_allclose(out, [[0.0, 0.0, 700.0], [90.0, 0.0, 720.0],
+                                         [91.0, 0.0, 721.0]])
+
+    def test_small_changes_are_not_jumps(self, rng):
+        naive = quat_to_euler(Rotation.from_rotvec(
+            np.cumsum(rng.normal(0, 0.05, (200, 3)), axis=0)).as_quat(), "XYZ")
+        np.testing.assert_array_equal(unroll(naive, "XYZ", jump_threshold=0.5),
+                                      unroll(naive, "XYZ"))
+
+    @pytest.mark.parametrize("bad", [0.0, -1.0, np.nan, True])
+    def test_bad_threshold(self, bad):
+        with pytest.raises(ValueError, match=r"jump_threshold: expected a positive angle"):
+            unroll(np.zeros((3, 3)), "xyz", jump_threshold=bad)

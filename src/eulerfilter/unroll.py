@@ -20,6 +20,7 @@ from .closest import (
     other_branch,
     period_of,
 )
+from .conversions import _euler_to_quat_kernel
 
 
 def _cumulative_turns(values: np.ndarray, period: float) -> np.ndarray:
@@ -148,7 +149,7 @@ class _Curves:
     at the start of each off-lock segment) are filled in by :func:`_unroll_kernel`.
     """
 
-    def __init__(self, x: np.ndarray, seq, period: float, tol: float):
+    def __init__(self, x: np.ndarray, seq, period: float, tol: float, restart: np.ndarray | None):
         self.x = x
         self.seq = seq
         self.period = period
@@ -172,6 +173,8 @@ class _Curves:
         reset = np.zeros(self.locked.shape, dtype=bool)
         swap[1:] = cross < same
         reset[1:] = cross == same
+        if restart is not None:
+            reset |= restart  # a real jump keeps the frame's own branch
 
         # Off-lock segments start at frame 0 and after each run of locked frames.
         self.segment_start = ~self.locked
@@ -331,17 +334,27 @@ def _unroll_off_lock(
 
 
 def _unroll_kernel(
-    x: np.ndarray, reference: np.ndarray | None, seq, degrees: bool, lock_tol: float
+    x: np.ndarray,
+    reference: np.ndarray | None,
+    seq,
+    degrees: bool,
+    lock_tol: float,
+    restart: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Unroll (T, N, 3) curves along axis 0; ``reference`` is None or (N, 3)."""
+    """Unroll (T, N, 3) curves along axis 0; ``reference`` is None or (N, 3).
+
+    ``restart`` (T, N) marks frames that keep their own branch (whole turns only).
+    """
     period = period_of(degrees)
     tol = np.rad2deg(lock_tol) if degrees else lock_tol
     count, series = x.shape[:2]
-    if count > 1:
+    if restart is not None and not restart.any():
+        restart = None
+    if count > 1 and restart is None:
         fast = _unroll_off_lock(x, reference, seq, period, tol)
         if fast is not None:
             return fast
-    curves = _Curves(x, seq, period, tol)
+    curves = _Curves(x, seq, period, tol, restart)
     locked = curves.locked
 
     start_branch = np.zeros((count, series), dtype=bool)
@@ -420,6 +433,10 @@ def _unroll_kernel(
         if has_next.any():
             sn, nn = nxt[has_next], n[has_next]
             _, use_second, turns = nearest_branch(x[sn, nn], y1[has_next], seq, period)
+            if restart is not None:
+                own = restart[sn, nn]
+                use_second &= ~own
+                turns[own] = np.round((y1[has_next][own] - x[sn[own], nn[own]]) / period)
             start_branch[sn, nn] = use_second
             start_turns[sn, nn] = turns
 
@@ -443,7 +460,32 @@ def _unroll_kernel(
     return out
 
 
-def unroll(angles, seq, *, axis=0, reference=None, degrees=False, lock_tol=1e-9):
+def _real_jumps(moved: np.ndarray, seq, degrees: bool, threshold: float) -> np.ndarray:
+    """(T, N) mask of frames whose rotation moves more than ``threshold`` from the one before.
+
+    Only steps whose wrapped per-angle changes sum to more than the threshold can be real
+    jumps (the rotation moves at most that sum), so few quaternions are built.
+    """
+    period = period_of(degrees)
+    steps = np.abs(_wrap(moved[1:] - moved[:-1], period)).sum(axis=-1)
+    jump = np.zeros(moved.shape[:-1], dtype=bool)
+    frame, series = np.nonzero(steps > threshold)
+    if len(frame):
+        scale = np.pi / 180 if degrees else 1.0
+        before = _euler_to_quat_kernel(moved[frame, series] * scale, seq)
+        after = _euler_to_quat_kernel(moved[frame + 1, series] * scale, seq)
+        # Rotation angle between them from the chord of the unit quaternions (closer sign):
+        # |q1 - q2| = 2 sin(angle / 4), precise for small and large angles alike.
+        same_side = np.sum(before * after, axis=-1, keepdims=True) >= 0
+        chord = np.linalg.norm(np.where(same_side, before - after, before + after), axis=-1)
+        angle = 4.0 * np.arcsin(np.minimum(chord / 2.0, 1.0))
+        jump[frame + 1, series] = angle > threshold * scale
+    return jump
+
+
+def unroll(
+    angles, seq, *, axis=0, reference=None, degrees=False, lock_tol=1e-9, jump_threshold=None
+):
     """Make Euler-angle curves continuous: each frame the triplet closest to the one before.
 
     Frame 0 stays as given (or moves to the triplet closest to ``reference``); every later
@@ -470,6 +512,13 @@ def unroll(angles, seq, *, axis=0, reference=None, degrees=False, lock_tol=1e-9)
         Angles are in degrees (shifts of 360); otherwise radians.
     lock_tol : float, optional
         Radians from gimbal lock within which a middle angle counts as locked.
+    jump_threshold : float, optional
+        Rotation angle (in the unit of ``angles``) above which a frame-to-frame change is a
+        real jump of the motion (a marker swap, a spliced T-pose) rather than a conversion
+        artefact. Such a frame keeps its own branch and only moves by whole turns: continuity
+        means nothing across a jump, and choosing the branch nearest the pose *before* it
+        would move the rest of the curve onto the other branch. None (default): no frame is
+        treated as a jump.
 
     Returns
     -------
@@ -521,8 +570,18 @@ def unroll(angles, seq, *, axis=0, reference=None, degrees=False, lock_tol=1e-9)
     if reference is not None:
         ref = _checks.check_reference(reference, frame_shape)
         ref = np.broadcast_to(ref, frame_shape).reshape(-1, 3)
+    if jump_threshold is not None:
+        if isinstance(jump_threshold, bool) or not isinstance(
+            jump_threshold, (int, float, np.integer, np.floating)
+        ) or not np.isfinite(jump_threshold) or jump_threshold <= 0:
+            raise ValueError(
+                f"jump_threshold: expected a positive angle or None, got {jump_threshold!r}"
+            )
     if moved.shape[0] == 0 or moved.size == 0:
         return angles.copy()
     flat = np.ascontiguousarray(moved).reshape(moved.shape[0], -1, 3)
-    out = _unroll_kernel(flat, ref, seq_info, degrees, lock_tol)
+    restart = None
+    if jump_threshold is not None:
+        restart = _real_jumps(flat, seq_info, degrees, float(jump_threshold))
+    out = _unroll_kernel(flat, ref, seq_info, degrees, lock_tol, restart)
     return np.moveaxis(out.reshape(moved.shape), 0, axis)

@@ -160,7 +160,12 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
     target = values.copy()
     if motion.frame_count >= 2:
         for seq, columns in _three_channel_groups(motion).items():
-            target[:, columns] = unroll(values[:, columns], seq, axis=0, degrees=True)
+            # A real jump restarts the filter on the frame's own branch: continuity means
+            # nothing across it, and the branch nearest the pose before a spliced T-pose or a
+            # marker swap would carry the rest of the take onto the other branch.
+            target[:, columns] = unroll(
+                values[:, columns], seq, axis=0, degrees=True, jump_threshold=threshold
+            )
         partial = [c for j in motion.joints if j.seq is None for c in j.rotation_columns]
         if partial:
             # unwrap_angles only moves a curve with a step over half a turn.
