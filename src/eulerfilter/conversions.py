@@ -118,70 +118,104 @@ def _quat_to_euler_kernel(quat: np.ndarray, seq: Sequence) -> np.ndarray:
     or [0, pi] (proper Euler). At lock to rounding, where the outer angles are numerically
     indeterminate, the third angle in sequence order is 0.
     """
+    rows = quat.reshape(-1, 4)
+    angles = np.empty((rows.shape[0], 3))
+    if rows.shape[0]:
+        _quat_rows_to_euler(rows, seq, angles, quat.shape[:-1])
+    return angles.reshape(quat.shape[:-1] + (3,))
+
+
+def _proper_components(comps: np.ndarray, seq: Sequence) -> tuple[np.ndarray, ...]:
+    """``(p_w, p_i, p_j, p_k)`` of the proper sequence ``(i, j, i)`` the quaternion reads as.
+
+    For a proper sequence, ``q = q_i(a) q_j(b) q_i(c)`` is
+    ``cos(b/2) (cos hs + sin hs e_i) + sin(b/2) (cos hd e_j + parity * sin hd e_k)`` with
+    ``hs = (a + c) / 2`` and ``hd = (a - c) / 2``. A Tait-Bryan ``q`` times ``q_j(pi/2)`` is
+    that proper sequence with middle ``b + pi/2`` and third angle ``-parity * c`` (a quarter
+    turn about ``j`` carries axis ``i`` onto ``-parity`` times axis ``k``); the product is
+    taken unnormalised, ``q (1 + e_j)``, which scales every component alike.
+    """
     i, j, k = seq.axes
     e = seq.parity
-    # Component-major copies: every ufunc below then runs over contiguous memory.
-    comps = np.ascontiguousarray(np.moveaxis(quat, -1, 0))
-    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
-        norm2 = np.einsum("i...,i...->...", comps, comps)
-    _checks.check_quat_norms(norm2, comps)
-    if norm2.size and not (norm2.min() > 1e-200 and norm2.max() < 1e200):
-        # Scaling leaves every atan2 unchanged; it guards the products below against overflow
-        # and underflow.
-        comps = comps / np.abs(comps).max(axis=0)
     w, qi, qj = comps[3], comps[i], comps[j]
     if seq.proper:
-        # q = q_i(a) q_j(b) q_i(c) = cos(b/2) (cos hs + sin hs e_i)
-        #                            + sin(b/2) (cos hd e_j + parity * sin hd e_k)
-        # with hs = (a + c) / 2 and hd = (a - c) / 2.
         qk = comps[3 - i - j]
-        p_w, p_i, p_j = w, qi, qj
-        p_k = qk if e == 1 else -qk
-    else:
-        # q * q_j(pi/2) is the proper sequence (i, j, i) with middle b + pi/2 and third
-        # angle -parity * c (a quarter turn about j carries axis i onto -parity * axis k).
-        qk = comps[k]
-        p_w = w - qj
-        p_j = qj + w
-        p_i = qi - qk if e == 1 else qi + qk
-        p_k = qk + qi if e == 1 else qi - qk
-    outer = p_w * p_w + p_i * p_i  # cos^2(b/2), up to the common scale
-    inner = p_j * p_j + p_k * p_k  # sin^2(b/2)
-    angles = np.empty(quat.shape[:-1] + (3,))
+        return w, qi, qj, (qk if e == 1 else np.negative(qk))
+    qk = comps[k]
+    if e == 1:
+        return w - qj, qi - qk, qj + w, qk + qi
+    return w - qj, qi + qk, qj + w, qi - qk
+
+
+def _quat_rows_to_euler(
+    quat: np.ndarray, seq: Sequence, out: np.ndarray, batch_shape: tuple[int, ...]
+) -> None:
+    """Fill ``out`` (n, 3) with the canonical angles of the (n, 4) quaternions ``quat``.
+
+    ``batch_shape`` is the caller's shape of the n items, for error messages. Written with few
+    temporaries, since this decides the speed of quat_to_euler.
+    """
+    comps = quat.T
+    # Extreme norms may overflow or underflow here; they are rescaled below.
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        p_w, p_i, p_j, p_k = _proper_components(comps, seq)
+        buffer = np.multiply(p_i, p_i)
+        outer = np.multiply(p_w, p_w)
+        outer += buffer  # cos^2(b/2), up to the common scale
+        inner = np.multiply(p_j, p_j)
+        inner += np.multiply(p_k, p_k, out=buffer)  # sin^2(b/2)
+        norm2 = np.add(outer, inner, out=buffer)
+    _checks.check_quat_norms(norm2.reshape(batch_shape), comps.reshape((4,) + batch_shape))
+    if not (norm2.min() > 1e-200 and norm2.max() < 1e200):
+        # Scaling leaves every atan2 unchanged; it guards the products against overflow and
+        # underflow.
+        scaled = quat / np.abs(quat).max(axis=1, keepdims=True)
+        _quat_rows_to_euler(scaled, seq, out, batch_shape)
+        return
+
+    col_first, col_third = (2, 0) if seq.extrinsic else (0, 2)
     # b = 2 atan2(sqrt(inner), sqrt(outer)) = atan2(2 sqrt(inner * outer), outer - inner).
-    middle = np.arctan2(2.0 * np.sqrt(outer * inner), outer - inner)
+    root = np.multiply(outer, inner, out=buffer)
+    np.sqrt(root, out=root)
+    root *= 2.0
+    np.arctan2(root, outer - inner, out=out[:, 1])
     # first = hs + hd and third = hs - hd are the arguments of (p_w + i p_i)(p_j +- i p_k):
     # one atan2 each, already in [-pi, pi].
-    first = np.arctan2(p_i * p_j + p_w * p_k, p_w * p_j - p_i * p_k)
-    third = np.arctan2(p_i * p_j - p_w * p_k, p_w * p_j + p_i * p_k)
+    ij, wk = np.multiply(p_i, p_j), np.multiply(p_w, p_k)
+    wj, ik = np.multiply(p_w, p_j), np.multiply(p_i, p_k)
+    np.arctan2(np.add(ij, wk, out=buffer), wj - ik, out=out[:, col_first])
+    np.arctan2(np.subtract(ij, wk, out=ij), np.add(wj, ik, out=wj), out=out[:, col_third])
 
     # Lock to rounding: one half angle is atan2 of rounding noise (at an exact lock, of zeros).
     # Only the other is known, and the convention puts all of it into the first angle (in
     # sequence order). In this band (about 1e-15 rad of lock) dropping the noise moves the
     # rotation by less than 3e-15 rad.
     noise = (2.0 * np.finfo(np.float64).eps) ** 2
-    lock_low = inner <= noise * outer
-    lock_high = outer <= noise * inner
-    lock_any = lock_low | lock_high
-    if np.any(lock_any):
-        twice_sum = np.arctan2(2.0 * p_w * p_i, p_w * p_w - p_i * p_i)  # 2 hs
-        twice_diff = np.arctan2(2.0 * p_j * p_k, p_j * p_j - p_k * p_k)  # 2 hd
-        if seq.extrinsic:  # the sequence's third angle is the intrinsic first one
-            first = np.where(lock_any, 0.0, first)
-            third = np.where(lock_low, twice_sum, np.where(lock_high, -twice_diff, third))
-        else:
-            third = np.where(lock_any, 0.0, third)
-            first = np.where(lock_low, twice_sum, np.where(lock_high, twice_diff, first))
+    lock_low = inner <= np.multiply(outer, noise, out=buffer)
+    lock_high = outer <= np.multiply(inner, noise, out=buffer)
+    if lock_low.any() or lock_high.any():
+        _canonical_at_lock(out, lock_low, lock_high, p_w, p_i, p_j, p_k, seq)
 
     if not seq.proper:
-        middle -= 0.5 * np.pi
-        if e == 1:
-            third = 0.0 - third  # not -third: a zero third angle stays +0.0
-    order = (2, 1, 0) if seq.extrinsic else (0, 1, 2)
-    angles[..., order[0]] = first
-    angles[..., 1] = middle
-    angles[..., order[2]] = third
-    return angles
+        out[:, 1] -= 0.5 * np.pi
+        if seq.parity == 1:  # c = -c' (not negative(): a zero third angle stays +0.0)
+            np.subtract(0.0, out[:, col_third], out=out[:, col_third])
+
+
+def _canonical_at_lock(out, lock_low, lock_high, p_w, p_i, p_j, p_k, seq: Sequence) -> None:
+    """Put the determinate half angle into the first angle and zero the third, at lock."""
+    col_first, col_third = (2, 0) if seq.extrinsic else (0, 2)
+    low = np.flatnonzero(lock_low)
+    high = np.flatnonzero(lock_high & ~lock_low)
+    twice_sum = np.arctan2(2.0 * p_w[low] * p_i[low], p_w[low] ** 2 - p_i[low] ** 2)  # 2 hs
+    twice_diff = np.arctan2(2.0 * p_j[high] * p_k[high], p_j[high] ** 2 - p_k[high] ** 2)
+    # Intrinsic angles: a + c' = 2 hs at the low lock, a - c' = 2 hd at the high one.
+    if seq.extrinsic:  # the sequence's third angle is the intrinsic first one: zero it
+        out[low, col_first], out[low, col_third] = 0.0, twice_sum
+        out[high, col_first], out[high, col_third] = 0.0, -twice_diff
+    else:
+        out[low, col_first], out[low, col_third] = twice_sum, 0.0
+        out[high, col_first], out[high, col_third] = twice_diff, 0.0
 
 
 def _to_radians(angles: np.ndarray, degrees: bool) -> np.ndarray:
