@@ -392,3 +392,35 @@ class TestJumpThreshold:
     def test_bad_threshold(self, bad):
         with pytest.raises(ValueError, match=r"jump_threshold: expected a positive angle"):
             unroll(np.zeros((3, 3)), "xyz", jump_threshold=bad)
+
+
+class TestLongCurves:
+    """Curves longer than one processing block, so that carries between blocks count."""
+
+    @pytest.mark.parametrize("seq", ["xyz", "ZXZ", "YXZ"])
+    def test_blocks_agree_with_the_general_path(self, seq, rng):
+        from eulerfilter.conversions import BLOCK
+
+        frames = 2 * BLOCK + 123
+        quat = Rotation.from_rotvec(np.cumsum(rng.normal(0, 0.2, (frames, 3)), axis=0)).as_quat()
+        naive = quat_to_euler(quat, seq)
+        fast = unroll(naive, seq, reference=[7.0, 0.3, -7.0])
+        # An exactly locked frame appended at the end sends the same frames down the general
+        # (unblocked) path; the frames before it must come out the same.
+        locked = np.vstack([naive, [[0.2, lock_values(seq)[0], 0.1]]])
+        general = unroll(locked, seq, reference=[7.0, 0.3, -7.0])
+        np.testing.assert_allclose(fast, general[:-1], rtol=0, atol=1e-9)
+        assert_steps_minimal(fast[-2000:], naive[-2000:], seq)
+        assert rotation_error(fast, quat, seq).max() < 1e-12
+
+
+class TestHugeAngles:
+    def test_large_winding_is_a_fixed_point(self):
+        curve = np.stack([1e6 + np.linspace(0, 1, 50), np.linspace(0.1, 0.2, 50),
+                          -1e6 + np.linspace(0, 1, 50)], -1)
+        assert np.array_equal(unroll(curve, "XYZ"), curve)
+
+    def test_many_turns_in_one_step_are_removed(self):
+        curve = np.array([[0.1, 0.2, 0.3], [0.1 + 2 * np.pi * 1e5, 0.2, 0.3 - 2 * np.pi * 3e4]])
+        out = unroll(curve, "xyz")
+        np.testing.assert_allclose(out[1], [0.1, 0.2, 0.3], atol=1e-9)

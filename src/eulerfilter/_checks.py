@@ -12,14 +12,18 @@ import math
 import numpy as np
 
 
-def _first_bad_index(bad: np.ndarray) -> str:
-    """Describe the index of the first True item of ``bad`` (over the leading dimensions)."""
-    index = tuple(int(i) for i in np.argwhere(bad)[0])
+def _index_text(index: tuple[int, ...]) -> str:
+    """`` at index i`` or `` at index (i, j)``; empty for a single item."""
     if len(index) == 0:
         return ""
     if len(index) == 1:
         return f" at index {index[0]}"
     return f" at index {index}"
+
+
+def _first_bad_index(bad: np.ndarray) -> str:
+    """Describe the index of the first True item of ``bad`` (over the leading dimensions)."""
+    return _index_text(tuple(int(i) for i in np.argwhere(bad)[0]))
 
 
 def as_float_array(value: object, name: str) -> np.ndarray:
@@ -96,25 +100,38 @@ def check_quat(value: object) -> np.ndarray:
     return quat
 
 
-def check_quat_norms(norm2: np.ndarray, components: np.ndarray) -> None:
+def check_quat_norms(
+    norm2: np.ndarray,
+    components: np.ndarray,
+    batch_shape: tuple[int, ...] | None = None,
+    offset: int = 0,
+) -> None:
     """Raise for NaN/inf components or zero quaternions, given the squared norms.
 
     ``components`` is the (4, ...) component-major array the norms were computed from; it is
-    read only where a norm is 0, to tell a zero quaternion from one whose squares underflowed.
+    read only where a norm is not finite or 0, to tell overflow and underflow from bad input.
+    For a block of a larger batch, ``norm2`` is flat, ``offset`` is the block's first flat
+    index and ``batch_shape`` the batch's shape, so the message names the caller's index.
     """
     if norm2.size == 0 or (np.isfinite(norm2).all() and norm2.min() > 0):
         return
+
+    def where(bad: np.ndarray) -> str:
+        if batch_shape is None:
+            return _first_bad_index(bad)
+        flat = offset + int(np.flatnonzero(bad)[0])
+        return _index_text(tuple(int(i) for i in np.unravel_index(flat, batch_shape)))
+
     # A NaN or inf component makes the squared norm NaN or inf (so can overflow: look).
     bad = ~np.isfinite(norm2)
     if bad.any():
         bad &= ~np.isfinite(components).all(axis=0)
     if bad.any():
-        raise ValueError(f"quat: expected finite values, got NaN or inf{_first_bad_index(bad)}")
+        raise ValueError(f"quat: expected finite values, got NaN or inf{where(bad)}")
     zero = (norm2 == 0) & ~components.any(axis=0)
     if zero.any():
         raise ValueError(
-            f"quat: expected a quaternion with norm > 0, got a zero quaternion"
-            f"{_first_bad_index(zero)}"
+            f"quat: expected a quaternion with norm > 0, got a zero quaternion{where(zero)}"
         )
 
 

@@ -41,18 +41,32 @@ def other_branch(angles: np.ndarray, seq: Sequence, half: float) -> np.ndarray:
     return np.stack([a + half, middle, c + half], axis=-1)
 
 
-def lock_distances(middle: np.ndarray, seq: Sequence, period: float) -> tuple[np.ndarray, np.ndarray]:
+def lock_distances(
+    middle: np.ndarray, seq: Sequence, period: float, out: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Distances of middle angles from the upper and the lower gimbal lock, modulo a turn.
 
     Upper lock: ``+pi/2`` (Tait-Bryan) or ``pi`` (proper); lower: ``-pi/2`` or ``0``.
+    ``out``, if given, is a ``(2,) + middle.shape`` buffer that receives them.
     """
-    half = 0.5 * period
+    if out is None:
+        out = np.empty((2,) + np.shape(middle))
+    upper, lower = out[0, ...], out[1, ...]  # views, also for a single angle
     # Wrap to [-half, half] with round (not mod): exact for small angles, so b = +tol and
     # b = -tol are the same distance from the lock at 0.
-    wrapped = middle - period * np.rint(middle / period)
+    wrapped = np.divide(middle, period, out=lower)
+    np.rint(wrapped, out=wrapped)
+    wrapped *= period
+    np.subtract(middle, wrapped, out=wrapped)
     if seq.proper:
-        return half - np.abs(wrapped), np.abs(wrapped)
-    return np.abs(wrapped - 0.5 * half), np.abs(wrapped + 0.5 * half)
+        np.abs(wrapped, out=lower)
+        np.subtract(0.5 * period, lower, out=upper)
+    else:
+        np.subtract(wrapped, 0.25 * period, out=upper)
+        np.abs(upper, out=upper)
+        wrapped += 0.25 * period
+        np.abs(wrapped, out=lower)
+    return upper, lower
 
 
 def lock_sign_and_mask(

@@ -20,6 +20,10 @@ from . import _checks
 from ._seq import Sequence, parse_seq
 from .closest import closest_kernel
 
+#: Rows per block in the vectorised kernels: large enough to amortise NumPy's per-call cost,
+#: small enough that the temporaries stay in cache and are reused between blocks.
+BLOCK = 1 << 14
+
 def _axis_quat(angle: np.ndarray, axis: int) -> np.ndarray:
     """Quaternions (scalar-last) of rotations by ``angle`` about a coordinate axis."""
     half = 0.5 * angle
@@ -120,8 +124,10 @@ def _quat_to_euler_kernel(quat: np.ndarray, seq: Sequence) -> np.ndarray:
     """
     rows = quat.reshape(-1, 4)
     angles = np.empty((rows.shape[0], 3))
-    if rows.shape[0]:
-        _quat_rows_to_euler(rows, seq, angles, quat.shape[:-1])
+    # Blocks keep every temporary small and reused (in cache, no fresh pages to fault in).
+    for start in range(0, rows.shape[0], BLOCK):
+        stop = start + BLOCK
+        _quat_rows_to_euler(rows[start:stop], seq, angles[start:stop], quat.shape[:-1], start)
     return angles.reshape(quat.shape[:-1] + (3,))
 
 
@@ -148,12 +154,12 @@ def _proper_components(comps: np.ndarray, seq: Sequence) -> tuple[np.ndarray, ..
 
 
 def _quat_rows_to_euler(
-    quat: np.ndarray, seq: Sequence, out: np.ndarray, batch_shape: tuple[int, ...]
+    quat: np.ndarray, seq: Sequence, out: np.ndarray, batch_shape: tuple[int, ...], offset: int
 ) -> None:
     """Fill ``out`` (n, 3) with the canonical angles of the (n, 4) quaternions ``quat``.
 
-    ``batch_shape`` is the caller's shape of the n items, for error messages. Written with few
-    temporaries, since this decides the speed of quat_to_euler.
+    The rows are items ``offset`` to ``offset + n`` of a batch of shape ``batch_shape`` (for
+    error messages). Written with few temporaries, since this decides quat_to_euler's speed.
     """
     comps = quat.T
     # Extreme norms may overflow or underflow here; they are rescaled below.
@@ -165,12 +171,12 @@ def _quat_rows_to_euler(
         inner = np.multiply(p_j, p_j)
         inner += np.multiply(p_k, p_k, out=buffer)  # sin^2(b/2)
         norm2 = np.add(outer, inner, out=buffer)
-    _checks.check_quat_norms(norm2.reshape(batch_shape), comps.reshape((4,) + batch_shape))
+    _checks.check_quat_norms(norm2, comps, batch_shape, offset)
     if not (norm2.min() > 1e-200 and norm2.max() < 1e200):
         # Scaling leaves every atan2 unchanged; it guards the products against overflow and
         # underflow.
         scaled = quat / np.abs(quat).max(axis=1, keepdims=True)
-        _quat_rows_to_euler(scaled, seq, out, batch_shape)
+        _quat_rows_to_euler(scaled, seq, out, batch_shape, offset)
         return
 
     col_first, col_third = (2, 0) if seq.extrinsic else (0, 2)

@@ -20,7 +20,7 @@ from .closest import (
     other_branch,
     period_of,
 )
-from .conversions import _euler_to_quat_kernel
+from .conversions import BLOCK, _euler_to_quat_kernel
 
 
 def _cumulative_turns(values: np.ndarray, period: float) -> np.ndarray:
@@ -262,74 +262,120 @@ def _locked_runs(locked: np.ndarray, sign: np.ndarray):
     return starts, ends[:, 0], ordinal
 
 
+def _branch_changes(x: np.ndarray, steps: np.ndarray, seq, period: float) -> np.ndarray | None:
+    """Branch swaps between consecutive frames of ``x`` (T', N, 3); None on an exact tie.
+
+    ``steps`` is ``x[1:] - x[:-1]``. Staying on the same branch costs the wrapped steps;
+    changing branch costs half a turn minus each outer step, plus the wrapped cross step of
+    the middle angle (Tait-Bryan: (half - b) - b_prev; proper: -b - b_prev). A tie goes to the
+    first branch whatever the previous one, which the general path handles.
+    """
+    wrapped = np.divide(steps, period)
+    np.rint(wrapped, out=wrapped)
+    wrapped *= period
+    np.subtract(steps, wrapped, out=wrapped)
+    np.abs(wrapped, out=wrapped)
+    same = wrapped[..., 0] + wrapped[..., 1]
+    same += wrapped[..., 2]
+    b = x[..., 1]
+    cross = b[1:] + b[:-1]
+    if not seq.proper:
+        cross -= 0.5 * period
+    cross_turns = np.divide(cross, period)
+    np.rint(cross_turns, out=cross_turns)
+    cross_turns *= period
+    cross -= cross_turns
+    np.abs(cross, out=cross)
+    cross += period
+    cross -= wrapped[..., 0]
+    cross -= wrapped[..., 2]
+    if np.any(cross == same):
+        return None
+    return cross < same
+
+
+def _branch_offsets(b: np.ndarray, branch: np.ndarray, seq, half: float):
+    """What the chosen branch adds to the outer angles (0 or half) and to the middle angle.
+
+    The second branch is ``(a + half, half - b, c + half)`` (Tait-Bryan) or
+    ``(a + half, -b, c + half)`` (proper): the middle gains ``(half or 0) - 2 b``.
+    """
+    outer = branch * half
+    middle = b * -2.0
+    if not seq.proper:
+        middle += half
+    middle *= branch
+    return outer, middle
+
+
 def _unroll_off_lock(
     x: np.ndarray, reference: np.ndarray | None, seq, period: float, tol: float
 ) -> np.ndarray | None:
     """Fast path of :func:`_unroll_kernel` for curves with no locked frame and no exact tie.
 
-    Returns None when the general path is needed. Same recurrence as :class:`_Curves`, but
-    component-major and in place, since this is the case that decides unroll's speed.
+    Returns None when the general path is needed. Same recurrence as :class:`_Curves`, in
+    one pass over blocks of frames: the temporaries stay small and in cache, and only the
+    branch and the whole-turn counts of the last frame are carried from block to block.
     """
     half = 0.5 * period
-    comps = np.ascontiguousarray(np.moveaxis(x, -1, 0))  # (3, T, N)
-    b = comps[1]
-    upper, lower = lock_distances(b, seq, period)
-    if (upper <= tol).any() or (lower <= tol).any():
-        return None
-    steps = comps[:, 1:] - comps[:, :-1]
-    same_turns = np.rint(steps / period)
-    wrapped = np.abs(steps - same_turns * period)
-    same = wrapped[0] + wrapped[1] + wrapped[2]
-    mid_cross = b[1:] + b[:-1]
-    if not seq.proper:
-        mid_cross -= half
-    mid_cross -= period * np.rint(mid_cross / period)
-    cross = np.abs(mid_cross)
-    cross += period
-    cross -= wrapped[0]
-    cross -= wrapped[2]
-    if np.any(cross == same):
-        return None
-    swap = cross < same
-
-    branch = np.empty(b.shape, dtype=np.int8)  # 1 = second branch
-    start_turns = np.zeros((3,) + b.shape[1:])
-    branch[0] = 0
+    out = np.empty_like(x)
+    turns = np.zeros(x.shape[1:], dtype=np.int64)  # whole turns of the latest frame
+    branch = np.zeros(x.shape[1:-1], dtype=np.int8)  # its branch (1 = second)
     if reference is not None:
-        _, use_second, turns = nearest_branch(x[0], reference, seq, period)
-        branch[0] = use_second
-        start_turns = np.ascontiguousarray(turns.T)
-    np.cumsum(swap, axis=0, dtype=np.int8, out=branch[1:])  # int8 wraps, parity survives
-    branch[1:] &= 1
-    branch[1:] ^= branch[0]
+        _, use_second, start_turns = nearest_branch(x[0], reference, seq, period)
+        if np.abs(start_turns).max() >= 2**52:
+            return None  # a reference too far away for exact turn counts
+        turns = start_turns.astype(np.int64)
+        branch = use_second.astype(np.int8)
 
-    # Whole turns per frame: the nearest shift between consecutive chosen branch triplets.
-    # Outer angles of the second branch are a + half; its middle is half - b (Tait-Bryan)
-    # or -b (proper): z_b = b + branch * (mid_offset - 2 b).
-    change = branch[:-1] - branch[1:].astype(np.float64)  # branch[f-1] - branch[f]
-    turns = np.empty(comps.shape)
-    turns[:, 0] = start_turns
-    for col in (0, 2):
-        t = change * half
-        t -= steps[col]
-        t /= period
-        np.rint(t, out=turns[col, 1:])
-    mid_offset = 0.0 if seq.proper else half
-    mid_shift = branch * (mid_offset - 2.0 * b)
-    z_mid = b + mid_shift
-    t = z_mid[:-1] - z_mid[1:]
-    t /= period
-    np.rint(t, out=turns[1, 1:])
-    np.cumsum(turns, axis=1, out=turns)
+    def write(frames: slice, block_turns: np.ndarray, block_branch: np.ndarray) -> None:
+        # out = x + offset, written as x - (-offset) with -offset's zeros made +0.0:
+        # subtracting +0.0 returns every value (-0.0 included) bit-identical.
+        negative = np.multiply(block_turns, -period)
+        outer, middle = _branch_offsets(x[frames, ..., 1], block_branch, seq, half)
+        negative[..., 0] -= outer
+        negative[..., 2] -= outer
+        negative[..., 1] -= middle
+        negative += 0.0
+        np.subtract(x[frames], negative, out=out[frames])
 
-    out = x.copy()
-    offset = turns
-    offset *= period
-    offset[0] += branch * half
-    offset[2] += branch * half
-    offset[1] += mid_shift
-    for col in range(3):
-        np.add(x[..., col], offset[col], out=out[..., col], where=offset[col] != 0)
+    count = x.shape[0]
+    for start in range(0, count, BLOCK):
+        stop = min(count, start + BLOCK)
+        upper, lower = lock_distances(x[start:stop, ..., 1], seq, period)
+        if (upper <= tol).any() or (lower <= tol).any():
+            return None
+    write(slice(0, 1), turns[None].copy(), branch[None])
+    for start in range(1, count, BLOCK):
+        stop = min(count, start + BLOCK)
+        span = x[start - 1 : stop]
+        steps = span[1:] - span[:-1]
+        swap = _branch_changes(span, steps, seq, period)
+        if swap is None:
+            return None
+        block_branch = np.empty((stop - start + 1,) + branch.shape, dtype=np.int8)
+        block_branch[0] = branch
+        np.cumsum(swap, axis=0, dtype=np.int8, out=block_branch[1:])  # int8 wraps; parity kept
+        block_branch[1:] &= 1
+        block_branch[1:] ^= branch
+        # Whole turns between consecutive chosen branch triplets.
+        # (Integers: NumPy's cumulative sums are faster on integers than on float64.)
+        outer, middle = _branch_offsets(span[..., 1], block_branch, seq, half)
+        step_turns = np.empty(steps.shape, dtype=np.int64)
+        change = outer[:-1] - outer[1:]
+        for col in (0, 2):
+            step = np.subtract(change, steps[..., col])
+            step /= period
+            step_turns[..., col] = np.rint(step, out=step)
+        middle += span[..., 1]
+        step = middle[:-1] - middle[1:]
+        step /= period
+        step_turns[..., 1] = np.rint(step, out=step)
+        np.cumsum(step_turns, axis=0, out=step_turns)
+        step_turns += turns
+        turns = step_turns[-1].copy()
+        branch = block_branch[-1].copy()
+        write(slice(start, stop), step_turns, block_branch[1:])
     return out
 
 
