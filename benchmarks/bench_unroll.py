@@ -70,16 +70,20 @@ def main() -> None:
     parser.add_argument("--sizes", type=int, nargs="+", default=[10_000, 100_000, 1_000_000])
     parser.add_argument("--seq", default="xyz")
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--data", choices=["smooth", "random"], default="smooth",
+                        help="a smooth random walk (default) or independent random rotations")
     args = parser.parse_args()
     seq = args.seq
 
-    print(f"sequence {seq!r}; ns per rotation, best of {args.repeats}; ratio = time / scipy")
+    print(f"{args.data} motion, sequence {seq!r}; ns per rotation, best of {args.repeats}; "
+          "ratio = time / scipy")
     print()
     print("| rotations | scipy as_euler | scipy + np.unwrap | Python loop + closest_euler "
           "| eulerfilter unroll(quat_to_euler) | eulerfilter / scipy | peak memory / input |")
     print("|---:|---:|---:|---:|---:|---:|---:|")
     for count in args.sizes:
-        quat = smooth_motion(count)
+        quat = (smooth_motion(count) if args.data == "smooth"
+                else Rotation.random(count, random_state=0).as_quat())
         scipy_time = best_time(lambda q=quat: Rotation.from_quat(q).as_euler(seq), args.repeats)
         unwrap_time = best_time(
             lambda q=quat: np.unwrap(Rotation.from_quat(q).as_euler(seq), axis=0), args.repeats
