@@ -359,22 +359,33 @@ class TestExactTie:
 
 
 class TestJumpThreshold:
-    def make_spliced_pose(self):
-        # A T-pose spliced onto frame 0, then a smooth motion whose given branch is the
-        # canonical one; from the T-pose, the *other* branch of frame 1 is nearer in L1.
-        motion = np.stack([np.linspace(150, 170, 50), np.linspace(60, 70, 50),
-                           np.linspace(-150, -140, 50)], -1)
+    def spliced_pose(self):
+        # A T-pose spliced onto frame 0 before a smooth motion (LeftForeArm in the cgspeed
+        # CMU file): frame 1's own branch is 302.6 degrees (L1) from the T-pose, its other
+        # branch 237.4 - nearer, but by less than the 136-degree jump of the rotation itself.
+        motion = np.stack([np.linspace(154.4073, 164.4, 50), np.linspace(-36.8037, -30.0, 50),
+                           np.linspace(-111.3575, -101.4, 50)], -1)
         return np.vstack([[[0.0, 0.0, 0.0]], motion])
 
     def test_without_threshold_the_jump_moves_the_branch(self):
-        curve = self.make_spliced_pose()
+        curve = self.spliced_pose()
         out = unroll(curve, "ZYX", degrees=True)
-        assert not np.allclose(out[1:], curve[1:])  # greedy: the rest changes branch
+        assert np.abs(out[1:] - curve[1:]).max() > 90  # greedy: the rest changes branch
 
     def test_real_jump_keeps_the_given_branch(self):
-        curve = self.make_spliced_pose()
+        curve = self.spliced_pose()
         out = unroll(curve, "ZYX", degrees=True, jump_threshold=30.0)
         np.testing.assert_array_equal(out, curve)
+
+    def test_far_nearer_branch_still_wins_across_a_jump(self):
+        # A 39-degree jump where the other branch is 380 degrees nearer than the given one
+        # (CC_Base_R_Hand, frame 359 of cmu_iclone_005_07): keeping the given branch would
+        # add a flip-like step, so the nearest triplet is taken as usual.
+        curve = np.array([[179.624176, 209.310966, 178.782501],
+                          [355.188751, -68.162163, 366.228333]])
+        out = unroll(curve, "ZYX", degrees=True, jump_threshold=30.0)
+        np.testing.assert_allclose(out[1], [175.188751, 248.162163, 186.228333], atol=1e-9)
+        np.testing.assert_array_equal(out, unroll(curve, "ZYX", degrees=True))
 
     def test_whole_turns_still_follow_across_a_jump(self):
         curve = np.array([[0.0, 0.0, 700.0], [90.0, 0.0, 0.0], [91.0, 0.0, 1.0]])
@@ -387,6 +398,24 @@ class TestJumpThreshold:
             np.cumsum(rng.normal(0, 0.05, (200, 3)), axis=0)).as_quat(), "XYZ")
         np.testing.assert_array_equal(unroll(naive, "XYZ", jump_threshold=0.5),
                                       unroll(naive, "XYZ"))
+
+    @settings(max_examples=30, deadline=None)
+    @given(seq=st.sampled_from(ALL_SEQUENCES), seed=st.integers(0, 2**32 - 1))
+    def test_steps_minimal_except_at_jumps(self, seq, seed):
+        rng = np.random.default_rng(seed)
+        rotvec = np.cumsum(rng.normal(0, 0.05, (150, 3)), axis=0)
+        rotvec[rng.choice(np.arange(1, 150), 5, replace=False)] += rng.normal(0, 2.0, 3)
+        quat = Rotation.from_rotvec(rotvec).as_quat()
+        naive = quat_to_euler(quat, seq)
+        out = unroll(naive, seq, jump_threshold=0.5)
+        assert rotation_error(out, quat, seq).max() < 1e-12
+        steps = np.abs(np.diff(out, axis=0)).sum(axis=-1)
+        best = brute_force_best(naive[1:], out[:-1], seq)
+        jumps = rotation_error(naive[1:], euler_to_quat(naive[:-1], seq), seq) > 0.5
+        # Off jumps the step is optimal; at a jump it exceeds the optimum by at most the jump.
+        assert np.all(steps[~jumps] <= best[~jumps] + 3e-9)
+        angle = rotation_error(naive[1:], euler_to_quat(naive[:-1], seq), seq)
+        assert np.all(steps[jumps] <= best[jumps] + angle[jumps] + 1e-9)
 
     @pytest.mark.parametrize("bad", [0.0, -1.0, np.nan, True])
     def test_bad_threshold(self, bad):

@@ -149,7 +149,7 @@ class _Curves:
     at the start of each off-lock segment) are filled in by :func:`_unroll_kernel`.
     """
 
-    def __init__(self, x: np.ndarray, seq, period: float, tol: float, restart: np.ndarray | None):
+    def __init__(self, x: np.ndarray, seq, period: float, tol: float, band: np.ndarray | None):
         self.x = x
         self.seq = seq
         self.period = period
@@ -162,7 +162,8 @@ class _Curves:
         # whole turns. Staying on the same branch costs the wrapped steps; changing branch
         # costs half a turn minus each outer step and the wrapped "cross" step of the middle.
         # The costs are symmetric in the previous branch, so each frame either keeps the branch
-        # (identity), swaps it, or - on an exact tie - returns to the first branch (constant).
+        # (identity), swaps it, or - on a tie - returns to the first branch (constant). At a
+        # real jump of angle t, branches less than t apart count as tied (``band``).
         wrapped = np.abs(_wrap(x[1:] - x[:-1], period))
         same = wrapped.sum(axis=-1)
         mid_cross = x[1:, ..., 1] + x[:-1, ..., 1] - (0.0 if seq.proper else half)
@@ -171,10 +172,9 @@ class _Curves:
         )
         swap = np.zeros(self.locked.shape, dtype=bool)
         reset = np.zeros(self.locked.shape, dtype=bool)
-        swap[1:] = cross < same
-        reset[1:] = cross == same
-        if restart is not None:
-            reset |= restart  # a real jump keeps the frame's own branch
+        margin = 0.0 if band is None else band[1:]
+        swap[1:] = same - cross > margin
+        reset[1:] = np.abs(same - cross) <= margin
 
         # Off-lock segments start at frame 0 and after each run of locked frames.
         self.segment_start = ~self.locked
@@ -385,22 +385,23 @@ def _unroll_kernel(
     seq,
     degrees: bool,
     lock_tol: float,
-    restart: np.ndarray | None = None,
+    band: np.ndarray | None = None,
 ) -> np.ndarray:
     """Unroll (T, N, 3) curves along axis 0; ``reference`` is None or (N, 3).
 
-    ``restart`` (T, N) marks frames that keep their own branch (whole turns only).
+    ``band`` (T, N), if given, is the real-jump angle of each frame (0 elsewhere): a frame
+    keeps its own branch unless the other one is closer by more than that.
     """
     period = period_of(degrees)
     tol = np.rad2deg(lock_tol) if degrees else lock_tol
     count, series = x.shape[:2]
-    if restart is not None and not restart.any():
-        restart = None
-    if count > 1 and restart is None:
+    if band is not None and not band.any():
+        band = None
+    if count > 1 and band is None:
         fast = _unroll_off_lock(x, reference, seq, period, tol)
         if fast is not None:
             return fast
-    curves = _Curves(x, seq, period, tol, restart)
+    curves = _Curves(x, seq, period, tol, band)
     locked = curves.locked
 
     start_branch = np.zeros((count, series), dtype=bool)
@@ -478,11 +479,8 @@ def _unroll_kernel(
         has_next[has_next] = ~locked[nxt[has_next], n[has_next]]
         if has_next.any():
             sn, nn = nxt[has_next], n[has_next]
-            _, use_second, turns = nearest_branch(x[sn, nn], y1[has_next], seq, period)
-            if restart is not None:
-                own = restart[sn, nn]
-                use_second &= ~own
-                turns[own] = np.round((y1[has_next][own] - x[sn[own], nn[own]]) / period)
+            margin = 0.0 if band is None else band[sn, nn]
+            _, use_second, turns = nearest_branch(x[sn, nn], y1[has_next], seq, period, margin)
             start_branch[sn, nn] = use_second
             start_turns[sn, nn] = turns
 
@@ -507,14 +505,15 @@ def _unroll_kernel(
 
 
 def _real_jumps(moved: np.ndarray, seq, degrees: bool, threshold: float) -> np.ndarray:
-    """(T, N) mask of frames whose rotation moves more than ``threshold`` from the one before.
+    """(T, N) rotation angle of each frame from the one before where it exceeds ``threshold``.
 
+    Zero elsewhere; in the unit of ``moved``.
     Only steps whose wrapped per-angle changes sum to more than the threshold can be real
     jumps (the rotation moves at most that sum), so few quaternions are built.
     """
     period = period_of(degrees)
     steps = np.abs(_wrap(moved[1:] - moved[:-1], period)).sum(axis=-1)
-    jump = np.zeros(moved.shape[:-1], dtype=bool)
+    jump = np.zeros(moved.shape[:-1])
     frame, series = np.nonzero(steps > threshold)
     if len(frame):
         scale = np.pi / 180 if degrees else 1.0
@@ -525,7 +524,8 @@ def _real_jumps(moved: np.ndarray, seq, degrees: bool, threshold: float) -> np.n
         same_side = np.sum(before * after, axis=-1, keepdims=True) >= 0
         chord = np.linalg.norm(np.where(same_side, before - after, before + after), axis=-1)
         angle = 4.0 * np.arcsin(np.minimum(chord / 2.0, 1.0))
-        jump[frame + 1, series] = angle > threshold * scale
+        angle /= scale
+        jump[frame + 1, series] = np.where(angle > threshold, angle, 0.0)
     return jump
 
 
@@ -561,10 +561,11 @@ def unroll(
     jump_threshold : float, optional
         Rotation angle (in the unit of ``angles``) above which a frame-to-frame change is a
         real jump of the motion (a marker swap, a spliced T-pose) rather than a conversion
-        artefact. Such a frame keeps its own branch and only moves by whole turns: continuity
-        means nothing across a jump, and choosing the branch nearest the pose *before* it
-        would move the rest of the curve onto the other branch. None (default): no frame is
-        treated as a jump.
+        artefact. Continuity says little across a jump, and the branch nearest the pose
+        *before* it (a spliced T-pose, say) would carry the rest of the curve onto the other
+        branch; so at a jump of angle ``t`` the frame keeps its own branch (moving by whole
+        turns only) unless the other branch is nearer by more than ``t``. None (default): no
+        frame is treated as a jump.
 
     Returns
     -------
@@ -626,8 +627,8 @@ def unroll(
     if moved.shape[0] == 0 or moved.size == 0:
         return angles.copy()
     flat = np.ascontiguousarray(moved).reshape(moved.shape[0], -1, 3)
-    restart = None
+    band = None
     if jump_threshold is not None:
-        restart = _real_jumps(flat, seq_info, degrees, float(jump_threshold))
-    out = _unroll_kernel(flat, ref, seq_info, degrees, lock_tol, restart)
+        band = _real_jumps(flat, seq_info, degrees, float(jump_threshold))
+    out = _unroll_kernel(flat, ref, seq_info, degrees, lock_tol, band)
     return np.moveaxis(out.reshape(moved.shape), 0, axis)
