@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: test demo bench clean
+.PHONY: test demo bench lint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,10 @@ demo: $(VENV)/.installed-plot
 bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/bench_unroll.py
 	$(BIN)/python benchmarks/bench_bvh.py
+
+lint: $(VENV)/.installed-test
+	$(BIN)/python -m pip install --quiet 'ruff>=0.5'
+	$(BIN)/ruff check src tests benchmarks
 
 clean:
 	rm -rf $(VENV) build dist .pytest_cache .hypothesis

@@ -19,8 +19,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from strategies import ALL_SEQS, lock_values, matrix_from_euler, matrix_from_quat  # noqa: E402
-from strategies import rotation_error  # noqa: E402
+from strategies import (  # noqa: E402
+    ALL_SEQS,
+    lock_values,
+    matrix_from_euler,
+    matrix_from_quat,
+    rotation_error,  # noqa: E402
+)
 
 import eulerfilter as ef  # noqa: E402
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import SEQS
 from strategies import brute_force, l1, lock_distance, matrix_from_euler, rotation_error
 
 import eulerfilter as ef

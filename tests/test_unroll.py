@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from eulerfilter import euler_to_quat, quat_to_euler, unflip_quat, unroll
-from eulerfilter.closest import closest_kernel
 from eulerfilter._seq import ALL_SEQUENCES, parse_seq
+from eulerfilter.closest import closest_kernel
 from eulerfilter.unroll import unwrap_angles
 
 LOCK_TOL = 1e-9

@@ -31,7 +31,8 @@ def as_float_array(value: object, name: str) -> np.ndarray:
     try:
         array = np.asarray(value)
     except Exception as exc:  # pragma: no cover - numpy raises for truly odd objects only
-        raise TypeError(f"{name}: expected an array of numbers, got {type(value).__name__}") from exc
+        got = type(value).__name__
+        raise TypeError(f"{name}: expected an array of numbers, got {got}") from exc
     if array.dtype == object or not (
         np.issubdtype(array.dtype, np.floating)
         or np.issubdtype(array.dtype, np.integer)

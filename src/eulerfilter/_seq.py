@@ -39,7 +39,7 @@ class Sequence:
         True for lowercase (fixed-axis) sequences. Their angles are reversed before and after the
         intrinsic kernels.
     axes : tuple of int
-        Intrinsic axis indices ``(i, j, k)`` (0 = x, 1 = y, 2 = z) with ``R = R_i(a) R_j(b) R_k(c)``.
+        Intrinsic axis indices ``(i, j, k)`` (0 = x, 1 = y, 2 = z), ``R = R_i(a) R_j(b) R_k(c)``.
     proper : bool
         True for proper Euler sequences (first axis == last axis), False for Tait-Bryan.
     parity : int

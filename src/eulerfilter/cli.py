@@ -19,7 +19,7 @@ COMMANDS = ("fix", "check", "plot", "convert", "demo")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every subcommand registered."""
+    """Return the argument parser with every subcommand registered."""
     parser = argparse.ArgumentParser(
         prog="eulerfilter",
         description="Repair Euler-angle curves: no 360-degree sawtooths, no 180-degree flips.",

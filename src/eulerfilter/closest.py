@@ -35,7 +35,7 @@ def shift_nearest(angle: np.ndarray, target: np.ndarray, period: float) -> np.nd
 
 
 def other_branch(angles: np.ndarray, seq: Sequence, half: float) -> np.ndarray:
-    """The second-branch triplet of the same rotation (the middle angle is the reflected one)."""
+    """Return the second-branch triplet of the same rotation (the middle angle reflected)."""
     a, b, c = np.moveaxis(angles, -1, 0)
     middle = -b if seq.proper else half - b
     return np.stack([a + half, middle, c + half], axis=-1)

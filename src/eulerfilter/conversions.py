@@ -54,7 +54,7 @@ def _intrinsic_angles(angles: np.ndarray, seq: Sequence) -> np.ndarray:
 
 
 def _euler_to_quat_kernel(angles: np.ndarray, seq: Sequence) -> np.ndarray:
-    """Unit quaternions (scalar-last) of radian angles; no validation."""
+    """Return unit quaternions (scalar-last) of radian angles; no validation."""
     a, b, c = np.moveaxis(_intrinsic_angles(angles, seq), -1, 0)
     i, j, k = seq.axes
     return _quat_multiply(_quat_multiply(_axis_quat(a, i), _axis_quat(b, j)), _axis_quat(c, k))

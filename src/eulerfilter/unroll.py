@@ -295,7 +295,7 @@ def _branch_changes(x: np.ndarray, steps: np.ndarray, seq, period: float) -> np.
 
 
 def _branch_offsets(b: np.ndarray, branch: np.ndarray, seq, half: float):
-    """What the chosen branch adds to the outer angles (0 or half) and to the middle angle.
+    """Return what the chosen branch adds to the outer angles (0 or half) and to the middle angle.
 
     The second branch is ``(a + half, half - b, c + half)`` (Tait-Bryan) or
     ``(a + half, -b, c + half)`` (proper): the middle gains ``(half or 0) - 2 b``.
@@ -430,7 +430,7 @@ def _unroll_kernel(
     last_output = np.empty((series, 3))
 
     def run_output(run: np.ndarray, frame: np.ndarray) -> np.ndarray:
-        """Outputs of locked frames ``frame`` belonging to runs ``run``."""
+        """Return outputs of locked frames ``frame`` belonging to runs ``run``."""
         f0, n = starts[run, 0], starts[run, 1]
         s = sign[f0, n]
         rel_turns = run_turns[frame, n] - run_turns[f0, n]
@@ -444,7 +444,7 @@ def _unroll_kernel(
         return np.where(delta == 0, xf, xf + delta)
 
     def segment_output(frame: np.ndarray, n: np.ndarray) -> np.ndarray:
-        """Outputs of off-lock frames whose segment start is already resolved."""
+        """Return outputs of off-lock frames whose segment start is already resolved."""
         s = curves.segment_of[frame, n]
         second = start_branch[s, n][:, None]
         z = np.where(second, z_second[frame, n], z_first[frame, n])

@@ -49,7 +49,7 @@ def collect_bvh_files(paths, *, skip_suffix: str | None = None):
 
 
 class Progress:
-    """A one-line progress bar (``[#####-----] 5/10 name``) redrawn with carriage returns.
+    r"""A one-line progress bar (``[#####-----] 5/10 name``) redrawn with carriage returns.
 
     Examples
     --------
@@ -57,7 +57,7 @@ class Progress:
     >>> stream = io.StringIO()
     >>> bar = Progress(2, stream, enabled=True)
     >>> bar.update("a.bvh"); bar.update("b.bvh"); bar.close()
-    >>> stream.getvalue().split("\\r")[-1].replace("\\x1b[K", "").strip()
+    >>> stream.getvalue().split("\r")[-1].replace("\x1b[K", "").strip()
     '[####################] 2/2 b.bvh'
     """
 

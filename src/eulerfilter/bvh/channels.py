@@ -25,7 +25,7 @@ CHANNEL_NAMES = {
 
 
 def canonical_channel(name: str) -> str:
-    """The standard spelling of a channel name, or ``BvhError`` for an unknown one.
+    """Return the standard spelling of a channel name, or ``BvhError`` for an unknown one.
 
     Examples
     --------
@@ -40,7 +40,7 @@ def canonical_channel(name: str) -> str:
 
 
 def rotation_axes(channels) -> str:
-    """The axis letters of the rotation channels, in channel order (e.g. ``"ZX"``).
+    """Return the axis letters of the rotation channels, in channel order (e.g. ``"ZX"``).
 
     Parameters
     ----------
@@ -56,7 +56,7 @@ def rotation_axes(channels) -> str:
 
 
 def channels_to_seq(channels) -> str | None:
-    """The rotation sequence of a joint with three rotation channels, else None.
+    """Return the rotation sequence of a joint with three rotation channels, else None.
 
     ``Zrotation Xrotation Yrotation`` gives ``"ZXY"``: ``R = Rz(a) @ Rx(b) @ Ry(c)`` with the
     angles in channel order (uppercase = intrinsic, moving axes). Position channels are ignored
@@ -84,7 +84,7 @@ def channels_to_seq(channels) -> str | None:
 
 
 def padded_seq(channels) -> str:
-    """A three-letter sequence whose first letters are the joint's rotation axes.
+    """Return a three-letter sequence whose first letters are the joint's rotation axes.
 
     With the missing angles set to 0 it gives the joint's rotation: ``Zrotation Xrotation``
     is ``Rz @ Rx`` = ``"ZXY"`` with a zero third angle. Used for rotation distances of joints

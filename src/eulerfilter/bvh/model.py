@@ -104,7 +104,7 @@ class Motion:
 
     @property
     def newline(self) -> str:
-        """The file's line ending: ``"\\r\\n"`` or ``"\\n"``."""
+        r"""The file's line ending: ``"\r\n"`` or ``"\n"``."""
         end = self.data.find(b"\n")
         return "\r\n" if end > 0 and self.data[end - 1 : end] == b"\r" else "\n"
 
@@ -114,7 +114,7 @@ class Motion:
         return self.data.decode("utf-8", "surrogateescape")
 
     def joint(self, name: str) -> Joint:
-        """The first joint called ``name``; ``KeyError`` listing the names if there is none."""
+        """Return the first joint called ``name``; ``KeyError`` listing the names if none."""
         for joint in self.joints:
             if joint.name == name:
                 return joint

@@ -35,7 +35,7 @@ _COUNT = re.compile(r"[0-9]+\Z")
 _ALLOWED_BYTES = b"0123456789+-.eE \t\r\n\x0b\x0c"
 
 def read_bvh(path) -> Motion:
-    """Read a BVH file.
+    r"""Read a BVH file.
 
     Parameters
     ----------
@@ -58,9 +58,9 @@ def read_bvh(path) -> Motion:
     --------
     >>> import pathlib, tempfile
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "one.bvh"
-    >>> _ = path.write_text("HIERARCHY\\nROOT Hips\\n{\\n OFFSET 0 0 0\\n"
-    ...                     " CHANNELS 3 Zrotation Xrotation Yrotation\\n}\\n"
-    ...                     "MOTION\\nFrames: 1\\nFrame Time: 0.01\\n10 20 30\\n")
+    >>> _ = path.write_text("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
+    ...                     " CHANNELS 3 Zrotation Xrotation Yrotation\n}\n"
+    ...                     "MOTION\nFrames: 1\nFrame Time: 0.01\n10 20 30\n")
     >>> read_bvh(path).joints[0].seq
     'ZXY'
     """
@@ -70,7 +70,7 @@ def read_bvh(path) -> Motion:
 
 
 def parse_bvh(text, source: str = "<string>") -> Motion:
-    """Parse BVH text.
+    r"""Parse BVH text.
 
     Parameters
     ----------
@@ -95,11 +95,11 @@ def parse_bvh(text, source: str = "<string>") -> Motion:
     Examples
     --------
     >>> motion = parse_bvh(
-    ...     "HIERARCHY\\nROOT Hips\\n{\\n\\tOFFSET 0 0 0\\n"
-    ...     "\\tCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\\n"
-    ...     "\\tEnd Site\\n\\t{\\n\\t\\tOFFSET 0 1 0\\n\\t}\\n}\\n"
-    ...     "MOTION\\nFrames: 2\\nFrame Time: .0083333\\n"
-    ...     "0 0 0 170 0 0\\n0 0 0 -175 0 5.1072e-06\\n")
+    ...     "HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n"
+    ...     "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
+    ...     "\tEnd Site\n\t{\n\t\tOFFSET 0 1 0\n\t}\n}\n"
+    ...     "MOTION\nFrames: 2\nFrame Time: .0083333\n"
+    ...     "0 0 0 170 0 0\n0 0 0 -175 0 5.1072e-06\n")
     >>> motion.frame_count, motion.joints[0].seq, motion.joints[0].rotation_columns
     (2, 'ZYX', (3, 4, 5))
     >>> motion.values[1]
@@ -147,7 +147,7 @@ class _Header:
         return BvhError(message, path=self.source, line=max(line, 1))
 
     def next_line(self) -> str | None:
-        """The next line as text (without its line ending), or None at the end of the data."""
+        """Return the next line as text (without its line ending), or None at the end."""
         if self.pos >= len(self.data):
             return None
         end = self.data.find(b"\n", self.pos)
@@ -335,7 +335,7 @@ class _Header:
 def _parse_frames(
     data: bytes, start: int, first_line: int, channels: int, frames: int, source: str
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The frame table, each frame's byte span and line number."""
+    """Return the frame table, each frame's byte span and line number."""
     body = data[start:]
     buffer = np.frombuffer(body, dtype=np.uint8)
     newlines = np.flatnonzero(buffer == 10)
@@ -364,7 +364,7 @@ def _fast_table(body: bytes, frames: int, channels: int) -> np.ndarray | None:
 
 
 def _slow_table(body, starts, ends, offset, first_line, channels, frames, source):
-    """The reference grammar: one frame per non-blank line, ``channels`` numbers each."""
+    """Return the reference grammar: one frame per non-blank line, ``channels`` numbers each."""
     rows, spans, lines = [], [], []
     for index, (begin, end) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True)):
         line = first_line + index

@@ -117,7 +117,7 @@ class RepairResult:
 
 
 def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG):
-    """Remove 360-degree wraps and 180-degree flips from every joint of a motion.
+    r"""Remove 360-degree wraps and 180-degree flips from every joint of a motion.
 
     Parameters
     ----------
@@ -140,10 +140,10 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
     Examples
     --------
     >>> from eulerfilter.bvh import parse_bvh, repair
-    >>> motion = parse_bvh("HIERARCHY\\nROOT Hips\\n{\\n OFFSET 0 0 0\\n"
-    ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\\n}\\n"
-    ...                    "MOTION\\nFrames: 3\\nFrame Time: 0.01\\n"
-    ...                    "170.0 10.0 0.0\\n-175.0 10.0 0.0\\n-20.0 170.0 -170.0\\n")
+    >>> motion = parse_bvh("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
+    ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\n}\n"
+    ...                    "MOTION\nFrames: 3\nFrame Time: 0.01\n"
+    ...                    "170.0 10.0 0.0\n-175.0 10.0 0.0\n-20.0 170.0 -170.0\n")
     >>> result = repair(motion)
     >>> result.motion.values
     array([[170., 10.,  0.],
@@ -332,7 +332,7 @@ def _drifted(motion, values, fixed, frames, joints) -> np.ndarray:
 
 
 def _splice(data, spans, frames, starts, ends, texts, same):
-    """New file bytes with the changed tokens replaced, and the new frame spans."""
+    """Return new file bytes with the changed tokens replaced, and the new frame spans."""
     keep = np.asarray(same, dtype=bool)
     if keep.all():
         return data, spans

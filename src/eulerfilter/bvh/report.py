@@ -10,7 +10,7 @@ from .repair import RepairResult
 
 
 def summarize(result: RepairResult, file: str, output: str | None = None) -> dict:
-    """A JSON-ready summary of one file's repair.
+    r"""Return a JSON-ready summary of one file's repair.
 
     Parameters
     ----------
@@ -32,9 +32,9 @@ def summarize(result: RepairResult, file: str, output: str | None = None) -> dic
     Examples
     --------
     >>> from eulerfilter.bvh import parse_bvh, repair
-    >>> motion = parse_bvh("HIERARCHY\\nROOT Hips\\n{\\n OFFSET 0 0 0\\n"
-    ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\\n}\\n"
-    ...                    "MOTION\\nFrames: 2\\nFrame Time: 0.01\\n170 10 0\\n-175 10 0\\n")
+    >>> motion = parse_bvh("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
+    ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\n}\n"
+    ...                    "MOTION\nFrames: 2\nFrame Time: 0.01\n170 10 0\n-175 10 0\n")
     >>> summary = summarize(repair(motion), "walk.bvh")
     >>> summary["needs_fix"], summary["wraps"], summary["flips"], summary["worst_step_after"]
     (True, 1, 0, 15.0)
@@ -82,7 +82,7 @@ def summarize(result: RepairResult, file: str, output: str | None = None) -> dic
 
 
 def error_summary(file: str, error: Exception) -> dict:
-    """A summary entry for a file that could not be processed (reported, others go on).
+    """Return a summary entry for a file that could not be processed (reported, others go on).
 
     Examples
     --------
@@ -120,7 +120,7 @@ def frame_ranges(frames, limit: int = 6) -> str:
 
 
 def check_text(summary: dict, verbose: bool = False) -> str:
-    """The ``eulerfilter check`` report of one file (from :func:`summarize`).
+    """Return the ``eulerfilter check`` report of one file (from :func:`summarize`).
 
     Examples
     --------
@@ -168,7 +168,7 @@ def check_text(summary: dict, verbose: bool = False) -> str:
 
 
 def fix_table(summaries: list[dict]) -> str:
-    """The ``eulerfilter fix`` summary: one row per file (errors included).
+    """Return the ``eulerfilter fix`` summary: one row per file (errors included).
 
     Examples
     --------

@@ -42,13 +42,13 @@ class JointSpec:
 
 
 def bvh_bytes(motion_or_result) -> bytes:
-    """The file bytes of a :class:`Motion` or a :class:`RepairResult` (its repaired motion).
+    r"""Return the file bytes of a :class:`Motion` or a :class:`RepairResult` (its repaired motion).
 
     Examples
     --------
     >>> from eulerfilter.bvh import parse_bvh
-    >>> text = "HIERARCHY\\nROOT A\\n{\\nOFFSET 0 0 0\\nCHANNELS 1 Zrotation\\n}\\n" \\
-    ...        "MOTION\\nFrames: 1\\nFrame Time: 1\\n0\\n"
+    >>> text = "HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\nCHANNELS 1 Zrotation\n}\n" \
+    ...        "MOTION\nFrames: 1\nFrame Time: 1\n0\n"
     >>> bvh_bytes(parse_bvh(text)) == text.encode()
     True
     """
@@ -61,13 +61,13 @@ def bvh_bytes(motion_or_result) -> bytes:
 
 
 def render_bvh(motion_or_result) -> str:
-    """The file text of a :class:`Motion` or :class:`RepairResult` (see :func:`bvh_bytes`).
+    r"""Return the file text of a :class:`Motion` or :class:`RepairResult` (see :func:`bvh_bytes`).
 
     Examples
     --------
     >>> from eulerfilter.bvh import parse_bvh
-    >>> text = "HIERARCHY\\r\\nROOT A\\r\\n{\\r\\nOFFSET 0 0 0\\r\\nCHANNELS 1 Zrotation\\r\\n" \\
-    ...        "}\\r\\nMOTION\\r\\nFrames: 1\\r\\nFrame Time: 1\\r\\n0\\r\\n"
+    >>> text = "HIERARCHY\r\nROOT A\r\n{\r\nOFFSET 0 0 0\r\nCHANNELS 1 Zrotation\r\n" \
+    ...        "}\r\nMOTION\r\nFrames: 1\r\nFrame Time: 1\r\n0\r\n"
     >>> render_bvh(parse_bvh(text)) == text
     True
     """
@@ -75,7 +75,7 @@ def render_bvh(motion_or_result) -> str:
 
 
 def write_bvh(motion_or_result, path) -> None:
-    """Write a motion (or a repair's result) to ``path`` atomically.
+    r"""Write a motion (or a repair's result) to ``path`` atomically.
 
     The bytes go to a temporary file in the destination folder, are flushed to disk, and the
     file is renamed over ``path`` (``os.replace``): readers see the old file or the new one,
@@ -93,8 +93,8 @@ def write_bvh(motion_or_result, path) -> None:
     --------
     >>> import pathlib, tempfile
     >>> from eulerfilter.bvh import parse_bvh, read_bvh
-    >>> text = "HIERARCHY\\nROOT A\\n{\\nOFFSET 0 0 0\\nCHANNELS 1 Zrotation\\n}\\n" \\
-    ...        "MOTION\\nFrames: 1\\nFrame Time: 1\\n0\\n"
+    >>> text = "HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\nCHANNELS 1 Zrotation\n}\n" \
+    ...        "MOTION\nFrames: 1\nFrame Time: 1\n0\n"
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "out.bvh"
     >>> write_bvh(parse_bvh(text), path)
     >>> path.read_text() == text
@@ -132,10 +132,10 @@ def _mode_for(path: str) -> int:
 
 
 def format_bvh(joints, values, frame_time, *, decimals=6, indent="\t", newline="\n") -> str:
-    """Write a brand-new BVH file from a skeleton description and a frame table.
+    r"""Write a brand-new BVH file from a skeleton description and a frame table.
 
-    Signature: ``format_bvh(joints, values, frame_time, *, decimals=6, indent="\\t",
-    newline="\\n") -> str``.
+    Signature: ``format_bvh(joints, values, frame_time, *, decimals=6, indent="\t",
+    newline="\n") -> str``.
 
     Parameters
     ----------
@@ -153,7 +153,7 @@ def format_bvh(joints, values, frame_time, *, decimals=6, indent="\t", newline="
     indent : str, optional
         One level of indentation (a tab, or spaces).
     newline : str, optional
-        ``"\\n"`` or ``"\\r\\n"``.
+        ``"\n"`` or ``"\r\n"``.
 
     Returns
     -------
