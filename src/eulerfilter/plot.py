@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .tables import atomic_output
+from ._atomic import atomic_output
 
 #: The message shown when matplotlib is missing.
 INSTALL_HINT = "plotting needs matplotlib: pip install 'eulerfilter[plot]'"

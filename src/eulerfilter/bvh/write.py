@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._atomic import atomic_output
 from .channels import canonical_channel
 from .errors import BvhError
 from .model import Motion
@@ -101,34 +100,8 @@ def write_bvh(motion_or_result, path) -> None:
     True
     """
     data = bvh_bytes(motion_or_result)
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    handle, temporary = tempfile.mkstemp(
-        prefix=f".{os.path.basename(path)}.", suffix=".tmp", dir=folder
-    )
-    try:
-        with os.fdopen(handle, "wb") as stream:
-            stream.write(data)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.chmod(temporary, _mode_for(path))
-        os.replace(temporary, path)
-    except BaseException:
-        try:
-            os.unlink(temporary)
-        except FileNotFoundError:
-            pass
-        raise
-
-
-def _mode_for(path: str) -> int:
-    """Permission bits: those of the file being replaced, else the umask's default."""
-    try:
-        return os.stat(path).st_mode & 0o7777
-    except FileNotFoundError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
+    with atomic_output(path, "wb") as stream:
+        stream.write(data)
 
 
 def format_bvh(joints, values, frame_time, *, decimals=6, indent="\t", newline="\n") -> str:
