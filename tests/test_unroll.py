@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from eulerfilter import euler_to_quat, quat_to_euler, unflip_quat, unroll
+from eulerfilter import euler_to_matrix, euler_to_quat, quat_to_euler, unflip_quat, unroll
 from eulerfilter._seq import ALL_SEQUENCES, parse_seq
 from eulerfilter.closest import closest_kernel
 from eulerfilter.unroll import unwrap_angles
@@ -377,15 +377,28 @@ class TestJumpThreshold:
         out = unroll(curve, "ZYX", degrees=True, jump_threshold=30.0)
         np.testing.assert_array_equal(out, curve)
 
-    def test_far_nearer_branch_still_wins_across_a_jump(self):
-        # A 39-degree jump where the other branch is 380 degrees nearer than the given one
-        # (CC_Base_R_Hand, frame 359 of cmu_iclone_005_07): keeping the given branch would
-        # add a flip-like step, so the nearest triplet is taken as usual.
-        curve = np.array([[179.624176, 209.310966, 178.782501],
-                          [355.188751, -68.162163, 366.228333]])
-        out = unroll(curve, "ZYX", degrees=True, jump_threshold=30.0)
+    def test_a_jump_does_not_undo_an_earlier_repair(self):
+        # CC_Base_R_Hand, frames 358-359 of cmu_iclone_005_07: the output is on the other
+        # branch of its input (repaired earlier); at a 39-degree jump, returning to the
+        # input's own branch would be 380 degrees farther, so the frame stays on the other.
+        previous_in = np.array([359.624176, -29.310966, 358.782501])
+        previous_out = np.array([179.624176, 209.310966, 178.782501])  # its other branch
+        jump_in = np.array([355.188751, -68.162163, 366.228333])
+        assert np.abs(euler_to_matrix(previous_in, "ZYX", degrees=True)
+                      - euler_to_matrix(previous_out, "ZYX", degrees=True)).max() < 1e-12
+        curve = np.array([previous_in, jump_in])
+        # The reference puts frame 0 on the other branch of its input, as the repair had.
+        out = unroll(curve, "ZYX", degrees=True, jump_threshold=30.0, reference=previous_out)
+        np.testing.assert_allclose(out[0], previous_out, atol=1e-9)
         np.testing.assert_allclose(out[1], [175.188751, 248.162163, 186.228333], atol=1e-9)
-        np.testing.assert_array_equal(out, unroll(curve, "ZYX", degrees=True))
+
+    def test_a_jump_ends_a_repaired_flip_when_no_farther(self):
+        # Frame 1 is a flip (repaired onto the other branch of its input); frame 2 is a real
+        # jump given on its own branch, which is also the nearer: it comes back unchanged.
+        curve = np.array([[0.0, 20.0, 0.0], [181.0, 159.0, 181.0], [60.0, 40.0, 10.0]])
+        out = unroll(curve, "ZYX", degrees=True, jump_threshold=30.0)
+        np.testing.assert_allclose(out[1], [1.0, 21.0, 1.0], atol=1e-12)
+        np.testing.assert_array_equal(out[2], curve[2])
 
     def test_whole_turns_still_follow_across_a_jump(self):
         curve = np.array([[0.0, 0.0, 700.0], [90.0, 0.0, 0.0], [91.0, 0.0, 1.0]])
@@ -412,10 +425,14 @@ class TestJumpThreshold:
         steps = np.abs(np.diff(out, axis=0)).sum(axis=-1)
         best = brute_force_best(naive[1:], out[:-1], seq)
         jumps = rotation_error(naive[1:], euler_to_quat(naive[:-1], seq), seq) > 0.5
-        # Off jumps the step is optimal; at a jump it exceeds the optimum by at most the jump.
+        # Off jumps the step is optimal; at a jump of angle t it is the nearest triplet or the
+        # frame's own branch (whole turns following), and at most t longer than the nearest.
         assert np.all(steps[~jumps] <= best[~jumps] + 3e-9)
+        own_turns = (out[1:] - naive[1:]) / (2 * np.pi)
+        on_own = np.all(np.abs(own_turns - np.round(own_turns)) < 1e-9, axis=-1)
+        assert np.all(on_own[jumps] | (steps[jumps] <= best[jumps] + 3e-9))
         angle = rotation_error(naive[1:], euler_to_quat(naive[:-1], seq), seq)
-        assert np.all(steps[jumps] <= best[jumps] + angle[jumps] + 1e-9)
+        assert np.all(steps[jumps] <= best[jumps] + angle[jumps] + 3e-9)
 
     @pytest.mark.parametrize("bad", [0.0, -1.0, np.nan, True])
     def test_bad_threshold(self, bad):

@@ -119,19 +119,16 @@ def continuum_point(
 
 
 def nearest_branch(
-    angles: np.ndarray, reference: np.ndarray, seq: Sequence, period: float, margin=0.0
+    angles: np.ndarray, reference: np.ndarray, seq: Sequence, period: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Off-lock optimum: which branch, and how many whole turns per angle.
-
-    The second branch is taken only when it is closer by more than ``margin`` (0: strictly
-    closer; unroll passes a real jump's angle).
 
     Returns
     -------
     second : ndarray, shape (..., 3)
         The second-branch triplets of ``angles`` (before any shift).
     use_second : ndarray of bool, shape (...)
-        True where the second branch is closer by more than ``margin`` (ties go to the first).
+        True where the second branch is strictly closer (ties go to the first).
     turns : ndarray, shape (..., 3)
         Whole turns to add to the chosen branch, per angle.
     """
@@ -140,7 +137,7 @@ def nearest_branch(
     turns_second = np.round((reference - second) / period)
     dist_first = np.abs(angles + turns_first * period - reference).sum(axis=-1)
     dist_second = np.abs(second + turns_second * period - reference).sum(axis=-1)
-    use_second = dist_second + margin < dist_first
+    use_second = dist_second < dist_first
     turns = np.where(use_second[..., None], turns_second, turns_first)
     return second, use_second, turns
 

@@ -149,7 +149,8 @@ class _Curves:
     at the start of each off-lock segment) are filled in by :func:`_unroll_kernel`.
     """
 
-    def __init__(self, x: np.ndarray, seq, period: float, tol: float, band: np.ndarray | None):
+    def __init__(self, x: np.ndarray, seq, period: float, tol: float, jumps: np.ndarray | None):
+        """``jumps``: None, or (T, N) real-jump angles (0 where a frame is no jump)."""
         self.x = x
         self.seq = seq
         self.period = period
@@ -162,8 +163,10 @@ class _Curves:
         # whole turns. Staying on the same branch costs the wrapped steps; changing branch
         # costs half a turn minus each outer step and the wrapped "cross" step of the middle.
         # The costs are symmetric in the previous branch, so each frame either keeps the branch
-        # (identity), swaps it, or - on a tie - returns to the first branch (constant). At a
-        # real jump of angle t, branches less than t apart count as tied (``band``).
+        # (identity), swaps it, or - on an exact tie - returns to the first branch (constant).
+        # Across a real jump of angle t nearness cannot tell a flip from motion: the frame
+        # leaves its own branch only for one nearer by more than t, and returns to it when
+        # that is no farther than staying (``jumps``; t = 0 gives the plain rule).
         wrapped = np.abs(_wrap(x[1:] - x[:-1], period))
         same = wrapped.sum(axis=-1)
         mid_cross = x[1:, ..., 1] + x[:-1, ..., 1] - (0.0 if seq.proper else half)
@@ -172,9 +175,10 @@ class _Curves:
         )
         swap = np.zeros(self.locked.shape, dtype=bool)
         reset = np.zeros(self.locked.shape, dtype=bool)
-        margin = 0.0 if band is None else band[1:]
-        swap[1:] = same - cross > margin
-        reset[1:] = np.abs(same - cross) <= margin
+        gain = same - cross  # how much nearer the other branch is
+        margin = 0.0 if jumps is None else jumps[1:]
+        swap[1:] = gain > margin
+        reset[1:] = (gain >= 0) & (gain <= margin)
 
         # Off-lock segments start at frame 0 and after each run of locked frames.
         self.segment_start = ~self.locked
@@ -385,23 +389,24 @@ def _unroll_kernel(
     seq,
     degrees: bool,
     lock_tol: float,
-    band: np.ndarray | None = None,
+    jumps: np.ndarray | None = None,
 ) -> np.ndarray:
     """Unroll (T, N, 3) curves along axis 0; ``reference`` is None or (N, 3).
 
-    ``band`` (T, N), if given, is the real-jump angle of each frame (0 elsewhere): a frame
-    keeps its own branch unless the other one is closer by more than that.
+    ``jumps`` (T, N), if given, holds each frame's real-jump angle (0 if none): such a frame
+    leaves its own branch only for one nearer by more than that, and returns to it when that
+    is no farther than staying.
     """
     period = period_of(degrees)
     tol = np.rad2deg(lock_tol) if degrees else lock_tol
     count, series = x.shape[:2]
-    if band is not None and not band.any():
-        band = None
-    if count > 1 and band is None:
+    if jumps is not None and not jumps.any():
+        jumps = None
+    if count > 1 and jumps is None:
         fast = _unroll_off_lock(x, reference, seq, period, tol)
         if fast is not None:
             return fast
-    curves = _Curves(x, seq, period, tol, band)
+    curves = _Curves(x, seq, period, tol, jumps)
     locked = curves.locked
 
     start_branch = np.zeros((count, series), dtype=bool)
@@ -479,8 +484,7 @@ def _unroll_kernel(
         has_next[has_next] = ~locked[nxt[has_next], n[has_next]]
         if has_next.any():
             sn, nn = nxt[has_next], n[has_next]
-            margin = 0.0 if band is None else band[sn, nn]
-            _, use_second, turns = nearest_branch(x[sn, nn], y1[has_next], seq, period, margin)
+            _, use_second, turns = nearest_branch(x[sn, nn], y1[has_next], seq, period)
             start_branch[sn, nn] = use_second
             start_turns[sn, nn] = turns
 
@@ -561,11 +565,12 @@ def unroll(
     jump_threshold : float, optional
         Rotation angle (in the unit of ``angles``) above which a frame-to-frame change is a
         real jump of the motion (a marker swap, a spliced T-pose) rather than a conversion
-        artefact. Continuity says little across a jump, and the branch nearest the pose
-        *before* it (a spliced T-pose, say) would carry the rest of the curve onto the other
-        branch; so at a jump of angle ``t`` the frame keeps its own branch (moving by whole
-        turns only) unless the other branch is nearer by more than ``t``. None (default): no
-        frame is treated as a jump.
+        artefact. Across a jump of angle ``t`` nearness cannot tell a flip from motion (the
+        branch nearest a spliced T-pose would carry the rest of the take onto the other
+        branch), so such a frame leaves its own branch only for one nearer by more than
+        ``t``, and returns to its own branch when that is no farther than staying on the
+        other. Whole turns still follow, and the rotation jump itself stays. None (default):
+        no frame is treated as a jump.
 
     Returns
     -------
@@ -627,8 +632,8 @@ def unroll(
     if moved.shape[0] == 0 or moved.size == 0:
         return angles.copy()
     flat = np.ascontiguousarray(moved).reshape(moved.shape[0], -1, 3)
-    band = None
+    jumps = None
     if jump_threshold is not None:
-        band = _real_jumps(flat, seq_info, degrees, float(jump_threshold))
-    out = _unroll_kernel(flat, ref, seq_info, degrees, lock_tol, band)
+        jumps = _real_jumps(flat, seq_info, degrees, float(jump_threshold))
+    out = _unroll_kernel(flat, ref, seq_info, degrees, lock_tol, jumps)
     return np.moveaxis(out.reshape(moved.shape), 0, axis)
