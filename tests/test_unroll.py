@@ -245,9 +245,14 @@ class TestShapes:
         curves = rng.normal(0, 3, (30, 2, 3))
         np.testing.assert_array_equal(unroll(curves, "xyz", axis=-3), unroll(curves, "xyz"))
 
-    def test_component_axis_rejected(self):
-        with pytest.raises(ValueError, match=r"axis: expected a time axis other than the last"):
-            unroll(np.zeros((5, 3)), "xyz", axis=1)
+    @pytest.mark.parametrize("axis", [1, -1])
+    def test_component_axis_rejected(self, axis):
+        with pytest.raises(ValueError, match=rf"axis: expected a time axis other than the last.*got {axis}$"):
+            unroll(np.zeros((5, 3)), "xyz", axis=axis)
+
+    def test_reference_may_not_widen_a_frame(self):
+        with pytest.raises(ValueError, match=r"reference: expected a shape that broadcasts to one frame, \(2, 3\), got shape \(5, 2, 3\)"):
+            unroll(np.zeros((5, 2, 3)), "xyz", reference=np.zeros((5, 2, 3)))
 
     def test_single_triplet_rejected(self):
         with pytest.raises(ValueError, match=r"angles: expected a time axis"):
@@ -326,6 +331,10 @@ class TestUnflipQuat:
         out = unflip_quat(quat, axis=1)
         assert np.all(np.einsum("bij,bij->bi", out[:, 1:], out[:, :-1]) >= 0)
         assert np.all(np.abs(out) == np.abs(quat))
+
+    def test_single_quaternion_rejected(self):
+        with pytest.raises(ValueError, match=r"quat: expected a time axis and a last axis of 4"):
+            unflip_quat([0.0, 0.0, 0.0, -1.0])
 
     def test_zero_quaternion_rejected(self):
         with pytest.raises(ValueError, match=r"quat: .*zero quaternion at index 2"):
@@ -434,9 +443,14 @@ class TestJumpThreshold:
         angle = rotation_error(naive[1:], euler_to_quat(naive[:-1], seq), seq)
         assert np.all(steps[jumps] <= best[jumps] + angle[jumps] + 3e-9)
 
-    @pytest.mark.parametrize("bad", [0.0, -1.0, np.nan, True])
+    @pytest.mark.parametrize("bad", [0.0, -1.0, np.nan])
     def test_bad_threshold(self, bad):
         with pytest.raises(ValueError, match=r"jump_threshold: expected a positive angle"):
+            unroll(np.zeros((3, 3)), "xyz", jump_threshold=bad)
+
+    @pytest.mark.parametrize("bad", [True, "30"])
+    def test_threshold_type(self, bad):
+        with pytest.raises(TypeError, match=r"jump_threshold: expected a number"):
             unroll(np.zeros((3, 3)), "xyz", jump_threshold=bad)
 
 
@@ -470,3 +484,18 @@ class TestHugeAngles:
         curve = np.array([[0.1, 0.2, 0.3], [0.1 + 2 * np.pi * 1e5, 0.2, 0.3 - 2 * np.pi * 3e4]])
         out = unroll(curve, "xyz")
         np.testing.assert_allclose(out[1], [0.1, 0.2, 0.3], atol=1e-9)
+
+
+class TestAccuracyOfWholeTurns:
+    @pytest.mark.parametrize("big", [1e3, 1e5, 1e6, 1e7, 9e7])
+    def test_huge_angles_reduced_exactly(self, big):
+        # The rotation of the result must match the input's to 1e-12 rad although the shift
+        # is about big / (2 pi) whole turns (an inexact 2 pi would cost ~1e-16 per turn).
+        angles = np.array([[big, 0.1, 0.2], [big + 0.01, 0.11, 0.21]])
+        out = unroll(angles, "xyz", reference=[0.0, 0.0, 0.0])
+        assert np.abs(out[0]).max() < np.pi
+        assert rotation_error(out, euler_to_quat(angles, "xyz"), "xyz").max() < 1e-12
+
+    def test_beyond_the_limit_is_an_error(self):
+        with pytest.raises(ValueError, match=r"angles: expected angles within \+-1e\+08 .*got 1e\+20 at index 0"):
+            unroll([[1e20, 0.1, 0.2], [0.0, 0.0, 0.0]], "xyz")

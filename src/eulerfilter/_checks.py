@@ -66,24 +66,40 @@ def check_finite(array: np.ndarray, name: str, item_ndim: int = 1) -> None:
     raise ValueError(f"{name}: expected finite values, got NaN or inf{_first_bad_index(bad)}")
 
 
+#: Largest accepted angle magnitude (radians or degrees): whole turns stay exact arithmetic.
+MAX_ANGLE = 1e8
+
+
 def check_angles(value: object, name: str = "angles") -> np.ndarray:
-    """Validate Euler angles: real, shape (..., 3), finite."""
+    """Validate Euler angles: real, shape (..., 3), finite and at most ``MAX_ANGLE``."""
     array = as_float_array(value, name)
     check_last_axis(array, name, 3, "three Euler angles in sequence order")
     check_finite(array, name)
+    if array.size and max(array.max(), -array.min()) > MAX_ANGLE:  # no |array| temporary
+        bad = (np.abs(array) > MAX_ANGLE).any(axis=-1)
+        raise ValueError(
+            f"{name}: expected angles within +-{MAX_ANGLE:g} (radians or degrees), got "
+            f"{float(np.abs(array).max()):g}{_first_bad_index(bad)}"
+        )
     return array
 
 
-def check_reference(value: object, angles_shape: tuple[int, ...]) -> np.ndarray:
-    """Validate a reference triplet array that must broadcast against the angles."""
+def check_reference(value: object, angles_shape: tuple[int, ...], *, frame: bool = False):
+    """Validate a reference triplet array that must broadcast against the angles.
+
+    With ``frame=True`` (unroll) ``angles_shape`` is one frame's shape, and the reference must
+    broadcast *to* it, not widen it.
+    """
     reference = check_angles(value, "reference")
     try:
-        np.broadcast_shapes(reference.shape, angles_shape)
+        shape = np.broadcast_shapes(reference.shape, angles_shape)
     except ValueError:
+        shape = None
+    if shape is None or (frame and shape != tuple(angles_shape)):
+        target = f"to one frame, {tuple(angles_shape)}" if frame else f"against {angles_shape}"
         raise ValueError(
-            f"reference: expected a shape that broadcasts against {angles_shape}, "
-            f"got shape {reference.shape}"
-        ) from None
+            f"reference: expected a shape that broadcasts {target}, got shape {reference.shape}"
+        )
     return reference
 
 
@@ -141,7 +157,12 @@ ORTHONORMAL_TOL = 1e-6
 
 
 def check_matrix(value: object) -> np.ndarray:
-    """Validate rotation matrices: real, shape (..., 3, 3), finite, orthonormal, det > 0."""
+    """Validate rotation matrices: real, shape (..., 3, 3), finite, orthonormal, det > 0.
+
+    A scipy ``Rotation`` is accepted through its ``as_matrix()`` method.
+    """
+    if hasattr(value, "as_matrix") and callable(value.as_matrix):
+        value = value.as_matrix()
     matrix = as_float_array(value, "matrix")
     if matrix.ndim < 2 or matrix.shape[-2:] != (3, 3):
         raise ValueError(f"matrix: expected shape (..., 3, 3), got shape {matrix.shape}")
@@ -190,13 +211,20 @@ def check_axis(axis: object, ndim: int, name: str = "axis") -> int:
     """Normalise a time-axis index; the component (last) axis is not allowed."""
     if isinstance(axis, bool) or not isinstance(axis, (int, np.integer)):
         raise TypeError(f"{name}: expected an int, got {type(axis).__name__}")
-    axis = int(axis)
-    if not -ndim <= axis < ndim:
-        raise ValueError(f"{name}: expected an axis in [{-ndim}, {ndim - 1}], got {axis}")
-    axis %= ndim
-    if axis == ndim - 1:
+    given = int(axis)
+    if not -ndim <= given < ndim:
+        raise ValueError(f"{name}: expected an axis in [{-ndim}, {ndim - 1}], got {given}")
+    if given % ndim == ndim - 1:
         raise ValueError(
             f"{name}: expected a time axis other than the last axis, which holds the "
-            f"components, got {axis}"
+            f"components, got {given}"
         )
-    return axis
+    return given % ndim
+
+
+def check_series(array: np.ndarray, name: str, what: str) -> None:
+    """Require a time axis besides the last (component) axis."""
+    if array.ndim < 2:
+        raise ValueError(
+            f"{name}: expected a time axis and a last axis of {what}, got shape {array.shape}"
+        )

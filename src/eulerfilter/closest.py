@@ -26,6 +26,18 @@ def period_of(degrees: bool) -> float:
     return 360.0 if degrees else 2.0 * np.pi
 
 
+#: 2*pi as a sum of two doubles (Cody-Waite): the high part has 27 significant bits, so
+#: ``k * TURN_HIGH`` is exact for ``|k| < 2**26`` and whole turns of huge angles come off
+#: without the ~1e-16-per-turn error of the rounded 2*pi.
+TURN_HIGH = float(np.floor(2.0 * np.pi * 2**24) / 2**24)
+TURN_LOW = (2.0 * np.pi - TURN_HIGH) + 2.4492935982947064e-16  # + (2*pi - float(2*pi))
+
+
+def turn_parts(period: float) -> tuple[float, float]:
+    """Split a period into ``(high, low)`` with ``k * high`` exact (360 is exact already)."""
+    return (period, 0.0) if period == 360.0 else (TURN_HIGH, TURN_LOW)
+
+
 def shift_nearest(angle: np.ndarray, target: np.ndarray, period: float) -> np.ndarray:
     """Move ``angle`` by whole periods to the value nearest ``target`` (exact, no search).
 
@@ -143,8 +155,16 @@ def nearest_branch(
 
 
 def apply_turns(angles: np.ndarray, turns: np.ndarray, period: float) -> np.ndarray:
-    """``angles + turns * period``, leaving the values with no turn bit-identical."""
-    return np.where(turns == 0, angles, angles + turns * period)
+    """``angles + turns * period``, leaving the values with no turn bit-identical.
+
+    The big exact part of the shift comes off first, so the result is accurate to its own
+    rounding even for angles of 1e8 rad.
+    """
+    high, low = turn_parts(period)
+    shifted = angles + turns * high
+    if low:
+        shifted += turns * low
+    return np.where(turns == 0, angles, shifted)
 
 
 def closest_kernel(
@@ -212,7 +232,7 @@ def closest_euler(angles, seq, *, reference, degrees=False, lock_tol=1e-9):
 
     Examples
     --------
-    The second branch of ``"zyx"``-style Tait-Bryan angles, chosen because it is closer:
+    The second branch of extrinsic ``"xyz"`` angles, chosen because it is closer:
 
     >>> from eulerfilter import closest_euler
     >>> closest_euler([200, 120, 10], "xyz", reference=[15, 65, -165], degrees=True)

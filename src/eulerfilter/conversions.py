@@ -337,7 +337,8 @@ def quat_to_euler(quat, seq, *, reference=None, degrees=False, scalar_first=Fals
         gimbal lock (within rounding, about 1e-15 rad, where the outer angles are numerically
         indeterminate) the third angle is 0, as in scipy. With ``reference``, the equivalent triplet
         with the smallest L1 distance to it. Every result encodes the input rotation to
-        rounding (about 1e-15 rad), also next to gimbal lock.
+        rounding (about 1e-15 rad), also next to gimbal lock; the one exception is a
+        reference-decided split within ``lock_tol`` of lock (at most ``pi * lock_tol``).
 
     Raises
     ------

@@ -19,6 +19,7 @@ from .closest import (
     nearest_branch,
     other_branch,
     period_of,
+    turn_parts,
 )
 from .conversions import BLOCK, _euler_to_quat_kernel
 
@@ -72,8 +73,7 @@ def unwrap_angles(values, *, axis=0, degrees=False):
     if moved.shape[0] < 2:
         return array.copy()
     period = period_of(degrees)
-    turns = _cumulative_turns(moved, period)
-    out = np.where(turns == 0, moved, moved + turns * period)
+    out = apply_turns(moved, _cumulative_turns(moved, period), period)
     return np.moveaxis(out, 0, axis)
 
 
@@ -109,6 +109,7 @@ def unflip_quat(quat, *, axis=0):
            [-0.1 ,  0.1 ,  0.2 ,  0.97]])
     """
     quat = _checks.check_quat(quat)
+    _checks.check_series(quat, "quat", "4 components")
     axis = _checks.check_axis(axis, quat.ndim)
     components = np.moveaxis(quat, -1, 0)
     with np.errstate(over="ignore", under="ignore", invalid="ignore"):
@@ -332,16 +333,22 @@ def _unroll_off_lock(
         turns = start_turns.astype(np.int64)
         branch = use_second.astype(np.int8)
 
+    high, low = turn_parts(period)
+
     def write(frames: slice, block_turns: np.ndarray, block_branch: np.ndarray) -> None:
-        # out = x + offset, written as x - (-offset) with -offset's zeros made +0.0:
-        # subtracting +0.0 returns every value (-0.0 included) bit-identical.
-        negative = np.multiply(block_turns, -period)
+        # out = x + turns * high + (branch offsets + turns * low): the big exact part first.
+        # Each sum is written as a - (-b) with -b's zeros made +0.0: subtracting +0.0 returns
+        # every value (-0.0 included) bit-identical, so unchanged values stay unchanged.
+        negative = np.negative(block_turns).astype(np.float64)
+        negative *= high
+        np.subtract(x[frames], negative, out=out[frames])
         outer, middle = _branch_offsets(x[frames, ..., 1], block_branch, seq, half)
+        np.multiply(block_turns, -low, out=negative)
         negative[..., 0] -= outer
         negative[..., 2] -= outer
         negative[..., 1] -= middle
         negative += 0.0
-        np.subtract(x[frames], negative, out=out[frames])
+        out[frames] -= negative
 
     count = x.shape[0]
     for start in range(0, count, BLOCK):
@@ -442,11 +449,12 @@ def _unroll_kernel(
         rel_offset = run_offset[frame, n] - run_offset[f0, n]
         xf, x0, y0 = x[frame, n], x[f0, n], entry[run]
         # The entry keeps the input's branch (closest_kernel does at lock), so each angle is
-        # the input plus the entry's offset, the run's whole turns and the split offsets.
-        delta = (y0 - x0) + period * rel_turns
+        # the input plus its whole turns, the entry's offset and the split offsets.
+        delta = y0 - x0
         delta[:, 0] += rel_offset
         delta[:, 2] -= s * rel_offset
-        return np.where(delta == 0, xf, xf + delta)
+        turned = apply_turns(xf, rel_turns, period)
+        return np.where(delta == 0, turned, turned + delta)
 
     def segment_output(frame: np.ndarray, n: np.ndarray) -> np.ndarray:
         """Return outputs of off-lock frames whose segment start is already resolved."""
@@ -611,21 +619,23 @@ def unroll(
     degrees = _checks.check_flag(degrees, "degrees")
     lock_tol = _checks.check_lock_tol(lock_tol)
     angles = _checks.check_angles(angles)
-    axis = _checks.check_axis(axis, angles.ndim) if angles.ndim > 1 else None
-    if axis is None:
-        raise ValueError(
-            f"angles: expected a time axis and a last axis of 3 angles, got shape {angles.shape}"
-        )
+    _checks.check_series(angles, "angles", "3 angles")
+    axis = _checks.check_axis(axis, angles.ndim)
     moved = np.moveaxis(angles, axis, 0)
     frame_shape = moved.shape[1:]
     ref = None
     if reference is not None:
-        ref = _checks.check_reference(reference, frame_shape)
+        ref = _checks.check_reference(reference, frame_shape, frame=True)
         ref = np.broadcast_to(ref, frame_shape).reshape(-1, 3)
     if jump_threshold is not None:
         if isinstance(jump_threshold, bool) or not isinstance(
             jump_threshold, (int, float, np.integer, np.floating)
-        ) or not np.isfinite(jump_threshold) or jump_threshold <= 0:
+        ):
+            raise TypeError(
+                f"jump_threshold: expected a number (an angle) or None, "
+                f"got {type(jump_threshold).__name__}"
+            )
+        if not np.isfinite(jump_threshold) or jump_threshold <= 0:
             raise ValueError(
                 f"jump_threshold: expected a positive angle or None, got {jump_threshold!r}"
             )

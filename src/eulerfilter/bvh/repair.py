@@ -54,7 +54,9 @@ class JointReport:
         Rotation channels of this joint with at least one changed value.
     real_jumps : tuple of (int, float)
         ``(frame, degrees)`` where the rotation itself moves more than the threshold from the
-        previous frame (marker swap, spliced T-pose). Reported, never changed.
+        previous frame (marker swap, spliced T-pose). The jump stays; such a frame leaves its
+        own branch only for one nearer by more than the jump (see ``unroll``'s
+        ``jump_threshold``).
     near_lock_frames : tuple of int
         Frames whose middle angle is within the lock margin of gimbal lock (+-90 degrees;
         0 or 180 for a proper Euler order, which the parser never produces).

@@ -150,7 +150,7 @@ def check_text(summary: dict, verbose: bool = False) -> str:
     if jumps:
         lines.append(
             f"  real jumps (rotation moves > {summary['threshold']:g} deg in one frame; "
-            "reported, never changed):"
+            "the jump stays, no filter removes it):"
         )
         shown = jumps if verbose else jumps[:10]
         lines += [f"    {j['joint']} frame {j['frame']}: {j['degrees']:.1f} deg" for j in shown]

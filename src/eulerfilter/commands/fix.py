@@ -78,7 +78,7 @@ def usage_error(command: str, message: str) -> int:
 
 def plan_outputs(args) -> list[tuple[str, str]] | str:
     """``(input, output)`` pairs, or a usage-error message."""
-    if not (args.output or args.out_dir or args.suffix or args.in_place):
+    if not (args.output or args.out_dir or args.suffix is not None or args.in_place):
         return (
             "name where to write: -o OUT, --out-dir DIR, --suffix S or --in-place "
             "(the input is never overwritten without --in-place)"
