@@ -73,6 +73,19 @@ def test_fix_table_lists_every_file(files, capsys):
     assert read_bvh(files / "out" / "wrapped.bvh").values[1, 3] == 185.0
 
 
+def test_fix_out_dir_inside_the_input_folder_is_not_reprocessed(files, capsys):
+    for _ in range(2):
+        assert run(capsys, "fix", files / "in", "--out-dir", files / "in" / "fixed")[0] == 0
+    assert not (files / "in" / "fixed" / "fixed").exists()
+    assert sorted(p.name for p in (files / "in" / "fixed").rglob("*.bvh")) == [
+        "clean.bvh", "wrapped.bvh"]
+
+
+def test_fix_empty_suffix_names_the_problem(files, capsys):
+    code, _, err = run(capsys, "fix", files / "in" / "wrapped.bvh", "--suffix", "")
+    assert code == 2 and "--suffix: expected a non-empty name part" in err
+
+
 def test_fix_suffix_writes_beside_and_skips_earlier_outputs(files, capsys):
     assert run(capsys, "fix", files / "in", "--suffix", ".fixed")[0] == 0
     assert (files / "in" / "wrapped.fixed.bvh").exists()

@@ -338,3 +338,10 @@ def test_scipy_warning_is_scipys_own():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         ef.quat_to_euler(Rotation.from_euler("xyz", [0.1, np.pi / 2, 0.2]), "xyz")
+
+
+def test_matrix_to_euler_accepts_a_rotation_object(seq):
+    rotation = Rotation.from_rotvec([[0.3, -0.2, 0.5], [1.0, 2.0, -0.5]])
+    np.testing.assert_allclose(
+        ef.matrix_to_euler(rotation, seq), ef.matrix_to_euler(rotation.as_matrix(), seq),
+        rtol=0, atol=0)

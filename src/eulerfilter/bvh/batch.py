@@ -8,7 +8,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 
-def collect_bvh_files(paths, *, skip_suffix: str | None = None):
+def collect_bvh_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
     """Expand files and folders (recursively, ``*.bvh`` in any case) into ``(file, root)``.
 
     Parameters
@@ -18,6 +18,8 @@ def collect_bvh_files(paths, *, skip_suffix: str | None = None):
     skip_suffix : str, optional
         Inside folders, skip files whose stem already ends with it (earlier outputs of
         ``eulerfilter fix --suffix``).
+    skip_folder : str or os.PathLike, optional
+        Inside folders, skip everything below this one (the ``--out-dir`` of an earlier run).
 
     Returns
     -------
@@ -35,12 +37,15 @@ def collect_bvh_files(paths, *, skip_suffix: str | None = None):
     ['a.BVH', 'b.bvh']
     """
     found = []
+    skipped = None if skip_folder is None else Path(skip_folder).resolve()
     for path in map(Path, paths):
         if path.is_dir():
             for file in sorted(path.rglob("*")):
                 if file.suffix.lower() != ".bvh" or not file.is_file():
                     continue
                 if skip_suffix and file.stem.endswith(skip_suffix):
+                    continue
+                if skipped is not None and skipped in file.resolve().parents:
                     continue
                 found.append((file, path))
         else:

@@ -85,7 +85,7 @@ def plan_outputs(args) -> list[tuple[str, str]] | str:
         )
     if args.suffix is not None and (not args.suffix or os.sep in args.suffix or "/" in args.suffix):
         return f"--suffix: expected a non-empty name part without '/', got {args.suffix!r}"
-    files = collect_bvh_files(args.inputs, skip_suffix=args.suffix)
+    files = collect_bvh_files(args.inputs, skip_suffix=args.suffix, skip_folder=args.out_dir)
     if not files:
         return "no .bvh files found in " + ", ".join(args.inputs)
     if args.output:
