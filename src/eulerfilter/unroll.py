@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _checks
+from ._jumps import real_jump_angles
 from ._seq import parse_seq
 from .closest import (
     apply_turns,
@@ -21,7 +22,7 @@ from .closest import (
     period_of,
     turn_parts,
 )
-from .conversions import BLOCK, _euler_to_quat_kernel
+from .conversions import BLOCK
 
 
 def _cumulative_turns(values: np.ndarray, period: float) -> np.ndarray:
@@ -516,31 +517,6 @@ def _unroll_kernel(
     return out
 
 
-def _real_jumps(moved: np.ndarray, seq, degrees: bool, threshold: float) -> np.ndarray:
-    """(T, N) rotation angle of each frame from the one before where it exceeds ``threshold``.
-
-    Zero elsewhere; in the unit of ``moved``.
-    Only steps whose wrapped per-angle changes sum to more than the threshold can be real
-    jumps (the rotation moves at most that sum), so few quaternions are built.
-    """
-    period = period_of(degrees)
-    steps = np.abs(_wrap(moved[1:] - moved[:-1], period)).sum(axis=-1)
-    jump = np.zeros(moved.shape[:-1])
-    frame, series = np.nonzero(steps > threshold)
-    if len(frame):
-        scale = np.pi / 180 if degrees else 1.0
-        before = _euler_to_quat_kernel(moved[frame, series] * scale, seq)
-        after = _euler_to_quat_kernel(moved[frame + 1, series] * scale, seq)
-        # Rotation angle between them from the chord of the unit quaternions (closer sign):
-        # |q1 - q2| = 2 sin(angle / 4), precise for small and large angles alike.
-        same_side = np.sum(before * after, axis=-1, keepdims=True) >= 0
-        chord = np.linalg.norm(np.where(same_side, before - after, before + after), axis=-1)
-        angle = 4.0 * np.arcsin(np.minimum(chord / 2.0, 1.0))
-        angle /= scale
-        jump[frame + 1, series] = np.where(angle > threshold, angle, 0.0)
-    return jump
-
-
 def unroll(
     angles, seq, *, axis=0, reference=None, degrees=False, lock_tol=1e-9, jump_threshold=None
 ):
@@ -644,6 +620,6 @@ def unroll(
     flat = np.ascontiguousarray(moved).reshape(moved.shape[0], -1, 3)
     jumps = None
     if jump_threshold is not None:
-        jumps = _real_jumps(flat, seq_info, degrees, float(jump_threshold))
+        jumps = real_jump_angles(flat, seq_info, degrees, float(jump_threshold))
     out = _unroll_kernel(flat, ref, seq_info, degrees, lock_tol, jumps)
     return np.moveaxis(out.reshape(moved.shape), 0, axis)

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._jumps import real_jump_angles, rotation_angle
+from .._seq import parse_seq
 from ..conversions import euler_to_quat
 from ..unroll import unroll, unwrap_angles
 from .channels import padded_seq
@@ -226,11 +228,7 @@ def _three_channel_groups(motion: Motion) -> dict[str, np.ndarray]:
 
 
 def rotation_distance(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Angle in degrees of the rotation taking ``p`` to ``q`` (unit quaternions, any sign).
-
-    ``4 * atan2(|q - p|, |q + p|)`` after putting ``q`` on ``p``'s hemisphere (the two norms
-    are ``2 sin(angle / 4)`` and ``2 cos(angle / 4)``): accurate for small angles too, where
-    ``arccos`` of a dot product loses half the digits.
+    """Return the angle in degrees of the rotation taking unit quaternion ``p`` to ``q``.
 
     Examples
     --------
@@ -240,11 +238,7 @@ def rotation_distance(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     ...                               np.array([np.sin(half), 0, 0, -np.cos(half)]))), 9)
     60.0
     """
-    sign = np.where(np.einsum("...i,...i->...", p, q) < 0, -1.0, 1.0)[..., None]
-    q = q * sign
-    return np.rad2deg(
-        4.0 * np.arctan2(np.linalg.norm(q - p, axis=-1), np.linalg.norm(q + p, axis=-1))
-    )
+    return np.rad2deg(rotation_angle(p, q))
 
 
 def _render(motion: Motion, target: np.ndarray):
@@ -368,29 +362,19 @@ def _is_turns(delta: np.ndarray) -> np.ndarray:
 def _real_jumps(motion: Motion, threshold: float):
     """``(joint, frame, degrees)`` for every one-frame rotation change above ``threshold``.
 
-    The rotation distance of a step is at most the sum of its channel steps (each factor of
-    ``R = R1 R2 R3`` moves by at most its angle change), so quaternions are only computed for
-    the few steps whose channels move more than ``threshold`` in total.
+    The same definition :func:`eulerfilter.unroll` acts on (``jump_threshold``); joints with
+    fewer than three rotation channels are read through their padded sequence.
     """
-    values = motion.values
-    steps = np.abs(np.diff(values, axis=0))
     found = []
     for joint in motion.joints:
         if not joint.rotation_columns:
             continue
-        total = steps[:, list(joint.rotation_columns)].sum(axis=1)
-        frames = np.flatnonzero(total > threshold * (1 - 1e-12)) + 1
-        if frames.size == 0:
-            continue
-        seq = padded_seq(joint.channels)
         count = len(joint.rotation_columns)
-        pairs = np.zeros((2, frames.size, 3))
-        pairs[0, :, :count] = values[np.ix_(frames - 1, joint.rotation_columns)]
-        pairs[1, :, :count] = values[np.ix_(frames, joint.rotation_columns)]
-        quats = euler_to_quat(pairs, seq, degrees=True)
-        distance = rotation_distance(quats[0], quats[1])
-        found += [(joint.index, int(f), float(d)) for f, d in zip(frames, distance, strict=True)
-                  if d > threshold]
+        angles = np.zeros((motion.frame_count, 1, 3))
+        angles[:, 0, :count] = motion.values[:, list(joint.rotation_columns)]
+        jumps = real_jump_angles(angles, parse_seq(padded_seq(joint.channels)), True, threshold)
+        frames = np.flatnonzero(jumps[:, 0])
+        found += [(joint.index, int(f), float(jumps[f, 0])) for f in frames]
     return found
 
 
