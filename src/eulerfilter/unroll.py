@@ -169,12 +169,7 @@ class _Curves:
         # Across a real jump of angle t nearness cannot tell a flip from motion: the frame
         # leaves its own branch only for one nearer by more than t, and returns to it when
         # that is no farther than staying (``jumps``; t = 0 gives the plain rule).
-        wrapped = np.abs(_wrap(x[1:] - x[:-1], period))
-        same = wrapped.sum(axis=-1)
-        mid_cross = x[1:, ..., 1] + x[:-1, ..., 1] - (0.0 if seq.proper else half)
-        cross = (half - wrapped[..., 0]) + np.abs(_wrap(mid_cross, period)) + (
-            half - wrapped[..., 2]
-        )
+        same, cross = _branch_costs(x, x[1:] - x[:-1], seq, period)
         swap = np.zeros(self.locked.shape, dtype=bool)
         reset = np.zeros(self.locked.shape, dtype=bool)
         gain = same - cross  # how much nearer the other branch is
@@ -268,13 +263,13 @@ def _locked_runs(locked: np.ndarray, sign: np.ndarray):
     return starts, ends[:, 0], ordinal
 
 
-def _branch_changes(x: np.ndarray, steps: np.ndarray, seq, period: float) -> np.ndarray | None:
-    """Branch swaps between consecutive frames of ``x`` (T', N, 3); None on an exact tie.
+def _branch_costs(x: np.ndarray, steps: np.ndarray, seq, period: float):
+    """L1 costs of staying on a branch and of changing it, between consecutive frames.
 
-    ``steps`` is ``x[1:] - x[:-1]``. Staying on the same branch costs the wrapped steps;
-    changing branch costs half a turn minus each outer step, plus the wrapped cross step of
-    the middle angle (Tait-Bryan: (half - b) - b_prev; proper: -b - b_prev). A tie goes to the
-    first branch whatever the previous one, which the general path handles.
+    ``x`` is (T', N, 3) and ``steps`` its ``x[1:] - x[:-1]``. Staying costs the wrapped
+    steps; changing costs half a turn minus each outer step, plus the wrapped cross step of
+    the middle angle (Tait-Bryan: (half - b) - b_prev; proper: -b - b_prev). Both are
+    symmetric in the previous branch. Returns ``(same, cross)``, each (T'-1, N).
     """
     wrapped = np.divide(steps, period)
     np.rint(wrapped, out=wrapped)
@@ -295,9 +290,7 @@ def _branch_changes(x: np.ndarray, steps: np.ndarray, seq, period: float) -> np.
     cross += period
     cross -= wrapped[..., 0]
     cross -= wrapped[..., 2]
-    if np.any(cross == same):
-        return None
-    return cross < same
+    return same, cross
 
 
 def _branch_offsets(b: np.ndarray, branch: np.ndarray, seq, half: float):
@@ -362,9 +355,10 @@ def _unroll_off_lock(
         stop = min(count, start + BLOCK)
         span = x[start - 1 : stop]
         steps = span[1:] - span[:-1]
-        swap = _branch_changes(span, steps, seq, period)
-        if swap is None:
-            return None
+        same, cross = _branch_costs(span, steps, seq, period)
+        if np.any(cross == same):
+            return None  # an exact tie resets to the first branch: the general path
+        swap = cross < same
         block_branch = np.empty((stop - start + 1,) + branch.shape, dtype=np.int8)
         block_branch[0] = branch
         np.cumsum(swap, axis=0, dtype=np.int8, out=block_branch[1:])  # int8 wraps; parity kept
