@@ -127,11 +127,6 @@ def unflip_quat(quat, *, axis=0):
     return np.moveaxis(out, 0, axis)
 
 
-def _wrap(values: np.ndarray, period: float) -> np.ndarray:
-    """Map values to [-period/2, period/2] by whole periods."""
-    return values - period * np.round(values / period)
-
-
 def _take_frames(array: np.ndarray, frame_index: np.ndarray) -> np.ndarray:
     """``array[frame_index[t, n], n]`` for a (T, N, ...) array and a (T, N) index."""
     index = frame_index.reshape(frame_index.shape + (1,) * (array.ndim - 2))
