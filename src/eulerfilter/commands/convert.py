@@ -239,7 +239,8 @@ def run(args) -> int:
         print(f"{PROG}: error: {tables.describe_error(exc)}", file=sys.stderr)
         return 1
     unit = " (degrees)" if args.degrees else ""
-    print(f"{args.input} -> {args.output}: {table.n_frames} frames, {source} -> {target}{unit}")
+    frames = f"{table.n_frames} frame" + ("" if table.n_frames == 1 else "s")
+    print(f"{args.input} -> {args.output}: {frames}, {source} -> {target}{unit}")
     return 0
 
 
