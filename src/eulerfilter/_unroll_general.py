@@ -261,13 +261,15 @@ def unroll_kernel(
 
     out = np.empty_like(x)
     free = ~locked
-    z = np.where(start_branch[curves.segment_of, np.arange(series)][..., None], z_second, z_first)
+    segment = curves.segment_of
+    on_second = _take_frames(start_branch, segment)[..., None]
+    z = np.where(on_second, z_second, z_first)
     cumulative = np.where(
-        start_branch[curves.segment_of, np.arange(series)][..., None],
-        turns_second - _take_frames(turns_second, curves.segment_of),
-        turns_first - _take_frames(turns_first, curves.segment_of),
+        on_second,
+        turns_second - _take_frames(turns_second, segment),
+        turns_first - _take_frames(turns_first, segment),
     )
-    all_free = apply_turns(z, _take_frames(start_turns, curves.segment_of) + cumulative, period)
+    all_free = apply_turns(z, _take_frames(start_turns, segment) + cumulative, period)
     out[free] = all_free[free]
     lock_frames = np.argwhere(locked)
     run_index = np.full(locked.shape, -1, dtype=np.int64)
