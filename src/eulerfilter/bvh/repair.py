@@ -164,9 +164,9 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
     target = values.copy()
     if motion.frame_count >= 2:
         for seq, columns in _three_channel_groups(motion).items():
-            # A real jump restarts the filter on the frame's own branch: continuity means
-            # nothing across it, and the branch nearest the pose before a spliced T-pose or a
-            # marker swap would carry the rest of the take onto the other branch.
+            # Across a real jump nearness cannot tell a flip from motion: the branch nearest
+            # the pose before a spliced T-pose or a marker swap would carry the rest of the
+            # take onto the other branch, so jumps get unroll's jump rule.
             target[:, columns] = unroll(
                 values[:, columns], seq, axis=0, degrees=True, jump_threshold=threshold
             )
