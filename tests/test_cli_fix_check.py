@@ -243,3 +243,16 @@ def test_python_dash_m_entry_point_runs_check(tmp_path):
                           capture_output=True, text=True, check=False)
     assert done.returncode == 1 and "NEEDS FIX" in done.stdout
     assert np.isfinite(read_bvh(path).values).all()
+
+
+def test_rotation_value_out_of_range_is_a_file_error(tmp_path, capsys):
+    (tmp_path / "in").mkdir()
+    (tmp_path / "in" / "big.bvh").write_text(
+        "HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n}\n"
+        "MOTION\nFrames: 2\nFrame Time: 0.1\n0 0 0\n200000000 0 0\n")
+    (tmp_path / "in" / "clean.bvh").write_text(CLEAN)
+    code, _, err = run(capsys, "fix", tmp_path / "in", "--out-dir", tmp_path / "out")
+    assert code == 1
+    assert "big.bvh:11: rotation value 200000000.0 of joint 'A' in frame 1 is outside" in err
+    assert (tmp_path / "out" / "clean.bvh").read_text() == CLEAN
+    assert not (tmp_path / "out" / "big.bvh").exists()

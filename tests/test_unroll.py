@@ -409,6 +409,13 @@ class TestJumpThreshold:
         np.testing.assert_allclose(out[1], [1.0, 21.0, 1.0], atol=1e-12)
         np.testing.assert_array_equal(out[2], curve[2])
 
+    def test_jump_rule_also_after_a_locked_frame(self):
+        # Frame 0 is exactly locked; frame 1 is a 152-degree jump whose other branch is only
+        # 74 degrees (L1) nearer: it keeps its own branch, as it would after any frame.
+        curve = np.array([[-115.0, 90.0, 89.0], [91.0, 11.0, 152.0]])
+        out = unroll(curve, "xyz", degrees=True, jump_threshold=30.0)
+        np.testing.assert_allclose(out[1], [-269.0, 11.0, 152.0], atol=1e-9)
+
     def test_whole_turns_still_follow_across_a_jump(self):
         curve = np.array([[0.0, 0.0, 700.0], [90.0, 0.0, 0.0], [91.0, 0.0, 1.0]])
         out = unroll(curve, "xyz", degrees=True, jump_threshold=30.0)
@@ -499,3 +506,32 @@ class TestAccuracyOfWholeTurns:
     def test_beyond_the_limit_is_an_error(self):
         with pytest.raises(ValueError, match=r"angles: expected angles within \+-1e\+08 .*got 1e\+20 at index 0"):
             unroll([[1e20, 0.1, 0.2], [0.0, 0.0, 0.0]], "xyz")
+
+    def test_unwrap_angles_has_the_same_limit(self):
+        with pytest.raises(ValueError, match=r"values: expected angles within \+-1e\+08"):
+            unwrap_angles([0.0, 1e300])
+
+    @pytest.mark.parametrize("degrees", [False, True])
+    def test_second_branch_of_a_huge_input_near_the_reference(self, degrees):
+        # closest_euler: whole turns first, then the other branch, so no digits are lost.
+        from eulerfilter import closest_euler
+
+        half = 180.0 if degrees else np.pi
+        angles = np.array([0.1, 0.2, 0.3]) * (180 / np.pi if degrees else 1.0)
+        angles = angles + (360.0 * 2.5e5 if degrees else 9e7)
+        # The rotation of the huge input, computed where it is exact: in degrees 9e7 is a
+        # whole number of turns (angles - 9e7 is exact); NumPy reduces sin/cos of radians.
+        exact = angles - 9e7 if degrees else angles
+        quat = euler_to_quat(exact, "xyz", degrees=degrees)
+        near = closest_euler(angles, "xyz", reference=[0.0, 0.0, 0.0], degrees=degrees)
+        reference = near + np.array([half, half - 2 * near[1], half]) + 0.01  # other branch
+        out = closest_euler(angles, "xyz", reference=reference, degrees=degrees)
+        assert np.abs(out - reference).max() < 0.1  # it took the second branch
+        scale = np.pi / 180 if degrees else 1.0
+        assert rotation_error(out * scale, quat, "xyz") < (1e-11 if degrees else 1e-12)
+
+    def test_locked_run_of_huge_inputs_near_the_reference(self):
+        angles = np.tile([9e7 + 0.1, np.pi / 2, 9e7 + 0.3], (3, 1))
+        out = unroll(angles, "xyz", reference=[0.0, 0.0, 0.0])
+        assert np.abs(out[:, [0, 2]]).max() < 1.0
+        assert rotation_error(out, euler_to_quat(angles, "xyz"), "xyz").max() < 1e-12

@@ -79,7 +79,7 @@ def check_angles(value: object, name: str = "angles") -> np.ndarray:
         bad = (np.abs(array) > MAX_ANGLE).any(axis=-1)
         raise ValueError(
             f"{name}: expected angles within +-{MAX_ANGLE:g} (radians or degrees), got "
-            f"{float(np.abs(array).max()):g}{_first_bad_index(bad)}"
+            f"{float(np.abs(array).max())!r}{_first_bad_index(bad)}"
         )
     return array
 

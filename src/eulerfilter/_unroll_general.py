@@ -212,11 +212,14 @@ def unroll_kernel(
         rel_offset = run_offset[frame, n] - run_offset[f0, n]
         xf, x0, y0 = x[frame, n], x[f0, n], entry[run]
         # The entry keeps the input's branch (closest_kernel does at lock), so each angle is
-        # the input plus its whole turns, the entry's offset and the split offsets.
-        delta = y0 - x0
+        # the input plus whole turns (the entry's and the run's) and a small offset (the
+        # entry's split and the run's). Splitting the entry's offset into whole turns and a
+        # remainder keeps huge inputs with small outputs exact.
+        entry_turns = np.round((y0 - x0) / period)
+        delta = y0 - apply_turns(x0, entry_turns, period)
         delta[:, 0] += rel_offset
         delta[:, 2] -= s * rel_offset
-        turned = apply_turns(xf, rel_turns, period)
+        turned = apply_turns(xf, entry_turns + rel_turns, period)
         return np.where(delta == 0, turned, turned + delta)
 
     def segment_output(frame: np.ndarray, n: np.ndarray) -> np.ndarray:
@@ -255,7 +258,10 @@ def unroll_kernel(
         has_next[has_next] = ~locked[nxt[has_next], n[has_next]]
         if has_next.any():
             sn, nn = nxt[has_next], n[has_next]
-            _, use_second, turns = nearest_branch(x[sn, nn], y1[has_next], seq, period)
+            # After a locked frame there is no branch to keep; a real jump still only leaves
+            # the frame's own branch for one nearer by more than the jump.
+            margin = 0.0 if jumps is None else jumps[sn, nn]
+            _, use_second, turns = nearest_branch(x[sn, nn], y1[has_next], seq, period, margin)
             start_branch[sn, nn] = use_second
             start_turns[sn, nn] = turns
 

@@ -131,16 +131,19 @@ def continuum_point(
 
 
 def nearest_branch(
-    angles: np.ndarray, reference: np.ndarray, seq: Sequence, period: float
+    angles: np.ndarray, reference: np.ndarray, seq: Sequence, period: float, margin=0.0
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Off-lock optimum: which branch, and how many whole turns per angle.
+
+    The second branch wins only when it is nearer by more than ``margin`` (0: strictly
+    nearer; unroll passes a real jump's angle).
 
     Returns
     -------
     second : ndarray, shape (..., 3)
         The second-branch triplets of ``angles`` (before any shift).
     use_second : ndarray of bool, shape (...)
-        True where the second branch is strictly closer (ties go to the first).
+        True where the second branch is closer by more than ``margin`` (ties go to the first).
     turns : ndarray, shape (..., 3)
         Whole turns to add to the chosen branch, per angle.
     """
@@ -149,7 +152,7 @@ def nearest_branch(
     turns_second = np.round((reference - second) / period)
     dist_first = np.abs(angles + turns_first * period - reference).sum(axis=-1)
     dist_second = np.abs(second + turns_second * period - reference).sum(axis=-1)
-    use_second = dist_second < dist_first
+    use_second = dist_second + margin < dist_first
     turns = np.where(use_second[..., None], turns_second, turns_first)
     return second, use_second, turns
 
@@ -176,8 +179,12 @@ def closest_kernel(
     """
     period = period_of(degrees)
     angles, reference = np.broadcast_arrays(angles, reference)
-    second, use_second, turns = nearest_branch(angles, reference, seq, period)
-    result = apply_turns(np.where(use_second[..., None], second, angles), turns, period)
+    # Whole turns first (exact), then the other branch from the reduced triplet, so that a
+    # huge input close to the reference loses no digits on either branch.
+    first = shift_nearest(angles, reference, period)
+    second = shift_nearest(other_branch(first, seq, 0.5 * period), reference, period)
+    use_second = np.abs(second - reference).sum(axis=-1) < np.abs(first - reference).sum(axis=-1)
+    result = np.where(use_second[..., None], second, first)
 
     tol = np.rad2deg(lock_tol) if degrees else lock_tol
     locked, sign = lock_sign_and_mask(angles[..., 1], seq, period, tol)
@@ -186,7 +193,7 @@ def closest_kernel(
         # most 2 * tol (mirror images about the lock value): the given branch is kept, so the
         # given outer angles can be kept too, and the outer angles take the closest point.
         ref_l = reference[locked]
-        chosen = shift_nearest(angles[locked], ref_l, period)
+        chosen = first[locked]
         new_first, new_third = continuum_point(
             chosen[:, 0], chosen[:, 2], ref_l[:, 0], ref_l[:, 2], sign[locked], period
         )

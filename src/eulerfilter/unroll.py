@@ -58,6 +58,11 @@ def unwrap_angles(values, *, axis=0, degrees=False):
     if array.ndim == 0:
         raise ValueError("values: expected at least one dimension (the time axis), got a scalar")
     _checks.check_finite(array[..., None], "values")
+    if array.size and max(array.max(), -array.min()) > _checks.MAX_ANGLE:
+        raise ValueError(
+            f"values: expected angles within +-{_checks.MAX_ANGLE:g} (radians or degrees), "
+            f"got {float(np.abs(array).max())!r}"
+        )
     if isinstance(axis, bool) or not isinstance(axis, (int, np.integer)):
         raise TypeError(f"axis: expected an int, got {type(axis).__name__}")
     if not -array.ndim <= axis < array.ndim:

@@ -19,6 +19,7 @@ import re
 
 import numpy as np
 
+from .._checks import MAX_ANGLE
 from .channels import canonical_channel, channels_to_seq
 from .errors import BvhError
 from .model import Joint, Motion
@@ -118,6 +119,7 @@ def parse_bvh(text, source: str = "<string>") -> Motion:
     values, spans, lines = _parse_frames(
         data, data_start, data_line, channel_count, frame_count, source
     )
+    _check_rotation_range(values, joints, lines, source)
     values.flags.writeable = False
     return Motion(
         joints=tuple(joints),
@@ -330,6 +332,24 @@ class _Header:
         if match is None:
             raise self.error(f"expected '{expected}', got {text.strip()!r}")
         return match.group(1)
+
+
+def _check_rotation_range(values, joints, lines, source: str) -> None:
+    """Reject rotation values the filter cannot turn exactly (beyond +-MAX_ANGLE degrees)."""
+    columns = [c for joint in joints for c in joint.rotation_columns]
+    if not columns or values.size == 0:
+        return
+    rotations = values[:, columns]
+    too_big = np.abs(rotations) > MAX_ANGLE
+    if too_big.any():
+        frame, slot = (int(i) for i in np.argwhere(too_big)[0])
+        joint = next(j for j in joints if columns[slot] in j.rotation_columns)
+        raise BvhError(
+            f"rotation value {float(rotations[frame, slot])!r} of joint {joint.name!r} in frame "
+            f"{frame} is outside +-{MAX_ANGLE:g} degrees",
+            path=source,
+            line=int(lines[frame]),
+        )
 
 
 def _parse_frames(
