@@ -172,6 +172,22 @@ class TestSmoothMotion:
         assert np.array_equal(once, twice)
 
 
+class TestSignedZeros:
+    @pytest.mark.parametrize("locked", [False, True])
+    def test_negative_zeros_survive(self, locked):
+        curve = np.array([[-0.0, 0.1, -0.0], [0.01, 0.2, -0.0], [-0.0, 0.3, 0.01]])
+        if locked:
+            curve = np.vstack([curve, [[0.2, np.pi / 2, -0.0]]])  # the general path
+        out = unroll(curve, "xyz")
+        assert np.array_equal(np.signbit(out), np.signbit(curve))
+        assert np.array_equal(out, curve)
+
+    def test_negative_zeros_survive_in_degrees_with_turns_elsewhere(self):
+        curve = np.array([[-0.0, 10.0, 170.0], [-0.0, 11.0, -175.0]])
+        out = unroll(curve, "XYZ", degrees=True)
+        assert np.signbit(out[:, 0]).all() and out[1, 2] == 185.0
+
+
 class TestRepairs:
     @pytest.mark.parametrize("seq", ALL_SEQUENCES)
     def test_added_flips_and_turns_are_undone(self, seq, rng):
@@ -529,6 +545,27 @@ class TestAccuracyOfWholeTurns:
         assert np.abs(out - reference).max() < 0.1  # it took the second branch
         scale = np.pi / 180 if degrees else 1.0
         assert rotation_error(out * scale, quat, "xyz") < (1e-11 if degrees else 1e-12)
+
+    def test_degrees_second_branch_of_a_huge_step(self):
+        # A step of 9e7 degrees (exactly 250,000 turns) onto the other branch: the middle angle
+        # must be exact, as closest_euler gives it.
+        from eulerfilter import closest_euler
+
+        curve = np.array([[10.0, 20.0, 30.0], [9e7 + 190, 9e7 + 159.123456789, 9e7 + 210]])
+        expected = closest_euler(curve[1], "xyz", reference=curve[0], degrees=True)
+        out = unroll(curve, "xyz", degrees=True)
+        np.testing.assert_array_equal(out[1], expected)
+
+    @pytest.mark.parametrize("jump", [None, 0.5])
+    @pytest.mark.parametrize("locked_tail", [False, True])
+    def test_radians_second_branch_far_from_the_input(self, jump, locked_tail):
+        curve = np.array([[0.1, 0.2, 0.3],
+                          [9e7 + 0.1 + np.pi, 9e7 + np.pi - 0.25, 9e7 + 0.3 + np.pi]])
+        if locked_tail:  # one exactly locked frame sends the curve down the general path
+            curve = np.vstack([curve, [[0.2, np.pi / 2, 0.1]]])
+        out = unroll(curve, "xyz", reference=[0.0, 0.0, 0.0], jump_threshold=jump)
+        assert np.abs(out[:2]).max() < 10.0
+        assert rotation_error(out, euler_to_quat(curve, "xyz"), "xyz").max() < 1e-12
 
     def test_locked_run_of_huge_inputs_near_the_reference(self):
         angles = np.tile([9e7 + 0.1, np.pi / 2, 9e7 + 0.3], (3, 1))

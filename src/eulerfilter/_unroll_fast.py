@@ -28,27 +28,31 @@ def unroll_off_lock(
     branch = np.zeros(x.shape[1:-1], dtype=np.int8)  # its branch (1 = second)
     if reference is not None:
         _, use_second, start_turns = nearest_branch(x[0], reference, seq, period)
-        if np.abs(start_turns).max() >= 2**52:
-            return None  # a reference too far away for exact turn counts
         turns = start_turns.astype(np.int64)
         branch = use_second.astype(np.int8)
 
     high, low = turn_parts(period)
 
+    mid_offset = 0.0 if seq.proper else half  # second-branch middle: mid_offset - b
+
     def write(frames: slice, block_turns: np.ndarray, block_branch: np.ndarray) -> None:
-        # out = x + turns * high + (branch offsets + turns * low): the big exact part first.
-        # Each sum is written as a - (-b) with -b's zeros made +0.0: subtracting +0.0 returns
-        # every value (-0.0 included) bit-identical, so unchanged values stay unchanged.
+        # Whole turns come off the input first (the exact high part, then the low part), and
+        # the branch is applied to the reduced value, so huge inputs lose no digits. Each sum
+        # is written as a - (-b) with -b's zeros +0.0: subtracting +0.0 returns every value
+        # (-0.0 included) bit-identical, so unchanged values stay unchanged.
+        second = block_branch.astype(bool)
+        # The middle of the second branch is mid_offset - b: its turns come off b negated.
+        block_turns[..., 1] = np.where(second, -block_turns[..., 1], block_turns[..., 1])
         negative = np.negative(block_turns).astype(np.float64)
-        negative *= high
-        np.subtract(x[frames], negative, out=out[frames])
-        outer, middle = branch_offsets(x[frames, ..., 1], block_branch, seq, half)
-        np.multiply(block_turns, -low, out=negative)
-        negative[..., 0] -= outer
-        negative[..., 2] -= outer
-        negative[..., 1] -= middle
-        negative += 0.0
-        out[frames] -= negative
+        reduced = out[frames]
+        np.multiply(negative, high, out=reduced)
+        np.subtract(x[frames], reduced, out=reduced)
+        if low:
+            negative *= low
+            reduced -= negative
+        for col in (0, 2):  # only where the branch changes anything (adding 0.0 would not
+            np.add(reduced[..., col], half, out=reduced[..., col], where=second)  # keep -0.0)
+        np.subtract(mid_offset, reduced[..., 1], out=reduced[..., 1], where=second)
 
     count = x.shape[0]
     for start in range(0, count, BLOCK):

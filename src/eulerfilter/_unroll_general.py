@@ -14,6 +14,7 @@ from ._branches import branch_costs
 from ._unroll_fast import unroll_off_lock
 from .closest import (
     apply_turns,
+    branch_with_turns,
     closest_kernel,
     lock_sign_and_mask,
     nearest_branch,
@@ -80,11 +81,12 @@ class _Curves:
         self.segment_of = _forward_fill_index(self.segment_start)
 
     def trajectory(self, start_branch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Chosen branch triplets and cumulative turns, given each segment's start branch.
+        """Chosen branches and cumulative turns, given each segment's start branch.
 
         ``start_branch`` is a (T, N) bool array read at each frame's segment start. Returns
-        ``z`` (T, N, 3), the branch triplet of every frame, and ``turns`` (T, N, 3), the
-        cumulative whole turns from frame 0 (only differences within a segment matter).
+        ``branch`` (T, N), True where a frame takes its second branch, and ``turns``
+        (T, N, 3), the cumulative whole turns from frame 0 (only differences within a
+        segment matter).
         """
         branch = (self.from_start & _take_frames(start_branch, self.segment_of)) ^ self.parity
         z = np.where(branch[..., None], self.second, self.x)
@@ -92,7 +94,7 @@ class _Curves:
         steps[self.segment_start[1:] | self.locked[1:]] = 0.0
         turns = np.zeros(z.shape)
         np.cumsum(steps, axis=0, out=turns[1:])
-        return z, turns
+        return branch, turns
 
 
 def _lock_run_steps(curves: _Curves) -> tuple[np.ndarray, np.ndarray]:
@@ -187,16 +189,16 @@ def unroll_kernel(
         start_turns[0] = np.where(locked[0][:, None], 0.0, turns)
 
     if not locked.any():
-        z, turns = curves.trajectory(start_branch)
+        branch, turns = curves.trajectory(start_branch)
         seg = curves.segment_of
-        return apply_turns(z, _take_frames(start_turns, seg) + turns - _take_frames(turns, seg),
-                           period)
+        total = _take_frames(start_turns, seg) + turns - _take_frames(turns, seg)
+        return branch_with_turns(x, branch, total, seq, period)
 
     # Runs of locked frames: each needs the output just before it, which depends on everything
     # earlier, so runs are visited in order (one pass per run *ordinal*, all series at once);
     # each visit is O(1) per series thanks to the precomputed trajectories and sums.
-    z_first, turns_first = curves.trajectory(np.zeros((count, series), dtype=bool))
-    z_second, turns_second = curves.trajectory(np.ones((count, series), dtype=bool))
+    branch_first, turns_first = curves.trajectory(np.zeros((count, series), dtype=bool))
+    branch_second, turns_second = curves.trajectory(np.ones((count, series), dtype=bool))
     run_turns, run_offset = _lock_run_steps(curves)
     sign = curves.sign
     starts, run_end_frame, ordinal = _locked_runs(locked, sign)
@@ -225,11 +227,12 @@ def unroll_kernel(
     def segment_output(frame: np.ndarray, n: np.ndarray) -> np.ndarray:
         """Return outputs of off-lock frames whose segment start is already resolved."""
         s = curves.segment_of[frame, n]
-        second = start_branch[s, n][:, None]
-        z = np.where(second, z_second[frame, n], z_first[frame, n])
-        cumulative = np.where(second, turns_second[frame, n] - turns_second[s, n],
+        second = start_branch[s, n]
+        branch = np.where(second, branch_second[frame, n], branch_first[frame, n])
+        cumulative = np.where(second[:, None], turns_second[frame, n] - turns_second[s, n],
                               turns_first[frame, n] - turns_first[s, n])
-        return apply_turns(z, start_turns[s, n] + cumulative, period)
+        return branch_with_turns(x[frame, n], branch, start_turns[s, n] + cumulative, seq,
+                                 period)
 
     for level in range(int(ordinal.max()) + 1):
         run = np.flatnonzero(ordinal == level)
@@ -268,14 +271,15 @@ def unroll_kernel(
     out = np.empty_like(x)
     free = ~locked
     segment = curves.segment_of
-    on_second = _take_frames(start_branch, segment)[..., None]
-    z = np.where(on_second, z_second, z_first)
+    on_second = _take_frames(start_branch, segment)
+    branch = np.where(on_second, branch_second, branch_first)
     cumulative = np.where(
-        on_second,
+        on_second[..., None],
         turns_second - _take_frames(turns_second, segment),
         turns_first - _take_frames(turns_first, segment),
     )
-    all_free = apply_turns(z, _take_frames(start_turns, segment) + cumulative, period)
+    total = _take_frames(start_turns, segment) + cumulative
+    all_free = branch_with_turns(x, branch, total, seq, period)
     out[free] = all_free[free]
     lock_frames = np.argwhere(locked)
     run_index = np.full(locked.shape, -1, dtype=np.int64)

@@ -170,6 +170,21 @@ def apply_turns(angles: np.ndarray, turns: np.ndarray, period: float) -> np.ndar
     return np.where(turns == 0, angles, shifted)
 
 
+def branch_with_turns(
+    angles: np.ndarray, second: np.ndarray, turns: np.ndarray, seq: Sequence, period: float
+) -> np.ndarray:
+    """Return the chosen branch of ``angles`` moved by ``turns`` turns, without cancellation.
+
+    Equal to ``apply_turns(other_branch(angles) if second else angles, turns)``, but the turns
+    come off the input first and the branch is formed from the reduced triplet, so a huge
+    input with a small result loses no digits. ``second`` is a bool array of the batch shape.
+    """
+    first_turns = turns.copy()
+    first_turns[..., 1] = np.where(second, -turns[..., 1], turns[..., 1])  # middle: off - b
+    reduced = apply_turns(angles, first_turns, period)
+    return np.where(second[..., None], other_branch(reduced, seq, 0.5 * period), reduced)
+
+
 def closest_kernel(
     angles: np.ndarray, reference: np.ndarray, seq: Sequence, degrees: bool, lock_tol: float
 ) -> np.ndarray:
