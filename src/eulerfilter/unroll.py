@@ -156,19 +156,20 @@ def unroll(
     jump_threshold : float, optional
         Rotation angle (in the unit of ``angles``) above which a frame-to-frame change is a
         real jump of the motion (a marker swap, a spliced T-pose) rather than a conversion
-        artefact. Across a jump of angle ``t`` nearness cannot tell a flip from motion (the
+        artefact. Across a jump of angle ``j`` nearness cannot tell a flip from motion (the
         branch nearest a spliced T-pose would carry the rest of the take onto the other
         branch), so such a frame leaves its own branch only for one nearer by more than
-        ``t``, and returns to its own branch when that is no farther than staying on the
+        ``j``, and returns to its own branch when that is no farther than staying on the
         other. Whole turns still follow, and the rotation jump itself stays. None (default):
         no frame is treated as a jump.
 
     Returns
     -------
     ndarray
-        Same shape, float64. Every frame encodes its input rotation (exactly off lock; within
+        Same shape, float64. Every frame encodes its input rotation to rounding (within
         ``pi * lock_tol`` where the continuum was used). A curve that is already continuous
-        comes back bit-identical, and ``unroll(unroll(x)) == unroll(x)``.
+        comes back bit-identical, and ``unroll(unroll(x)) == unroll(x)``. Angles beyond
+        +-1e8 (radians or degrees) are rejected: whole turns stay exact arithmetic below.
 
     Notes
     -----

@@ -31,7 +31,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("inputs", nargs="+", metavar="IN", help="BVH files or folders")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     parser.add_argument("--threshold", type=_degrees, default=30.0, metavar="DEG",
-                        help="one-frame rotation change reported as a real jump (default 30)")
+                        help="one-frame rotation change that is a real jump (default 30): "
+                             "reported, and its frame leaves its own branch only for a much "
+                             "nearer one")
     parser.add_argument("--lock-margin", type=_degrees, default=10.0, metavar="DEG",
                         help="middle angle this close to +-90 counts as near lock (default 10)")
     parser.add_argument("--jobs", type=_jobs, default=1, metavar="N",

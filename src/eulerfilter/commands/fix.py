@@ -39,7 +39,9 @@ def add_parser(subparsers) -> None:
                         help="process N files in parallel (default 1)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--threshold", type=_degrees, default=30.0, metavar="DEG",
-                        help="one-frame rotation change reported as a real jump (default 30)")
+                        help="one-frame rotation change that is a real jump (default 30): "
+                             "reported, and its frame leaves its own branch only for a much "
+                             "nearer one")
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress bar (it is shown for batches on a terminal)")
     parser.set_defaults(run=run)
