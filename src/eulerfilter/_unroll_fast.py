@@ -57,7 +57,7 @@ def unroll_off_lock(
     count = x.shape[0]
     for start in range(0, count, BLOCK):
         stop = min(count, start + BLOCK)
-        upper, lower = lock_distances(x[start:stop, ..., 1], seq, period)
+        upper, lower = lock_distances(x[start:stop, ..., 1], seq.proper, period)
         if (upper <= tol).any() or (lower <= tol).any():
             return None
     write(slice(0, 1), turns[None].copy(), branch[None])

@@ -54,12 +54,12 @@ def other_branch(angles: np.ndarray, seq: Sequence, half: float) -> np.ndarray:
 
 
 def lock_distances(
-    middle: np.ndarray, seq: Sequence, period: float, out: np.ndarray | None = None
+    middle: np.ndarray, proper: bool, period: float, out: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Distances of middle angles from the upper and the lower gimbal lock, modulo a turn.
 
-    Upper lock: ``+pi/2`` (Tait-Bryan) or ``pi`` (proper); lower: ``-pi/2`` or ``0``.
-    ``out``, if given, is a ``(2,) + middle.shape`` buffer that receives them.
+    Upper lock: ``+pi/2`` (Tait-Bryan) or ``pi`` (proper Euler, ``proper=True``); lower:
+    ``-pi/2`` or ``0``. ``out``, if given, is a ``(2,) + middle.shape`` buffer for them.
     """
     if out is None:
         out = np.empty((2,) + np.shape(middle))
@@ -70,7 +70,7 @@ def lock_distances(
     np.rint(wrapped, out=wrapped)
     wrapped *= period
     np.subtract(middle, wrapped, out=wrapped)
-    if seq.proper:
+    if proper:
         np.abs(wrapped, out=lower)
         np.subtract(0.5 * period, lower, out=upper)
     else:
@@ -93,7 +93,7 @@ def lock_sign_and_mask(
     sign : ndarray of int
         ``s`` such that only ``a + s*c`` is fixed at that lock (meaningful where locked).
     """
-    upper, lower = lock_distances(middle, seq, period)
+    upper, lower = lock_distances(middle, seq.proper, period)
     is_upper = upper <= tol
     locked = is_upper | (lower <= tol)
     sign = np.where(is_upper, seq.lock_sign(True), seq.lock_sign(False))

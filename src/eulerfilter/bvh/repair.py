@@ -18,6 +18,7 @@ import numpy as np
 
 from .._jumps import real_jump_angles, rotation_angle
 from .._seq import parse_seq
+from ..closest import lock_distances
 from ..conversions import euler_to_quat
 from ..unroll import unroll, unwrap_angles
 from .channels import padded_seq
@@ -350,9 +351,13 @@ def _splice(data, spans, frames, starts, ends, texts, same):
 
 
 def _lock_distance(middle: np.ndarray, proper) -> np.ndarray:
-    """Degrees from the middle angle to gimbal lock: +-90 (Tait-Bryan) or 0/180 (proper)."""
-    offset = np.mod(middle - np.where(proper, 0.0, 90.0), 180.0)
-    return np.minimum(offset, 180.0 - offset)
+    """Degrees from the middle angle to the nearer gimbal lock: +-90, or 0/180 where ``proper``.
+
+    ``proper`` is a bool or an array broadcasting against ``middle`` (one per joint column).
+    """
+    tait_bryan = np.minimum(*lock_distances(middle, False, 360.0))
+    proper_euler = np.minimum(*lock_distances(middle, True, 360.0))
+    return np.where(proper, proper_euler, tait_bryan)
 
 
 def _is_turns(delta: np.ndarray) -> np.ndarray:
