@@ -4,10 +4,10 @@ malformed files with their line numbers, and fuzzed text."""
 from __future__ import annotations
 
 import itertools
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import REAL_NAMES
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -24,8 +24,6 @@ from eulerfilter.bvh import (
     write_bvh,
 )
 
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "bvh"
-REAL_FILES = sorted(p.name for p in DATA.glob("*.bvh"))
 ORDERS = ["".join(p) for p in itertools.permutations("XYZ")]
 
 
@@ -165,21 +163,21 @@ def test_zero_frames():
     assert motion.values.shape == (0, 3) and motion.frame_count == 0
 
 
-@pytest.mark.parametrize("name", REAL_FILES)
-def test_real_files_round_trip_byte_for_byte(name, tmp_path):
-    original = (DATA / name).read_bytes()
-    motion = read_bvh(DATA / name)
+@pytest.mark.parametrize("name", REAL_NAMES)
+def test_real_files_round_trip_byte_for_byte(real_bvh, name, tmp_path):
+    original = real_bvh.path(name).read_bytes()
+    motion = read_bvh(real_bvh.path(name))
     assert bvh_bytes(motion) == original
     write_bvh(motion, tmp_path / name)
     assert (tmp_path / name).read_bytes() == original
     assert all(j.seq == "ZYX" for j in motion.joints)
 
 
-def test_real_file_facts_from_the_readme():
+def test_real_file_facts_from_the_readme(shared_bvh_dir):
     """The README's counts: joints, frames, frame time spellings, CRLF."""
-    cgspeed = read_bvh(DATA / "cmu_cgspeed_01_01.bvh")
-    crlf = read_bvh(DATA / "cmu_crlf_02_01.bvh")
-    iclone = read_bvh(DATA / "cmu_iclone_002_05.bvh")
+    cgspeed = read_bvh(shared_bvh_dir / "cmu_cgspeed_01_01.bvh")
+    crlf = read_bvh(shared_bvh_dir / "cmu_crlf_02_01.bvh")
+    iclone = read_bvh(shared_bvh_dir / "cmu_iclone_002_05.bvh")
     assert (len(cgspeed.joints), cgspeed.frame_count) == (31, 2752)
     assert cgspeed.frame_time == 0.0083333
     assert (len(crlf.joints), crlf.frame_count, crlf.newline) == (31, 343, "\r\n")

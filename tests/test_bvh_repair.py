@@ -1,13 +1,14 @@
 """eulerfilter.bvh.repair on the real CMU files and on synthetic motions.
 
-The real-file facts (which frames wrap, flip or jump) come from shared/data/bvh/README.md.
+The real-file facts (which frames wrap, flip or jump) come from shared/data/bvh/README.md; they
+run on the committed excerpts (tests/data/bvh) and, in the extended run, on the full files. Frame
+numbers are the full files'; ``real_bvh.frame`` maps them to the copy at hand.
 """
 
 from __future__ import annotations
 
 import itertools
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,7 +17,6 @@ from eulerfilter import closest_euler, euler_to_quat, quat_to_euler, unroll
 from eulerfilter.bvh import JointSpec, bvh_bytes, format_bvh, parse_bvh, read_bvh, repair
 from eulerfilter.bvh.repair import ROTATION_TOL_DEG, rotation_distance
 
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "bvh"
 CLEAN = "cmu_crlf_02_01.bvh"
 # Only a real jump (the T-pose spliced onto frame 0): nothing to fix, the jump is reported.
 SPLICED = "cmu_cgspeed_01_01.bvh"
@@ -32,13 +32,13 @@ _TOKEN = re.compile(rb"\S+")
 
 
 @pytest.fixture(scope="module")
-def repaired():
+def repaired(real_bvh):
     """Each real file's input motion, repair result and re-parsed output (computed once)."""
     cache = {}
 
     def get(name):
         if name not in cache:
-            motion = read_bvh(DATA / name)
+            motion = read_bvh(real_bvh.path(name))
             result = repair(motion)
             cache[name] = (motion, result, parse_bvh(result.data, source=f"fixed {name}"))
         return cache[name]
@@ -58,18 +58,18 @@ def data_tokens(motion):
     return _TOKEN.findall(body), _TOKEN.split(body)
 
 
-def test_clean_walk_comes_back_byte_identical_and_passes(repaired):
+def test_clean_walk_comes_back_byte_identical_and_passes(repaired, real_bvh):
     motion, result, _ = repaired(CLEAN)
-    assert result.data == (DATA / CLEAN).read_bytes()
+    assert result.data == real_bvh.path(CLEAN).read_bytes()
     assert not result.needs_fix and not result.changed.any()
     assert all(not j.changed_frames and not j.real_jumps for j in result.joints)
 
 
-def test_spliced_t_pose_is_a_real_jump_not_a_flip(repaired):
+def test_spliced_t_pose_is_a_real_jump_not_a_flip(repaired, real_bvh):
     # From the T-pose at frame 0, the other branch of LeftForeArm's frame 1 is nearer in L1;
-    # a plain filter would carry all 2751 later frames onto it. A real jump restarts it.
+    # a plain filter would carry all later frames onto it. A real jump restarts it.
     motion, result, _ = repaired(SPLICED)
-    assert result.data == (DATA / SPLICED).read_bytes()
+    assert result.data == real_bvh.path(SPLICED).read_bytes()
     assert not result.needs_fix
     forearm = result.joints[motion.joint("LeftForeArm").index]
     assert [frame for frame, _ in forearm.real_jumps] == [1]
@@ -78,13 +78,15 @@ def test_spliced_t_pose_is_a_real_jump_not_a_flip(repaired):
     assert np.abs(greedy[1:] - motion.values[1:, columns]).max() > 90
 
 
-def test_real_jump_frame_keeps_its_own_branch(repaired):
+def test_real_jump_frame_keeps_its_own_branch(repaired, real_bvh):
     # LeftFoot in cmu_crlf_05_06 turns 135 degrees between frames 269 and 270 (source glitch).
-    motion, result, output = repaired("cmu_crlf_05_06.bvh")
+    name = "cmu_crlf_05_06.bvh"
+    motion, result, output = repaired(name)
     joint = motion.joint("LeftFoot")
-    assert 270 in {frame for frame, _ in result.joints[joint.index].real_jumps}
+    [jump] = real_bvh.frames(name, [270])
+    assert jump in {frame for frame, _ in result.joints[joint.index].real_jumps}
     columns = list(joint.rotation_columns)
-    turns = (output.values[270, columns] - motion.values[270, columns]) / 360.0
+    turns = (output.values[jump, columns] - motion.values[jump, columns]) / 360.0
     np.testing.assert_allclose(turns, np.round(turns), atol=1e-9)
 
 
@@ -179,7 +181,8 @@ REAL_JUMPS = [
 
 
 @pytest.mark.parametrize(("name", "joint_name", "frames"), REAL_JUMPS)
-def test_real_jumps_stay_and_are_reported(repaired, name, joint_name, frames):
+def test_real_jumps_stay_and_are_reported(repaired, real_bvh, name, joint_name, frames):
+    frames = real_bvh.frames(name, frames)
     motion, result, output = repaired(name)
     joint = output.joint(joint_name)
     columns = list(joint.rotation_columns)
@@ -205,7 +208,8 @@ REPAIRS = [
 
 
 @pytest.mark.parametrize(("name", "joint_name", "frames", "kind"), REPAIRS)
-def test_readme_wraps_and_flips_are_repaired(repaired, name, joint_name, frames, kind):
+def test_readme_wraps_and_flips_are_repaired(repaired, real_bvh, name, joint_name, frames, kind):
+    frames = real_bvh.frames(name, frames)
     motion, result, output = repaired(name)
     joint = motion.joint(joint_name)
     report = result.joints[joint.index]
@@ -221,19 +225,26 @@ def test_readme_wraps_and_flips_are_repaired(repaired, name, joint_name, frames,
         assert frames[0] in report.flip_frames
 
 
-def test_clean_frames_before_the_first_flip_are_untouched(repaired):
-    motion, result, _ = repaired("cmu_iclone_005_07.bvh")
+def test_clean_frames_before_the_first_flip_are_untouched(repaired, real_bvh):
+    name = "cmu_iclone_005_07.bvh"
+    motion, result, _ = repaired(name)
     hand = result.joints[motion.joint("CC_Base_R_Hand").index]
-    assert min(hand.changed_frames) == 205
-    assert not result.changed[:205].any()
+    [first_flip] = real_bvh.frames(name, [205])
+    assert min(hand.changed_frames) == first_flip
+    assert not result.changed[:first_flip].any()
 
 
-def test_near_lock_counts_match_the_readme(repaired):
-    motion, result, _ = repaired("cmu_cgspeed_01_01.bvh")
-    assert len(result.joints[motion.joint("Hips").index].near_lock_frames) == 19
+def test_locked_eyes_are_near_lock_in_every_frame_and_unchanged(repaired):
     motion, result, _ = repaired("cmu_iclone_002_05.bvh")
     eye = result.joints[motion.joint("CC_Base_L_Eye").index]
-    assert len(eye.near_lock_frames) == 927 and not eye.changed_frames  # exact lock, constant
+    assert len(eye.near_lock_frames) == motion.frame_count  # exact lock, constant
+    assert not eye.changed_frames
+
+
+def test_near_lock_count_of_the_full_take_matches_the_readme(shared_bvh_dir):
+    result = repair(read_bvh(shared_bvh_dir / "cmu_cgspeed_01_01.bvh"))
+    hips = result.joints[result.motion.joint("Hips").index]
+    assert len(hips.near_lock_frames) == 19
 
 
 # -- synthetic motions ------------------------------------------------------------------------

@@ -11,12 +11,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import EXCERPT_DIR
 
 from eulerfilter.bvh import JointSpec, format_bvh, read_bvh, repair
 from eulerfilter.bvh.batch import Progress
 from eulerfilter.cli import main
 
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "bvh"
 SPEC = [JointSpec("Hips", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition",
                                             "Zrotation", "Yrotation", "Xrotation"))]
 WRAPPED = format_bvh(SPEC, [[0, 0, 0, 170, 10, 0], [0, 0, 0, -175, 10, 0],
@@ -187,13 +187,13 @@ def test_check_threshold_changes_real_jumps_only(files, capsys):
     assert run(capsys, "check", path, "--threshold", "-3")[0] == 2
 
 
-def test_check_clean_real_file_passes(capsys):
-    code, out, _ = run(capsys, "check", DATA / "cmu_crlf_02_01.bvh")
+def test_check_clean_real_file_passes(capsys, real_bvh):
+    code, out, _ = run(capsys, "check", real_bvh.path("cmu_crlf_02_01.bvh"))
     assert code == 0 and out.strip().endswith(": ok")
 
 
-def test_check_text_report_on_a_real_file(capsys):
-    code, out, _ = run(capsys, "check", DATA / "cmu_iclone_005_07.bvh")
+def test_check_text_report_on_a_real_file(capsys, real_bvh):
+    code, out, _ = run(capsys, "check", real_bvh.path("cmu_iclone_005_07.bvh"))
     assert code == 1
     assert "NEEDS FIX" in out and "CC_Base_R_Hand" in out and "near gimbal lock" in out
 
@@ -201,7 +201,7 @@ def test_check_text_report_on_a_real_file(capsys):
 def test_parallel_fix_of_the_real_files_matches_serial(tmp_path, capsys):
     names = ["cmu_crlf_05_06.bvh", "cmu_iclone_005_07.bvh", "cmu_crlf_02_01.bvh"]
     for name in names:
-        shutil.copy(DATA / name, tmp_path / name)
+        shutil.copy(EXCERPT_DIR / name, tmp_path / name)
     serial, parallel = tmp_path / "serial", tmp_path / "parallel"
     inputs = [tmp_path / n for n in names]
     assert run(capsys, "fix", *inputs, "--out-dir", serial, "--jobs", "1")[0] == 0
