@@ -1,0 +1,727 @@
+"""Repair the rotation time samples of USD layers through Pixar's Sdf/Usd API.
+
+What changes, per attribute spec of a layer (its time samples only; default values, metadata,
+every other attribute and prim stay as they are):
+
+- a three-axis rotate op (``xformOp:rotateXYZ`` ... ``rotateZYX``, any suffix) is unrolled in
+  its own order: ``rotateABC`` is ``seq = "abc"`` (lowercase = extrinsic, X of ``rotateXYZ``
+  applied first) with the angles taken from the Vec3 in letter order, see
+  :mod:`eulerfilter.usd.ops`; every sample becomes the equivalent triplet nearest the
+  previous one (:func:`eulerfilter.unroll`, ``degrees=True``);
+- a single-axis op (``rotateX/Y/Z``) gets whole-turn unwrapping (:func:`eulerfilter.unwrap_angles`);
+- the ``rotations`` quaternion array of a SkelAnimation gets sign continuity per joint
+  (:func:`eulerfilter.unflip_quat` along time).
+
+The inverse flag of ``xformOpOrder`` (``!invert!xformOp:rotateXYZ``) reads the same attribute,
+so the same repair keeps its matrix too. Values keep their type (``Gf.Vec3f`` stays ``Vec3f``,
+``half`` stays ``half``); a repaired value is the repaired angle rounded to that type.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from pxr import Gf, Sdf, Tf, Usd, Vt
+
+from .. import euler_to_quat, unflip_quat, unroll, unwrap_angles
+from .errors import UsdRepairError
+from .ops import RotateOp, rotate_op
+from .report import OpReport, UsdReport
+
+#: Default size (degrees) of a one-sample rotation change reported as a real jump.
+REAL_JUMP_DEG = 30.0
+#: Default distance (degrees) of the middle angle from gimbal lock that counts as near lock.
+LOCK_MARGIN_DEG = 10.0
+#: File extensions USD reads and writes here (``.usd`` may hold either encoding).
+USD_EXTENSIONS = (".usd", ".usda", ".usdc")
+
+_MAX_ANGLE = 1e8  # degrees: eulerfilter's bound for exact whole-turn arithmetic
+# cppTypeName -> (Gf class, NumPy dtype)
+_VEC3 = {"GfVec3f": (Gf.Vec3f, np.float32), "GfVec3d": (Gf.Vec3d, np.float64),
+         "GfVec3h": (Gf.Vec3h, np.float16)}
+_SCALAR = {"float": (Vt.Float, np.float32), "double": (Vt.Double, np.float64),
+           "GfHalf": (Vt.Half, np.float16)}
+_QUATS = {"VtArray<GfQuatf>": (Vt.QuatfArray, np.float32),
+          "VtArray<GfQuatd>": (Vt.QuatdArray, np.float64),
+          "VtArray<GfQuath>": (Vt.QuathArray, np.float16)}
+_SKEL_TYPES = ("SkelAnimation", "")  # "" : an over or untyped def, typed in another layer
+
+
+def _check_degrees(value, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name}: expected a number of degrees, got {type(value).__name__}")
+    if not np.isfinite(value) or value <= 0:
+        raise ValueError(f"{name}: expected a positive number of degrees, got {value!r}")
+    return float(value)
+
+
+class _Plan:
+    """The reports and the pending writes of one layer: nothing is written before all is read."""
+
+    def __init__(self, layer: Sdf.Layer, name: str):
+        self.layer = layer
+        self.name = name
+        self.reports: list[OpReport] = []
+        self.writes: list[tuple[Sdf.Path, float, object]] = []
+
+    def error(self, message: str, attribute=None) -> UsdRepairError:
+        return UsdRepairError(message, path=self.name,
+                              attribute=None if attribute is None else str(attribute))
+
+    def apply(self) -> None:
+        if not self.writes:
+            return
+        if not self.layer.permissionToEdit:
+            raise self.error("the layer is not editable (permissionToEdit is off)")
+        with Sdf.ChangeBlock():
+            for path, time, value in self.writes:
+                self.layer.SetTimeSample(path, time, value)
+
+
+def _samples(plan: _Plan, spec) -> tuple[list[float], list[object]]:
+    """Sorted time codes and values of an attribute spec, value blocks left out."""
+    samples = spec.GetInfo("timeSamples") if spec.HasInfo("timeSamples") else {}
+    times = sorted(samples)
+    kept = [t for t in times if not isinstance(samples[t], Sdf.ValueBlock)]
+    return kept, [samples[t] for t in kept]
+
+
+def _finite(plan: _Plan, spec, times, array: np.ndarray) -> None:
+    bad = ~np.isfinite(array).reshape(len(times), -1).all(axis=1)
+    if bad.any():
+        raise plan.error(f"time code {_fmt(times[int(np.argmax(bad))])}: the sample is not "
+                         "finite (NaN or infinity)", spec.path)
+    big = np.abs(array).reshape(len(times), -1).max(axis=1, initial=0.0) > _MAX_ANGLE
+    if big.any():
+        raise plan.error(f"time code {_fmt(times[int(np.argmax(big))])}: expected angles within "
+                         f"+-{_MAX_ANGLE:g} degrees, got {float(np.abs(array).max())!r}",
+                         spec.path)
+
+
+def _fmt(t: float) -> str:
+    return f"{t:g}"
+
+
+def _whole_turns(delta: np.ndarray, tol: np.ndarray) -> np.ndarray:
+    return np.abs(delta - 360.0 * np.round(delta / 360.0)) <= tol
+
+
+def _rotation_change(before: np.ndarray, after: np.ndarray, seq: str) -> np.ndarray:
+    """Degrees between the rotations of two triplet arrays (same seq)."""
+    p = euler_to_quat(before, seq, degrees=True)
+    q = euler_to_quat(after, seq, degrees=True)
+    # The angle from the chord between q and the nearer of +-p: accurate for tiny angles.
+    dot = np.sum(p * q, axis=-1, keepdims=True)
+    p = np.where(dot < 0, -p, p)
+    chord = np.linalg.norm(q - p, axis=-1)
+    return np.rad2deg(4.0 * np.arcsin(np.clip(chord / 2.0, 0.0, 1.0)))
+
+
+def _real_jumps(times, step_degrees: np.ndarray, threshold: float):
+    frames = np.flatnonzero(step_degrees > threshold) + 1
+    return tuple((float(times[f]), float(step_degrees[f - 1])) for f in frames)
+
+
+def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin: float):
+    cls, dtype = _VEC3[spec.typeName.cppTypeName]
+    times, values = _samples(plan, spec)
+    for t, value in zip(times, values, strict=True):
+        if not isinstance(value, cls):
+            raise plan.error(f"time code {_fmt(t)}: expected a {spec.typeName} sample, got "
+                             f"{type(value).__name__}", spec.path)
+    stored = np.array([tuple(v) for v in values], dtype=np.float64).reshape(-1, 3)
+    _finite(plan, spec, times, stored)
+    order = list(op.order)
+    before = stored[:, order]
+    target = before
+    if len(times) >= 2:
+        target = unroll(before, op.seq, degrees=True, jump_threshold=threshold)
+    after = target.astype(dtype).astype(np.float64)  # the value as stored
+    rows = np.flatnonzero((after != before).any(axis=1))
+    back = np.empty(3)
+    for row in rows.tolist():
+        back[order] = after[row]
+        plan.writes.append((spec.path, times[row], cls(*back.tolist())))
+    delta = after - before
+    tol = 1e-6 + 4.0 * np.finfo(dtype).eps * np.maximum(np.abs(before), np.abs(after))
+    wraps = _whole_turns(delta[rows], tol[rows]).all(axis=1)
+    change = _rotation_change(before[rows], after[rows], op.seq) if rows.size else np.zeros(0)
+    steps_before = np.abs(np.diff(before, axis=0))
+    steps_after = np.abs(np.diff(after, axis=0))
+    state = _branch_state(before, after, tol)
+    repaired = np.flatnonzero((state[1:] != state[:-1]).any(axis=1)) + 1
+    if len(times) >= 2:
+        moves = _rotation_change(before[:-1], before[1:], op.seq)
+    else:
+        moves = np.zeros(0)
+    middle = before[:, 1]
+    near = np.flatnonzero(np.abs(np.mod(middle, 180.0) - 90.0) <= lock_margin)
+    plan.reports.append(
+        OpReport(
+            layer=plan.name,
+            attribute=str(spec.path),
+            op_type=op.op_type,
+            seq=op.seq,
+            value_type=str(spec.typeName),
+            samples=len(times),
+            wrap_samples=tuple(times[r] for r in rows[wraps].tolist()),
+            flip_samples=tuple(times[r] for r in rows[~wraps].tolist()),
+            repaired_steps=tuple(times[r] for r in repaired.tolist()),
+            channels_changed=int((after != before).any(axis=0).sum()),
+            real_jumps=_real_jumps(times, moves, threshold),
+            near_lock_samples=tuple(times[r] for r in near.tolist()),
+            worst_step_before=float(steps_before.max(initial=0.0)),
+            worst_step_after=float(steps_after.max(initial=0.0)),
+            max_rotation_change=float(change.max(initial=0.0)),
+        )
+    )
+
+
+def _branch_state(before: np.ndarray, after: np.ndarray, tol: np.ndarray) -> np.ndarray:
+    """Per sample, how ``after`` re-writes ``before``: (branch, whole turns of each angle).
+
+    Branch 0: whole turns; branch 1: the other branch ``(a + 180, 180 - b, c + 180)`` plus
+    whole turns; anything else (a move along the lock continuum) gets a code of its own. A
+    step is repaired where the state changes between consecutive samples.
+    """
+    delta = after - before
+    same = _whole_turns(delta, tol).all(axis=1)
+    state = np.zeros((before.shape[0], 4))
+    state[:, 1:] = np.round(delta / 360.0)
+    other = before + np.array([180.0, 0.0, 180.0])
+    other[:, 1] = 180.0 - before[:, 1]
+    flipped = ~same & _whole_turns(after - other, tol).all(axis=1)
+    state[flipped, 0] = 1
+    state[flipped, 1:] = np.round((after - other)[flipped] / 360.0)
+    loose = ~same & ~flipped
+    state[loose, 0] = 2 + np.flatnonzero(loose)
+    return state
+
+
+def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
+    wrap, dtype = _SCALAR[spec.typeName.cppTypeName]
+    times, values = _samples(plan, spec)
+    for t, value in zip(times, values, strict=True):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise plan.error(f"time code {_fmt(t)}: expected a {spec.typeName} sample, got "
+                             f"{type(value).__name__}", spec.path)
+    before = np.array(values, dtype=np.float64)
+    _finite(plan, spec, times, before)
+    target = unwrap_angles(before, degrees=True) if len(times) >= 2 else before
+    after = target.astype(dtype).astype(np.float64)
+    rows = np.flatnonzero(after != before)
+    for row in rows.tolist():
+        plan.writes.append((spec.path, times[row], wrap(float(after[row]))))
+    moves = np.abs(np.mod(np.diff(before) + 180.0, 360.0) - 180.0)
+    repaired = np.flatnonzero(np.diff(np.round((after - before) / 360.0)) != 0) + 1
+    change = np.abs(np.mod(after[rows] - before[rows] + 180.0, 360.0) - 180.0)
+    plan.reports.append(
+        OpReport(
+            layer=plan.name,
+            attribute=str(spec.path),
+            op_type=op.op_type,
+            seq=None,
+            value_type=str(spec.typeName),
+            samples=len(times),
+            wrap_samples=tuple(times[r] for r in rows.tolist()),
+            flip_samples=(),
+            repaired_steps=tuple(times[r] for r in repaired.tolist()),
+            channels_changed=int(rows.size > 0),
+            real_jumps=_real_jumps(times, moves, threshold),
+            near_lock_samples=(),
+            worst_step_before=float(np.abs(np.diff(before)).max(initial=0.0)),
+            worst_step_after=float(np.abs(np.diff(after)).max(initial=0.0)),
+            max_rotation_change=float(change.max(initial=0.0)),
+        )
+    )
+
+
+def _sweep(p: np.ndarray, q: np.ndarray, signed: bool) -> np.ndarray:
+    """Degrees interpolation sweeps from quaternion p to q (``signed``) or the rotation angle."""
+    dot = np.sum(p * q, axis=-1) / (np.linalg.norm(p, axis=-1) * np.linalg.norm(q, axis=-1))
+    if not signed:
+        dot = np.abs(dot)
+    return np.rad2deg(2.0 * np.arccos(np.clip(dot, -1.0, 1.0)))
+
+
+def _repair_quats(plan: _Plan, spec, threshold: float):
+    cls, dtype = _QUATS[spec.typeName.cppTypeName]
+    times, values = _samples(plan, spec)
+    for t, value in zip(times, values, strict=True):
+        if not isinstance(value, cls):
+            raise plan.error(f"time code {_fmt(t)}: expected a {spec.typeName} sample, got "
+                             f"{type(value).__name__}", spec.path)
+    sizes = {len(v) for v in values}
+    if len(sizes) > 1:
+        first = next(t for t, v in zip(times, values, strict=True) if len(v) != len(values[0]))
+        raise plan.error(f"time code {_fmt(first)}: the number of joint rotations changes "
+                         f"(expected {len(values[0])} as at time code {_fmt(times[0])})",
+                         spec.path)
+    joints = sizes.pop() if sizes else 0
+    # Gf quaternions are (real, imaginary) to construct, but their memory (and NumPy) layout
+    # is (i, j, k, real): scalar-last, eulerfilter's default.
+    before = np.array([np.asarray(v, dtype=np.float64).reshape(joints, 4) for v in values],
+                      dtype=np.float64).reshape(len(times), joints, 4)
+    _finite(plan, spec, times, before)
+    after = before
+    if len(times) >= 2 and joints:
+        try:
+            after = unflip_quat(before, axis=0)
+        except ValueError as exc:
+            raise plan.error(str(exc).replace("quat:", "rotations:", 1), spec.path) from None
+    flipped = (after != before).any(axis=2)  # (times, joints)
+    rows = np.flatnonzero(flipped.any(axis=1))
+    for row in rows.tolist():
+        plan.writes.append((spec.path, times[row], cls.FromNumpy(after[row].astype(dtype))))
+    sweep_before = _sweep(before[:-1], before[1:], True) if len(times) >= 2 else np.zeros((0,))
+    sweep_after = _sweep(after[:-1], after[1:], True) if len(times) >= 2 else np.zeros((0,))
+    moves = (_sweep(before[:-1], before[1:], False).max(axis=1, initial=0.0)
+             if len(times) >= 2 else np.zeros(0))
+    sign = np.where(flipped, 1, 0)
+    repaired = np.flatnonzero((sign[1:] != sign[:-1]).any(axis=1)) + 1
+    plan.reports.append(
+        OpReport(
+            layer=plan.name,
+            attribute=str(spec.path),
+            op_type="rotations",
+            seq=None,
+            value_type=str(spec.typeName),
+            samples=len(times),
+            wrap_samples=(),
+            flip_samples=tuple(times[r] for r in rows.tolist()),
+            repaired_steps=tuple(times[r] for r in repaired.tolist()),
+            channels_changed=int(flipped.any(axis=0).sum()),
+            real_jumps=_real_jumps(times, moves, threshold),
+            near_lock_samples=(),
+            worst_step_before=float(sweep_before.max(initial=0.0)),
+            worst_step_after=float(sweep_after.max(initial=0.0)),
+            max_rotation_change=0.0,
+        )
+    )
+
+
+def _plan_layer(layer: Sdf.Layer, name: str, threshold: float, lock_margin: float) -> _Plan:
+    """Read every rotation attribute of ``layer`` and work out its repair (nothing written)."""
+    plan = _Plan(layer, name)
+    paths: list[Sdf.Path] = []
+    layer.Traverse(Sdf.Path.absoluteRootPath,
+                   lambda path: paths.append(path) if path.IsPropertyPath() else None)
+    for path in reversed(paths):  # Traverse visits children before parents: reverse for file order
+        spec = layer.GetAttributeAtPath(path)
+        if spec is None or not spec.HasInfo("timeSamples"):
+            continue
+        cpp = spec.typeName.cppTypeName
+        op = rotate_op(spec.name)
+        if op is not None:
+            if op.seq is not None and cpp in _VEC3:
+                _repair_three(plan, spec, op, threshold, lock_margin)
+            elif op.seq is None and cpp in _SCALAR:
+                _repair_single(plan, spec, op, threshold)
+            else:
+                wanted = "float3, double3 or half3" if op.seq else "float, double or half"
+                raise plan.error(f"a {op.op_type} op must be {wanted}, got {spec.typeName}",
+                                 path)
+        elif (spec.name == "rotations" and cpp in _QUATS
+              and spec.owner.typeName in _SKEL_TYPES):
+            _repair_quats(plan, spec, threshold)
+    return plan
+
+
+def repair_layer(layer, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG, dry_run=False):
+    r"""Repair the rotation time samples of one Sdf layer in place; return the report.
+
+    Every attribute spec of the layer (in every prim, variant and class) is looked at: three-axis
+    rotate ops are unrolled in their own order (``rotateABC`` is ``seq = "abc"``, angles taken
+    from the Vec3 in letter order, see Conventions), single-axis rotate ops unwrapped by whole
+    turns, SkelAnimation ``rotations`` made sign-continuous per joint. Only time samples whose
+    stored value changes are written; default values, metadata and every other attribute stay.
+    All values are read and checked before anything is written, so an error leaves the layer
+    as it was.
+
+    Parameters
+    ----------
+    layer : pxr.Sdf.Layer
+        The layer to repair (references and payloads are other layers: see
+        :func:`repair_stage`).
+    threshold : float, optional
+        Degrees: a one-sample rotation change above it is reported as a real jump, and
+        unrolled with :func:`eulerfilter.unroll`'s ``jump_threshold`` rule.
+    lock_margin : float, optional
+        Degrees: a middle angle this close to +-90 is reported as near gimbal lock.
+    dry_run : bool, optional
+        Report only; change nothing (what ``check`` does).
+
+    Returns
+    -------
+    UsdReport
+        One :class:`OpReport` per time-sampled rotation attribute.
+
+    Raises
+    ------
+    UsdRepairError
+        A rotate op whose type is not a vector (or not a scalar, for ``rotateX/Y/Z``), a
+        sample that is not finite or beyond +-1e8 degrees, a zero quaternion, or a read-only
+        layer with changes; the message names the layer, the attribute and the time code.
+
+    Examples
+    --------
+    >>> from pxr import Gf, Sdf, Usd, UsdGeom
+    >>> stage = Usd.Stage.CreateInMemory()
+    >>> op = UsdGeom.Xform.Define(stage, "/Spin").AddRotateXYZOp()
+    >>> for time, z in enumerate([0.0, 100.0, -160.0, -60.0]):
+    ...     _ = op.Set(Gf.Vec3f(0.0, 0.0, z), time)
+    >>> report = repair_layer(stage.GetRootLayer())
+    >>> report.ops[0].wrap_samples
+    (2.0, 3.0)
+    >>> [op.Get(t)[2] for t in range(4)]
+    [0.0, 100.0, 200.0, 300.0]
+    """
+    threshold = _check_degrees(threshold, "threshold")
+    lock_margin = _check_degrees(lock_margin, "lock_margin")
+    if not isinstance(layer, Sdf.Layer):
+        raise TypeError(f"layer: expected a pxr.Sdf.Layer, got {type(layer).__name__}")
+    plan = _plan_layer(layer, layer.identifier, threshold, lock_margin)
+    if not dry_run:
+        plan.apply()
+    return UsdReport(layer.identifier, (layer.identifier,), tuple(plan.reports), threshold,
+                     lock_margin)
+
+
+def stage_layers(stage, *, follow_references=False) -> list:
+    """Return the layers :func:`repair_stage` works on: the root layer, then the others.
+
+    Parameters
+    ----------
+    stage : pxr.Usd.Stage
+    follow_references : bool, optional
+        Also every other layer the stage uses (sublayers, references, payloads), except the
+        session layer and its sublayers.
+
+    Returns
+    -------
+    list of pxr.Sdf.Layer
+
+    Examples
+    --------
+    >>> from pxr import Usd
+    >>> stage = Usd.Stage.CreateInMemory()
+    >>> stage_layers(stage) == [stage.GetRootLayer()]
+    True
+    """
+    root = stage.GetRootLayer()
+    layers = [root]
+    if follow_references:
+        session = set(stage.GetLayerStack(includeSessionLayers=True)) - set(
+            stage.GetLayerStack(includeSessionLayers=False))
+        others = [layer for layer in stage.GetUsedLayers()
+                  if layer != root and layer not in session]
+        layers += sorted(others, key=lambda layer: layer.identifier)
+    return layers
+
+
+def repair_stage(stage, *, follow_references=False, threshold=REAL_JUMP_DEG,
+                 lock_margin=LOCK_MARGIN_DEG, dry_run=False):
+    """Repair the rotation time samples of an open stage's layers in memory; return the report.
+
+    The root layer is repaired as :func:`repair_layer` does; with ``follow_references`` also
+    every other layer the stage uses (sublayers, references, payloads; not the session
+    layer). All layers are read and checked before any is changed. Nothing is saved: call
+    ``layer.Save()`` or :func:`write_layer` for the layers in ``report.changed_layers``.
+
+    Parameters
+    ----------
+    stage : pxr.Usd.Stage
+    follow_references : bool, optional
+        Repair the layers the root layer brings in, too.
+    threshold, lock_margin : float, optional
+        Degrees, as for :func:`repair_layer`.
+    dry_run : bool, optional
+        Report only; change nothing.
+
+    Returns
+    -------
+    UsdReport
+
+    Examples
+    --------
+    >>> from pxr import Gf, Usd, UsdGeom
+    >>> stage = Usd.Stage.CreateInMemory()
+    >>> op = UsdGeom.Xform.Define(stage, "/Lid").AddRotateXOp()
+    >>> for time, x in enumerate([170.0, -175.0, -160.0]):
+    ...     _ = op.Set(x, time)
+    >>> repair_stage(stage).needs_fix, [op.Get(t) for t in range(3)]
+    (True, [170.0, 185.0, 200.0])
+    """
+    threshold = _check_degrees(threshold, "threshold")
+    lock_margin = _check_degrees(lock_margin, "lock_margin")
+    if not isinstance(stage, Usd.Stage):
+        raise TypeError(f"stage: expected a pxr.Usd.Stage, got {type(stage).__name__}")
+    layers = stage_layers(stage, follow_references=follow_references)
+    plans = [_plan_layer(layer, layer.identifier, threshold, lock_margin) for layer in layers]
+    if not dry_run:
+        for plan in plans:
+            plan.apply()
+    return UsdReport(layers[0].identifier, tuple(layer.identifier for layer in layers),
+                     tuple(r for plan in plans for r in plan.reports), threshold, lock_margin)
+
+
+def is_usd_path(path) -> bool:
+    """Tell whether ``path`` has a USD layer extension (``.usd``, ``.usda``, ``.usdc``).
+
+    Examples
+    --------
+    >>> is_usd_path("shot/scene.USDA"), is_usd_path("walk.bvh")
+    (True, False)
+    """
+    return Path(path).suffix.lower() in USD_EXTENSIONS
+
+
+def _encoding(path: Path) -> str:
+    """``"usdc"`` for a crate file, ``"usda"`` for text (a ``.usd`` may be either)."""
+    suffix = path.suffix.lower()
+    if suffix in (".usda", ".usdc"):
+        return suffix[1:]
+    with open(path, "rb") as file:
+        return "usdc" if file.read(8) == b"PXR-USDC" else "usda"
+
+
+def _tf_message(exc: Exception) -> str:
+    """Return the last reason of a Tf error, without the C++ function and source line."""
+    text = str(exc).strip().splitlines()[-1].strip() if str(exc).strip() else repr(exc)
+    if " : " in text:
+        text = text.rsplit(" : ", 1)[1].strip().strip("'")
+    return text
+
+
+def read_layer(path):
+    """Open a USD file as a new anonymous layer of its own (USD's layer registry untouched).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.usd``, ``.usda`` or ``.usdc`` file.
+
+    Returns
+    -------
+    pxr.Sdf.Layer
+
+    Raises
+    ------
+    OSError
+        The file does not exist or cannot be read.
+    UsdRepairError
+        Not a USD extension, or USD cannot read the file (not USD, truncated, corrupt).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "a.usda")
+    >>> with open(path, "w") as file:
+    ...     _ = file.write('#usda 1.0' + chr(10) + 'def Xform "A" {}' + chr(10))
+    >>> layer = read_layer(path)
+    >>> [str(prim.path) for prim in layer.rootPrims]
+    ['/A']
+    """
+    path = Path(path)
+    if not is_usd_path(path):
+        got = path.suffix or "no extension"
+        raise UsdRepairError(f"expected a .usd, .usda or .usdc file, got {got}", path=str(path))
+    with open(path, "rb"):  # OSError with the file's name, as for any other file
+        pass
+    try:
+        layer = Sdf.Layer.OpenAsAnonymous(str(path))
+    except Tf.ErrorException as exc:
+        raise UsdRepairError(f"not a USD layer USD can read: {_tf_message(exc)}",
+                             path=str(path)) from None
+    if layer is None:
+        raise UsdRepairError("not a USD layer USD can read", path=str(path))
+    return layer
+
+
+def write_layer(layer, path, *, encoding=None) -> None:
+    """Write a layer to ``path`` atomically: a temporary file beside it, then a rename.
+
+    The temporary file has the destination's extension (USD picks the format from it), so a
+    reader never sees a partial file and a failure leaves ``path`` as it was.
+
+    Parameters
+    ----------
+    layer : pxr.Sdf.Layer
+    path : str or os.PathLike
+        ``.usda`` is written as text, ``.usdc`` as crate, ``.usd`` as ``encoding``.
+    encoding : {"usda", "usdc"}, optional
+        For a ``.usd`` destination (default: USD's default, crate).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from pxr import Sdf
+    >>> layer = Sdf.Layer.CreateAnonymous()
+    >>> _ = Sdf.CreatePrimInLayer(layer, "/A")
+    >>> path = os.path.join(tempfile.mkdtemp(), "a.usd")
+    >>> write_layer(layer, path, encoding="usda")
+    >>> with open(path) as file:
+    ...     file.read(5)
+    '#usda'
+    """
+    target = Path(path)
+    if not is_usd_path(target):
+        raise UsdRepairError(f"expected a .usd, .usda or .usdc output, got "
+                             f"{target.suffix or 'no extension'}", path=str(target))
+    if encoding not in (None, "usda", "usdc"):
+        raise ValueError(f"encoding: expected 'usda', 'usdc' or None, got {encoding!r}")
+    args = {"format": encoding} if encoding and target.suffix.lower() == ".usd" else {}
+    try:
+        fd, temp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.",
+                                    suffix=target.suffix)
+    except OSError as exc:  # report the file the user named, not the temporary one
+        raise OSError(exc.errno, exc.strerror, str(target)) from None
+    os.close(fd)
+    try:
+        try:
+            written = layer.Export(temp, args=args)
+        except Tf.ErrorException as exc:
+            raise UsdRepairError(f"USD could not write the layer: {_tf_message(exc)}",
+                                 path=str(target)) from None
+        if not written:
+            raise UsdRepairError("USD could not write the layer", path=str(target))
+        os.chmod(temp, _new_file_mode(target))
+        with open(temp, "rb+") as file:
+            os.fsync(file.fileno())  # the data is on disk before the name points to it
+        os.replace(temp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(temp)
+        raise
+
+
+def _new_file_mode(target: Path) -> int:
+    try:
+        return target.stat().st_mode & 0o7777
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+def repair_file(path_in, path_out, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG):
+    """Repair the rotation time samples of a USD file's own layer and write it to ``path_out``.
+
+    References, payloads and sublayers are other files and are not changed. ``path_out``
+    is written atomically (temporary file with the same extension beside it, then a rename),
+    as text for ``.usda``, crate for ``.usdc``; a ``.usd`` keeps the input's encoding. The
+    input is only read (unless ``path_out`` is the same file: then it is replaced, and only
+    if something changed). On any error nothing is written.
+
+    Parameters
+    ----------
+    path_in, path_out : str or os.PathLike
+        ``.usd``, ``.usda`` or ``.usdc`` files; they may be the same (in-place repair).
+    threshold, lock_margin : float, optional
+        Degrees, as for :func:`repair_layer`.
+
+    Returns
+    -------
+    UsdReport
+        ``file`` is ``str(path_in)``, ``output`` is ``str(path_out)`` (None if the file was
+        repaired in place with nothing to change, so nothing was written).
+
+    Raises
+    ------
+    OSError
+        The input cannot be read or the output folder cannot be written.
+    UsdRepairError
+        As for :func:`read_layer` and :func:`repair_layer`.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from pxr import Gf, Sdf, Usd, UsdGeom
+    >>> folder = tempfile.mkdtemp()
+    >>> stage = Usd.Stage.CreateNew(os.path.join(folder, "in.usda"))
+    >>> op = UsdGeom.Xform.Define(stage, "/Box").AddRotateZYXOp()
+    >>> _ = op.Set(Gf.Vec3f(10, 20, 30), 0)
+    >>> _ = op.Set(Gf.Vec3f(-168, 159, -149), 1)
+    >>> _ = stage.Save()
+    >>> report = repair_file(os.path.join(folder, "in.usda"), os.path.join(folder, "out.usda"))
+    >>> report.ops[0].flip_samples
+    (1.0,)
+    >>> out = Sdf.Layer.OpenAsAnonymous(os.path.join(folder, "out.usda"))
+    >>> out.QueryTimeSample("/Box.xformOp:rotateZYX", 1)
+    Gf.Vec3f(12.0, 21.0, 31.0)
+    """
+    source, target = Path(path_in), Path(path_out)
+    threshold = _check_degrees(threshold, "threshold")
+    lock_margin = _check_degrees(lock_margin, "lock_margin")
+    if not is_usd_path(target):
+        raise UsdRepairError(f"expected a .usd, .usda or .usdc output, got "
+                             f"{target.suffix or 'no extension'}", path=str(target))
+    layer = read_layer(source)
+    plan = _plan_layer(layer, str(source), threshold, lock_margin)
+    plan.apply()
+    report = UsdReport(str(source), (str(source),), tuple(plan.reports), threshold, lock_margin,
+                       output=str(target))
+    same = target.exists() and os.path.samefile(source, target)
+    if same and not plan.writes:
+        return UsdReport(report.file, report.layers, report.ops, threshold, lock_margin)
+    write_layer(layer, target, encoding=_encoding(source))
+    return report
+
+
+def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
+               lock_margin=LOCK_MARGIN_DEG):
+    """Report what :func:`repair_file` would change in a USD file, changing nothing.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.usd``, ``.usda`` or ``.usdc`` file.
+    follow_references : bool, optional
+        Also check the layers it brings in (sublayers, references, payloads), opened as a
+        stage through USD's layer registry.
+    threshold, lock_margin : float, optional
+        Degrees, as for :func:`repair_layer`.
+
+    Returns
+    -------
+    UsdReport
+        ``needs_fix`` is what ``eulerfilter check`` exits 1 for.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from pxr import Usd, UsdGeom
+    >>> path = os.path.join(tempfile.mkdtemp(), "lid.usda")
+    >>> stage = Usd.Stage.CreateNew(path)
+    >>> op = UsdGeom.Xform.Define(stage, "/Lid").AddRotateXOp()
+    >>> _ = op.Set(170.0, 0)
+    >>> _ = op.Set(-175.0, 1)
+    >>> _ = stage.Save()
+    >>> report = check_file(path)
+    >>> report.needs_fix, report.ops[0].wrap_samples, op.Get(1)
+    (True, (1.0,), -175.0)
+    """
+    source = Path(path)
+    threshold = _check_degrees(threshold, "threshold")
+    lock_margin = _check_degrees(lock_margin, "lock_margin")
+    if not follow_references:
+        layer = read_layer(source)
+        plan = _plan_layer(layer, str(source), threshold, lock_margin)
+        return UsdReport(str(source), (str(source),), tuple(plan.reports), threshold,
+                         lock_margin)
+    read_layer(source)  # the same errors as without follow_references, before the stage
+    try:
+        stage = Usd.Stage.Open(str(source))
+    except Tf.ErrorException as exc:
+        raise UsdRepairError(f"USD cannot open the stage: {_tf_message(exc)}",
+                             path=str(source)) from None
+    layers = stage_layers(stage, follow_references=True)
+    names = [str(source)] + [layer.identifier for layer in layers[1:]]
+    plans = [_plan_layer(layer, name, threshold, lock_margin)
+             for layer, name in zip(layers, names, strict=True)]
+    return UsdReport(str(source), tuple(names), tuple(r for p in plans for r in p.reports),
+                     threshold, lock_margin)

@@ -1,0 +1,186 @@
+"""What a USD repair changes, for people and programs.
+
+One :class:`OpReport` per rotation attribute, one :class:`UsdReport` per file or stage, and
+its JSON-ready summary (the same keys as a BVH summary).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class OpReport:
+    """What the repair does to one time-sampled rotation attribute of one layer.
+
+    Time codes are the attribute's own sample times in the layer (``float``).
+
+    Attributes
+    ----------
+    layer : str
+        The layer's identifier (its file path for a file).
+    attribute : str
+        The attribute's path, e.g. ``"/Rig/Hips.xformOp:rotateZXY"``.
+    op_type : str
+        ``"rotateXYZ"`` ... ``"rotateZYX"``, ``"rotateX"``/``"rotateY"``/``"rotateZ"``, or
+        ``"rotations"`` for a UsdSkelAnimation's joint quaternions.
+    seq : str or None
+        eulerfilter sequence of a three-axis op (``rotateZXY`` is ``"zxy"``), else None.
+    value_type : str
+        The attribute's USD type name (``"float3"``, ``"half"``, ``"quatf[]"``, ...); kept.
+    samples : int
+        Time samples read (value blocks excluded).
+    wrap_samples : tuple of float
+        Time codes whose values change by whole turns only (360-degree wraps).
+    flip_samples : tuple of float
+        Time codes moved to the other Euler branch ``(a + 180, 180 - b, c + 180)`` or along
+        the gimbal-lock continuum; for ``rotations``, time codes where some joint's quaternion
+        changes sign.
+    repaired_steps : tuple of float
+        Time codes ``t`` whose step from the previous sample changes: discontinuities removed.
+    channels_changed : int
+        Vec3 components (or joints, for ``rotations``) with at least one changed sample.
+    real_jumps : tuple of (float, float)
+        ``(time code, degrees)`` where the rotation itself moves more than the threshold
+        from the previous sample. The jump stays.
+    near_lock_samples : tuple of float
+        Time codes whose middle angle is within the lock margin of +-90 degrees.
+    worst_step_before, worst_step_after : float
+        Degrees: the largest change of one angle between consecutive samples (for
+        ``rotations``, the largest angle interpolation sweeps between two samples).
+    max_rotation_change : float
+        Degrees: the largest rotation difference between a sample before and after, from
+        rounding to the stored precision (0 where nothing changes).
+    """
+
+    layer: str
+    attribute: str
+    op_type: str
+    seq: str | None
+    value_type: str
+    samples: int
+    wrap_samples: tuple[float, ...]
+    flip_samples: tuple[float, ...]
+    repaired_steps: tuple[float, ...]
+    channels_changed: int
+    real_jumps: tuple[tuple[float, float], ...]
+    near_lock_samples: tuple[float, ...]
+    worst_step_before: float
+    worst_step_after: float
+    max_rotation_change: float
+
+    @property
+    def changed_samples(self) -> tuple[float, ...]:
+        """Every time code with a changed value, sorted."""
+        return tuple(sorted(self.wrap_samples + self.flip_samples))
+
+
+@dataclass(frozen=True)
+class UsdReport:
+    """The report of one repair or check: every rotation attribute of every layer looked at.
+
+    Attributes
+    ----------
+    file : str
+        The input file (or the stage's root layer identifier).
+    layers : tuple of str
+        Identifiers of the layers examined (the file's own layer first).
+    ops : tuple of OpReport
+        One per time-sampled rotation attribute, layer by layer in traversal order.
+    threshold, lock_margin : float
+        Degrees used for real jumps and near-lock samples.
+    output : str or None
+        Where the repaired file was written (None for a check or an in-memory repair).
+    """
+
+    file: str
+    layers: tuple[str, ...]
+    ops: tuple[OpReport, ...]
+    threshold: float
+    lock_margin: float
+    output: str | None = None
+
+    @property
+    def needs_fix(self) -> bool:
+        """True if any stored value changes (what ``eulerfilter check`` exits 1 for)."""
+        return any(op.changed_samples for op in self.ops)
+
+    @property
+    def changed_layers(self) -> tuple[str, ...]:
+        """Identifiers of the layers with at least one changed value, in ``layers`` order."""
+        changed = {op.layer for op in self.ops if op.changed_samples}
+        return tuple(layer for layer in self.layers if layer in changed)
+
+    def to_json(self) -> dict:
+        """Return a JSON-ready summary with the keys of the BVH summary.
+
+        ``joints`` counts rotation attributes, ``frames`` distinct time codes, and each
+        ``joint_details`` entry names an attribute (``name``, plus ``layer`` and ``op``);
+        time codes that are whole numbers are written as ints.
+
+        Examples
+        --------
+        >>> report = UsdReport("a.usda", ("a.usda",), (), 30.0, 10.0)
+        >>> summary = report.to_json()
+        >>> summary["needs_fix"], summary["joints"], summary["worst_step_after"]
+        (False, 0, 0)
+        """
+        details = []
+        real_jumps = []
+        times: set[float] = set()
+        for op in self.ops:
+            jumps = [{"joint": op.attribute, "frame": _time(t), "degrees": round(d, 3)}
+                     for t, d in op.real_jumps]
+            real_jumps += jumps
+            times.update(op.changed_samples)
+            if op.changed_samples or jumps or op.near_lock_samples:
+                details.append(
+                    {
+                        "name": op.attribute,
+                        "layer": op.layer,
+                        "op": op.op_type,
+                        "seq": op.seq,
+                        "value_type": op.value_type,
+                        "wrap_frames": [_time(t) for t in op.wrap_samples],
+                        "flip_frames": [_time(t) for t in op.flip_samples],
+                        "repaired_steps": [_time(t) for t in op.repaired_steps],
+                        "real_jumps": [(j["frame"], j["degrees"]) for j in jumps],
+                        "near_lock_frames": len(op.near_lock_samples),
+                        "worst_step_before": round(op.worst_step_before, 6),
+                        "worst_step_after": round(op.worst_step_after, 6),
+                        "max_rotation_change": op.max_rotation_change,
+                    }
+                )
+        return {
+            "file": self.file,
+            "output": self.output,
+            "format": "usd",
+            "layers": list(self.layers),
+            "layers_changed": list(self.changed_layers),
+            "frames": self.sample_count,
+            "joints": len(self.ops),
+            "needs_fix": self.needs_fix,
+            "joint_frames_changed": sum(len(op.changed_samples) for op in self.ops),
+            "wraps": sum(len(op.wrap_samples) for op in self.ops),
+            "flips": sum(len(op.flip_samples) for op in self.ops),
+            "channels_changed": sum(op.channels_changed for op in self.ops),
+            "ops_changed": sum(1 for op in self.ops if op.changed_samples),
+            "frames_changed": len(times),
+            "worst_step_before": round(max((op.worst_step_before for op in self.ops), default=0),
+                                       6),
+            "worst_step_after": round(max((op.worst_step_after for op in self.ops), default=0), 6),
+            "near_lock_joints": [op.attribute for op in self.ops if op.near_lock_samples],
+            "real_jumps": real_jumps,
+            "threshold": self.threshold,
+            "lock_margin": self.lock_margin,
+            "joint_details": details,
+        }
+
+    @property
+    def sample_count(self) -> int:
+        """The largest number of time samples of one attribute."""
+        return max((op.samples for op in self.ops), default=0)
+
+
+def _time(t: float) -> float | int:
+    return int(t) if float(t).is_integer() else float(t)
