@@ -724,3 +724,56 @@ def test_import_error_names_the_extra():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout
     assert "pip install 'eulerfilter[usd]'" in out
+
+
+def test_value_blocks_stay_and_are_skipped():
+    stage = Usd.Stage.CreateInMemory()
+    op = UsdGeom.Xform.Define(stage, "/P").AddRotateXYZOp()
+    layer = stage.GetRootLayer()
+    path = op.GetAttr().GetPath()
+    for t, z in [(0, 170.0), (2, -175.0), (3, -160.0)]:
+        op.Set(Gf.Vec3f(0, 0, z), t)
+    layer.SetTimeSample(path, 1, Sdf.ValueBlock())
+    report = repair_layer(layer)
+    assert report.ops[0].samples == 3 and report.ops[0].wrap_samples == (2.0, 3.0)
+    assert isinstance(layer.QueryTimeSample(path, 1), Sdf.ValueBlock)
+    assert [layer.QueryTimeSample(path, t)[2] for t in (0, 2, 3)] == [170.0, 185.0, 200.0]
+
+
+def test_real_jump_reported_and_kept():
+    stage = Usd.Stage.CreateInMemory()
+    op = UsdGeom.Xform.Define(stage, "/P").AddRotateXYZOp(UsdGeom.XformOp.PrecisionDouble)
+    for t, z in enumerate([0.0, 5.0, 100.0, 104.0]):
+        op.Set(Gf.Vec3d(0, 0, z), t)
+    report = repair_stage(stage)
+    assert not report.needs_fix
+    [(time, degrees)] = report.ops[0].real_jumps
+    assert time == 2.0 and degrees == pytest.approx(95.0, abs=1e-9)
+    assert report.to_json()["real_jumps"] == [{"joint": "/P.xformOp:rotateXYZ", "frame": 2,
+                                               "degrees": 95.0}]
+    assert repair_stage(stage, threshold=120).ops[0].real_jumps == ()
+
+
+def test_near_lock_reported():
+    stage = Usd.Stage.CreateInMemory()
+    op = UsdGeom.Xform.Define(stage, "/P").AddRotateYXZOp(UsdGeom.XformOp.PrecisionDouble)
+    for t, x in enumerate([70.0, 85.0, 95.0, 60.0]):  # rotateYXZ: the middle angle is x
+        op.Set(Gf.Vec3d(x, 0, 0), t)
+    report = repair_stage(stage, dry_run=True)
+    assert report.ops[0].near_lock_samples == (1.0, 2.0)
+    assert report.to_json()["near_lock_joints"] == ["/P.xformOp:rotateYXZ"]
+
+
+@pytest.mark.parametrize("encoding", ["usda", "usdc"])
+def test_dot_usd_keeps_its_encoding(tmp_path, encoding):
+    stage = Usd.Stage.CreateInMemory()
+    op = UsdGeom.Xform.Define(stage, "/P").AddRotateXOp()
+    for t, x in enumerate([170.0, -175.0]):
+        op.Set(x, t)
+    source = tmp_path / "a.usd"
+    stage.GetRootLayer().Export(str(source), args={"format": encoding})
+    target = tmp_path / "b.usd"
+    repair_file(source, target)
+    magic = b"PXR-USDC" if encoding == "usdc" else b"#usda 1."
+    assert source.read_bytes()[:8] == magic and target.read_bytes()[:8] == magic
+    assert Sdf.Layer.OpenAsAnonymous(str(target)).QueryTimeSample("/P.xformOp:rotateX", 1) == 185

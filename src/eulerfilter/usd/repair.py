@@ -41,8 +41,9 @@ USD_EXTENSIONS = (".usd", ".usda", ".usdc")
 
 _MAX_ANGLE = 1e8  # degrees: eulerfilter's bound for exact whole-turn arithmetic
 # cppTypeName -> (Gf class, NumPy dtype)
-_VEC3 = {"GfVec3f": (Gf.Vec3f, np.float32), "GfVec3d": (Gf.Vec3d, np.float64),
-         "GfVec3h": (Gf.Vec3h, np.float16)}
+_VEC3 = {"GfVec3f": (Gf.Vec3f, np.float32, Vt.Vec3fArray),
+         "GfVec3d": (Gf.Vec3d, np.float64, Vt.Vec3dArray),
+         "GfVec3h": (Gf.Vec3h, np.float16, Vt.Vec3hArray)}
 _SCALAR = {"float": (Vt.Float, np.float32), "double": (Vt.Double, np.float64),
            "GfHalf": (Vt.Half, np.float16)}
 _QUATS = {"VtArray<GfQuatf>": (Vt.QuatfArray, np.float32),
@@ -102,6 +103,15 @@ def _finite(plan: _Plan, spec, times, array: np.ndarray) -> None:
                          spec.path)
 
 
+def _check_types(plan: _Plan, spec, times, values, cls) -> None:
+    if all(type(value) is cls for value in values):
+        return
+    for t, value in zip(times, values, strict=True):
+        if not isinstance(value, cls):
+            raise plan.error(f"time code {_fmt(t)}: expected a {spec.typeName} sample, got "
+                             f"{type(value).__name__}", spec.path)
+
+
 def _fmt(t: float) -> str:
     return f"{t:g}"
 
@@ -127,13 +137,11 @@ def _real_jumps(times, step_degrees: np.ndarray, threshold: float):
 
 
 def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin: float):
-    cls, dtype = _VEC3[spec.typeName.cppTypeName]
+    cls, dtype, array_type = _VEC3[spec.typeName.cppTypeName]
     times, values = _samples(plan, spec)
-    for t, value in zip(times, values, strict=True):
-        if not isinstance(value, cls):
-            raise plan.error(f"time code {_fmt(t)}: expected a {spec.typeName} sample, got "
-                             f"{type(value).__name__}", spec.path)
-    stored = np.array([tuple(v) for v in values], dtype=np.float64).reshape(-1, 3)
+    _check_types(plan, spec, times, values, cls)
+    # Through a Vt array: one C++ copy, then NumPy reads its buffer (exact for every type).
+    stored = np.array(array_type(values), dtype=np.float64).reshape(-1, 3)
     _finite(plan, spec, times, stored)
     order = list(op.order)
     before = stored[:, order]
@@ -142,10 +150,11 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
         target = unroll(before, op.seq, degrees=True, jump_threshold=threshold)
     after = target.astype(dtype).astype(np.float64)  # the value as stored
     rows = np.flatnonzero((after != before).any(axis=1))
-    back = np.empty(3)
-    for row in rows.tolist():
-        back[order] = after[row]
-        plan.writes.append((spec.path, times[row], cls(*back.tolist())))
+    if rows.size:
+        back = np.empty((rows.size, 3), dtype=dtype)
+        back[:, order] = after[rows]
+        written = array_type.FromNumpy(back)  # one conversion; items are `cls` values
+        plan.writes += [(spec.path, times[r], written[i]) for i, r in enumerate(rows.tolist())]
     delta = after - before
     tol = 1e-6 + 4.0 * np.finfo(dtype).eps * np.maximum(np.abs(before), np.abs(after))
     wraps = _whole_turns(delta[rows], tol[rows]).all(axis=1)
@@ -251,10 +260,7 @@ def _sweep(p: np.ndarray, q: np.ndarray, signed: bool) -> np.ndarray:
 def _repair_quats(plan: _Plan, spec, threshold: float):
     cls, dtype = _QUATS[spec.typeName.cppTypeName]
     times, values = _samples(plan, spec)
-    for t, value in zip(times, values, strict=True):
-        if not isinstance(value, cls):
-            raise plan.error(f"time code {_fmt(t)}: expected a {spec.typeName} sample, got "
-                             f"{type(value).__name__}", spec.path)
+    _check_types(plan, spec, times, values, cls)
     sizes = {len(v) for v in values}
     if len(sizes) > 1:
         first = next(t for t, v in zip(times, values, strict=True) if len(v) != len(values[0]))
@@ -310,7 +316,7 @@ def _plan_layer(layer: Sdf.Layer, name: str, threshold: float, lock_margin: floa
     paths: list[Sdf.Path] = []
     layer.Traverse(Sdf.Path.absoluteRootPath,
                    lambda path: paths.append(path) if path.IsPropertyPath() else None)
-    for path in reversed(paths):  # Traverse visits children before parents: reverse for file order
+    for path in paths:  # Sdf's traversal order: a prim's children before its own properties
         spec = layer.GetAttributeAtPath(path)
         if spec is None or not spec.HasInfo("timeSamples"):
             continue

@@ -86,7 +86,8 @@ class UsdReport:
     layers : tuple of str
         Identifiers of the layers examined (the file's own layer first).
     ops : tuple of OpReport
-        One per time-sampled rotation attribute, layer by layer in traversal order.
+        One per time-sampled rotation attribute, layer by layer in Sdf's traversal order
+        (a prim's children before its own attributes).
     threshold, lock_margin : float
         Degrees used for real jumps and near-lock samples.
     output : str or None
