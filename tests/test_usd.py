@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt  # usd-core: the test extra installs it
 
 from eulerfilter import euler_to_matrix, euler_to_quat, quat_to_euler
@@ -777,3 +779,30 @@ def test_dot_usd_keeps_its_encoding(tmp_path, encoding):
     magic = b"PXR-USDC" if encoding == "usdc" else b"#usda 1."
     assert source.read_bytes()[:8] == magic and target.read_bytes()[:8] == magic
     assert Sdf.Layer.OpenAsAnonymous(str(target)).QueryTimeSample("/P.xformOp:rotateX", 1) == 185
+
+
+@settings(max_examples=60, deadline=None)
+@given(op_type=st.sampled_from(THREE), precision=st.sampled_from(["float", "double"]),
+       data=st.data())
+def test_property_every_step_smallest_and_matrix_kept(op_type, precision, data):
+    samples = data.draw(st.integers(2, 12))
+    angle = st.floats(-720, 720, allow_nan=False, width=32)
+    vecs = np.array(data.draw(st.lists(st.tuples(angle, angle, angle), min_size=samples,
+                                       max_size=samples)), dtype=float)
+    vecs = vecs.astype(DTYPE[precision]).astype(float)  # exactly what the file stores
+    stage = Usd.Stage.CreateInMemory()
+    prim = UsdGeom.Xform.Define(stage, "/P")
+    op = prim.AddXformOp(OP_TYPE[op_type], PRECISION[precision])
+    for t, v in enumerate(vecs):
+        op.Set(VEC[precision](*v), t)
+    before = [usd_matrix(prim.GetPrim(), t) for t in range(samples)]
+    report = repair_stage(stage, threshold=180.0)  # no sample counts as a real jump
+    seq, order = hand_seq(op_type)
+    after = np.array([list(op.Get(t)) for t in range(samples)])[:, order]
+    steps = np.abs(np.diff(after, axis=0)).sum(axis=1)
+    slack = 1e-6 if precision == "double" else 2e-3
+    assert (steps <= smallest_steps(vecs[:, order], after) + slack).all()
+    for t in range(samples):
+        np.testing.assert_allclose(usd_matrix(prim.GetPrim(), t), before[t],
+                                   atol=MATRIX_TOL[precision])
+    assert report.needs_fix == bool((after != vecs[:, order]).any())
