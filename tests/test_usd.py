@@ -580,7 +580,8 @@ def test_never_farther_than_gf_decompose_with_hint(tmp_path, op_type, rng):
 # References and payloads
 # ----------------------------------------------------------------------------------------
 
-def test_follow_references(tmp_path, rng):
+def write_shot(tmp_path: Path) -> tuple[Path, Path]:
+    """shot.usda references asset.usda, whose rotateXYZ wraps at time 1."""
     child = tmp_path / "asset.usda"
     stage = Usd.Stage.CreateNew(str(child))
     op = UsdGeom.Xform.Define(stage, "/Asset").AddRotateXYZOp()
@@ -592,23 +593,47 @@ def test_follow_references(tmp_path, rng):
     shot = Usd.Stage.CreateNew(str(root))
     shot.DefinePrim("/Shot").GetReferences().AddReference("./asset.usda")
     shot.GetRootLayer().Save()
-    child_bytes = child.read_bytes()
+    return root, child
 
+
+def test_follow_references_files(tmp_path):
+    root, child = write_shot(tmp_path)
+    child_bytes, root_bytes = child.read_bytes(), root.read_bytes()
     assert check_file(root).ops == () and not check_file(root).needs_fix
     deep = check_file(root, follow_references=True)
-    assert deep.needs_fix and deep.changed_layers[0].endswith("asset.usda")
+    assert deep.needs_fix and deep.changed_layers == (str(child),)
     repair_file(root, tmp_path / "shot_fixed.usda")
     assert child.read_bytes() == child_bytes  # a reference is another file: untouched
+    with pytest.raises(UsdRepairError, match="in-place"):
+        repair_file(root, tmp_path / "elsewhere.usda", follow_references=True)
+    assert child.read_bytes() == child_bytes
 
+    report = repair_file(root, root, follow_references=True)
+    assert report.changed_layers == (str(child),)
+    assert root.read_bytes() == root_bytes  # nothing to change in the root: not rewritten
+    fixed = Sdf.Layer.OpenAsAnonymous(str(child))
+    assert [fixed.QueryTimeSample("/Asset.xformOp:rotateXYZ", t)[2] for t in range(3)] == [
+        170.0, 185.0, 200.0]
+    assert not check_file(root, follow_references=True).needs_fix
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["asset.usda", "shot.usda",
+                                                          "shot_fixed.usda"]
+
+
+def test_follow_references_stage_in_memory(tmp_path):
+    root, child = write_shot(tmp_path)
+    child_bytes = child.read_bytes()
     opened = Usd.Stage.Open(str(root))
+    assert not repair_stage(opened).needs_fix  # the root layer alone has no rotations
     report = repair_stage(opened, follow_references=True)
     assert report.needs_fix
     attr = opened.GetPrimAtPath("/Shot").GetAttribute("xformOp:rotateXYZ")
     assert [attr.Get(t)[2] for t in range(3)] == [170.0, 185.0, 200.0]
     assert child.read_bytes() == child_bytes  # repair_stage does not save
-    opened.GetRootLayer().Reload()
-    for layer in opened.GetUsedLayers():
-        layer.Reload()
+    # The files are what the file functions read: unsaved edits of this process are refused.
+    with pytest.raises(UsdRepairError, match="unsaved changes"):
+        check_file(root, follow_references=True)
+    Sdf.Layer.Find(str(child)).Reload()
+    assert check_file(root, follow_references=True).needs_fix
 
 
 def test_dry_run_changes_nothing(rng):

@@ -614,10 +614,13 @@ def _new_file_mode(target: Path) -> int:
         return 0o666 & ~umask
 
 
-def repair_file(path_in, path_out, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG):
+def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JUMP_DEG,
+                lock_margin=LOCK_MARGIN_DEG):
     """Repair the rotation time samples of a USD file's own layer and write it to ``path_out``.
 
-    References, payloads and sublayers are other files and are not changed. ``path_out``
+    References, payloads and sublayers are other files and are not changed, unless
+    ``follow_references`` (in place only: then each changed file the stage uses is replaced
+    where it is, each one atomically). ``path_out``
     is written atomically (temporary file with the same extension beside it, then a rename),
     as text for ``.usda``, crate for ``.usdc``; a ``.usd`` keeps the input's encoding. The
     input is only read (unless ``path_out`` is the same file: then it is replaced, and only
@@ -627,6 +630,9 @@ def repair_file(path_in, path_out, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_
     ----------
     path_in, path_out : str or os.PathLike
         ``.usd``, ``.usda`` or ``.usdc`` files; they may be the same (in-place repair).
+    follow_references : bool, optional
+        Also repair the sublayers, references and payloads the file brings in (opened as a
+        stage through USD's layer registry), in place; needs ``path_out`` to be ``path_in``.
     threshold, lock_margin : float, optional
         Degrees, as for :func:`repair_layer`.
 
@@ -634,7 +640,8 @@ def repair_file(path_in, path_out, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_
     -------
     UsdReport
         ``file`` is ``str(path_in)``, ``output`` is ``str(path_out)`` (None if the file was
-        repaired in place with nothing to change, so nothing was written).
+        repaired in place with nothing to change, so nothing was written); with
+        ``follow_references``, ``changed_layers`` names every file rewritten.
 
     Raises
     ------
@@ -666,6 +673,8 @@ def repair_file(path_in, path_out, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_
     if not is_usd_path(target):
         raise UsdRepairError(f"expected a .usd, .usda or .usdc output, got "
                              f"{target.suffix or 'no extension'}", path=str(target))
+    if follow_references:
+        return _repair_in_place_with_references(source, target, threshold, lock_margin)
     layer = read_layer(source)
     plan = _plan_layer(layer, str(source), threshold, lock_margin)
     plan.apply()
@@ -719,15 +728,52 @@ def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
         plan = _plan_layer(layer, str(source), threshold, lock_margin)
         return UsdReport(str(source), (str(source),), tuple(plan.reports), threshold,
                          lock_margin)
+    stage, plans = _plan_stage_file(source, threshold, lock_margin)
+    return UsdReport(str(source), tuple(p.name for p in plans),
+                     tuple(r for p in plans for r in p.reports), threshold, lock_margin)
+
+
+def _plan_stage_file(source: Path, threshold: float, lock_margin: float):
+    """Open ``source`` as a stage; plan the repair of every layer it uses (session excluded)."""
     read_layer(source)  # the same errors as without follow_references, before the stage
     try:
         stage = Usd.Stage.Open(str(source))
     except Tf.ErrorException as exc:
         raise UsdRepairError(f"USD cannot open the stage: {_tf_message(exc)}",
                              path=str(source)) from None
+    for layer in stage_layers(stage, follow_references=True):
+        # The registry may hold a layer of this process: the files are what counts here.
+        if layer.dirty:
+            raise UsdRepairError("the layer is open in this process with unsaved changes; "
+                                 "save or reload it first", path=layer.realPath or
+                                 layer.identifier)
+        layer.Reload()  # a no-op unless the file changed on disk since it was opened
     layers = stage_layers(stage, follow_references=True)
-    names = [str(source)] + [layer.identifier for layer in layers[1:]]
+    names = [str(source)] + [layer.realPath or layer.identifier for layer in layers[1:]]
     plans = [_plan_layer(layer, name, threshold, lock_margin)
              for layer, name in zip(layers, names, strict=True)]
-    return UsdReport(str(source), tuple(names), tuple(r for p in plans for r in p.reports),
-                     threshold, lock_margin)
+    return stage, plans
+
+
+def _repair_in_place_with_references(source: Path, target: Path, threshold, lock_margin):
+    if not (target.exists() and os.path.samefile(source, target)):
+        raise UsdRepairError("follow_references repairs the referenced files where they are, "
+                             "so it needs an in-place repair (the output must be the input)",
+                             path=str(source))
+    stage, plans = _plan_stage_file(source, threshold, lock_margin)
+    for plan in plans:  # every file checked before any is written
+        if plan.writes and not plan.layer.realPath:
+            raise plan.error("an in-memory layer with changes cannot be written")
+        if plan.writes and not plan.layer.permissionToEdit:
+            raise plan.error("the layer is not editable (permissionToEdit is off)")
+    for plan in plans:
+        if plan.writes:
+            plan.apply()
+            path = Path(plan.layer.realPath)
+            write_layer(plan.layer, path, encoding=_encoding(path))
+            plan.layer.Reload()  # the registry's copy matches the file again
+    changed = any(plan.writes for plan in plans)
+    del stage
+    return UsdReport(str(source), tuple(p.name for p in plans),
+                     tuple(r for p in plans for r in p.reports), threshold, lock_margin,
+                     output=str(target) if changed else None)
