@@ -602,8 +602,13 @@ def test_follow_references_files(tmp_path):
     assert check_file(root).ops == () and not check_file(root).needs_fix
     deep = check_file(root, follow_references=True)
     assert deep.needs_fix and deep.changed_layers == (str(child),)
-    repair_file(root, tmp_path / "shot_fixed.usda")
+    beside = repair_file(root, tmp_path / "shot_fixed.usda")
+    assert beside.moved_relative_paths == ()
     assert child.read_bytes() == child_bytes  # a reference is another file: untouched
+    (tmp_path / "out").mkdir()
+    away = repair_file(root, tmp_path / "out" / "shot.usda")
+    assert away.moved_relative_paths == ("./asset.usda",)
+    assert away.to_json()["moved_relative_paths"] == ["./asset.usda"]
     with pytest.raises(UsdRepairError, match="in-place"):
         repair_file(root, tmp_path / "elsewhere.usda", follow_references=True)
     assert child.read_bytes() == child_bytes
@@ -615,7 +620,7 @@ def test_follow_references_files(tmp_path):
     assert [fixed.QueryTimeSample("/Asset.xformOp:rotateXYZ", t)[2] for t in range(3)] == [
         170.0, 185.0, 200.0]
     assert not check_file(root, follow_references=True).needs_fix
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["asset.usda", "shot.usda",
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["asset.usda", "out", "shot.usda",
                                                           "shot_fixed.usda"]
 
 

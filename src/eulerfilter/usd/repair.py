@@ -641,7 +641,9 @@ def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JU
     UsdReport
         ``file`` is ``str(path_in)``, ``output`` is ``str(path_out)`` (None if the file was
         repaired in place with nothing to change, so nothing was written); with
-        ``follow_references``, ``changed_layers`` names every file rewritten.
+        ``follow_references``, ``changed_layers`` names every file rewritten. When the
+        output is in another folder, ``moved_relative_paths`` lists the relative sublayer,
+        reference and payload paths (kept as authored, so they resolve from the new folder).
 
     Raises
     ------
@@ -678,13 +680,26 @@ def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JU
     layer = read_layer(source)
     plan = _plan_layer(layer, str(source), threshold, lock_margin)
     plan.apply()
-    report = UsdReport(str(source), (str(source),), tuple(plan.reports), threshold, lock_margin,
-                       output=str(target))
     same = target.exists() and os.path.samefile(source, target)
     if same and not plan.writes:
-        return UsdReport(report.file, report.layers, report.ops, threshold, lock_margin)
+        return UsdReport(str(source), (str(source),), tuple(plan.reports), threshold,
+                         lock_margin)
+    moved = ()
+    if target.parent.resolve() != source.parent.resolve():
+        moved = tuple(path for path in layer.GetCompositionAssetDependencies()
+                      if _is_relative_asset(path))
     write_layer(layer, target, encoding=_encoding(source))
-    return report
+    return UsdReport(str(source), (str(source),), tuple(plan.reports), threshold, lock_margin,
+                     output=str(target), moved_relative_paths=moved)
+
+
+def _is_relative_asset(path: str) -> bool:
+    """Anchored relative paths (``./``, ``../``) and plain ones (``asset.usd``, ``sub/a.usd``).
+
+    Search paths and URIs (``scheme:...``) resolve the same from any folder; plain relative
+    paths are tried next to the layer first, so they count too.
+    """
+    return bool(path) and not os.path.isabs(path) and ":" not in path
 
 
 def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,

@@ -92,6 +92,10 @@ class UsdReport:
         Degrees used for real jumps and near-lock samples.
     output : str or None
         Where the repaired file was written (None for a check or an in-memory repair).
+    moved_relative_paths : tuple of str
+        Relative asset paths of the file's composition (sublayers, references, payloads),
+        as authored, when the output is in another folder than the input: they are kept
+        as they are, so they now resolve against the output's folder.
     """
 
     file: str
@@ -100,6 +104,7 @@ class UsdReport:
     threshold: float
     lock_margin: float
     output: str | None = None
+    moved_relative_paths: tuple[str, ...] = ()
 
     @property
     def needs_fix(self) -> bool:
@@ -158,6 +163,7 @@ class UsdReport:
             "format": "usd",
             "layers": list(self.layers),
             "layers_changed": list(self.changed_layers),
+            "moved_relative_paths": list(self.moved_relative_paths),
             "frames": self.sample_count,
             "joints": len(self.ops),
             "needs_fix": self.needs_fix,
