@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import EXCERPT_DIR
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt  # usd-core: the test extra installs it
@@ -40,7 +41,6 @@ VEC = {"float": Gf.Vec3f, "double": Gf.Vec3d, "half": Gf.Vec3h}
 DTYPE = {"float": np.float32, "double": np.float64, "half": np.float16}
 # Matrix tolerance (radians, per entry) from the stored precision at the magnitudes used here.
 MATRIX_TOL = {"float": 2e-6, "double": 1e-11, "half": 1e-2}
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "bvh"
 REAL_BVH = "cmu_iclone_005_07.bvh"  # real flips and many near-lock frames, no real jumps
 TURNS = np.arange(-4, 5) * 360.0
 
@@ -494,18 +494,14 @@ def synthetic_bvh(frames: int, rng) -> str:
     return "\n".join(lines) + "\n"
 
 
-def real_motion():
-    if not DATA.is_dir():
-        pytest.fail(f"the shared BVH data is missing: expected {DATA / REAL_BVH} (this extended "
-                    "test needs ../shared/data/bvh next to the worktree)")
-    return read_bvh(DATA / REAL_BVH)
-
-
 @pytest.mark.parametrize("naive", [False, True], ids=["as-file", "naive-export"])
-@pytest.mark.parametrize("source_kind", ["synthetic", "cmu"])
-def test_bvh_motion_as_usd(tmp_path, source_kind, naive, rng):
-    if source_kind == "cmu":
-        motion, frames = real_motion(), 700
+@pytest.mark.parametrize("source_kind", ["synthetic", "cmu-excerpt", "cmu-full"])
+def test_bvh_motion_as_usd(request, tmp_path, source_kind, naive, rng):
+    if source_kind.startswith("cmu"):
+        # The committed excerpt always; the full take in the extended run (skips, saying so).
+        folder = EXCERPT_DIR if source_kind == "cmu-excerpt" else request.getfixturevalue(
+            "shared_bvh_dir")
+        motion, frames = read_bvh(folder / REAL_BVH), 700
     else:
         motion = parse_bvh(synthetic_bvh(300, rng))
         frames = 300
