@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from eulerfilter import tables
 from eulerfilter.cli import main
+from eulerfilter.commands import tables
 
 SEQS = ["ZXY", "xyz", "ZXZ", "yzy"]
 

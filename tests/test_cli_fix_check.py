@@ -14,8 +14,8 @@ import pytest
 from conftest import EXCERPT_DIR
 
 from eulerfilter.bvh import JointSpec, format_bvh, read_bvh, repair
-from eulerfilter.bvh.batch import Progress
 from eulerfilter.cli import main
+from eulerfilter.commands.batch import Progress
 
 SPEC = [JointSpec("Hips", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition",
                                             "Zrotation", "Yrotation", "Xrotation"))]
@@ -132,9 +132,12 @@ def test_a_bad_file_is_reported_and_the_others_go_on(files, capsys):
     (files / "in" / "broken.bvh").write_text(BROKEN)
     code, out, err = run(capsys, "fix", files / "in", "--out-dir", files / "out")
     assert code == 1
-    assert f"{files / 'in' / 'broken.bvh'}:11: expected 6 values" in err
+    assert err.startswith(f"eulerfilter fix: error: {files / 'in' / 'broken.bvh'}:11: expected 6 values")
+    assert err.count("\n") == 1  # once, on stderr
     assert listing(files / "out") == ["sub", "sub/clean.bvh", "wrapped.bvh"]
-    assert "error" in out
+    [row] = [line for line in out.splitlines() if "broken.bvh" in line]
+    assert row.split()[1:] == ["failed", "(see", "the", "error", "above)"]
+    assert "expected 6" not in out
 
 
 @pytest.mark.parametrize(
@@ -148,15 +151,18 @@ def test_malformed_input_leaves_no_output_behind(tmp_path, capsys, text):
     source.write_text(text)
     code, _, err = run(capsys, "fix", source, "-o", tmp_path / "out.bvh")
     assert code == 1
-    assert f"{source}:" in err and "line" not in err.split(f"{source}:")[1][:1]
+    assert err.startswith(f"eulerfilter fix: error: {source}:") and err.count("\n") == 1
     line = int(err.split(f"{source}:")[1].split(":")[0])
     assert 1 <= line <= text.count("\n") + 1
     assert listing(tmp_path) == ["bad.bvh"]
 
 
-def test_missing_input_is_a_processing_failure(tmp_path, capsys):
-    code, _, err = run(capsys, "check", tmp_path / "nope.bvh")
-    assert code == 1 and "nope.bvh" in err
+@pytest.mark.parametrize(("command", "expected"), [("check", 3), ("fix", 1)])
+def test_missing_input_is_a_processing_failure(tmp_path, capsys, command, expected):
+    extra = ["--out-dir", tmp_path / "out"] if command == "fix" else []
+    code, _, err = run(capsys, command, tmp_path / "nope.bvh", *extra)
+    assert code == expected
+    assert err == f"eulerfilter {command}: error: {tmp_path / 'nope.bvh'}: No such file or directory\n"
 
 
 def test_unwritable_destination_is_reported(files, capsys):

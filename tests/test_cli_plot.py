@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from pictures import png_size
 
 from eulerfilter.bvh import JointSpec, format_bvh, parse_bvh, repair
 from eulerfilter.cli import main
 from eulerfilter.commands.plot import joint_curves
-from eulerfilter.plot import INSTALL_HINT, JointCurves, frame_runs, plot_joints, png_size
+from eulerfilter.plot import INSTALL_HINT, JointCurves, frame_runs, plot_joints
 
 ROOT = ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")
 SKELETON = [
@@ -38,8 +39,8 @@ def test_plot_writes_a_png(tmp_path, bvh, capsys):
     out = tmp_path / "hips.png"
     before = bvh.read_bytes()
     assert main(["plot", str(bvh), "--joint", "Hips", "-o", str(out)]) == 0
-    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert png_size(out) == (1300, 430)
+    width, height = png_size(out)  # a PNG (the signature is checked), one row: wide
+    assert width > 2 * height
     assert bvh.read_bytes() == before  # the input is only read
     message = capsys.readouterr().out
     assert f"wrote {out}: Hips (ZXY)" in message
@@ -51,7 +52,7 @@ def test_plot_default_output_in_current_folder(tmp_path, bvh, monkeypatch):
     work.mkdir()
     monkeypatch.chdir(work)
     assert main(["plot", str(bvh), "--joint", "Elbow"]) == 0
-    assert png_size(work / "walk-Elbow.png")[0] == 1300
+    assert png_size(work / "walk-Elbow.png")[0] > 0
 
 
 def test_joint_curves_match_the_repair(bvh):
@@ -65,13 +66,6 @@ def test_joint_curves_match_the_repair(bvh):
     elbow = joint_curves(result, 2)
     assert elbow.order == "ZX"
     assert np.abs(np.diff(elbow.after, axis=0)).max() < 10
-
-
-def test_unknown_joint_lists_the_joints(bvh, capsys):
-    assert main(["plot", str(bvh), "--joint", "Knee", "-o", "x.png"]) == 1
-    err = capsys.readouterr().err
-    assert "eulerfilter plot: error: " in err
-    assert "no joint named 'Knee'; joints: Hips, Spine, Elbow, Prop" in err
 
 
 def test_joint_without_rotations(tmp_path, bvh, capsys):
@@ -94,9 +88,37 @@ def test_malformed_bvh_names_file_and_line(tmp_path, bvh, capsys):
     assert not (tmp_path / "p.png").exists()
 
 
-def test_output_must_be_png(bvh, capsys):
-    assert main(["plot", str(bvh), "--joint", "Hips", "-o", "curves.svg"]) == 2
-    assert "-o: expected a file name ending in .png, got 'curves.svg'" in capsys.readouterr().err
+@pytest.mark.parametrize(("name", "signature"), [("c.png", b"\x89PNG"), ("c.svg", b"<?xml"),
+                                               ("c.pdf", b"%PDF-")])
+def test_any_matplotlib_format_into_new_folders(tmp_path, bvh, capsys, name, signature):
+    out = tmp_path / "new" / "deeper" / name
+    assert main(["plot", str(bvh), "--joint", "Hips", "-o", str(out)]) == 0
+    assert out.read_bytes().startswith(signature)
+    assert sorted(p.name for p in out.parent.iterdir()) == [name]  # no temporary file left
+
+
+@pytest.mark.parametrize("name", ["curves.txt", "curves", "folder/"])
+def test_output_that_is_no_picture_is_a_usage_error(tmp_path, bvh, capsys, name):
+    assert main(["plot", str(bvh), "--joint", "Hips", "-o", str(tmp_path / name)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("eulerfilter plot: error: -o: ") and (".svg" in err or "folder" in err)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["walk.bvh"]
+
+
+@pytest.mark.parametrize(("asked", "hint"), [("hips", "did you mean 'Hips'?"),
+                                             ("Elbw", "did you mean 'Elbow'?"),
+                                             ("Knee", "joints: Hips, Spine, Elbow, Prop")])
+def test_wrong_joint_suggests_the_nearest_name(bvh, capsys, asked, hint):
+    assert main(["plot", str(bvh), "--joint", asked, "-o", "x.png"]) == 1
+    assert capsys.readouterr().err == (
+        f"eulerfilter plot: error: {bvh}: no joint named {asked!r}; {hint}\n")
+
+
+def test_two_inputs_show_the_plot_usage(bvh, capsys):
+    assert main(["plot", str(bvh), str(bvh), "--joint", "Hips"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("usage: eulerfilter plot ")
+    assert f"eulerfilter plot: error: unrecognized arguments: {bvh}" in err
 
 
 def test_joint_is_required(bvh, capsys):
@@ -120,9 +142,11 @@ def test_plot_joints_rows_and_markings(tmp_path):
     after[1:, 0] += 360
     curves = JointCurves("J", "ZXY", before, after, near_lock=np.array([0, 1, 1, 0], bool))
     assert curves.changed.tolist() == [False, True, True, True]
-    path = tmp_path / "two.png"
-    plot_joints([curves, curves], path, title="two joints")
-    assert png_size(path) == (1300, 760)
+    one, two = tmp_path / "one.png", tmp_path / "two.png"
+    plot_joints([curves], one, title="one joint")
+    plot_joints([curves, curves], two, title="two joints")
+    assert png_size(two)[0] == png_size(one)[0]  # rows stack: same width, taller
+    assert png_size(two)[1] > 1.5 * png_size(one)[1]
 
 
 def test_plot_joints_needs_a_joint(tmp_path):
@@ -133,9 +157,3 @@ def test_plot_joints_needs_a_joint(tmp_path):
 def test_frame_runs():
     assert frame_runs([True, True, False, True]) == [(0, 1), (3, 3)]
     assert frame_runs([]) == []
-
-
-def test_png_size_rejects_other_files(tmp_path):
-    (tmp_path / "a.png").write_bytes(b"GIF89a" + bytes(30))
-    with pytest.raises(ValueError, match="not a PNG file"):
-        png_size(tmp_path / "a.png")

@@ -1,15 +1,12 @@
-"""Reading, selecting and writing rotation tables (``eulerfilter.tables``)."""
+"""Reading, selecting and writing rotation tables (``eulerfilter.commands.tables``)."""
 
 from __future__ import annotations
-
-import os
-import stat
 
 import numpy as np
 import pytest
 
-from eulerfilter import tables
-from eulerfilter.tables import Table, TableError
+from eulerfilter.commands import tables
+from eulerfilter.commands.tables import Table, TableError
 
 
 def write(path, text: str, newline: str = "\n"):
@@ -17,14 +14,14 @@ def write(path, text: str, newline: str = "\n"):
     return path
 
 
-@pytest.mark.parametrize("newline", ["\n", "\r\n"])
+@pytest.mark.parametrize("newline", ["\n", "\r\n", "\r"])
 def test_read_csv_keeps_text_and_line_numbers(tmp_path, newline):
     path = write(tmp_path / "a.csv", "time, qx,qy,qz,qw\n0.000,0,0,0,1\n\n.5,0,0,1,0\n", newline)
     table = tables.read_table(path)
     assert table.names == ["time", "qx", "qy", "qz", "qw"]
     assert table.columns[0] == ["0.000", ".5"]
     assert table.lines == [2, 4]  # the blank line 3 holds no frame
-    assert tables.csv_line_ending(path) == newline
+    assert table.newline == newline and table.format == "csv"
 
 
 def test_read_csv_utf8_bom(tmp_path):
@@ -92,7 +89,7 @@ def test_component_letter(name, letter):
 
 
 def make_table(names):
-    return Table(list(names), [[] for _ in names], "t.csv", lines=[])
+    return Table("csv", list(names), [[] for _ in names], "t.csv", lines=[])
 
 
 def test_select_defaults_to_last_columns():
@@ -125,14 +122,14 @@ def test_select_too_few_columns():
 
 
 def test_select_npy_by_index():
-    table = Table(["0", "1", "2", "3"], [np.zeros(1)] * 4, "a.npy")
+    table = Table("npy", ["0", "1", "2", "3"], [np.zeros(1)] * 4, "a.npy")
     assert tables.select_columns(table, 3, "xyz", ["3", "1", "2"]) == [3, 1, 2]
     with pytest.raises(TableError, match="expected column indices 0..3"):
         tables.select_columns(table, 3, "xyz", ["qx", "1", "2"])
 
 
 def test_replace_columns_in_place_of_the_first():
-    table = Table(["a", "b", "c", "d"], [["1"], ["2"], ["3"], ["4"]], "t.csv", lines=[2])
+    table = Table("csv", ["a", "b", "c", "d"], [["1"], ["2"], ["3"], ["4"]], "t.csv", lines=[2])
     new = tables.replace_columns(table, [1, 3], ["x", "y", "z"], np.array([[7.0, 8.0, 9.0]]))
     assert new.names == ["a", "x", "y", "z", "c"]
     assert new.columns[0] == ["1"] and new.columns[4] == ["3"]
@@ -141,42 +138,16 @@ def test_replace_columns_in_place_of_the_first():
 def test_write_csv_round_trips_floats_exactly(tmp_path):
     values = np.array([0.1, 1 / 3, -170.00000000000003, 1e-300])
     path = tmp_path / "o.csv"
-    tables.write_table(Table(["t", "v"], [["a", "b", "c", "d"], values], "in"), path)
+    tables.write_table(Table("csv", ["t", "v"], [["a", "b", "c", "d"], values], "in"), path)
     back = tables.read_table(path)
     assert back.columns[0] == ["a", "b", "c", "d"]
     np.testing.assert_array_equal(tables.parse_numbers(back, 1), values)
 
 
 def test_write_npy_from_csv_text(tmp_path):
-    table = Table(["t", "v"], [["0.5"], np.array([2.0])], "in.csv", lines=[2])
+    table = Table("csv", ["t", "v"], [["0.5"], np.array([2.0])], "in.csv", lines=[2])
     tables.write_table(table, tmp_path / "o.npy")
     np.testing.assert_array_equal(np.load(tmp_path / "o.npy"), [[0.5, 2.0]])
     table.columns[0] = ["noon"]
     with pytest.raises(TableError, match="in.csv: line 2: column 't': expected a number"):
         tables.write_table(table, tmp_path / "o.npy")
-
-
-def test_atomic_output_leaves_nothing_on_failure(tmp_path):
-    target = tmp_path / "out.csv"
-    target.write_text("old")
-    with pytest.raises(RuntimeError), tables.atomic_output(target) as file:
-        file.write("partial")
-        raise RuntimeError("boom")
-    assert target.read_text() == "old"
-    assert os.listdir(tmp_path) == ["out.csv"]
-
-
-def test_atomic_output_gives_normal_permissions(tmp_path):
-    target = tmp_path / "new.csv"
-    with tables.atomic_output(target) as file:
-        file.write("x")
-    umask = os.umask(0)
-    os.umask(umask)
-    assert stat.S_IMODE(target.stat().st_mode) == 0o666 & ~umask
-
-
-def test_atomic_output_missing_folder_names_the_target(tmp_path):
-    target = tmp_path / "missing" / "out.csv"
-    with pytest.raises(FileNotFoundError) as info, tables.atomic_output(target):
-        pass
-    assert info.value.filename == str(target)

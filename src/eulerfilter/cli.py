@@ -1,21 +1,28 @@
 """Command line: ``eulerfilter fix|check|plot|convert|demo`` (also ``python -m eulerfilter``).
 
 Each subcommand lives in its own module under :mod:`eulerfilter.commands` and offers
-``add_parser(subparsers)`` and ``run(args) -> int``. Exit codes: 0 success, 1 processing
-failure (a bad file, a fixable discontinuity found by ``check``), 2 usage error. Errors go to
-stderr with the file and line.
+``add_parser(subparsers)`` and ``run(args) -> int``; what they share (exit codes, the error
+format, argument types) is in ``eulerfilter.commands._common``. :func:`main` is the one place
+that turns what escapes a command into an exit code: Ctrl-C and SIGTERM unwind (temporary
+files are removed) and exit 130 and 143, a closed output pipe (``| head``) ends quietly with
+141, and an unexpected exception prints one "internal error" line instead of a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
+import contextlib
+import os
+import signal
 import sys
 
 from . import __version__
+from .commands import check, convert, demo, fix, plot
+from .commands._common import ExitCode, print_error
+from .commands.batch import Terminated, raise_terminated
 
 #: Subcommand modules, in the order ``--help`` lists them.
-COMMANDS = ("fix", "check", "plot", "convert", "demo")
+COMMANDS = (fix, check, plot, convert, demo)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -27,10 +34,46 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"eulerfilter {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     subparsers.required = True
-    for name in COMMANDS:
-        module = importlib.import_module(f".commands.{name}", __package__)
+    for module in COMMANDS:
         module.add_parser(subparsers)
     return parser
+
+
+def _parse(parser: argparse.ArgumentParser, argv) -> argparse.Namespace:
+    """Parse; an extra argument is reported with the subcommand's usage, not the top level's."""
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        getattr(args, "parser", parser).error(f"unrecognized arguments: {' '.join(extra)}")
+    return args
+
+
+def _safe_streams() -> None:
+    """Let any text reach the terminal: characters it cannot encode come out escaped."""
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(AttributeError, ValueError):
+            stream.reconfigure(errors="backslashreplace")
+
+
+def _silence_stdout() -> None:
+    """After a broken pipe: point stdout at /dev/null so the final flush cannot fail again."""
+    with contextlib.suppress(AttributeError, OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+
+
+@contextlib.contextmanager
+def _sigterm_unwinds():
+    """While running, SIGTERM raises :class:`Terminated` (so ``finally`` blocks run)."""
+    try:
+        previous = signal.signal(signal.SIGTERM, raise_terminated)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -44,7 +87,8 @@ def main(argv: list[str] | None = None) -> int:
     Returns
     -------
     int
-        0 on success, 1 on a processing failure, 2 on a usage error.
+        See ``ExitCode`` in ``eulerfilter.commands._common`` (and the README): 0 success,
+        1 a processing failure, 2 a usage error, 3 a file ``check`` could not check.
 
     Examples
     --------
@@ -52,12 +96,28 @@ def main(argv: list[str] | None = None) -> int:
     >>> main(["--version"])  # doctest: +SKIP
     eulerfilter 0.1.0
     """
+    _safe_streams()
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args = _parse(parser, argv)
     except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help/--version
         return int(exc.code or 0)
-    return int(args.run(args))
+    try:
+        with _sigterm_unwinds():
+            code = int(args.run(args))
+            sys.stdout.flush()  # a closed pipe shows here, while we can still catch it
+            return code
+    except BrokenPipeError:
+        _silence_stdout()
+        return ExitCode.BROKEN_PIPE
+    except KeyboardInterrupt:
+        return ExitCode.INTERRUPTED
+    except Terminated:
+        return ExitCode.TERMINATED
+    except Exception as exc:  # noqa: BLE001 - the last guard: no traceback reaches the user
+        detail = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+        print_error(args.command, f"internal error: {detail} (please report it)")
+        return ExitCode.UNCHECKED if args.command == "check" else ExitCode.FAILURE
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -5,14 +5,18 @@ on the Agg canvas directly (no pyplot, no global backend switch), so plotting wo
 display and does not disturb a caller's own matplotlib setup.
 
 Each joint gets one row of two panels, *before* (as read or as converted naively) and *after*
-(repaired), with the frames that changed marked along the bottom and the frames near gimbal
-lock shaded.
+(repaired), on one y-range, with the frames that change marked along the bottom and the
+frames near gimbal lock shaded. Curves are coloured by axis as in every animation package
+(X red, Y green, Z blue) whatever their place in the rotation order; the changed-frame marks
+use a colour that is not an axis colour. Names are drawn as given (callers escape bytes that
+are not text).
 """
 
 from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -21,9 +25,11 @@ from ._atomic import atomic_output
 #: The message shown when matplotlib is missing.
 INSTALL_HINT = "plotting needs matplotlib: pip install 'eulerfilter[plot]'"
 
-_CHANGED_COLOR = "#d62728"
-_LOCK_COLOR = "0.82"
-_CURVE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c")
+#: Curve colour of each rotation axis (the convention of Blender, Maya, Houdini...).
+AXIS_COLORS = {"X": "#d62728", "Y": "#2ca02c", "Z": "#1f77b4"}
+#: Colour of the changed-frame marks: dark grey, not an axis colour.
+CHANGED_COLOR = "#303030"
+_LOCK_COLOR = "0.85"
 _ORDINALS = ("1st", "2nd", "3rd")
 
 
@@ -40,9 +46,9 @@ class JointCurves:
     name : str
         The joint name, shown in the row title.
     order : str
-        The rotation order, e.g. ``"ZXY"`` (BVH ``Zrotation Xrotation Yrotation``: angles in
-        channel order, ``R = Rz(a) @ Rx(b) @ Ry(c)``), or the axis letters of a joint with fewer
-        than three rotation channels.
+        The rotation order, e.g. ``"ZXY"`` (BVH ``Zrotation Xrotation Yrotation``, angles in
+        channel order; see Conventions), or the axis letters of a joint with fewer than three
+        rotation channels. Each curve takes its axis colour.
     before, after : ndarray, shape (frames, k)
         Angles in degrees, ``k`` = ``len(order)`` curves in channel order.
     labels : tuple of str, optional
@@ -108,6 +114,31 @@ def frame_runs(mask) -> list[tuple[int, int]]:
     return [(int(s), int(e)) for s, e in zip(starts, ends, strict=True)]
 
 
+def supported_formats() -> tuple[str, ...]:
+    """Return the file extensions (without dot) matplotlib can write, e.g. png, svg, pdf.
+
+    Examples
+    --------
+    >>> {"png", "svg", "pdf"} <= set(supported_formats())
+    True
+    """
+    _, FigureCanvasAgg = load_matplotlib()
+    return tuple(sorted(FigureCanvasAgg.get_supported_filetypes()))
+
+
+def curve_style(order: str, k: int) -> tuple[str, str]:
+    """Return ``(colour, line style)`` of curve ``k``: its axis colour, dashed on a repeat.
+
+    Examples
+    --------
+    >>> curve_style("ZXY", 0), curve_style("zxz", 2)
+    (('#1f77b4', '-'), ('#1f77b4', '--'))
+    """
+    axis = order[k].upper()
+    repeated = axis in order[:k].upper()
+    return AXIS_COLORS[axis], ("--" if repeated else "-")
+
+
 def _mark_frames(ax, mask, color, height, label) -> None:
     """Mark runs of frames: a band across the bottom ``height`` of the panel (axes fraction)."""
     spans = [(first - 0.5, last - first + 1) for first, last in frame_runs(mask)]
@@ -126,18 +157,29 @@ def _angle_ticks(ax) -> None:
         ax.yaxis.set_major_locator(MultipleLocator(180))
 
 
-def _draw_panel(ax, curves: JointCurves, values: np.ndarray, title: str) -> None:
+def _y_range(curves: JointCurves) -> tuple[float, float]:
+    """One range for both panels of a joint: both curves fit, 5% headroom, never empty."""
+    values = np.concatenate([np.ravel(curves.before), np.ravel(curves.after)])
+    values = values[np.isfinite(values)]
+    low, high = (float(values.min()), float(values.max())) if values.size else (-1.0, 1.0)
+    pad = 0.05 * (high - low) if high > low else 1.0
+    return low - pad, high + pad
+
+
+def _draw_panel(ax, curves: JointCurves, values: np.ndarray, title: str, ylim) -> None:
     frames = np.arange(values.shape[0])
     if curves.near_lock is not None and np.any(curves.near_lock):
         _mark_frames(ax, curves.near_lock, _LOCK_COLOR, 1.0, "near gimbal lock")
     for k, label in enumerate(curves.curve_labels()):
-        ax.plot(frames, values[:, k], color=_CURVE_COLORS[k], linewidth=1.6, label=label)
+        color, style = curve_style(curves.order, k)
+        ax.plot(frames, values[:, k], color=color, linestyle=style, linewidth=1.6, label=label)
+    ax.set_ylim(*ylim)
     _angle_ticks(ax)
     if curves.changed.any():
         # The band sits in a margin added below the curves, so it never hides them.
         low, high = ax.get_ylim()
         ax.set_ylim(low - 0.07 * (high - low), high)
-        _mark_frames(ax, curves.changed, _CHANGED_COLOR, 0.04, "changed frames")
+        _mark_frames(ax, curves.changed, CHANGED_COLOR, 0.04, "changed frames")
     ax.set_title(title, fontsize=11)
     ax.set_xlabel("frame")
     ax.set_ylabel(f"{curves.order} angles (degrees)")
@@ -148,38 +190,49 @@ def _draw_panel(ax, curves: JointCurves, values: np.ndarray, title: str) -> None
 
 def plot_joints(joints, path, *, title: str, before_title: str = "before",
                 after_title: str = "after repair") -> None:
-    """Draw one row of before/after panels per joint and write a PNG atomically.
+    """Draw one row of before/after panels per joint and write the picture atomically.
 
     Parameters
     ----------
     joints : sequence of JointCurves
         The joints to draw, top to bottom.
     path : str or path-like
-        The PNG to write (replaced atomically: a reader never sees a partial file).
+        The picture to write, in the format its extension names (any of
+        :func:`supported_formats`: ``.png``, ``.svg``, ``.pdf``...); its folder must exist. It
+        is replaced atomically: a reader never sees a partial file.
     title : str
         The figure title, e.g. the file name.
     before_title, after_title : str, optional
-        Panel titles (after the joint name) of the left and right column.
+        Panel titles (after the joint name) of the left and right column. The left one gets
+        the number of frames the repair changes, the right one the count of all frames.
 
     Raises
     ------
     MissingMatplotlibError
         If matplotlib is not installed (the message gives the install command).
+    ValueError
+        If there is no joint, or matplotlib cannot write the extension of ``path``.
 
     Examples
     --------
     >>> import os, tempfile
     >>> before = np.array([[170.0, 0, 0], [-175.0, 0, 0], [-160.0, 0, 0]])
     >>> after = np.array([[170.0, 0, 0], [185.0, 0, 0], [200.0, 0, 0]])
-    >>> path = os.path.join(tempfile.mkdtemp(), "curves.png")
+    >>> path = os.path.join(tempfile.mkdtemp(), "curves.svg")
     >>> plot_joints([JointCurves("Hips", "ZXY", before, after)], path, title="example")
-    >>> png_size(path)[0]
-    1300
+    >>> Path(path).read_text().count("<svg")
+    1
     """
     Figure, FigureCanvasAgg = load_matplotlib()
     joints = list(joints)
     if not joints:
         raise ValueError("joints: expected at least one joint to plot, got none")
+    kind = Path(path).suffix.lower().lstrip(".")
+    if kind not in FigureCanvasAgg.get_supported_filetypes():
+        raise ValueError(
+            f"path: expected a picture extension ({', '.join(supported_formats())}), "
+            f"got {os.fspath(path)!r}"
+        )
     figure = Figure(figsize=(13, 1.0 + 3.3 * len(joints)), dpi=100, layout="constrained")
     FigureCanvasAgg(figure)
     axes = figure.subplots(len(joints), 2, squeeze=False)
@@ -187,9 +240,12 @@ def plot_joints(joints, path, *, title: str, before_title: str = "before",
         n_changed = int(curves.changed.sum())
         frames = len(curves.after)
         heading = f"{curves.name} ({curves.order})"
-        _draw_panel(row[0], curves, np.asarray(curves.before), f"{heading}: {before_title}")
+        ylim = _y_range(curves)
+        will = "frame fix will change" if n_changed == 1 else "frames fix will change"
+        _draw_panel(row[0], curves, np.asarray(curves.before),
+                    f"{heading}: {before_title} ({n_changed} {will})", ylim)
         _draw_panel(row[1], curves, np.asarray(curves.after),
-                    f"{heading}: {after_title} ({n_changed} of {frames} frames changed)")
+                    f"{heading}: {after_title} ({n_changed} of {frames} frames changed)", ylim)
         # One legend per row: the curves, then the markings, each once.
         entries = dict(zip(*reversed(row[1].get_legend_handles_labels()), strict=True))
         for label, handle in zip(*reversed(row[0].get_legend_handles_labels()), strict=True):
@@ -200,28 +256,4 @@ def plot_joints(joints, path, *, title: str, before_title: str = "before",
                       bbox_to_anchor=(1.01, 1.0), fontsize=10, frameon=False)
     figure.suptitle(title, fontsize=13)
     with atomic_output(path, "wb") as file:
-        figure.savefig(file, format="png")
-
-
-def png_size(path: str | os.PathLike) -> tuple[int, int]:
-    """Width and height in pixels of a PNG file, read from its header.
-
-    Raises
-    ------
-    ValueError
-        If the file does not start with the PNG signature.
-
-    Examples
-    --------
-    >>> import os, tempfile
-    >>> path = os.path.join(tempfile.mkdtemp(), "a.png")
-    >>> plot_joints([JointCurves("J", "XYZ", np.zeros((2, 3)), np.zeros((2, 3)))], path,
-    ...             title="t")
-    >>> png_size(path)
-    (1300, 430)
-    """
-    with open(path, "rb") as file:
-        head = file.read(24)
-    if head[:8] != b"\x89PNG\r\n\x1a\n" or head[12:16] != b"IHDR":
-        raise ValueError(f"{path}: not a PNG file")
-    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+        figure.savefig(file, format=kind)

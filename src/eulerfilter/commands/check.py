@@ -4,8 +4,9 @@ Reported per file: the joint-frames ``fix`` would change, split into 360-degree 
 180-degree flips (the same computation ``fix`` runs), and for information only the real jumps
 (the rotation itself moves more than ``--threshold`` degrees in one frame: a marker swap or a
 spliced T-pose, which no filter may "fix") and the joints near gimbal lock. A file that cannot
-be read is reported on stderr with its line and also gives exit 1, so the command works as a
-lint in an asset pipeline.
+be checked (unreadable, malformed, an internal error) is reported on stderr with its line and
+gives exit 3, so the command works as a lint in an asset pipeline: 0 clean, 1 needs fix,
+3 not checked.
 """
 
 from __future__ import annotations
@@ -13,12 +14,13 @@ from __future__ import annotations
 import json
 import sys
 
-from ..bvh import BvhError, read_bvh, repair
-from ..bvh.batch import Progress, collect_bvh_files, run_batch
-from ..bvh.report import check_text, error_summary, summarize
-from .fix import _degrees, _jobs, usage_error
+from ._common import ExitCode, add_bvh_options, plain, print_error, print_warning, usage_error
+from .batch import Progress, collect_bvh_files, run_batch
+from .files import FileTask, check_file, failure
+from .report import check_text
 
-DESCRIPTION = __doc__.split("\n\n", 1)[1]
+COMMAND = "check"
+DESCRIPTION = plain(__doc__.split("\n\n", 1)[1])
 
 
 def add_parser(subparsers) -> None:
@@ -29,46 +31,32 @@ def add_parser(subparsers) -> None:
         description="Check BVH files or folders of them (recursive *.bvh). " + DESCRIPTION,
     )
     parser.add_argument("inputs", nargs="+", metavar="IN", help="BVH files or folders")
-    parser.add_argument("--json", action="store_true", help="print the report as JSON")
-    parser.add_argument("--threshold", type=_degrees, default=30.0, metavar="DEG",
-                        help="one-frame rotation change that is a real jump (default 30): "
-                             "reported, and its frame leaves its own branch only for a much "
-                             "nearer one")
-    parser.add_argument("--lock-margin", type=_degrees, default=10.0, metavar="DEG",
-                        help="middle angle this close to +-90 counts as near lock (default 10)")
-    parser.add_argument("--jobs", type=_jobs, default=1, metavar="N",
-                        help="check N files in parallel (default 1)")
+    add_bvh_options(parser, "check")
     parser.add_argument("-v", "--verbose", action="store_true", help="list every real jump")
-    parser.add_argument("--no-progress", action="store_true",
-                        help="no progress bar (it is shown for batches on a terminal)")
-    parser.set_defaults(run=run)
-
-
-def check_file(task: tuple[str, float, float]) -> dict:
-    """Read and analyse one file; errors come back as a summary entry, never raised."""
-    source, threshold, lock_margin = task
-    try:
-        result = repair(read_bvh(source), threshold=threshold, lock_margin=lock_margin)
-    except (BvhError, OSError) as error:
-        return error_summary(source, error)
-    return summarize(result, source)
+    parser.set_defaults(run=run, parser=parser)
 
 
 def run(args) -> int:
-    """Check the files; 1 if any would change or could not be read, else 0."""
+    """Check the files; 3 if any could not be checked, else 1 if any would change, else 0."""
     files = collect_bvh_files(args.inputs)
     if not files:
-        return usage_error("check", "no .bvh files found in " + ", ".join(args.inputs))
-    tasks = [(str(file), args.threshold, args.lock_margin) for file, _ in files]
+        return usage_error(COMMAND, "no .bvh files found in " + ", ".join(args.inputs))
+    tasks = [FileTask(str(file), None, args.threshold, args.lock_margin, args.strict)
+             for file, _ in files]
     progress = Progress(len(tasks), sys.stderr, enabled=False if args.no_progress else None)
-    summaries = run_batch(check_file, tasks, jobs=args.jobs, progress=progress)
-    failed = [s for s in summaries if "error" in s]
-    for summary in failed:
-        print(f"eulerfilter check: {summary['error']}", file=sys.stderr)
+    summaries = run_batch(check_file, tasks, failure=failure, jobs=args.jobs, progress=progress)
+    for summary in summaries:
+        if summary.failed:
+            print_error(COMMAND, summary.message)
+        else:
+            for warning in summary.warnings:
+                print_warning(COMMAND, warning)
     if args.json:
-        print(json.dumps(summaries, indent=2))
+        print(json.dumps([s.to_json() for s in summaries], indent=2))
     else:
         for summary in summaries:
-            if "error" not in summary:
+            if not summary.failed:
                 print(check_text(summary, verbose=args.verbose))
-    return 1 if failed or any(s.get("needs_fix") for s in summaries) else 0
+    if any(s.failed for s in summaries):
+        return ExitCode.UNCHECKED
+    return ExitCode.FAILURE if any(s.needs_fix for s in summaries) else ExitCode.OK

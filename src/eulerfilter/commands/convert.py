@@ -7,7 +7,7 @@
 intrinsic, angles in sequence order). IN and OUT are ``.csv`` (with a header row) or ``.npy``
 (2-D, frames x columns) files, in either combination. Columns that are not the rotation (a time
 column, say) are passed through unchanged; how the rotation columns are found is described in
-:mod:`eulerfilter.tables`.
+:mod:`eulerfilter.commands.tables`.
 
 Euler output is a continuous curve, ``unroll(quat_to_euler(q, seq), seq)``: no 360-degree
 sawtooth, no 180-degree flip. Euler input in the same sequence is unrolled directly (so
@@ -20,92 +20,17 @@ Exit codes: 0 success, 1 the input cannot be read or converted (message with fil
 
 from __future__ import annotations
 
-import argparse
 import os
-import sys
-from dataclasses import dataclass
 
 import numpy as np
 
-from .. import euler_to_quat, quat_to_euler, tables, unflip_quat, unroll
-from .._seq import parse_seq
-from .fix import usage_error
+from .. import euler_to_quat, quat_to_euler, unflip_quat, unroll
+from .._checks import MAX_ANGLE
+from . import tables
+from ._common import ExitCode, describe_error, fail, plural, rotation_format, usage_error
+from .tables import RotationFormat
 
-PROG = "eulerfilter convert"
-
-
-@dataclass(frozen=True)
-class RotationFormat:
-    """How rotations are laid out in a table's columns.
-
-    Attributes
-    ----------
-    kind : str
-        ``"quat"`` or ``"euler"``.
-    order : str
-        ``"xyzw"`` or ``"wxyz"`` for quaternions; the sequence (e.g. ``"ZXY"``) for Euler angles.
-    """
-
-    kind: str
-    order: str
-
-    @property
-    def count(self) -> int:
-        """Number of columns: 4 for quaternions, 3 for Euler angles."""
-        return 4 if self.kind == "quat" else 3
-
-    def column_names(self) -> list[str]:
-        """Header names for newly written columns.
-
-        Quaternions: ``qx, qy, qz, qw`` in the format's order. Euler angles: the axis letter and
-        the position in the sequence, so proper sequences stay unique (``Z1, X2, Z3``).
-
-        Examples
-        --------
-        >>> parse_format("quat:wxyz").column_names()
-        ['qw', 'qx', 'qy', 'qz']
-        >>> parse_format("euler:ZXZ").column_names()
-        ['Z1', 'X2', 'Z3']
-        """
-        if self.kind == "quat":
-            return [f"q{letter}" for letter in self.order]
-        return [f"{letter}{i}" for i, letter in enumerate(self.order, start=1)]
-
-    def __str__(self) -> str:
-        return f"{self.kind}:{self.order}"
-
-
-def parse_format(text: str) -> RotationFormat:
-    """Parse ``quat``, ``quat:xyzw``, ``quat:wxyz`` or ``euler:SEQ``.
-
-    Raises
-    ------
-    ValueError
-        For anything else, with the accepted forms in the message.
-
-    Examples
-    --------
-    >>> parse_format("quat")
-    RotationFormat(kind='quat', order='xyzw')
-    >>> parse_format("euler:ZXY")
-    RotationFormat(kind='euler', order='ZXY')
-    >>> parse_format("euler")
-    Traceback (most recent call last):
-    ...
-    ValueError: expected quat, quat:xyzw, quat:wxyz or euler:SEQ (e.g. euler:ZXY), got 'euler'
-    """
-    kind, _, order = text.partition(":")
-    if kind == "quat" and order in ("", "xyzw", "wxyz"):
-        return RotationFormat("quat", order or "xyzw")
-    if kind == "euler" and order:
-        try:
-            parse_seq(order)
-        except ValueError as exc:
-            raise ValueError(f"in {text!r}: {exc}") from None
-        return RotationFormat("euler", order)
-    raise ValueError(
-        f"expected quat, quat:xyzw, quat:wxyz or euler:SEQ (e.g. euler:ZXY), got {text!r}"
-    )
+COMMAND = "convert"
 
 
 def convert_rotations(values, source: RotationFormat, target: RotationFormat, *, degrees=False):
@@ -131,6 +56,7 @@ def convert_rotations(values, source: RotationFormat, target: RotationFormat, *,
 
     Examples
     --------
+    >>> from eulerfilter.commands.tables import parse_format
     >>> convert_rotations([[170, 0, 0], [-175, 0, 0]], parse_format("euler:xyz"),
     ...                   parse_format("euler:xyz"), degrees=True)
     array([[170.,   0.,   0.],
@@ -154,13 +80,6 @@ def convert_rotations(values, source: RotationFormat, target: RotationFormat, *,
     return quat if target.order == "xyzw" else np.roll(quat, 1, axis=-1)
 
 
-def _format_argument(text: str) -> RotationFormat:
-    try:
-        return parse_format(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
-
-
 def add_parser(subparsers) -> None:
     """Register the subcommand."""
     parser = subparsers.add_parser(
@@ -180,12 +99,12 @@ def add_parser(subparsers) -> None:
     parser.add_argument("input", metavar="IN", help="input table (.csv or .npy)")
     parser.add_argument("output", metavar="OUT", help="output table (.csv or .npy)")
     parser.add_argument(
-        "--from", dest="source", required=True, type=_format_argument, metavar="FORMAT",
+        "--from", dest="source", required=True, type=rotation_format, metavar="FORMAT",
         help="input layout: quat (= quat:xyzw, scalar last), quat:wxyz, or euler:SEQ "
         "(e.g. euler:ZXY; lowercase = extrinsic, uppercase = intrinsic; angles in sequence order)",
     )
     parser.add_argument(
-        "--to", dest="target", required=True, type=_format_argument, metavar="FORMAT",
+        "--to", dest="target", required=True, type=rotation_format, metavar="FORMAT",
         help="output layout, as for --from",
     )
     parser.add_argument(
@@ -206,42 +125,61 @@ def run(args) -> int:
         tables.table_format(args.input)
         tables.table_format(args.output)
     except ValueError as exc:
-        return usage_error("convert", str(exc))
+        return usage_error(COMMAND, str(exc))
     if args.degrees and "euler" not in (source.kind, target.kind):
         return usage_error(
-            "convert", "--degrees applies to Euler angles, but neither --from nor --to is euler"
+            COMMAND, "--degrees applies to Euler angles, but neither --from nor --to is euler"
         )
     requested = None
     if args.columns is not None:
         requested = [name.strip() for name in args.columns.split(",")]
         if len(requested) != source.count:
             return usage_error(
-                "convert",
+                COMMAND,
                 f"--columns: expected {source.count} columns for --from {source}, "
                 f"got {len(requested)} ({args.columns})"
             )
     if _same_file(args.input, args.output):
-        return usage_error("convert", f"OUT is the same file as IN ({args.input}); name another")
+        return usage_error(COMMAND, f"OUT is the same file as IN ({args.input}); name another")
+    if os.path.isdir(args.output):
+        return usage_error(COMMAND, f"OUT is a folder ({args.output}); name a .csv or .npy file")
     try:
         table = tables.read_table(args.input)
         indices = tables.select_columns(table, source.count, source.order.lower(), requested)
         values = _rotation_values(table, indices, defaulted=requested is None)
         if source.kind == "quat":
             _check_nonzero(table, values)
-        result = convert_rotations(values, source, target, degrees=args.degrees)
+        else:
+            _check_angle_range(table, indices, values)
+        try:
+            result = convert_rotations(values, source, target, degrees=args.degrees)
+        except ValueError as exc:  # the library's message names the row as an index
+            raise tables.TableError(f"{args.input}: {exc}") from None
         names = (
             [table.names[i] for i in indices] if source == target else target.column_names()
         )
         output = tables.replace_columns(table, indices, names, result)
-        line_ending = "\n" if table.lines is None else tables.csv_line_ending(args.input)
+        line_ending = table.newline if table.format == "csv" else "\n"
         tables.write_table(output, args.output, line_ending=line_ending)
     except (OSError, ValueError) as exc:
-        print(f"{PROG}: error: {tables.describe_error(exc)}", file=sys.stderr)
-        return 1
+        return fail(COMMAND, describe_error(exc, args.input))
+    except MemoryError:
+        return fail(COMMAND, f"{args.input}: not enough memory to convert this table")
     unit = " (degrees)" if args.degrees else ""
-    frames = f"{table.n_frames} frame" + ("" if table.n_frames == 1 else "s")
-    print(f"{args.input} -> {args.output}: {frames}, {source} -> {target}{unit}")
-    return 0
+    print(f"{args.input} -> {args.output}: {plural(table.n_frames, 'frame')}, "
+          f"{source} -> {target}{unit}")
+    return ExitCode.OK
+
+
+def _check_angle_range(table: tables.Table, indices: list[int], angles: np.ndarray) -> None:
+    """Raise TableError naming the line of the first angle beyond the library's bound."""
+    bad = np.abs(angles) > MAX_ANGLE
+    if bad.any():
+        frame, k = (int(i) for i in np.argwhere(bad)[0])
+        raise tables.TableError(
+            f"{table.where(frame)}: column {table.names[indices[k]]!r}: expected an angle "
+            f"within +-{MAX_ANGLE:g}, got {angles[frame, k]:g}"
+        )
 
 
 def _rotation_values(table: tables.Table, indices: list[int], *, defaulted: bool) -> np.ndarray:

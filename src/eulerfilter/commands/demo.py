@@ -2,7 +2,7 @@
 
 ``eulerfilter demo [--out DIR]``
 
-Everything is made in code (:mod:`eulerfilter.demo_motion`: four joints in four rotation
+Everything is made in code (:mod:`eulerfilter.commands.demo_motion`: four joints in four rotation
 orders, converted frame by frame the naive way), so it needs no data and no network and runs in
 about a second. It writes ``DIR/naive.bvh``, repairs it the way ``eulerfilter fix`` does into
 ``DIR/repaired.bvh``, prints the ``check`` report of both and draws ``DIR/demo.png``. The
@@ -15,17 +15,18 @@ and reports are still made; the message gives the install command); 2 usage erro
 from __future__ import annotations
 
 import os
+import shlex
+import shutil
 import sys
 
-from .. import demo_motion
 from ..bvh import format_bvh, parse_bvh, read_bvh, repair, write_bvh
-from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
-from ..bvh.report import check_text, fix_table
-from ..tables import describe_error
-from .check import check_file
-from .fix import fix_file
+from . import demo_motion
+from ._common import ExitCode, describe_error, fail
+from .files import FileTask, check_file, fix_file
+from .plot import joint_curves
+from .report import check_text, fix_table
 
-PROG = "eulerfilter demo"
+COMMAND = "demo"
 DEFAULT_OUT = "eulerfilter-demo"
 
 
@@ -46,12 +47,28 @@ def add_parser(subparsers) -> None:
         "--out", default=DEFAULT_OUT, metavar="DIR",
         help=f"folder for the files (created if needed; default: ./{DEFAULT_OUT})",
     )
-    parser.set_defaults(run=run)
+    parser.set_defaults(run=run, parser=parser)
 
 
-def _error(message: str) -> int:
-    print(f"{PROG}: error: {message}", file=sys.stderr)
-    return 1
+def command_name() -> str:
+    """How to type ``eulerfilter`` here: the bare name if the shell finds this very program.
+
+    Otherwise the path of the program that runs now (``.venv/bin/eulerfilter`` after
+    ``make demo``), or ``python -m eulerfilter`` with this interpreter.
+
+    Examples
+    --------
+    >>> command_name().endswith("eulerfilter")
+    True
+    """
+    found = shutil.which("eulerfilter")
+    here = os.path.join(os.path.dirname(sys.executable), "eulerfilter")
+    if found and os.path.realpath(found) == os.path.realpath(here):
+        return "eulerfilter"
+    if os.path.isfile(here):
+        relative = os.path.relpath(here)
+        return shlex.quote(relative if not relative.startswith("../..") else here)
+    return f"{shlex.quote(sys.executable)} -m eulerfilter"
 
 
 def run(args) -> int:
@@ -65,21 +82,22 @@ def run(args) -> int:
         os.makedirs(out, exist_ok=True)
         write_bvh(parse_bvh(text, source=naive_path), naive_path)
     except OSError as exc:
-        return _error(describe_error(exc))
+        return fail(COMMAND, describe_error(exc, out))
     seconds = demo_motion.FRAMES * demo_motion.FRAME_TIME
-    orders = ", ".join(f"{j.name} {j.seq}" for j in demo_motion.SKELETON)
+    orders = ", ".join(f"{j.name} {seq}"
+                       for j, seq in zip(demo_motion.SKELETON, demo_motion.ORDERS, strict=True))
     print(
         f"A {seconds:g}-second synthetic motion ({demo_motion.FRAMES} frames; {orders}),\n"
         "converted to Euler angles frame by frame the naive way (canonical quaternion-to-Euler,\n"
         "no memory of the previous frame).\n"
     )
     # The very functions behind `eulerfilter check` and `eulerfilter fix`, one file each.
-    before = check_file((naive_path, REAL_JUMP_DEG, LOCK_MARGIN_DEG))
-    fixed = fix_file((naive_path, repaired_path, REAL_JUMP_DEG))
-    after = check_file((repaired_path, REAL_JUMP_DEG, LOCK_MARGIN_DEG))
-    failed = [s["error"] for s in (before, fixed, after) if "error" in s]
+    before = check_file(FileTask(naive_path))
+    fixed = fix_file(FileTask(naive_path, repaired_path))
+    after = check_file(FileTask(repaired_path))
+    failed = [s.message for s in (before, fixed, after) if s.failed]
     if failed:
-        return _error(failed[0])
+        return fail(COMMAND, failed[0])
     print(f"$ eulerfilter check {naive_path}\n{check_text(before)}\n")
     print(f"$ eulerfilter fix {naive_path} -o {repaired_path}\n{fix_table([fixed])}\n")
     print(f"$ eulerfilter check {repaired_path}\n{check_text(after)}")
@@ -89,14 +107,13 @@ def run(args) -> int:
     print("  repaired.bvh   the same rotations after eulerfilter fix")
     if code == 0:
         print("  demo.png       every joint's curves, before and after")
-    print(f"Next: eulerfilter plot {naive_path} --joint LeftArm")
+    print(f"Next: {command_name()} plot {shlex.quote(naive_path)} --joint LeftArm")
     return code
 
 
 def _draw(result, png_path: str) -> int:
     """Write the before/after picture of every joint; 1 (with the reason) if it cannot."""
     from .. import plot
-    from .plot import joint_curves
 
     curves = [joint_curves(result, joint.index) for joint in result.original.joints]
     try:
@@ -105,7 +122,7 @@ def _draw(result, png_path: str) -> int:
             title="eulerfilter demo: Euler curves before and after repair (same rotations)",
         )
     except plot.MissingMatplotlibError as exc:
-        return _error(f"{exc}; demo.png was not drawn")
+        return fail(COMMAND, f"{exc}; demo.png was not drawn")
     except OSError as exc:
-        return _error(describe_error(exc))
-    return 0
+        return fail(COMMAND, describe_error(exc, png_path))
+    return ExitCode.OK

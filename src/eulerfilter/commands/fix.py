@@ -4,8 +4,9 @@ Where the output goes must be named: ``-o OUT`` (one input file), ``--out-dir DI
 arguments keep their sub-folders), ``--suffix S`` (``walk.bvh`` -> ``walk{S}.bvh`` beside the
 input) or ``--in-place``. Without one of them the command refuses with a usage error (exit 2):
 an input is never overwritten unless ``--in-place`` says so. Every output is written to a
-temporary file in its folder and renamed over the destination. A bad file is reported on
-stderr with its name and line and the others still go on (exit 1).
+temporary file in its folder and renamed over the destination (through a symbolic link: the
+file it points to is repaired, the link stays). A bad file is reported on stderr with its
+name and line and the others still go on (exit 1).
 """
 
 from __future__ import annotations
@@ -15,11 +16,13 @@ import os
 import sys
 from pathlib import Path
 
-from ..bvh import BvhError, read_bvh, repair, write_bvh
-from ..bvh.batch import Progress, collect_bvh_files, run_batch
-from ..bvh.report import error_summary, fix_table, summarize
+from ._common import ExitCode, add_bvh_options, plain, print_error, print_warning, usage_error
+from .batch import Progress, collect_bvh_files, run_batch
+from .files import FileTask, failure, fix_file, same_file
+from .report import fix_table
 
-DESCRIPTION = __doc__.split("\n\n", 1)[1]
+COMMAND = "fix"
+DESCRIPTION = plain(__doc__.split("\n\n", 1)[1])
 
 
 def add_parser(subparsers) -> None:
@@ -35,51 +38,16 @@ def add_parser(subparsers) -> None:
     where.add_argument("--out-dir", metavar="DIR", help="folder for the outputs (created)")
     where.add_argument("--suffix", metavar="S", help="write IN as <stem>S.bvh beside it")
     where.add_argument("--in-place", action="store_true", help="overwrite the inputs")
-    parser.add_argument("--jobs", type=_jobs, default=1, metavar="N",
-                        help="process N files in parallel (default 1)")
-    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
-    parser.add_argument("--threshold", type=_degrees, default=30.0, metavar="DEG",
-                        help="one-frame rotation change that is a real jump (default 30): "
-                             "reported, and its frame leaves its own branch only for a much "
-                             "nearer one")
-    parser.add_argument("--no-progress", action="store_true",
-                        help="no progress bar (it is shown for batches on a terminal)")
-    parser.set_defaults(run=run)
+    add_bvh_options(parser, "process")
+    parser.set_defaults(run=run, parser=parser)
 
 
-def _jobs(text: str) -> int:
-    import argparse
-
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
-    return value
+def _key(path: Path) -> str:
+    return os.path.normcase(os.path.realpath(path))
 
 
-def _degrees(text: str) -> float:
-    import argparse
-    import math
-
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a positive number of degrees, got {text!r}")
-    return value
-
-
-def usage_error(command: str, message: str) -> int:
-    """Print a usage error the way argparse does and return exit code 2."""
-    print(f"eulerfilter {command}: error: {message}", file=sys.stderr)
-    return 2
-
-
-def plan_outputs(args) -> list[tuple[str, str]] | str:
-    """``(input, output)`` pairs, or a usage-error message."""
+def _check_destination(args) -> str | None:
+    """Return a usage-error message for a destination the user cannot mean, else None."""
     if not (args.output or args.out_dir or args.suffix is not None or args.in_place):
         return (
             "name where to write: -o OUT, --out-dir DIR, --suffix S or --in-place "
@@ -87,6 +55,27 @@ def plan_outputs(args) -> list[tuple[str, str]] | str:
         )
     if args.suffix is not None and (not args.suffix or os.sep in args.suffix or "/" in args.suffix):
         return f"--suffix: expected a non-empty name part without '/', got {args.suffix!r}"
+    if args.output and (args.output.endswith(("/", os.sep)) or os.path.isdir(args.output)):
+        return (f"-o/--output: {args.output} is a folder; use --out-dir {args.output} to "
+                "write into it")
+    if args.out_dir:
+        if os.path.exists(args.out_dir) and not os.path.isdir(args.out_dir):
+            return f"--out-dir: {args.out_dir} is a file, expected a folder"
+        out_dir = Path(args.out_dir).resolve()
+        for name in args.inputs:
+            folder = Path(name)
+            if folder.is_dir() and (folder.resolve() == out_dir
+                                    or out_dir in folder.resolve().parents):
+                return (f"--out-dir {args.out_dir} holds the input folder {name}, whose files "
+                        "would be skipped as earlier outputs; name another folder")
+    return None
+
+
+def plan_outputs(args) -> list[tuple[str, str]] | str:
+    """``(input, output)`` pairs, or a usage-error message."""
+    problem = _check_destination(args)
+    if problem:
+        return problem
     files = collect_bvh_files(args.inputs, skip_suffix=args.suffix, skip_folder=args.out_dir)
     if not files:
         return "no .bvh files found in " + ", ".join(args.inputs)
@@ -106,49 +95,32 @@ def plan_outputs(args) -> list[tuple[str, str]] | str:
         pairs = [(file, file) for file, _ in files]
     seen: dict[str, Path] = {}
     for source, target in pairs:
-        key = os.path.normcase(os.path.abspath(target))
+        key = _key(target)
         if key in seen:
             return f"{seen[key]} and {source} would both be written to {target}"
         seen[key] = source
-        same = os.path.abspath(source) == os.path.abspath(target)
-        if same and not args.in_place:
+        if not args.in_place and same_file(source, target):
             return f"{source}: the output is the input; pass --in-place to overwrite it"
     return [(str(source), str(target)) for source, target in pairs]
-
-
-def fix_file(task: tuple[str, str, float]) -> dict:
-    """Read, repair and write one file; errors come back as a summary entry, never raised."""
-    source, target, threshold = task
-    try:
-        motion = read_bvh(source)
-        result = repair(motion, threshold=threshold)
-    except (BvhError, OSError) as error:
-        return error_summary(source, error)
-    in_place = os.path.abspath(source) == os.path.abspath(target)
-    if result.needs_fix or not in_place:
-        try:
-            folder = os.path.dirname(os.path.abspath(target))
-            os.makedirs(folder, exist_ok=True)
-            write_bvh(result, target)
-        except OSError as error:
-            return {"file": source, "error": f"{target}: cannot write: {error.strerror or error}",
-                    "line": None}
-    return summarize(result, source, target)
 
 
 def run(args) -> int:
     """Repair the files; 0 if all were written, 1 if any failed, 2 for a usage error."""
     pairs = plan_outputs(args)
     if isinstance(pairs, str):
-        return usage_error("fix", pairs)
-    tasks = [(source, target, args.threshold) for source, target in pairs]
+        return usage_error(COMMAND, pairs)
+    tasks = [FileTask(source, target, args.threshold, args.lock_margin, args.strict)
+             for source, target in pairs]
     progress = Progress(len(tasks), sys.stderr, enabled=False if args.no_progress else None)
-    summaries = run_batch(fix_file, tasks, jobs=args.jobs, progress=progress)
-    failed = [s for s in summaries if "error" in s]
-    for summary in failed:
-        print(f"eulerfilter fix: {summary['error']}", file=sys.stderr)
+    summaries = run_batch(fix_file, tasks, failure=failure, jobs=args.jobs, progress=progress)
+    for summary in summaries:
+        if summary.failed:
+            print_error(COMMAND, summary.message)
+        else:
+            for warning in summary.warnings:
+                print_warning(COMMAND, warning)
     if args.json:
-        print(json.dumps(summaries, indent=2))
+        print(json.dumps([s.to_json() for s in summaries], indent=2))
     else:
         print(fix_table(summaries))
-    return 1 if failed else 0
+    return ExitCode.FAILURE if any(s.failed for s in summaries) else ExitCode.OK

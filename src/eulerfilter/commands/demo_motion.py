@@ -12,71 +12,38 @@ exporters, solvers and ML pipelines do, and it produces:
 - ``Head`` (``YXZ``): turned around, looking back and forth over the shoulder: a wrap at
   +-180 degrees on every swing.
 
-BVH channel orders map to ``seq`` directly: ``Zrotation Xrotation Yrotation`` is ``"ZXY"``,
-``R = Rz(a) @ Rx(b) @ Ry(c)`` with the angles in channel order (uppercase = intrinsic).
-Nothing is random and nothing is read from disk, so every run gives the same file.
+BVH channel orders map to ``seq`` directly (``Zrotation Xrotation Yrotation`` is ``"ZXY"``;
+see Conventions). Nothing is random and nothing is read from disk, so every run gives the same file.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from .conversions import euler_to_quat, quat_to_euler
+from ..bvh import JointSpec, channels_to_seq
+from ..conversions import euler_to_quat, quat_to_euler
 
 #: Frames and seconds per frame of the demo motion (4 seconds at 60 fps).
 FRAMES = 240
 FRAME_TIME = 1.0 / 60.0
 
 
-@dataclass(frozen=True)
-class DemoJoint:
-    """One joint of the demo skeleton.
-
-    Attributes
-    ----------
-    name : str
-        The joint name.
-    parent : int or None
-        Index of the parent joint in :data:`SKELETON`; None for the root.
-    offset : tuple of float
-        The BVH OFFSET (centimetres from the parent).
-    seq : str
-        The rotation order, e.g. ``"ZXY"`` for ``Zrotation Xrotation Yrotation``.
-    positions : bool
-        True if the joint also has ``Xposition Yposition Zposition`` channels (the root).
-    end_site : tuple of float or None
-        The OFFSET of the joint's End Site (leaves only).
-    """
-
-    name: str
-    parent: int | None
-    offset: tuple[float, float, float]
-    seq: str
-    positions: bool = False
-    end_site: tuple[float, float, float] | None = None
-
-    @property
-    def channels(self) -> tuple[str, ...]:
-        """BVH channel names in file order: positions first, then rotations in ``seq`` order.
-
-        Examples
-        --------
-        >>> SKELETON[3].channels
-        ('Yrotation', 'Xrotation', 'Zrotation')
-        """
-        position = ("Xposition", "Yposition", "Zposition") if self.positions else ()
-        return position + tuple(f"{axis}rotation" for axis in self.seq)
+def _joint(name, parent, offset, seq, *, positions=False, end_site=None) -> JointSpec:
+    position = ("Xposition", "Yposition", "Zposition") if positions else ()
+    rotation = tuple(f"{axis}rotation" for axis in seq)
+    return JointSpec(name, parent, offset, position + rotation, end_site)
 
 
-#: Hips -> Chest -> (LeftArm, Head), each in its own rotation order.
-SKELETON: tuple[DemoJoint, ...] = (
-    DemoJoint("Hips", None, (0.0, 95.0, 0.0), "ZXY", positions=True),
-    DemoJoint("Chest", 0, (0.0, 20.0, 0.0), "XYZ"),
-    DemoJoint("LeftArm", 1, (18.0, 25.0, 0.0), "ZYX", end_site=(28.0, 0.0, 0.0)),
-    DemoJoint("Head", 1, (0.0, 35.0, 0.0), "YXZ", end_site=(0.0, 20.0, 0.0)),
+#: Hips -> Chest -> (LeftArm, Head), each in its own rotation order (see :data:`ORDERS`).
+SKELETON: tuple[JointSpec, ...] = (
+    _joint("Hips", None, (0.0, 95.0, 0.0), "ZXY", positions=True),
+    _joint("Chest", 0, (0.0, 20.0, 0.0), "XYZ"),
+    _joint("LeftArm", 1, (18.0, 25.0, 0.0), "ZYX", end_site=(28.0, 0.0, 0.0)),
+    _joint("Head", 1, (0.0, 35.0, 0.0), "YXZ", end_site=(0.0, 20.0, 0.0)),
 )
+
+#: Each joint's rotation order, the ``seq`` of its rotation channels.
+ORDERS: tuple[str, ...] = tuple(channels_to_seq(joint.channels) for joint in SKELETON)
 
 
 def true_angles(frames: int = FRAMES) -> np.ndarray:
@@ -117,9 +84,9 @@ def naive_angles(frames: int = FRAMES) -> np.ndarray:
     """
     truth = true_angles(frames)
     out = np.empty_like(truth)
-    for j, joint in enumerate(SKELETON):
-        quat = euler_to_quat(truth[:, j], joint.seq, degrees=True)
-        out[:, j] = quat_to_euler(quat, joint.seq, degrees=True)
+    for j, seq in enumerate(ORDERS):
+        quat = euler_to_quat(truth[:, j], seq, degrees=True)
+        out[:, j] = quat_to_euler(quat, seq, degrees=True)
     return out
 
 

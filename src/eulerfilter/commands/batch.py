@@ -1,11 +1,18 @@
-"""Run one job per BVH file: collect the files, use a process pool, show progress on stderr."""
+"""Run one job per BVH file: collect the files, use a process pool, show progress on stderr.
+
+A job never stops the batch: whatever one task raises (in this process or in a worker, even a
+worker that dies) becomes that task's failure value, and the other tasks go on.
+"""
 
 from __future__ import annotations
 
 import os
+import signal
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
+
+from ._common import printable
 
 
 def collect_bvh_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
@@ -17,9 +24,9 @@ def collect_bvh_files(paths, *, skip_suffix: str | None = None, skip_folder=None
         Files are taken as given (any extension); folders are searched recursively, sorted.
     skip_suffix : str, optional
         Inside folders, skip files whose stem already ends with it (earlier outputs of
-        ``eulerfilter fix --suffix``).
+        ``fix --suffix``).
     skip_folder : str or os.PathLike, optional
-        Inside folders, skip everything below this one (the ``--out-dir`` of an earlier run).
+        Inside folders, skip everything below this one (the output folder of an earlier run).
 
     Returns
     -------
@@ -82,7 +89,7 @@ class Progress:
             return
         filled = self.width * self.done // max(self.total, 1)
         bar = "#" * filled + "-" * (self.width - filled)
-        self.stream.write(f"\r[{bar}] {self.done}/{self.total} {name}\x1b[K")
+        self.stream.write(f"\r[{bar}] {self.done}/{self.total} {printable(name)}\x1b[K")
         self.stream.flush()
 
     def close(self) -> None:
@@ -92,38 +99,62 @@ class Progress:
             self.stream.flush()
 
 
-def run_batch(function, tasks, *, jobs: int = 1, progress: Progress | None = None) -> list:
+class Terminated(BaseException):
+    """SIGTERM arrived: unwinds like Ctrl-C, so open temporary files are removed."""
+
+
+def raise_terminated(signum, frame) -> None:
+    """Signal handler: raise :class:`Terminated`."""
+    raise Terminated(signum)
+
+
+def _worker_init() -> None:
+    signal.signal(signal.SIGTERM, raise_terminated)
+
+
+def run_batch(function, tasks, *, failure, jobs: int = 1, progress: Progress | None = None):
     """``[function(task) for task in tasks]``, in parallel processes when ``jobs > 1``.
 
-    ``function`` must be importable at module level and must not raise (return errors as
-    values) so one bad file never stops the others. Results keep the order of ``tasks``.
+    ``function`` must be importable at module level. Whatever it raises for one task (an
+    ``Exception``, in this process or in a worker process) is turned into that task's result by
+    ``failure(task, error)``, so one bad file never stops the others. Results keep the order
+    of ``tasks``.
 
     Examples
     --------
-    >>> run_batch(abs, [-2, 3, -4], jobs=1)
-    [2, 3, 4]
+    >>> run_batch(abs, [-2, "x", -4], failure=lambda task, error: type(error).__name__)
+    [2, 'TypeError', 4]
     """
     tasks = list(tasks)
     results: list = [None] * len(tasks)
     workers = min(jobs, len(tasks))
     if workers <= 1:
         for index, task in enumerate(tasks):
-            results[index] = function(task)
+            try:
+                results[index] = function(task)
+            except Exception as error:  # noqa: BLE001 - one file's failure, reported
+                results[index] = failure(task, error)
             if progress:
                 progress.update(_name(task))
     else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init)
+        try:
             futures = {pool.submit(function, task): index for index, task in enumerate(tasks)}
             for future in as_completed(futures):
                 index = futures[future]
-                results[index] = future.result()
+                try:
+                    results[index] = future.result()
+                except Exception as error:  # noqa: BLE001 - includes a worker that died
+                    results[index] = failure(tasks[index], error)
                 if progress:
                     progress.update(_name(tasks[index]))
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
     if progress:
         progress.close()
     return results
 
 
 def _name(task) -> str:
-    first = task[0] if isinstance(task, tuple) else task
+    first = getattr(task, "source", task[0] if isinstance(task, tuple) else task)
     return os.path.basename(str(first))

@@ -14,6 +14,12 @@ Either way, when every selected header names an axis or a component (``x``, ``qw
 ``Yrotation``...), those names must agree with the declared order: ``qw,qx,qy,qz`` read as
 ``quat:xyzw`` is an error, not a silent misreading.
 
+Hostile files get a :class:`TableError` naming the file (and the line where there is one),
+never another exception: text that is not UTF-8, a header row of numbers (it would be lost as
+a header: refused), cells over the CSV field limit, unterminated quotes, an NPY file that is
+empty, not an NPY array, or whose header claims more data than the file holds (checked
+before anything is allocated). Numbers are ASCII only.
+
 Files are written atomically: to a temporary file in the target folder, then ``os.replace``.
 """
 
@@ -28,22 +34,109 @@ from pathlib import Path
 
 import numpy as np
 
-from ._atomic import atomic_output
+from .._atomic import atomic_output
+from .._seq import parse_seq
 
 #: File extensions understood as tables, and their format names.
 FORMATS = {".csv": "csv", ".npy": "npy"}
+
+#: Largest NPY header read (bytes); numpy's own default limit.
+_MAX_NPY_HEADER = 10000
+
+# An ASCII number as a CSV cell may hold it (no "_" separators, no other scripts' digits);
+# nan and inf are read so that the finiteness check can name them.
+_NUMBER = re.compile(
+    r"\s*[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|nan|inf|infinity)\s*\Z",
+    re.IGNORECASE | re.ASCII,
+)
 
 
 class TableError(ValueError):
     """A table that cannot be read or used; the message names the file and the line or row."""
 
 
-@dataclass
-class Table:
-    """A table of frames: named columns of equal length.
+@dataclass(frozen=True)
+class RotationFormat:
+    """How rotations are laid out in a table's columns.
 
     Attributes
     ----------
+    kind : str
+        ``"quat"`` or ``"euler"``.
+    order : str
+        ``"xyzw"`` or ``"wxyz"`` for quaternions; the sequence (e.g. ``"ZXY"``) for Euler angles.
+    """
+
+    kind: str
+    order: str
+
+    @property
+    def count(self) -> int:
+        """Number of columns: 4 for quaternions, 3 for Euler angles."""
+        return 4 if self.kind == "quat" else 3
+
+    def column_names(self) -> list[str]:
+        """Header names for newly written columns.
+
+        Quaternions: ``qx, qy, qz, qw`` in the format's order. Euler angles: the axis letter and
+        the position in the sequence, so proper sequences stay unique (``Z1, X2, Z3``).
+
+        Examples
+        --------
+        >>> parse_format("quat:wxyz").column_names()
+        ['qw', 'qx', 'qy', 'qz']
+        >>> parse_format("euler:ZXZ").column_names()
+        ['Z1', 'X2', 'Z3']
+        """
+        if self.kind == "quat":
+            return [f"q{letter}" for letter in self.order]
+        return [f"{letter}{i}" for i, letter in enumerate(self.order, start=1)]
+
+    def __str__(self) -> str:
+        return f"{self.kind}:{self.order}"
+
+
+def parse_format(text: str) -> RotationFormat:
+    """Parse ``quat``, ``quat:xyzw``, ``quat:wxyz`` or ``euler:SEQ``.
+
+    Raises
+    ------
+    ValueError
+        For anything else, with the accepted forms in the message.
+
+    Examples
+    --------
+    >>> parse_format("quat")
+    RotationFormat(kind='quat', order='xyzw')
+    >>> parse_format("euler:ZXY")
+    RotationFormat(kind='euler', order='ZXY')
+    >>> parse_format("euler")
+    Traceback (most recent call last):
+    ...
+    ValueError: expected quat, quat:xyzw, quat:wxyz or euler:SEQ (e.g. euler:ZXY), got 'euler'
+    """
+    kind, _, order = text.partition(":")
+    if kind == "quat" and order in ("", "xyzw", "wxyz"):
+        return RotationFormat("quat", order or "xyzw")
+    if kind == "euler" and order:
+        try:
+            parse_seq(order)
+        except ValueError as exc:
+            raise ValueError(f"in {text!r}: {exc}") from None
+        return RotationFormat("euler", order)
+    raise ValueError(
+        f"expected quat, quat:xyzw, quat:wxyz or euler:SEQ (e.g. euler:ZXY), got {text!r}"
+    )
+
+
+@dataclass
+class Table:
+    r"""A table of frames: named columns of equal length.
+
+    Attributes
+    ----------
+    format : str
+        ``"csv"`` or ``"npy"``: how the table was read (and how its columns are addressed).
     names : list of str
         One name per column: the CSV header, or ``"0"``, ``"1"``... for an NPY array.
     columns : list
@@ -52,13 +145,17 @@ class Table:
     source : str
         The file name used in error messages.
     lines : list of int, optional
-        For a CSV, the file line of each frame (for error messages); None for an NPY.
+        For a CSV, the file line of each frame (for error messages); empty for an NPY.
+    newline : str, optional
+        For a CSV, the line ending of its first line (``"\n"``, ``"\r\n"`` or ``"\r"``).
     """
 
+    format: str
     names: list[str]
     columns: list
     source: str
     lines: list[int] | None = None
+    newline: str = "\n"
 
     @property
     def n_frames(self) -> int:
@@ -70,12 +167,12 @@ class Table:
 
         Examples
         --------
-        >>> Table(["t"], [["0"]], "data.csv", lines=[2]).where(0)
+        >>> Table("csv", ["t"], [["0"]], "data.csv", lines=[2]).where(0)
         'data.csv: line 2'
-        >>> Table(["0"], [np.zeros(3)], "data.npy").where(2)
+        >>> Table("npy", ["0"], [np.zeros(3)], "data.npy").where(2)
         'data.npy: row 2'
         """
-        if self.lines is not None:
+        if self.format == "csv":
             return f"{self.source}: line {self.lines[frame]}"
         return f"{self.source}: row {frame}"
 
@@ -120,8 +217,8 @@ def read_table(path: str | os.PathLike) -> Table:
     ValueError
         For an unknown extension.
     TableError
-        For an empty CSV, a row with the wrong number of cells (with its line number), a
-        delimiter other than comma, or an NPY array that is not 2-D numbers.
+        For anything wrong inside the file (see the module docstring), naming the file and
+        the line.
     OSError
         If the file cannot be read.
 
@@ -132,60 +229,143 @@ def read_table(path: str | os.PathLike) -> Table:
     >>> with open(path, "w") as f:
     ...     _ = f.write("time,qx,qy,qz,qw\n0.0,0,0,0,1\n")
     >>> table = read_table(path)
-    >>> table.names, table.columns[0], table.lines
-    (['time', 'qx', 'qy', 'qz', 'qw'], ['0.0'], [2])
+    >>> table.format, table.names, table.columns[0], table.lines
+    ('csv', ['time', 'qx', 'qy', 'qz', 'qw'], ['0.0'], [2])
     """
     if table_format(path) == "npy":
         return _read_npy(path)
-    return _read_csv(path)
+    with open(path, "rb") as file:
+        data = file.read()
+    return parse_csv(data, str(path))
 
 
-def _read_csv(path: str | os.PathLike) -> Table:
-    source = str(path)
-    with open(path, encoding="utf-8-sig", newline="") as file:
-        text = file.read()
-    reader = csv.reader(io.StringIO(text))
+def _decode(data: bytes, source: str) -> str:
+    if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        raise TableError(f"{source}: expected UTF-8 text, got UTF-16 (byte-order mark); "
+                         "save the table as UTF-8")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        hint = "UTF-16" if b"\x00" in data[:200] else "Latin-1 or another 8-bit encoding"
+        raise TableError(
+            f"{source}: line {line}: expected UTF-8 text, got byte 0x{data[exc.start]:02x} "
+            f"(is the file {hint}?); save the table as UTF-8"
+        ) from None
+
+
+def _line_ending(text: str) -> str:
+    match = re.search(r"\r\n|\n|\r", text)
+    return match.group(0) if match else "\n"
+
+
+def parse_csv(data: bytes, source: str = "<bytes>") -> Table:
+    r"""Read CSV bytes (a header row, then one row per frame) into a :class:`Table`.
+
+    Line endings may be LF, CRLF or CR; blank lines carry no frame. A first row made only of
+    numbers is refused (taken as a header it would lose a frame).
+
+    Raises
+    ------
+    TableError
+        Naming ``source`` and the line.
+
+    Examples
+    --------
+    >>> parse_csv(b"t,x\r1,2\r", "a.csv").columns
+    [['1'], ['2']]
+    >>> parse_csv(b"0.5,1\n", "a.csv")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    eulerfilter.commands.tables.TableError: a.csv: line 1: expected a header row of column ...
+    """
+    text = _decode(data, source)
+    reader = csv.reader(io.StringIO(text, newline=""), strict=True)
     header = None
     rows: list[list[str]] = []
     lines: list[int] = []
-    for row in reader:
-        if not any(cell.strip() for cell in row):
-            continue  # blank lines carry no frame
-        if header is None:
-            header = [cell.strip() for cell in row]
-            if len(header) == 1 and any(sep in header[0] for sep in ";\t"):
+    try:
+        for row in reader:
+            if not any(cell.strip() for cell in row):
+                continue  # blank lines carry no frame
+            if header is None:
+                header = _header(row, reader.line_num, source)
+                continue
+            if len(row) != len(header):
                 raise TableError(
-                    f"{source}: line {reader.line_num}: expected comma-separated values, "
-                    f"got a header without commas: {header[0]!r}"
+                    f"{source}: line {reader.line_num}: expected {len(header)} values "
+                    f"(one per header column), got {len(row)}"
                 )
-            continue
-        if len(row) != len(header):
-            raise TableError(
-                f"{source}: line {reader.line_num}: expected {len(header)} values "
-                f"(one per header column), got {len(row)}"
-            )
-        rows.append(row)
-        lines.append(reader.line_num)
+            rows.append(row)
+            lines.append(reader.line_num)
+    except csv.Error as exc:
+        raise TableError(f"{source}: line {reader.line_num}: {exc}") from None
     if header is None:
         raise TableError(f"{source}: expected a header row and data rows, got an empty file")
     columns = [[row[i] for row in rows] for i in range(len(header))]
-    return Table(header, columns, source, lines)
+    return Table("csv", header, columns, source, lines, _line_ending(text))
+
+
+def _header(row: list[str], line: int, source: str) -> list[str]:
+    header = [cell.strip() for cell in row]
+    if len(header) == 1 and any(sep in header[0] for sep in ";\t"):
+        raise TableError(
+            f"{source}: line {line}: expected comma-separated values, "
+            f"got a header without commas: {header[0]!r}"
+        )
+    if all(_NUMBER.match(cell) for cell in header):
+        shown = ",".join(header)
+        shown = shown if len(shown) <= 60 else shown[:57] + "..."
+        raise TableError(
+            f"{source}: line {line}: expected a header row of column names, got numbers only "
+            f"({shown}); add a header line"
+        )
+    return header
 
 
 def _read_npy(path: str | os.PathLike) -> Table:
     source = str(path)
-    try:
-        array = np.load(path, allow_pickle=False)
-    except ValueError as exc:  # not an NPY file, or an object array
-        raise TableError(f"{source}: cannot read as an NPY array ({exc})") from None
-    if not isinstance(array, np.ndarray) or array.ndim != 2:
-        shape = getattr(array, "shape", None)
-        raise TableError(f"{source}: expected a 2-D array (frames x columns), got shape {shape}")
-    if not (np.issubdtype(array.dtype, np.floating) or np.issubdtype(array.dtype, np.integer)):
-        raise TableError(f"{source}: expected an array of real numbers, got dtype {array.dtype}")
-    array = array.astype(np.float64)
+    with open(path, "rb") as file:
+        size = os.fstat(file.fileno()).st_size
+        shape, fortran, dtype = _npy_header(file, source, size)
+        body = size - file.tell()
+        count = 1
+        for length in shape:
+            count *= int(length)
+        needed = count * dtype.itemsize
+        if needed != body:  # compared before anything is allocated
+            raise TableError(
+                f"{source}: the NPY header claims shape {shape} of {dtype} ({needed} bytes), "
+                f"but the file holds {body} bytes of data"
+            )
+        array = np.frombuffer(file.read(needed), dtype=dtype)
+    array = array.reshape(shape, order="F" if fortran else "C").astype(np.float64)
     names = [str(i) for i in range(array.shape[1])]
-    return Table(names, [array[:, i] for i in range(array.shape[1])], source)
+    return Table("npy", names, [array[:, i] for i in range(array.shape[1])], source)
+
+
+def _npy_header(file, source: str, size: int):
+    """Read and check an NPY header: 2-D, real numbers; return ``(shape, fortran, dtype)``."""
+    if size == 0:
+        raise TableError(f"{source}: expected an NPY array, got an empty file")
+    try:
+        version = np.lib.format.read_magic(file)
+        if version == (1, 0):
+            shape, fortran, dtype = np.lib.format.read_array_header_1_0(
+                file, max_header_size=_MAX_NPY_HEADER)
+        elif version == (2, 0):
+            shape, fortran, dtype = np.lib.format.read_array_header_2_0(
+                file, max_header_size=_MAX_NPY_HEADER)
+        else:
+            raise ValueError(f"NPY format version {version[0]}.{version[1]} is not supported")
+    except (ValueError, EOFError, SyntaxError, TypeError, OverflowError, MemoryError) as exc:
+        reason = str(exc).splitlines()[0][:200] if str(exc) else type(exc).__name__
+        raise TableError(f"{source}: cannot read as an NPY array ({reason})") from None
+    if len(shape) != 2:
+        raise TableError(f"{source}: expected a 2-D array (frames x columns), got shape {shape}")
+    if dtype.kind not in "iuf" or dtype.fields is not None or dtype.subdtype is not None:
+        raise TableError(f"{source}: expected an array of real numbers, got dtype {dtype}")
+    return shape, fortran, dtype
 
 
 def parse_numbers(table: Table, column: int) -> np.ndarray:
@@ -193,11 +373,11 @@ def parse_numbers(table: Table, column: int) -> np.ndarray:
 
     Examples
     --------
-    >>> table = Table(["t", "x"], [["0", "1"], ["0.5", "oops"]], "a.csv", lines=[2, 3])
+    >>> table = Table("csv", ["t", "x"], [["0", "1"], ["0.5", "oops"]], "a.csv", lines=[2, 3])
     >>> parse_numbers(table, 1)
     Traceback (most recent call last):
     ...
-    eulerfilter.tables.TableError: a.csv: line 3: column 'x': expected a number, got 'oops'
+    eulerfilter.commands.tables.TableError: a.csv: line 3: column 'x': expected a number, got 'oops'
     """
     cells = table.columns[column]
     name = table.names[column]
@@ -206,12 +386,12 @@ def parse_numbers(table: Table, column: int) -> np.ndarray:
     else:
         values = np.empty(len(cells))
         for frame, cell in enumerate(cells):
-            try:
-                values[frame] = float(cell)
-            except ValueError:
+            if not _NUMBER.match(cell):
+                shown = cell if len(cell) <= 40 else cell[:37] + "..."
                 raise TableError(
-                    f"{table.where(frame)}: column {name!r}: expected a number, got {cell!r}"
-                ) from None
+                    f"{table.where(frame)}: column {name!r}: expected a number, got {shown!r}"
+                )
+            values[frame] = float(cell)
     bad = ~np.isfinite(values)
     if bad.any():
         frame = int(np.argmax(bad))
@@ -268,7 +448,7 @@ def select_columns(table: Table, count: int, order: str, requested: list[str] | 
 
     Examples
     --------
-    >>> table = Table(["time", "qx", "qy", "qz", "qw"], [[]] * 5, "a.csv", lines=[])
+    >>> table = Table("csv", ["time", "qx", "qy", "qz", "qw"], [[]] * 5, "a.csv", lines=[])
     >>> select_columns(table, 4, "xyzw", None)
     [1, 2, 3, 4]
     >>> select_columns(table, 4, "wxyz", ["qw", "qx", "qy", "qz"])
@@ -276,7 +456,7 @@ def select_columns(table: Table, count: int, order: str, requested: list[str] | 
     >>> select_columns(table, 4, "wxyz", None)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    eulerfilter.tables.TableError: a.csv: the rotation columns qx,qy,qz,qw are named in the ...
+    eulerfilter.commands.tables.TableError: a.csv: the rotation columns qx,qy,qz,qw are ...
     """
     if requested is None:
         if len(table.names) < count:
@@ -292,7 +472,7 @@ def select_columns(table: Table, count: int, order: str, requested: list[str] | 
                 f"{table.source}: --columns names a column twice: {','.join(requested)}"
             )
     letters = [component_letter(table.names[i]) for i in indices]
-    if table.lines is not None and None not in letters and "".join(letters) != order:
+    if table.format == "csv" and None not in letters and "".join(letters) != order:
         names = ",".join(table.names[i] for i in indices)
         raise TableError(
             f"{table.source}: the rotation columns {names} are named in the order "
@@ -303,7 +483,7 @@ def select_columns(table: Table, count: int, order: str, requested: list[str] | 
 
 
 def _find_column(table: Table, name: str) -> int:
-    if table.lines is None:  # NPY columns are addressed by index
+    if table.format == "npy":  # NPY columns are addressed by index
         try:
             index = int(name)
         except ValueError:
@@ -332,7 +512,7 @@ def replace_columns(
 
     Examples
     --------
-    >>> table = Table(["t", "a", "b"], [["0"], ["1"], ["2"]], "x.csv", lines=[2])
+    >>> table = Table("csv", ["t", "a", "b"], [["0"], ["1"], ["2"]], "x.csv", lines=[2])
     >>> new = replace_columns(table, [1, 2], ["c"], np.array([[5.0]]))
     >>> new.names, new.columns[0], new.columns[1]
     (['t', 'c'], ['0'], array([5.]))
@@ -347,7 +527,7 @@ def replace_columns(
         if i not in indices:
             names_out.append(name)
             columns_out.append(column)
-    return Table(names_out, columns_out, table.source, table.lines)
+    return Table(table.format, names_out, columns_out, table.source, table.lines, table.newline)
 
 
 def write_table(table: Table, path: str | os.PathLike, *, line_ending: str = "\n") -> None:
@@ -360,7 +540,7 @@ def write_table(table: Table, path: str | os.PathLike, *, line_ending: str = "\n
     --------
     >>> import os, tempfile
     >>> path = os.path.join(tempfile.mkdtemp(), "out.csv")
-    >>> write_table(Table(["t", "x"], [["0.0"], np.array([0.1])], "in.csv"), path)
+    >>> write_table(Table("csv", ["t", "x"], [["0.0"], np.array([0.1])], "in.csv"), path)
     >>> Path(path).read_text()
     't,x\n0.0,0.1\n'
     """
@@ -378,35 +558,3 @@ def write_table(table: Table, path: str | os.PathLike, *, line_ending: str = "\n
         writer = csv.writer(file, lineterminator=line_ending)
         writer.writerow(table.names)
         writer.writerows(zip(*text, strict=True))
-
-
-def csv_line_ending(path: str | os.PathLike) -> str:
-    r"""Return the line ending of a text file's first line (``"\r\n"`` or ``"\n"``).
-
-    Examples
-    --------
-    >>> import os, tempfile
-    >>> path = os.path.join(tempfile.mkdtemp(), "a.csv")
-    >>> with open(path, "wb") as f:
-    ...     _ = f.write(b"t,x\r\n0,1\r\n")
-    >>> csv_line_ending(path)
-    '\r\n'
-    """
-    with open(path, "rb") as file:
-        first = file.readline()
-    return "\r\n" if first.endswith(b"\r\n") else "\n"
-
-
-def describe_error(exc: Exception) -> str:
-    """One line for an error message: an OSError as ``file: reason``, anything else as is.
-
-    Examples
-    --------
-    >>> describe_error(FileNotFoundError(2, "No such file or directory", "a.csv"))
-    'a.csv: No such file or directory'
-    >>> describe_error(TableError("a.csv: line 3: bad"))
-    'a.csv: line 3: bad'
-    """
-    if isinstance(exc, OSError) and exc.filename is not None:
-        return f"{exc.filename}: {exc.strerror or exc}"
-    return str(exc)

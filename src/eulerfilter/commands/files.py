@@ -1,0 +1,128 @@
+"""The per-file work of ``fix`` and ``check`` (and of the demo): read, repair, write, summarise.
+
+Each job takes a :class:`FileTask` and returns a :class:`~.report.FileSummary`, or a
+:class:`~.report.FileFailure` for any exception: a malformed file (with its line), a file that
+cannot be read or written, or an unexpected error of eulerfilter itself, which says "internal
+error". Jobs are module-level functions so that a process pool can run them.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+from ..bvh import BvhError, read_bvh, repair, write_bvh
+from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
+from ._common import os_error_message
+from .report import FileFailure, FileSummary, summarize
+
+
+@dataclass(frozen=True)
+class FileTask:
+    """One file to check or repair.
+
+    Attributes
+    ----------
+    source : str
+        The input as the user named it.
+    target : str or None
+        Where ``fix`` writes the repair (None for ``check``).
+    threshold, lock_margin : float
+        Degrees for real jumps and near-lock frames.
+    strict : bool
+        Refuse what the reader would accept with a warning.
+    """
+
+    source: str
+    target: str | None = None
+    threshold: float = REAL_JUMP_DEG
+    lock_margin: float = LOCK_MARGIN_DEG
+    strict: bool = False
+
+
+def failure(task: FileTask, error: BaseException) -> FileFailure:
+    """Turn any exception met while processing ``task`` into its one-line failure.
+
+    Examples
+    --------
+    >>> failure(FileTask("a.bvh"), BvhError("bad", path="a.bvh", line=3))
+    FileFailure(file='a.bvh', message='a.bvh:3: bad', line=3, internal=False)
+    >>> failure(FileTask("a.bvh"), KeyError("x")).message
+    "a.bvh: internal error: KeyError: 'x' (please report it)"
+    """
+    source = task.source
+    if isinstance(error, BvhError):
+        message = str(error)
+        if not message.startswith(source):
+            message = f"{source}: {message}"
+        return FileFailure(source, message, error.line)
+    if isinstance(error, OSError):
+        return FileFailure(source, os_error_message(error, source))
+    if isinstance(error, MemoryError):
+        return FileFailure(source, f"{source}: not enough memory to process this file")
+    text = str(error).splitlines()[0][:300] if str(error) else ""
+    detail = f"{type(error).__name__}: {text}" if text else type(error).__name__
+    return FileFailure(source, f"{source}: internal error: {detail} (please report it)",
+                       internal=True)
+
+
+def _read(task: FileTask):
+    if task.strict:  # the keyword exists once the reader knows strict mode
+        return read_bvh(task.source, strict=True)
+    return read_bvh(task.source)
+
+
+def check_file(task: FileTask) -> FileSummary | FileFailure:
+    """Read and analyse one file; every error comes back as a failure, never raised.
+
+    Examples
+    --------
+    >>> check_file(FileTask("missing.bvh")).message
+    'missing.bvh: No such file or directory'
+    """
+    try:
+        motion = _read(task)
+        result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin)
+        return summarize(result, task.source, warnings=getattr(motion, "warnings", ()))
+    except Exception as error:  # noqa: BLE001 - reported as this file's failure
+        return failure(task, error)
+
+
+def same_file(first: str | os.PathLike, second: str | os.PathLike) -> bool:
+    """Tell whether two names are one file: ``samefile`` when both exist, else ``realpath``.
+
+    Examples
+    --------
+    >>> same_file("a/../b.bvh", "b.bvh")
+    True
+    """
+    try:
+        return os.path.samefile(first, second)
+    except OSError:
+        return os.path.realpath(first) == os.path.realpath(second)
+
+
+def fix_file(task: FileTask) -> FileSummary | FileFailure:
+    """Read, repair and write one file; every error comes back as a failure, never raised.
+
+    An in-place repair that changes nothing leaves the file untouched. Writing goes through
+    the link of a symbolic link: the target is repaired, the link stays.
+    """
+    try:
+        motion = _read(task)
+        result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin)
+        summary = summarize(result, task.source, task.target,
+                            warnings=getattr(motion, "warnings", ()))
+    except Exception as error:  # noqa: BLE001 - reported as this file's failure
+        return failure(task, error)
+    if result.needs_fix or not same_file(task.source, task.target):
+        try:
+            folder = os.path.dirname(os.path.abspath(task.target))
+            os.makedirs(folder, exist_ok=True)
+            write_bvh(result, task.target)
+        except OSError as error:
+            reason = error.strerror or str(error)
+            return FileFailure(task.source, f"{task.target}: cannot write: {reason}")
+        except Exception as error:  # noqa: BLE001
+            return failure(task, error)
+    return summary

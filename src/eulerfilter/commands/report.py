@@ -1,0 +1,358 @@
+r"""Summaries of one file's repair for people (text) and programs (``to_json()``).
+
+``eulerfilter fix`` and ``eulerfilter check`` both print these, so what ``check`` reports is
+exactly what ``fix`` changes. A file is summarised as a :class:`FileSummary` (repaired or
+checked) or a :class:`FileFailure` (it could not be processed); names read from the file are
+shown through :func:`~eulerfilter.commands._common.printable`, so bytes that are not UTF-8
+appear as ``\xNN`` escapes in the text and in the JSON.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..bvh import RepairResult
+from ._common import plural, printable
+
+
+@dataclass(frozen=True)
+class RealJump:
+    """A one-frame rotation change above the threshold: ``joint``, ``frame``, ``degrees``."""
+
+    joint: str
+    frame: int
+    degrees: float
+
+    def to_json(self) -> dict:
+        """Return ``{"joint", "frame", "degrees"}``."""
+        return {"joint": self.joint, "frame": self.frame, "degrees": self.degrees}
+
+
+@dataclass(frozen=True)
+class JointSummary:
+    """What the repair does to one joint with something to report (see :class:`FileSummary`)."""
+
+    name: str
+    seq: str | None
+    wrap_frames: tuple[int, ...]
+    flip_frames: tuple[int, ...]
+    repaired_steps: tuple[int, ...]
+    real_jumps: tuple[tuple[int, float], ...]
+    near_lock_frames: int
+    worst_step_before: float
+    worst_step_after: float
+
+    def to_json(self) -> dict:
+        """Return the JSON form (lists for the frame tuples)."""
+        return {
+            "name": self.name,
+            "seq": self.seq,
+            "wrap_frames": list(self.wrap_frames),
+            "flip_frames": list(self.flip_frames),
+            "repaired_steps": list(self.repaired_steps),
+            "real_jumps": [list(jump) for jump in self.real_jumps],
+            "near_lock_frames": self.near_lock_frames,
+            "worst_step_before": self.worst_step_before,
+            "worst_step_after": self.worst_step_after,
+        }
+
+
+@dataclass(frozen=True)
+class FileSummary:
+    """One file repaired (``fix``) or checked (``check``).
+
+    Attributes
+    ----------
+    file, output : str, str or None
+        The input as the user named it; where the repair was written (None for ``check``).
+    frames, joints : int
+        Size of the file.
+    needs_fix : bool
+        True if ``fix`` changes any value.
+    joint_frames_changed, wraps, flips : int
+        Joint-frames changed, split into 360-degree wraps and 180-degree flips.
+    channels_changed, frames_changed : int
+        Channels and frames of the file with a changed value.
+    worst_step_before, worst_step_after : float
+        Largest one-frame change of a rotation channel, degrees.
+    near_lock_joints : tuple of str
+        Joints with frames near gimbal lock.
+    real_jumps : tuple of RealJump
+        Every real jump, file order.
+    threshold, lock_margin : float
+        The degrees used.
+    joint_details : tuple of JointSummary
+        The joints with anything to report.
+    warnings : tuple of str
+        What the reader accepted with a warning (e.g. a ``Frames:`` count off by one).
+    """
+
+    file: str
+    output: str | None
+    frames: int
+    joints: int
+    needs_fix: bool
+    joint_frames_changed: int
+    wraps: int
+    flips: int
+    channels_changed: int
+    frames_changed: int
+    worst_step_before: float
+    worst_step_after: float
+    near_lock_joints: tuple[str, ...]
+    real_jumps: tuple[RealJump, ...]
+    threshold: float
+    lock_margin: float
+    joint_details: tuple[JointSummary, ...]
+    warnings: tuple[str, ...] = ()
+
+    failed = False
+
+    def to_json(self) -> dict:
+        """Return the JSON-ready dict (``warnings`` only when there are any)."""
+        data = {
+            "file": printable(self.file),
+            "output": None if self.output is None else printable(self.output),
+            "frames": self.frames,
+            "joints": self.joints,
+            "needs_fix": self.needs_fix,
+            "joint_frames_changed": self.joint_frames_changed,
+            "wraps": self.wraps,
+            "flips": self.flips,
+            "channels_changed": self.channels_changed,
+            "frames_changed": self.frames_changed,
+            "worst_step_before": self.worst_step_before,
+            "worst_step_after": self.worst_step_after,
+            "near_lock_joints": list(self.near_lock_joints),
+            "real_jumps": [jump.to_json() for jump in self.real_jumps],
+            "threshold": self.threshold,
+            "lock_margin": self.lock_margin,
+            "joint_details": [joint.to_json() for joint in self.joint_details],
+        }
+        if self.warnings:
+            data["warnings"] = [printable(w) for w in self.warnings]
+        return data
+
+
+@dataclass(frozen=True)
+class FileFailure:
+    """A file that could not be processed: one line naming it (and the line where known).
+
+    Attributes
+    ----------
+    file : str
+        The input as the user named it.
+    message : str
+        The whole line shown to the user, starting with the file name.
+    line : int or None
+        1-based line of the problem in the file, where known.
+    internal : bool
+        True for an unexpected error of eulerfilter itself (a bug to report).
+    """
+
+    file: str
+    message: str
+    line: int | None = None
+    internal: bool = False
+
+    failed = True
+
+    def to_json(self) -> dict:
+        """Return ``{"file", "error", "line"}``.
+
+        Examples
+        --------
+        >>> FileFailure("a.bvh", "a.bvh:3: bad", 3).to_json()
+        {'file': 'a.bvh', 'error': 'a.bvh:3: bad', 'line': 3}
+        """
+        return {"file": printable(self.file), "error": printable(self.message),
+                "line": self.line}
+
+
+def summarize(result: RepairResult, file: str, output: str | None = None,
+              warnings=()) -> FileSummary:
+    r"""Return the summary of one file's repair.
+
+    Parameters
+    ----------
+    result : RepairResult
+        From :func:`eulerfilter.bvh.repair`.
+    file : str
+        The input's name as the user gave it.
+    output : str, optional
+        Where the repaired file was written.
+    warnings : sequence of str, optional
+        The reader's warnings for the file.
+
+    Returns
+    -------
+    FileSummary
+
+    Examples
+    --------
+    >>> from eulerfilter.bvh import parse_bvh, repair
+    >>> motion = parse_bvh("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
+    ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\n}\n"
+    ...                    "MOTION\nFrames: 2\nFrame Time: 0.01\n170 10 0\n-175 10 0\n")
+    >>> summary = summarize(repair(motion), "walk.bvh")
+    >>> summary.needs_fix, summary.wraps, summary.flips, summary.worst_step_after
+    (True, 1, 0, 15.0)
+    """
+    joints = []
+    real_jumps: list[RealJump] = []
+    for report in result.joints:
+        name = printable(report.name)
+        jumps = [RealJump(name, f, round(d, 3)) for f, d in report.real_jumps]
+        real_jumps += jumps
+        if report.changed_frames or jumps or report.near_lock_frames:
+            joints.append(
+                JointSummary(
+                    name=name,
+                    seq=report.seq,
+                    wrap_frames=tuple(report.wrap_frames),
+                    flip_frames=tuple(report.flip_frames),
+                    repaired_steps=tuple(report.repaired_steps),
+                    real_jumps=tuple((j.frame, j.degrees) for j in jumps),
+                    near_lock_frames=len(report.near_lock_frames),
+                    worst_step_before=round(report.worst_step_before, 6),
+                    worst_step_after=round(report.worst_step_after, 6),
+                )
+            )
+    changed = result.changed
+    return FileSummary(
+        file=file,
+        output=output,
+        frames=result.motion.frame_count,
+        joints=len(result.joints),
+        needs_fix=result.needs_fix,
+        joint_frames_changed=sum(len(r.changed_frames) for r in result.joints),
+        wraps=sum(len(r.wrap_frames) for r in result.joints),
+        flips=sum(len(r.flip_frames) for r in result.joints),
+        channels_changed=int(changed.any(axis=0).sum()),
+        frames_changed=int(changed.any(axis=1).sum()),
+        worst_step_before=round(max((r.worst_step_before for r in result.joints), default=0), 6),
+        worst_step_after=round(max((r.worst_step_after for r in result.joints), default=0), 6),
+        near_lock_joints=tuple(printable(r.name) for r in result.joints if r.near_lock_frames),
+        real_jumps=tuple(real_jumps),
+        threshold=result.threshold,
+        lock_margin=result.lock_margin,
+        joint_details=tuple(joints),
+        warnings=tuple(warnings),
+    )
+
+
+def frame_ranges(frames, limit: int = 6) -> str:
+    """Frames as compact ranges, e.g. ``"3-5, 9, 12-40 (+2 more ranges)"``.
+
+    Examples
+    --------
+    >>> frame_ranges([3, 4, 5, 9, 12, 13])
+    '3-5, 9, 12-13'
+    >>> frame_ranges(range(0, 20, 2), limit=3)
+    '0, 2, 4 (+7 more ranges)'
+    """
+    runs: list[list[int]] = []
+    for frame in frames:
+        if runs and frame == runs[-1][1] + 1:
+            runs[-1][1] = frame
+        else:
+            runs.append([frame, frame])
+    text = ", ".join(f"{a}-{b}" if b > a else f"{a}" for a, b in runs[:limit])
+    if len(runs) > limit:
+        text += f" (+{len(runs) - limit} more ranges)"
+    return text
+
+
+def check_text(summary: FileSummary, verbose: bool = False) -> str:
+    r"""Return the ``eulerfilter check`` report of one file (from :func:`summarize`).
+
+    Examples
+    --------
+    >>> from eulerfilter.bvh import parse_bvh, repair
+    >>> motion = parse_bvh("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
+    ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\n}\n"
+    ...                    "MOTION\nFrames: 2\nFrame Time: 0.01\n170 10 0\n-175 10 0\n")
+    >>> print(check_text(summarize(repair(motion), "a.bvh")))
+    a.bvh: NEEDS FIX: 1 joint-frame (1 360-degree wrap, 0 180-degree flips) in 1 joint
+      wraps      Hips (ZYX): frames 1
+    """
+    head = f"{printable(summary.file)}: "
+    if summary.needs_fix:
+        fixing = [j for j in summary.joint_details if j.wrap_frames or j.flip_frames]
+        head += (
+            f"NEEDS FIX: {plural(summary.joint_frames_changed, 'joint-frame')} "
+            f"({plural(summary.wraps, '360-degree wrap')}, "
+            f"{plural(summary.flips, '180-degree flip')}) in {plural(len(fixing), 'joint')}"
+        )
+    else:
+        head += "ok"
+    lines = [head]
+    for joint in summary.joint_details:
+        name = f"{joint.name} ({joint.seq or 'partial'})"
+        if joint.wrap_frames:
+            lines.append(f"  wraps      {name}: frames {frame_ranges(joint.wrap_frames)}")
+        if joint.flip_frames:
+            lines.append(f"  flips      {name}: frames {frame_ranges(joint.flip_frames)}")
+    jumps = summary.real_jumps
+    if jumps:
+        lines.append(
+            f"  real jumps (rotation moves > {summary.threshold:g} deg in one frame; "
+            "the jump stays, no filter removes it):"
+        )
+        shown = jumps if verbose else jumps[:10]
+        lines += [f"    {j.joint} frame {j.frame}: {j.degrees:.1f} deg" for j in shown]
+        if len(shown) < len(jumps):
+            lines.append(f"    ... {len(jumps) - len(shown)} more (--verbose lists all)")
+    near = summary.near_lock_joints
+    if near:
+        shown = near if verbose else near[:8]
+        more = f" and {len(near) - len(shown)} more" if len(shown) < len(near) else ""
+        lines.append(
+            f"  near gimbal lock (middle angle within {summary.lock_margin:g} deg of +-90): "
+            f"{', '.join(shown)}{more}"
+        )
+    return "\n".join(lines)
+
+
+def fix_table(summaries) -> str:
+    """Return the ``eulerfilter fix`` summary: one row per file (failed files included).
+
+    A failed file's row says ``failed``; its message is printed once, on stderr.
+
+    Examples
+    --------
+    >>> table = fix_table([FileFailure("a.bvh", "a.bvh:3: bad", 3)]).splitlines()
+    >>> table[0].split("  ")[:2], table[2]
+    (['file', ' channels changed'], 'a.bvh  failed (see the error above)')
+    """
+    headers = ["file", "channels changed", "frames changed", "wraps", "flips", "worst step (deg)",
+               "near-lock joints", "real jumps", "output"]
+    rows = []
+    for s in summaries:
+        if s.failed:
+            rows.append([printable(s.file), "failed (see the error above)"])
+            continue
+        rows.append(
+            [
+                printable(s.file),
+                str(s.channels_changed),
+                str(s.frames_changed),
+                str(s.wraps),
+                str(s.flips),
+                f"{s.worst_step_before:.1f} -> {s.worst_step_after:.1f}",
+                str(len(s.near_lock_joints)),
+                str(len(s.real_jumps)),
+                printable(s.output) if s.output else "-",
+            ]
+        )
+    widths = [len(h) for h in headers]
+    for row in rows:
+        if len(row) == len(headers):
+            widths = [max(w, len(cell)) for w, cell in zip(widths, row, strict=False)]
+        else:
+            widths[0] = max(widths[0], len(row[0]))
+    lines = ["  ".join(h.ljust(w) for h, w in zip(headers, widths, strict=False)).rstrip()]
+    lines.append("  ".join("-" * w for w in widths))
+    for row in rows:  # failed rows are shorter than the header
+        lines.append("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=False)).rstrip())
+    return "\n".join(lines)
