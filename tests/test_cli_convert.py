@@ -255,3 +255,93 @@ def test_refuses_to_overwrite_input(tmp_path, capsys):
     assert main(["convert", str(path), str(path), *QUAT]) == 2
     assert "OUT is the same file as IN" in capsys.readouterr().err
     assert path.read_text() == "qx,qy,qz,qw\n0,0,0,1\n"
+
+
+# --- hostile tables: a clean error naming the input (or the real output), never a traceback --
+
+def npy_bytes(header: str, body: bytes = b"") -> bytes:
+    """An NPY 1.0 file with a hand-written header (padded as numpy pads it)."""
+    text = header.encode("latin1")
+    pad = 64 - (10 + len(text) + 1) % 64
+    text += b" " * pad + b"\n"
+    return b"\x93NUMPY\x01\x00" + len(text).to_bytes(2, "little") + text + body
+
+
+HOSTILE_TABLES = {
+    "cell over 128 KB": ("in.csv", b"t,qx,qy,qz,qw\n" + b"1" * 200_000 + b",0,0,0,1\n",
+                         "in.csv: line 2: field larger than field limit"),
+    "UTF-16": ("in.csv", "t,qx,qy,qz,qw\n0,0,0,0,1\n".encode("utf-16"),
+               "in.csv: expected UTF-8 text, got UTF-16"),
+    "UTF-16 without mark": ("in.csv", "t,qx,qy,qz,qw\n0,0,0,0,1\n".encode("utf-16-le"),
+                            "in.csv: line 1: expected UTF-8 text, got a NUL byte"),
+    "Latin-1": ("in.csv", "t,qx,qy,qz,qw\n0,0,0,0,1\n1,0,0,0,1 \xe9\n".encode("latin-1"),
+                "in.csv: line 3: expected UTF-8 text, got byte 0xe9"),
+    "unterminated quote": ("in.csv", b't,qx,qy,qz,qw\n0,0,0,0,"1\n1,0,0,0,1\n',
+                           "in.csv: line 2: unexpected end of data"),
+    "numbers as header": ("in.csv", b"0,0,0,0,1\n1,0,0,0,1\n",
+                          "in.csv: line 1: expected a header row of column names, got numbers"),
+    "Arabic-Indic digits": ("in.csv", "t,qx,qy,qz,qw\n0,0,0,0,\u0661\n".encode(),
+                            "in.csv: line 2: column 'qw': expected a number, got '\u0661'"),
+    "underscore digits": ("in.csv", b"t,qx,qy,qz,qw\n0,0,0,0,1_0\n",
+                          "in.csv: line 2: column 'qw': expected a number, got '1_0'"),
+    "0-byte npy": ("in.npy", b"", "in.npy: expected an NPY array, got an empty file"),
+    "npy header only": ("in.npy", npy_bytes("{'descr': '<f8', 'fortran_order': False, "
+                                            "'shape': (2, 4), }"),
+                        "in.npy: the NPY header claims shape (2, 4) of float64 (64 bytes), "
+                        "but the file holds 0 bytes"),
+    "npy claims terabytes": ("in.npy", npy_bytes("{'descr': '<f8', 'fortran_order': False, "
+                                                 "'shape': (100000000000, 4), }", bytes(64)),
+                             "claims shape (100000000000, 4) of float64 (3200000000000 bytes)"),
+    "npy bad header": ("in.npy", npy_bytes("{'descr': '<f8', 'shape': }"),
+                       "in.npy: cannot read as an NPY array"),
+    "npy object array": ("in.npy", npy_bytes("{'descr': '|O', 'fortran_order': False, "
+                                             "'shape': (1, 4), }", bytes(32)),
+                         "in.npy: expected an array of real numbers, got dtype object"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(HOSTILE_TABLES))
+def test_hostile_tables_get_one_clean_error_naming_the_input(tmp_path, capsys, case):
+    name, data, message = HOSTILE_TABLES[case]
+    (tmp_path / name).write_bytes(data)
+    code, err = run_convert(tmp_path, capsys, None, *QUAT, name=name)
+    assert code == 1
+    assert err.startswith(f"eulerfilter convert: error: {tmp_path / name}")
+    assert message in err and err.count("\n") == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == [name]
+
+
+def test_cr_only_line_endings_are_read_and_kept(tmp_path):
+    (tmp_path / "in.csv").write_bytes(b"t,a,b,c\r0,10,0,0\r1,100,0,0\r2,-170,0,0\r")
+    assert main(["convert", str(tmp_path / "in.csv"), str(tmp_path / "out.csv"),
+                 "--from", "euler:XYZ", "--to", "euler:XYZ", "--degrees"]) == 0
+    assert (tmp_path / "out.csv").read_bytes() == (
+        b"t,a,b,c\r0,10.0,0.0,0.0\r1,100.0,0.0,0.0\r2,190.0,0.0,0.0\r")
+
+
+def test_euler_angles_beyond_the_bound_name_the_line(tmp_path, capsys):
+    text = "t,a,b,c\n0,10,0,0\n1,2e8,0,0\n"
+    code, err = run_convert(tmp_path, capsys, text, "--from", "euler:XYZ", "--to", "quat")
+    assert code == 1
+    assert err == (f"eulerfilter convert: error: {tmp_path / 'in.csv'}: line 3: column 'a': "
+                   "expected an angle within +-1e+08, got 2e+08\n")
+
+
+def test_no_row_is_ever_dropped(tmp_path):
+    rows = [[0, 0, 0, 1], [0, 0, 1, 0], [0, 1, 0, 0]]
+    write_csv(tmp_path / "q.csv", ["qx", "qy", "qz", "qw"], rows)
+    assert main(["convert", str(tmp_path / "q.csv"), str(tmp_path / "e.npy"),
+                 "--from", "quat", "--to", "euler:xyz"]) == 0
+    assert np.load(tmp_path / "e.npy").shape == (3, 3)
+
+
+@pytest.mark.parametrize("where", ["missing/out.csv", "folder"])
+def test_output_errors_name_the_real_output(tmp_path, capsys, where):
+    (tmp_path / "folder").mkdir()
+    write_csv(tmp_path / "q.csv", ["qx", "qy", "qz", "qw"], [[0, 0, 0, 1]])
+    out = tmp_path / where
+    code = main(["convert", str(tmp_path / "q.csv"), str(out), *QUAT])
+    err = capsys.readouterr().err
+    assert code in (1, 2) and str(out) in err and ".eftmp" not in err and ".tmp" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["folder", "q.csv"]
+    assert list((tmp_path / "folder").iterdir()) == []

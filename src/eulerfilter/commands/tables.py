@@ -243,6 +243,10 @@ def _decode(data: bytes, source: str) -> str:
     if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
         raise TableError(f"{source}: expected UTF-8 text, got UTF-16 (byte-order mark); "
                          "save the table as UTF-8")
+    if b"\x00" in data:
+        line = data.count(b"\n", 0, data.index(b"\x00")) + 1
+        raise TableError(f"{source}: line {line}: expected UTF-8 text, got a NUL byte (is the "
+                         "file UTF-16 or binary?); save the table as UTF-8")
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -284,12 +288,15 @@ def parse_csv(data: bytes, source: str = "<bytes>") -> Table:
     header = None
     rows: list[list[str]] = []
     lines: list[int] = []
+    last = 0  # the line the previous row ended on: a failing row starts on the next one
     try:
         for row in reader:
             if not any(cell.strip() for cell in row):
+                last = reader.line_num
                 continue  # blank lines carry no frame
             if header is None:
                 header = _header(row, reader.line_num, source)
+                last = reader.line_num
                 continue
             if len(row) != len(header):
                 raise TableError(
@@ -298,8 +305,9 @@ def parse_csv(data: bytes, source: str = "<bytes>") -> Table:
                 )
             rows.append(row)
             lines.append(reader.line_num)
+            last = reader.line_num
     except csv.Error as exc:
-        raise TableError(f"{source}: line {reader.line_num}: {exc}") from None
+        raise TableError(f"{source}: line {last + 1}: {exc}") from None
     if header is None:
         raise TableError(f"{source}: expected a header row and data rows, got an empty file")
     columns = [[row[i] for row in rows] for i in range(len(header))]
@@ -358,7 +366,8 @@ def _npy_header(file, source: str, size: int):
                 file, max_header_size=_MAX_NPY_HEADER)
         else:
             raise ValueError(f"NPY format version {version[0]}.{version[1]} is not supported")
-    except (ValueError, EOFError, SyntaxError, TypeError, OverflowError, MemoryError) as exc:
+    except Exception as exc:  # noqa: BLE001 - numpy's header parser raises many kinds
+        # (ValueError, EOFError, SyntaxError, tokenize.TokenError...) for hostile headers.
         reason = str(exc).splitlines()[0][:200] if str(exc) else type(exc).__name__
         raise TableError(f"{source}: cannot read as an NPY array ({reason})") from None
     if len(shape) != 2:

@@ -1,0 +1,124 @@
+"""Atomic output (``eulerfilter._atomic``): nothing partial, nothing left behind, links kept."""
+
+from __future__ import annotations
+
+import os
+import signal
+import stat
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from eulerfilter import _atomic
+from eulerfilter._atomic import atomic_output, remove_stale_temporaries
+
+
+@pytest.fixture(params=["unnamed", "named"])
+def way(request, monkeypatch):
+    """Both ways of writing: the unnamed O_TMPFILE file (Linux) and the named temporary."""
+    if request.param == "named":
+        monkeypatch.setattr(_atomic, "_unnamed_file", lambda folder, mode: None)
+    return request.param
+
+
+def test_leaves_nothing_on_failure(tmp_path, way):
+    target = tmp_path / "out.csv"
+    target.write_text("old")
+    with pytest.raises(RuntimeError), atomic_output(target) as file:
+        file.write("partial")
+        raise RuntimeError("boom")
+    assert target.read_text() == "old"
+    assert os.listdir(tmp_path) == ["out.csv"]
+
+
+def test_gives_normal_permissions_and_keeps_old_ones(tmp_path, way):
+    new, old = tmp_path / "new.csv", tmp_path / "old.csv"
+    old.write_text("x")
+    os.chmod(old, 0o604)
+    for path in (new, old):
+        with atomic_output(path) as file:
+            file.write("y")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(new.stat().st_mode) == 0o666 & ~umask
+    assert stat.S_IMODE(old.stat().st_mode) == 0o604
+
+
+def test_missing_folder_names_the_target(tmp_path, way):
+    target = tmp_path / "missing" / "out.csv"
+    with pytest.raises(FileNotFoundError) as info, atomic_output(target):
+        pass
+    assert info.value.filename == str(target)
+
+
+def test_a_folder_as_destination_names_it(tmp_path, way):
+    with pytest.raises(IsADirectoryError) as info, atomic_output(tmp_path):
+        pass
+    assert info.value.filename == str(tmp_path)
+
+
+def test_writes_through_a_symlink(tmp_path, way):
+    target = tmp_path / "real.txt"
+    target.write_text("old")
+    link = tmp_path / "link.txt"
+    link.symlink_to("real.txt")
+    with atomic_output(link) as file:
+        file.write("new")
+    assert link.is_symlink() and os.readlink(link) == "real.txt"
+    assert target.read_text() == "new"
+
+
+def test_unnamed_while_writing_on_linux(tmp_path):
+    with atomic_output(tmp_path / "a.txt") as file:
+        file.write("half")
+        listing = os.listdir(tmp_path)
+    assert listing == [] if sys.platform.startswith("linux") else len(listing) == 1
+
+
+def test_stale_temporaries_of_dead_processes_go_live_ones_stay(tmp_path):
+    dead = tmp_path / ".a.bvh.999999999.0123abcd.eftmp"
+    live = tmp_path / f".b.bvh.{os.getpid()}.89abcdef.eftmp"
+    other = tmp_path / ".c.bvh.1.tmp"  # not ours: never touched
+    for path in (dead, live, other):
+        path.write_text("x")
+    assert remove_stale_temporaries(tmp_path) == [dead.name]
+    assert sorted(os.listdir(tmp_path)) == sorted([live.name, other.name])
+
+
+CHILD = textwrap.dedent("""
+    import signal, sys, time
+    from eulerfilter import _atomic
+    from eulerfilter.commands.batch import raise_terminated
+    if sys.argv[2] == "named":
+        _atomic._unnamed_file = lambda folder, mode: None
+    signal.signal(signal.SIGTERM, raise_terminated)  # what the command line installs
+    with _atomic.atomic_output(sys.argv[1], "wb") as file:
+        file.write(b"x" * 100000)
+        file.flush()
+        print("writing", flush=True)
+        time.sleep(60)
+""")
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT, signal.SIGKILL],
+                         ids=["SIGTERM", "SIGINT", "SIGKILL"])
+def test_a_signal_during_a_write_leaves_no_temporary_file(tmp_path, signum, way):
+    target = tmp_path / "out.bvh"
+    target.write_bytes(b"old")
+    child = subprocess.Popen([sys.executable, "-c", CHILD, str(target), way],
+                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    assert child.stdout.readline() == b"writing\n"
+    child.send_signal(signum)
+    child.wait(timeout=30)
+    child.stdout.close()
+    assert target.read_bytes() == b"old"
+    left = sorted(set(os.listdir(tmp_path)) - {"out.bvh"})
+    if signum == signal.SIGKILL and way == "named":
+        assert len(left) == 1  # nothing could run; the next write here sweeps it
+        with atomic_output(tmp_path / "next.bvh") as file:
+            file.write("y")
+        assert sorted(os.listdir(tmp_path)) == ["next.bvh", "out.bvh"]
+    else:
+        assert left == []

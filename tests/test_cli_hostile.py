@@ -1,0 +1,302 @@
+"""``fix``, ``check`` and ``plot`` against hostile input: one line per failed file, the batch goes
+on, no traceback; names that are not UTF-8; links; closed pipes; misleading messages."""
+
+from __future__ import annotations
+
+import json
+import os
+import stat
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from eulerfilter.bvh import JointSpec, format_bvh, read_bvh
+from eulerfilter.cli import main
+from eulerfilter.commands import files as file_jobs
+from eulerfilter.commands.batch import run_batch
+
+SPEC = [JointSpec("Hips", None, (0, 0, 0), ("Zrotation", "Yrotation", "Xrotation"))]
+WRAPPED = format_bvh(SPEC, [[170, 10, 0], [-175, 10, 0]], 0.01, decimals=4)
+CLEAN = format_bvh(SPEC, [[10, 10, 0], [12, 11, 1]], 0.01, decimals=4)
+# A joint named with Latin-1 bytes (\xc9paule), which is not UTF-8; it wraps in frame 1.
+LATIN1 = (b"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Yrotation Xrotation\n"
+          b" JOINT \xc9paule\n {\n  OFFSET 0 1 0\n  CHANNELS 3 Zrotation Yrotation Xrotation\n"
+          b"  End Site\n  {\n   OFFSET 0 1 0\n  }\n }\n}\n"
+          b"MOTION\nFrames: 2\nFrame Time: 0.01\n0 0 0 170 0 0\n0 0 0 -170 0 0\n")
+
+HOSTILE = {
+    "empty": b"",
+    "text": b"just some notes\n",
+    "binary": bytes(range(256)) * 4,
+    "truncated": WRAPPED.encode()[: WRAPPED.rindex("\n-175")] + b"\n",
+    "too few values": WRAPPED.replace("-175.0000 10.0000", "-175.0000").encode(),
+    "unknown channel": WRAPPED.replace("Xrotation", "Qrotation").encode(),
+    "out of range": WRAPPED.replace("-175.0000", "200000000").encode(),
+}
+
+
+def run(capsys, *argv):
+    code = main(list(map(str, argv)))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def batch_folder(tmp_path, bad: bytes) -> Path:
+    folder = tmp_path / "in"
+    folder.mkdir()
+    (folder / "a_wrapped.bvh").write_text(WRAPPED)
+    (folder / "b_bad.bvh").write_bytes(bad)
+    (folder / "c_clean.bvh").write_text(CLEAN)
+    return folder
+
+
+def error_lines(err: str, command: str) -> list[str]:
+    lines = err.splitlines()
+    assert all(line.startswith(f"eulerfilter {command}: error: ") for line in lines), err
+    return lines
+
+
+@pytest.mark.parametrize("kind", sorted(HOSTILE))
+def test_fix_reports_a_hostile_file_once_and_goes_on(tmp_path, capsys, kind):
+    folder = batch_folder(tmp_path, HOSTILE[kind])
+    code, out, err = run(capsys, "fix", folder, "--out-dir", tmp_path / "out")
+    assert code == 1
+    [line] = error_lines(err, "fix")
+    assert f"{folder / 'b_bad.bvh'}:" in line and "Traceback" not in err
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["a_wrapped.bvh", "c_clean.bvh"]
+    assert [row.split()[0] for row in out.splitlines()[2:]] == [
+        str(folder / n) for n in ("a_wrapped.bvh", "b_bad.bvh", "c_clean.bvh")]
+
+
+@pytest.mark.parametrize("kind", sorted(HOSTILE))
+def test_check_cannot_check_exits_3_and_reports_the_rest(tmp_path, capsys, kind):
+    folder = batch_folder(tmp_path, HOSTILE[kind])
+    code, out, err = run(capsys, "check", folder)
+    assert code == 3
+    [line] = error_lines(err, "check")
+    assert f"{folder / 'b_bad.bvh'}:" in line
+    assert out.splitlines()[0].startswith(f"{folder / 'a_wrapped.bvh'}: NEEDS FIX")
+    assert out.splitlines()[-1] == f"{folder / 'c_clean.bvh'}: ok"
+
+
+def test_check_exit_codes_tell_needs_fix_from_not_checked(tmp_path, capsys):
+    (tmp_path / "w.bvh").write_text(WRAPPED)
+    (tmp_path / "c.bvh").write_text(CLEAN)
+    assert run(capsys, "check", tmp_path / "c.bvh")[0] == 0
+    assert run(capsys, "check", tmp_path / "w.bvh", tmp_path / "c.bvh")[0] == 1
+    assert run(capsys, "check", tmp_path / "w.bvh", tmp_path / "gone.bvh")[0] == 3
+
+
+def test_an_internal_error_says_so_and_the_batch_goes_on(tmp_path, capsys, monkeypatch):
+    real_repair = file_jobs.repair
+
+    def repair(motion, **options):
+        if "b_bad" in motion.source:
+            raise ZeroDivisionError("division by zero")
+        return real_repair(motion, **options)
+
+    monkeypatch.setattr(file_jobs, "repair", repair)
+    folder = batch_folder(tmp_path, CLEAN.encode())
+    code, _, err = run(capsys, "check", folder, "--json")
+    assert code == 3
+    assert err == (f"eulerfilter check: error: {folder / 'b_bad.bvh'}: internal error: "
+                   "ZeroDivisionError: division by zero (please report it)\n")
+    code, out, err = run(capsys, "fix", folder, "--out-dir", tmp_path / "out", "--json")
+    assert code == 1 and err.count("internal error") == 1
+    summaries = json.loads(out)
+    assert [("error" in s) for s in summaries] == [False, True, False]
+
+
+def _dies_on_odd(number: int) -> int:
+    if number % 2:
+        os._exit(7)  # a worker process that dies (out of memory, killed...)
+    return number
+
+
+def test_a_worker_that_dies_becomes_failures_not_a_crash():
+    results = run_batch(_dies_on_odd, [0, 1, 2, 3], jobs=2,
+                        failure=lambda task, error: f"failed {task}: {type(error).__name__}")
+    assert results[1] == "failed 1: BrokenProcessPool"
+    assert all(r in (n, f"failed {n}: BrokenProcessPool") for n, r in enumerate(results))
+
+
+# -- names that are not UTF-8 -----------------------------------------------------------------
+
+def test_check_prints_undecodable_names_escaped_on_a_strict_utf8_stdout(tmp_path):
+    path = tmp_path / "latin1.bvh"
+    path.write_bytes(LATIN1)
+    env = dict(os.environ, PYTHONIOENCODING="utf-8:strict")
+    done = subprocess.run([sys.executable, "-m", "eulerfilter", "check", str(path)],
+                          capture_output=True, env=env, check=False)
+    assert done.returncode == 1 and done.stderr == b""
+    assert b"  wraps      \\xc9paule (ZYX): frames 1" in done.stdout
+
+
+def test_fix_keeps_the_name_bytes_and_json_shows_them_escaped(tmp_path, capsys):
+    path = tmp_path / "latin1.bvh"
+    path.write_bytes(LATIN1)
+    code, out, _ = run(capsys, "fix", path, "-o", tmp_path / "out.bvh", "--json")
+    assert code == 0
+    assert json.loads(out)[0]["joint_details"][0]["name"] == "\\xc9paule"
+    fixed = (tmp_path / "out.bvh").read_bytes()
+    assert fixed.replace(b"190", b"-170") == LATIN1  # only the value changed
+
+
+@pytest.mark.parametrize("asked", ["\\xc9paule", b"\xc9paule".decode("utf-8", "surrogateescape")],
+                         ids=["escaped", "raw bytes"])
+def test_plot_finds_and_draws_an_undecodable_name(tmp_path, capsys, asked):
+    path = tmp_path / "latin1.bvh"
+    path.write_bytes(LATIN1)
+    code, out, err = run(capsys, "plot", path, "--joint", asked, "-o", tmp_path / "p.svg")
+    assert code == 0, err
+    assert out.startswith(f"wrote {tmp_path / 'p.svg'}: \\xc9paule (ZYX), 1 of 2 frames changed")
+    assert "\\xc9paule" in (tmp_path / "p.svg").read_text()
+
+
+# -- links, modes, paths ----------------------------------------------------------------------
+
+def test_fix_in_place_through_a_symlink_repairs_the_target_and_keeps_the_link(tmp_path, capsys):
+    target = tmp_path / "data" / "walk.bvh"
+    target.parent.mkdir()
+    target.write_text(WRAPPED)
+    os.chmod(target, 0o640)
+    link = tmp_path / "link.bvh"
+    link.symlink_to(target)
+    assert run(capsys, "fix", link, "--in-place")[0] == 0
+    assert link.is_symlink() and os.readlink(link) == str(target)
+    assert read_bvh(target).values[1, 0] == 185.0
+    assert stat.S_IMODE(target.stat().st_mode) == 0o640
+    assert sorted(os.listdir(target.parent)) == ["walk.bvh"]
+    assert run(capsys, "check", link)[0] == 0
+
+
+def test_fix_in_place_refuses_a_file_the_user_cannot_write(tmp_path, capsys, monkeypatch):
+    path = tmp_path / "walk.bvh"
+    path.write_text(WRAPPED)
+    real_access = os.access
+    monkeypatch.setattr(os, "access", lambda p, mode, **kw: (
+        False if mode == os.W_OK and str(p) == str(path) else real_access(p, mode, **kw)))
+    code, _, err = run(capsys, "fix", path, "--in-place")
+    assert code == 1
+    assert err == f"eulerfilter fix: error: {path}: cannot write: Permission denied\n"
+    assert path.read_text() == WRAPPED and os.listdir(tmp_path) == ["walk.bvh"]
+
+
+@pytest.mark.parametrize("how", ["dot-dot", "symlink", "hard link"])
+def test_output_that_is_the_input_by_another_name_is_refused(tmp_path, capsys, how):
+    (tmp_path / "sub").mkdir()
+    source = tmp_path / "walk.bvh"
+    source.write_text(WRAPPED)
+    other = tmp_path / "other.bvh"
+    if how == "dot-dot":
+        other = tmp_path / "sub" / ".." / "walk.bvh"
+    elif how == "symlink":
+        other.symlink_to(source)
+    else:
+        os.link(source, other)
+    code, _, err = run(capsys, "fix", source, "-o", other)
+    assert code == 2 and "the output is the input; pass --in-place" in err
+    assert source.read_text() == WRAPPED
+
+
+# -- closed pipes -----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("argv", [["check", "-v"], ["fix", "--json", "--suffix", ".fixed"]],
+                         ids=["check -v", "fix --json"])
+def test_a_closed_pipe_ends_quietly(tmp_path, argv):
+    for i in range(3):
+        (tmp_path / f"w{i}.bvh").write_text(WRAPPED)
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # the reader (think `| head -1`) is gone before anything is written
+    try:
+        done = subprocess.run([sys.executable, "-m", "eulerfilter", *argv, str(tmp_path)],
+                              stdout=write_end, stderr=subprocess.PIPE, check=False)
+    finally:
+        os.close(write_end)
+    assert done.stderr == b""
+    assert done.returncode == 141
+
+
+# -- misleading messages ----------------------------------------------------------------------
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["fix", "IN", "--out-dir", "IN"], "--out-dir IN holds the input folder IN"),
+        (["fix", "IN", "--out-dir", "FILE"], "--out-dir: FILE is a file, expected a folder"),
+        (["fix", "WALK", "-o", "OUT/"], "-o/--output: OUT/ is a folder; use --out-dir OUT/"),
+        (["fix", "WALK", "-o", "IN"], "-o/--output: IN is a folder; use --out-dir IN"),
+        (["check", "WALK", "--lock-margin", "100"],
+         "argument --lock-margin: expected degrees above 0 and below 90, got '100'"),
+        (["fix", "WALK", "--in-place", "--lock-margin", "0"],
+         "argument --lock-margin: expected degrees above 0 and below 90, got '0'"),
+        (["check", "WALK", "WALK", "--bogus"], "unrecognized arguments: --bogus"),
+    ],
+)
+def test_misleading_cases_get_a_message_that_says_what_is_wrong(tmp_path, capsys, argv, message):
+    names = {"IN": tmp_path / "in", "FILE": tmp_path / "in" / "walk.bvh",
+             "WALK": tmp_path / "in" / "walk.bvh", "OUT/": f"{tmp_path / 'out'}/"}
+    (tmp_path / "in").mkdir()
+    (tmp_path / "in" / "walk.bvh").write_text(WRAPPED)
+    before = sorted(tmp_path.rglob("*"))
+    code, out, err = run(capsys, *[names.get(a, a) for a in argv])
+    for name, path in names.items():
+        message = message.replace(name, str(path))
+    assert code == 2 and out == ""
+    assert f"eulerfilter {argv[0]}: error: {message}" in err
+    assert sorted(tmp_path.rglob("*")) == before
+
+
+@pytest.mark.parametrize("command", ["fix", "check", "plot", "convert", "demo"])
+def test_help_shows_no_markup(capsys, command):
+    assert main([command, "--help"]) == 0
+    text = capsys.readouterr().out
+    assert "``" not in text and ":mod:" not in text and ":func:" not in text
+
+
+def test_one_joint_is_singular(tmp_path, capsys):
+    (tmp_path / "w.bvh").write_text(WRAPPED)
+    out = run(capsys, "check", tmp_path / "w.bvh")[1]
+    assert out.splitlines()[0].endswith(
+        "NEEDS FIX: 1 joint-frame (1 360-degree wrap, 0 180-degree flips) in 1 joint")
+
+
+# -- --strict and the reader's warnings -------------------------------------------------------
+
+@pytest.fixture
+def reader_spy(monkeypatch):
+    """Replace the reader behind fix/check: record its keywords, add a warning to the motion."""
+    calls = []
+    real = file_jobs.read_bvh
+
+    def read_bvh(path, **keywords):
+        calls.append(keywords)
+        motion = real(path)
+        object.__setattr__(motion, "warnings", (f"{path}:8: Frames: says 3, the file has 2",))
+        return motion
+
+    monkeypatch.setattr(file_jobs, "read_bvh", read_bvh)
+    return calls
+
+
+@pytest.mark.parametrize("command", ["fix", "check"])
+def test_strict_is_passed_to_the_reader(tmp_path, capsys, reader_spy, command):
+    (tmp_path / "w.bvh").write_text(WRAPPED)
+    extra = ["--suffix", ".fixed"] if command == "fix" else []
+    run(capsys, command, tmp_path / "w.bvh", *extra)
+    run(capsys, command, tmp_path / "w.bvh", "--strict", *extra)
+    assert reader_spy == [{}, {"strict": True}]
+
+
+@pytest.mark.parametrize("command", ["fix", "check"])
+def test_a_reader_warning_is_one_line_per_file(tmp_path, capsys, reader_spy, command):
+    (tmp_path / "w.bvh").write_text(WRAPPED)
+    extra = ["--suffix", ".fixed"] if command == "fix" else []
+    code, out, err = run(capsys, command, tmp_path / "w.bvh", "--json", *extra)
+    assert code == (0 if command == "fix" else 1)
+    assert err == (f"eulerfilter {command}: warning: {tmp_path / 'w.bvh'}:8: Frames: says 3, "
+                   "the file has 2\n")
+    assert json.loads(out)[0]["warnings"] == [f"{tmp_path / 'w.bvh'}:8: Frames: says 3, "
+                                              "the file has 2"]
