@@ -45,7 +45,7 @@ def test_repaired_file_passes_check_and_naive_fails(demo, capsys):
 
 def test_demo_prints_check_before_and_after(demo):
     _, _, printed = demo
-    before, after = printed.split("$ eulerfilter check", 2)[1:]
+    before, after = [part for part in printed.split("\n$ ")[1:] if " check " in part.split("\n")[0]]
     assert "NEEDS FIX" in before
     assert "180-degree flips" in before and "360-degree wraps" in before
     assert "near gimbal lock" in before
@@ -108,3 +108,27 @@ def test_demo_out_is_a_file(tmp_path, capsys):
     assert err.startswith("eulerfilter demo: error: ")
     assert str(target) in err
     assert target.read_text() == "not a folder"
+
+
+def test_every_command_the_demo_prints_runs_as_printed(tmp_path):
+    """After ``make demo`` the venv is not on PATH: the printed commands must still work."""
+    import os
+    import shlex
+    import subprocess
+
+    program = os.path.join(os.path.dirname(sys.executable), "eulerfilter")
+    env = {"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}  # no venv on PATH
+    done = subprocess.run([program, "demo"], cwd=tmp_path, env=env, capture_output=True,
+                          text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    commands = [line[2:] for line in done.stdout.splitlines() if line.startswith("$ ")]
+    commands += [line[len("Next: "):] for line in done.stdout.splitlines()
+                 if line.startswith("Next: ")]
+    assert len(commands) == 4 and commands[-1].endswith("plot eulerfilter-demo/naive.bvh "
+                                                        "--joint LeftArm")
+    for command in commands:
+        ran = subprocess.run(shlex.split(command), cwd=tmp_path, env=env, capture_output=True,
+                             text=True, check=False)
+        assert ran.returncode in (0, 1), (command, ran.stderr)  # check exits 1 on naive.bvh
+        assert "Traceback" not in ran.stderr and "not found" not in ran.stderr
+    assert (tmp_path / "naive-LeftArm.png").is_file()

@@ -98,16 +98,18 @@ def run(args) -> int:
     failed = [s.message for s in (before, fixed, after) if s.failed]
     if failed:
         return fail(COMMAND, failed[0])
-    print(f"$ eulerfilter check {naive_path}\n{check_text(before)}\n")
-    print(f"$ eulerfilter fix {naive_path} -o {repaired_path}\n{fix_table([fixed])}\n")
-    print(f"$ eulerfilter check {repaired_path}\n{check_text(after)}")
+    program = command_name()  # every command shown runs as printed
+    naive, repaired = shlex.quote(naive_path), shlex.quote(repaired_path)
+    print(f"$ {program} check {naive}\n{check_text(before)}\n")
+    print(f"$ {program} fix {naive} -o {repaired}\n{fix_table([fixed])}\n")
+    print(f"$ {program} check {repaired}\n{check_text(after)}")
     code = _draw(repair(read_bvh(naive_path)), png_path)
     print(f"\nFiles in {out}{os.sep}:")
     print("  naive.bvh      the naive conversion, full of 360-degree wraps and 180-degree flips")
     print("  repaired.bvh   the same rotations after eulerfilter fix")
     if code == 0:
         print("  demo.png       every joint's curves, before and after")
-    print(f"Next: {command_name()} plot {shlex.quote(naive_path)} --joint LeftArm")
+    print(f"Next: {program} plot {naive} --joint LeftArm")
     return code
 
 
