@@ -125,12 +125,14 @@ def test_a_worker_that_dies_becomes_failures_not_a_crash():
 # -- names that are not UTF-8 -----------------------------------------------------------------
 
 def test_check_prints_undecodable_names_escaped_on_a_strict_utf8_stdout(tmp_path):
-    path = tmp_path / "latin1.bvh"
-    path.write_bytes(LATIN1)
+    path = os.path.join(os.fsencode(tmp_path), b"\xe9t\xe9.bvh")  # a file name not in UTF-8
+    with open(path, "wb") as file:
+        file.write(LATIN1)
     env = dict(os.environ, PYTHONIOENCODING="utf-8:strict")
-    done = subprocess.run([sys.executable, "-m", "eulerfilter", "check", str(path)],
+    done = subprocess.run([sys.executable, "-m", "eulerfilter", "check", tmp_path],
                           capture_output=True, env=env, check=False)
     assert done.returncode == 1 and done.stderr == b""
+    assert done.stdout.startswith(os.fsencode(tmp_path) + b"/\\xe9t\\xe9.bvh: NEEDS FIX")
     assert b"  wraps      \\xc9paule (ZYX): frames 1" in done.stdout
 
 

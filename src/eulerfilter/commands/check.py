@@ -11,12 +11,9 @@ gives exit 3, so the command works as a lint in an asset pipeline: 0 clean, 1 ne
 
 from __future__ import annotations
 
-import json
-import sys
-
-from ._common import ExitCode, add_bvh_options, plain, print_error, print_warning, usage_error
-from .batch import Progress, collect_bvh_files, run_batch
-from .files import FileTask, check_file, failure
+from ._common import ExitCode, add_bvh_options, plain, usage_error
+from .batch import collect_bvh_files
+from .files import FileTask, check_file, run_files
 from .report import check_text
 
 COMMAND = "check"
@@ -43,17 +40,8 @@ def run(args) -> int:
         return usage_error(COMMAND, "no .bvh files found in " + ", ".join(args.inputs))
     tasks = [FileTask(str(file), None, args.threshold, args.lock_margin, args.strict)
              for file, _ in files]
-    progress = Progress(len(tasks), sys.stderr, enabled=False if args.no_progress else None)
-    summaries = run_batch(check_file, tasks, failure=failure, jobs=args.jobs, progress=progress)
-    for summary in summaries:
-        if summary.failed:
-            print_error(COMMAND, summary.message)
-        else:
-            for warning in summary.warnings:
-                print_warning(COMMAND, warning)
-    if args.json:
-        print(json.dumps([s.to_json() for s in summaries], indent=2))
-    else:
+    summaries = run_files(COMMAND, check_file, tasks, args)
+    if not args.json:
         for summary in summaries:
             if not summary.failed:
                 print(check_text(summary, verbose=args.verbose))

@@ -3,10 +3,10 @@
 ``eulerfilter convert IN OUT --from FORMAT --to FORMAT [--degrees] [--columns A,B,C[,D]]``
 
 ``FORMAT`` is ``quat`` (= ``quat:xyzw``, scalar last), ``quat:wxyz`` (scalar first) or
-``euler:SEQ`` (``SEQ`` as everywhere in eulerfilter: lowercase = extrinsic, uppercase =
-intrinsic, angles in sequence order). IN and OUT are ``.csv`` (with a header row) or ``.npy``
-(2-D, frames x columns) files, in either combination. Columns that are not the rotation (a time
-column, say) are passed through unchanged; how the rotation columns are found is described in
+``euler:SEQ`` (``SEQ`` and the angle order as everywhere in eulerfilter; see Conventions).
+IN and OUT are ``.csv`` (with a header row) or ``.npy`` (2-D, frames x columns) files, in
+either combination. Columns that are not the rotation (a time column, say) are passed through
+unchanged; how the rotation columns are found, and what a hostile table gets, is described in
 :mod:`eulerfilter.commands.tables`.
 
 Euler output is a continuous curve, ``unroll(quat_to_euler(q, seq), seq)``: no 360-degree
@@ -15,7 +15,8 @@ frames that need no change keep their exact values); in another sequence it goes
 quaternions. Quaternion output is sign-continuous (``unflip_quat``).
 
 Exit codes: 0 success, 1 the input cannot be read or converted (message with file and line),
-2 usage error (unknown format or extension, wrong ``--columns`` count, OUT the same as IN).
+2 usage error (unknown format or extension, wrong ``--columns`` count, OUT the same as IN or
+a folder).
 """
 
 from __future__ import annotations

@@ -8,12 +8,15 @@ error". Jobs are module-level functions so that a process pool can run them.
 
 from __future__ import annotations
 
+import json
 import os
+import sys
 from dataclasses import dataclass
 
 from ..bvh import BvhError, read_bvh, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
-from ._common import os_error_message
+from ._common import os_error_message, print_error, print_warning
+from .batch import Progress, run_batch
 from .report import FileFailure, FileSummary, summarize
 
 
@@ -126,3 +129,23 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
         except Exception as error:  # noqa: BLE001
             return failure(task, error)
     return summary
+
+
+def run_files(command: str, job, tasks: list[FileTask], args) -> list:
+    """Run ``job`` over ``tasks`` as ``fix`` and ``check`` do; report problems; print JSON.
+
+    Progress goes to stderr (a bar on a terminal unless ``--no-progress``), then each failed
+    file's one line and each warning, in input order; with ``--json`` the summaries are
+    printed. Returns the summaries (FileSummary or FileFailure, input order).
+    """
+    progress = Progress(len(tasks), sys.stderr, enabled=False if args.no_progress else None)
+    summaries = run_batch(job, tasks, failure=failure, jobs=args.jobs, progress=progress)
+    for summary in summaries:
+        if summary.failed:
+            print_error(command, summary.message)
+        else:
+            for warning in summary.warnings:
+                print_warning(command, warning)
+    if args.json:
+        print(json.dumps([s.to_json() for s in summaries], indent=2))
+    return summaries

@@ -11,14 +11,12 @@ name and line and the others still go on (exit 1).
 
 from __future__ import annotations
 
-import json
 import os
-import sys
 from pathlib import Path
 
-from ._common import ExitCode, add_bvh_options, plain, print_error, print_warning, usage_error
-from .batch import Progress, collect_bvh_files, run_batch
-from .files import FileTask, failure, fix_file, same_file
+from ._common import ExitCode, add_bvh_options, plain, usage_error
+from .batch import collect_bvh_files
+from .files import FileTask, fix_file, run_files, same_file
 from .report import fix_table
 
 COMMAND = "fix"
@@ -111,16 +109,7 @@ def run(args) -> int:
         return usage_error(COMMAND, pairs)
     tasks = [FileTask(source, target, args.threshold, args.lock_margin, args.strict)
              for source, target in pairs]
-    progress = Progress(len(tasks), sys.stderr, enabled=False if args.no_progress else None)
-    summaries = run_batch(fix_file, tasks, failure=failure, jobs=args.jobs, progress=progress)
-    for summary in summaries:
-        if summary.failed:
-            print_error(COMMAND, summary.message)
-        else:
-            for warning in summary.warnings:
-                print_warning(COMMAND, warning)
-    if args.json:
-        print(json.dumps([s.to_json() for s in summaries], indent=2))
-    else:
+    summaries = run_files(COMMAND, fix_file, tasks, args)
+    if not args.json:
         print(fix_table(summaries))
     return ExitCode.FAILURE if any(s.failed for s in summaries) else ExitCode.OK
