@@ -11,6 +11,9 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import EXCERPT_DIR
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from eulerfilter.bvh import JointSpec, format_bvh, read_bvh
 from eulerfilter.cli import main
@@ -302,3 +305,55 @@ def test_a_reader_warning_is_one_line_per_file(tmp_path, capsys, reader_spy, com
                    "the file has 2\n")
     assert json.loads(out)[0]["warnings"] == [f"{tmp_path / 'w.bvh'}:8: Frames: says 3, "
                                               "the file has 2"]
+
+
+# -- mutated real files through fix and check (hypothesis) ------------------------------------
+
+def _first_frames(data: bytes, count: int) -> bytes:
+    """A real file cut to its first ``count`` frames (bytes kept, ``Frames:`` updated)."""
+    header_end = data.index(b"\n", data.index(b"Frame Time")) + 1
+    frames = data[header_end:].split(b"\n")[:count]
+    head = data[:header_end].replace(b"Frames: 120", b"Frames: %d" % count)
+    return head + b"\n".join(frames) + b"\n"
+
+
+REAL = _first_frames((EXCERPT_DIR / "cmu_crlf_02_01.bvh").read_bytes(), 20)
+HOSTILE_BYTES = st.sampled_from([b"0", b"9", b"-", b".", b"e", b" ", b"\n", b"\r", b"\t", b"{",
+                                 b"}", b"\x00", b"\xff", b"x", b"99999999", b"1e308", b"nan"])
+
+
+@st.composite
+def mutated(draw) -> bytes:
+    data = bytearray(REAL)
+    for _ in range(draw(st.integers(1, 6))):
+        where = draw(st.integers(0, len(data) - 1))
+        action = draw(st.sampled_from(["replace", "insert", "delete"]))
+        piece = draw(HOSTILE_BYTES)
+        if action == "replace":
+            data[where:where + len(piece)] = piece
+        elif action == "insert":
+            data[where:where] = piece
+        else:
+            del data[where:where + draw(st.integers(1, 30))]
+    return bytes(data)
+
+
+@settings(max_examples=int(os.environ.get("EULERFILTER_FUZZ_EXAMPLES", "40")), deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=mutated())
+def test_mutated_real_files_never_stop_the_batch(tmp_path_factory, capsys, data):
+    root = tmp_path_factory.mktemp("mutated")
+    (root / "in").mkdir()
+    (root / "in" / "a.bvh").write_bytes(data)
+    (root / "in" / "b.bvh").write_bytes(REAL)
+    for command, codes in (("check", (0, 1, 3)), ("fix", (0, 1))):
+        extra = ["--out-dir", root / "out"] if command == "fix" else []
+        code, out, err = run(capsys, command, root / "in", *extra)
+        assert code in codes
+        errors = [line for line in err.splitlines() if ": error: " in line]
+        assert all(line.startswith(f"eulerfilter {command}: ") for line in err.splitlines())
+        assert len(errors) <= 1 and all(f"{root / 'in' / 'a.bvh'}" in line for line in errors)
+        assert "Traceback" not in err
+    assert (root / "out" / "b.bvh").read_bytes() == REAL  # the clean file went on
+    if (root / "out" / "a.bvh").exists():
+        read_bvh(root / "out" / "a.bvh")  # what fix writes, the reader reads
