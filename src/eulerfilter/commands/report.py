@@ -237,7 +237,7 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
         threshold=result.threshold,
         lock_margin=result.lock_margin,
         joint_details=tuple(joints),
-        warnings=tuple(warnings),
+        warnings=tuple(str(w) for w in warnings),
     )
 
 
