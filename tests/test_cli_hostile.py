@@ -357,3 +357,28 @@ def test_mutated_real_files_never_stop_the_batch(tmp_path_factory, capsys, data)
     assert (root / "out" / "b.bvh").read_bytes() == REAL  # the clean file went on
     if (root / "out" / "a.bvh").exists():
         read_bvh(root / "out" / "a.bvh")  # what fix writes, the reader reads
+
+
+# -- signals and interrupts at the command line -----------------------------------------------
+
+@pytest.mark.parametrize(("signum", "expected"), [("SIGTERM", 143), ("SIGINT", 130)])
+def test_a_signal_mid_batch_exits_with_its_code_and_leaves_no_file(tmp_path, capsys, monkeypatch,
+                                                                  signum, expected):
+    import signal
+
+    (tmp_path / "in").mkdir()
+    for name in ("a.bvh", "b.bvh"):
+        (tmp_path / "in" / name).write_text(WRAPPED)
+    before = signal.getsignal(signal.SIGTERM)
+    real_write = file_jobs.write_bvh
+
+    def write_bvh(result, target):
+        if target.endswith("b.bvh"):  # the signal arrives as the second file is written
+            os.kill(os.getpid(), getattr(signal, signum))
+        real_write(result, target)
+
+    monkeypatch.setattr(file_jobs, "write_bvh", write_bvh)
+    code, out, err = run(capsys, "fix", tmp_path / "in", "--out-dir", tmp_path / "out")
+    assert code == expected and err == ""
+    assert os.listdir(tmp_path / "out") == ["a.bvh"]
+    assert signal.getsignal(signal.SIGTERM) == before  # the handler is put back
