@@ -280,6 +280,8 @@ HOSTILE_TABLES = {
                            "in.csv: line 2: unexpected end of data"),
     "numbers as header": ("in.csv", b"0,0,0,0,1\n1,0,0,0,1\n",
                           "in.csv: line 1: expected a header row of column names, got numbers"),
+    "numbers and a gap as header": ("in.csv", b"\n0,,0,.5,1\n1,0,0,0,1\n",
+                                    "in.csv: line 2: expected a header row of column names"),
     "Arabic-Indic digits": ("in.csv", "t,qx,qy,qz,qw\n0,0,0,0,\u0661\n".encode(),
                             "in.csv: line 2: column 'qw': expected a number, got '\u0661'"),
     "underscore digits": ("in.csv", b"t,qx,qy,qz,qw\n0,0,0,0,1_0\n",

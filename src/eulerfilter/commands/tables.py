@@ -321,7 +321,7 @@ def _header(row: list[str], line: int, source: str) -> list[str]:
             f"{source}: line {line}: expected comma-separated values, "
             f"got a header without commas: {header[0]!r}"
         )
-    if all(_NUMBER.match(cell) for cell in header):
+    if all(_NUMBER.match(cell) for cell in header if cell):  # (a blank row never gets here)
         shown = ",".join(header)
         shown = shown if len(shown) <= 60 else shown[:57] + "..."
         raise TableError(
