@@ -1,4 +1,4 @@
-"""The application: one module per subcommand, each with ``add_parser(subparsers)`` and ``run(args)``.
+"""The application: one module per subcommand, with ``add_parser(subparsers)`` and ``run(args)``.
 
 Subcommands: :mod:`.fix`, :mod:`.check`, :mod:`.plot`, :mod:`.convert`, :mod:`.demo`. What they
 share lives in support modules that no library module imports: ``_common`` (exit codes, the
