@@ -18,7 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from eulerfilter.commands.fix import fix_file
+from eulerfilter.commands.files import FileTask, fix_file
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "bvh"
 
@@ -34,9 +34,9 @@ def best_time(function, files, out_dir: Path, repeat: int) -> float:
 
 
 def eulerfilter_fix(source: Path, target: Path) -> None:
-    summary = fix_file((str(source), str(target), 30.0))
-    if "error" in summary:
-        raise RuntimeError(summary["error"])
+    summary = fix_file(FileTask(str(source), str(target)))
+    if summary.failed:
+        raise RuntimeError(summary.message)
 
 
 def bvhio_read_write(source: Path, target: Path) -> None:
