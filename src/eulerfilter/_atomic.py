@@ -43,8 +43,8 @@ def _new_file_mode(target: Path) -> int:
 
 
 def _alive(pid: int) -> bool:
-    if pid == os.getpid():
-        return True
+    if pid == os.getpid() or os.name != "posix":
+        return True  # (on Windows os.kill would end the process: never ask there)
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -144,7 +144,8 @@ def atomic_output(path: str | os.PathLike, mode: str = "w", **kwargs):
         if fd is None:
             temp = _temp_name(target)
             fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
-        os.fchmod(fd, file_mode)  # exactly what open() would give, umask or not
+        if hasattr(os, "fchmod"):
+            os.fchmod(fd, file_mode)  # exactly what open() would give, umask or not
         encoding = None if "b" in mode else kwargs.pop("encoding", "utf-8")
         with os.fdopen(fd, mode, encoding=encoding, **kwargs) as file:
             yield file
