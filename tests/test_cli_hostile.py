@@ -61,10 +61,11 @@ def error_lines(err: str, command: str) -> list[str]:
     return lines
 
 
+@pytest.mark.parametrize("jobs", [1, 2])
 @pytest.mark.parametrize("kind", sorted(HOSTILE))
-def test_fix_reports_a_hostile_file_once_and_goes_on(tmp_path, capsys, kind):
+def test_fix_reports_a_hostile_file_once_and_goes_on(tmp_path, capsys, kind, jobs):
     folder = batch_folder(tmp_path, HOSTILE[kind])
-    code, out, err = run(capsys, "fix", folder, "--out-dir", tmp_path / "out")
+    code, out, err = run(capsys, "fix", folder, "--out-dir", tmp_path / "out", "--jobs", jobs)
     assert code == 1
     [line] = error_lines(err, "fix")
     assert f"{folder / 'b_bad.bvh'}:" in line and "Traceback" not in err
