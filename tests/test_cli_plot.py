@@ -157,3 +157,32 @@ def test_plot_joints_needs_a_joint(tmp_path):
 def test_frame_runs():
     assert frame_runs([True, True, False, True]) == [(0, 1), (3, 3)]
     assert frame_runs([]) == []
+
+
+RED, GREEN, BLUE = "#d62728", "#2ca02c", "#1f77b4"  # X, Y, Z as in every animation package
+
+
+@pytest.mark.parametrize(("order", "colors"), [("ZXY", [BLUE, RED, GREEN]),
+                                               ("XYZ", [RED, GREEN, BLUE]),
+                                               ("YZX", [GREEN, BLUE, RED]),
+                                               ("ZX", [BLUE, RED])])
+def test_curves_take_their_axis_colour_whatever_their_place(tmp_path, order, colors):
+    from matplotlib.colors import to_hex
+
+    k = len(order)
+    before = np.column_stack([np.linspace(170, 200, 5)] + [np.zeros(5)] * (k - 1))
+    after = before.copy()
+    before[3:, 0] -= 360  # a wrap: frames 3 and 4 change
+    figure = plot_joints([JointCurves("J", order, before, after)], tmp_path / "c.png", title="t")
+    left, right = figure.axes[:2]
+    for ax in (left, right):
+        assert [to_hex(line.get_color()) for line in ax.lines] == colors
+        changed = [c for c in ax.collections if c.get_label() == "changed frames"]
+        assert len(changed) == 1
+        mark = to_hex(changed[0].get_facecolor()[0])
+        assert mark not in (RED, GREEN, BLUE)
+    assert left.get_ylim() == right.get_ylim()  # one y-range for both panels
+    low, high = left.get_ylim()
+    assert low < before.min() and high > after.max()  # both curves fit in it
+    assert "(2 frames fix will change)" in left.get_title()
+    assert "(2 of 5 frames changed)" in right.get_title()

@@ -189,7 +189,7 @@ def _draw_panel(ax, curves: JointCurves, values: np.ndarray, title: str, ylim) -
 
 
 def plot_joints(joints, path, *, title: str, before_title: str = "before",
-                after_title: str = "after repair") -> None:
+                after_title: str = "after repair"):
     """Draw one row of before/after panels per joint and write the picture atomically.
 
     Parameters
@@ -206,6 +206,11 @@ def plot_joints(joints, path, *, title: str, before_title: str = "before",
         Panel titles (after the joint name) of the left and right column. The left one gets
         the number of frames the repair changes, the right one the count of all frames.
 
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure written (two axes per joint, row by row), for callers that look inside.
+
     Raises
     ------
     MissingMatplotlibError
@@ -219,7 +224,7 @@ def plot_joints(joints, path, *, title: str, before_title: str = "before",
     >>> before = np.array([[170.0, 0, 0], [-175.0, 0, 0], [-160.0, 0, 0]])
     >>> after = np.array([[170.0, 0, 0], [185.0, 0, 0], [200.0, 0, 0]])
     >>> path = os.path.join(tempfile.mkdtemp(), "curves.svg")
-    >>> plot_joints([JointCurves("Hips", "ZXY", before, after)], path, title="example")
+    >>> figure = plot_joints([JointCurves("Hips", "ZXY", before, after)], path, title="example")
     >>> Path(path).read_text().count("<svg")
     1
     """
@@ -257,3 +262,4 @@ def plot_joints(joints, path, *, title: str, before_title: str = "before",
     figure.suptitle(title, fontsize=13)
     with atomic_output(path, "wb") as file:
         figure.savefig(file, format=kind)
+    return figure
