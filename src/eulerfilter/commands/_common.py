@@ -125,18 +125,46 @@ def print_error(command: str, message: str) -> None:
 
 
 def print_warning(command: str, message: str) -> None:
-    """Print ``eulerfilter COMMAND: warning: MESSAGE`` on stderr."""
+    r"""Print ``eulerfilter COMMAND: warning: MESSAGE`` on stderr.
+
+    Examples
+    --------
+    >>> import contextlib, io
+    >>> err = io.StringIO()
+    >>> with contextlib.redirect_stderr(err):
+    ...     print_warning("check", "a.bvh:8: Frames: says 3, the file has 2")
+    >>> err.getvalue()
+    'eulerfilter check: warning: a.bvh:8: Frames: says 3, the file has 2\n'
+    """
     print(f"eulerfilter {command}: warning: {printable(message)}", file=sys.stderr)
 
 
 def usage_error(command: str, message: str) -> ExitCode:
-    """Print a usage error and return :attr:`ExitCode.USAGE`."""
+    """Print a usage error and return :attr:`ExitCode.USAGE`.
+
+    Examples
+    --------
+    >>> import contextlib, io
+    >>> with contextlib.redirect_stderr(io.StringIO()):
+    ...     code = usage_error("fix", "name where to write")
+    >>> code
+    <ExitCode.USAGE: 2>
+    """
     print_error(command, message)
     return ExitCode.USAGE
 
 
 def fail(command: str, message: str) -> ExitCode:
-    """Print a processing error and return :attr:`ExitCode.FAILURE`."""
+    """Print a processing error and return :attr:`ExitCode.FAILURE`.
+
+    Examples
+    --------
+    >>> import contextlib, io
+    >>> with contextlib.redirect_stderr(io.StringIO()):
+    ...     code = fail("plot", "a.bvh: no joint named 'Knee'")
+    >>> int(code)
+    1
+    """
     print_error(command, message)
     return ExitCode.FAILURE
 

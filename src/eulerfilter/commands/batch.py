@@ -104,7 +104,17 @@ class Terminated(BaseException):
 
 
 def raise_terminated(signum, frame) -> None:
-    """Signal handler: raise :class:`Terminated`."""
+    """Signal handler: raise :class:`Terminated`.
+
+    Examples
+    --------
+    >>> import signal
+    >>> try:
+    ...     raise_terminated(signal.SIGTERM, None)
+    ... except Terminated as stop:
+    ...     print(stop.args[0] == signal.SIGTERM)
+    True
+    """
     raise Terminated(signum)
 
 

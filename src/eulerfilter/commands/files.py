@@ -106,10 +106,21 @@ def same_file(first: str | os.PathLike, second: str | os.PathLike) -> bool:
 
 
 def fix_file(task: FileTask) -> FileSummary | FileFailure:
-    """Read, repair and write one file; every error comes back as a failure, never raised.
+    r"""Read, repair and write one file; every error comes back as a failure, never raised.
 
     An in-place repair that changes nothing leaves the file untouched. Writing goes through
     the link of a symbolic link: the target is repaired, the link stays.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "a.bvh").write_text("HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\n"
+    ...     "CHANNELS 3 Zrotation Xrotation Yrotation\n}\nMOTION\nFrames: 2\n"
+    ...     "Frame Time: 0.1\n170 0 0\n-170 0 0\n")
+    >>> summary = fix_file(FileTask(str(folder / "a.bvh"), str(folder / "b.bvh")))
+    >>> summary.wraps, (folder / "b.bvh").read_text().splitlines()[-1]
+    (1, '190 0 0')
     """
     try:
         motion = _read(task)
@@ -132,11 +143,20 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
 
 
 def run_files(command: str, job, tasks: list[FileTask], args) -> list:
-    """Run ``job`` over ``tasks`` as ``fix`` and ``check`` do; report problems; print JSON.
+    r"""Run ``job`` over ``tasks`` as ``fix`` and ``check`` do; report problems; print JSON.
 
     Progress goes to stderr (a bar on a terminal unless ``--no-progress``), then each failed
     file's one line and each warning, in input order; with ``--json`` the summaries are
     printed. Returns the summaries (FileSummary or FileFailure, input order).
+
+    Examples
+    --------
+    >>> import argparse, contextlib, io
+    >>> args = argparse.Namespace(no_progress=True, jobs=1, json=False)
+    >>> with contextlib.redirect_stderr(io.StringIO()) as err:
+    ...     [summary] = run_files("check", check_file, [FileTask("gone.bvh")], args)
+    >>> summary.failed, err.getvalue()
+    (True, 'eulerfilter check: error: gone.bvh: No such file or directory\n')
     """
     progress = Progress(len(tasks), sys.stderr, enabled=False if args.no_progress else None)
     summaries = run_batch(job, tasks, failure=failure, jobs=args.jobs, progress=progress)
