@@ -1,7 +1,7 @@
 """Independent reference implementations and hypothesis strategies for the eulerfilter tests.
 
 Nothing in this module imports eulerfilter. Rotations, lock signs and the brute-force closest
-triplet are rebuilt here from the definitions of DESIGN.md sections 2 and 3, so that the tests
+triplet are rebuilt here from the definitions of docs/conventions.md, so that the tests
 compare the library against a second, deliberately simple implementation:
 
 - ``elementary`` / ``matrix_from_euler``: rotation matrices from hand-written ``Rx, Ry, Rz``
@@ -28,7 +28,7 @@ TAIT_BRYAN = ["".join(p) for p in itertools.permutations("xyz")]
 PROPER = [a + b + a for a in "xyz" for b in "xyz" if a != b]
 ALL_SEQS = [s for s in TAIT_BRYAN + PROPER] + [s.upper() for s in TAIT_BRYAN + PROPER]
 
-#: Distances from gimbal lock named by DESIGN section 7 (radians).
+#: Distances from gimbal lock at which accuracy is tested (radians).
 LOCK_DISTANCES = [0.0, 1e-15, 1e-12, 1e-9, 1e-6]
 
 
@@ -60,7 +60,7 @@ def elementary(letter: str, angle) -> np.ndarray:
 
 
 def matrix_from_euler(angles, seq: str, degrees: bool = False) -> np.ndarray:
-    """Hand-built ``R`` of Euler angles (sequence order) by the formulas of DESIGN section 2."""
+    """Hand-built ``R`` of Euler angles (sequence order) by the formulas of docs/conventions.md."""
     angles = np.asarray(angles, dtype=float)
     if degrees:
         angles = np.deg2rad(angles)
@@ -132,6 +132,17 @@ def lock_distance(middle, seq: str, period: float = TWO_PI) -> tuple[np.ndarray,
 
 def l1(x, y) -> np.ndarray:
     return np.abs(np.asarray(x) - np.asarray(y)).sum(axis=-1)
+
+
+def best_distance(angles, reference, seq: str, degrees: bool = False, lock_tol: float = 1e-9):
+    """Smallest L1 distance to ``reference`` of any triplet equivalent to ``angles`` (flat, N).
+
+    The discrete optimum, or within ``lock_tol`` (radians) of lock the smaller of it and the
+    continuum optimum.
+    """
+    discrete, _, continuum, lock_dist = brute_force(angles, reference, seq, degrees)
+    tol = np.rad2deg(lock_tol) if degrees else lock_tol
+    return np.where(lock_dist <= tol, np.minimum(discrete, continuum), discrete)
 
 
 def brute_force(angles, reference, seq: str, degrees: bool = False):

@@ -251,3 +251,15 @@ class TestLockTol:
     @pytest.mark.parametrize("good", [0, 0.0, 1e-3, np.float32(1e-6)])
     def test_accepted(self, call, good):
         assert call(good).shape == (3,)
+
+
+def test_unwrap_angles_range_error_names_the_index():
+    values = np.zeros((4, 2))
+    values[2, 1] = 2e8
+    with pytest.raises(ValueError, match=r"values: expected angles within \+-1e\+08 .*got 200000000.0 at index \(2, 1\)$"):
+        ef.unwrap_angles(values)
+
+
+def test_angle_range_error_names_the_triplet():
+    with pytest.raises(ValueError, match=r"angles: expected angles within .* at index 1$"):
+        ef.euler_to_quat([[0.0, 0.0, 0.0], [0.0, -3e8, 0.0]], "xyz")

@@ -1,10 +1,10 @@
 """closest_euler against an independent brute force, hand-checked values and bit-identity.
 
-Brute-force COUNT per full run (computed from the settings below, nothing is printed):
-``24 sequences * (BATCH_EXAMPLES radians + BATCH_EXAMPLES degrees) * BATCH`` rows in
-``test_matches_brute_force``, ``24 * QUAT_EXAMPLES * BATCH`` in ``test_quat_and_matrix_reference``,
-``24 * 2 * TOL_EXAMPLES * BATCH`` in ``test_brute_force_other_lock_tol`` and
-``24 * SCALAR_EXAMPLES`` single cases in ``test_matches_brute_force_single``.
+Brute-force cases per full run (from the settings below): ``24 sequences * 2 units *
+BATCH_EXAMPLES * BATCH`` rows in ``test_matches_brute_force``, ``24 * QUAT_EXAMPLES * BATCH``
+in ``test_quat_and_matrix_reference``, ``24 * 2 * TOL_EXAMPLES * BATCH`` in
+``test_brute_force_other_lock_tol`` and ``24 * SCALAR_EXAMPLES`` single cases in
+``test_matches_brute_force_single`` (about 1.4 million).
 """
 
 from __future__ import annotations
@@ -38,13 +38,6 @@ BATCH_EXAMPLES = 10
 QUAT_EXAMPLES = 5
 TOL_EXAMPLES = 3
 SCALAR_EXAMPLES = 50
-
-BRUTE_FORCE_CASES = (
-    len(SEQS) * 2 * BATCH_EXAMPLES * BATCH
-    + len(SEQS) * QUAT_EXAMPLES * BATCH
-    + len(SEQS) * 2 * TOL_EXAMPLES * BATCH
-    + len(SEQS) * SCALAR_EXAMPLES
-)
 
 
 def assert_optimal(out, angles, reference, seq, degrees=False, lock_tol=1e-9, rotation=None):
@@ -141,10 +134,6 @@ def test_quat_and_matrix_reference(seq, data):
     clear = np.abs(lock_dist - 1e-9) > 1e-14
     diff = np.abs(l1(out_q, reference) - l1(out_m, reference))
     assert np.all(diff[clear] <= 1e-9 + 2 * lock_dist[clear])
-
-
-def test_brute_force_count_is_large():
-    assert BRUTE_FORCE_CASES >= 500_000
 
 
 # --------------------------------------------------------------------------- hand-checked

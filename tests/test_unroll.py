@@ -1,8 +1,8 @@
 """Tests of unroll, unwrap_angles and unflip_quat (the curve functions).
 
-The oracle is an independent brute force written here: for each frame, every candidate triplet
-(both branches times whole-turn shifts in [-4, 4]^3 around the reference, plus the lock
-continuum) is scored, and unroll's step must be the smallest one.
+The oracle is the independent brute force of tests/strategies.py: for each frame, every
+candidate triplet (both branches times whole-turn shifts in [-4, 4]^3 around the reference,
+plus the lock continuum) is scored, and unroll's step must be the smallest one.
 """
 
 from __future__ import annotations
@@ -14,59 +14,27 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
+from strategies import best_distance, is_proper, lock_values
 
-from eulerfilter import euler_to_matrix, euler_to_quat, quat_to_euler, unflip_quat, unroll
-from eulerfilter._seq import ALL_SEQUENCES, parse_seq
-from eulerfilter.closest import closest_kernel
-from eulerfilter.unroll import unwrap_angles
+from eulerfilter import (
+    closest_euler,
+    euler_to_matrix,
+    euler_to_quat,
+    quat_to_euler,
+    unflip_quat,
+    unroll,
+    unwrap_angles,
+)
+from eulerfilter._seq import ALL_SEQUENCES
+from eulerfilter._unroll.fast import BLOCK
 
 LOCK_TOL = 1e-9
-SHIFTS = np.array(list(itertools.product(range(-4, 5), repeat=3)), dtype=float)
-
-
-def is_proper(seq: str) -> bool:
-    return seq[0].lower() == seq[2].lower()
-
-
-def lock_values(seq: str) -> tuple[float, float]:
-    return (0.0, np.pi) if is_proper(seq) else (np.pi / 2, -np.pi / 2)
 
 
 def brute_force_best(angles: np.ndarray, reference: np.ndarray, seq: str) -> np.ndarray:
-    """Smallest L1 distance (radians) from ``reference`` to any triplet equivalent to ``angles``.
-
-    Written independently of the library: the second branch, a grid of whole turns around
-    the reference, and at lock the continuum, whose optimum follows from the invariant
-    ``a + s*c``; ``s`` is found numerically from the rotation itself.
-    """
-    two_pi = 2 * np.pi
-    a, b, c = angles[..., 0], angles[..., 1], angles[..., 2]
-    middle2 = -b if is_proper(seq) else np.pi - b
-    branches = [angles, np.stack([a + np.pi, middle2, c + np.pi], axis=-1)]
-    best = np.full(angles.shape[:-1], np.inf)
-    for branch in branches:
-        centre = branch + two_pi * np.round((reference - branch) / two_pi)
-        candidates = centre[None] + two_pi * SHIFTS.reshape((-1,) + (1,) * (angles.ndim - 1) + (3,))
-        best = np.minimum(best, np.abs(candidates - reference).sum(axis=-1).min(axis=0))
-    for lock in lock_values(seq):
-        near = np.abs(np.angle(np.exp(1j * (b - lock)))) <= LOCK_TOL
-        if not near.any():
-            continue
-        # s with a + s*c fixed, found numerically: moving a by +0.2 and c by -0.2 keeps the
-        # rotation exactly when s = +1.
-        probe = euler_to_quat([0.3, lock, 0.0], seq)
-        moved = euler_to_quat([0.5, lock, -0.2], seq)
-        sign = 1.0 if abs(abs(probe @ moved) - 1.0) < 1e-12 else -1.0
-        residual = (a + sign * c) - (reference[..., 0] + sign * reference[..., 2])
-        outer = np.abs(np.angle(np.exp(1j * residual)))
-        mids = [b, middle2]
-        mid_best = np.min(
-            [np.abs(m + two_pi * np.round((reference[..., 1] - m) / two_pi) - reference[..., 1])
-             for m in mids],
-            axis=0,
-        )
-        best = np.where(near, np.minimum(best, outer + mid_best), best)
-    return best
+    """The oracle of tests/strategies.py, in radians, shaped like the batch of ``angles``."""
+    shape = np.broadcast_shapes(np.shape(angles), np.shape(reference))[:-1]
+    return best_distance(angles, reference, seq, lock_tol=LOCK_TOL).reshape(shape)
 
 
 def rotation_error(angles: np.ndarray, quat: np.ndarray, seq: str) -> np.ndarray:
@@ -154,8 +122,7 @@ class TestSmoothMotion:
         naive = quat_to_euler(quat, seq)
         expected = naive.copy()
         for frame in range(1, len(expected)):
-            expected[frame] = closest_kernel(naive[frame], expected[frame - 1], parse_seq(seq),
-                                             False, LOCK_TOL)
+            expected[frame] = closest_euler(naive[frame], seq, reference=expected[frame - 1])
         np.testing.assert_allclose(unroll(naive, seq), expected, atol=1e-12)
 
     @settings(max_examples=30, deadline=None)
@@ -482,8 +449,6 @@ class TestLongCurves:
 
     @pytest.mark.parametrize("seq", ["xyz", "ZXZ", "YXZ"])
     def test_blocks_agree_with_the_general_path(self, seq, rng):
-        from eulerfilter.conversions import BLOCK
-
         frames = 2 * BLOCK + 123
         quat = Rotation.from_rotvec(np.cumsum(rng.normal(0, 0.2, (frames, 3)), axis=0)).as_quat()
         naive = quat_to_euler(quat, seq)
@@ -530,8 +495,6 @@ class TestAccuracyOfWholeTurns:
     @pytest.mark.parametrize("degrees", [False, True])
     def test_second_branch_of_a_huge_input_near_the_reference(self, degrees):
         # closest_euler: whole turns first, then the other branch, so no digits are lost.
-        from eulerfilter import closest_euler
-
         half = 180.0 if degrees else np.pi
         angles = np.array([0.1, 0.2, 0.3]) * (180 / np.pi if degrees else 1.0)
         angles = angles + (360.0 * 2.5e5 if degrees else 9e7)
@@ -549,8 +512,6 @@ class TestAccuracyOfWholeTurns:
     def test_degrees_second_branch_of_a_huge_step(self):
         # A step of 9e7 degrees (exactly 250,000 turns) onto the other branch: the middle angle
         # must be exact, as closest_euler gives it.
-        from eulerfilter import closest_euler
-
         curve = np.array([[10.0, 20.0, 30.0], [9e7 + 190, 9e7 + 159.123456789, 9e7 + 210]])
         expected = closest_euler(curve[1], "xyz", reference=curve[0], degrees=True)
         out = unroll(curve, "xyz", degrees=True)

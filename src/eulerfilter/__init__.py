@@ -5,10 +5,24 @@ quaternions and matrices for all 24 sequences and picks, among the equivalent tr
 closest to a reference or to the previous frame, so curves show no 360-degree sawtooth and no
 180-degree flip.
 
-Conventions: ``seq`` is three letters, lowercase = extrinsic (``"xyz"``:
-``R = Rz(c) @ Ry(b) @ Rx(a)``), uppercase = intrinsic (``"ZXY"``: ``R = Rz(a) @ Rx(b) @ Ry(c)``);
-angles in sequence order on the last axis, radians unless ``degrees=True``; quaternions
-scalar-last ``(x, y, z, w)`` unless ``scalar_first=True``; active rotations of column vectors.
+Conventions
+-----------
+Stated here once (docs/conventions.md has the details); every docstring refers to this.
+
+- ``seq``: three letters, scipy's rule. Lowercase = extrinsic (fixed axes, first letter applied
+  first): ``"xyz"`` means ``R = Rz(c) @ Ry(b) @ Rx(a)``. Uppercase = intrinsic (moving axes):
+  ``"ZXY"`` means ``R = Rz(a) @ Rx(b) @ Ry(c)``. Consecutive letters differ; 6 Tait-Bryan and
+  6 proper Euler (first letter == last) sequences of each kind.
+- Angles: the last axis, in sequence order (``a`` belongs to the first letter); radians unless
+  ``degrees=True``. Rotations are active, right-handed, acting on column vectors.
+- Quaternions: the last axis, scalar-last ``(x, y, z, w)`` unless ``scalar_first=True``,
+  Hamilton product; any norm > 0 and either sign.
+- Equivalent triplets: whole turns of each angle; the second branch, Tait-Bryan
+  ``(a + pi, pi - b, c + pi)``, proper Euler ``(a + pi, -b, c + pi)``; at gimbal lock
+  (Tait-Bryan ``b = +-pi/2``, proper ``b = 0`` or ``pi``) a continuum on which only
+  ``a + s*c`` (mod a turn) is fixed, ``s = +1`` or ``-1`` by sequence and lock. A middle angle
+  within ``lock_tol`` radians of lock counts as locked wherever a reference decides.
+- Closest: the equivalent triplet with the smallest L1 distance to the reference.
 """
 
 from .closest import closest_euler

@@ -1,8 +1,9 @@
 """Input validation shared by every public function, with one wording for each error.
 
-Public functions validate here and then call unchecked kernels; kernels never re-check.
-Messages follow one pattern: the parameter, what was expected, what was received and, for a
-batch, the index of the first bad item.
+Public functions validate here and then call the kernels, which trust their input. The one
+check made inside a kernel is the quaternion norm (:func:`check_quat_norms`), done on the
+squared norms that quat_to_euler computes anyway. Messages follow one pattern: the parameter,
+what was expected, what was received and, for a batch, the index of the first bad item.
 """
 
 from __future__ import annotations
@@ -70,18 +71,45 @@ def check_finite(array: np.ndarray, name: str, item_ndim: int = 1) -> None:
 MAX_ANGLE = 1e8
 
 
+def check_angle_range(array: np.ndarray, name: str, item_ndim: int = 1) -> None:
+    """Raise if any angle exceeds ``MAX_ANGLE`` in magnitude, naming the first bad item.
+
+    ``item_ndim`` trailing axes form one item (1 for triplets, 0 for single angles).
+    """
+    if array.size and max(array.max(), -array.min()) > MAX_ANGLE:  # no |array| temporary
+        beyond = np.abs(array) > MAX_ANGLE
+        bad = beyond.reshape(array.shape[: array.ndim - item_ndim] + (-1,)).any(axis=-1)
+        raise ValueError(
+            f"{name}: expected angles within +-{MAX_ANGLE:g} (radians or degrees), got "
+            f"{float(np.abs(array).max())!r}{_first_bad_index(bad)}"
+        )
+
+
 def check_angles(value: object, name: str = "angles") -> np.ndarray:
     """Validate Euler angles: real, shape (..., 3), finite and at most ``MAX_ANGLE``."""
     array = as_float_array(value, name)
     check_last_axis(array, name, 3, "three Euler angles in sequence order")
     check_finite(array, name)
-    if array.size and max(array.max(), -array.min()) > MAX_ANGLE:  # no |array| temporary
-        bad = (np.abs(array) > MAX_ANGLE).any(axis=-1)
-        raise ValueError(
-            f"{name}: expected angles within +-{MAX_ANGLE:g} (radians or degrees), got "
-            f"{float(np.abs(array).max())!r}{_first_bad_index(bad)}"
-        )
+    check_angle_range(array, name)
     return array
+
+
+def check_positive_finite(value: object, name: str, what: str, *, optional: bool = False):
+    """Validate a positive finite number (``what`` says what it is, e.g. "an angle").
+
+    With ``optional=True`` None is accepted and returned. Returns a float.
+    """
+    if optional and value is None:
+        return None
+    none = " or None" if optional else ""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+        value, (int, float, np.integer, np.floating)
+    ):
+        raise TypeError(f"{name}: expected a number{none}, got {type(value).__name__}")
+    number = float(value)
+    if not math.isfinite(number) or number <= 0:
+        raise ValueError(f"{name}: expected a positive {what}{none}, got {value!r}")
+    return number
 
 
 def check_reference(value: object, angles_shape: tuple[int, ...], *, frame: bool = False):

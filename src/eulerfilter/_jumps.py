@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._convert import euler_to_quat
+from ._equivalents import period_of
 from ._seq import Sequence
-from .closest import period_of
-from .conversions import _euler_to_quat_kernel
 
 
 def rotation_angle(p: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -75,8 +75,8 @@ def real_jump_angles(
     frame, series = np.nonzero(np.abs(steps).sum(axis=-1) > threshold)
     if len(frame):
         scale = np.pi / 180.0 if degrees else 1.0
-        before = _euler_to_quat_kernel(angles[frame, series] * scale, seq)
-        after = _euler_to_quat_kernel(angles[frame + 1, series] * scale, seq)
+        before = euler_to_quat(angles[frame, series] * scale, seq)
+        after = euler_to_quat(angles[frame + 1, series] * scale, seq)
         angle = rotation_angle(before, after) / scale
         jumps[frame + 1, series] = np.where(angle > threshold, angle, 0.0)
     return jumps

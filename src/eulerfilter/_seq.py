@@ -2,8 +2,8 @@
 
 This is the only module that reads the letters of ``seq``. Everything else works with the
 :class:`Sequence` it returns, which describes the rotation in *intrinsic* form: an extrinsic
-sequence ``"xyz"`` (``R = Rz(c) @ Ry(b) @ Rx(a)``) is the intrinsic sequence ``"ZYX"`` with its
-angles reversed, so the kernels only ever handle intrinsic products ``R = R_i(a) R_j(b) R_k(c)``.
+sequence is the intrinsic sequence of the reversed letters with its angles reversed (see
+Conventions), so the kernels only ever handle intrinsic products ``R = R_i(a) R_j(b) R_k(c)``.
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ class Sequence:
             # R_i(a) R_j(0) R_i(c) = R_i(a + c); R_i(a) R_j(pi) R_i(c) = R_i(a - c) R_j(pi).
             return -1 if upper_lock else 1
         # Tait-Bryan locks follow from the proper case of the shifted sequence (i, j, i), whose
-        # third angle is -parity times ours (see conversions._quat_to_intrinsic).
+        # third angle is -parity times ours (see _convert.proper_components).
         return self.parity if upper_lock else -self.parity
 
 
@@ -118,7 +118,7 @@ def parse_seq(seq: object) -> Sequence:
     Parameters
     ----------
     seq : str
-        Three axis letters; lowercase = extrinsic, uppercase = intrinsic (scipy's rule).
+        Three axis letters; lowercase = extrinsic, uppercase = intrinsic (see Conventions).
 
     Returns
     -------

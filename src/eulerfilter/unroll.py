@@ -1,20 +1,21 @@
 """Curves: unroll Euler-angle curves, unwrap single angles, and make quaternions sign-continuous.
 
-Conventions: ``seq`` is three letters, lowercase = extrinsic (``"xyz"``:
-``R = Rz(c) @ Ry(b) @ Rx(a)``), uppercase = intrinsic (``"ZXY"``: ``R = Rz(a) @ Rx(b) @ Ry(c)``);
-angles in sequence order on the last axis; the time axis is ``axis``.
+The public fronts over :mod:`eulerfilter._unroll`; conventions: see the package docstring and
+docs/conventions.md. The time axis is ``axis``.
 """
-
 
 from __future__ import annotations
 
 import numpy as np
 
 from . import _checks
+from ._equivalents import apply_turns, period_of, working_units
 from ._jumps import real_jump_angles
 from ._seq import parse_seq
-from ._unroll_general import unroll_kernel
-from .closest import apply_turns, period_of
+from ._unroll.fast import unroll_off_lock
+from ._unroll.general import unroll_general
+
+__all__ = ["unflip_quat", "unroll", "unwrap_angles"]
 
 
 def _cumulative_turns(values: np.ndarray, period: float) -> np.ndarray:
@@ -58,11 +59,7 @@ def unwrap_angles(values, *, axis=0, degrees=False):
     if array.ndim == 0:
         raise ValueError("values: expected at least one dimension (the time axis), got a scalar")
     _checks.check_finite(array[..., None], "values")
-    if array.size and max(array.max(), -array.min()) > _checks.MAX_ANGLE:
-        raise ValueError(
-            f"values: expected angles within +-{_checks.MAX_ANGLE:g} (radians or degrees), "
-            f"got {float(np.abs(array).max())!r}"
-        )
+    _checks.check_angle_range(array, "values", item_ndim=0)
     if isinstance(axis, bool) or not isinstance(axis, (int, np.integer)):
         raise TypeError(f"axis: expected an int, got {type(axis).__name__}")
     if not -array.ndim <= axis < array.ndim:
@@ -143,8 +140,8 @@ def unroll(
         Angles in sequence order (angle ``a`` belongs to the first letter of ``seq``), with a
         time axis ``axis``; every position along the other leading axes is its own curve.
     seq : str
-        Three letters; lowercase = extrinsic (``"xyz"``: ``R = Rz(c) @ Ry(b) @ Rx(a)``),
-        uppercase = intrinsic (``"ZXY"``: ``R = Rz(a) @ Rx(b) @ Ry(c)``), scipy's rule.
+        The rotation sequence, e.g. ``"xyz"`` (lowercase: extrinsic) or ``"ZXY"``
+        (uppercase: intrinsic); see Conventions.
     axis : int, optional
         The time axis; any axis but the last (component) one.
     reference : array_like, optional
@@ -211,23 +208,23 @@ def unroll(
     if reference is not None:
         ref = _checks.check_reference(reference, frame_shape, frame=True)
         ref = np.broadcast_to(ref, frame_shape).reshape(-1, 3)
-    if jump_threshold is not None:
-        if isinstance(jump_threshold, bool) or not isinstance(
-            jump_threshold, (int, float, np.integer, np.floating)
-        ):
-            raise TypeError(
-                f"jump_threshold: expected a number (an angle) or None, "
-                f"got {type(jump_threshold).__name__}"
-            )
-        if not np.isfinite(jump_threshold) or jump_threshold <= 0:
-            raise ValueError(
-                f"jump_threshold: expected a positive angle or None, got {jump_threshold!r}"
-            )
+    threshold = _checks.check_positive_finite(
+        jump_threshold, "jump_threshold", "angle", optional=True
+    )
     if moved.shape[0] == 0 or moved.size == 0:
         return angles.copy()
+    period, tol = working_units(degrees, lock_tol)
     flat = np.ascontiguousarray(moved).reshape(moved.shape[0], -1, 3)
     jumps = None
-    if jump_threshold is not None:
-        jumps = real_jump_angles(flat, seq_info, degrees, float(jump_threshold))
-    out = unroll_kernel(flat, ref, seq_info, degrees, lock_tol, jumps)
+    if threshold is not None:
+        jumps = real_jump_angles(flat, seq_info, degrees, threshold)
+        if not jumps.any():
+            jumps = None
+    # The dispatch: the blocked fast path serves curves with no locked frame, no real jump and
+    # no exact tie (it returns None otherwise); the general path serves every curve.
+    out = None
+    if jumps is None and flat.shape[0] > 1:
+        out = unroll_off_lock(flat, ref, seq_info, period, tol)
+    if out is None:
+        out = unroll_general(flat, ref, seq_info, period, tol, jumps)
     return np.moveaxis(out.reshape(moved.shape), 0, axis)

@@ -1,15 +1,17 @@
 """The branch recurrence's costs: what staying on a branch or changing it costs per frame.
 
-Shared by the blocked fast path (:mod:`eulerfilter._unroll_fast`) and the general path
-(:mod:`eulerfilter._unroll_general`), so both decide branches by the same arithmetic.
+Shared by the blocked fast path (:mod:`.fast`) and the general path (:mod:`.general`), so
+both decide branches by the same arithmetic.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .._seq import Sequence
 
-def branch_costs(x: np.ndarray, steps: np.ndarray, seq, period: float):
+
+def branch_costs(x: np.ndarray, steps: np.ndarray, seq: Sequence, period: float):
     """L1 costs of staying on a branch and of changing it, between consecutive frames.
 
     ``x`` is (T', N, 3) and ``steps`` its ``x[1:] - x[:-1]``. Staying costs the wrapped
@@ -39,7 +41,7 @@ def branch_costs(x: np.ndarray, steps: np.ndarray, seq, period: float):
     return same, cross
 
 
-def branch_offsets(b: np.ndarray, branch: np.ndarray, seq, half: float):
+def branch_offsets(b: np.ndarray, branch: np.ndarray, seq: Sequence, half: float):
     """Return what the chosen branch adds to the outer angles (0 or half) and to the middle angle.
 
     The second branch is ``(a + half, half - b, c + half)`` (Tait-Bryan) or

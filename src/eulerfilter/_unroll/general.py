@@ -10,17 +10,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._branches import branch_costs
-from ._unroll_fast import unroll_off_lock
-from .closest import (
+from .._equivalents import (
     apply_turns,
     branch_with_turns,
-    closest_kernel,
+    closest,
     lock_sign_and_mask,
     nearest_branch,
     other_branch,
-    period_of,
 )
+from .._seq import Sequence
+from .branches import branch_costs
 
 
 def _take_frames(array: np.ndarray, frame_index: np.ndarray) -> np.ndarray:
@@ -39,10 +38,12 @@ class _Curves:
     """The per-frame data of one unroll: inputs, branches and the branch recurrence.
 
     Everything here depends on the input only; the recurrence's unknowns (the branch and turns
-    at the start of each off-lock segment) are filled in by :func:`unroll_kernel`.
+    at the start of each off-lock segment) are filled in by :func:`unroll_general`.
     """
 
-    def __init__(self, x: np.ndarray, seq, period: float, tol: float, jumps: np.ndarray | None):
+    def __init__(
+        self, x: np.ndarray, seq: Sequence, period: float, tol: float, jumps: np.ndarray | None
+    ):
         """``jumps``: None, or (T, N) real-jump angles (0 where a frame is no jump)."""
         self.x = x
         self.seq = seq
@@ -76,7 +77,7 @@ class _Curves:
         swap &= ~anchor
         last_anchor = _forward_fill_index(anchor)
         swaps = np.cumsum(swap, axis=0)
-        self.parity = ((swaps - _take_frames(swaps, last_anchor)) & 1).astype(bool)
+        self.swap_parity = ((swaps - _take_frames(swaps, last_anchor)) & 1).astype(bool)
         self.from_start = _take_frames(self.segment_start, last_anchor)
         self.segment_of = _forward_fill_index(self.segment_start)
 
@@ -88,7 +89,7 @@ class _Curves:
         (T, N, 3), the cumulative whole turns from frame 0 (only differences within a
         segment matter).
         """
-        branch = (self.from_start & _take_frames(start_branch, self.segment_of)) ^ self.parity
+        branch = (self.from_start & _take_frames(start_branch, self.segment_of)) ^ self.swap_parity
         z = np.where(branch[..., None], self.second, self.x)
         steps = np.round((z[:-1] - z[1:]) / self.period)
         steps[self.segment_start[1:] | self.locked[1:]] = 0.0
@@ -155,12 +156,12 @@ def _locked_runs(locked: np.ndarray, sign: np.ndarray):
     return starts, ends[:, 0], ordinal
 
 
-def unroll_kernel(
+def unroll_general(
     x: np.ndarray,
     reference: np.ndarray | None,
-    seq,
-    degrees: bool,
-    lock_tol: float,
+    seq: Sequence,
+    period: float,
+    tol: float,
     jumps: np.ndarray | None = None,
 ) -> np.ndarray:
     """Unroll (T, N, 3) curves along axis 0; ``reference`` is None or (N, 3).
@@ -169,15 +170,7 @@ def unroll_kernel(
     leaves its own branch only for one nearer by more than that, and returns to it when that
     is no farther than staying.
     """
-    period = period_of(degrees)
-    tol = np.rad2deg(lock_tol) if degrees else lock_tol
     count, series = x.shape[:2]
-    if jumps is not None and not jumps.any():
-        jumps = None
-    if count > 1 and jumps is None:
-        fast = unroll_off_lock(x, reference, seq, period, tol)
-        if fast is not None:
-            return fast
     curves = _Curves(x, seq, period, tol, jumps)
     locked = curves.locked
 
@@ -246,12 +239,12 @@ def unroll_kernel(
         if after_segment.any():
             prev[after_segment] = segment_output(before[after_segment], n[after_segment])
         y0 = np.empty((len(run), 3))
-        y0[~at_start] = closest_kernel(x[f0[~at_start], n[~at_start]], prev[~at_start], seq,
-                                       degrees, lock_tol)
+        y0[~at_start] = closest(x[f0[~at_start], n[~at_start]], prev[~at_start], seq,
+                                period, tol)
         if at_start.any():
             first = x[0, n[at_start]]
             y0[at_start] = (first if reference is None else
-                            closest_kernel(first, reference[n[at_start]], seq, degrees, lock_tol))
+                            closest(first, reference[n[at_start]], seq, period, tol))
         entry[run] = y0
         f1 = run_end_frame[run]
         y1 = run_output(run, f1)

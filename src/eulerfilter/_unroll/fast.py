@@ -8,17 +8,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._branches import branch_costs, branch_offsets
-from .closest import lock_distances, nearest_branch, turn_parts
-from .conversions import BLOCK
+from .._equivalents import lock_distances, nearest_branch, turn_parts
+from .._seq import Sequence
+from .branches import branch_costs, branch_offsets
+
+#: Frames per block: large enough to amortise NumPy's per-call cost, small enough that the
+#: temporaries stay in cache and are reused from block to block.
+BLOCK = 1 << 14
 
 
 def unroll_off_lock(
-    x: np.ndarray, reference: np.ndarray | None, seq, period: float, tol: float
+    x: np.ndarray, reference: np.ndarray | None, seq: Sequence, period: float, tol: float
 ) -> np.ndarray | None:
-    """Fast path of :func:`unroll_kernel` for curves with no locked frame and no exact tie.
+    """Unroll (T, N, 3) curves with no locked frame and no exact tie; ``reference``: None or (N, 3).
 
-    Returns None when the general path is needed. Same recurrence as :class:`_Curves`, in
+    Returns None when the general path is needed. Same recurrence as
+    :func:`eulerfilter._unroll.general.unroll_general`, in
     one pass over blocks of frames: the temporaries stay small and in cache, and only the
     branch and the whole-turn counts of the last frame are carried from block to block.
     """
