@@ -28,7 +28,15 @@ def _first_bad_index(bad: np.ndarray) -> str:
 
 
 def as_float_array(value: object, name: str) -> np.ndarray:
-    """Return ``value`` as a float64 array, or raise TypeError for non-numeric input."""
+    """Return ``value`` as a float64 array, or raise TypeError for non-numeric input.
+
+    Masked arrays are refused: reading through the mask would use the hidden values.
+    """
+    if isinstance(value, np.ma.MaskedArray):
+        raise TypeError(
+            f"{name}: expected a plain array of numbers, got a masked array (its hidden values "
+            f"would be used): pass .filled(...) or only the valid rows"
+        )
     try:
         array = np.asarray(value)
     except Exception as exc:  # pragma: no cover - numpy raises for truly odd objects only
@@ -68,6 +76,8 @@ def check_finite(array: np.ndarray, name: str, item_ndim: int = 1) -> None:
 
 
 #: Largest accepted angle magnitude (radians or degrees): whole turns stay exact arithmetic.
+#: No function returns a larger angle (see ``fold_into_range`` in ``_equivalents``), so every
+#: output is accepted as input again.
 MAX_ANGLE = 1e8
 
 

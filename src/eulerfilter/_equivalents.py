@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import MAX_ANGLE
 from ._seq import Sequence
 
 
@@ -167,6 +168,24 @@ def apply_turns(angles: np.ndarray, turns: np.ndarray, period: float) -> np.ndar
     return np.where(turns == 0, angles, shifted)
 
 
+def fold_into_range(values: np.ndarray, period: float) -> np.ndarray:
+    """Move values beyond ``+-MAX_ANGLE`` by whole turns toward 0, into ``(B - period, B]``.
+
+    Values within the bound (all of them, but for curves that wind past it) are returned as
+    they are, so the library never returns an angle that it refuses as input.
+    """
+    if values.size == 0 or max(values.max(), -values.min()) <= MAX_ANGLE:
+        return values
+    magnitude = np.abs(values)
+    turns = np.where(magnitude > MAX_ANGLE, np.ceil((magnitude - MAX_ANGLE) / period), 0.0)
+    folded = apply_turns(values, -np.sign(values) * turns, period)
+    # A rounded quotient may leave one turn too few.
+    still = np.abs(folded) > MAX_ANGLE
+    if still.any():
+        folded = apply_turns(folded, np.where(still, -np.sign(folded), 0.0), period)
+    return folded
+
+
 def branch_with_turns(
     angles: np.ndarray, second: np.ndarray, turns: np.ndarray, seq: Sequence, period: float
 ) -> np.ndarray:
@@ -210,4 +229,4 @@ def closest(
         chosen[:, 0] = new_first
         chosen[:, 2] = new_third
         result[locked] = chosen
-    return result
+    return fold_into_range(result, period)

@@ -17,7 +17,12 @@ from ._seq import Sequence, parse_seq
 __all__ = ["euler_to_matrix", "euler_to_quat", "matrix_to_euler", "quat_to_euler", "reorder"]
 
 def _to_radians(angles: np.ndarray, degrees: bool) -> np.ndarray:
-    return np.deg2rad(angles) if degrees else angles
+    """Radians; degrees first lose pairs of whole turns exactly (``fmod`` by 720 is exact).
+
+    Pairs of turns, so that quaternions keep their sign (a half angle moves by 2*pi); this
+    keeps huge degree angles as accurate as small ones.
+    """
+    return np.deg2rad(np.fmod(angles, 720.0)) if degrees else angles
 
 
 def _finish(angles_rad: np.ndarray, seq: Sequence, reference: object, degrees: bool,

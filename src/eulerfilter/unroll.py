@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _checks
-from ._equivalents import apply_turns, period_of, working_units
+from ._equivalents import apply_turns, fold_into_range, period_of, working_units
 from ._jumps import real_jump_angles
 from ._seq import parse_seq
 from ._unroll.fast import unroll_off_lock
@@ -69,7 +69,7 @@ def unwrap_angles(values, *, axis=0, degrees=False):
         return array.copy()
     period = period_of(degrees)
     out = apply_turns(moved, _cumulative_turns(moved, period), period)
-    return np.moveaxis(out, 0, axis)
+    return np.moveaxis(fold_into_range(out, period), 0, axis)
 
 
 def unflip_quat(quat, *, axis=0):
@@ -113,8 +113,14 @@ def unflip_quat(quat, *, axis=0):
     moved = np.moveaxis(quat, axis, 0)
     if moved.shape[0] < 2:
         return quat.copy()
+    if norm2.size and not (norm2.min() > 1e-200 and norm2.max() < 1e200):
+        # Tiny or huge norms would underflow or overflow the dot products: scale each
+        # quaternion by its largest component first (signs are all that is read).
+        scaled = moved / np.abs(moved).max(axis=-1, keepdims=True)
+    else:
+        scaled = moved
     # A flip between raw neighbours toggles the sign of every later quaternion.
-    flips = np.einsum("...i,...i->...", moved[1:], moved[:-1]) < 0
+    flips = np.einsum("...i,...i->...", scaled[1:], scaled[:-1]) < 0
     negate = np.zeros(moved.shape[:-1], dtype=bool)
     negate[1:] = np.cumsum(flips, axis=0) % 2 == 1
     out = np.where(negate[..., None], -moved, moved)
@@ -166,7 +172,8 @@ def unroll(
         Same shape, float64. Every frame encodes its input rotation to rounding (within
         ``pi * lock_tol`` where the continuum was used). A curve that is already continuous
         comes back bit-identical, and ``unroll(unroll(x)) == unroll(x)``. Angles beyond
-        +-1e8 (radians or degrees) are rejected: whole turns stay exact arithmetic below.
+        +-1e8 (radians or degrees) are rejected, and no output goes beyond it: a curve that
+        winds past the bound is moved back by whole turns there (see Conventions).
 
     Notes
     -----
@@ -227,4 +234,5 @@ def unroll(
         out = unroll_off_lock(flat, ref, seq_info, period, tol)
     if out is None:
         out = unroll_general(flat, ref, seq_info, period, tol, jumps)
+    out = fold_into_range(out, period)
     return np.moveaxis(out.reshape(moved.shape), 0, axis)
