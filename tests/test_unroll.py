@@ -14,7 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
-from strategies import best_distance, is_proper, lock_values
+from strategies import best_distance, is_proper, lock_distance, lock_values
 
 from eulerfilter import (
     closest_euler,
@@ -48,10 +48,15 @@ def rotation_error(angles: np.ndarray, quat: np.ndarray, seq: str) -> np.ndarray
 
 
 def assert_steps_minimal(out: np.ndarray, raw: np.ndarray, seq: str, slack: float = 3e-9):
-    """Every step of ``out`` is the smallest possible given the previous output frame."""
+    """Every step into a frame off lock is the smallest possible given the previous output.
+
+    Steps into locked frames may be longer: there unroll looks ahead (see TestThroughLock).
+    """
     steps = np.abs(np.diff(out, axis=0)).sum(axis=-1)
     best = brute_force_best(raw[1:], out[:-1], seq)
-    assert np.all(steps <= best + slack), float(np.max(steps - best))
+    off_lock = lock_distance(raw[1:, ..., 1], seq)[0] > LOCK_TOL
+    excess = np.where(off_lock, steps - best, 0.0)
+    assert np.all(excess <= slack), float(np.max(excess))
 
 
 @pytest.fixture
@@ -110,7 +115,8 @@ class TestSmoothMotion:
         quat = euler_to_quat(angles, seq)
         naive = quat_to_euler(quat, seq)
         out = unroll(naive, seq)
-        assert np.array_equal(out[0], naive[0])
+        if lock_distance(naive[0, 1], seq)[0] > LOCK_TOL:  # a locked frame 0 may look ahead
+            assert np.array_equal(out[0], naive[0])
         assert rotation_error(out, quat, seq).max() <= np.pi * LOCK_TOL + 1e-12
         assert_steps_minimal(out, naive, seq)
 
@@ -393,11 +399,12 @@ class TestJumpThreshold:
         np.testing.assert_array_equal(out[2], curve[2])
 
     def test_jump_rule_also_after_a_locked_frame(self):
-        # Frame 0 is exactly locked; frame 1 is a 152-degree jump whose other branch is only
-        # 74 degrees (L1) nearer: it keeps its own branch, as it would after any frame.
+        # Frame 0 is exactly locked; frame 1 is a 152-degree jump (so frame 0 does not look
+        # ahead to it) whose nearest triplet, (-269, 11, 152), is only 52 degrees (L1) nearer
+        # than the frame as given: it keeps its own branch and turns, as after any frame.
         curve = np.array([[-115.0, 90.0, 89.0], [91.0, 11.0, 152.0]])
         out = unroll(curve, "xyz", degrees=True, jump_threshold=30.0)
-        np.testing.assert_allclose(out[1], [-269.0, 11.0, 152.0], atol=1e-9)
+        np.testing.assert_array_equal(out, curve)
 
     def test_whole_turns_still_follow_across_a_jump(self):
         curve = np.array([[0.0, 0.0, 700.0], [90.0, 0.0, 0.0], [91.0, 0.0, 1.0]])

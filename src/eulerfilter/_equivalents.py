@@ -63,11 +63,15 @@ def lock_distances(
         out = np.empty((2,) + np.shape(middle))
     upper, lower = out[0, ...], out[1, ...]  # views, also for a single angle
     # Wrap to [-half, half] with round (not mod): exact for small angles, so b = +tol and
-    # b = -tol are the same distance from the lock at 0.
-    wrapped = np.divide(middle, period, out=lower)
-    np.rint(wrapped, out=wrapped)
-    wrapped *= period
+    # b = -tol are the same distance from the lock at 0. The turns come off in two parts
+    # (see TURN_HIGH), so huge radian middles are reduced exactly too.
+    turns = np.rint(np.divide(middle, period))
+    high, low = turn_parts(period)
+    wrapped = np.multiply(turns, high, out=lower)
     np.subtract(middle, wrapped, out=wrapped)
+    if low:
+        turns *= low
+        wrapped -= turns
     if proper:
         np.abs(wrapped, out=lower)
         np.subtract(0.5 * period, lower, out=upper)
@@ -98,6 +102,28 @@ def lock_sign_and_mask(
     return locked, sign
 
 
+def continuum_keeps(
+    outer_first: np.ndarray,
+    outer_third: np.ndarray,
+    ref_first: np.ndarray,
+    ref_third: np.ndarray,
+    sign: np.ndarray,
+    period: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Whether given outer angles already lie on the optimal segment of a lock continuum.
+
+    Returns the mask and ``u + v``, the change of ``first + sign*third`` from the reference.
+    On the optimal segment both angles move the same way (``|u| + |v| == |u + v|``) and the
+    sum needs no wrap; a few ulps of slack keep already-split values where they are.
+    """
+    u = outer_first - ref_first
+    v = sign * (outer_third - ref_third)
+    total = u + v
+    slack = 8 * np.finfo(float).eps * (np.abs(ref_first) + np.abs(ref_third) + period)
+    keep = (np.abs(u) + np.abs(v) <= np.abs(total) + slack) & (np.abs(total) <= 0.5 * period)
+    return keep, total
+
+
 def continuum_point(
     outer_first: np.ndarray,
     outer_third: np.ndarray,
@@ -113,14 +139,7 @@ def continuum_point(
     otherwise the residual is split evenly between the two angles (the L2 optimum, continuous
     in the reference).
     """
-    half = 0.5 * period
-    u = outer_first - ref_first
-    v = sign * (outer_third - ref_third)
-    total = u + v
-    # On the optimal segment both angles move the same way (|u| + |v| == |u + v|) and the sum
-    # needs no wrap; a few ulps of slack keep already-split values where they are.
-    slack = 8 * np.finfo(float).eps * (np.abs(ref_first) + np.abs(ref_third) + period)
-    keep = (np.abs(u) + np.abs(v) <= np.abs(total) + slack) & (np.abs(total) <= half)
+    keep, total = continuum_keeps(outer_first, outer_third, ref_first, ref_third, sign, period)
     residual = total - period * np.round(total / period)
     half_residual = 0.5 * residual
     split_first = np.where(half_residual == 0, ref_first, ref_first + half_residual)
@@ -129,30 +148,36 @@ def continuum_point(
 
 
 def nearest_branch(
-    angles: np.ndarray, reference: np.ndarray, seq: Sequence, period: float, margin=0.0
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    angles: np.ndarray, reference: np.ndarray, seq: Sequence, period: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Off-lock optimum: which branch, and how many whole turns per angle.
 
-    The second branch wins only when it is nearer by more than ``margin`` (0: strictly
-    nearer; unroll passes a real jump's angle).
+    The one place where the closest triplet's branch and turns are decided (ties: the first
+    branch; a half turn: NumPy's ``round``), for :func:`closest` and for unroll's frames that
+    start from a given output.
 
     Returns
     -------
-    second : ndarray, shape (..., 3)
-        The second-branch triplets of ``angles`` (before any shift).
     use_second : ndarray of bool, shape (...)
-        True where the second branch is closer by more than ``margin`` (ties go to the first).
+        True where the second branch is strictly closer.
     turns : ndarray, shape (..., 3)
-        Whole turns to add to the chosen branch, per angle.
+        Whole turns to add to the chosen branch of ``angles`` (for the second branch, of
+        ``other_branch(angles)``), per angle: what :func:`branch_with_turns` takes.
+    first, second : ndarray, shape (..., 3)
+        The candidates of both branches, already shifted next to the reference.
     """
-    second = other_branch(angles, seq, 0.5 * period)
-    turns_first = np.round((reference - angles) / period)
-    turns_second = np.round((reference - second) / period)
-    dist_first = np.abs(angles + turns_first * period - reference).sum(axis=-1)
-    dist_second = np.abs(second + turns_second * period - reference).sum(axis=-1)
-    use_second = dist_second + margin < dist_first
-    turns = np.where(use_second[..., None], turns_second, turns_first)
-    return second, use_second, turns
+    first_turns = np.round((reference - angles) / period)
+    first = apply_turns(angles, first_turns, period)
+    second = other_branch(first, seq, 0.5 * period)
+    second_turns = np.round((reference - second) / period)
+    second = apply_turns(second, second_turns, period)
+    use_second = np.abs(second - reference).sum(axis=-1) < np.abs(first - reference).sum(axis=-1)
+    # other_branch(first) is other_branch(angles) moved by the first turns, the middle negated.
+    first_turns[..., 1] = np.negative(first_turns[..., 1])
+    second_turns += first_turns
+    first_turns[..., 1] = np.negative(first_turns[..., 1])
+    turns = np.where(use_second[..., None], second_turns, first_turns)
+    return use_second, turns, first, second
 
 
 def apply_turns(angles: np.ndarray, turns: np.ndarray, period: float) -> np.ndarray:
@@ -211,9 +236,7 @@ def closest(
     angles, reference = np.broadcast_arrays(angles, reference)
     # Whole turns first (exact), then the other branch from the reduced triplet, so that a
     # huge input close to the reference loses no digits on either branch.
-    first = shift_nearest(angles, reference, period)
-    second = shift_nearest(other_branch(first, seq, 0.5 * period), reference, period)
-    use_second = np.abs(second - reference).sum(axis=-1) < np.abs(first - reference).sum(axis=-1)
+    use_second, _, first, second = nearest_branch(angles, reference, seq, period)
     result = np.where(use_second[..., None], second, first)
 
     locked, sign = lock_sign_and_mask(angles[..., 1], seq, period, tol)

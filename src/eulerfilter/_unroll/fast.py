@@ -1,7 +1,13 @@
-"""Blocked fast path of unroll: curves with no frame at gimbal lock and no exact tie.
+"""Blocked path of unroll: stretches of frames with no frame at gimbal lock.
 
 The common case, so it decides unroll's speed: one pass over blocks of frames, temporaries
-small and reused, only the last frame's branch and whole turns carried between blocks.
+small and reused, only the last frame's branch and whole turns carried between blocks. Off
+lock, each frame is a branch of its input plus whole turns; the branch given the previous
+branch is a two-state recurrence (the costs of keeping and of changing branch do not depend
+on the previous branch), solved with a cumulative sum of swaps, and the whole turns are a
+cumulative sum of integer step counts. A frame where the recurrence cannot decide as
+:func:`~eulerfilter._equivalents.closest` does (an exact tie between branches, or a step of
+exactly half a turn) restarts the recurrence there with ``closest``'s own decision.
 """
 
 from __future__ import annotations
@@ -17,84 +23,139 @@ from .branches import branch_costs, branch_offsets
 BLOCK = 1 << 14
 
 
+def any_locked(x: np.ndarray, seq: Sequence, period: float, tol: float) -> bool:
+    """Whether any frame of ``x`` (T, N, 3) has its middle angle within ``tol`` of a lock."""
+    for start in range(0, x.shape[0], BLOCK):
+        upper, lower = lock_distances(x[start : start + BLOCK, ..., 1], seq.proper, period)
+        if (upper <= tol).any() or (lower <= tol).any():
+            return True
+    return False
+
+
 def unroll_off_lock(
     x: np.ndarray, reference: np.ndarray | None, seq: Sequence, period: float, tol: float
 ) -> np.ndarray | None:
-    """Unroll (T, N, 3) curves with no locked frame and no exact tie; ``reference``: None or (N, 3).
+    """Unroll (T, N, 3) curves with no locked frame; ``reference``: None or (N, 3).
 
-    Returns None when the general path is needed. Same recurrence as
-    :func:`eulerfilter._unroll.general.unroll_general`, in
-    one pass over blocks of frames: the temporaries stay small and in cache, and only the
-    branch and the whole-turn counts of the last frame are carried from block to block.
+    Returns None if a frame is within ``tol`` of gimbal lock (the general path is needed).
+    """
+    if any_locked(x, seq, period, tol):
+        return None
+    out = np.empty_like(x)
+    follow_from(x, reference, seq, period, out)
+    return out
+
+
+def follow_from(
+    x: np.ndarray, previous: np.ndarray | None, seq: Sequence, period: float, out: np.ndarray
+) -> None:
+    """Fill ``out`` (T, N, 3) with the unroll of off-lock frames ``x`` after ``previous``.
+
+    ``previous`` (N, 3) is the output just before ``x`` (or unroll's ``reference``): frame 0
+    becomes the closest triplet to it. None keeps frame 0 as given.
+    """
+    series = x.shape[1]
+    if previous is None:
+        second = np.zeros(series, dtype=bool)
+        turns = np.zeros((series, 3))
+    else:
+        second, turns, _, _ = nearest_branch(x[0], previous, seq, period)
+    done = 0
+    while True:
+        done += follow(x[done:], second, turns, seq, period, out[done:])
+        if done >= x.shape[0]:
+            return
+        # A tie: this frame takes closest's decision from the output before it.
+        second, turns, _, _ = nearest_branch(x[done], out[done - 1], seq, period)
+
+
+def write_frames(
+    x: np.ndarray, out: np.ndarray, turns: np.ndarray, second: np.ndarray, period: float,
+    seq: Sequence,
+) -> None:
+    """``out = branch of x plus turns`` for a block, exact for huge inputs, zeros kept.
+
+    Whole turns come off the input first (the exact high part, then the low part), and the
+    branch is applied to the reduced value, so huge inputs lose no digits. Each sum is written
+    as ``a - (-b)`` with ``-b``'s zeros +0.0: subtracting +0.0 returns every value (-0.0
+    included) bit-identical, so unchanged values stay unchanged. ``turns`` is overwritten.
     """
     half = 0.5 * period
-    out = np.empty_like(x)
-    turns = np.zeros(x.shape[1:], dtype=np.int64)  # whole turns of the latest frame
-    branch = np.zeros(x.shape[1:-1], dtype=np.int8)  # its branch (1 = second)
-    if reference is not None:
-        _, use_second, start_turns = nearest_branch(x[0], reference, seq, period)
-        turns = start_turns.astype(np.int64)
-        branch = use_second.astype(np.int8)
-
     high, low = turn_parts(period)
+    # The middle of the second branch is offset - b: its turns come off b negated.
+    turns[..., 1] = np.where(second, -turns[..., 1], turns[..., 1])
+    negative = np.negative(turns).astype(np.float64)
+    np.multiply(negative, high, out=out)
+    np.subtract(x, out, out=out)
+    if low:
+        negative *= low
+        out -= negative
+    for col in (0, 2):  # only where the branch changes anything (adding 0.0 would not keep -0.0)
+        np.add(out[..., col], half, out=out[..., col], where=second)
+    middle_offset = 0.0 if seq.proper else half
+    np.subtract(middle_offset, out[..., 1], out=out[..., 1], where=second)
 
-    mid_offset = 0.0 if seq.proper else half  # second-branch middle: mid_offset - b
 
-    def write(frames: slice, block_turns: np.ndarray, block_branch: np.ndarray) -> None:
-        # Whole turns come off the input first (the exact high part, then the low part), and
-        # the branch is applied to the reduced value, so huge inputs lose no digits. Each sum
-        # is written as a - (-b) with -b's zeros +0.0: subtracting +0.0 returns every value
-        # (-0.0 included) bit-identical, so unchanged values stay unchanged.
-        second = block_branch.astype(bool)
-        # The middle of the second branch is mid_offset - b: its turns come off b negated.
-        block_turns[..., 1] = np.where(second, -block_turns[..., 1], block_turns[..., 1])
-        negative = np.negative(block_turns).astype(np.float64)
-        reduced = out[frames]
-        np.multiply(negative, high, out=reduced)
-        np.subtract(x[frames], reduced, out=reduced)
-        if low:
-            negative *= low
-            reduced -= negative
-        for col in (0, 2):  # only where the branch changes anything (adding 0.0 would not
-            np.add(reduced[..., col], half, out=reduced[..., col], where=second)  # keep -0.0)
-        np.subtract(mid_offset, reduced[..., 1], out=reduced[..., 1], where=second)
+def first_tie(same: np.ndarray, cross: np.ndarray, step_quotients: list[np.ndarray]) -> int:
+    """Index of the first step (over all curves) that is a tie, or -1.
 
+    A tie is an exact tie between the branches or a step of exactly half a turn in an angle.
+    """
+    tie = cross == same
+    for quotient in step_quotients:
+        tie |= np.abs(quotient - np.rint(quotient)) == 0.5
+    rows = np.flatnonzero(tie.reshape(tie.shape[0], -1).any(axis=1))
+    return int(rows[0]) if rows.size else -1
+
+
+def follow(
+    x: np.ndarray, second: np.ndarray, turns: np.ndarray, seq: Sequence, period: float,
+    out: np.ndarray,
+) -> int:
+    """Fill ``out[:k]`` from frame 0's state, following the recurrence; return ``k``.
+
+    ``second`` (N,) and ``turns`` (N, 3) are frame 0's branch and whole turns. ``k`` is the
+    number of frames written: all of them, or up to (not including) the first tie.
+    """
+    half = 0.5 * period
+    branch = second.astype(np.int8)
+    turns = turns.astype(np.int64)
+    write_frames(x[:1], out[:1], turns[None].copy(), branch[None].astype(bool), period, seq)
     count = x.shape[0]
-    for start in range(0, count, BLOCK):
-        stop = min(count, start + BLOCK)
-        upper, lower = lock_distances(x[start:stop, ..., 1], seq.proper, period)
-        if (upper <= tol).any() or (lower <= tol).any():
-            return None
-    write(slice(0, 1), turns[None].copy(), branch[None])
     for start in range(1, count, BLOCK):
         stop = min(count, start + BLOCK)
         span = x[start - 1 : stop]
         steps = span[1:] - span[:-1]
         same, cross = branch_costs(span, steps, seq, period)
-        if np.any(cross == same):
-            return None  # an exact tie resets to the first branch: the general path
         swap = cross < same
         block_branch = np.empty((stop - start + 1,) + branch.shape, dtype=np.int8)
         block_branch[0] = branch
         np.cumsum(swap, axis=0, dtype=np.int8, out=block_branch[1:])  # int8 wraps; parity kept
         block_branch[1:] &= 1
         block_branch[1:] ^= branch
-        # Whole turns between consecutive chosen branch triplets.
-        # (Integers: NumPy's cumulative sums are faster on integers than on float64.)
+        # Whole turns between consecutive chosen branch triplets, as quotients first.
         outer, middle = branch_offsets(span[..., 1], block_branch, seq, half)
-        step_turns = np.empty(steps.shape, dtype=np.int64)
         change = outer[:-1] - outer[1:]
-        for col in (0, 2):
-            step = np.subtract(change, steps[..., col])
-            step /= period
-            step_turns[..., col] = np.rint(step, out=step)
+        quotients = [np.subtract(change, steps[..., col]) for col in (0, 2)]
         middle += span[..., 1]
-        step = middle[:-1] - middle[1:]
-        step /= period
-        step_turns[..., 1] = np.rint(step, out=step)
+        quotients.insert(1, middle[:-1] - middle[1:])
+        for quotient in quotients:
+            quotient /= period
+        tie = first_tie(same, cross, quotients)
+        if tie >= 0:  # stop before the tie frame; the caller restarts there
+            stop = start + tie
+            block_branch = block_branch[: tie + 1]
+            quotients = [quotient[:tie] for quotient in quotients]
+        step_turns = np.empty((stop - start,) + turns.shape, dtype=np.int64)
+        for col, quotient in enumerate(quotients):
+            step_turns[..., col] = np.rint(quotient)
         np.cumsum(step_turns, axis=0, out=step_turns)
         step_turns += turns
-        turns = step_turns[-1].copy()
-        branch = block_branch[-1].copy()
-        write(slice(start, stop), step_turns, block_branch[1:])
-    return out
+        if stop > start:
+            turns = step_turns[-1].copy()
+            branch = block_branch[-1].copy()
+            write_frames(x[start:stop], out[start:stop], step_turns,
+                         block_branch[1:].astype(bool), period, seq)
+        if tie >= 0:
+            return stop
+    return count
