@@ -48,40 +48,63 @@ def free_part(values: np.ndarray, sign: float) -> np.ndarray:
     return values[..., 0] - sign * values[..., 2]
 
 
-class Run:
-    """One run of locked frames and its path along the input's own steps.
+def free_part_change(values: np.ndarray, sign: float) -> np.ndarray:
+    """``w = a + s*c`` of triplets (or of differences of triplets)."""
+    return values[..., 0] + sign * values[..., 2]
 
-    ``own`` is the input moved by whole turns along its own wrapped steps from the entry;
-    ``offset`` the entry's offset from it (the entry's split, if any); ``drift`` the change of
-    ``d`` along ``own`` from the entry. Any output is ``own + offset`` plus a change of ``d``
-    alone (``a`` by ``+f/2``, ``c`` by ``-s*f/2``), which keeps ``w`` and so the rotation.
+
+class Run:
+    """One run of locked frames and the input's own path through it.
+
+    The own path moves each frame by whole turns so that every step (each angle's and that of
+    ``w = a + s*c``) is at most half a turn. ``w_change`` and ``d_change`` are the changes of
+    ``w`` and ``d = a - s*c`` along it from the first frame, each computed from that frame's
+    input alone (no sums over frames), and ``middle`` the middle angles on it. Outputs change
+    ``w`` as the own path does and ``d`` as the caller decides, from an anchor triplet.
     """
 
-    def __init__(self, frames: np.ndarray, entry: np.ndarray, sign: float, period: float):
+    def __init__(self, frames: np.ndarray, sign: float, period: float):
         self.frames = frames
         self.sign = sign
         self.period = period
-        entry_turns = np.round((entry - frames[0]) / period)
-        self.offset = entry - apply_turns(frames[0], entry_turns, period)
         turns = np.zeros(frames.shape)
         np.cumsum(own_steps(frames, sign, period), axis=0, out=turns[1:])
         relative = apply_turns(frames - frames[0], turns, period)
-        self.drift = free_part(relative, sign)
-        self.own = apply_turns(frames, turns + entry_turns, period)
+        self.w_change = free_part_change(relative, sign)
+        self.d_change = free_part(relative, sign)
+        self.turns = turns
 
-    def output(self, free: np.ndarray) -> np.ndarray:
-        """``own + offset`` with ``d`` changed by ``free`` (L,); changes within rounding dropped."""
-        slack = 16 * np.finfo(float).eps * (np.abs(self.own[:, 0]) + np.abs(self.own[:, 2])
-                                             + self.period)
-        free = np.where(np.abs(free) <= slack, 0.0, free)
-        offset = np.tile(self.offset, (len(free), 1))
-        offset[:, 0] += 0.5 * free
-        offset[:, 2] -= self.sign * 0.5 * free
-        return np.where(offset == 0, self.own, self.own + offset)
+    def from_anchor(
+        self, anchor: np.ndarray, anchor_frame: np.ndarray, free: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Return outputs from anchor triplets (L, 3) at frames ``anchor_frame`` (L,).
 
-    def held(self) -> np.ndarray:
-        """Return the outputs with ``d`` held at the entry's value."""
-        return self.output(-self.drift)
+        ``w`` follows the own path from the anchor's, ``d`` keeps the anchor's plus ``free``;
+        a frame with nothing to add (changes of ``w`` within the inputs' rounding count as
+        none) is the anchor's outer angles exactly. The middle angle is the input's, moved by
+        the whole turns that put it next to the anchor's.
+        """
+        change = self.w_change - self.w_change[anchor_frame]
+        slack = 8 * np.finfo(float).eps * (
+            np.abs(self.frames[:, 0]) + np.abs(self.frames[:, 2]) + self.period
+        )
+        half_w = 0.5 * np.where(np.abs(change) <= slack, 0.0, change)
+        half_d = np.zeros_like(half_w) if free is None else 0.5 * free
+        out = np.empty_like(anchor)
+        da, dc = half_w + half_d, self.sign * (half_w - half_d)
+        out[:, 0] = np.where(da == 0, anchor[:, 0], anchor[:, 0] + da)
+        out[:, 2] = np.where(dc == 0, anchor[:, 2], anchor[:, 2] + dc)
+        middle_turns = self.turns[:, 1] + np.round(
+            (anchor[:, 1] - apply_turns(self.frames[anchor_frame, 1],
+                                        self.turns[anchor_frame, 1], self.period))
+            / self.period)
+        out[:, 1] = apply_turns(self.frames[:, 1], middle_turns, self.period)
+        return out
+
+    def snapped(self, out: np.ndarray) -> np.ndarray:
+        """``out`` with values within a few ulps of the input replaced by the input."""
+        slack = 16 * np.finfo(float).eps * (np.abs(self.frames) + self.period)
+        return np.where(np.abs(out - self.frames) <= slack, self.frames, out)
 
 
 def locked_run(
@@ -102,19 +125,23 @@ def locked_run(
     ahead to, or None.
     """
     frames = x[first : last + 1]
-    entry = frames[0] if previous is None else closest(frames[0], previous, seq, period, tol)
-    run = Run(frames, entry, sign, period)
-    if exit_frame is None:
-        return closest_chain(run, seq, period, tol)
-    held = run.held()
-    target = closest(x[exit_frame], held[-1], seq, period, tol)
-    gap = free_part(target - held[-1], sign)  # the d the exit needs, from the held d
     count = frames.shape[0]
+    entry = frames[0] if previous is None else closest(frames[0], previous, seq, period, tol)
+    run = Run(frames, sign, period)
+    if exit_frame is None:
+        return run.snapped(closest_chain(run, entry, seq, period, tol))
+    at_entry = np.zeros(count, dtype=np.int64)
+    anchors = np.broadcast_to(entry, frames.shape)
+    held = run.from_anchor(anchors, at_entry)
+    target = closest(x[exit_frame], held[-1], seq, period, tol)
+    gap = free_part(target - held[-1], sign)  # the change of d that the exit needs
     share = np.full(count, gap) if previous is None else gap * np.arange(count) / count
-    return run.output(share - run.drift)
+    return run.snapped(run.from_anchor(anchors, at_entry, share))
 
 
-def closest_chain(run: Run, seq: Sequence, period: float, tol: float) -> np.ndarray:
+def closest_chain(
+    run: Run, entry: np.ndarray, seq: Sequence, period: float, tol: float
+) -> np.ndarray:
     """Each frame after the entry the closest triplet to the output before it.
 
     At lock closest keeps a frame whose outer angles already lie on the optimal segment and
@@ -125,36 +152,31 @@ def closest_chain(run: Run, seq: Sequence, period: float, tol: float) -> np.ndar
     """
     frames, sign = run.frames, run.sign
     count = frames.shape[0]
-    out = run.held()
-    if count < 2:
-        return out
     kept = np.zeros(count, dtype=bool)
-    shifted = None
+    shifted = np.broadcast_to(entry, (count - 1, 3))
+    out = chain_outputs(run, entry, kept, shifted)
     for _ in range(ROUNDS):
         new_shifted = shift_nearest(frames[1:], out[:-1], period)
         keeps, _ = continuum_keeps(new_shifted[:, 0], new_shifted[:, 2], out[:-1, 0],
                                    out[:-1, 2], sign, period)
         new_kept = np.r_[False, keeps]
-        if shifted is not None and np.array_equal(new_kept, kept) and np.array_equal(
-            new_shifted, shifted
-        ):
+        if np.array_equal(new_kept, kept) and np.array_equal(new_shifted[keeps],
+                                                             shifted[keeps]):
             return out
         kept, shifted = new_kept, new_shifted
-        out = chain_outputs(run, kept, shifted)
+        out = chain_outputs(run, entry, kept, shifted)
     for t in range(1, count):  # rare: decisions that keep changing from round to round
         out[t] = closest(frames[t], out[t - 1], seq, period, tol)
     return out
 
 
-def chain_outputs(run: Run, kept: np.ndarray, shifted: np.ndarray) -> np.ndarray:
-    """Return outputs for a keep pattern: kept frames as shifted, others hold the last ``d``."""
+def chain_outputs(
+    run: Run, entry: np.ndarray, kept: np.ndarray, shifted: np.ndarray
+) -> np.ndarray:
+    """Return outputs for a keep pattern: kept frames as shifted, others from the last kept."""
     count = kept.shape[0]
-    frame_index = np.arange(count)
-    anchor = np.maximum.accumulate(np.where(kept, frame_index, 0))
-    # d of a kept frame relative to the own path; the entry (frame 0) is on it.
-    relative = np.zeros(count)
-    relative[1:] = free_part(shifted - run.own[1:] - run.offset, run.sign)
-    free = relative[anchor] + run.drift[anchor] - run.drift
-    out = run.output(free)
-    out[1:][kept[1:]] = shifted[kept[1:]]
-    return out
+    anchor_frame = np.maximum.accumulate(np.where(kept, np.arange(count), 0))
+    values = np.empty((count, 3))
+    values[0] = entry
+    values[1:] = shifted
+    return run.from_anchor(values[anchor_frame], anchor_frame)
