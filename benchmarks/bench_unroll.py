@@ -13,7 +13,8 @@ rotation (best of several repeats) and the ratio to scipy's plain ``as_euler``:
 - eulerfilter ``unroll(quat_to_euler(q, seq), seq)``: continuous, no flips.
 
 It also reports eulerfilter's peak memory (tracemalloc, which sees NumPy's buffers) relative
-to the size of the input array.
+to the size of the input array, and a second table: ``unroll`` alone on the same curve with a
+few frames (``--locked``, default 10) put exactly at gimbal lock, against the lock-free curve.
 """
 
 from __future__ import annotations
@@ -35,6 +36,15 @@ def smooth_motion(count: int, seed: int = 0) -> np.ndarray:
     rng = np.random.default_rng(seed)
     rotvec = np.cumsum(rng.normal(0.0, 0.05, (count, 3)), axis=0)
     return Rotation.from_rotvec(rotvec).as_quat()
+
+
+def with_locked_frames(quat: np.ndarray, seq: str, count: int) -> np.ndarray:
+    """The same motion with ``count`` evenly spread frames moved exactly to gimbal lock."""
+    angles = Rotation.from_quat(quat).as_euler(seq)
+    lock = np.pi / 2 if seq[0].lower() != seq[2].lower() else 0.0
+    frames = np.linspace(1, len(quat) - 1, count).astype(int)
+    angles[frames, 1] = lock
+    return Rotation.from_euler(seq, angles).as_quat()
 
 
 def best_time(function, repeats: int) -> float:
@@ -72,6 +82,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--data", choices=["smooth", "random"], default="smooth",
                         help="a smooth random walk (default) or independent random rotations")
+    parser.add_argument("--locked", type=int, default=10,
+                        help="frames at gimbal lock for the second table (default 10)")
     args = parser.parse_args()
     seq = args.seq
 
@@ -99,6 +111,21 @@ def main() -> None:
             f"({loop_time / scipy_time:.0f}x) | {ours_time * per:.0f} ns "
             f"| {ours_time / scipy_time:.2f}x | {memory:.1f}x |"
         )
+
+    print()
+    print(f"unroll alone on canonical angles: lock-free vs {args.locked} frames exactly at lock")
+    print()
+    print("| rotations | lock-free | with locked frames | ratio |")
+    print("|---:|---:|---:|---:|")
+    for count in args.sizes:
+        quat = smooth_motion(count)
+        free = quat_to_euler(quat, seq)
+        locked = quat_to_euler(with_locked_frames(quat, seq, args.locked), seq)
+        free_time = best_time(lambda a=free: unroll(a, seq), args.repeats)
+        locked_time = best_time(lambda a=locked: unroll(a, seq), args.repeats)
+        per = 1e9 / count
+        print(f"| {count:,} | {free_time * per:.0f} ns | {locked_time * per:.0f} ns "
+              f"| {locked_time / free_time:.2f}x |")
 
 
 if __name__ == "__main__":

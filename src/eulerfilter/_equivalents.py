@@ -39,7 +39,8 @@ def turn_parts(period: float) -> tuple[float, float]:
 def shift_nearest(angle: np.ndarray, target: np.ndarray, period: float) -> np.ndarray:
     """Move ``angle`` by whole periods to the value nearest ``target`` (exact, no search).
 
-    Values that need no shift are returned as they are (also ``-0.0``).
+    Values that need no shift are returned as they are (also ``-0.0``); a half turn rounds
+    to even (NumPy's ``round``), so a value exactly half a turn from the target stays.
     """
     return apply_turns(angle, np.round((target - angle) / period), period)
 
@@ -153,8 +154,8 @@ def nearest_branch(
     """Off-lock optimum: which branch, and how many whole turns per angle.
 
     The one place where the closest triplet's branch and turns are decided (ties: the first
-    branch; a half turn: NumPy's ``round``), for :func:`closest` and for unroll's frames that
-    start from a given output.
+    branch; a half turn: to even, NumPy's ``round``), for :func:`closest` and for the frames
+    of unroll that start from a given output.
 
     Returns
     -------

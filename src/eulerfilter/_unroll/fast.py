@@ -6,8 +6,9 @@ lock, each frame is a branch of its input plus whole turns; the branch given the
 branch is a two-state recurrence (the costs of keeping and of changing branch do not depend
 on the previous branch), solved with a cumulative sum of swaps, and the whole turns are a
 cumulative sum of integer step counts. A frame where the recurrence cannot decide as
-:func:`~eulerfilter._equivalents.closest` does (an exact tie between branches, or a step of
-exactly half a turn) restarts the recurrence there with ``closest``'s own decision.
+:func:`~eulerfilter._equivalents.closest` does (an exact tie between the branches, or a step
+of exactly half a turn, which closest rounds to even turns *in total*) restarts the
+recurrence there with closest's own decision.
 """
 
 from __future__ import annotations
@@ -96,18 +97,6 @@ def write_frames(
     np.subtract(middle_offset, out[..., 1], out=out[..., 1], where=second)
 
 
-def first_tie(same: np.ndarray, cross: np.ndarray, step_quotients: list[np.ndarray]) -> int:
-    """Index of the first step (over all curves) that is a tie, or -1.
-
-    A tie is an exact tie between the branches or a step of exactly half a turn in an angle.
-    """
-    tie = cross == same
-    for quotient in step_quotients:
-        tie |= np.abs(quotient - np.rint(quotient)) == 0.5
-    rows = np.flatnonzero(tie.reshape(tie.shape[0], -1).any(axis=1))
-    return int(rows[0]) if rows.size else -1
-
-
 def follow(
     x: np.ndarray, second: np.ndarray, turns: np.ndarray, seq: Sequence, period: float,
     out: np.ndarray,
@@ -115,7 +104,8 @@ def follow(
     """Fill ``out[:k]`` from frame 0's state, following the recurrence; return ``k``.
 
     ``second`` (N,) and ``turns`` (N, 3) are frame 0's branch and whole turns. ``k`` is the
-    number of frames written: all of them, or up to (not including) the first tie.
+    number of frames written: all of them, or up to (not including) the first exact tie
+    between branches.
     """
     half = 0.5 * period
     branch = second.astype(np.int8)
@@ -133,22 +123,32 @@ def follow(
         np.cumsum(swap, axis=0, dtype=np.int8, out=block_branch[1:])  # int8 wraps; parity kept
         block_branch[1:] &= 1
         block_branch[1:] ^= branch
-        # Whole turns between consecutive chosen branch triplets, as quotients first.
+        # Whole turns between consecutive chosen branch triplets, rounded half up; a step of
+        # exactly half a turn (q + 1/2 an integer) is a tie.
+        # (Integers: NumPy's cumulative sums are faster on integers than on float64.)
         outer, middle = branch_offsets(span[..., 1], block_branch, seq, half)
-        change = outer[:-1] - outer[1:]
-        quotients = [np.subtract(change, steps[..., col]) for col in (0, 2)]
-        middle += span[..., 1]
-        quotients.insert(1, middle[:-1] - middle[1:])
-        for quotient in quotients:
-            quotient /= period
-        tie = first_tie(same, cross, quotients)
-        if tie >= 0:  # stop before the tie frame; the caller restarts there
-            stop = start + tie
-            block_branch = block_branch[: tie + 1]
-            quotients = [quotient[:tie] for quotient in quotients]
         step_turns = np.empty((stop - start,) + turns.shape, dtype=np.int64)
+        change = outer[:-1] - outer[1:]
+        middle += span[..., 1]
+        quotients = [np.subtract(change, steps[..., 0]), middle[:-1] - middle[1:],
+                     np.subtract(change, steps[..., 2])]
+        tied = cross == same
+        tie_found = bool(tied.any())
         for col, quotient in enumerate(quotients):
-            step_turns[..., col] = np.rint(quotient)
+            quotient /= period
+            quotient += 0.5
+            whole = np.floor(quotient)
+            step_turns[..., col] = whole
+            quotient -= whole  # 0 exactly at a tie (or where q + 1/2 rounded up to one)
+            if quotient.min() == 0:
+                tied |= quotient == 0
+                tie_found = True
+        ties = ()
+        if tie_found:  # stop before the first tie frame; the caller restarts there
+            ties = np.flatnonzero(tied.reshape(tied.shape[0], -1).any(axis=1))
+            stop = start + int(ties[0])
+            block_branch = block_branch[: stop - start + 1]
+            step_turns = step_turns[: stop - start]
         np.cumsum(step_turns, axis=0, out=step_turns)
         step_turns += turns
         if stop > start:
@@ -156,6 +156,6 @@ def follow(
             branch = block_branch[-1].copy()
             write_frames(x[start:stop], out[start:stop], step_turns,
                          block_branch[1:].astype(bool), period, seq)
-        if tie >= 0:
+        if len(ties):
             return stop
     return count

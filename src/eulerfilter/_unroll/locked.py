@@ -37,9 +37,9 @@ def own_steps(frames: np.ndarray, sign: float, period: float) -> np.ndarray:
     The step of ``w = a + s*c`` is wrapped too, by a turn of ``a``.
     """
     steps = frames[1:] - frames[:-1]
-    turns = -np.round(steps / period)
+    turns = np.round(-steps / period)
     wrapped = apply_turns(steps, turns, period)
-    turns[:, 0] -= np.round((wrapped[:, 0] + sign * wrapped[:, 2]) / period)
+    turns[:, 0] += np.round(-(wrapped[:, 0] + sign * wrapped[:, 2]) / period)
     return turns
 
 
