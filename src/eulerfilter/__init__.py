@@ -23,6 +23,9 @@ Stated here once (docs/conventions.md has the details); every docstring refers t
   ``a + s*c`` (mod a turn) is fixed, ``s = +1`` or ``-1`` by sequence and lock. A middle angle
   within ``lock_tol`` radians of lock counts as locked wherever a reference decides.
 - Closest: the equivalent triplet with the smallest L1 distance to the reference.
+- Curves (``unroll``): every frame off lock is the closest triplet to the output before it;
+  locked frames look ahead so that the curve leaves the lock without a jump.
+- Angles up to +-1e8 are accepted, and no function returns a larger one.
 """
 
 from .closest import closest_euler

@@ -132,13 +132,16 @@ def unroll(
 ):
     """Make Euler-angle curves continuous: each frame the triplet closest to the one before.
 
-    Frame 0 stays as given (or moves to the triplet closest to ``reference``); every later
-    frame becomes the equivalent triplet nearest in L1 to the *output* of the frame before,
-    among whole-turn shifts of each angle, both branches (Tait-Bryan
-    ``(a + pi, pi - b, c + pi)``, proper Euler ``(a + pi, -b, c + pi)``) and, within
-    ``lock_tol`` of gimbal lock, the continuum on which only ``a + s*c`` is fixed. The result
-    has no 360-degree sawtooth and no 180-degree flip, keeps multi-turn windings, and leaves
-    real jumps of the motion (the rotation itself moving far) as jumps.
+    The rule (see Conventions for the equivalent triplets and the L1 distance): frame 0 stays
+    as given (or moves to the triplet closest to ``reference``); every later frame off gimbal
+    lock is exactly ``closest_euler`` of its input from the *output* of the frame before, ties
+    included. The one exception is frames within ``lock_tol`` of lock, where only
+    ``a + s*c`` is fixed: there unroll looks ahead, so that the curve meets, where it leaves
+    the lock, the triplet its next frame needs, moving the free combination ``a - s*c``
+    evenly across the locked run (a run at frame 0 with no reference takes it from the first
+    frame off lock); a locked run that nothing follows is the ``closest_euler`` loop too. The
+    result has no 360-degree sawtooth, no 180-degree flip and no jump on the way out of a
+    lock, keeps multi-turn windings, and leaves real jumps of the motion as jumps.
 
     Parameters
     ----------
@@ -161,10 +164,10 @@ def unroll(
         real jump of the motion (a marker swap, a spliced T-pose) rather than a conversion
         artefact. Across a jump of angle ``j`` nearness cannot tell a flip from motion (the
         branch nearest a spliced T-pose would carry the rest of the take onto the other
-        branch), so such a frame leaves its own branch only for one nearer by more than
-        ``j``, and returns to its own branch when that is no farther than staying on the
-        other. Whole turns still follow, and the rotation jump itself stays. None (default):
-        no frame is treated as a jump.
+        branch, a glitch could shift it by whole turns), so such a frame keeps its input as
+        given (its own branch and its own turns) unless a triplet nearer by more than ``j``
+        exists, which it then takes; the rotation jump itself stays, and a locked run does
+        not look ahead across it. None (default): no frame is treated as a jump.
 
     Returns
     -------
@@ -178,12 +181,13 @@ def unroll(
     Notes
     -----
     Vectorised: off lock, the choice of branch given the previous branch is a two-state
-    recurrence (keep, swap, or reset on an exact tie) solved with cumulative sums of swaps;
-    whole turns follow from a cumulative sum of integer step counts, applied to the input as
-    ``angle + 2*pi*k`` so that no rounding accumulates. Inside a run of locked frames, the
-    input's own step is kept where it is already optimal, else the residual is split evenly
-    (cumulative too). Only the frame entering each locked run needs its predecessor's output,
-    so runs are visited in order: one vectorised pass per run, not per frame.
+    recurrence solved with cumulative sums of swaps; whole turns follow from a cumulative sum
+    of integer step counts, applied to the input as ``angle + 2*pi*k`` so that no rounding
+    accumulates; an exact tie restarts the recurrence at closest's own decision. Curves with
+    locked frames or real jumps are cut at them: the stretches between go through the same
+    blocked recurrence, and each locked run is solved on its own, its outputs built per frame
+    as ``input + whole turns + offset`` (no drift), so a few locked frames cost about what
+    none do.
 
     Examples
     --------
