@@ -15,6 +15,9 @@ from .._seq import Sequence
 from .fast import follow_from
 from .locked import locked_run
 
+#: Off-lock stretches up to this many frames between events are done frame by frame.
+SHORT = 8
+
 
 def unroll_general(
     x: np.ndarray,
@@ -99,7 +102,11 @@ def unroll_curve(
     previous = reference  # the output before frame t (for t = 0, the reference)
     t = 0
     while t < count:
-        if locked[t]:
+        if locked[t] and run_of[t] == t and previous is not None:
+            # One locked frame after an output: nothing to spread, it is the closest triplet.
+            out[t] = closest(x[t], previous, seq, period, tol)
+            t += 1
+        elif locked[t]:
             last = run_of[t]
             after = last + 1
             look = after < count and not locked[after] and not jump[after]
@@ -112,8 +119,13 @@ def unroll_curve(
         else:
             later = events[np.searchsorted(events, t, side="right"):]
             stop = int(later[0]) if later.size else count
-            follow_from(x[t:stop, None], None if previous is None else previous[None], seq,
-                        period, out[t:stop, None])
+            if stop - t <= SHORT and previous is not None:  # cheaper frame by frame
+                for frame in range(t, stop):
+                    out[frame] = closest(x[frame], out[frame - 1] if frame > t else previous,
+                                         seq, period, tol)
+            else:
+                follow_from(x[t:stop, None], None if previous is None else previous[None], seq,
+                            period, out[t:stop, None])
             t = stop
         previous = out[t - 1]
     return out
