@@ -245,14 +245,14 @@ def check_flag(value: object, name: str) -> bool:
     return bool(value)
 
 
-def check_axis(axis: object, ndim: int, name: str = "axis") -> int:
-    """Normalise a time-axis index; the component (last) axis is not allowed."""
+def check_axis(axis: object, ndim: int, name: str = "axis", *, components: bool = True) -> int:
+    """Normalise a time-axis index; the component (last) axis is not allowed if ``components``."""
     if isinstance(axis, bool) or not isinstance(axis, (int, np.integer)):
         raise TypeError(f"{name}: expected an int, got {type(axis).__name__}")
     given = int(axis)
     if not -ndim <= given < ndim:
         raise ValueError(f"{name}: expected an axis in [{-ndim}, {ndim - 1}], got {given}")
-    if given % ndim == ndim - 1:
+    if components and given % ndim == ndim - 1:
         raise ValueError(
             f"{name}: expected a time axis other than the last axis, which holds the "
             f"components, got {given}"

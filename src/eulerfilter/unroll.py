@@ -60,10 +60,7 @@ def unwrap_angles(values, *, axis=0, degrees=False):
         raise ValueError("values: expected at least one dimension (the time axis), got a scalar")
     _checks.check_finite(array[..., None], "values")
     _checks.check_angle_range(array, "values", item_ndim=0)
-    if isinstance(axis, bool) or not isinstance(axis, (int, np.integer)):
-        raise TypeError(f"axis: expected an int, got {type(axis).__name__}")
-    if not -array.ndim <= axis < array.ndim:
-        raise ValueError(f"axis: expected an axis in [{-array.ndim}, {array.ndim - 1}], got {axis}")
+    axis = _checks.check_axis(axis, array.ndim, components=False)
     moved = np.moveaxis(array, axis, 0)
     if moved.shape[0] < 2:
         return array.copy()
