@@ -179,10 +179,10 @@ class TestOneDefinition:
         curve = rng.integers(-4, 5, (60, 3)) * quantum + rng.integers(-2, 3, (60, 3))
         curve = curve.astype(float)
         out = ef.unroll(curve, seq, degrees=True)
-        off_lock = lock_distance(curve[:, 1], seq, 360.0)[0] > np.rad2deg(TOL)
-        for t in np.flatnonzero(off_lock[1:]) + 1:
-            expected = ef.closest_euler(curve[t], seq, reference=out[t - 1], degrees=True)
-            np.testing.assert_allclose(out[t], expected, rtol=0, atol=1e-9, err_msg=f"frame {t}")
+        off_lock = lock_distance(curve[1:, 1], seq, 360.0)[0] > np.rad2deg(TOL)
+        # Each frame from unroll's own previous output: one vectorised call does the loop.
+        expected = ef.closest_euler(curve[1:], seq, reference=out[:-1], degrees=True)
+        np.testing.assert_allclose(out[1:][off_lock], expected[off_lock], rtol=0, atol=1e-9)
 
     @settings(max_examples=40, deadline=None)
     @given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1))
@@ -193,9 +193,8 @@ class TestOneDefinition:
         curve = np.cumsum(rng.normal(0, 0.3, (40, 3)), axis=0)
         curve[25:, 1] = lock_values(seq)[seed % 2]
         out = ef.unroll(curve, seq)
-        for t in range(1, 40):
-            expected = ef.closest_euler(curve[t], seq, reference=out[t - 1])
-            np.testing.assert_allclose(out[t], expected, rtol=0, atol=1e-12)
+        expected = ef.closest_euler(curve[1:], seq, reference=out[:-1])
+        np.testing.assert_allclose(out[1:], expected, rtol=0, atol=1e-12)
 
 
 class TestRealJumpKeepsTheTail:
