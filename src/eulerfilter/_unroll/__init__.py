@@ -1,9 +1,11 @@
 """Unroll kernels: Euler-angle curves made continuous, in the working unit, without validation.
 
-- :mod:`.fast`: the blocked path for curves with no frame at gimbal lock, no real jump and
-  no exact tie (the common case, which decides unroll's speed);
-- :mod:`.general`: every curve, with exact ties, real jumps and runs of locked frames;
-- :mod:`.branches`: the per-frame costs of keeping or changing branch, shared by both.
+- :mod:`.fast`: the blocked recurrence for stretches with no frame at gimbal lock (the common
+  case, which decides unroll's speed), restarted at exact ties;
+- :mod:`.general`: curves with locked frames or real jumps, cut at those events, the
+  stretches between them through :mod:`.fast`;
+- :mod:`.locked`: one run of locked frames (the look-ahead, or the closest loop);
+- :mod:`.branches`: the per-frame costs of keeping or changing branch.
 
-:func:`eulerfilter.unroll.unroll` validates and chooses between the two paths.
+:func:`eulerfilter.unroll.unroll` validates and chooses between the fast and general paths.
 """
