@@ -215,3 +215,19 @@ class TestRealJumpKeepsTheTail:
         curve = np.array([[0.0, 0.0, 700.0], [90.0, 0.0, 0.0]])
         out = ef.unroll(curve, "xyz", degrees=True, jump_threshold=30.0)
         np.testing.assert_allclose(out[1], [90.0, 0.0, 720.0])
+
+
+class TestBatches:
+    @settings(max_examples=20, deadline=None)
+    @given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1),
+           jumps=st.sampled_from([None, 0.5]))
+    def test_a_batch_is_its_curves(self, seq, seed, jumps):
+        # Curves with locked frames or real jumps are solved one by one, the others together:
+        # either way each curve comes out as it does alone.
+        curves = np.stack([motion_near_lock(seq, seed + n, 80) for n in range(4)], axis=1)
+        curves[:, 1] = np.cumsum(np.random.default_rng(seed).normal(0, 0.3, (80, 3)), axis=0)
+        reference = np.zeros((4, 3))
+        out = ef.unroll(curves, seq, reference=reference, jump_threshold=jumps)
+        for n in range(4):
+            alone = ef.unroll(curves[:, n], seq, reference=reference[n], jump_threshold=jumps)
+            np.testing.assert_array_equal(out[:, n], alone)
