@@ -48,7 +48,7 @@ def free_part(values: np.ndarray, sign: float) -> np.ndarray:
     return values[..., 0] - sign * values[..., 2]
 
 
-def free_part_change(values: np.ndarray, sign: float) -> np.ndarray:
+def fixed_part(values: np.ndarray, sign: float) -> np.ndarray:
     """``w = a + s*c`` of triplets (or of differences of triplets)."""
     return values[..., 0] + sign * values[..., 2]
 
@@ -57,10 +57,10 @@ class Run:
     """One run of locked frames and the input's own path through it.
 
     The own path moves each frame by whole turns so that every step (each angle's and that of
-    ``w = a + s*c``) is at most half a turn. ``w_change`` and ``d_change`` are the changes of
-    ``w`` and ``d = a - s*c`` along it from the first frame, each computed from that frame's
-    input alone (no sums over frames), and ``middle`` the middle angles on it. Outputs change
-    ``w`` as the own path does and ``d`` as the caller decides, from an anchor triplet.
+    ``w = a + s*c``) is at most half a turn. ``w_change`` is the change of ``w`` along it from
+    the first frame, computed from each frame's input alone (no sums over frames), and
+    ``turns`` the whole turns of the path. Outputs change ``w`` as the own path does and
+    ``d = a - s*c`` as the caller decides, from an anchor triplet.
     """
 
     def __init__(self, frames: np.ndarray, sign: float, period: float):
@@ -70,8 +70,7 @@ class Run:
         turns = np.zeros(frames.shape)
         np.cumsum(own_steps(frames, sign, period), axis=0, out=turns[1:])
         relative = apply_turns(frames - frames[0], turns, period)
-        self.w_change = free_part_change(relative, sign)
-        self.d_change = free_part(relative, sign)
+        self.w_change = fixed_part(relative, sign)
         self.turns = turns
 
     def from_anchor(
