@@ -1,20 +1,21 @@
 """Curves: unroll Euler-angle curves, unwrap single angles, and make quaternions sign-continuous.
 
-Conventions: ``seq`` is three letters, lowercase = extrinsic (``"xyz"``:
-``R = Rz(c) @ Ry(b) @ Rx(a)``), uppercase = intrinsic (``"ZXY"``: ``R = Rz(a) @ Rx(b) @ Ry(c)``);
-angles in sequence order on the last axis; the time axis is ``axis``.
+The public fronts over :mod:`eulerfilter._unroll`; conventions: see the package docstring and
+docs/conventions.md. The time axis is ``axis``.
 """
-
 
 from __future__ import annotations
 
 import numpy as np
 
 from . import _checks
+from ._equivalents import apply_turns, fold_into_range, period_of, working_units
 from ._jumps import real_jump_angles
 from ._seq import parse_seq
-from ._unroll_general import unroll_kernel
-from .closest import apply_turns, period_of
+from ._unroll.fast import unroll_off_lock
+from ._unroll.general import unroll_general
+
+__all__ = ["unflip_quat", "unroll", "unwrap_angles"]
 
 
 def _cumulative_turns(values: np.ndarray, period: float) -> np.ndarray:
@@ -58,21 +59,14 @@ def unwrap_angles(values, *, axis=0, degrees=False):
     if array.ndim == 0:
         raise ValueError("values: expected at least one dimension (the time axis), got a scalar")
     _checks.check_finite(array[..., None], "values")
-    if array.size and max(array.max(), -array.min()) > _checks.MAX_ANGLE:
-        raise ValueError(
-            f"values: expected angles within +-{_checks.MAX_ANGLE:g} (radians or degrees), "
-            f"got {float(np.abs(array).max())!r}"
-        )
-    if isinstance(axis, bool) or not isinstance(axis, (int, np.integer)):
-        raise TypeError(f"axis: expected an int, got {type(axis).__name__}")
-    if not -array.ndim <= axis < array.ndim:
-        raise ValueError(f"axis: expected an axis in [{-array.ndim}, {array.ndim - 1}], got {axis}")
+    _checks.check_angle_range(array, "values", item_ndim=0)
+    axis = _checks.check_axis(axis, array.ndim, components=False)
     moved = np.moveaxis(array, axis, 0)
     if moved.shape[0] < 2:
         return array.copy()
     period = period_of(degrees)
     out = apply_turns(moved, _cumulative_turns(moved, period), period)
-    return np.moveaxis(out, 0, axis)
+    return np.moveaxis(fold_into_range(out, period), 0, axis)
 
 
 def unflip_quat(quat, *, axis=0):
@@ -116,8 +110,14 @@ def unflip_quat(quat, *, axis=0):
     moved = np.moveaxis(quat, axis, 0)
     if moved.shape[0] < 2:
         return quat.copy()
+    if norm2.size and not (norm2.min() > 1e-200 and norm2.max() < 1e200):
+        # Tiny or huge norms would underflow or overflow the dot products: scale each
+        # quaternion by its largest component first (signs are all that is read).
+        scaled = moved / np.abs(moved).max(axis=-1, keepdims=True)
+    else:
+        scaled = moved
     # A flip between raw neighbours toggles the sign of every later quaternion.
-    flips = np.einsum("...i,...i->...", moved[1:], moved[:-1]) < 0
+    flips = np.einsum("...i,...i->...", scaled[1:], scaled[:-1]) < 0
     negate = np.zeros(moved.shape[:-1], dtype=bool)
     negate[1:] = np.cumsum(flips, axis=0) % 2 == 1
     out = np.where(negate[..., None], -moved, moved)
@@ -129,13 +129,16 @@ def unroll(
 ):
     """Make Euler-angle curves continuous: each frame the triplet closest to the one before.
 
-    Frame 0 stays as given (or moves to the triplet closest to ``reference``); every later
-    frame becomes the equivalent triplet nearest in L1 to the *output* of the frame before,
-    among whole-turn shifts of each angle, both branches (Tait-Bryan
-    ``(a + pi, pi - b, c + pi)``, proper Euler ``(a + pi, -b, c + pi)``) and, within
-    ``lock_tol`` of gimbal lock, the continuum on which only ``a + s*c`` is fixed. The result
-    has no 360-degree sawtooth and no 180-degree flip, keeps multi-turn windings, and leaves
-    real jumps of the motion (the rotation itself moving far) as jumps.
+    The rule (see Conventions for the equivalent triplets and the L1 distance): frame 0 stays
+    as given (or moves to the triplet closest to ``reference``); every later frame off gimbal
+    lock is exactly ``closest_euler`` of its input from the *output* of the frame before, ties
+    included. The one exception is frames within ``lock_tol`` of lock, where only
+    ``a + s*c`` is fixed: there unroll looks ahead, so that the curve meets, where it leaves
+    the lock, the triplet its next frame needs, moving the free combination ``a - s*c``
+    evenly across the locked run (a run at frame 0 with no reference takes it from the first
+    frame off lock); a locked run that nothing follows is the ``closest_euler`` loop too. The
+    result has no 360-degree sawtooth, no 180-degree flip and no jump on the way out of a
+    lock, keeps multi-turn windings, and leaves real jumps of the motion as jumps.
 
     Parameters
     ----------
@@ -143,8 +146,8 @@ def unroll(
         Angles in sequence order (angle ``a`` belongs to the first letter of ``seq``), with a
         time axis ``axis``; every position along the other leading axes is its own curve.
     seq : str
-        Three letters; lowercase = extrinsic (``"xyz"``: ``R = Rz(c) @ Ry(b) @ Rx(a)``),
-        uppercase = intrinsic (``"ZXY"``: ``R = Rz(a) @ Rx(b) @ Ry(c)``), scipy's rule.
+        The rotation sequence, e.g. ``"xyz"`` (lowercase: extrinsic) or ``"ZXY"``
+        (uppercase: intrinsic); see Conventions.
     axis : int, optional
         The time axis; any axis but the last (component) one.
     reference : array_like, optional
@@ -158,10 +161,10 @@ def unroll(
         real jump of the motion (a marker swap, a spliced T-pose) rather than a conversion
         artefact. Across a jump of angle ``j`` nearness cannot tell a flip from motion (the
         branch nearest a spliced T-pose would carry the rest of the take onto the other
-        branch), so such a frame leaves its own branch only for one nearer by more than
-        ``j``, and returns to its own branch when that is no farther than staying on the
-        other. Whole turns still follow, and the rotation jump itself stays. None (default):
-        no frame is treated as a jump.
+        branch, a glitch could shift it by whole turns), so such a frame keeps its input as
+        given (its own branch and its own turns) unless a triplet nearer by more than ``j``
+        exists, which it then takes; the rotation jump itself stays, and a locked run does
+        not look ahead across it. None (default): no frame is treated as a jump.
 
     Returns
     -------
@@ -169,17 +172,19 @@ def unroll(
         Same shape, float64. Every frame encodes its input rotation to rounding (within
         ``pi * lock_tol`` where the continuum was used). A curve that is already continuous
         comes back bit-identical, and ``unroll(unroll(x)) == unroll(x)``. Angles beyond
-        +-1e8 (radians or degrees) are rejected: whole turns stay exact arithmetic below.
+        +-1e8 (radians or degrees) are rejected, and no output goes beyond it: a curve that
+        winds past the bound is moved back by whole turns there (see Conventions).
 
     Notes
     -----
     Vectorised: off lock, the choice of branch given the previous branch is a two-state
-    recurrence (keep, swap, or reset on an exact tie) solved with cumulative sums of swaps;
-    whole turns follow from a cumulative sum of integer step counts, applied to the input as
-    ``angle + 2*pi*k`` so that no rounding accumulates. Inside a run of locked frames, the
-    input's own step is kept where it is already optimal, else the residual is split evenly
-    (cumulative too). Only the frame entering each locked run needs its predecessor's output,
-    so runs are visited in order: one vectorised pass per run, not per frame.
+    recurrence solved with cumulative sums of swaps; whole turns follow from a cumulative sum
+    of integer step counts, applied to the input as ``angle + 2*pi*k`` so that no rounding
+    accumulates; an exact tie restarts the recurrence at closest's own decision. Curves with
+    locked frames or real jumps are cut at them: the stretches between go through the same
+    blocked recurrence, and each locked run is solved on its own, its outputs built per frame
+    as ``input + whole turns + offset`` (no drift), so a few locked frames cost about what
+    none do.
 
     Examples
     --------
@@ -211,23 +216,24 @@ def unroll(
     if reference is not None:
         ref = _checks.check_reference(reference, frame_shape, frame=True)
         ref = np.broadcast_to(ref, frame_shape).reshape(-1, 3)
-    if jump_threshold is not None:
-        if isinstance(jump_threshold, bool) or not isinstance(
-            jump_threshold, (int, float, np.integer, np.floating)
-        ):
-            raise TypeError(
-                f"jump_threshold: expected a number (an angle) or None, "
-                f"got {type(jump_threshold).__name__}"
-            )
-        if not np.isfinite(jump_threshold) or jump_threshold <= 0:
-            raise ValueError(
-                f"jump_threshold: expected a positive angle or None, got {jump_threshold!r}"
-            )
+    threshold = _checks.check_positive_finite(
+        jump_threshold, "jump_threshold", "angle", optional=True
+    )
     if moved.shape[0] == 0 or moved.size == 0:
         return angles.copy()
+    period, tol = working_units(degrees, lock_tol)
     flat = np.ascontiguousarray(moved).reshape(moved.shape[0], -1, 3)
     jumps = None
-    if jump_threshold is not None:
-        jumps = real_jump_angles(flat, seq_info, degrees, float(jump_threshold))
-    out = unroll_kernel(flat, ref, seq_info, degrees, lock_tol, jumps)
+    if threshold is not None:
+        jumps = real_jump_angles(flat, seq_info, degrees, threshold)
+        if not jumps.any():
+            jumps = None
+    # The dispatch: the blocked fast path serves curves with no locked frame, no real jump and
+    # no exact tie (it returns None otherwise); the general path serves every curve.
+    out = None
+    if jumps is None and flat.shape[0] > 1:
+        out = unroll_off_lock(flat, ref, seq_info, period, tol)
+    if out is None:
+        out = unroll_general(flat, ref, seq_info, period, tol, jumps)
+    out = fold_into_range(out, period)
     return np.moveaxis(out.reshape(moved.shape), 0, axis)
