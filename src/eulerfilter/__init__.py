@@ -11,6 +11,7 @@ angles in sequence order on the last axis, radians unless ``degrees=True``; quat
 scalar-last ``(x, y, z, w)`` unless ``scalar_first=True``; active rotations of column vectors.
 """
 
+from ._bounds import bounds_violation
 from .closest import closest_euler
 from .conversions import euler_to_matrix, euler_to_quat, matrix_to_euler, quat_to_euler, reorder
 from .unroll import unflip_quat, unroll, unwrap_angles
@@ -18,6 +19,7 @@ from .unroll import unflip_quat, unroll, unwrap_angles
 __version__ = "0.1.0"
 
 __all__ = [
+    "bounds_violation",
     "closest_euler",
     "euler_to_matrix",
     "euler_to_quat",

@@ -218,7 +218,7 @@ def closest_kernel(
     return result
 
 
-def closest_euler(angles, seq, *, reference, degrees=False, lock_tol=1e-9):
+def closest_euler(angles, seq, *, reference, degrees=False, lock_tol=1e-9, bounds=None):
     """Among all triplets equivalent to ``angles``, return the one nearest to ``reference``.
 
     The candidates are every whole-turn shift of each angle, on both branches
@@ -242,6 +242,11 @@ def closest_euler(angles, seq, *, reference, degrees=False, lock_tol=1e-9):
         angles are then chosen on the continuum, which moves the rotation by at most
         ``pi * lock_tol``; the middle angle keeps its branch (the mirrored one is at most
         ``2 * lock_tol`` closer).
+    bounds : array_like, shape (3, 2) or (..., 3, 2), optional
+        Joint limits: per angle ``[low, high]`` or None, in the unit of ``angles``. The result
+        is then the closest triplet inside them (at lock: the continuum inside them), or where
+        none is inside the one of least violation (summed distance outside), then closest.
+        :func:`bounds_violation` tells which results are outside.
 
     Returns
     -------
@@ -270,4 +275,10 @@ def closest_euler(angles, seq, *, reference, degrees=False, lock_tol=1e-9):
     lock_tol = _checks.check_lock_tol(lock_tol)
     angles = _checks.check_angles(angles)
     reference = _checks.check_reference(reference, angles.shape)
+    if bounds is not None:
+        from ._bounds import check_bounds, closest_within
+
+        batch = np.broadcast_shapes(angles.shape, reference.shape)[:-1]
+        return closest_within(angles, reference, check_bounds(bounds, batch), seq_info,
+                              degrees, lock_tol)
     return closest_kernel(angles, reference, seq_info, degrees, lock_tol)

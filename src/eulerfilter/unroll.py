@@ -125,7 +125,8 @@ def unflip_quat(quat, *, axis=0):
 
 
 def unroll(
-    angles, seq, *, axis=0, reference=None, degrees=False, lock_tol=1e-9, jump_threshold=None
+    angles, seq, *, axis=0, reference=None, degrees=False, lock_tol=1e-9, jump_threshold=None,
+    bounds=None,
 ):
     """Make Euler-angle curves continuous: each frame the triplet closest to the one before.
 
@@ -162,6 +163,13 @@ def unroll(
         ``j``, and returns to its own branch when that is no farther than staying on the
         other. Whole turns still follow, and the rotation jump itself stays. None (default):
         no frame is treated as a jump.
+    bounds : array_like, shape (3, 2) or (..., 3, 2), optional
+        Joint limits: per angle ``[low, high]`` or None, in the unit of ``angles``; an array
+        broadcasts to one frame's leading shape (one limit per curve). The curve is then the
+        best path over the whole take inside the limits, not frame by frame: least total
+        violation first (see :func:`bounds_violation`), then least total L1 length; a branch
+        change needed to stay inside happens where it costs least (see docs/near-lock.md).
+        ``jump_threshold`` is not used then: no step drags the rest of the take.
 
     Returns
     -------
@@ -223,9 +231,16 @@ def unroll(
             raise ValueError(
                 f"jump_threshold: expected a positive angle or None, got {jump_threshold!r}"
             )
+    if bounds is not None:
+        from ._bounds import check_bounds, unroll_within
+
+        limits = check_bounds(bounds, frame_shape[:-1])
     if moved.shape[0] == 0 or moved.size == 0:
         return angles.copy()
     flat = np.ascontiguousarray(moved).reshape(moved.shape[0], -1, 3)
+    if bounds is not None:
+        out = unroll_within(flat, ref, limits.reshape(-1, 3, 2), seq_info, degrees, lock_tol)
+        return np.moveaxis(out.reshape(moved.shape), 0, axis)
     jumps = None
     if jump_threshold is not None:
         jumps = real_jump_angles(flat, seq_info, degrees, float(jump_threshold))
