@@ -448,3 +448,44 @@ def test_locked_frames_inside_limits(seq):
     for t in range(11, 30):
         step = ef.closest_euler(x[t], seq, reference=out[t - 1], degrees=True, bounds=limits)
         assert np.allclose(out[t], step, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("turns", [0, 3, 159155])  # up to about 1e6 rad
+def test_huge_angles_stay_exact(turns):
+    """Exact to rounding of the outputs' own size (an ulp of 1e6 is 1.2e-10)."""
+    x, _ = knee_take(frames=80)
+    radians = np.deg2rad(x) + 2 * np.pi * turns * np.array([1, 0, -1])
+    limits = [None, [-0.2, 3.0], None]
+    tol = 1e-12 + 2 * np.spacing(np.abs(radians).max())
+    out = ef.unroll(radians, "ZXY", bounds=limits)
+    assert_same_rotation(out, radians, "ZXY", False, tol=tol)
+    assert not ef.bounds_violation(out, limits).any()
+    # Limited to small values, huge inputs come back small and exact.
+    small = ef.unroll(radians, "ZXY", bounds=[[-4, 4], [-0.2, 3.0], [-4, 4]])
+    assert np.abs(small).max() <= 4
+    assert_same_rotation(small, radians, "ZXY", False)
+    start = ef.closest_euler(radians, "ZXY", reference=[0, 0, 0], bounds=[[-4, 4]] * 3)
+    assert_same_rotation(start, radians, "ZXY", False)
+
+
+def test_float32_and_single_frame():
+    x = np.array([[170.0, 10.0, -170.0]], dtype=np.float32)
+    out = ef.unroll(x, "xyz", degrees=True, bounds=[None, None, [0, 360]])
+    assert out.dtype == np.float64
+    assert np.array_equal(out, [[170.0, 10.0, 190.0]])
+
+
+@pytest.mark.parametrize("seq", ["ZXY", "zyz"])
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_every_frame_leaves_the_limits_least(seq, seed):
+    """Any limits (wide ones too): the path never leaves the limits more than it must, at
+    any frame, and keeps every rotation."""
+    rng = np.random.default_rng(seed)
+    x = ef.quat_to_euler(_walk(rng, 30), seq, degrees=True)
+    limits = draw_bounds(rng, 1)[0]
+    out = ef.unroll(x, seq, degrees=True, bounds=limits)
+    assert_same_rotation(out, x, seq, True)
+    least = ef.closest_euler(x, seq, reference=out, degrees=True, bounds=limits)
+    assert np.allclose(ef.bounds_violation(out, limits).sum(-1),
+                       ef.bounds_violation(least, limits).sum(-1), rtol=0, atol=1e-9)

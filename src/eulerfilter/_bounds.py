@@ -26,6 +26,7 @@ import numpy as np
 from . import _checks
 from .closest import (
     apply_turns,
+    branch_with_turns,
     continuum_point,
     lock_sign_and_mask,
     other_branch,
@@ -489,7 +490,14 @@ def unroll_within(
     state = _better(viol[:, 1], length[:, 1], switches[:, 1], viol[:, 0], length[:, 0],
                     switches[:, 0], eps_scale * count).astype(np.int8)
     out = np.empty_like(x)
+    branch = np.empty((count, series), dtype=bool)
     for t in range(count - 1, -1, -1):
         out[t] = values[t, rows, state]
+        branch[t] = state == 1
         state = pointer[t, rows, state]
-    return out
+    # Off lock each output is a branch of its input plus whole turns: rebuild it from the
+    # input with the turns taken off first (exact for huge inputs, bit-identical for none).
+    raw = np.where(branch[..., None], other_branch(x, seq, half), x)
+    turns = np.round((out - raw) / period)
+    exact = branch_with_turns(x, branch, turns, seq, period)
+    return np.where(locked[..., None], out, exact)

@@ -1,0 +1,86 @@
+"""Draw docs/near-lock.png: two takes near gimbal lock, without and with joint limits.
+
+Run: ``python examples/near_lock_picture.py [-o docs/near-lock.png]`` (needs matplotlib and
+scipy). Both takes are synthetic, made from rotations, and saved as a file would hold them
+(canonical ZXY triplets in degrees):
+
+- a knee: a hinge about X from 16 degrees past 90 to 145 and back, with 1.5 degrees of smooth
+  noise about all axes, so it passes near lock twice; limits Z, Y in [-90, 90], X in
+  [-10, 170];
+- an upper arm held near 90 degrees while its orientation circles the lock eight times;
+  limits [-180, 180] on all three angles.
+
+Rows: the file, ``unroll`` without limits, ``unroll`` with ``bounds=``.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from scipy.spatial.transform import Rotation
+
+from eulerfilter import bounds_violation, quat_to_euler, unroll
+
+KNEE_LIMITS = [[-90, 90], [-10, 170], [-90, 90]]
+ARM_LIMITS = [[-180, 180]] * 3
+COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c")
+
+
+def knee(frames: int = 240, seed: int = 3) -> np.ndarray:
+    """Canonical ZXY degrees of a noisy hinge about X: 16 -> 145 -> 16."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 1.0, frames)
+    hinge = 16.0 + (145.0 - 16.0) * np.sin(np.pi * t) ** 2
+    noise = rng.normal(size=(frames + 16, 3))
+    for _ in range(3):
+        noise = np.apply_along_axis(lambda v: np.convolve(v, np.ones(9) / 9, "same"), 0, noise)
+    noise = noise[8:-8] / noise[8:-8].std() * np.deg2rad(1.5)
+    rot = Rotation.from_euler("X", hinge[:, None], degrees=True) * Rotation.from_rotvec(noise)
+    return quat_to_euler(rot.as_quat(), "ZXY", degrees=True)
+
+
+def held_arm(frames: int = 400, circles: int = 8) -> np.ndarray:
+    """Canonical ZXY degrees of an orientation circling the lock at b = 90."""
+    phase = 2 * np.pi * circles * np.arange(frames) / frames
+    wobble = np.deg2rad(6.0) * np.stack([np.cos(phase), 0 * phase, np.sin(phase)], -1)
+    rot = Rotation.from_euler("ZXY", [10, 90, -5], degrees=True) * Rotation.from_rotvec(wobble)
+    return quat_to_euler(rot.as_quat(), "ZXY", degrees=True)
+
+
+def main() -> None:
+    """Draw the six panels and write the PNG."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("-o", "--output", default="docs/near-lock.png")
+    args = parser.parse_args()
+    takes = [("knee (ZXY)", knee(), KNEE_LIMITS, "Z, Y in [-90, 90], X in [-10, 170]"),
+             ("upper arm held near 90 (ZXY)", held_arm(), ARM_LIMITS, "all in [-180, 180]")]
+    figure = Figure(figsize=(11, 8), layout="constrained")
+    FigureCanvasAgg(figure)
+    axes = figure.subplots(3, 2, sharex="col")
+    for col, (name, x, limits, limit_text) in enumerate(takes):
+        rows = [("file", x), ("unroll, no limits", unroll(x, "ZXY", degrees=True)),
+                (f"unroll, bounds: {limit_text}",
+                 unroll(x, "ZXY", degrees=True, bounds=limits))]
+        for row, (title, curve) in enumerate(rows):
+            ax = axes[row, col]
+            for channel, letter in enumerate("ZXY"):
+                ax.plot(curve[:, channel], color=COLORS[channel], lw=1.2, label=letter)
+            ax.set_title(f"{name}: {title}", fontsize=9)
+            ax.set_ylabel("degrees")
+            ax.grid(alpha=0.3)
+            if row == 2:
+                outside = np.flatnonzero(bounds_violation(curve, limits).any(axis=-1))
+                if len(outside):
+                    ax.plot(outside, np.full(len(outside), ax.get_ylim()[0]), "|",
+                            color="#d62728", ms=10, label="outside limits")
+                ax.set_xlabel("frame")
+            ax.legend(fontsize=7, loc="upper right", ncol=4)
+    figure.savefig(args.output, dpi=90)
+    print(f"wrote {args.output}")
+
+
+if __name__ == "__main__":
+    main()
