@@ -3,7 +3,7 @@
 The oracles are written here from the definitions (DESIGN section 3, issue 12):
 
 - closest triplet: every candidate of both branches times whole turns in ``[-6, 6]^3``
-  (enough for limits within +-720 degrees of inputs within +-360), ranked by violation
+  around the reference pulled into the limits (wider than any limit drawn), ranked by violation
   (summed distance outside the limits), then L1 distance to the reference;
 - at exact lock: the continuum ``a + s*c = const + m * turn``, where along each line the
   ranking is piecewise linear in ``a``, so its optimum is at one of the breakpoints (the
@@ -67,9 +67,14 @@ def brute_closest(angles, reference, bounds, seq, degrees):
     low, high = bounds[..., 0], bounds[..., 1]
     best_v = np.full(len(angles), np.inf)
     best_d = np.full(len(angles), np.inf)
+    # Window of whole turns centred (with floor, not the library's round) per angle on the
+    # reference pulled into the limits: every candidate that can win lies within it.
+    focus = np.clip(reference, low, high)
     for branch in (angles, second_branch(angles, seq, period)):
-        cand = branch[:, None, :] + SHIFTS[None] * period  # (N, 13**3, 3)
+        centre = np.floor((focus - branch) / period)
+        cand = branch[:, None, :] + (centre[:, None, :] + SHIFTS[None]) * period  # (N, 13**3, 3)
         v = violation_of(cand, low[:, None], high[:, None])
+        v = np.round(v / (1e-9 * period)) * (1e-9 * period)  # equal to rounding: equal
         d = np.abs(cand - reference[:, None]).sum(axis=-1)
         for i in range(len(angles)):
             order = rank_key(v[i], d[i])[0]
@@ -105,7 +110,7 @@ def test_closest_matches_brute_force_off_lock(seq, degrees, seed):
     got_d = np.abs(out - reference).sum(axis=-1)
     slack = 1e-9 * period
     assert np.allclose(got_v, want_v, rtol=0, atol=slack)
-    assert np.all(got_d <= want_d + slack + 1e-12 * np.abs(reference).sum(-1))
+    assert np.allclose(got_d, want_d, rtol=0, atol=slack + 1e-12 * np.abs(reference).sum(-1))
     # The public helper agrees with the definition.
     assert np.allclose(ef.bounds_violation(out, bounds).sum(-1), got_v, rtol=0, atol=1e-12)
 
@@ -123,7 +128,7 @@ def brute_continuum(angles, reference, bounds, seq, upper, degrees):
         j = rank_key(mv[i], md[i])[0]
         best_outer = (np.inf, np.inf)
         invariant = angles[i, 0] + s * angles[i, 2]
-        for m in range(-8, 9):
+        for m in range(-12, 13):
             total = invariant + m * period  # a + s*c on this line
             ra, rc = reference[i, 0], reference[i, 2]
             points = [low[i, 0], high[i, 0], ra, total - s * rc,
@@ -133,9 +138,10 @@ def brute_continuum(angles, reference, bounds, seq, upper, degrees):
                     continue
                 c = s * (total - a)
                 v = violation_of(np.array([a, c]), low[i, ::2], high[i, ::2])
+                v = np.round(v / (1e-9 * period))  # equal to rounding: equal
                 d = abs(a - ra) + abs(c - rc)
                 best_outer = min(best_outer, (v, d))
-        best.append((mv[i, j] + best_outer[0], md[i, j] + best_outer[1]))
+        best.append((mv[i, j] + best_outer[0] * 1e-9 * period, md[i, j] + best_outer[1]))
     return np.array(best).T
 
 
@@ -158,7 +164,7 @@ def test_closest_at_lock_matches_brute_force(seq, degrees, seed, upper):
     got_d = np.abs(out - reference).sum(axis=-1)
     slack = 1e-9 * period
     assert np.allclose(got_v, want_v, rtol=0, atol=slack)
-    assert np.all(got_d <= want_d + slack)
+    assert np.allclose(got_d, want_d, rtol=0, atol=slack)
 
 
 @pytest.mark.parametrize("seq", ALL_SEQS)

@@ -364,11 +364,14 @@ def closest_within(
 # --------------------------------------------------------------------------- curves
 
 
-def _better(va, da, sa, vb, db, sb, tol):
-    """Where candidate a ranks strictly before b: violation, then length, then switches.
+def _better(a, b, tol):
+    """Where totals ``a`` rank strictly before ``b``: violation, then length, then changes.
 
-    Totals within ``tol`` count as equal (their rounding differs by path).
+    ``a`` and ``b`` hold (violation, length, changes) on their last axis; violations and
+    lengths within ``tol`` count as equal (their rounding differs by path).
     """
+    va, da, sa = a[..., 0], a[..., 1], a[..., 2]
+    vb, db, sb = b[..., 0], b[..., 1], b[..., 2]
     with np.errstate(invalid="ignore"):  # inf - inf between two unreachable hypotheses
         return (va < vb - tol) | (
             (np.abs(va - vb) <= tol)
@@ -416,79 +419,66 @@ def unroll_within(
 
     values = np.empty((count, series, 2, 3))
     pointer = np.zeros((count, series, 2), dtype=np.int8)
-    viol = np.zeros((series, 2))
-    length = np.zeros((series, 2))
-    switches = np.zeros((series, 2))
+    # Each hypothesis's totals: violation, L1 length, branch changes (ranked in that order).
+    score = np.zeros((series, 2, 3))
 
     if reference is not None:
         start = closest_within(x[0], reference, bounds, seq, degrees, lock_tol)
         values[0] = start[:, None, :]
-        viol[:, 0] = _violation(start, low, high).sum(axis=-1)
-        viol[:, 1] = np.inf  # one start only
+        score[:, 0, 0] = _violation(start, low, high).sum(axis=-1)
+        score[:, 1, 0] = np.inf  # one start only
     else:
         own = np.stack([x[0], other_branch(x[0], seq, half)], axis=1)
         values[0] = _shift_within(bases[0], own, klo[0], khi[0], period)
-        viol[:] = state_violation[0]
-        switches[:, 1] = 1.0  # leaving the given branch counts as a change
+        score[:, :, 0] = state_violation[0]
+        score[:, 1, 2] = 1.0  # leaving the given branch counts as a change
         lock0 = np.flatnonzero(locked[0])
         if len(lock0):
             start = closest_within(x[0, lock0], x[0, lock0], bounds[lock0], seq, degrees,
                                    lock_tol)
             values[0, lock0] = start[:, None, :]
-            viol[lock0, 0] = _violation(start, low[lock0], high[lock0]).sum(axis=-1)
-            viol[lock0, 1] = np.inf
+            score[lock0, 0, 0] = _violation(start, low[lock0], high[lock0]).sum(axis=-1)
+            score[lock0, 1, 0] = np.inf
 
     rows = np.arange(series)
     eps_scale = 16 * np.finfo(float).eps * period
+    change = 1.0 - np.eye(2)  # [from, to]
+    same, other = [0, 1], [1, 0]  # stay on each branch / come from the other one
+    any_locked = locked.any(axis=1)
+    klo_to, khi_to = klo[:, :, None], khi[:, :, None]  # broadcast over the previous state
     for t in range(1, count):
         prev = values[t - 1]  # (N, 2, 3)
         # Off lock: candidate [from, to] = branch ``to`` of frame t nearest output ``from``.
-        cand = _shift_within(bases[t][:, None], prev[:, :, None], klo[t][:, None],
-                             khi[t][:, None], period)  # (N, 2, 2, 3)
-        step = np.abs(cand - prev[:, :, None]).sum(axis=-1)  # (N, from, to)
-        cand_viol = viol[:, :, None] + state_violation[t][:, None, :]
-        cand_length = length[:, :, None] + step
-        cand_switch = switches[:, :, None] + (1.0 - np.eye(2))
-        lock_rows = np.flatnonzero(locked[t])
-        if len(lock_rows):
+        cand = _shift_within(bases[t][:, None], prev[:, :, None], klo_to[t], khi_to[t],
+                             period)  # (N, from, to, 3)
+        total = np.empty((series, 2, 2, 3))
+        total[..., 0] = score[:, :, None, 0] + state_violation[t][:, None, :]
+        total[..., 1] = np.abs(cand - prev[:, :, None]).sum(axis=-1)
+        total[..., 1] += score[:, :, None, 1]
+        total[..., 2] = score[:, :, None, 2] + change
+        if any_locked[t]:
             # At lock both branches are one continuum: each hypothesis goes on by itself.
+            lock_rows = np.flatnonzero(locked[t])
             n = len(lock_rows)
             near = closest_within(np.repeat(x[t, lock_rows], 2, axis=0),
                                   prev[lock_rows].reshape(-1, 3),
                                   np.repeat(bounds[lock_rows], 2, axis=0), seq, degrees,
                                   lock_tol).reshape(n, 2, 3)
-            lock_viol = _violation(near, low[lock_rows, None], high[lock_rows, None]).sum(-1)
-            lock_step = np.abs(near - prev[lock_rows]).sum(axis=-1)
+            near_score = score[lock_rows].copy()
+            near_score[..., 0] += _violation(near, low[lock_rows, None],
+                                             high[lock_rows, None]).sum(-1)
+            near_score[..., 1] += np.abs(near - prev[lock_rows]).sum(axis=-1)
             for k in (0, 1):
                 cand[lock_rows, k, k] = near[:, k]
-                cand_viol[lock_rows, k, k] = viol[lock_rows, k] + lock_viol[:, k]
-                cand_length[lock_rows, k, k] = length[lock_rows, k] + lock_step[:, k]
-                cand_switch[lock_rows, k, k] = switches[lock_rows, k]
-                cand_viol[lock_rows, 1 - k, k] = np.inf
-        tie = eps_scale * t
-        new_values = np.empty((series, 2, 3))
-        for to in (0, 1):
-            stay, cross = to, 1 - to
-            take = _better(
-                cand_viol[:, cross, to], cand_length[:, cross, to], cand_switch[:, cross, to],
-                cand_viol[:, stay, to], cand_length[:, stay, to], cand_switch[:, stay, to],
-                tie,
-            )
-            origin = np.where(take, cross, stay)
-            pointer[t, :, to] = origin
-            new_values[:, to] = cand[rows, origin, to]
-            viol_to = cand_viol[rows, origin, to]
-            length_to = cand_length[rows, origin, to]
-            switch_to = cand_switch[rows, origin, to]
-            if to == 0:
-                keep = (viol_to, length_to, switch_to)
-            else:
-                viol[:, 1], length[:, 1], switches[:, 1] = viol_to, length_to, switch_to
-        viol[:, 0], length[:, 0], switches[:, 0] = keep
-        values[t] = new_values
+                total[lock_rows, k, k] = near_score[:, k]
+                total[lock_rows, 1 - k, k, 0] = np.inf
+        stay, cross = total[:, same, same], total[:, other, same]  # (N, to, 3)
+        take = _better(cross, stay, eps_scale * t)
+        pointer[t] = np.where(take, other, same)
+        score = np.where(take[..., None], cross, stay)
+        values[t] = np.where(take[..., None], cand[:, other, same], cand[:, same, same])
 
-    state = _better(viol[:, 1], length[:, 1], switches[:, 1], viol[:, 0], length[:, 0],
-                    switches[:, 0], eps_scale * count).astype(np.int8)
+    state = _better(score[:, 1], score[:, 0], eps_scale * count).astype(np.int8)
     out = np.empty_like(x)
     branch = np.empty((count, series), dtype=bool)
     for t in range(count - 1, -1, -1):
