@@ -28,6 +28,7 @@ Stated here once (docs/conventions.md has the details); every docstring refers t
 - Angles up to +-1e8 are accepted, and no function returns a larger one.
 """
 
+from ._bounds import bounds_violation
 from .closest import closest_euler
 from .conversions import euler_to_matrix, euler_to_quat, matrix_to_euler, quat_to_euler, reorder
 from .unroll import unflip_quat, unroll, unwrap_angles
@@ -35,6 +36,7 @@ from .unroll import unflip_quat, unroll, unwrap_angles
 __version__ = "0.1.0"
 
 __all__ = [
+    "bounds_violation",
     "closest_euler",
     "euler_to_matrix",
     "euler_to_quat",
