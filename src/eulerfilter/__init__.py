@@ -13,11 +13,13 @@ scalar-last ``(x, y, z, w)`` unless ``scalar_first=True``; active rotations of c
 
 from .closest import closest_euler
 from .conversions import euler_to_matrix, euler_to_quat, matrix_to_euler, quat_to_euler, reorder
+from .filter import EulerFilter
 from .unroll import unflip_quat, unroll, unwrap_angles
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "EulerFilter",
     "closest_euler",
     "euler_to_matrix",
     "euler_to_quat",

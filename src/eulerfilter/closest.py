@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _checks
+from . import _checks, _scalar
 from ._seq import Sequence, parse_seq
 
 
@@ -265,6 +265,9 @@ def closest_euler(angles, seq, *, reference, degrees=False, lock_tol=1e-9):
     >>> closest_euler([180, -90, 0], "zxy", reference=[170, -80, 10], degrees=True)
     array([170., -90.,  10.])
     """
+    single = _scalar.closest_euler(angles, seq, reference, degrees, lock_tol)
+    if single is not None:  # one rotation: the scalar path, bit-identical (see _scalar)
+        return single
     seq_info = parse_seq(seq)
     degrees = _checks.check_flag(degrees, "degrees")
     lock_tol = _checks.check_lock_tol(lock_tol)

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _checks
+from . import _checks, _scalar
 from ._seq import Sequence, parse_seq
 from .closest import closest_kernel
 
@@ -265,6 +265,9 @@ def euler_to_quat(angles, seq, *, degrees=False, scalar_first=False):
     >>> np.round(euler_to_quat([90, 0, 0], "xyz", degrees=True), 6)
     array([0.707107, 0.      , 0.      , 0.707107])
     """
+    single = _scalar.euler_to_quat(angles, seq, degrees, scalar_first)
+    if single is not None:  # one rotation: the scalar path, bit-identical (see _scalar)
+        return single
     seq_info = parse_seq(seq)
     degrees = _checks.check_flag(degrees, "degrees")
     scalar_first = _checks.check_flag(scalar_first, "scalar_first")
@@ -355,6 +358,9 @@ def quat_to_euler(quat, seq, *, reference=None, degrees=False, scalar_first=Fals
     >>> quat_to_euler([0.0, 0.0, s, s], "xyz", degrees=True, reference=[0, 0, 400])
     array([  0.,   0., 450.])
     """
+    single = _scalar.quat_to_euler(quat, seq, reference, degrees, scalar_first, lock_tol)
+    if single is not None:  # one rotation: the scalar path, bit-identical (see _scalar)
+        return single
     seq_info = parse_seq(seq)
     degrees = _checks.check_flag(degrees, "degrees")
     scalar_first = _checks.check_flag(scalar_first, "scalar_first")
@@ -405,6 +411,9 @@ def matrix_to_euler(matrix, seq, *, reference=None, degrees=False, lock_tol=1e-9
     >>> matrix_to_euler(rz90, "ZYX", degrees=True)
     array([90.,  0.,  0.])
     """
+    single = _scalar.matrix_to_euler(matrix, seq, reference, degrees, lock_tol)
+    if single is not None:  # one rotation: the scalar path, bit-identical (see _scalar)
+        return single
     seq_info = parse_seq(seq)
     degrees = _checks.check_flag(degrees, "degrees")
     lock_tol = _checks.check_lock_tol(lock_tol)

@@ -1,0 +1,420 @@
+"""Scalar fast path: one rotation at a time in plain Python floats, bit-identical to the arrays.
+
+For a single rotation the NumPy machinery (array creation, broadcasting, masks, blocks) costs
+far more than the arithmetic. The kernels here redo the array kernels' arithmetic on Python
+floats, operation for operation and in the same order, so each result is the same double as
+the array path's (``tests/test_scalar.py`` checks this bit for bit). Two rules keep it so:
+
+- every rounding step is mirrored exactly: ``(a + b) + c`` where NumPy sums three terms,
+  ``((a + b) + c) + d`` for a norm of four, ``round`` (half to even) where NumPy rounds;
+- transcendental functions come from NumPy's own ufuncs (``np.arctan2``, ``np.sin``,
+  ``np.cos``), one call on a short array per kind, because NumPy's SIMD loops may round
+  differently from the ``math`` module (here ``np.arctan2`` and ``math.atan2`` differ by an
+  ulp on about 7% of inputs).
+
+Validation is shared with the arrays in a simple way: the readers below accept only plain
+input (Python floats and ints, tuples, lists, 1-D float arrays) and every kernel returns None
+for anything it would have to reject (NaN, infinity, a zero quaternion, an angle beyond
+``MAX_ANGLE``, a matrix that is not clearly a rotation). The public function then runs its
+array path, which raises the usual error, word for word. Valid borderline cases (a matrix
+near the orthonormality tolerance) take the array path too.
+
+Conventions: see :mod:`eulerfilter` (``seq``, sequence-order angles, scalar-last quaternions).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+
+from . import _checks
+from ._seq import Sequence, parse_seq
+
+_atan2 = np.arctan2
+_sin = np.sin
+_cos = np.cos
+_array = np.array
+_ndarray = np.ndarray
+_isfinite = math.isfinite
+
+#: The constants of the array kernels, computed the same way (``test_scalar`` compares them).
+TWO_PI = 2.0 * math.pi
+HALF_PI = 0.5 * math.pi
+TURN_HIGH = math.floor(2.0 * math.pi * 2**24) / 2**24
+TURN_LOW = (2.0 * math.pi - TURN_HIGH) + 2.4492935982947064e-16
+RAD_TO_DEG = 180.0 / math.pi  # np.rad2deg multiplies by this constant, as math.degrees does
+DEG_TO_RAD = math.pi / 180.0
+#: Lock to rounding in the quaternion kernel: (2 eps)**2.
+LOCK_NOISE = (2.0 * sys.float_info.epsilon) ** 2
+#: Slack of the continuum test: 8 eps.
+SLACK = 8 * sys.float_info.epsilon
+#: Below and above these squared norms the array kernel rescales the quaternion first.
+TINY, HUGE = 1e-200, 1e200
+#: Largest integer every reader converts to float exactly.
+_EXACT_INT = 2**53
+
+
+# --------------------------------------------------------------------------- readers
+
+
+def _number(value: object) -> float | None:
+    """Return ``value`` as a Python float when it is a plain real number, else None."""
+    if isinstance(value, float):
+        return float(value)
+    if type(value) is int and -_EXACT_INT <= value <= _EXACT_INT:
+        return float(value)
+    return None
+
+
+def read_vector(value: object, length: int) -> list[float] | None:
+    """``value`` as ``length`` Python floats when it is one plain vector, else None.
+
+    Plain means a tuple or list of Python floats and ints (no bools, no NumPy scalars other
+    than ``np.float64``), or a 1-D ``np.ndarray`` of float64 or float32 of that length.
+    Anything else (batches, other dtypes, objects) is left to the array path.
+    """
+    kind = type(value)
+    if kind is _ndarray:
+        if value.shape != (length,) or value.dtype.kind != "f" or value.dtype.itemsize > 8:
+            return None
+        return value.tolist()
+    if kind is not list and kind is not tuple or len(value) != length:
+        return None
+    out = []
+    for item in value:
+        if type(item) is float:
+            out.append(item)
+            continue
+        number = _number(item)
+        if number is None:
+            return None
+        out.append(number)
+    return out
+
+
+def read_matrix(value: object) -> list[float] | None:
+    """Return a 3x3 matrix (nested tuples/lists or a (3, 3) float array) as 9 floats."""
+    kind = type(value)
+    if kind is _ndarray:
+        if value.shape != (3, 3) or value.dtype.kind != "f" or value.dtype.itemsize > 8:
+            return None
+        return value.ravel().tolist()
+    if kind is not list and kind is not tuple or len(value) != 3:
+        return None
+    out = []
+    for row in value:
+        if type(row) is _ndarray:  # rows that are arrays: leave to NumPy's conversion rules
+            return None
+        floats = read_vector(row, 3)
+        if floats is None:
+            return None
+        out.extend(floats)
+    return out
+
+
+def finite_angles(values: list[float]) -> bool:
+    """Tell whether every angle is finite and within ``MAX_ANGLE`` (check_angles' rule)."""
+    limit = _checks.MAX_ANGLE
+    for v in values:
+        if not -limit <= v <= limit:  # also False for NaN
+            return False
+    return True
+
+
+# --------------------------------------------------------------------------- kernels
+
+
+def quat_to_angles(x: float, y: float, z: float, w: float, seq: Sequence):
+    """Canonical radian angles of one scalar-last quaternion; None for NaN/inf or zero.
+
+    Mirrors ``conversions._quat_rows_to_euler`` (and ``_canonical_at_lock``) step by step.
+    """
+    comps = (x, y, z, w)
+    i, j, k = seq.axes
+    if seq.proper:
+        p_w, p_i, p_j = w, comps[i], comps[j]
+        p_k = comps[3 - i - j] if seq.parity == 1 else -comps[3 - i - j]
+    else:
+        qi, qj, qk = comps[i], comps[j], comps[k]
+        if seq.parity == 1:
+            p_w, p_i, p_j, p_k = w - qj, qi - qk, qj + w, qk + qi
+        else:
+            p_w, p_i, p_j, p_k = w - qj, qi + qk, qj + w, qi - qk
+    outer = p_w * p_w + p_i * p_i
+    inner = p_j * p_j + p_k * p_k
+    norm2 = outer + inner
+    if not TINY < norm2 < HUGE:
+        if not all(map(_isfinite, comps)) or not any(comps):
+            return None  # the array path raises its message
+        scale = max(abs(x), abs(y), abs(z), abs(w))
+        return quat_to_angles(x / scale, y / scale, z / scale, w / scale, seq)
+
+    ij, wk = p_i * p_j, p_w * p_k
+    wj, ik = p_w * p_j, p_i * p_k
+    middle, first, third = _atan2(
+        (math.sqrt(outer * inner) * 2.0, ij + wk, ij - wk), (outer - inner, wj - ik, wj + ik)
+    ).tolist()
+    if inner <= outer * LOCK_NOISE:
+        twice = _atan2(2.0 * p_w * p_i, p_w * p_w - p_i * p_i).item()
+        first, third = (0.0, twice) if seq.extrinsic else (twice, 0.0)
+    elif outer <= inner * LOCK_NOISE:
+        twice = _atan2(2.0 * p_j * p_k, p_j * p_j - p_k * p_k).item()
+        first, third = (0.0, -twice) if seq.extrinsic else (twice, 0.0)
+    # ``first``/``third`` are intrinsic here; an extrinsic triplet is reversed.
+    if seq.extrinsic:
+        first, third = third, first
+        col_third_is_first = True
+    else:
+        col_third_is_first = False
+    if not seq.proper:
+        middle -= HALF_PI
+        if seq.parity == 1:
+            if col_third_is_first:
+                first = 0.0 - first
+            else:
+                third = 0.0 - third
+    return first, middle, third
+
+
+def euler_to_quat4(a: float, b: float, c: float, seq: Sequence, degrees: bool):
+    """Scalar-last unit quaternion of one triplet; mirrors ``conversions._euler_to_quat_kernel``."""
+    if degrees:
+        a, b, c = a * DEG_TO_RAD, b * DEG_TO_RAD, c * DEG_TO_RAD
+    if seq.extrinsic:
+        a, c = c, a
+    halves = (0.5 * a, 0.5 * b, 0.5 * c)
+    sines = _sin(halves).tolist()
+    cosines = _cos(halves).tolist()
+    axes = seq.axes
+    factors = []
+    for n in range(3):
+        q = [0.0, 0.0, 0.0, cosines[n]]
+        q[axes[n]] = sines[n]
+        factors.append(q)
+    return _multiply(_multiply(factors[0], factors[1]), factors[2])
+
+
+def _multiply(p, q):
+    """Hamilton product of scalar-last quaternions, in ``_quat_multiply``'s order of terms."""
+    px, py, pz, pw = p
+    qx, qy, qz, qw = q
+    return (
+        pw * qx + px * qw + py * qz - pz * qy,
+        pw * qy - px * qz + py * qw + pz * qx,
+        pw * qz + px * qy - py * qx + pz * qw,
+        pw * qw - px * qx - py * qy - pz * qz,
+    )
+
+
+def matrix_to_quat4(m: list[float]):
+    """Return the unit quaternion of a row-major 3x3 rotation; None unless clearly one.
+
+    The checks decide as ``_checks.check_matrix`` does, with a margin: a matrix within 10% of
+    the orthonormality tolerance (or with a determinant below 0.5) returns None and takes
+    the array path, so the two paths never disagree on what is valid. The quaternion mirrors
+    ``conversions._matrix_to_quat_kernel``.
+    """
+    if not all(map(_isfinite, m)):
+        return None
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = m
+    det = m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (
+        m10 * m21 - m11 * m20
+    )
+    if not det > 0.5:
+        return None
+    limit = 0.9 * _checks.ORTHONORMAL_TOL
+    # R.T @ R - I, entry by entry (symmetric: six entries).
+    gram = (
+        m00 * m00 + m10 * m10 + m20 * m20 - 1.0,
+        m01 * m01 + m11 * m11 + m21 * m21 - 1.0,
+        m02 * m02 + m12 * m12 + m22 * m22 - 1.0,
+        m00 * m01 + m10 * m11 + m20 * m21,
+        m00 * m02 + m10 * m12 + m20 * m22,
+        m01 * m02 + m11 * m12 + m21 * m22,
+    )
+    if max(map(abs, gram)) > limit:
+        return None
+    trace = m00 + m11 + m22
+    squares = (2 * m00 - trace, 2 * m11 - trace, 2 * m22 - trace, trace)
+    choice = 0
+    for n in (1, 2, 3):
+        if squares[n] > squares[choice]:  # np.argmax: the first maximum
+            choice = n
+    wx, wy, wz = m21 - m12, m02 - m20, m10 - m01
+    xy, xz, yz = m10 + m01, m02 + m20, m21 + m12
+    if choice == 0:
+        q = (1 + squares[0], xy, xz, wx)
+    elif choice == 1:
+        q = (xy, 1 + squares[1], yz, wy)
+    elif choice == 2:
+        q = (xz, yz, 1 + squares[2], wz)
+    else:
+        q = (wx, wy, wz, 1 + squares[3])
+    norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    return q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm
+
+
+def _shift(angle: float, target: float, period: float, high: float, low: float) -> float:
+    """``closest.shift_nearest`` for one angle (``apply_turns`` of the rounded turns)."""
+    turns = round((target - angle) / period)
+    if not turns:
+        return angle
+    shifted = angle + turns * high
+    if low:
+        shifted += turns * low
+    return shifted
+
+
+def closest_angles(
+    a: float,
+    b: float,
+    c: float,
+    ra: float,
+    rb: float,
+    rc: float,
+    seq: Sequence,
+    degrees: bool,
+    lock_tol: float,
+    margin: float = 0.0,
+    after_second: bool = False,
+):
+    """``closest.closest_kernel`` for one triplet; also says which branch was taken.
+
+    With the defaults it is the closest triplet, bit for bit. ``margin`` (> 0 for a real
+    jump of that angle, see ``unroll(jump_threshold=...)``) makes the second branch win only
+    when nearer by more than ``margin``, unless the previous frame was on its second branch
+    (``after_second``), when nearness alone decides, as in unroll's recurrence.
+
+    Returns
+    -------
+    tuple
+        ``(a', b', c', branch)``: the triplet, and 1 (second branch), 0 (first) or -1 (at
+        lock, where the given branch is kept and the outer angles are on the continuum).
+    """
+    if degrees:
+        period, high, low = 360.0, 360.0, 0.0
+        tol = lock_tol * RAD_TO_DEG
+    else:
+        period, high, low = TWO_PI, TURN_HIGH, TURN_LOW
+        tol = lock_tol
+    half = 0.5 * period
+    # Whole turns first, then the other branch from the reduced triplet (as the kernel).
+    f0 = _shift(a, ra, period, high, low)
+    f1 = _shift(b, rb, period, high, low)
+    f2 = _shift(c, rc, period, high, low)
+
+    # Gimbal lock is judged on the given middle angle (closest.lock_distances).
+    wrapped = b - round(b / period) * period
+    if seq.proper:
+        lower = abs(wrapped)
+        upper = half - lower
+    else:
+        quarter = 0.25 * period
+        upper = abs(wrapped - quarter)
+        lower = abs(wrapped + quarter)
+    is_upper = upper <= tol
+    if is_upper or lower <= tol:
+        sign = seq.lock_sign(is_upper)
+        # closest.continuum_point on the given branch's shifted outer angles.
+        u = f0 - ra
+        v = sign * (f2 - rc)
+        total = u + v
+        slack = SLACK * (abs(ra) + abs(rc) + period)
+        if abs(u) + abs(v) <= abs(total) + slack and abs(total) <= half:
+            return f0, f1, f2, -1
+        residual = total - period * round(total / period)
+        half_residual = 0.5 * residual
+        if half_residual == 0:
+            return ra, f1, rc, -1
+        return ra + half_residual, f1, rc + sign * half_residual, -1
+
+    s0 = _shift(f0 + half, ra, period, high, low)
+    s1 = _shift(-f1 if seq.proper else half - f1, rb, period, high, low)
+    s2 = _shift(f2 + half, rc, period, high, low)
+    dist_second = abs(s0 - ra) + abs(s1 - rb) + abs(s2 - rc)
+    dist_first = abs(f0 - ra) + abs(f1 - rb) + abs(f2 - rc)
+    if not after_second:
+        dist_second += margin  # + 0.0 leaves the comparison as the kernel's
+    if dist_second < dist_first:
+        return s0, s1, s2, 1
+    return f0, f1, f2, 0
+
+
+# --------------------------------------------------------------------------- fronts
+
+
+def quat_to_euler(quat, seq, reference, degrees, scalar_first, lock_tol):
+    """``conversions.quat_to_euler`` for one plain quaternion, or None for the array path."""
+    q = read_vector(quat, 4)
+    if q is None:
+        return None
+    seq_info = parse_seq(seq)
+    degrees = _checks.check_flag(degrees, "degrees")
+    scalar_first = _checks.check_flag(scalar_first, "scalar_first")
+    lock_tol = _checks.check_lock_tol(lock_tol)
+    if scalar_first:
+        angles = quat_to_angles(q[1], q[2], q[3], q[0], seq_info)
+    else:
+        angles = quat_to_angles(q[0], q[1], q[2], q[3], seq_info)
+    return _finish(angles, seq_info, reference, degrees, lock_tol)
+
+
+def matrix_to_euler(matrix, seq, reference, degrees, lock_tol):
+    """``conversions.matrix_to_euler`` for one plain matrix, or None for the array path."""
+    m = read_matrix(matrix)
+    if m is None:
+        return None
+    seq_info = parse_seq(seq)
+    degrees = _checks.check_flag(degrees, "degrees")
+    lock_tol = _checks.check_lock_tol(lock_tol)
+    q = matrix_to_quat4(m)
+    if q is None:
+        return None
+    return _finish(quat_to_angles(*q, seq_info), seq_info, reference, degrees, lock_tol)
+
+
+def _finish(angles, seq_info, reference, degrees, lock_tol):
+    """Convert the unit and apply the optional reference, as ``conversions._finish``."""
+    if angles is None:
+        return None
+    a, b, c = angles
+    if degrees:
+        a, b, c = a * RAD_TO_DEG, b * RAD_TO_DEG, c * RAD_TO_DEG
+    if reference is None:
+        return _array((a, b, c))
+    ref = read_vector(reference, 3)
+    if ref is None or not finite_angles(ref):
+        return None
+    return _array(closest_angles(a, b, c, ref[0], ref[1], ref[2], seq_info, degrees,
+                                 lock_tol)[:3])
+
+
+def closest_euler(angles, seq, reference, degrees, lock_tol):
+    """``closest.closest_euler`` for one plain triplet and reference, or None."""
+    x = read_vector(angles, 3)
+    if x is None:
+        return None
+    seq_info = parse_seq(seq)
+    degrees = _checks.check_flag(degrees, "degrees")
+    lock_tol = _checks.check_lock_tol(lock_tol)
+    ref = read_vector(reference, 3)
+    if ref is None or not finite_angles(x) or not finite_angles(ref):
+        return None
+    return _array(closest_angles(x[0], x[1], x[2], ref[0], ref[1], ref[2], seq_info, degrees,
+                                 lock_tol)[:3])
+
+
+def euler_to_quat(angles, seq, degrees, scalar_first):
+    """``conversions.euler_to_quat`` for one plain triplet, or None for the array path."""
+    x = read_vector(angles, 3)
+    if x is None:
+        return None
+    seq_info = parse_seq(seq)
+    degrees = _checks.check_flag(degrees, "degrees")
+    scalar_first = _checks.check_flag(scalar_first, "scalar_first")
+    if not finite_angles(x):
+        return None
+    qx, qy, qz, qw = euler_to_quat4(x[0], x[1], x[2], seq_info, degrees)
+    return _array((qw, qx, qy, qz) if scalar_first else (qx, qy, qz, qw))
