@@ -342,6 +342,54 @@ def closest_angles(
     return f0, f1, f2, 0
 
 
+def branch_input(x, branch: int, seq: Sequence, half: float):
+    """Return the input triplet on the chosen branch, before any whole turn (``z``)."""
+    if branch != 1:
+        return x
+    return (x[0] + half, -x[1] if seq.proper else half - x[1], x[2] + half)
+
+
+def filter_step(x, prev, z_prev, prev_branch: int, seq: Sequence, degrees: bool,
+                lock_tol: float, margin: float = 0.0):
+    """One frame of ``unroll``'s rule: the triplet of ``x`` closest to the previous output.
+
+    ``prev`` is the previous output, ``z_prev`` the previous input on its chosen branch and
+    ``prev_branch`` its branch (1 second, 0 first, -1 locked). The result is
+    :func:`closest_angles` (``margin`` as there), except at an exact half-turn tie of one
+    angle after an unlocked frame: there both whole-turn shifts are equally near, and the
+    angle keeps the previous frame's whole turns relative to the input (it follows the
+    input's own half-turn step), as ``unroll``'s cumulative turns do.
+
+    Returns
+    -------
+    tuple
+        ``(y, branch, z)``: the output triplet, its branch and the input on that branch.
+    """
+    out = closest_angles(x[0], x[1], x[2], prev[0], prev[1], prev[2], seq, degrees, lock_tol,
+                         margin, prev_branch == 1)
+    y, branch = out[:3], out[3]
+    period, high, low = (360.0, 360.0, 0.0) if degrees else (TWO_PI, TURN_HIGH, TURN_LOW)
+    half = 0.5 * period
+    z = branch_input(x, branch, seq, half)
+    if prev_branch < 0 or branch < 0:
+        return y, branch, z
+    tied = [abs(y[n] - prev[n]) == half for n in range(3)]
+    if any(tied):
+        y = list(y)
+        for n in range(3):
+            if tied[n]:
+                turns = round((prev[n] - z_prev[n]) / period) + round(
+                    (z_prev[n] - z[n]) / period)
+                value = z[n]
+                if turns:
+                    value = value + turns * high
+                    if low:
+                        value += turns * low
+                y[n] = value
+        y = tuple(y)
+    return y, branch, z
+
+
 # --------------------------------------------------------------------------- fronts
 
 

@@ -15,7 +15,6 @@ import numpy as np
 
 from . import _checks, _scalar
 from ._seq import parse_seq
-from .closest import closest_euler
 from .conversions import euler_to_quat, matrix_to_euler, quat_to_euler
 
 
@@ -109,8 +108,8 @@ class EulerFilter:
         self._scalar_first = _checks.check_flag(scalar_first, "scalar_first")
         self._lock_tol = _checks.check_lock_tol(lock_tol)
         if bounds is not None:
-            # Wiring, once closest_euler takes bounds: store them, route every frame through
-            # _closest_array and pass ``bounds=self._bounds`` there.
+            # Wiring, once closest_euler takes bounds: store them here, and in update*() send
+            # every frame to closest_euler(x, seq, reference=<previous output>, bounds=...).
             raise NotImplementedError(
                 "bounds: per-angle limits are not available in this version of eulerfilter "
                 "(they need closest_euler(..., bounds=)); pass bounds=None"
@@ -128,7 +127,8 @@ class EulerFilter:
         self._shape = None  # None before the first update, () for one rotation, else a batch
         self._last = None  # one rotation: the last output as three floats
         self._output = None  # a batch: the last outputs, (..., 3)
-        self._branch = None  # 1/0/-1 per item (second, first, locked); for jump_threshold
+        self._branch = None  # 1/0/-1 per item: second branch, first, locked
+        self._z = None  # the last inputs on their chosen branch (for exact half-turn ties)
         self._quat = None  # the last input's unit quaternion(s); for jump_threshold
         self._frames = 0
 
@@ -344,113 +344,152 @@ class EulerFilter:
 
     def _step_single(self, x):
         """Advance a one-rotation filter by the (validated) input triplet ``x``."""
-        last = self._last
-        quat = None
-        if self._jump is not None:
-            quat = self._unit_quat(x)
-        if last is None:
+        quat = None if self._jump is None else self._unit_quat(x)
+        if self._last is None:
             ref = self._reference
             if ref is None:
-                out = (x[0], x[1], x[2], 0)
+                y, branch, z = x, 0, x
             else:
-                ref = _checks.check_reference(ref, (3,), frame=True)
-                r = np.broadcast_to(ref, (3,)).tolist()
+                r = np.broadcast_to(_checks.check_reference(ref, (3,), frame=True), (3,))
+                r = r.tolist()
                 out = _scalar.closest_angles(x[0], x[1], x[2], r[0], r[1], r[2], self._seq,
                                              self._degrees, self._lock_tol)
+                y, branch = out[:3], out[3]
+                z = _scalar.branch_input(x, branch, self._seq, self._half)
         else:
             margin = 0.0
             if quat is not None:
-                angle = _rotation_angle(self._quat, quat)
-                if self._degrees:
-                    angle *= _scalar.RAD_TO_DEG
+                angle = _rotation_angle(self._quat, quat) * self._unit
                 if angle > self._jump:
                     margin = angle
-            out = _scalar.closest_angles(x[0], x[1], x[2], last[0], last[1], last[2],
-                                         self._seq, self._degrees, self._lock_tol, margin,
-                                         self._branch == 1)
+            y, branch, z = _scalar.filter_step(x, self._last, self._z, self._branch, self._seq,
+                                               self._degrees, self._lock_tol, margin)
         self._shape = ()
-        self._last = out[:3]
-        self._branch = out[3]
-        self._quat = quat
+        self._last, self._branch, self._z, self._quat = y, branch, z, quat
         self._frames += 1
-        return np.array(self._last)
+        return np.array(y)
 
     def _step_array(self, x: np.ndarray, name: str):
         """Advance by the canonical (or given) triplets ``x`` of a validated array input."""
         shape = x.shape[:-1]
         if self._shape is not None and shape != self._shape:
-            expected = "(4,)" if name == "quat" else "(3, 3)" if name == "matrix" else "(3,)"
-            if self._shape != ():
-                expected = {"quat": f"{self._shape + (4,)}", "matrix": f"{self._shape + (3, 3)}",
-                            "angles": f"{self._shape + (3,)}"}[name]
-            got = x.shape[:-1] + ((4,) if name == "quat" else (3, 3) if name == "matrix"
-                                  else (3,))
+            tail = {"quat": (4,), "matrix": (3, 3), "angles": (3,)}[name]
             raise ValueError(
-                f"{name}: expected shape {expected}, the shape of the first update (the filter "
-                f"keeps one state per item; reset() to change it), got shape {got}"
+                f"{name}: expected shape {self._shape + tail}, the shape of the first update "
+                f"(the filter keeps one state per item; reset() to change it), got shape "
+                f"{shape + tail}"
             )
         if shape == ():
             return self._step_single(tuple(x.tolist()))
+        flat = x.reshape(-1, 3)
+        quat = None
+        if self._jump is not None:
+            quat = euler_to_quat(flat, self._seq.text, degrees=self._degrees)
         if self._shape is None:
             ref = self._reference
             if ref is None:
-                out = x
+                y, branch, z = flat, np.zeros(len(flat), dtype=np.int8), flat
             else:
                 ref = _checks.check_reference(ref, x.shape, frame=True)
-                out = self._closest_array(x, np.broadcast_to(ref, x.shape))
-            branch = None
-            if self._jump is not None:
-                branch = self._branches(x)
-            quats = None if self._jump is None else euler_to_quat(x, self._seq.text,
-                                                                  degrees=self._degrees)
-        elif self._jump is None:
-            out = self._closest_array(x, self._output)
-            branch = quats = None
+                ref = np.broadcast_to(ref, x.shape).reshape(-1, 3)
+                y, branch, z = _batch_step(flat, ref, None, None, None, self._seq,
+                                           self._degrees, self._lock_tol)
         else:
-            out, branch, quats = self._jump_step(x)
+            margin = None
+            if quat is not None:
+                angle = _rotation_angles(self._quat, quat) * self._unit
+                margin = np.where(angle > self._jump, angle, 0.0)
+            y, branch, z = _batch_step(flat, self._output, self._z, self._branch, margin,
+                                       self._seq, self._degrees, self._lock_tol)
         self._shape = shape
-        self._output = np.array(out, dtype=np.float64)
-        self._branch = branch
-        self._quat = quats
+        self._output, self._branch, self._z, self._quat = y, branch, z, quat
         self._frames += 1
-        return self._output.copy()
+        return y.reshape(x.shape)
 
-    def _closest_array(self, x: np.ndarray, reference: np.ndarray) -> np.ndarray:
-        """Return the closest triplets to ``reference`` for a batch step.
+    @property
+    def _half(self) -> float:
+        return 180.0 if self._degrees else np.pi
 
-        The one place that calls closest_euler, so that limits are one keyword here.
-        """
-        return closest_euler(x, self._seq.text, reference=reference, degrees=self._degrees,
-                             lock_tol=self._lock_tol)
+    @property
+    def _unit(self) -> float:
+        """Radians to the filter's unit."""
+        return _scalar.RAD_TO_DEG if self._degrees else 1.0
 
-    def _branches(self, x: np.ndarray) -> np.ndarray:
-        """Return the branch of each first-frame output (recomputed by the scalar kernel)."""
-        flat_x = x.reshape(-1, 3).tolist()
-        ref = self._reference
-        if ref is None:
-            return np.zeros(len(flat_x), dtype=np.int8)
-        refs = np.broadcast_to(ref, x.shape).reshape(-1, 3).tolist()
-        return np.array([
-            _scalar.closest_angles(*a, *r, self._seq, self._degrees, self._lock_tol)[3]
-            for a, r in zip(flat_x, refs, strict=True)
-        ], dtype=np.int8)
 
-    def _jump_step(self, x: np.ndarray):
-        """Step a batch with ``jump_threshold``: each item by the scalar kernel, with its margin."""
-        quats = euler_to_quat(x, self._seq.text, degrees=self._degrees)
-        flat_x = x.reshape(-1, 3).tolist()
-        flat_q = quats.reshape(-1, 4).tolist()
-        prev_q = self._quat.reshape(-1, 4).tolist()
-        prev = self._output.reshape(-1, 3).tolist()
-        out = np.empty((len(flat_x), 3))
-        branch = np.empty(len(flat_x), dtype=np.int8)
-        scale = _scalar.RAD_TO_DEG if self._degrees else 1.0
-        for n, (a, r) in enumerate(zip(flat_x, prev, strict=True)):
-            angle = _rotation_angle(prev_q[n], flat_q[n]) * scale
-            margin = angle if angle > self._jump else 0.0
-            result = _scalar.closest_angles(
-                *a, *r, self._seq, self._degrees, self._lock_tol, margin, self._branch[n] == 1
-            )
-            out[n] = result[:3]
-            branch[n] = result[3]
-        return out.reshape(x.shape), branch, quats
+def _rotation_angles(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Row-wise :func:`_rotation_angle` of (n, 4) unit quaternions."""
+    q = np.where((np.einsum("ij,ij->i", p, q) < 0)[:, None], -q, q)
+    return 4.0 * np.arctan2(np.linalg.norm(q - p, axis=1), np.linalg.norm(q + p, axis=1))
+
+
+def _batch_step(x, prev, z_prev, prev_branch, margin, seq, degrees, lock_tol):
+    """:func:`eulerfilter._scalar.filter_step` for (n, 3) rows, with the same arithmetic.
+
+    The closest triplets are ``closest_euler``'s, operation for operation (so one bone of a
+    batch and a filter of one rotation agree bit for bit), with the branch of each row, the
+    margin of a real jump and unroll's rule at exact half-turn ties. ``z_prev`` None: a first
+    frame (no tie rule). Returns ``(y, branch, z)`` as the scalar step.
+    """
+    period, high, low = (360.0, 360.0, 0.0) if degrees else (
+        _scalar.TWO_PI, _scalar.TURN_HIGH, _scalar.TURN_LOW)
+    half = 0.5 * period
+
+    def shift(angle, target):
+        turns = np.round((target - angle) / period)
+        shifted = angle + turns * high
+        if low:
+            shifted += turns * low
+        return np.where(turns == 0, angle, shifted)
+
+    def other_branch(t):
+        middle = -t[:, 1] if seq.proper else half - t[:, 1]
+        return np.stack([t[:, 0] + half, middle, t[:, 2] + half], axis=-1)
+
+    first = shift(x, prev)
+    second = shift(other_branch(first), prev)
+    dist_second = np.abs(second - prev).sum(axis=-1)
+    dist_first = np.abs(first - prev).sum(axis=-1)
+    if margin is not None:
+        dist_second = dist_second + np.where(prev_branch == 1, 0.0, margin)
+    use_second = dist_second < dist_first
+    y = np.where(use_second[:, None], second, first)
+
+    tol = lock_tol * _scalar.RAD_TO_DEG if degrees else lock_tol
+    middle = x[:, 1]
+    wrapped = middle - np.rint(middle / period) * period
+    if seq.proper:
+        lower = np.abs(wrapped)
+        upper = half - lower
+    else:
+        upper = np.abs(wrapped - 0.25 * period)
+        lower = np.abs(wrapped + 0.25 * period)
+    is_upper = upper <= tol
+    locked = is_upper | (lower <= tol)
+    if locked.any():
+        # The continuum point of closest_euler, on the given branch's shifted outer angles.
+        sign = np.where(is_upper, seq.lock_sign(True), seq.lock_sign(False))[locked]
+        chosen = first[locked]
+        ref_first, ref_third = prev[locked, 0], prev[locked, 2]
+        u = chosen[:, 0] - ref_first
+        v = sign * (chosen[:, 2] - ref_third)
+        total = u + v
+        slack = _scalar.SLACK * (np.abs(ref_first) + np.abs(ref_third) + period)
+        keep = (np.abs(u) + np.abs(v) <= np.abs(total) + slack) & (np.abs(total) <= half)
+        half_residual = 0.5 * (total - period * np.round(total / period))
+        split_first = np.where(half_residual == 0, ref_first, ref_first + half_residual)
+        split_third = np.where(half_residual == 0, ref_third, ref_third + sign * half_residual)
+        chosen[:, 0] = np.where(keep, chosen[:, 0], split_first)
+        chosen[:, 2] = np.where(keep, chosen[:, 2], split_third)
+        y[locked] = chosen
+    branch = np.where(locked, -1, use_second).astype(np.int8)
+    z = np.where((branch == 1)[:, None], other_branch(x), x)
+
+    if z_prev is not None:
+        tied = (np.abs(y - prev) == half) & ((prev_branch >= 0) & (branch >= 0))[:, None]
+        if tied.any():
+            turns = np.round((prev - z_prev) / period) + np.round((z_prev - z) / period)
+            value = z + turns * high
+            if low:
+                value += turns * low
+            y = np.where(tied, np.where(turns == 0, z, value), y)
+    return y, branch, z

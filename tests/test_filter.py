@@ -1,0 +1,372 @@
+"""EulerFilter: frame by frame it is unroll's rule; bad samples leave it as it was.
+
+Equality with ``unroll`` on whole curves is tested where the two rules are the same: curves
+with no frame within ``lock_tol`` of gimbal lock (random smooth motions, curves passing 1e-8 ..
+1e-4 rad from lock, curves full of exact ties). Inside runs of locked frames ``unroll``
+keeps the input's own step where that is one of the (many) L1 optima, while the filter, which
+sees one frame, takes closest_euler's even split: there the test checks that every output
+encodes its rotation and is an L1-closest triplet to the previous output.
+"""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+from conftest import SEQS, TAIT_BRYAN_SEQS
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+from strategies import (
+    TWO_PI,
+    brute_force,
+    l1,
+    lock_distance,
+    lock_values,
+    matrix_from_euler,
+    matrix_from_quat,
+    rotation_error,
+    second_branch,
+)
+
+import eulerfilter as ef
+
+CURVE_EXAMPLES = 8
+
+
+def smooth_quats(seed: int, count: int, step: float) -> np.ndarray:
+    """A random walk of the rotation vector, with random quaternion signs."""
+    rng = np.random.default_rng(seed)
+    rotvec = np.cumsum(rng.normal(0.0, step, (count, 3)), axis=0)
+    quat = Rotation.from_rotvec(rotvec).as_quat()
+    return quat * rng.choice([-1.0, 1.0], (count, 1))
+
+
+def run_filter(f: ef.EulerFilter, frames, method: str = "update") -> np.ndarray:
+    return np.array([getattr(f, method)(frame) for frame in frames])
+
+
+def lock_gap(angles, seq, degrees=False) -> float:
+    """Smallest distance (radians) of a middle angle to gimbal lock."""
+    period = 360.0 if degrees else TWO_PI
+    dist, _ = lock_distance(np.asarray(angles)[..., 1], seq, period)
+    return float(dist.min() * (TWO_PI / period))
+
+
+def assert_close_angles(got, expected, degrees):
+    atol = 1e-10 if degrees else 1e-12
+    np.testing.assert_allclose(got, expected, rtol=0, atol=atol * (1 + np.abs(expected).max()))
+
+
+@pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
+@pytest.mark.parametrize("seq", SEQS)
+@settings(max_examples=CURVE_EXAMPLES, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), step=st.sampled_from([0.02, 0.2, 0.6]),
+       with_reference=st.booleans())
+def test_matches_unroll_on_smooth_curves(seq, degrees, seed, step, with_reference):
+    quat = smooth_quats(seed, 120, step)
+    canonical = ef.quat_to_euler(quat, seq, degrees=degrees)
+    assert lock_gap(canonical, seq, degrees) > 1e-7  # no locked frame (1e-9) in these
+    period = 360.0 if degrees else TWO_PI
+    reference = canonical[0] + np.array([1, -2, 3]) * period if with_reference else None
+    expected = ef.unroll(canonical, seq, degrees=degrees, reference=reference)
+    got = run_filter(ef.EulerFilter(seq, degrees=degrees, reference=reference), quat)
+    assert_close_angles(got, expected, degrees)
+
+
+@pytest.mark.parametrize("seq", SEQS)
+@settings(max_examples=CURVE_EXAMPLES, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), gap=st.sampled_from([1e-8, 1e-6, 1e-4]))
+def test_matches_unroll_near_lock(seq, seed, gap):
+    # The middle angle sweeps towards a lock value and back, passing within ``gap`` of it,
+    # while the outer angles move fast: near lock their steps are large and branches flip.
+    rng = np.random.default_rng(seed)
+    count = 81  # odd: the middle frame is the closest to lock
+    lock = lock_values(seq)[rng.integers(0, 2)]
+    side = rng.choice([-1.0, 1.0])
+    middle = lock + side * (gap + 0.3 * np.abs(np.linspace(-1, 1, count)) ** 2)
+    angles = np.column_stack([np.cumsum(rng.normal(0, 0.4, count)), middle,
+                              np.cumsum(rng.normal(0, 0.4, count))])
+    quat = Rotation.from_euler(seq, angles).as_quat()
+    canonical = ef.quat_to_euler(quat, seq)
+    assert 0.5 * gap < lock_gap(canonical, seq) < 2 * gap
+    got = run_filter(ef.EulerFilter(seq), quat)
+    assert_close_angles(got, ef.unroll(canonical, seq), False)
+
+
+def tie_count(curve, seq):
+    """Frames whose two branches are exactly equally near the previous output."""
+    prev, x = curve[:-1], curve[1:]
+    first = l1(x + 360.0 * np.round((prev - x) / 360.0), prev)
+    second = second_branch(x, seq, 360.0)
+    second = l1(second + 360.0 * np.round((prev - second) / 360.0), prev)
+    return int(np.count_nonzero(first == second))
+
+
+def tie_curves(seq, seed, shape):
+    """Multiples of 45 degrees (exact arithmetic: many half-turn and branch ties), off lock."""
+    rng = np.random.default_rng(seed)
+    angles = rng.integers(-8, 9, shape + (3,)) * 45.0
+    low, high = lock_values(seq, 360.0)
+    at_lock = np.isin(np.mod(angles[..., 1], 360.0), np.mod([low, high], 360.0))
+    angles[..., 1] = np.where(at_lock, 45.0, angles[..., 1])
+    return angles
+
+
+@pytest.mark.parametrize("seq", SEQS)
+@pytest.mark.parametrize("seed", range(4))
+def test_matches_unroll_with_exact_ties(seq, seed):
+    angles = tie_curves(seq, seed, (200,))
+    expected = ef.unroll(angles, seq, degrees=True)
+    assert tie_count(expected, seq) > 0
+    got = run_filter(ef.EulerFilter(seq, degrees=True), angles, "update_euler")
+    np.testing.assert_array_equal(got, expected)
+
+
+@pytest.mark.parametrize("seq", ["xyz", "ZYZ", "yxy"])
+def test_bones_match_unroll_with_exact_ties(seq):
+    angles = tie_curves(seq, 9, (150, 6))
+    expected = ef.unroll(angles, seq, degrees=True)
+    got = run_filter(ef.EulerFilter(seq, degrees=True), angles, "update_euler")
+    np.testing.assert_array_equal(got, expected)
+
+
+@pytest.mark.parametrize("seq", SEQS)
+@pytest.mark.parametrize("offset", [0.0, 1e-15, -1e-12, 5e-10], ids=str)
+def test_locked_frames_closest_to_previous_output(seq, offset):
+    # A third of the frames exactly at (or within lock_tol of) gimbal lock.
+    rng = np.random.default_rng(abs(hash((seq, offset))) % 2**32)
+    count = 90
+    angles = np.cumsum(rng.normal(0, 0.3, (count, 3)), axis=0)
+    locked = rng.random(count) < 0.35
+    locks = np.array(lock_values(seq))[rng.integers(0, 2, count)]
+    angles[locked, 1] = locks[locked] + offset
+    quat = Rotation.from_euler(seq, angles).as_quat()
+    got = run_filter(ef.EulerFilter(seq), quat)
+
+    err = rotation_error(matrix_from_euler(got, seq), matrix_from_quat(quat))
+    assert err.max() <= np.pi * 1e-9 * 1.01 + 1e-12
+    discrete, _, continuum, lock_dist = brute_force(got[1:], got[:-1], seq)
+    at_lock = lock_dist < 1e-9
+    best = np.where(at_lock, np.minimum(discrete, continuum), discrete)
+    slack = 1e-12 * (1 + np.abs(got).max()) + np.where(at_lock, 2 * lock_dist, 0.0)
+    assert np.all(l1(got[1:], got[:-1]) <= best + slack)
+
+
+@pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
+@pytest.mark.parametrize("seq", TAIT_BRYAN_SEQS)
+def test_constant_spin_about_x_grows_linearly(seq, degrees):
+    rate = 0.7  # rad per step: 60 steps are about 6.7 turns
+    t = np.arange(60)
+    quat = Rotation.from_rotvec(np.outer(rate * t, [1.0, 0.0, 0.0])).as_quat()
+    got = run_filter(ef.EulerFilter(seq, degrees=degrees), quat)
+    x = seq.lower().index("x")
+    expected = np.rad2deg(rate * t) if degrees else rate * t
+    np.testing.assert_allclose(got[:, x], expected, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(np.delete(got, x, axis=1), 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("seq", ["xyz", "ZXY", "zxz", "YXY"])
+def test_each_step_is_closest_euler_from_the_previous_output(seq):
+    quat = smooth_quats(7, 60, 0.5)
+    f = ef.EulerFilter(seq, degrees=True)
+    prev = f.update(quat[0])
+    for q in quat[1:]:
+        out = f.update(q)
+        assert np.array_equal(out, ef.quat_to_euler(q, seq, degrees=True, reference=prev))
+        m = Rotation.from_quat(q).as_matrix()
+        g = ef.EulerFilter(seq, degrees=True, reference=prev)
+        assert np.array_equal(g.update_matrix(m),
+                              ef.matrix_to_euler(m, seq, degrees=True, reference=prev))
+        prev = out
+
+
+@pytest.mark.parametrize("seq", ["xyz", "ZYZ"])
+@pytest.mark.parametrize("jump_threshold", [None, 40.0])
+def test_bones_filter_like_separate_filters(seq, jump_threshold):
+    bones, count = 7, 40
+    quat = np.stack([smooth_quats(b, count, 0.6) for b in range(bones)], axis=1)
+    reference = np.arange(bones * 3).reshape(bones, 3) * 100.0
+    kwargs = dict(degrees=True, reference=reference, jump_threshold=jump_threshold)
+    together = run_filter(ef.EulerFilter(seq, **kwargs), quat)
+    assert together.shape == (count, bones, 3)
+    for b in range(bones):
+        single = dict(kwargs, reference=reference[b])
+        alone = run_filter(ef.EulerFilter(seq, **single), quat[:, b])
+        assert np.array_equal(together[:, b], alone)
+
+
+def test_scalar_first_reads_w_first():
+    quat = smooth_quats(3, 30, 0.4)
+    last = run_filter(ef.EulerFilter("zyx"), quat)
+    first = run_filter(ef.EulerFilter("zyx", scalar_first=True), np.roll(quat, 1, axis=1))
+    assert np.array_equal(first, last)
+
+
+def test_jump_threshold_keeps_own_branch_across_a_real_jump():
+    # From [0, 0, 0] the rotation jumps far. Its second branch (-80, 100, -80) is 20 degrees
+    # nearer than its own (100, 80, 100): the plain rule flips, the jump rule keeps it.
+    frames = np.array([[0.0, 0.0, 0.0], [100.0, 80.0, 100.0]])
+    plain = run_filter(ef.EulerFilter("xyz", degrees=True), frames, "update_euler")
+    jump = run_filter(ef.EulerFilter("xyz", degrees=True, jump_threshold=30.0), frames,
+                      "update_euler")
+    assert plain[1].tolist() == [-80.0, 100.0, -80.0]
+    assert jump[1].tolist() == [100.0, 80.0, 100.0]
+    expected = ef.unroll(frames, "xyz", degrees=True, jump_threshold=30.0)
+    np.testing.assert_allclose(jump, expected, atol=1e-12)
+
+
+@pytest.mark.parametrize("seq", ["xyz", "ZXY", "zyz", "XZX"])
+@settings(max_examples=CURVE_EXAMPLES, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_jump_threshold_matches_unroll(seq, seed):
+    # Smooth motion with random rotations spliced in (marker swaps, T-poses).
+    rng = np.random.default_rng(seed)
+    quat = smooth_quats(seed, 100, 0.05)
+    spliced = rng.random(100) < 0.1
+    quat[spliced] = Rotation.random(int(spliced.sum()), random_state=seed).as_quat()
+    canonical = ef.quat_to_euler(quat, seq, degrees=True)
+    assert lock_gap(canonical, seq, True) > 1e-7
+    expected = ef.unroll(canonical, seq, degrees=True, jump_threshold=30.0)
+    got = run_filter(ef.EulerFilter(seq, degrees=True, jump_threshold=30.0), quat)
+    assert_close_angles(got, expected, True)
+
+
+BAD_SAMPLES = [
+    ("update", [np.nan, 0.0, 0.0, 1.0], "quat"),
+    ("update", [0.0, 0.0, 0.0, 0.0], "quat"),
+    ("update", [0.0, 0.0, 1.0], "quat"),
+    ("update", "wxyz", "quat"),
+    ("update_matrix", 2.0 * np.eye(3), "matrix"),
+    ("update_matrix", np.diag([1.0, 1.0, -1.0]), "matrix"),
+    ("update_matrix", np.eye(3)[:2], "matrix"),
+    ("update_euler", [0.0, np.inf, 0.0], "euler"),
+    ("update_euler", [2e8, 0.0, 0.0], "euler"),
+    ("update_euler", [[0.0, 0.0, 0.0]], "shape"),
+    ("update", np.array([[0.0, 0.0, 0.0, 1.0]]), "shape"),
+]
+
+
+def expected_error(kind, sample, seq):
+    """The error the array functions raise for the same sample, or the filter's shape rule."""
+    if kind == "shape":
+        name, tail = ("quat", "(4,)") if np.shape(sample)[-1] == 4 else ("angles", "(3,)")
+        return ValueError, (
+            f"{name}: expected shape {tail}, the shape of the first update (the filter keeps one "
+            f"state per item; reset() to change it), got shape (1, {tail[1]})")
+    with pytest.raises((ValueError, TypeError)) as info:
+        if kind == "quat":
+            ef.quat_to_euler(sample, seq)
+        elif kind == "matrix":
+            ef.matrix_to_euler(sample, seq)
+        else:
+            ef.closest_euler(sample, seq, reference=[0.0, 0.0, 0.0])
+    return info.type, str(info.value)
+
+
+@pytest.mark.parametrize(("method", "sample", "kind"), BAD_SAMPLES,
+                         ids=[f"{m}-{i}" for i, (m, _, _) in enumerate(BAD_SAMPLES)])
+def test_a_bad_sample_leaves_the_stream_as_it_was(method, sample, kind):
+    quat = smooth_quats(11, 20, 0.5)
+    stream, twin = ef.EulerFilter("ZXY"), ef.EulerFilter("ZXY")
+    run_filter(stream, quat[:10])
+    run_filter(twin, quat[:10])
+    before = stream.state
+    with pytest.raises((ValueError, TypeError)) as info:
+        getattr(stream, method)(sample)
+    assert (info.type, str(info.value)) == expected_error(kind, sample, "ZXY")
+    assert np.array_equal(stream.state, before) and stream.frames == 10
+    assert np.array_equal(run_filter(stream, quat[10:]), run_filter(twin, quat[10:]))
+
+
+def test_a_bad_bone_names_its_index_and_leaves_every_bone():
+    quat = np.stack([smooth_quats(b, 5, 0.3) for b in range(3)], axis=1)
+    f = ef.EulerFilter("xyz")
+    run_filter(f, quat[:3])
+    before = f.state
+    bad = quat[3].copy()
+    bad[1] = 0.0
+    with pytest.raises(ValueError, match="got a zero quaternion at index 1$"):
+        f.update(bad)
+    assert np.array_equal(f.state, before)
+    with pytest.raises(ValueError, match=r"expected shape \(3, 4\), the shape of the first"):
+        f.update(quat[3, :2])
+    with pytest.raises(ValueError, match=r"expected shape \(3, 4\), the shape of the first"):
+        f.update(quat[3, 0])
+    assert np.array_equal(f.state, before) and f.frames == 3
+
+
+def test_one_rotation_then_a_batch_is_a_shape_error():
+    f = ef.EulerFilter("xyz")
+    f.update([0.0, 0.0, 0.0, 1.0])
+    with pytest.raises(ValueError, match=r"quat: expected shape \(4,\), the shape of the first"):
+        f.update(np.tile([0.0, 0.0, 0.0, 1.0], (2, 1)))
+
+
+@pytest.mark.parametrize("jump_threshold", [None, 0.5])
+@pytest.mark.parametrize("bones", [None, 4])
+def test_pickled_filter_continues_the_same_stream(jump_threshold, bones):
+    count = 30
+    if bones is None:
+        quat = smooth_quats(5, count, 0.5)
+    else:
+        quat = np.stack([smooth_quats(b, count, 0.5) for b in range(bones)], axis=1)
+    f = ef.EulerFilter("YXZ", jump_threshold=jump_threshold)
+    run_filter(f, quat[:15])
+    copy = pickle.loads(pickle.dumps(f))
+    assert copy.frames == 15 and np.array_equal(copy.state, f.state)
+    assert np.array_equal(run_filter(copy, quat[15:]), run_filter(f, quat[15:]))
+
+
+def test_reset_starts_a_new_stream():
+    s = np.sqrt(0.5)
+    f = ef.EulerFilter("xyz", degrees=True, reference=[0.0, 0.0, 720.0])
+    assert f.state is None and f.frames == 0
+    assert f.update([0.0, 0.0, s, s]).tolist() == [0.0, 0.0, 810.0]
+    assert f.update([0.0, 0.0, 1.0, 0.0]).tolist() == [0.0, 0.0, 900.0]
+    f.reset()
+    assert f.state is None and f.frames == 0
+    assert f.update([0.0, 0.0, s, s]).tolist() == [0.0, 0.0, 810.0]  # the constructor's
+    f.reset(reference=[0.0, 0.0, -360.0])
+    assert f.update([0.0, 0.0, s, s]).tolist() == [0.0, 0.0, -270.0]
+    g = ef.EulerFilter("xyz", degrees=True)
+    assert g.update([0.0, 0.0, 1.0, 0.0]).tolist() == [0.0, 0.0, 180.0]  # canonical
+
+
+def test_first_euler_frame_comes_back_as_given():
+    f = ef.EulerFilter("zxz")
+    assert f.update_euler([7.0, -0.5, 9.0]).tolist() == [7.0, -0.5, 9.0]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        (dict(seq="xyy"), ValueError, "seq: consecutive axes must differ"),
+        (dict(seq="xyz", degrees="yes"), TypeError, "degrees: expected True or False, got str"),
+        (dict(seq="xyz", lock_tol=1.0), ValueError, "lock_tol: expected a value in [0, 1e-3]"),
+        (dict(seq="xyz", jump_threshold=-1.0), ValueError,
+         "jump_threshold: expected a positive angle or None, got -1.0"),
+        (dict(seq="xyz", jump_threshold="30"), TypeError,
+         "jump_threshold: expected a number (an angle) or None, got str"),
+        (dict(seq="xyz", reference=[0.0, np.nan, 0.0]), ValueError,
+         "reference: expected finite values, got NaN or inf"),
+        (dict(seq="xyz", bounds=[(-1.0, 1.0), None, None]), NotImplementedError,
+         "bounds: per-angle limits are not available"),
+    ],
+    ids=["seq", "degrees", "lock_tol", "jump-value", "jump-type", "reference", "bounds"],
+)
+def test_construction_errors(kwargs, error, message):
+    seq = kwargs.pop("seq")
+    with pytest.raises(error) as info:
+        ef.EulerFilter(seq, **kwargs)
+    assert str(info.value).startswith(message)
+
+
+def test_reference_shape_must_fit_the_first_frame():
+    f = ef.EulerFilter("xyz", reference=np.zeros((2, 3)))
+    with pytest.raises(ValueError, match="reference: expected a shape that broadcasts"):
+        f.update([0.0, 0.0, 0.0, 1.0])
+    assert f.state is None
+    assert f.update(np.tile([0.0, 0.0, 0.0, 1.0], (2, 1))).shape == (2, 3)
+
