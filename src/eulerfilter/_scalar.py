@@ -365,29 +365,26 @@ def filter_step(x, prev, z_prev, prev_branch: int, seq: Sequence, degrees: bool,
     tuple
         ``(y, branch, z)``: the output triplet, its branch and the input on that branch.
     """
-    out = closest_angles(x[0], x[1], x[2], prev[0], prev[1], prev[2], seq, degrees, lock_tol,
-                         margin, prev_branch == 1)
-    y, branch = out[:3], out[3]
+    y0, y1, y2, branch = closest_angles(x[0], x[1], x[2], prev[0], prev[1], prev[2], seq,
+                                        degrees, lock_tol, margin, prev_branch == 1)
+    half = 180.0 if degrees else math.pi
+    z = x if branch != 1 else branch_input(x, branch, seq, half)
+    if prev_branch < 0 or branch < 0 or (
+        abs(y0 - prev[0]) != half and abs(y1 - prev[1]) != half and abs(y2 - prev[2]) != half
+    ):
+        return (y0, y1, y2), branch, z
     period, high, low = (360.0, 360.0, 0.0) if degrees else (TWO_PI, TURN_HIGH, TURN_LOW)
-    half = 0.5 * period
-    z = branch_input(x, branch, seq, half)
-    if prev_branch < 0 or branch < 0:
-        return y, branch, z
-    tied = [abs(y[n] - prev[n]) == half for n in range(3)]
-    if any(tied):
-        y = list(y)
-        for n in range(3):
-            if tied[n]:
-                turns = round((prev[n] - z_prev[n]) / period) + round(
-                    (z_prev[n] - z[n]) / period)
-                value = z[n]
-                if turns:
-                    value = value + turns * high
-                    if low:
-                        value += turns * low
-                y[n] = value
-        y = tuple(y)
-    return y, branch, z
+    y = [y0, y1, y2]
+    for n in range(3):
+        if abs(y[n] - prev[n]) == half:
+            turns = round((prev[n] - z_prev[n]) / period) + round((z_prev[n] - z[n]) / period)
+            value = z[n]
+            if turns:
+                value = value + turns * high
+                if low:
+                    value += turns * low
+            y[n] = value
+    return tuple(y), branch, z
 
 
 # --------------------------------------------------------------------------- fronts
