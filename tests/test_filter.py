@@ -10,7 +10,9 @@ encodes its rotation and is an L1-closest triplet to the previous output.
 
 from __future__ import annotations
 
+import importlib.util
 import pickle
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -370,3 +372,63 @@ def test_reference_shape_must_fit_the_first_frame():
     assert f.state is None
     assert f.update(np.tile([0.0, 0.0, 0.0, 1.0], (2, 1))).shape == (2, 3)
 
+
+
+# --------------------------------------------------------------------------- examples
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def load_example(name: str):
+    spec = importlib.util.spec_from_file_location(f"example_{name}", EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_spin_example_x_grows_linearly_and_the_naive_one_wraps():
+    spin = load_example("spin")
+    times, naive, filtered = spin.simulate(seconds=3.0)
+    np.testing.assert_allclose(filtered[:, 0], np.rad2deg(spin.RATE * times), atol=1e-9)
+    np.testing.assert_allclose(filtered[:, 1:], 0.0, atol=1e-9)
+    assert np.abs(naive[:, 0]).max() <= 180.0
+    assert np.abs(np.diff(naive[:, 0])).max() > 300.0  # the sawtooth's drops
+
+
+def test_spin_example_writes_its_picture_headless(tmp_path, capsys):
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    out = tmp_path / "spin.png"
+    load_example("spin").main(["--output", str(out), "--seconds", "1"])
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert f"wrote {out}" in capsys.readouterr().out
+
+
+def test_live_example_snapshot_headless(tmp_path, capsys):
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    out = tmp_path / "live.png"
+    load_example("live").main(["--snapshot", str(out)])
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert f"wrote {out}" in capsys.readouterr().out
+
+
+def test_live_example_read_outs_naive_jumps_filtered_follows():
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    live = load_example("live")
+    figure = plt.figure()
+    try:
+        manipulator = live.Manipulator(figure, live=False)
+        live.scripted_drag(manipulator)
+    finally:
+        plt.close(figure)
+    naive = np.array(manipulator.naive_history)
+    filtered = np.array(manipulator.filtered_history)
+    assert np.abs(np.diff(naive, axis=0)).max() > 150.0  # flips and wraps
+    assert np.abs(np.diff(filtered, axis=0)).max() < 30.0  # each drag event moves a little
+    err = rotation_error(matrix_from_euler(filtered, "xyz", degrees=True),
+                         matrix_from_euler(naive, "xyz", degrees=True))
+    assert err.max() < 1e-9  # the same orientations
