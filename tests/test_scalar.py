@@ -9,6 +9,7 @@ quaternion orders, exact and near gimbal lock, huge angles and extreme quaternio
 from __future__ import annotations
 
 import re
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -19,7 +20,7 @@ from scipy.spatial.transform import Rotation
 from strategies import TWO_PI, middles, triplet_and_reference
 
 import eulerfilter as ef
-from eulerfilter import _scalar, closest
+from eulerfilter import _scalar
 
 EXAMPLES = 40
 
@@ -133,9 +134,16 @@ def test_euler_to_quat_bits(seq, data):
     assert_same_bits(single, batch)
 
 
-def test_constants_are_the_array_kernels():
-    assert (_scalar.TURN_HIGH, _scalar.TURN_LOW) == (closest.TURN_HIGH, closest.TURN_LOW)
-    assert _scalar.TWO_PI == closest.period_of(False)
+def test_turn_constants_split_two_pi_exactly():
+    # Cody-Waite: whole turns of the high part are exact; high + low is 2*pi to an ulp of low.
+    two_pi = Fraction("6.28318530717958647692528676655900576839433879875021164194988918")
+    high, low = Fraction(_scalar.TURN_HIGH), Fraction(_scalar.TURN_LOW)
+    assert (high * 2**24).denominator == 1 and high < 2**3
+    assert abs(high + low - two_pi) <= Fraction(_scalar.TURN_LOW) * 2**-52
+    assert _scalar.TWO_PI == float(two_pi)
+
+
+def test_unit_constants_are_numpys():
     values = np.linspace(-1e4, 1e4, 10001)
     assert np.array_equal(values * _scalar.RAD_TO_DEG, np.rad2deg(values))
     assert np.array_equal(values * _scalar.DEG_TO_RAD, np.deg2rad(values))
