@@ -191,8 +191,13 @@ def test_bones_filter_like_separate_filters(seq, jump_threshold):
     quat = np.stack([smooth_quats(b, count, 0.6) for b in range(bones)], axis=1)
     reference = np.arange(bones * 3).reshape(bones, 3) * 100.0
     kwargs = dict(degrees=True, reference=reference, jump_threshold=jump_threshold)
-    together = run_filter(ef.EulerFilter(seq, **kwargs), quat)
+    rig = ef.EulerFilter(seq, **kwargs)
+    together = run_filter(rig, quat)
     assert together.shape == (count, bones, 3)
+    assert np.array_equal(rig.state, together[-1])
+    out, state = rig.update(quat[-1]), rig.state
+    out += 1.0  # the returned array is the caller's, not the filter's state
+    assert np.array_equal(rig.state, state)
     for b in range(bones):
         single = dict(kwargs, reference=reference[b])
         alone = run_filter(ef.EulerFilter(seq, **single), quat[:, b])

@@ -108,13 +108,13 @@ class EulerFilter:
         self._scalar_first = _checks.check_flag(scalar_first, "scalar_first")
         self._lock_tol = _checks.check_lock_tol(lock_tol)
         if bounds is not None:
-            # Wiring, once closest_euler takes bounds: store them here, and in update*() send
-            # every frame to closest_euler(x, seq, reference=<previous output>, bounds=...).
+            # Wiring, once closest_euler takes bounds: store them here instead, and let
+            # _step_single and _step_array (after their first frame) return
+            # closest_euler(x, seq, reference=<previous output>, bounds=self._bounds, ...).
             raise NotImplementedError(
                 "bounds: per-angle limits are not available in this version of eulerfilter "
                 "(they need closest_euler(..., bounds=)); pass bounds=None"
             )
-        self._bounds = None
         self._jump = _check_jump_threshold(jump_threshold)
         self._initial = None if reference is None else _checks.check_angles(reference,
                                                                             "reference")
@@ -172,7 +172,7 @@ class EulerFilter:
             return None
         if self._shape == ():
             return np.array(self._last)
-        return self._output.copy()
+        return self._output.reshape(self._shape + (3,)).copy()
 
     @property
     def frames(self) -> int:
@@ -404,7 +404,7 @@ class EulerFilter:
         self._shape = shape
         self._output, self._branch, self._z, self._quat = y, branch, z, quat
         self._frames += 1
-        return y.reshape(x.shape)
+        return y.reshape(x.shape).copy()  # the caller may write to it; the state stays
 
     @property
     def _half(self) -> float:
