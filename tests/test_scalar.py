@@ -221,3 +221,13 @@ def test_single_rotation_errors_are_the_array_messages(call, error, message):
     # One rotation: the message of the array path, with no index (there is no batch).
     with pytest.raises(error, match=re.escape(message) + "$"):
         call()
+
+
+@pytest.mark.parametrize("deviation", [0.0, 5e-7, 9.5e-7], ids=["exact", "inside", "border"])
+def test_matrices_near_the_orthonormality_tolerance(deviation):
+    # |R.T @ R - I| = (1 + e)**2 - 1 ~ 2e: inside the tolerance the scalar path decides, near
+    # its edge (within 10%) the array path does; both answer as a batch of one would.
+    m = Rotation.from_euler("zyx", [0.3, 1.2, -2.0]).as_matrix() * (1.0 + deviation / 2)
+    taken = _scalar.matrix_to_euler(m, "zyx", None, False, 1e-9) is not None
+    assert taken == (deviation < 9e-7)
+    assert_same_bits(ef.matrix_to_euler(m, "zyx"), ef.matrix_to_euler(m[None], "zyx"))
