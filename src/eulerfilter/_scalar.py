@@ -162,20 +162,12 @@ def quat_to_angles(x: float, y: float, z: float, w: float, seq: Sequence):
     elif outer <= inner * LOCK_NOISE:
         twice = _atan2(2.0 * p_j * p_k, p_j * p_j - p_k * p_k).item()
         first, third = (0.0, -twice) if seq.extrinsic else (twice, 0.0)
-    # ``first``/``third`` are intrinsic here; an extrinsic triplet is reversed.
-    if seq.extrinsic:
-        first, third = third, first
-        col_third_is_first = True
-    else:
-        col_third_is_first = False
     if not seq.proper:
         middle -= HALF_PI
-        if seq.parity == 1:
-            if col_third_is_first:
-                first = 0.0 - first
-            else:
-                third = 0.0 - third
-    return first, middle, third
+        if seq.parity == 1:  # c = -c' (0.0 - c', so that a zero stays +0.0)
+            third = 0.0 - third
+    # ``first`` and ``third`` are intrinsic; an extrinsic triplet is the reversed one.
+    return (third, middle, first) if seq.extrinsic else (first, middle, third)
 
 
 def euler_to_quat4(a: float, b: float, c: float, seq: Sequence, degrees: bool):
