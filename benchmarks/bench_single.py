@@ -46,14 +46,19 @@ def smooth_motion(count: int, seed: int = 0) -> np.ndarray:
     return Rotation.from_rotvec(rotvec).as_quat()
 
 
-def per_call(function, items, repeats: int) -> float:
-    """Best time per call (seconds) of ``function(item)`` over ``items``."""
-    best = float("inf")
+def per_call(methods, repeats: int) -> list[float]:
+    """Best time per call (seconds) of each ``(function, items)``, calling ``function(item)``.
+
+    The methods take turns within each repeat, so that a busy moment on a shared machine
+    falls on all of them alike rather than on whichever ran then.
+    """
+    best = [float("inf")] * len(methods)
     for _ in range(repeats):
-        start = time.perf_counter()
-        for item in items:
-            function(item)
-        best = min(best, (time.perf_counter() - start) / len(items))
+        for n, (function, items) in enumerate(methods):
+            start = time.perf_counter()
+            for item in items:
+                function(item)
+            best[n] = min(best[n], (time.perf_counter() - start) / len(items))
     return best
 
 
@@ -118,25 +123,27 @@ def main() -> None:
     canonical = list(quat_to_euler(quat, seq))
     bones = np.stack([smooth_motion(args.frames // 10, seed) for seed in range(BONES)], axis=1)
 
-    rows = []
-    scipy_time = per_call(lambda q: Rotation.from_quat(q).as_euler(seq), singles, repeats)
-    rows.append(("scipy `Rotation.from_quat(q).as_euler(seq)`", scipy_time, None))
-    rows.append(("`quat_to_euler(q, seq)`", per_call(lambda q: quat_to_euler(q, seq), singles,
-                                                     repeats), None))
-    rows.append(("`quat_to_euler(q, seq, reference=r)`",
-                 per_call(lambda p: quat_to_euler(p[0], seq, reference=p[1]), pairs, repeats),
-                 1.0))
-    rows.append(("`closest_euler(x, seq, reference=r)`",
-                 per_call(lambda p: closest_euler(p[0], seq, reference=p[1]),
-                          list(zip(canonical, reference, strict=True)), repeats), None))
-    stream = EulerFilter(seq)
-    rows.append(("`EulerFilter.update(q)`", per_call(stream.update, singles, repeats), 0.5))
-    rig = EulerFilter(seq)
-    rig_time = per_call(rig.update, list(bones), repeats) / BONES
-    rows.append((f"`EulerFilter.update` of ({BONES}, 4), per bone-frame", rig_time, None))
+    stream, rig = EulerFilter(seq), EulerFilter(seq)
     label, blender = mathutils_call(seq)
+    methods = [
+        ("scipy `Rotation.from_quat(q).as_euler(seq)`",
+         lambda q: Rotation.from_quat(q).as_euler(seq), singles, None),
+        ("`quat_to_euler(q, seq)`", lambda q: quat_to_euler(q, seq), singles, None),
+        ("`quat_to_euler(q, seq, reference=r)`",
+         lambda p: quat_to_euler(p[0], seq, reference=p[1]), pairs, 1.0),
+        ("`closest_euler(x, seq, reference=r)`",
+         lambda p: closest_euler(p[0], seq, reference=p[1]),
+         list(zip(canonical, reference, strict=True)), None),
+        ("`EulerFilter.update(q)`", stream.update, singles, 0.5),
+        (f"`EulerFilter.update` of ({BONES}, 4), per bone-frame", rig.update, list(bones), None),
+    ]
     if blender is not None:
-        rows.append((label, per_call(blender, singles, repeats), None))
+        methods.append((label, blender, singles, None))
+    times = per_call([(function, items) for _, function, items, _ in methods], repeats)
+    times[5] /= BONES
+    scipy_time = times[0]
+    rows = [(name, seconds, goal)
+            for (name, _, _, goal), seconds in zip(methods, times, strict=True)]
 
     print(f"sequence {seq!r}, {args.frames} calls, best of {repeats}; "
           "ratio = time / scipy single")
