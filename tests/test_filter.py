@@ -248,6 +248,7 @@ BAD_SAMPLES = [
     ("update_matrix", 2.0 * np.eye(3), "matrix"),
     ("update_matrix", np.diag([1.0, 1.0, -1.0]), "matrix"),
     ("update_matrix", np.eye(3)[:2], "matrix"),
+    ("update_matrix", [[1, 0, 0], [0, np.nan, 0], [0, 0, 1]], "matrix"),
     ("update_euler", [0.0, np.inf, 0.0], "euler"),
     ("update_euler", [2e8, 0.0, 0.0], "euler"),
     ("update_euler", [[0.0, 0.0, 0.0]], "shape"),
