@@ -16,7 +16,11 @@ one run, with the ratio to scipy's single ``Rotation.from_quat(q).as_euler(seq)`
   works (a C function in float32).
 
 A second table gives each method's accuracy at and near gimbal lock: the largest rotation
-error (radians) of its triplet, at distances 0 .. 1e-3 rad from lock.
+error (radians) of its triplet, at distances 0 .. 1 rad from lock.
+
+mathutils on Python 3.11: 5.1 does not build (it needs the 3.13 C API) and 3.3 from PyPI
+builds with big-endian order codes, so it rejects every order; this builds a working one:
+``CFLAGS="-O2 -D__LITTLE_ENDIAN__" pip install --no-binary mathutils mathutils==3.3.0``.
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ from scipy.spatial.transform import Rotation
 from eulerfilter import EulerFilter, closest_euler, quat_to_euler
 
 BONES = 50
-LOCK_DISTANCES = [0.0, 1e-15, 1e-12, 1e-9, 1e-6, 1e-3]
+LOCK_DISTANCES = [0.0, 1e-15, 1e-12, 1e-9, 1e-6, 1e-3, 0.1, 1.0]
 
 try:
     import mathutils
@@ -69,8 +73,13 @@ def mathutils_order(seq: str) -> str | None:
     return None
 
 
-def mathutils_call(seq: str):
-    """Return ``(label, function(quat) -> angles in seq order)`` or ``(reason, None)``."""
+def mathutils_call(seq: str, *, chained: bool = True):
+    """Return ``(label, function(quat) -> angles in seq order)`` or ``(reason, None)``.
+
+    ``chained``: each call's ``compat`` is the previous result, as in a stream; otherwise
+    ``(0, 0, 0)``, so that float32 angles do not drift to many turns over unrelated rotations
+    (what the accuracy table wants).
+    """
     order = mathutils_order(seq)
     if mathutils is None:
         return "mathutils: not installed", None
@@ -82,8 +91,10 @@ def mathutils_call(seq: str):
     def to_euler(quat):
         nonlocal compat
         x, y, z, w = quat
-        compat = mathutils.Quaternion((w, x, y, z)).to_euler(order, compat)
-        return [compat[i] for i in axis]
+        result = mathutils.Quaternion((w, x, y, z)).to_euler(order, compat)
+        if chained:
+            compat = result
+        return [result[i] for i in axis]
 
     try:
         to_euler([0.0, 0.0, 0.0, 1.0])
@@ -170,7 +181,8 @@ def main() -> None:
                ("eulerfilter quat_to_euler", lambda q: quat_to_euler(q, seq)),
                ("EulerFilter.update", lambda q: run_filter(q, seq))]
     if blender is not None:
-        columns.append(("mathutils to_euler", lambda q: np.array([blender(r) for r in q])))
+        _, single = mathutils_call(seq, chained=False)
+        columns.append(("mathutils to_euler", lambda q: np.array([single(r) for r in q])))
     print("| distance | " + " | ".join(name for name, _ in columns) + " |")
     print("|---:|" + "---:|" * len(columns))
     for distance in LOCK_DISTANCES:
