@@ -438,3 +438,18 @@ def test_live_example_read_outs_naive_jumps_filtered_follows():
     err = rotation_error(matrix_from_euler(filtered, "xyz", degrees=True),
                          matrix_from_euler(naive, "xyz", degrees=True))
     assert err.max() < 1e-9  # the same orientations
+
+
+@pytest.mark.parametrize("bones", [None, 5])
+def test_matrices_and_rotations_filter_like_quaternions(bones):
+    count = 40
+    if bones is None:
+        quat = smooth_quats(21, count, 0.5)
+    else:
+        quat = np.stack([smooth_quats(b, count, 0.5) for b in range(bones)], axis=1)
+    from_quat = run_filter(ef.EulerFilter("zxz"), quat)
+    from_matrix = run_filter(ef.EulerFilter("zxz"), Rotation.from_quat(
+        quat.reshape(-1, 4)).as_matrix().reshape(quat.shape[:-1] + (3, 3)), "update_matrix")
+    from_rotation = run_filter(ef.EulerFilter("zxz"), [Rotation.from_quat(q) for q in quat])
+    np.testing.assert_allclose(from_matrix, from_quat, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(from_rotation, from_quat, rtol=0, atol=1e-12)
