@@ -31,11 +31,13 @@ Stated here once (docs/conventions.md has the details); every docstring refers t
 from ._bounds import bounds_violation
 from .closest import closest_euler
 from .conversions import euler_to_matrix, euler_to_quat, matrix_to_euler, quat_to_euler, reorder
+from .filter import EulerFilter
 from .unroll import unflip_quat, unroll, unwrap_angles
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "EulerFilter",
     "bounds_violation",
     "closest_euler",
     "euler_to_matrix",
