@@ -207,7 +207,7 @@ def _replace_line(text: str, line: int, new: str | None) -> str:
 
 MALFORMED = {
     # name: (text, line, words in the message); lines: 5 CHANNELS, 11 MOTION, 14-16 frames
-    "truncated": ("\n".join(GOOD.split("\n")[:-2]) + "\n", 16, "ends after 2 of the 3"),
+    "truncated": ("\n".join(GOOD.split("\n")[:-3]) + "\n", 15, "ends after 1 of the 3"),
     "cut mid-line": (GOOD[: GOOD.rindex("22")], 16, "expected 6 values"),
     "too few values": (_replace_line(GOOD, 15, "0 0 0 11 21"), 15, "got 5"),
     "too many values": (_replace_line(GOOD, 16, "0 0 0 12 22 32 1"), 16, "got 7"),
@@ -217,14 +217,18 @@ MALFORMED = {
     "two dots": (_replace_line(GOOD, 15, "0 0 0 1.1.1 21 31"), 15, "'1.1.1'"),
     "nan": (_replace_line(GOOD, 14, "0 0 0 nan 20 30"), 14, "'nan'"),
     "huge": (_replace_line(GOOD, 14, "0 0 0 1e999 20 30"), 14, "finite"),
-    "extra frame": (GOOD + "0 0 0 1 2 3\n", 17, "more frames"),
+    "two extra frames": (GOOD + "0 0 0 1 2 3\n" * 2, 18, "more frames"),
     "missing brace": (GOOD.replace("}\nMOTION", "MOTION"), 10, "'}' is missing"),
     "channel count": (GOOD.replace("CHANNELS 6", "CHANNELS 7"), 5, "declares 7"),
     "duplicate channel": (GOOD.replace("Xposition", "Zrotation"), 5, "twice"),
     "bad frame count": (GOOD.replace("Frames: 3", "Frames: three"), 12, "whole number"),
     "no MOTION": (GOOD[: GOOD.index("MOTION")], 10, "no MOTION"),
-    "not BVH": ("hello\nworld\nMOTION\n", 1, "HIERARCHY"),
-    "empty": ("", 1, "no MOTION"),
+    "not BVH": ("hello\nworld\nMOTION\n", 1, "not a BVH file (no HIERARCHY)"),
+    "empty": ("", 1, "not a BVH file (no HIERARCHY)"),
+    "blank": ("\n\r\n  \n", 1, "not a BVH file (no HIERARCHY)"),
+    "binary": (bytes(range(256)) * 4, 1, "not a BVH file (no HIERARCHY)"),
+    "text": ("Dear reader,\nthis is a letter.\n", 1, "not a BVH file (no HIERARCHY)"),
+    "motion first": ("MOTION\nFrames: 0\nFrame Time: 1\n", 1, "not a BVH file (no HIERARCHY)"),
     "bad offset": (GOOD.replace("OFFSET 0 0 0", "OFFSET 0 x 0"), 4, "in the OFFSET"),
     "stray keyword": (GOOD.replace("\tEnd Site", "\tScale 2\n\tEnd Site"), 6, "'Scale'"),
 }
@@ -245,7 +249,7 @@ def test_malformed_files_name_file_and_line(case):
 def test_read_bvh_error_names_the_path(tmp_path):
     path = tmp_path / "cut.bvh"
     path.write_text(MALFORMED["truncated"][0])
-    with pytest.raises(BvhError, match=r"cut\.bvh:16: "):
+    with pytest.raises(BvhError, match=r"cut\.bvh:15: "):
         read_bvh(path)
 
 

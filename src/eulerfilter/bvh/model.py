@@ -81,6 +81,10 @@ class Motion:
         Start and end offsets (end excludes the newline) of each frame's line in ``data``.
     frame_lines : ndarray, shape (frames,)
         1-based line number of each frame.
+    warnings : tuple of str
+        What the reader accepted but a stricter one would not, one ``file:line: ...`` message
+        each: a ``Frames:`` count off by one (``parse_bvh(..., strict=True)`` refuses it).
+        Empty for a clean file. Nothing is printed; the application decides.
     """
 
     joints: tuple[Joint, ...]
@@ -91,6 +95,7 @@ class Motion:
     data_start: int = field(repr=False)
     frame_spans: np.ndarray = field(repr=False)
     frame_lines: np.ndarray = field(repr=False)
+    warnings: tuple[str, ...] = ()
 
     @property
     def frame_count(self) -> int:

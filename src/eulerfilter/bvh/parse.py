@@ -16,32 +16,42 @@ import io
 import math
 import os
 import re
+from dataclasses import dataclass
 
 import numpy as np
 
 from .._checks import MAX_ANGLE
-from .channels import canonical_channel, channels_to_seq
+from .channels import CHANNEL_NAMES, canonical_channel, channels_to_seq
 from .errors import BvhError
 from .model import Joint, Motion
 
 #: One number token: optional sign, digits with an optional dot (or a leading dot), exponent.
-NUMBER = re.compile(rb"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
-_NUMBER_TEXT = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
-_FRAMES = re.compile(r"\s*frames\s*:\s*(\S*)\s*\Z", re.IGNORECASE)
-_FRAME_TIME = re.compile(r"\s*frame\s+time\s*:\s*(\S*)\s*\Z", re.IGNORECASE)
+#: ASCII only: Python's ``float`` would also read ``1_0`` and other scripts' digits.
+NUMBER = re.compile(rb"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
+_NUMBER_TEXT = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z", re.ASCII)
+_FRAMES = re.compile(r"\s*frames\s*:\s*(\S*)\s*\Z", re.IGNORECASE | re.ASCII)
+_FRAME_TIME = re.compile(r"\s*frame\s+time\s*:\s*(\S*)\s*\Z", re.IGNORECASE | re.ASCII)
 _BOM = b"\xef\xbb\xbf"
-_COUNT = re.compile(r"[0-9]+\Z")
+_COUNT = re.compile(r"[0-9]+\Z", re.ASCII)
+_MAX_COUNT_DIGITS = 18
+_SHOWN_CHARS = 60
+# Words that end a CHANNELS list early (its count overstates it).
+_BLOCK_WORDS = {"JOINT", "END", "}", "{", "OFFSET", "CHANNELS", "ROOT"}
 
-# Bytes that may appear in the frame table: digits, sign, dot, exponent and ASCII whitespace.
-_ALLOWED_BYTES = b"0123456789+-.eE \t\r\n\x0b\x0c"
+# Bytes of a plain frame table, for numpy's reader: digits, sign, dot, exponent, space, tab,
+# line ends. Anything else (a lone CR, form feeds, letters) goes to the line-by-line pass.
+_ALLOWED_BYTES = b"0123456789+-.eE \t\r\n"
 
-def read_bvh(path) -> Motion:
+
+def read_bvh(path, *, strict: bool = False) -> Motion:
     r"""Read a BVH file.
 
     Parameters
     ----------
     path : str or os.PathLike
         The file; it is read as bytes, so line endings and every byte are kept.
+    strict : bool, optional
+        Refuse a ``Frames:`` count that is off by one (see :func:`parse_bvh`).
 
     Returns
     -------
@@ -67,10 +77,10 @@ def read_bvh(path) -> Motion:
     """
     with open(path, "rb") as handle:
         data = handle.read()
-    return parse_bvh(data, source=os.fspath(path))
+    return parse_bvh(data, source=os.fspath(path), strict=strict)
 
 
-def parse_bvh(text, source: str = "<string>") -> Motion:
+def parse_bvh(text, source: str = "<string>", *, strict: bool = False) -> Motion:
     r"""Parse BVH text.
 
     Parameters
@@ -80,6 +90,11 @@ def parse_bvh(text, source: str = "<string>") -> Motion:
         ``surrogateescape`` decoding turn back into their bytes).
     source : str, optional
         Name used in error messages and kept as :attr:`Motion.source`.
+    strict : bool, optional
+        Some exporters write a ``Frames:`` count one more or one less than the frame lines
+        present. By default the frames present are read and :attr:`Motion.warnings` says so
+        (nothing is printed); ``strict=True`` makes that an error. A count off by more is
+        always an error (a truncated file).
 
     Returns
     -------
@@ -105,6 +120,13 @@ def parse_bvh(text, source: str = "<string>") -> Motion:
     (2, 'ZYX', (3, 4, 5))
     >>> motion.values[1]
     array([ 0.0000e+00,  0.0000e+00,  0.0000e+00, -1.7500e+02,  0.0000e+00,  5.1072e-06])
+
+    A ``Frames:`` count off by one is a warning unless ``strict``:
+
+    >>> short = parse_bvh("HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 1 Zrotation\n}\n"
+    ...                   "MOTION\nFrames: 3\nFrame Time: 0.1\n1\n2\n", source="a.bvh")
+    >>> short.frame_count, short.warnings
+    (2, ("a.bvh:8: 'Frames:' declares 3 frames but the file has 2; the 2 present are read",))
     """
     if isinstance(text, str):
         data = text.encode("utf-8", "surrogateescape")
@@ -113,12 +135,22 @@ def parse_bvh(text, source: str = "<string>") -> Motion:
     else:
         raise TypeError(f"text: expected str or bytes, got {type(text).__name__}")
     source = os.fspath(source)
+    if not isinstance(source, str):
+        raise TypeError(f"source: expected a str or path, got {type(source).__name__}")
+    if not isinstance(strict, bool):
+        raise TypeError(f"strict: expected True or False, got {type(strict).__name__}")
     header = _Header(data, source)
     joints, channel_count = header.hierarchy()
-    frame_count, frame_time, data_start, data_line = header.motion()
+    declared, frames_line, frame_time, data_start, data_line = header.motion()
     values, spans, lines = _parse_frames(
-        data, data_start, data_line, channel_count, frame_count, source
+        data, data_start, data_line, channel_count, declared, source, strict
     )
+    warnings = ()
+    if len(values) != declared:
+        warnings = (
+            f"{source}:{frames_line}: 'Frames:' declares {declared} frames but the file has "
+            f"{len(values)}; the {len(values)} present are read",
+        )
     _check_rotation_range(values, joints, lines, source)
     values.flags.writeable = False
     return Motion(
@@ -130,7 +162,22 @@ def parse_bvh(text, source: str = "<string>") -> Motion:
         data_start=data_start,
         frame_spans=spans,
         frame_lines=lines,
+        warnings=warnings,
     )
+
+
+@dataclass
+class _OpenJoint:
+    """A ROOT/JOINT block being read: what its lines have given so far."""
+
+    name: str
+    index: int
+    parent: int | None
+    line: int
+    offset: tuple[float, float, float] | None = None
+    channels: tuple[str, ...] | None = None
+    columns: tuple[int, ...] = ()
+    end_site: tuple[float, float, float] | None = None
 
 
 class _Header:
@@ -148,8 +195,8 @@ class _Header:
         line = self.line if line is None else line
         return BvhError(message, path=self.source, line=max(line, 1))
 
-    def next_line(self) -> str | None:
-        """Return the next line as text (without its line ending), or None at the end."""
+    def next_line(self) -> bytes | None:
+        """Return the next line's bytes (without the newline), or None at the end."""
         if self.pos >= len(self.data):
             return None
         end = self.data.find(b"\n", self.pos)
@@ -157,32 +204,36 @@ class _Header:
         raw = self.data[self.pos : end]
         self.pos = end + 1
         self.line += 1
-        return raw.decode("utf-8", "surrogateescape")
+        return raw
 
     # -- the hierarchy -------------------------------------------------------------------------
     def hierarchy(self) -> tuple[list[Joint], int]:
         """Tokenise up to the MOTION line, then parse the joints."""
         while True:
-            text = self.next_line()
-            if text is None:
+            raw = self.next_line()
+            if raw is None:
+                if not self.tokens:
+                    raise self.error("not a BVH file (no HIERARCHY): the file is empty", 1)
                 raise self.error("no MOTION section: the file ends inside the hierarchy")
-            words = text.split()
+            # ASCII whitespace separates words (as in the frame table); names keep any other
+            # byte, undecodable ones as surrogates.
+            words = [word.decode("utf-8", "surrogateescape") for word in raw.split()]
+            if words and not self.tokens and words[0].upper() != "HIERARCHY":
+                raise self.error(
+                    f"not a BVH file (no HIERARCHY): it starts with {_shown(words[0])}"
+                )
             if words and words[0].upper() == "MOTION" and len(words) == 1:
                 self.motion_line = self.line
                 break
             self.tokens.extend((word, self.line) for word in words)
-        if not self.tokens or self.tokens[0][0].upper() != "HIERARCHY":
-            got = repr(self.tokens[0][0]) if self.tokens else "nothing"
-            line = self.tokens[0][1] if self.tokens else self.line
-            raise self.error(f"expected 'HIERARCHY' at the start of the file, got {got}", line)
         self.index = 1
         self.joints: list[Joint | None] = []
         self.columns = 0
         while self.index < len(self.tokens):
             word, line = self.take()
             if word.upper() != "ROOT":
-                raise self.error(f"expected 'ROOT' or 'MOTION', got {word!r}", line)
-            self.joint(None, line)
+                raise self.error(f"expected 'ROOT' or 'MOTION', got {_shown(word)}", line)
+            self.root(line)
         if not self.joints:
             raise self.error("the hierarchy has no ROOT joint", self.motion_line)
         if self.columns == 0:
@@ -199,23 +250,23 @@ class _Header:
     def expect(self, expected: str, context: str) -> int:
         word, line = self.take()
         if word.upper() != expected.upper():
-            raise self.error(f"expected {expected!r} {context}, got {word!r}", line)
+            raise self.error(f"expected {expected!r} {context}, got {_shown(word)}", line)
         return line
 
     def number(self, context: str) -> float:
         word, line = self.take()
         if not _NUMBER_TEXT.match(word):
-            raise self.error(f"expected a number {context}, got {word!r}", line)
+            raise self.error(f"expected a number {context}, got {_shown(word)}", line)
         value = float(word)
         if not math.isfinite(value):
-            raise self.error(f"expected a finite number {context}, got {word!r}", line)
+            raise self.error(f"expected a finite number {context}, got {_shown(word)}", line)
         return value
 
     def offset(self, context: str) -> tuple[float, float, float]:
         return tuple(self.number(f"in the OFFSET of {context}") for _ in range(3))
 
-    def joint(self, parent: int | None, line: int) -> int:
-        """Parse one ROOT/JOINT block (the keyword is already taken); return its index."""
+    def open_joint(self, parent: int | None, line: int) -> _OpenJoint:
+        """Read a joint's name and ``{`` (the ROOT/JOINT keyword is already taken)."""
         name_words = []
         while self.index < len(self.tokens) and self.tokens[self.index][1] == line:
             if self.tokens[self.index][0] == "{":
@@ -225,113 +276,152 @@ class _Header:
         if not name_words:
             raise self.error("a joint has no name", line)
         name = " ".join(name_words)
-        self.expect("{", f"after joint {name!r}")
+        self.expect("{", f"after joint {_shown(name)}")
         index = len(self.joints)
         self.joints.append(None)  # pre-order index; filled in once the block is read
-        offset = channels = columns = end_site = None
-        while True:
+        return _OpenJoint(name, index, parent, line)
+
+    def root(self, line: int) -> None:
+        """Parse one ROOT block with an explicit stack: any depth, no recursion."""
+        stack = [self.open_joint(None, line)]
+        while stack:
+            joint = stack[-1]
+            name = _shown(joint.name)
             word, word_line = self.take()
             keyword = word.upper()
             if keyword == "}":
-                break
-            if keyword == "OFFSET":
-                if offset is not None:
-                    raise self.error(f"joint {name!r} has a second OFFSET", word_line)
-                offset = self.offset(f"joint {name!r}")
+                self.close_joint(stack.pop())
+            elif keyword == "OFFSET":
+                if joint.offset is not None:
+                    raise self.error(f"joint {name} has a second OFFSET", word_line)
+                joint.offset = self.offset(f"joint {name}")
             elif keyword == "CHANNELS":
-                if channels is not None:
-                    raise self.error(f"joint {name!r} has a second CHANNELS", word_line)
-                channels = self.channels(name, word_line)
-                columns = tuple(range(self.columns, self.columns + len(channels)))
-                self.columns += len(channels)
+                if joint.channels is not None:
+                    raise self.error(f"joint {name} has a second CHANNELS", word_line)
+                joint.channels = self.channels(name, word_line)
+                joint.columns = tuple(range(self.columns, self.columns + len(joint.channels)))
+                self.columns += len(joint.channels)
             elif keyword == "JOINT":
-                self.joint(index, word_line)
+                stack.append(self.open_joint(joint.index, word_line))
             elif keyword == "END":
                 self.expect("Site", "after 'End'")
-                if end_site is not None:
-                    raise self.error(f"joint {name!r} has a second End Site", word_line)
+                if joint.end_site is not None:
+                    raise self.error(f"joint {name} has a second End Site", word_line)
                 self.expect("{", "after 'End Site'")
                 self.expect("OFFSET", "in End Site")
-                end_site = self.offset(f"the End Site of {name!r}")
+                joint.end_site = self.offset(f"the End Site of {name}")
                 self.expect("}", "to close End Site")
             else:
                 raise self.error(
-                    f"unexpected {word!r} in joint {name!r} "
+                    f"unexpected {_shown(word)} in joint {name} "
                     "(expected OFFSET, CHANNELS, JOINT, End Site or '}')",
                     word_line,
                 )
-        if offset is None:
-            raise self.error(f"joint {name!r} has no OFFSET", line)
-        channels = channels or ()
-        columns = columns or ()
+
+    def close_joint(self, joint: _OpenJoint) -> None:
+        if joint.offset is None:
+            raise self.error(f"joint {_shown(joint.name)} has no OFFSET", joint.line)
+        channels = joint.channels or ()
         rotation_columns = tuple(
             column
-            for column, channel in zip(columns, channels, strict=True)
+            for column, channel in zip(joint.columns, channels, strict=True)
             if channel.endswith("rotation")
         )
-        self.joints[index] = Joint(
-            name=name,
-            index=index,
-            parent=parent,
-            offset=offset,
+        self.joints[joint.index] = Joint(
+            name=joint.name,
+            index=joint.index,
+            parent=joint.parent,
+            offset=joint.offset,
             channels=channels,
-            columns=columns,
+            columns=joint.columns,
             rotation_columns=rotation_columns,
             seq=channels_to_seq(channels),
-            end_site=end_site,
-            line=line,
+            end_site=joint.end_site,
+            line=joint.line,
         )
-        return index
 
     def channels(self, name: str, line: int) -> tuple[str, ...]:
         word, count_line = self.take()
-        if not _COUNT.match(word):
-            raise self.error(f"expected the number of channels of {name!r}, got {word!r}", line)
-        count = int(word)
+        count = _whole_number(word)
+        if count is None:
+            raise self.error(f"expected the number of channels of {name}, got {_shown(word)}",
+                             line)
         channels: list[str] = []
         for _ in range(count):
-            word, word_line = self.take()
+            if (self.index < len(self.tokens)
+                    and self.tokens[self.index][0].upper() in _BLOCK_WORDS) or len(channels) == 6:
+                # No joint has more than the six channel names: the count overstates the list.
+                raise self.error(
+                    f"CHANNELS of {name} declares {_shown(word, quote=False)} channels but "
+                    f"lists {len(channels)}",
+                    line,
+                )
+            word_, word_line = self.take()
             try:
-                channel = canonical_channel(word)
-            except BvhError as exc:
-                if word.upper() in {"JOINT", "END", "}", "OFFSET", "CHANNELS"}:
-                    raise self.error(
-                        f"CHANNELS of {name!r} declares {count} channels but lists "
-                        f"{len(channels)}",
-                        line,
-                    ) from None
-                raise self.error(f"{exc.reason} in joint {name!r}", word_line) from None
+                channel = canonical_channel(word_)
+            except BvhError:
+                raise self.error(
+                    f"unknown channel {_shown(word_)} in joint {name} (expected one of "
+                    f"{', '.join(CHANNEL_NAMES.values())})",
+                    word_line,
+                ) from None
             if channel in channels:
-                raise self.error(f"channel {channel} is listed twice in joint {name!r}", word_line)
+                raise self.error(f"channel {channel} is listed twice in joint {name}", word_line)
             channels.append(channel)
         return tuple(channels)
 
     # -- the MOTION header ---------------------------------------------------------------------
-    def motion(self) -> tuple[int, float, int, int]:
-        """Read ``Frames:`` and ``Frame Time:``; return them, the data offset and its line."""
+    def motion(self) -> tuple[int, int, float, int, int]:
+        """Read ``Frames:`` and ``Frame Time:``.
+
+        Returns the declared frame count, its line, the frame time, the data offset and the
+        data's first line.
+        """
         frames_text = self.value_line(_FRAMES, "Frames: <count>")
-        if not _COUNT.match(frames_text):
-            raise self.error(f"expected a whole number of frames, got {frames_text!r}")
-        frame_count = int(frames_text)
+        frame_count = _whole_number(frames_text)
+        if frame_count is None:
+            raise self.error(f"expected a whole number of frames, got {_shown(frames_text)}")
+        frames_line = self.line
         time_text = self.value_line(_FRAME_TIME, "Frame Time: <seconds>")
         if not _NUMBER_TEXT.match(time_text) or not math.isfinite(float(time_text)):
-            raise self.error(f"expected the frame time in seconds, got {time_text!r}")
+            raise self.error(f"expected the frame time in seconds, got {_shown(time_text)}")
         frame_time = float(time_text)
         if frame_time < 0:
-            raise self.error(f"expected a frame time >= 0, got {time_text!r}")
-        return frame_count, frame_time, self.pos, self.line + 1
+            raise self.error(f"expected a frame time >= 0, got {_shown(time_text)}")
+        return frame_count, frames_line, frame_time, self.pos, self.line + 1
 
     def value_line(self, pattern: re.Pattern, expected: str) -> str:
         while True:
-            text = self.next_line()
-            if text is None:
+            raw = self.next_line()
+            if raw is None:
                 raise self.error(f"expected '{expected}', got the end of the file", self.line + 1)
-            if text.strip():
+            if raw.strip():
                 break
+        text = raw.decode("utf-8", "surrogateescape")
         match = pattern.match(text)
         if match is None:
-            raise self.error(f"expected '{expected}', got {text.strip()!r}")
+            raise self.error(f"expected '{expected}', got {_shown(text.strip())}")
         return match.group(1)
+
+
+def _whole_number(text: str) -> int | None:
+    """Return the value of ASCII digits ``text``; None if not digits or over 18 of them.
+
+    Python's ``int`` refuses strings of more than 4300 digits with a bare ``ValueError``; no
+    count in a real file comes near 10**18, so longer ones are refused here first.
+    """
+    if not _COUNT.match(text):
+        return None
+    digits = text.lstrip("0") or "0"
+    return int(digits) if len(digits) <= _MAX_COUNT_DIGITS else None
+
+
+def _shown(text, quote: bool = True) -> str:
+    """``repr(text)`` (or the text itself), cut to a readable length for messages."""
+    shown = repr(text) if quote else str(text)
+    if len(shown) > _SHOWN_CHARS:
+        shown = f"{shown[: _SHOWN_CHARS - 20]}... ({len(text)} characters)"
+    return shown
 
 
 def _check_rotation_range(values, joints, lines, source: str) -> None:
@@ -353,9 +443,13 @@ def _check_rotation_range(values, joints, lines, source: str) -> None:
 
 
 def _parse_frames(
-    data: bytes, start: int, first_line: int, channels: int, frames: int, source: str
+    data: bytes, start: int, first_line: int, channels: int, declared: int, source: str,
+    strict: bool,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Return the frame table, each frame's byte span and line number."""
+    """Return the frame table, each frame's byte span and line number.
+
+    ``declared`` is the ``Frames:`` count; unless ``strict``, one frame more or less is read.
+    """
     body = data[start:]
     buffer = np.frombuffer(body, dtype=np.uint8)
     newlines = np.flatnonzero(buffer == 10)
@@ -363,16 +457,17 @@ def _parse_frames(
     ends = np.concatenate([newlines, [len(body)]])
     if body[starts[-1] :].strip() == b"":
         starts, ends = starts[:-1], ends[:-1]  # text after the last newline is not a line
-    if len(starts) == frames:
+    frames = len(starts)
+    if frames and abs(frames - declared) <= (0 if strict else 1):
         values = _fast_table(body, frames, channels)
         if values is not None:
             return values, np.stack([starts, ends], axis=1) + start, first_line + np.arange(frames)
-    return _slow_table(body, starts, ends, start, first_line, channels, frames, source)
+    return _slow_table(body, starts, ends, start, first_line, channels, declared, source, strict)
 
 
 def _fast_table(body: bytes, frames: int, channels: int) -> np.ndarray | None:
     """Parse with numpy's C reader (one frame per line); None if the line pass must decide."""
-    if frames == 0 or body.translate(None, _ALLOWED_BYTES):
+    if body.translate(None, _ALLOWED_BYTES) or body.count(b"\r") != body.count(b"\r\n"):
         return None
     try:
         values = np.loadtxt(io.BytesIO(body), dtype=np.float64, comments=None, ndmin=2)
@@ -383,17 +478,18 @@ def _fast_table(body: bytes, frames: int, channels: int) -> np.ndarray | None:
     return values
 
 
-def _slow_table(body, starts, ends, offset, first_line, channels, frames, source):
+def _slow_table(body, starts, ends, offset, first_line, channels, declared, source, strict):
     """Return the reference grammar: one frame per non-blank line, ``channels`` numbers each."""
+    most = declared if strict else declared + 1
     rows, spans, lines = [], [], []
     for index, (begin, end) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True)):
         line = first_line + index
         tokens = body[begin:end].split()
         if not tokens:
             continue
-        if len(rows) == frames:
+        if len(rows) == most:
             raise BvhError(
-                f"more frames than the {frames} declared by 'Frames:'", path=source, line=line
+                f"more frames than the {declared} declared by 'Frames:'", path=source, line=line
             )
         if len(tokens) != channels:
             raise BvhError(
@@ -404,9 +500,9 @@ def _slow_table(body, starts, ends, offset, first_line, channels, frames, source
             )
         for position, token in enumerate(tokens):
             if not NUMBER.match(token):
+                shown = _shown(token.decode("utf-8", "replace"))
                 raise BvhError(
-                    f"expected a number, got {token.decode('utf-8', 'replace')!r} "
-                    f"(value {position + 1} of frame {len(rows)})",
+                    f"expected a number, got {shown} (value {position + 1} of frame {len(rows)})",
                     path=source,
                     line=line,
                 )
@@ -414,19 +510,20 @@ def _slow_table(body, starts, ends, offset, first_line, channels, frames, source
         if not all(math.isfinite(value) for value in row):
             bad = next(t for t, v in zip(tokens, row, strict=True) if not math.isfinite(v))
             raise BvhError(
-                f"expected a finite number, got {bad.decode()!r} (frame {len(rows)})",
+                f"expected a finite number, got {_shown(bad.decode())} (frame {len(rows)})",
                 path=source,
                 line=line,
             )
         rows.append(row)
         spans.append((offset + begin, offset + end))
         lines.append(line)
-    if len(rows) < frames:
+    if len(rows) < (declared if strict else declared - 1):
         raise BvhError(
-            f"the file ends after {len(rows)} of the {frames} frames declared by 'Frames:'",
+            f"the file ends after {len(rows)} of the {declared} frames declared by 'Frames:'",
             path=source,
             line=first_line + len(starts),
         )
+    frames = len(rows)
     values = np.array(rows, dtype=np.float64).reshape(frames, channels)
     spans_array = np.array(spans, dtype=np.int64).reshape(frames, 2)
     return values, spans_array, np.array(lines, dtype=np.int64)
