@@ -444,10 +444,9 @@ def test_rewritten_tokens_keep_their_own_style(previous, token, expected):
     assert result.joints[0].wrap_frames == (1,)
 
 
-def test_near_lock_follows_the_kind_of_sequence():
+@pytest.mark.parametrize(("middle", "distance"),
+                         [(89.0, 1.0), (-92.0, 2.0), (270.5, 0.5), (0.0, 90.0), (-449.0, 1.0)])
+def test_lock_distance_is_to_the_nearer_of_plus_and_minus_90(middle, distance):
     from eulerfilter.bvh.repair import _lock_distance
 
-    np.testing.assert_allclose(_lock_distance(np.array([89.0, -92.0, 270.5, 0.0]), False),
-                               [1.0, 2.0, 0.5, 90.0])
-    np.testing.assert_allclose(_lock_distance(np.array([1.0, 179.0, -3.0, 90.0]), True),
-                               [1.0, 1.0, 3.0, 90.0])
+    assert _lock_distance(np.array([middle]))[0] == pytest.approx(distance)

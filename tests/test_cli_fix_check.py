@@ -140,7 +140,7 @@ def test_a_bad_file_is_reported_and_the_others_go_on(files, capsys):
 @pytest.mark.parametrize(
     "text",
     [BROKEN, WRAPPED.replace("Frame Time: 0.01\n", ""), WRAPPED.replace("Xrotation", "Qrotation"),
-     WRAPPED.replace("-175.0000", "-17x.0000"), WRAPPED[: WRAPPED.rindex("\n0.0000")] + "\n"],
+     WRAPPED.replace("-175.0000", "-17x.0000"), WRAPPED[: WRAPPED.rindex(" 10.0000")] + "\n"],
     ids=["too few values", "no frame time", "unknown channel", "non-number", "truncated"],
 )
 def test_malformed_input_leaves_no_output_behind(tmp_path, capsys, text):

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._checks import MAX_ANGLE
-from .channels import CHANNEL_NAMES, canonical_channel, channels_to_seq
+from .channels import CHANNEL_NAMES, channels_to_seq
 from .errors import BvhError
 from .model import Joint, Motion
 
@@ -34,9 +34,14 @@ _FRAME_TIME = re.compile(r"\s*frame\s+time\s*:\s*(\S*)\s*\Z", re.IGNORECASE | re
 _BOM = b"\xef\xbb\xbf"
 _COUNT = re.compile(r"[0-9]+\Z", re.ASCII)
 _MAX_COUNT_DIGITS = 18
+# A line whose only word is MOTION (any case), for the end of the hierarchy.
+_MOTION_LINE = re.compile(
+    rb"^[ \t\r\x0b\x0c]*MOTION[ \t\r\x0b\x0c]*$", re.MULTILINE | re.IGNORECASE
+)
 _SHOWN_CHARS = 60
 # Words that end a CHANNELS list early (its count overstates it).
 _BLOCK_WORDS = {"JOINT", "END", "}", "{", "OFFSET", "CHANNELS", "ROOT"}
+_CHANNEL_LOOKUP = CHANNEL_NAMES
 
 # Bytes of a plain frame table, for numpy's reader: digits, sign, dot, exponent, space, tab,
 # line ends. Anything else (a lone CR, form feeds, letters) goes to the line-by-line pass.
@@ -209,23 +214,37 @@ class _Header:
     # -- the hierarchy -------------------------------------------------------------------------
     def hierarchy(self) -> tuple[list[Joint], int]:
         """Tokenise up to the MOTION line, then parse the joints."""
-        while True:
+        while True:  # the first word must be HIERARCHY
             raw = self.next_line()
             if raw is None:
-                if not self.tokens:
-                    raise self.error("not a BVH file (no HIERARCHY): the file is empty", 1)
-                raise self.error("no MOTION section: the file ends inside the hierarchy")
-            # ASCII whitespace separates words (as in the frame table); names keep any other
-            # byte, undecodable ones as surrogates.
-            words = [word.decode("utf-8", "surrogateescape") for word in raw.split()]
-            if words and not self.tokens and words[0].upper() != "HIERARCHY":
-                raise self.error(
-                    f"not a BVH file (no HIERARCHY): it starts with {_shown(words[0])}"
-                )
-            if words and words[0].upper() == "MOTION" and len(words) == 1:
-                self.motion_line = self.line
+                raise self.error("not a BVH file (no HIERARCHY): the file is empty", 1)
+            if raw.split():
                 break
-            self.tokens.extend((word, self.line) for word in words)
+        first = raw.split()[0].decode("utf-8", "surrogateescape")
+        if first.upper() != "HIERARCHY":
+            raise self.error(f"not a BVH file (no HIERARCHY): it starts with {_shown(first)}")
+        self.pos -= len(raw) + 1
+        self.line -= 1
+        found = _MOTION_LINE.search(self.data, self.pos)
+        if found is None:
+            lines = self.data[self.pos :].split(b"\n")
+            self.line += len(lines) - (lines[-1] == b"")
+            self.motion_line = self.line
+            raise self.error("no MOTION section: the file ends inside the hierarchy")
+        header = self.data[self.pos : found.start()].split(b"\n")
+        if header[-1] == b"":
+            header.pop()  # the MOTION line starts after the newline
+        # ASCII whitespace separates words (as in the frame table); names keep any other
+        # byte, undecodable ones as surrogates.
+        self.tokens = [
+            (word.decode("utf-8", "surrogateescape"), number)
+            for number, raw in enumerate(header, start=self.line + 1)
+            for word in raw.split()
+        ]
+        self.line += len(header) + 1
+        self.motion_line = self.line
+        end = self.data.find(b"\n", found.start())
+        self.pos = len(self.data) if end < 0 else end + 1
         self.index = 1
         self.joints: list[Joint | None] = []
         self.columns = 0
@@ -253,17 +272,24 @@ class _Header:
             raise self.error(f"expected {expected!r} {context}, got {_shown(word)}", line)
         return line
 
-    def number(self, context: str) -> float:
-        word, line = self.take()
-        if not _NUMBER_TEXT.match(word):
-            raise self.error(f"expected a number {context}, got {_shown(word)}", line)
-        value = float(word)
-        if not math.isfinite(value):
-            raise self.error(f"expected a finite number {context}, got {_shown(word)}", line)
-        return value
-
-    def offset(self, context: str) -> tuple[float, float, float]:
-        return tuple(self.number(f"in the OFFSET of {context}") for _ in range(3))
+    def offset(self, whose: str, name: str) -> tuple[float, float, float]:
+        """Read three finite numbers: the OFFSET of ``whose`` joint ``name``."""
+        if self.index + 3 > len(self.tokens):
+            self.index = len(self.tokens)
+            self.take()  # raises: the hierarchy ends too early
+        words = self.tokens[self.index : self.index + 3]
+        self.index += 3
+        if all(_NUMBER_TEXT.match(word) for word, _ in words):
+            values = tuple(float(word) for word, _ in words)
+            if all(math.isfinite(value) for value in values):
+                return values
+        where = f"in the OFFSET of {whose} {_shown(name)}"
+        for word, line in words:
+            if not _NUMBER_TEXT.match(word):
+                raise self.error(f"expected a number {where}, got {_shown(word)}", line)
+            if not math.isfinite(float(word)):
+                raise self.error(f"expected a finite number {where}, got {_shown(word)}", line)
+        raise AssertionError("unreachable")  # pragma: no cover
 
     def open_joint(self, parent: int | None, line: int) -> _OpenJoint:
         """Read a joint's name and ``{`` (the ROOT/JOINT keyword is already taken)."""
@@ -284,21 +310,25 @@ class _Header:
     def root(self, line: int) -> None:
         """Parse one ROOT block with an explicit stack: any depth, no recursion."""
         stack = [self.open_joint(None, line)]
+        tokens = self.tokens
         while stack:
             joint = stack[-1]
-            name = _shown(joint.name)
-            word, word_line = self.take()
+            if self.index >= len(tokens):
+                self.take()  # raises: a '}' is missing
+            word, word_line = tokens[self.index]
+            self.index += 1
             keyword = word.upper()
             if keyword == "}":
                 self.close_joint(stack.pop())
             elif keyword == "OFFSET":
                 if joint.offset is not None:
-                    raise self.error(f"joint {name} has a second OFFSET", word_line)
-                joint.offset = self.offset(f"joint {name}")
+                    raise self.error(f"joint {_shown(joint.name)} has a second OFFSET", word_line)
+                joint.offset = self.offset("joint", joint.name)
             elif keyword == "CHANNELS":
                 if joint.channels is not None:
-                    raise self.error(f"joint {name} has a second CHANNELS", word_line)
-                joint.channels = self.channels(name, word_line)
+                    raise self.error(f"joint {_shown(joint.name)} has a second CHANNELS",
+                                     word_line)
+                joint.channels = self.channels(joint.name, word_line)
                 joint.columns = tuple(range(self.columns, self.columns + len(joint.channels)))
                 self.columns += len(joint.channels)
             elif keyword == "JOINT":
@@ -306,14 +336,15 @@ class _Header:
             elif keyword == "END":
                 self.expect("Site", "after 'End'")
                 if joint.end_site is not None:
-                    raise self.error(f"joint {name} has a second End Site", word_line)
+                    raise self.error(f"joint {_shown(joint.name)} has a second End Site",
+                                     word_line)
                 self.expect("{", "after 'End Site'")
                 self.expect("OFFSET", "in End Site")
-                joint.end_site = self.offset(f"the End Site of {name}")
+                joint.end_site = self.offset("the End Site of", joint.name)
                 self.expect("}", "to close End Site")
             else:
                 raise self.error(
-                    f"unexpected {_shown(word)} in joint {name} "
+                    f"unexpected {_shown(word)} in joint {_shown(joint.name)} "
                     "(expected OFFSET, CHANNELS, JOINT, End Site or '}')",
                     word_line,
                 )
@@ -340,35 +371,45 @@ class _Header:
             line=joint.line,
         )
 
-    def channels(self, name: str, line: int) -> tuple[str, ...]:
+    def channels(self, joint_name: str, line: int) -> tuple[str, ...]:
         word, count_line = self.take()
         count = _whole_number(word)
         if count is None:
-            raise self.error(f"expected the number of channels of {name}, got {_shown(word)}",
-                             line)
+            raise self.error(
+                f"expected the number of channels of {_shown(joint_name)}, got {_shown(word)}",
+                line,
+            )
+        words = self.tokens[self.index : self.index + min(count, 6)]
+        names = [_CHANNEL_LOOKUP.get(w.lower()) for w, _ in words]
+        if len(words) == count and None not in names and len(set(names)) == count:
+            self.index += count
+            return tuple(names)
+        # Something is wrong: find what, in list order.
         channels: list[str] = []
-        for _ in range(count):
-            if (self.index < len(self.tokens)
-                    and self.tokens[self.index][0].upper() in _BLOCK_WORDS) or len(channels) == 6:
+        name = _shown(joint_name)
+        for word_, word_line in words + [("", line)] * (count > 6):
+            if word_.upper() in _BLOCK_WORDS or len(channels) == 6 or not word_:
                 # No joint has more than the six channel names: the count overstates the list.
                 raise self.error(
                     f"CHANNELS of {name} declares {_shown(word, quote=False)} channels but "
                     f"lists {len(channels)}",
                     line,
                 )
-            word_, word_line = self.take()
-            try:
-                channel = canonical_channel(word_)
-            except BvhError:
+            channel = _CHANNEL_LOOKUP.get(word_.lower())
+            if channel is None:
                 raise self.error(
                     f"unknown channel {_shown(word_)} in joint {name} (expected one of "
                     f"{', '.join(CHANNEL_NAMES.values())})",
                     word_line,
-                ) from None
+                )
             if channel in channels:
                 raise self.error(f"channel {channel} is listed twice in joint {name}", word_line)
             channels.append(channel)
-        return tuple(channels)
+        raise self.error(  # the list ends with the hierarchy
+            f"CHANNELS of {name} declares {_shown(word, quote=False)} channels but lists "
+            f"{len(channels)}",
+            line,
+        )
 
     # -- the MOTION header ---------------------------------------------------------------------
     def motion(self) -> tuple[int, int, float, int, int]:

@@ -16,12 +16,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import MAX_ANGLE
 from .._jumps import real_jump_angles, rotation_angle
 from .._seq import parse_seq
-from ..closest import lock_distances
+from ..closest import lock_distances, other_branch
 from ..conversions import euler_to_quat
 from ..unroll import unroll, unwrap_angles
 from .channels import padded_seq
+from .errors import BvhError
 from .model import Motion
 from .numbers import MAX_EXTRA_DECIMALS, format_tokens
 
@@ -159,40 +161,117 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
     >>> print(result.data.decode().splitlines()[-1])
     160.0 10.0 10.0
     """
+    if not isinstance(motion, Motion):
+        raise TypeError(
+            f"motion: expected a Motion (from parse_bvh or read_bvh), got {type(motion).__name__}"
+        )
     threshold = _positive(threshold, "threshold")
     lock_margin = _positive(lock_margin, "lock_margin")
-    values = motion.values
-    target = values.copy()
-    if motion.frame_count >= 2:
-        for seq, columns in _three_channel_groups(motion).items():
-            # Across a real jump nearness cannot tell a flip from motion: the branch nearest
-            # the pose before a spliced T-pose or a marker swap would carry the rest of the
-            # take onto the other branch, so jumps get unroll's jump rule.
-            target[:, columns] = unroll(
-                values[:, columns], seq, axis=0, degrees=True, jump_threshold=threshold
-            )
-        partial = [c for j in motion.joints if j.seq is None for c in j.rotation_columns]
-        if partial:
-            # unwrap_angles only moves a curve with a step over half a turn.
-            steps = np.abs(np.diff(values[:, partial], axis=0)).max(axis=0)
-            partial = [c for c, step in zip(partial, steps, strict=True) if step > _HALF_TURN_SAFE]
-        if partial:
-            target[:, partial] = unwrap_angles(values[:, partial], axis=0, degrees=True)
-    fixed, changed, data, spans = _render(motion, target)
+    layout = _Layout(motion)
+    target = _targets(motion, layout, threshold)
+    _check_bound(motion, target)
+    fixed, changed, data, spans = _render(motion, layout, target, threshold)
     fixed.flags.writeable = False
     changed.flags.writeable = False
-    repaired = Motion(
+    repaired = _with_values(motion, fixed, data, spans)
+    reports = _reports(motion, layout, fixed, changed, threshold, lock_margin)
+    return RepairResult(motion, repaired, changed, reports, threshold, lock_margin)
+
+
+def _with_values(motion: Motion, values: np.ndarray, data: bytes, spans: np.ndarray) -> Motion:
+    """Return the motion with new frame values, bytes and frame spans (same hierarchy)."""
+    return Motion(
         joints=motion.joints,
-        values=fixed,
+        values=values,
         frame_time=motion.frame_time,
         source=motion.source,
         data=data,
         data_start=motion.data_start,
         frame_spans=spans,
         frame_lines=motion.frame_lines,
+        warnings=motion.warnings,
     )
-    reports = _reports(motion, fixed, changed, threshold, lock_margin)
-    return RepairResult(motion, repaired, changed, reports, threshold, lock_margin)
+
+
+class _Layout:
+    """Where each joint's rotation sits in the frame table, grouped for whole-table work.
+
+    ``padded`` holds, per joint, its rotation columns padded to three with the index of an
+    all-zero column appended to the table (:meth:`padded_values`), so that joints with one or
+    two rotation channels read as three-angle triplets of their :func:`padded_seq`.
+    """
+
+    def __init__(self, motion: Motion):
+        joints = motion.joints
+        self.count = len(joints)
+        self.zero = motion.channel_count  # the appended zero column
+        self.padded = np.full((self.count, 3), self.zero, dtype=np.intp)
+        self.owner = np.full(motion.channel_count, -1, dtype=np.intp)
+        self.by_padded_seq: dict[str, list[int]] = {}
+        seqs: dict[tuple[str, ...], str] = {}
+        for joint in joints:
+            self.owner[list(joint.columns)] = joint.index
+            self.padded[joint.index, : len(joint.rotation_columns)] = joint.rotation_columns
+            if joint.rotation_columns:
+                if joint.channels not in seqs:
+                    seqs[joint.channels] = padded_seq(joint.channels)
+                self.by_padded_seq.setdefault(seqs[joint.channels], []).append(joint.index)
+
+    def padded_values(self, values: np.ndarray) -> np.ndarray:
+        """``values`` with the zero column appended."""
+        return np.concatenate([values, np.zeros((values.shape[0], 1))], axis=1)
+
+
+def _targets(motion: Motion, layout: _Layout, threshold: float, only=None) -> np.ndarray:
+    """Return the repaired values before rendering: ``unroll`` or ``unwrap_angles``.
+
+    ``only``: indices of the joints to compute (the others keep their values).
+    """
+    values = motion.values
+    target = values.copy()
+    if motion.frame_count < 2:
+        return target
+    for seq, columns in _three_channel_groups(motion, only).items():
+        # Across a real jump nearness cannot tell a flip from motion: the branch nearest
+        # the pose before a spliced T-pose or a marker swap would carry the rest of the
+        # take onto the other branch, so jumps get unroll's jump rule.
+        target[:, columns] = unroll(
+            values[:, columns], seq, axis=0, degrees=True, jump_threshold=threshold
+        )
+    partial = [
+        c
+        for j in motion.joints
+        if j.seq is None and (only is None or j.index in only)
+        for c in j.rotation_columns
+    ]
+    if partial:
+        # unwrap_angles only moves a curve with a step over half a turn.
+        steps = np.abs(np.diff(values[:, partial], axis=0)).max(axis=0)
+        partial = [c for c, step in zip(partial, steps, strict=True) if step > _HALF_TURN_SAFE]
+    if partial:
+        target[:, partial] = unwrap_angles(values[:, partial], axis=0, degrees=True)
+    return target
+
+
+def _check_bound(motion: Motion, target: np.ndarray) -> None:
+    """Refuse a repair that would write a rotation value the library refuses as input.
+
+    The reader accepts values up to +-``MAX_ANGLE`` degrees; the nearest triplet of a frame
+    next to that bound may lie beyond it (``99999999`` then ``90``), and a long spin can carry
+    an unrolled curve past it. The file is then reported, never written out of range.
+    """
+    beyond = np.abs(target) > MAX_ANGLE
+    if not beyond.any():
+        return
+    frame, column = (int(i) for i in np.argwhere(beyond)[0])
+    joint = next(j for j in motion.joints if column in j.columns)
+    raise BvhError(
+        f"cannot repair joint {joint.name!r}: the value {motion.values[frame, column]!r} of "
+        f"frame {frame} would become {float(target[frame, column])!r}, beyond +-{MAX_ANGLE:g} "
+        "degrees",
+        path=motion.source,
+        line=int(motion.frame_lines[frame]),
+    )
 
 
 def _positive(value, name: str) -> float:
@@ -203,7 +282,7 @@ def _positive(value, name: str) -> float:
     return float(value)
 
 
-def _three_channel_groups(motion: Motion) -> dict[str, np.ndarray]:
+def _three_channel_groups(motion: Motion, only=None) -> dict[str, np.ndarray]:
     """Rotation columns, shape (joints, 3), of the three-channel joints sharing each seq.
 
     A joint whose curve is already a fixed point of ``unroll`` is left out (unroll would
@@ -211,16 +290,16 @@ def _three_channel_groups(motion: Motion) -> dict[str, np.ndarray]:
     angle is near lock. Then any other triplet of the same rotation is farther from the
     previous frame: the other branch moves both outer angles by 180 (at least
     ``2 * (180 - 60) = 240`` more than the step's ``3 * 60 = 180``), a whole turn adds at
-    least ``360 - 60``, and away from lock there is no continuum.
+    least ``360 - 60``, and away from lock there is no continuum. ``only``: joint indices to
+    consider (all if None).
     """
-    joints = [j for j in motion.joints if j.seq is not None]
+    joints = [j for j in motion.joints if j.seq is not None and (only is None or j.index in only)]
     if not joints or motion.frame_count < 2:
         return {}
     columns = np.array([j.rotation_columns for j in joints], dtype=np.intp)
     angles = motion.values[:, columns]  # (frames, joints, 3)
     big_step = np.abs(np.diff(angles, axis=0)).max(axis=(0, 2)) >= _FIXED_STEP_DEG
-    proper = np.array([j.seq[0] == j.seq[2] for j in joints])
-    near_lock = (_lock_distance(angles[:, :, 1], proper) <= _LOCK_GUARD_DEG).any(axis=0)
+    near_lock = (_lock_distance(angles[:, :, 1]) <= _LOCK_GUARD_DEG).any(axis=0)
     groups: dict[str, list[tuple[int, ...]]] = {}
     for joint, active in zip(joints, big_step | near_lock, strict=True):
         if active:
@@ -242,42 +321,103 @@ def rotation_distance(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.rad2deg(rotation_angle(p, q))
 
 
-def _render(motion: Motion, target: np.ndarray):
-    """Write the changed values as text; return values, changed mask, bytes and frame spans."""
+def _render(motion: Motion, layout: _Layout, target: np.ndarray, threshold: float):
+    """Write the changed values as text; return values, changed mask, bytes and frame spans.
+
+    Each changed value is written in its token's style, with more decimals where the
+    joint-frame's rotation would otherwise move by more than ``ROTATION_TOL_DEG``, and where
+    the rounded text would not be a fixed point of the repair: rounding moves a value, and
+    near a lock or a tie the moved value may have another nearest triplet (a second repair
+    would change it again). So the written output is repaired once more, and the values of
+    every joint-frame that would change (with the frame before it) get one more decimal,
+    until the output is its own repair; at full precision the text is the exact target, a
+    fixed point of ``unroll``.
+    """
     values = motion.values
     frames, columns = np.nonzero(target != values)
-    fixed = values.copy()
-    spans = motion.frame_spans
     if frames.size == 0:
-        return fixed, np.zeros(values.shape, dtype=bool), motion.data, spans
-    data = motion.data
+        return values.copy(), np.zeros(values.shape, dtype=bool), motion.data, motion.frame_spans
     token_starts, token_ends = _token_spans(motion, int(frames.min()), int(frames.max()))
     first = int(frames.min()) * motion.channel_count
     where = frames * motion.channel_count + columns - first
     starts, ends = token_starts[where].tolist(), token_ends[where].tolist()
-    originals = [data[s:e] for s, e in zip(starts, ends, strict=True)]
-    wanted = target[frames, columns].tolist()
+    originals = [motion.data[s:e] for s, e in zip(starts, ends, strict=True)]
+    wanted = target[frames, columns]
+    owner = layout.owner[columns]
+    keys = frames * layout.count + owner  # joint-frame of every changed value
     extra = np.zeros(frames.size, dtype=np.intp)
+    changed_joints = set(np.unique(owner).tolist())
+    while True:
+        texts, fixed = _write(motion, layout, frames, columns, originals, wanted, extra, keys)
+        same = np.array([new == old for new, old in zip(texts, originals, strict=True)])
+        fixed[frames[same], columns[same]] = values[frames[same], columns[same]]
+        data, spans = _splice(motion.data, motion.frame_spans, frames, starts, ends, texts, same)
+        written = _with_values(motion, fixed, data, spans)
+        again = _targets(written, layout, threshold, only=changed_joints)
+        moved_frames, moved_columns = np.nonzero(again != fixed)
+        if moved_frames.size == 0:
+            break
+        # Text the second repair would write for them: unchanged text is no change.
+        moved = _moved_keys(written, layout, again, moved_frames, moved_columns)
+        if moved.size == 0:
+            break
+        # The culprit is a rounded value of that joint-frame or of the frame before; values
+        # whose text reads back exactly as wanted cannot be it.
+        open_ = (fixed[frames, columns] != wanted) & (extra <= MAX_EXTRA_DECIMALS)
+        retry = open_ & np.isin(keys, moved)
+        if not retry.any():
+            retry = open_ & np.isin(keys, moved - layout.count)
+        if not retry.any():
+            # Widen to the joints' other changed values (an earlier frame's rounding).
+            retry = open_ & np.isin(owner, np.unique(moved % layout.count))
+            if not retry.any():
+                break
+        extra[retry] += 1
+    changed = np.zeros(values.shape, dtype=bool)
+    changed[frames[~same], columns[~same]] = True
+    return fixed, changed, data, spans
+
+
+def _write(motion, layout, frames, columns, originals, wanted, extra, keys):
+    """Texts and read-back values of the changed tokens; raises ``extra`` where rotations drift.
+
+    A joint-frame whose rotation moves by more than ``ROTATION_TOL_DEG`` gets one more decimal
+    on each of its changed values whose text does not read back exactly.
+    """
+    values = motion.values
+    fixed = values.copy()
     texts = list(originals)
-    owner = _column_owner(motion)
     pending = np.arange(frames.size)
     while pending.size:
         chosen = pending.tolist()
-        written = format_tokens([wanted[i] for i in chosen], [originals[i] for i in chosen],
-                                extra[pending].tolist())
+        written = format_tokens(
+            wanted[pending].tolist(), [originals[i] for i in chosen], extra[pending].tolist()
+        )
         for i, text in zip(chosen, written, strict=True):
             texts[i] = text
         fixed[frames[pending], columns[pending]] = np.array(written, dtype="S").astype(float)
-        bad = _drifted(motion, values, fixed, frames[pending], owner[columns[pending]])
-        # Every changed value of a drifted joint-frame gets one more decimal.
-        retry = np.isin(frames * len(motion.joints) + owner[columns], bad)
+        bad = _drifted(layout, values, fixed, keys[pending])
+        inexact = fixed[frames, columns] != wanted
+        retry = np.isin(keys, bad) & inexact & (extra <= MAX_EXTRA_DECIMALS)
         extra[retry] += 1
-        pending = np.flatnonzero(retry & (extra <= MAX_EXTRA_DECIMALS + 1))
-    same = np.array([new == old for new, old in zip(texts, originals, strict=True)], dtype=bool)
-    fixed[frames[same], columns[same]] = values[frames[same], columns[same]]
-    changed = np.zeros(values.shape, dtype=bool)
-    changed[frames[~same], columns[~same]] = True
-    return fixed, changed, *_splice(data, spans, frames, starts, ends, texts, same)
+        pending = np.flatnonzero(retry)
+    return texts, fixed
+
+
+def _moved_keys(written: Motion, layout: _Layout, again, moved_frames, moved_columns):
+    """Joint-frames whose text a repair of ``written`` would change."""
+    token_starts, token_ends = _token_spans(
+        written, int(moved_frames.min()), int(moved_frames.max())
+    )
+    first = int(moved_frames.min()) * written.channel_count
+    where = moved_frames * written.channel_count + moved_columns - first
+    tokens = [written.data[s:e] for s, e in zip(token_starts[where], token_ends[where],
+                                                 strict=True)]
+    texts = format_tokens(again[moved_frames, moved_columns].tolist(), tokens,
+                          [0] * len(tokens))
+    differs = np.array([new != old for new, old in zip(texts, tokens, strict=True)])
+    keys = moved_frames * layout.count + layout.owner[moved_columns]
+    return np.unique(keys[differs])
 
 
 def _token_spans(motion: Motion, first: int, last: int) -> tuple[np.ndarray, np.ndarray]:
@@ -299,32 +439,23 @@ def _token_spans(motion: Motion, first: int, last: int) -> tuple[np.ndarray, np.
     return edges[0::2] + begin, edges[1::2] + begin
 
 
-def _column_owner(motion: Motion) -> np.ndarray:
-    """Joint index of every column."""
-    owner = np.full(motion.channel_count, -1, dtype=np.intp)
-    for joint in motion.joints:
-        owner[list(joint.columns)] = joint.index
-    return owner
-
-
-def _drifted(motion, values, fixed, frames, joints) -> np.ndarray:
-    """Keys ``frame * n_joints + joint`` of joint-frames whose rotation moved too far."""
-    n_joints = len(motion.joints)
-    keys = np.unique(frames * n_joints + joints)
+def _drifted(layout: _Layout, values, fixed, keys) -> np.ndarray:
+    """Keys ``frame * joints + joint`` (of ``keys``) whose rotation moved too far."""
+    keys = np.unique(keys)
+    frames, joints = np.divmod(keys, layout.count)
+    before = layout.padded_values(values)
+    after = layout.padded_values(fixed)
     bad = []
-    for joint_index in np.unique(keys % n_joints).tolist():
-        rows = keys[keys % n_joints == joint_index] // n_joints
-        joint = motion.joints[joint_index]
-        seq = padded_seq(joint.channels)
-        count = len(joint.rotation_columns)
-        before = np.zeros((rows.size, 3))
-        after = np.zeros((rows.size, 3))
-        before[:, :count] = values[np.ix_(rows, joint.rotation_columns)]
-        after[:, :count] = fixed[np.ix_(rows, joint.rotation_columns)]
+    for seq, members in layout.by_padded_seq.items():
+        mine = np.isin(joints, members)
+        if not mine.any():
+            continue
+        rows, cols = frames[mine][:, None], layout.padded[joints[mine]]
         distance = rotation_distance(
-            euler_to_quat(before, seq, degrees=True), euler_to_quat(after, seq, degrees=True)
+            euler_to_quat(before[rows, cols], seq, degrees=True),
+            euler_to_quat(after[rows, cols], seq, degrees=True),
         )
-        bad.append(rows[distance > ROTATION_TOL_DEG] * n_joints + joint_index)
+        bad.append(keys[mine][distance > ROTATION_TOL_DEG])
     return np.concatenate(bad) if bad else np.zeros(0, dtype=np.intp)
 
 
@@ -350,107 +481,122 @@ def _splice(data, spans, frames, starts, ends, texts, same):
     return b"".join(pieces), new_spans
 
 
-def _lock_distance(middle: np.ndarray, proper) -> np.ndarray:
-    """Degrees from the middle angle to the nearer gimbal lock: +-90, or 0/180 where ``proper``.
+def _lock_distance(middle: np.ndarray) -> np.ndarray:
+    """Degrees from the middle angle to the nearer gimbal lock, +-90 (modulo a turn).
 
-    ``proper`` is a bool or an array broadcasting against ``middle`` (one per joint column).
+    Only Tait-Bryan orders: a BVH joint's three rotation channels name three different axes.
     """
-    tait_bryan = np.minimum(*lock_distances(middle, False, 360.0))
-    proper_euler = np.minimum(*lock_distances(middle, True, 360.0))
-    return np.where(proper, proper_euler, tait_bryan)
+    return np.minimum(*lock_distances(middle, False, 360.0))
 
 
 def _is_turns(delta: np.ndarray) -> np.ndarray:
     return np.abs(delta - 360.0 * np.round(delta / 360.0)) <= _TURN_TOL
 
 
-def _real_jumps(motion: Motion, threshold: float):
+def _real_jumps(motion: Motion, layout: _Layout, threshold: float):
     """``(joint, frame, degrees)`` for every one-frame rotation change above ``threshold``.
 
-    The same definition :func:`eulerfilter.unroll` acts on (``jump_threshold``); joints with
-    fewer than three rotation channels are read through their padded sequence.
+    The same definition :func:`eulerfilter.unroll` acts on (``jump_threshold``), computed for
+    all joints of one (padded) sequence at once; joints with fewer than three rotation
+    channels are read through their padded sequence.
     """
+    padded = layout.padded_values(motion.values)
     found = []
-    for joint in motion.joints:
-        if not joint.rotation_columns:
-            continue
-        count = len(joint.rotation_columns)
-        angles = np.zeros((motion.frame_count, 1, 3))
-        angles[:, 0, :count] = motion.values[:, list(joint.rotation_columns)]
-        jumps = real_jump_angles(angles, parse_seq(padded_seq(joint.channels)), True, threshold)
-        frames = np.flatnonzero(jumps[:, 0])
-        found += [(joint.index, int(f), float(jumps[f, 0])) for f in frames]
+    for seq, members in layout.by_padded_seq.items():
+        angles = padded[:, layout.padded[members]]  # (frames, joints, 3)
+        jumps = real_jump_angles(angles, parse_seq(seq), True, threshold)
+        frames, slots = np.nonzero(jumps)
+        found += [
+            (members[slot], frame, degrees)
+            for frame, slot, degrees in zip(
+                frames.tolist(), slots.tolist(), jumps[frames, slots].tolist(), strict=True
+            )
+        ]
+    found.sort()
     return found
 
 
-def _representation_state(before: np.ndarray, after: np.ndarray) -> np.ndarray:
+def _representation_state(before: np.ndarray, after: np.ndarray, seq: str | None) -> np.ndarray:
     """Per frame, how ``after`` re-writes ``before``: (branch, turns of each angle).
 
+    ``before`` and ``after`` are (..., width) angles; the result is (..., width + 1).
+
     Branch 0 is ``before`` shifted by whole turns, branch 1 the other branch
-    ``(a + 180, 180 - b, c + 180)`` shifted by whole turns; anything else (a move along the
-    gimbal-lock continuum) gets a code unique to its frame. A step is repaired where the state
-    changes from one frame to the next.
+    (:func:`eulerfilter.closest.other_branch`) shifted by whole turns; anything else (a move
+    along the gimbal-lock continuum) gets a code unique to its frame. A step is repaired
+    where the state changes from one frame to the next.
     """
-    frames, width = before.shape
     delta = after - before
-    same = _is_turns(delta).all(axis=1)
-    state = np.zeros((frames, width + 1))
-    state[:, 1:] = np.round(delta / 360.0)
-    if width == 3:
-        other = before + np.array([180.0, 0.0, 180.0])
-        other[:, 1] = 180.0 - before[:, 1]
-        flipped = ~same & _is_turns(after - other).all(axis=1)
+    same = _is_turns(delta).all(axis=-1)
+    state = np.zeros(before.shape[:-1] + (before.shape[-1] + 1,))
+    state[..., 1:] = np.round(delta / 360.0)
+    if seq is not None:
+        other = other_branch(before, parse_seq(seq), 180.0)
+        flipped = ~same & _is_turns(after - other).all(axis=-1)
         state[flipped, 0] = 1
         state[flipped, 1:] = np.round((after - other)[flipped] / 360.0)
         loose = ~same & ~flipped
-        state[loose, 0] = 2 + np.flatnonzero(loose)
+        state[loose, 0] = 2 + np.flatnonzero(loose)  # unique per joint-frame
     return state
 
 
-def _reports(motion, fixed, changed, threshold, lock_margin) -> tuple[JointReport, ...]:
+def _per_joint(mask: np.ndarray) -> list[tuple[int, ...]]:
+    """For a (frames, joints) mask, each joint's True frames as a tuple."""
+    joints, frames = np.nonzero(mask.T)
+    bounds = np.searchsorted(joints, np.arange(mask.shape[1] + 1)).tolist()
+    frames = frames.tolist()
+    return [tuple(frames[a:b]) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+
+
+def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[JointReport, ...]:
+    """One report per joint, computed for all joints at once (padded to three angles)."""
     values = motion.values
     frame_count = motion.frame_count
-    # Whole-table work first; the per-joint loop below only slices small results.
-    real_by_joint: dict[int, tuple] = {}
-    worst_before = worst_after = np.zeros(motion.channel_count)
+    padded = layout.padded  # (joints, 3), the zero column where a joint has fewer angles
+    before = layout.padded_values(values)[:, padded]  # (frames, joints, 3)
+    after = layout.padded_values(fixed)[:, padded]
+    changed_cells = np.concatenate([changed, np.zeros((frame_count, 1), dtype=bool)], axis=1)
+    changed_rows = changed_cells[:, padded].any(axis=2)  # (frames, joints)
+    wraps = changed_rows & _is_turns(after - before).all(axis=2)
+    repaired = np.zeros((frame_count, layout.count), dtype=bool)
+    near = np.zeros((frame_count, layout.count), dtype=bool)
+    real_by_joint: dict[int, list] = {}
+    worst_before = worst_after = np.zeros(layout.count)
     if frame_count >= 2:
-        for joint_index, frame, degrees in _real_jumps(motion, threshold):
+        for joint_index, frame, degrees in _real_jumps(motion, layout, threshold):
             real_by_joint.setdefault(joint_index, []).append((frame, degrees))
-        worst_before = np.abs(np.diff(values, axis=0)).max(axis=0)
-        worst_after = np.abs(np.diff(fixed, axis=0)).max(axis=0)
-    locked = {}
-    three = [j for j in motion.joints if j.seq is not None]
-    if three and frame_count:
-        proper = np.array([j.seq[0] == j.seq[2] for j in three])
-        middle = values[:, [j.rotation_columns[1] for j in three]]
-        middles = _lock_distance(middle, proper) <= lock_margin
-        locked = {j.index: middles[:, slot] for slot, j in enumerate(three)}
-    changed_columns = changed.any(axis=0)
-    reports = []
-    for joint in motion.joints:
-        rc = list(joint.rotation_columns)
-        rows = np.zeros(0, dtype=np.intp)
-        wraps = np.ones(0, dtype=bool)
-        repaired = np.zeros(0, dtype=np.intp)
-        if rc and changed_columns[rc].any():
-            rows = np.flatnonzero(changed[:, rc].any(axis=1))
-            wraps = _is_turns(fixed[np.ix_(rows, rc)] - values[np.ix_(rows, rc)]).all(axis=1)
-            state = _representation_state(values[:, rc], fixed[:, rc])
-            repaired = np.flatnonzero((state[1:] != state[:-1]).any(axis=1)) + 1
-        near = np.flatnonzero(locked[joint.index]) if joint.index in locked else rows[:0]
-        reports.append(
-            JointReport(
-                name=joint.name,
-                seq=joint.seq,
-                wrap_frames=tuple(rows[wraps].tolist()),
-                flip_frames=tuple(rows[~wraps].tolist()),
-                repaired_steps=tuple(repaired.tolist()),
-                changed_channels=int(changed_columns[rc].sum()) if rc else 0,
-                real_jumps=tuple(real_by_joint.get(joint.index, ())),
-                near_lock_frames=tuple(near.tolist()),
-                worst_step_before=float(worst_before[rc].max()) if rc else 0.0,
-                worst_step_after=float(worst_after[rc].max()) if rc else 0.0,
-            )
+        zero = np.zeros(1)
+        worst_before = np.concatenate([np.abs(np.diff(values, axis=0)).max(axis=0), zero])
+        worst_after = np.concatenate([np.abs(np.diff(fixed, axis=0)).max(axis=0), zero])
+        worst_before, worst_after = worst_before[padded].max(1), worst_after[padded].max(1)
+        active = np.flatnonzero(changed_rows.any(axis=0))
+        seqs = [motion.joints[j].seq for j in active.tolist()]
+        for seq in set(seqs):
+            members = active[[s == seq for s in seqs]]
+            width = 3 if seq is not None else None
+            state = _representation_state(before[:, members, :width], after[:, members, :width],
+                                          seq)
+            repaired[1:, members] = (state[1:] != state[:-1]).any(axis=2)
+    three = np.array([j.index for j in motion.joints if j.seq is not None], dtype=np.intp)
+    if three.size and frame_count:
+        near[:, three] = _lock_distance(before[:, three, 1]) <= lock_margin
+    changed_columns = np.concatenate([changed.any(axis=0), [False]])[padded].sum(axis=1)
+    wrap_frames = _per_joint(wraps)
+    flip_frames = _per_joint(changed_rows & ~wraps)
+    repaired_steps = _per_joint(repaired)
+    near_frames = _per_joint(near)
+    return tuple(
+        JointReport(
+            name=joint.name,
+            seq=joint.seq,
+            wrap_frames=wrap_frames[joint.index],
+            flip_frames=flip_frames[joint.index],
+            repaired_steps=repaired_steps[joint.index],
+            changed_channels=int(changed_columns[joint.index]),
+            real_jumps=tuple(real_by_joint.get(joint.index, ())),
+            near_lock_frames=near_frames[joint.index],
+            worst_step_before=float(worst_before[joint.index]),
+            worst_step_after=float(worst_after[joint.index]),
         )
-    return tuple(reports)
-
+        for joint in motion.joints
+    )

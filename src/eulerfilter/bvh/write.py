@@ -8,9 +8,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._atomic import atomic_output
+from .._checks import MAX_ANGLE, as_float_array
 from .channels import canonical_channel
 from .errors import BvhError
 from .model import Motion
+
+#: Most decimals :func:`format_bvh` writes (float64 holds about 17 significant digits).
+MAX_DECIMALS = 20
 
 
 @dataclass(frozen=True)
@@ -122,7 +126,7 @@ def format_bvh(joints, values, frame_time, *, decimals=6, indent="\t", newline="
     frame_time : float
         Seconds per frame (> 0).
     decimals : int, optional
-        Decimals written for every value and offset.
+        Decimals written for every value and offset, 0 to ``MAX_DECIMALS`` (20).
     indent : str, optional
         One level of indentation (a tab, or spaces).
     newline : str, optional
@@ -136,8 +140,12 @@ def format_bvh(joints, values, frame_time, *, decimals=6, indent="\t", newline="
     Raises
     ------
     BvhError
-        For an unknown channel, a parent that is not an earlier joint, a table whose width is
-        not the channel count, or non-finite values.
+        For anything :func:`parse_bvh` would refuse or read back differently: an unknown or
+        repeated channel, no channel at all, a parent that is not an earlier joint, a name
+        with braces or other than single spaces between its words, a table whose width is not
+        the channel count, non-finite values or offsets, rotation values beyond +-1e8 degrees.
+    TypeError, ValueError
+        For ``decimals`` (an int in [0, 20]), ``frame_time``, ``indent`` or ``newline``.
 
     Examples
     --------
@@ -156,18 +164,28 @@ def format_bvh(joints, values, frame_time, *, decimals=6, indent="\t", newline="
     """
     if newline not in ("\n", "\r\n"):
         raise ValueError(f"newline: expected '\\n' or '\\r\\n', got {newline!r}")
-    if isinstance(decimals, bool) or not isinstance(decimals, (int, np.integer)) or decimals < 0:
-        raise ValueError(f"decimals: expected an int >= 0, got {decimals!r}")
-    if not isinstance(frame_time, (int, float, np.floating, np.integer)) or not (
-        math.isfinite(frame_time) and frame_time > 0
+    if not isinstance(indent, str) or indent.strip(" \t") or not indent:
+        raise ValueError(f"indent: expected spaces or tabs, got {indent!r}")
+    if isinstance(decimals, bool) or not isinstance(decimals, (int, np.integer)):
+        raise TypeError(f"decimals: expected an int, got {type(decimals).__name__}")
+    if not 0 <= decimals <= MAX_DECIMALS:
+        raise ValueError(f"decimals: expected an int in [0, {MAX_DECIMALS}], got {decimals!r}")
+    if (
+        isinstance(frame_time, bool)
+        or not isinstance(frame_time, (int, float, np.floating, np.integer))
+        or not (math.isfinite(frame_time) and frame_time > 0)
     ):
         raise ValueError(f"frame_time: expected a positive number of seconds, got {frame_time!r}")
     specs = list(joints)
     if not specs:
         raise BvhError("joints: expected at least one joint, got none")
     parents, channels = _resolve(specs)
-    table = np.asarray(values, dtype=np.float64)
+    offsets = [_triple(spec, "offset", spec.offset) for spec in specs]
+    end_sites = [_end_site(spec) for spec in specs]
+    table = as_float_array(values, "values")
     width = sum(len(c) for c in channels)
+    if width == 0:
+        raise BvhError("joints: expected at least one channel in the skeleton, got none")
     if table.ndim != 2 or table.shape[1] != width:
         raise BvhError(
             f"values: expected shape (frames, {width}) (one column per channel), "
@@ -176,6 +194,7 @@ def format_bvh(joints, values, frame_time, *, decimals=6, indent="\t", newline="
     if not np.isfinite(table).all():
         row = int(np.argwhere(~np.isfinite(table))[0][0])
         raise BvhError(f"values: expected finite values, got NaN or inf in frame {row}")
+    _check_rotations(table, channels, specs)
 
     def number(x: float) -> str:
         return f"{float(x) + 0.0:.{decimals}f}"
@@ -184,28 +203,32 @@ def format_bvh(joints, values, frame_time, *, decimals=6, indent="\t", newline="
     for index, parent in enumerate(parents):
         children.setdefault(parent, []).append(index)
     lines = ["HIERARCHY"]
-
-    def emit(index: int, depth: int) -> None:
-        spec, pad = specs[index], indent * depth
-        lines.append(f"{pad}{'ROOT' if parents[index] is None else 'JOINT'} {spec.name}")
+    # Depth first with an explicit stack (any depth): ("open", joint, depth) writes a joint's
+    # head and schedules its children and its closing lines.
+    stack: list[tuple[bool, int, int]] = [(True, root, 0) for root in children.get(None, [])]
+    stack.reverse()
+    while stack:
+        opening, index, depth = stack.pop()
+        pad = indent * depth
+        if not opening:
+            if end_sites[index] is not None:
+                lines.append(f"{pad}{indent}End Site")
+                lines.append(f"{pad}{indent}{{")
+                offset = " ".join(number(x) for x in end_sites[index])
+                lines.append(f"{pad}{indent * 2}OFFSET {offset}")
+                lines.append(f"{pad}{indent}}}")
+            lines.append(f"{pad}}}")
+            continue
+        keyword = "ROOT" if parents[index] is None else "JOINT"
+        lines.append(f"{pad}{keyword} {specs[index].name}")
         lines.append(f"{pad}{{")
-        lines.append(f"{pad}{indent}OFFSET {' '.join(number(x) for x in _triple(spec))}")
+        lines.append(f"{pad}{indent}OFFSET {' '.join(number(x) for x in offsets[index])}")
         if channels[index]:
             lines.append(
                 f"{pad}{indent}CHANNELS {len(channels[index])} {' '.join(channels[index])}"
             )
-        for child in children.get(index, []):
-            emit(child, depth + 1)
-        end_site = getattr(spec, "end_site", None)
-        if end_site is not None:
-            lines.append(f"{pad}{indent}End Site")
-            lines.append(f"{pad}{indent}{{")
-            lines.append(f"{pad}{indent * 2}OFFSET {' '.join(number(x) for x in end_site)}")
-            lines.append(f"{pad}{indent}}}")
-        lines.append(f"{pad}}}")
-
-    for root in children.get(None, []):
-        emit(root, 0)
+        stack.append((False, index, depth))
+        stack.extend((True, child, depth + 1) for child in reversed(children.get(index, [])))
     # The file's columns follow the depth-first order of the CHANNELS lines, which may differ
     # from the order of ``joints``: permute the table's column blocks to match.
     starts = np.cumsum([0] + [len(c) for c in channels])
@@ -215,6 +238,21 @@ def format_bvh(joints, values, frame_time, *, decimals=6, indent="\t", newline="
     row_format = " ".join([f"%.{decimals}f"] * width)
     lines += [row_format % tuple(row) for row in (table[:, columns] + 0.0).tolist()]
     return newline.join(lines) + newline
+
+
+def _check_rotations(table: np.ndarray, channels, specs) -> None:
+    """Refuse rotation values the reader refuses (beyond +-``MAX_ANGLE`` degrees)."""
+    rotation = np.array([c.endswith("rotation") for names in channels for c in names])
+    if not table.size or not rotation.any():
+        return
+    beyond = (np.abs(table) > MAX_ANGLE) & rotation
+    if beyond.any():
+        frame, column = (int(i) for i in np.argwhere(beyond)[0])
+        owner = np.repeat(np.arange(len(channels)), [len(c) for c in channels])[column]
+        raise BvhError(
+            f"values: rotation value {float(table[frame, column])!r} of joint "
+            f"{str(specs[owner].name)!r} in frame {frame} is outside +-{MAX_ANGLE:g} degrees"
+        )
 
 
 def _depth_first(children: dict) -> list[int]:
@@ -227,11 +265,20 @@ def _depth_first(children: dict) -> list[int]:
     return order
 
 
-def _triple(spec) -> tuple[float, float, float]:
-    offset = tuple(float(x) for x in spec.offset)
-    if len(offset) != 3 or not all(math.isfinite(x) for x in offset):
-        raise BvhError(f"joint {spec.name!r}: expected a finite (x, y, z) offset, got {offset}")
+def _triple(spec, what: str, value) -> tuple[float, float, float]:
+    try:
+        offset = tuple(float(x) for x in value)
+    except (TypeError, ValueError):
+        offset = None
+    if offset is None or len(offset) != 3 or not all(math.isfinite(x) for x in offset):
+        raise BvhError(f"joint {str(spec.name)!r}: expected a finite (x, y, z) {what}, "
+                       f"got {value!r}")
     return offset
+
+
+def _end_site(spec) -> tuple[float, float, float] | None:
+    end_site = getattr(spec, "end_site", None)
+    return None if end_site is None else _triple(spec, "End Site offset", end_site)
 
 
 def _resolve(specs) -> tuple[list[int | None], list[tuple[str, ...]]]:
@@ -240,9 +287,19 @@ def _resolve(specs) -> tuple[list[int | None], list[tuple[str, ...]]]:
     channels: list[tuple[str, ...]] = []
     first_index: dict[str, int] = {}
     for index, spec in enumerate(specs):
-        name = str(spec.name)
-        if not name.strip() or any(ch in name for ch in "\r\n{}"):
-            raise BvhError(f"joint {index}: expected a one-line name, got {name!r}")
+        name = spec.name
+        if not isinstance(name, str):
+            raise BvhError(f"joint {index}: expected a str name, got {type(name).__name__}")
+        words = name.encode("utf-8", "surrogateescape").split()
+        if b" ".join(words) != name.encode("utf-8", "surrogateescape") or any(
+            ch in name for ch in "{}"
+        ):
+            # The reader splits lines at ASCII whitespace and joins a name's words with one
+            # space: other names would not read back as themselves.
+            raise BvhError(
+                f"joint {index}: expected a one-line name of words separated by single "
+                f"spaces, without braces, got {name!r}"
+            )
         parent = spec.parent
         if isinstance(parent, str):
             if parent not in first_index:
