@@ -38,6 +38,7 @@ _TURN_TOL = 1e-6  # degrees: a difference this close to whole turns is a wrap, n
 _FIXED_STEP_DEG = 60.0  # below this per-channel step (and off lock) a curve is already unrolled
 _LOCK_GUARD_DEG = 1e-6  # wider than unroll's lock_tol (1e-9 rad = 5.7e-8 degrees)
 _HALF_TURN_SAFE = 179.0  # unwrap_angles leaves every step of at most half a turn as it is
+_SETTLE_ROUNDS = 4  # renders tried until the output is its own repair (ties: see _render)
 
 
 @dataclass(frozen=True)
@@ -169,8 +170,12 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
     lock_margin = _positive(lock_margin, "lock_margin")
     layout = _Layout(motion)
     target = _targets(motion, layout, threshold)
-    _check_bound(motion, target)
-    fixed, changed, data, spans = _render(motion, layout, target, threshold)
+    for _ in range(_SETTLE_ROUNDS):
+        _check_bound(motion, target)
+        fixed, changed, data, spans, proposal = _render(motion, layout, target, threshold)
+        if proposal is None:
+            break
+        target = proposal
     fixed.flags.writeable = False
     changed.flags.writeable = False
     repaired = _with_values(motion, fixed, data, spans)
@@ -330,13 +335,15 @@ def _render(motion: Motion, layout: _Layout, target: np.ndarray, threshold: floa
     near a lock or a tie the moved value may have another nearest triplet (a second repair
     would change it again). So the written output is repaired once more, and the values of
     every joint-frame that would change (with the frame before it) get one more decimal,
-    until the output is its own repair; at full precision the text is the exact target, a
-    fixed point of ``unroll``.
+    until the output is its own repair. Where every value is exact already and the second
+    repair still differs, it broke a tie (a step of exactly half a turn) the other way; its
+    values are returned as ``proposal`` (None once settled) for the caller to render instead.
     """
     values = motion.values
     frames, columns = np.nonzero(target != values)
     if frames.size == 0:
-        return values.copy(), np.zeros(values.shape, dtype=bool), motion.data, motion.frame_spans
+        unchanged = np.zeros(values.shape, dtype=bool)
+        return values.copy(), unchanged, motion.data, motion.frame_spans, None
     token_starts, token_ends = _token_spans(motion, int(frames.min()), int(frames.max()))
     first = int(frames.min()) * motion.channel_count
     where = frames * motion.channel_count + columns - first
@@ -347,6 +354,7 @@ def _render(motion: Motion, layout: _Layout, target: np.ndarray, threshold: floa
     keys = frames * layout.count + owner  # joint-frame of every changed value
     extra = np.zeros(frames.size, dtype=np.intp)
     changed_joints = set(np.unique(owner).tolist())
+    proposal = None
     while True:
         texts, fixed = _write(motion, layout, frames, columns, originals, wanted, extra, keys)
         same = np.array([new == old for new, old in zip(texts, originals, strict=True)])
@@ -371,11 +379,14 @@ def _render(motion: Motion, layout: _Layout, target: np.ndarray, threshold: floa
             # Widen to the joints' other changed values (an earlier frame's rounding).
             retry = open_ & np.isin(owner, np.unique(moved % layout.count))
             if not retry.any():
+                # Every value is exact: the second repair breaks a tie (a step of exactly
+                # half a turn) the other way. Its choice is as near; the caller adopts it.
+                proposal = again
                 break
         extra[retry] += 1
     changed = np.zeros(values.shape, dtype=bool)
     changed[frames[~same], columns[~same]] = True
-    return fixed, changed, data, spans
+    return fixed, changed, data, spans, proposal
 
 
 def _write(motion, layout, frames, columns, originals, wanted, extra, keys):
