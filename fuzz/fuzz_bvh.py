@@ -79,7 +79,7 @@ def synthetic_seeds() -> list[bytes]:
 
 
 def excerpt_seeds(frames: int = 40) -> list[bytes]:
-    """The committed real excerpts, each cut to its hierarchy and ``frames`` frame lines."""
+    """Return the committed real excerpts, each cut to its hierarchy and ``frames`` frame lines."""
     seeds = []
     for path in sorted(EXCERPTS.glob("*.bvh")):
         data = path.read_bytes()
@@ -107,7 +107,7 @@ def _lines(data: bytes) -> list[tuple[int, int]]:
 
 
 def _numeric_change(token: bytes, rng: random.Random) -> bytes:
-    """A plausible flip or wrap of one number: +-180, +-360, negated, or the lock value."""
+    """Return a plausible flip or wrap of one number: +-180, +-360, negated, or a lock."""
     try:
         value = float(token)
     except ValueError:
@@ -157,7 +157,8 @@ def mutate(data: bytes, rng: random.Random) -> bytes:
             ])
         elif kind == 7:  # insert random bytes
             at = rng.randrange(len(data) + 1)
-            data = data[:at] + bytes(rng.randrange(256) for _ in range(rng.randint(1, 4))) + data[at:]
+            noise = bytes(rng.randrange(256) for _ in range(rng.randint(1, 4)))
+            data = data[:at] + noise + data[at:]
         elif kind == 8:  # the Frames: count off by some
             data = re.sub(
                 rb"Frames:([ \t]*)(\d+)",
@@ -283,6 +284,7 @@ def run(seconds: float, seed: int = 0, crash_dir: Path | None = None,
 
 
 def main(argv=None) -> int:
+    """Run the fuzzer from the command line; exit 1 on the first failing input."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=60.0, help="how long to run")
     parser.add_argument("--seed", type=int, default=0, help="random seed of the mutations")
