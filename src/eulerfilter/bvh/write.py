@@ -291,14 +291,16 @@ def _resolve(specs) -> tuple[list[int | None], list[tuple[str, ...]]]:
         if not isinstance(name, str):
             raise BvhError(f"joint {index}: expected a str name, got {type(name).__name__}")
         words = name.encode("utf-8", "surrogateescape").split()
-        if b" ".join(words) != name.encode("utf-8", "surrogateescape") or any(
-            ch in name for ch in "{}"
+        if (
+            not words
+            or b" ".join(words) != name.encode("utf-8", "surrogateescape")
+            or any(ch in name for ch in "{}")
         ):
             # The reader splits lines at ASCII whitespace and joins a name's words with one
             # space: other names would not read back as themselves.
             raise BvhError(
-                f"joint {index}: expected a one-line name of words separated by single "
-                f"spaces, without braces, got {name!r}"
+                f"joint {index}: expected a non-empty one-line name of words separated by "
+                f"single spaces, without braces, got {name!r}"
             )
         parent = spec.parent
         if isinstance(parent, str):
