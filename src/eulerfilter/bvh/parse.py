@@ -195,6 +195,7 @@ class _Header:
         self.line = 0  # 1-based number of the last line read
         self.tokens: list[tuple[str, int]] = []
         self.index = 0
+        self.layouts: dict[tuple[str, ...], tuple[tuple[int, ...], str | None]] = {}
 
     def error(self, message: str, line: int | None = None) -> BvhError:
         line = self.line if line is None else line
@@ -279,9 +280,13 @@ class _Header:
             self.take()  # raises: the hierarchy ends too early
         words = self.tokens[self.index : self.index + 3]
         self.index += 3
-        if all(_NUMBER_TEXT.match(word) for word, _ in words):
-            values = tuple(float(word) for word, _ in words)
-            if all(math.isfinite(value) for value in values):
+        (x, _), (y, _), (z, _) = words
+        match = _NUMBER_TEXT.match
+        if match(x) and match(y) and match(z):
+            values = (float(x), float(y), float(z))
+            if math.isfinite(values[0] + values[1] + values[2]) or all(
+                math.isfinite(v) for v in values
+            ):
                 return values
         where = f"in the OFFSET of {whose} {_shown(name)}"
         for word, line in words:
@@ -293,16 +298,18 @@ class _Header:
 
     def open_joint(self, parent: int | None, line: int) -> _OpenJoint:
         """Read a joint's name and ``{`` (the ROOT/JOINT keyword is already taken)."""
-        name_words = []
-        while self.index < len(self.tokens) and self.tokens[self.index][1] == line:
-            if self.tokens[self.index][0] == "{":
-                break
-            name_words.append(self.tokens[self.index][0])
-            self.index += 1
-        if not name_words:
+        tokens, start = self.tokens, self.index
+        end = start
+        while end < len(tokens) and tokens[end][1] == line and tokens[end][0] != "{":
+            end += 1
+        if end == start:
             raise self.error("a joint has no name", line)
-        name = " ".join(name_words)
-        self.expect("{", f"after joint {_shown(name)}")
+        name = tokens[start][0] if end == start + 1 else " ".join(w for w, _ in tokens[start:end])
+        self.index = end
+        if end < len(tokens) and tokens[end][0] == "{":
+            self.index += 1
+        else:
+            self.expect("{", f"after joint {_shown(name)}")
         index = len(self.joints)
         self.joints.append(None)  # pre-order index; filled in once the block is read
         return _OpenJoint(name, index, parent, line)
@@ -353,11 +360,12 @@ class _Header:
         if joint.offset is None:
             raise self.error(f"joint {_shown(joint.name)} has no OFFSET", joint.line)
         channels = joint.channels or ()
-        rotation_columns = tuple(
-            column
-            for column, channel in zip(joint.columns, channels, strict=True)
-            if channel.endswith("rotation")
-        )
+        known = self.layouts.get(channels)
+        if known is None:  # the same CHANNELS line repeats over a skeleton: derive it once
+            rotations = tuple(i for i, c in enumerate(channels) if c.endswith("rotation"))
+            known = self.layouts[channels] = (rotations, channels_to_seq(channels))
+        rotations, seq = known
+        first = joint.columns[0] if joint.columns else 0
         self.joints[joint.index] = Joint(
             name=joint.name,
             index=joint.index,
@@ -365,8 +373,8 @@ class _Header:
             offset=joint.offset,
             channels=channels,
             columns=joint.columns,
-            rotation_columns=rotation_columns,
-            seq=channels_to_seq(channels),
+            rotation_columns=tuple(first + i for i in rotations),
+            seq=seq,
             end_site=joint.end_site,
             line=joint.line,
         )
