@@ -7,7 +7,8 @@ the previous one, which removes 360-degree wraps and 180-degree branch flips wit
 any rotation. Joints with one or two rotation channels get whole-turn unwrapping only. Changed
 values are written in their token's own style with as many decimals as needed to keep each
 joint-frame's rotation within ``ROTATION_TOL_DEG``; a value whose text would not change is not
-a change.
+a change. The written file is its own repair (``fix`` is idempotent): where rounding to the
+token's style would change which triplet is nearest, the value gets more decimals.
 """
 
 from __future__ import annotations
@@ -64,8 +65,8 @@ class JointReport:
         own branch only for one nearer by more than the jump (see ``unroll``'s
         ``jump_threshold``).
     near_lock_frames : tuple of int
-        Frames whose middle angle is within the lock margin of gimbal lock (+-90 degrees;
-        0 or 180 for a proper Euler order, which the parser never produces).
+        Frames whose middle angle is within the lock margin of gimbal lock (+-90 degrees:
+        a BVH joint's three rotation channels name three different axes, a Tait-Bryan order).
     worst_step_before, worst_step_after : float
         Largest one-frame change of any rotation channel, degrees, before and after.
     """
