@@ -32,7 +32,7 @@ import numpy as np
 
 from eulerfilter.bvh import BvhError, parse_bvh, repair
 from eulerfilter.bvh.channels import padded_seq
-from eulerfilter.bvh.parse import NUMBER
+from eulerfilter.bvh.parse import NUMBER, _Header
 from eulerfilter.bvh.repair import ROTATION_TOL_DEG, rotation_distance
 from eulerfilter.conversions import euler_to_quat
 
@@ -203,6 +203,11 @@ def _rotation_error(before: np.ndarray, after: np.ndarray, joint) -> float:
     return float(distance.max())
 
 
+def _joint_fields(joint) -> tuple:
+    return (joint.name, joint.index, joint.parent, joint.offset, joint.channels, joint.columns,
+            joint.rotation_columns, joint.seq, joint.end_site, joint.line)
+
+
 def check_one(data: bytes) -> str:
     """Run one input through parse, repair and re-repair; return what happened.
 
@@ -225,6 +230,12 @@ def check_one(data: bytes) -> str:
         _require([float(t) for t in tokens] == values[frame].tolist(),
                  f"frame {frame}: values differ from the line's tokens")
     _require(len(motion.warnings) <= 1, "more than one warning")
+    # The plain-layout fast path of the hierarchy must agree with the token grammar.
+    reference = _Header(data, SOURCE, fast=False)
+    joints, columns = reference.hierarchy()
+    _require(columns == motion.channel_count, "fast and token hierarchy: channel counts")
+    _require([_joint_fields(j) for j in joints] == [_joint_fields(j) for j in motion.joints],
+             "fast and token hierarchy: joints differ")
     try:
         result = repair(motion)
     except BvhError as error:

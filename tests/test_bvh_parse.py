@@ -340,3 +340,40 @@ def test_fuzzed_text_parses_or_raises_bvh_error_with_a_line(text):
     for frame, (start, end) in enumerate(motion.frame_spans):
         tokens = bvh_bytes(motion)[start:end].split()
         assert [float(t) for t in tokens] == motion.values[frame].tolist()
+
+
+# -- the plain-layout fast path of the hierarchy ----------------------------------------------
+def _fields(joints):
+    return [(j.name, j.index, j.parent, j.offset, j.channels, j.columns, j.rotation_columns,
+             j.seq, j.end_site, j.line) for j in joints]
+
+
+@pytest.mark.parametrize("name", REAL_NAMES)
+def test_real_hierarchies_take_the_fast_path_and_agree_with_the_token_grammar(real_bvh, name):
+    from eulerfilter.bvh.parse import _fast_hierarchy, _Header
+
+    data = real_bvh.path(name).read_bytes()
+    reference = _Header(data, name, fast=False)
+    joints, columns = reference.hierarchy()
+    start = data.index(b"HIERARCHY")
+    fast = _fast_hierarchy(data, start, data.index(b"MOTION"), 1)
+    assert fast is not None
+    assert fast[1] == columns and _fields(fast[0]) == _fields(joints)
+
+
+@pytest.mark.parametrize("text", [
+    MIXED,
+    MIXED.replace("JOINT Spine\n  {", "JOINT Spine {"),  # brace on the name line
+    MIXED.replace("OFFSET 0 1 0\n    CHANNELS 5", "OFFSET 0 1\n 0\n    CHANNELS 5"),
+    MIXED.replace("JOINT Head", "JOINT  Head\x0bof  state"),
+    MIXED.replace("End Site", "end   site"),
+    MIXED.replace("Xrotation Yrotation Zrotation", "XROTATION yrotation Zrotation"),
+])
+def test_fast_and_token_grammar_read_the_same_hierarchy(text):
+    from eulerfilter.bvh.parse import _Header
+
+    data = text.encode()
+    reference = _Header(data, "x", fast=False)
+    joints, columns = reference.hierarchy()
+    motion = parse_bvh(data)
+    assert _fields(motion.joints) == _fields(joints) and motion.channel_count == columns

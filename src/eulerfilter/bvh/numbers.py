@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 
 _STYLE = re.compile(rb"([+-]?)(\d*)(\.?)(\d*)(?:([eE])[+-]?\d+)?\Z")
+_PLAIN = re.compile(rb"-?[0-9]+(?:\.[0-9]+)?\Z")
 
 #: Past this many extra decimals a value is written with Python's shortest round-trip repr.
 MAX_EXTRA_DECIMALS = 12
@@ -85,19 +86,20 @@ def format_tokens(values, tokens, extra) -> list[bytes]:
     >>> format_tokens([180.5, 360.0, -0.5], [b"-179.50", b"0", b"-.5"], [0, 0, 0])
     [b'180.50', b'360', b'-.5']
     """
-    out = []
-    for value, token, more in zip(values, tokens, extra, strict=True):
-        dot = token.find(b".")
+    out: list[bytes | None] = [None] * len(tokens)
+    plain: list[int] = []
+    arguments: list = []
+    for index, (value, token, more) in enumerate(zip(values, tokens, extra, strict=True)):
         # Plain: optional '-', digits, optionally '.' and at least one decimal; no exponent.
-        plain = (
-            token[0] != 43  # '+'
-            and b"e" not in token
-            and b"E" not in token
-            and (dot < 0 or (dot > (token[0] == 45) and dot < len(token) - 1))
-        )
-        if plain and more <= MAX_EXTRA_DECIMALS:
-            decimals = (len(token) - dot - 1 if dot >= 0 else 0) + more
-            out.append(b"%.*f" % (decimals, value))
+        if more <= MAX_EXTRA_DECIMALS and _PLAIN.match(token):
+            dot = token.find(b".")
+            plain.append(index)
+            arguments += ((len(token) - dot - 1 if dot >= 0 else 0) + more, value)
         else:
-            out.append(format_like(value, token, more))
+            out[index] = format_like(value, token, more)
+    if plain:
+        # One formatting call for all plain tokens (C speed), then split.
+        texts = ((b"%.*f\n" * len(plain)) % tuple(arguments)).split(b"\n")
+        for index, text in zip(plain, texts, strict=False):
+            out[index] = text
     return out

@@ -188,9 +188,10 @@ class _OpenJoint:
 class _Header:
     """Line-by-line reader for everything before the frame table."""
 
-    def __init__(self, data: bytes, source: str):
+    def __init__(self, data: bytes, source: str, fast: bool = True):
         self.data = data
         self.source = source
+        self.fast = fast  # try _fast_hierarchy first (False: the token grammar only)
         self.pos = len(_BOM) if data.startswith(_BOM) else 0
         self.line = 0  # 1-based number of the last line read
         self.tokens: list[tuple[str, int]] = []
@@ -232,20 +233,26 @@ class _Header:
             self.line += len(lines) - (lines[-1] == b"")
             self.motion_line = self.line
             raise self.error("no MOTION section: the file ends inside the hierarchy")
+        fast = None
+        if self.fast:
+            fast = _fast_hierarchy(self.data, self.pos, found.start(), self.line + 1)
         header = self.data[self.pos : found.start()].split(b"\n")
         if header[-1] == b"":
             header.pop()  # the MOTION line starts after the newline
-        # ASCII whitespace separates words (as in the frame table); names keep any other
-        # byte, undecodable ones as surrogates.
-        self.tokens = [
-            (word.decode("utf-8", "surrogateescape"), number)
-            for number, raw in enumerate(header, start=self.line + 1)
-            for word in raw.split()
-        ]
+        if fast is None:
+            # ASCII whitespace separates words (as in the frame table); names keep any other
+            # byte, undecodable ones as surrogates.
+            self.tokens = [
+                (word.decode("utf-8", "surrogateescape"), number)
+                for number, raw in enumerate(header, start=self.line + 1)
+                for word in raw.split()
+            ]
         self.line += len(header) + 1
         self.motion_line = self.line
         end = self.data.find(b"\n", found.start())
         self.pos = len(self.data) if end < 0 else end + 1
+        if fast is not None:
+            return fast
         self.index = 1
         self.joints: list[Joint | None] = []
         self.columns = 0
@@ -451,6 +458,118 @@ class _Header:
         if match is None:
             raise self.error(f"expected '{expected}', got {_shown(text.strip())}")
         return match.group(1)
+
+
+_NUM = rb"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+_TRIPLE = _NUM + rb"[ \t]+" + _NUM + rb"[ \t]+" + _NUM
+_LINE_END = rb"(?=[ \t\r]*\n)"
+_TOKEN_END = rb"(?=[ \t\r\n]|\Z)"
+_FAST_HEAD = re.compile(rb"[ \t\r\n]*(?i:HIERARCHY)" + _TOKEN_END)
+#: One construct of a plainly laid out hierarchy, each on its own line(s).
+_FAST_ITEM = re.compile(
+    rb"[ \t\r\n]*(?:"
+    rb"(?P<keyword>(?i:ROOT|JOINT))[ \t]+(?P<name>[^ \t\r\n{}][^\r\n{}]*?)[ \t\r]*\n"
+    rb"[ \t\r\n]*\{" + _TOKEN_END
+    + rb"|(?i:OFFSET)[ \t]+(?P<offset>" + _TRIPLE + rb")" + _LINE_END
+    + rb"|(?i:CHANNELS)[ \t]+(?P<count>[0-9])(?P<channels>(?:[ \t]+[A-Za-z]+)*)" + _LINE_END
+    + rb"|(?i:END)[ \t]+(?i:SITE)[ \t\r]*\n[ \t\r\n]*\{[ \t\r\n]*(?i:OFFSET)[ \t]+"
+    rb"(?P<site>" + _TRIPLE + rb")[ \t\r\n]*\}" + _TOKEN_END
+    + rb"|(?P<close>\})" + _TOKEN_END
+    + rb")"
+)
+
+
+def _fast_hierarchy(data: bytes, start: int, stop: int, first_line: int):
+    """Parse a plainly laid out hierarchy in ``data[start:stop]`` with one regex per construct.
+
+    Plain: each ROOT/JOINT name on its keyword's line and ``{`` on a later one, OFFSET and
+    CHANNELS each on one line, ``End Site { OFFSET x y z }``, no duplicates, finite numbers.
+    Returns ``(joints, columns)`` exactly as the token grammar of :class:`_Header` would, or
+    None at the first doubt (anything else, or anything wrong): the token grammar then decides
+    and names the line of a problem. ``first_line`` is the line number of ``data[start]``.
+    """
+    head = _FAST_HEAD.match(data, start, stop)
+    if head is None:
+        return None
+    pos = head.end()
+    stack: list[_OpenJoint] = []
+    opened: list[_OpenJoint] = []
+    where: list[int] = []  # byte offset of each joint's keyword
+    layouts: dict[bytes, tuple] = {}
+    columns = 0
+    match_item = _FAST_ITEM.match
+    while True:
+        item = match_item(data, pos, stop)
+        if item is None:
+            break
+        pos = item.end()
+        kind = item.lastgroup
+        if kind == "name":
+            root = item.group("keyword").upper() == b"ROOT"
+            if root == bool(stack):
+                return None
+            name = b" ".join(item.group("name").split()).decode("utf-8", "surrogateescape")
+            joint = _OpenJoint(name, len(opened), stack[-1].index if stack else None, 0)
+            opened.append(joint)
+            where.append(item.start("keyword"))
+            stack.append(joint)
+        elif not stack:
+            return None
+        elif kind == "offset":
+            values = tuple(float(x) for x in item.group("offset").split())
+            if stack[-1].offset is not None or not all(math.isfinite(v) for v in values):
+                return None
+            stack[-1].offset = values
+        elif kind == "channels":
+            words = item.group("channels")
+            known = layouts.get(words)
+            if known is None:
+                names = tuple(_CHANNEL_LOOKUP.get(w.decode("ascii").lower()) for w in words.split())
+                if None in names or len(set(names)) != len(names):
+                    return None
+                known = layouts[words] = (names, len(names))
+            names, count = known
+            if stack[-1].channels is not None or int(item.group("count")) != count:
+                return None
+            stack[-1].channels = names
+            stack[-1].columns = tuple(range(columns, columns + count))
+            columns += count
+        elif kind == "site":
+            values = tuple(float(x) for x in item.group("site").split())
+            if stack[-1].end_site is not None or not all(math.isfinite(v) for v in values):
+                return None
+            stack[-1].end_site = values
+        else:  # "}"
+            if stack[-1].offset is None:
+                return None
+            stack.pop()
+    if stack or not opened or columns == 0 or data[pos:stop].strip():
+        return None
+    newlines = np.flatnonzero(np.frombuffer(data, np.uint8, count=stop - start, offset=start) == 10)
+    lines = (first_line + np.searchsorted(newlines, np.array(where) - start)).tolist()
+    derived: dict[tuple[str, ...], tuple] = {}
+    joints = []
+    for joint, line in zip(opened, lines, strict=True):
+        channels = joint.channels or ()
+        known = derived.get(channels)
+        if known is None:
+            rotations = tuple(i for i, c in enumerate(channels) if c.endswith("rotation"))
+            known = derived[channels] = (rotations, channels_to_seq(channels))
+        rotations, seq = known
+        first = joint.columns[0] if joint.columns else 0
+        joints.append(Joint(
+            name=joint.name,
+            index=joint.index,
+            parent=joint.parent,
+            offset=joint.offset,
+            channels=channels,
+            columns=joint.columns,
+            rotation_columns=tuple(first + i for i in rotations),
+            seq=seq,
+            end_site=joint.end_site,
+            line=line,
+        ))
+    return joints, columns
 
 
 def _whole_number(text: str) -> int | None:

@@ -211,13 +211,18 @@ class _Layout:
         joints = motion.joints
         self.count = len(joints)
         self.zero = motion.channel_count  # the appended zero column
-        self.padded = np.full((self.count, 3), self.zero, dtype=np.intp)
+        pad = (self.zero,) * 3
+        self.padded = np.array(
+            [(j.rotation_columns + pad)[:3] for j in joints], dtype=np.intp
+        ).reshape(self.count, 3)
         self.owner = np.full(motion.channel_count, -1, dtype=np.intp)
+        columns = np.fromiter(
+            (c for j in joints for c in j.columns), dtype=np.intp, count=motion.channel_count
+        )
+        self.owner[columns] = np.repeat(np.arange(self.count), [len(j.columns) for j in joints])
         self.by_padded_seq: dict[str, list[int]] = {}
         seqs: dict[tuple[str, ...], str] = {}
         for joint in joints:
-            self.owner[list(joint.columns)] = joint.index
-            self.padded[joint.index, : len(joint.rotation_columns)] = joint.rotation_columns
             if joint.rotation_columns:
                 if joint.channels not in seqs:
                     seqs[joint.channels] = padded_seq(joint.channels)
