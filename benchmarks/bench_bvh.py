@@ -9,6 +9,8 @@ counts), and writes to a temporary folder:
 - eulerfilter, many joints: the same on a synthetic skeleton of ``--joints`` joints (16,000)
   and 2 frames, every joint flipped or wrapped. Its time per byte against the real files'
   shows whether the per-joint work is vectorised (a loop per joint costs ~100x per byte);
+- the same two without the write (read + repair only: the per-file fsync weighs on seven
+  real files more than on one synthetic one);
 - bvhio ``readAsBvh`` + ``writeBvh`` on the real files (no repair at all), if installed.
 
 Run: ``.venv/bin/python benchmarks/bench_bvh.py`` (bvhio: ``pip install 'eulerfilter[bench]'``).
@@ -65,6 +67,11 @@ def eulerfilter_fix(source: Path, target: Path) -> None:
     write_bvh(repair(read_bvh(source)), target)
 
 
+def eulerfilter_repair(source: Path, target: Path) -> None:
+    del target
+    repair(read_bvh(source))
+
+
 def bvhio_read_write(source: Path, target: Path) -> None:
     import bvhio
 
@@ -90,6 +97,9 @@ def main(argv=None) -> int:
         sides = [
             (f"eulerfilter fix, real mocap ({len(real)} files)", eulerfilter_fix, real),
             (f"eulerfilter fix, {args.joints:,} joints x 2 frames", eulerfilter_fix, many),
+            ("eulerfilter read + repair (no write), real mocap", eulerfilter_repair, real),
+            (f"eulerfilter read + repair (no write), {args.joints:,} joints", eulerfilter_repair,
+             many),
         ]
         try:
             import bvhio  # noqa: F401
