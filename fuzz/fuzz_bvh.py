@@ -30,11 +30,11 @@ from pathlib import Path
 
 import numpy as np
 
+from eulerfilter import euler_to_quat
 from eulerfilter.bvh import BvhError, parse_bvh, repair
 from eulerfilter.bvh.channels import padded_seq
 from eulerfilter.bvh.parse import NUMBER, _Header
 from eulerfilter.bvh.repair import ROTATION_TOL_DEG, rotation_distance
-from eulerfilter.conversions import euler_to_quat
 
 MAX_ANGLE = 1e8
 HERE = Path(__file__).resolve().parent
