@@ -31,10 +31,11 @@ SEEDS = fuzz_bvh.synthetic_seeds() + fuzz_bvh.excerpt_seeds()
 
 
 def test_bounded_fuzz_run_finds_no_failure_and_reaches_every_outcome():
-    # A few seconds in CI; `python fuzz/fuzz_bvh.py --seconds N` runs it longer.
-    counts = fuzz_bvh.run(seconds=6.0, seed=20240611, max_inputs=400)
+    # A fixed number of inputs (a few seconds; the same inputs on every machine);
+    # `python fuzz/fuzz_bvh.py --seconds N` runs it longer.
+    counts = fuzz_bvh.run(seconds=120.0, seed=20240611, max_inputs=150)
     assert counts["refused"] > 0 and counts["repaired"] > 0 and counts["clean"] > 0
-    assert sum(counts.values()) >= 50
+    assert sum(counts.values()) == 150 + len(SEEDS)
 
 
 @pytest.mark.parametrize("index", range(len(SEEDS)))
