@@ -5,9 +5,15 @@ order, different orders per joint), CRLF or LF, tabs or spaces, ``Frames:`` and
 ``Frame Time:`` with any whitespace, numbers such as ``.0083333``, ``5.`` or ``5.1072e-06``,
 a UTF-8 byte-order mark. Everything else raises :class:`BvhError` with the file and line.
 
-The frame table is parsed by numpy's C reader when the layout is plain (one frame per line);
-any doubt (blank lines, a bad token, wrong counts) falls back to a line-by-line pass that is
-the reference grammar and names the exact line of the problem.
+Words are separated by ASCII whitespace and numbers are ASCII (``1_0`` and other scripts'
+digits are refused, although Python's ``float`` reads them); the hierarchy may nest to any
+depth (no recursion); a ``Frames:`` count one off is read with a warning
+(:attr:`Motion.warnings`) unless ``strict=True``.
+
+Both parts have a fast path and a reference grammar. A plainly laid out hierarchy is read
+with one regular expression per construct, and the frame table by numpy's C reader when it is
+plain (one frame per line); at any doubt the token grammar (hierarchy) or the line-by-line
+pass (frames) decides, and names the exact line of a problem.
 """
 
 from __future__ import annotations
