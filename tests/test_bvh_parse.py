@@ -207,7 +207,7 @@ def _replace_line(text: str, line: int, new: str | None) -> str:
 
 MALFORMED = {
     # name: (text, line, words in the message); lines: 5 CHANNELS, 11 MOTION, 14-16 frames
-    "truncated": ("\n".join(GOOD.split("\n")[:-2]) + "\n", 16, "ends after 2 of the 3"),
+    "truncated": ("\n".join(GOOD.split("\n")[:-3]) + "\n", 15, "ends after 1 of the 3"),
     "cut mid-line": (GOOD[: GOOD.rindex("22")], 16, "expected 6 values"),
     "too few values": (_replace_line(GOOD, 15, "0 0 0 11 21"), 15, "got 5"),
     "too many values": (_replace_line(GOOD, 16, "0 0 0 12 22 32 1"), 16, "got 7"),
@@ -217,14 +217,18 @@ MALFORMED = {
     "two dots": (_replace_line(GOOD, 15, "0 0 0 1.1.1 21 31"), 15, "'1.1.1'"),
     "nan": (_replace_line(GOOD, 14, "0 0 0 nan 20 30"), 14, "'nan'"),
     "huge": (_replace_line(GOOD, 14, "0 0 0 1e999 20 30"), 14, "finite"),
-    "extra frame": (GOOD + "0 0 0 1 2 3\n", 17, "more frames"),
+    "two extra frames": (GOOD + "0 0 0 1 2 3\n" * 2, 18, "more frames"),
     "missing brace": (GOOD.replace("}\nMOTION", "MOTION"), 10, "'}' is missing"),
     "channel count": (GOOD.replace("CHANNELS 6", "CHANNELS 7"), 5, "declares 7"),
     "duplicate channel": (GOOD.replace("Xposition", "Zrotation"), 5, "twice"),
     "bad frame count": (GOOD.replace("Frames: 3", "Frames: three"), 12, "whole number"),
     "no MOTION": (GOOD[: GOOD.index("MOTION")], 10, "no MOTION"),
-    "not BVH": ("hello\nworld\nMOTION\n", 1, "HIERARCHY"),
-    "empty": ("", 1, "no MOTION"),
+    "not BVH": ("hello\nworld\nMOTION\n", 1, "not a BVH file (no HIERARCHY)"),
+    "empty": ("", 1, "not a BVH file (no HIERARCHY)"),
+    "blank": ("\n\r\n  \n", 1, "not a BVH file (no HIERARCHY)"),
+    "binary": (bytes(range(256)) * 4, 1, "not a BVH file (no HIERARCHY)"),
+    "text": ("Dear reader,\nthis is a letter.\n", 1, "not a BVH file (no HIERARCHY)"),
+    "motion first": ("MOTION\nFrames: 0\nFrame Time: 1\n", 1, "not a BVH file (no HIERARCHY)"),
     "bad offset": (GOOD.replace("OFFSET 0 0 0", "OFFSET 0 x 0"), 4, "in the OFFSET"),
     "stray keyword": (GOOD.replace("\tEnd Site", "\tScale 2\n\tEnd Site"), 6, "'Scale'"),
 }
@@ -245,7 +249,7 @@ def test_malformed_files_name_file_and_line(case):
 def test_read_bvh_error_names_the_path(tmp_path):
     path = tmp_path / "cut.bvh"
     path.write_text(MALFORMED["truncated"][0])
-    with pytest.raises(BvhError, match=r"cut\.bvh:16: "):
+    with pytest.raises(BvhError, match=r"cut\.bvh:15: "):
         read_bvh(path)
 
 
@@ -336,3 +340,40 @@ def test_fuzzed_text_parses_or_raises_bvh_error_with_a_line(text):
     for frame, (start, end) in enumerate(motion.frame_spans):
         tokens = bvh_bytes(motion)[start:end].split()
         assert [float(t) for t in tokens] == motion.values[frame].tolist()
+
+
+# -- the plain-layout fast path of the hierarchy ----------------------------------------------
+def _fields(joints):
+    return [(j.name, j.index, j.parent, j.offset, j.channels, j.columns, j.rotation_columns,
+             j.seq, j.end_site, j.line) for j in joints]
+
+
+@pytest.mark.parametrize("name", REAL_NAMES)
+def test_real_hierarchies_take_the_fast_path_and_agree_with_the_token_grammar(real_bvh, name):
+    from eulerfilter.bvh.parse import _fast_hierarchy, _Header
+
+    data = real_bvh.path(name).read_bytes()
+    reference = _Header(data, name, fast=False)
+    joints, columns = reference.hierarchy()
+    start = data.index(b"HIERARCHY")
+    fast = _fast_hierarchy(data, start, data.index(b"MOTION"), 1)
+    assert fast is not None
+    assert fast[1] == columns and _fields(fast[0]) == _fields(joints)
+
+
+@pytest.mark.parametrize("text", [
+    MIXED,
+    MIXED.replace("JOINT Spine\n  {", "JOINT Spine {"),  # brace on the name line
+    MIXED.replace("OFFSET 0 1 0\n    CHANNELS 5", "OFFSET 0 1\n 0\n    CHANNELS 5"),
+    MIXED.replace("JOINT Head", "JOINT  Head\x0bof  state"),
+    MIXED.replace("End Site", "end   site"),
+    MIXED.replace("Xrotation Yrotation Zrotation", "XROTATION yrotation Zrotation"),
+])
+def test_fast_and_token_grammar_read_the_same_hierarchy(text):
+    from eulerfilter.bvh.parse import _Header
+
+    data = text.encode()
+    reference = _Header(data, "x", fast=False)
+    joints, columns = reference.hierarchy()
+    motion = parse_bvh(data)
+    assert _fields(motion.joints) == _fields(joints) and motion.channel_count == columns
