@@ -252,17 +252,22 @@ def one_joint(rows, channels="Zrotation Yrotation Xrotation") -> str:
             f"MOTION\nFrames: {len(rows)}\nFrame Time: 0.1\n" + "".join(r + "\n" for r in rows))
 
 
-@pytest.mark.parametrize(("rows", "channels", "line"), [
-    (["99999999 0 0", "90 0 0"], "Zrotation Yrotation Xrotation", 11),
-    (["0 0 -99999999", "0 0 -90"], "Zrotation Yrotation Xrotation", 11),
-    (["99999999", "90"], "Zrotation", 11),
-    (["99999999.5 0 0", "99999999.5 0 0", "90 0 0"], "Zrotation Yrotation Xrotation", 12),
+@pytest.mark.parametrize(("rows", "channels"), [
+    (["99999999 0 0", "90 0 0"], "Zrotation Yrotation Xrotation"),
+    (["0 0 -99999999", "0 0 -90"], "Zrotation Yrotation Xrotation"),
+    (["99999999", "90"], "Zrotation"),
+    (["99999999.5 0 0", "99999999.5 0 0", "90 0 0"], "Zrotation Yrotation Xrotation"),
 ])
-def test_a_repair_past_the_bound_is_a_clean_error(rows, channels, line):
+def test_a_repair_next_to_the_bound_stays_inside_it(rows, channels):
+    # The nearest whole turn of 90 next to 99999999 lies beyond 1e8; the library moves such an
+    # output back by a whole turn, so the repair is written in range and reads back as itself.
     motion = parse_bvh(one_joint(rows, channels), source="big.bvh")
-    with pytest.raises(BvhError, match=r"beyond \+-1e\+08 degrees") as info:
-        repair(motion)
-    assert (info.value.path, info.value.line) == ("big.bvh", line)
+    result = repair(motion)
+    output = parse_bvh(result.data, source="fixed big.bvh")
+    assert np.abs(output.values).max() <= 1e8
+    turns = (output.values - motion.values) / 360.0
+    np.testing.assert_array_equal(turns, np.round(turns))  # only whole turns: same rotation
+    assert repair(output).data == result.data
 
 
 @pytest.mark.parametrize("value", ["100000000.5", "-1e9", "1e300"])

@@ -42,9 +42,15 @@ def test_the_reported_lock_with_integer_tokens_is_fixed_once():
     text = one_joint(["-91.106188 13.064686 90", "90 90 -10.713526", "90 90 90"])
     assert_fixed_point(text, "ZYX")
     result = repair(parse_bvh(text))
-    # Integer tokens keep their style where that is exact, and get decimals where it is not.
-    assert result.data.decode().splitlines()[-2:] == ["-130.196331 90 129.090143",
-                                                      "-130.2 90 229.8"]
+    rows = [line.split() for line in result.data.decode().splitlines()[-2:]]
+    # The exact middle angle keeps its integer token; the outer angles of the locked frames move
+    # along the lock (a - c fixed mod 360 at Y = +90 in ZYX) by the least L1 distance.
+    assert [row[1] for row in rows] == ["90", "90"]
+    (a1, _, c1), (a2, _, c2) = ([float(v) for v in row] for row in rows)
+    assert ((a1 - c1) - (90 + 10.713526) + 180) % 360 - 180 == pytest.approx(0, abs=1e-5)
+    assert ((a2 - c2) + 180) % 360 - 180 == pytest.approx(0, abs=1e-5)
+    residual = ((a2 - c2) - (a1 - c1) + 180) % 360 - 180  # change of the fixed combination
+    assert abs(a2 - a1) + abs(c2 - c1) == pytest.approx(abs(residual), abs=1e-4)
 
 
 @pytest.mark.parametrize("rows", [

@@ -33,7 +33,7 @@ HOSTILE = {
     "empty": b"",
     "text": b"just some notes\n",
     "binary": bytes(range(256)) * 4,
-    "truncated": WRAPPED.encode()[: WRAPPED.rindex("\n-175")] + b"\n",
+    "truncated": WRAPPED.encode()[: WRAPPED.rindex("\n-175") + 8],  # ends inside a frame
     "too few values": WRAPPED.replace("-175.0000 10.0000", "-175.0000").encode(),
     "unknown channel": WRAPPED.replace("Xrotation", "Qrotation").encode(),
     "out of range": WRAPPED.replace("-175.0000", "200000000").encode(),
@@ -383,3 +383,25 @@ def test_a_signal_mid_batch_exits_with_its_code_and_leaves_no_file(tmp_path, cap
     assert code == expected and err == ""
     assert os.listdir(tmp_path / "out") == ["a.bvh"]
     assert signal.getsignal(signal.SIGTERM) == before  # the handler is put back
+
+
+@pytest.mark.parametrize(("command", "strict_code"), [("fix", 1), ("check", 3)])
+def test_frames_off_by_one_warns_and_strict_refuses_end_to_end(tmp_path, capsys, command,
+                                                                strict_code):
+    # The real reader: 'Frames:' claims one frame more than the file holds.
+    path = tmp_path / "short.bvh"
+    path.write_text(WRAPPED.replace("Frames: 2", "Frames: 3"))
+    extra = ["--suffix", ".fixed"] if command == "fix" else []
+    code, _, err = run(capsys, command, path, *extra)
+    assert code == (1 if command == "check" else 0)  # check: the wrap still needs fixing
+    [warning] = err.splitlines()
+    assert warning.startswith(f"eulerfilter {command}: warning: {path}:") and "3" in warning
+    if command == "fix":
+        fixed = tmp_path / "short.fixed.bvh"
+        assert read_bvh(fixed).frame_count == 2 and b"Frames: 3" in fixed.read_bytes()
+        fixed.unlink()
+    code, _, err = run(capsys, command, path, "--strict", *extra)
+    assert code == strict_code
+    [line] = error_lines(err, command)
+    assert f"{path}:" in line
+    assert not (tmp_path / "short.fixed.bvh").exists()

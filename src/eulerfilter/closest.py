@@ -10,11 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _checks, _scalar
-from ._equivalents import (
-    closest,
-    lock_distances,  # noqa: F401 (eulerfilter.bvh.repair imports it here)
-    working_units,
-)
+from ._equivalents import closest, working_units
 from ._seq import parse_seq
 
 __all__ = ["closest_euler"]

@@ -17,14 +17,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import MAX_ANGLE
+from .._checks import check_positive_finite
+from .._equivalents import lock_distances, other_branch
 from .._jumps import real_jump_angles, rotation_angle
 from .._seq import parse_seq
-from ..closest import lock_distances, other_branch
 from ..conversions import euler_to_quat
 from ..unroll import unroll, unwrap_angles
 from .channels import padded_seq
-from .errors import BvhError
 from .model import Motion
 from .numbers import MAX_EXTRA_DECIMALS, format_tokens
 
@@ -167,12 +166,11 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
         raise TypeError(
             f"motion: expected a Motion (from parse_bvh or read_bvh), got {type(motion).__name__}"
         )
-    threshold = _positive(threshold, "threshold")
-    lock_margin = _positive(lock_margin, "lock_margin")
+    threshold = check_positive_finite(threshold, "threshold", "number of degrees")
+    lock_margin = check_positive_finite(lock_margin, "lock_margin", "number of degrees")
     layout = _Layout(motion)
     target = _targets(motion, layout, threshold)
     for _ in range(_SETTLE_ROUNDS):
-        _check_bound(motion, target)
         fixed, changed, data, spans, proposal = _render(motion, layout, target, threshold)
         if proposal is None:
             break
@@ -262,35 +260,6 @@ def _targets(motion: Motion, layout: _Layout, threshold: float, only=None) -> np
     if partial:
         target[:, partial] = unwrap_angles(values[:, partial], axis=0, degrees=True)
     return target
-
-
-def _check_bound(motion: Motion, target: np.ndarray) -> None:
-    """Refuse a repair that would write a rotation value the library refuses as input.
-
-    The reader accepts values up to +-``MAX_ANGLE`` degrees; the nearest triplet of a frame
-    next to that bound may lie beyond it (``99999999`` then ``90``), and a long spin can carry
-    an unrolled curve past it. The file is then reported, never written out of range.
-    """
-    beyond = np.abs(target) > MAX_ANGLE
-    if not beyond.any():
-        return
-    frame, column = (int(i) for i in np.argwhere(beyond)[0])
-    joint = next(j for j in motion.joints if column in j.columns)
-    raise BvhError(
-        f"cannot repair joint {joint.name!r}: the value {motion.values[frame, column]!r} of "
-        f"frame {frame} would become {float(target[frame, column])!r}, beyond +-{MAX_ANGLE:g} "
-        "degrees",
-        path=motion.source,
-        line=int(motion.frame_lines[frame]),
-    )
-
-
-def _positive(value, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name}: expected a number of degrees, got {type(value).__name__}")
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name}: expected a positive number of degrees, got {value!r}")
-    return float(value)
 
 
 def _three_channel_groups(motion: Motion, only=None) -> dict[str, np.ndarray]:
