@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: test demo bench lint clean
+.PHONY: test test-blender blender demo bench lint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +23,25 @@ $(VENV)/.installed-bench: pyproject.toml | $(BIN)/python
 
 test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest
+	$(MAKE) test-blender
+
+# eulerfilter.blender runs against real Blender: bpy from PyPI (Python 3.11 only, ~370 MB).
+PYTHON_BLENDER ?= python3.11
+VENV_BLENDER := .venv-blender
+
+$(VENV_BLENDER)/.installed: pyproject.toml
+	test -x $(VENV_BLENDER)/bin/python || $(PYTHON_BLENDER) -m venv $(VENV_BLENDER)
+	$(VENV_BLENDER)/bin/python -m pip install --quiet --upgrade pip
+	$(VENV_BLENDER)/bin/python -m pip install --quiet -e '.[blender]' 'bpy==4.5.*' \
+		'pytest>=7.4' 'hypothesis>=6.80' 'matplotlib>=3.6,<3.10'
+	touch $@
+
+test-blender: $(VENV_BLENDER)/.installed
+	$(VENV_BLENDER)/bin/python -m pytest -c tests_blender/pytest.ini --rootdir=. \
+		tests_blender src/eulerfilter/blender
+
+blender:
+	$(PYTHON) blender/build_extension.py --out-dir dist
 
 demo: $(VENV)/.installed-plot
 	$(BIN)/eulerfilter demo
@@ -36,4 +55,4 @@ lint: $(VENV)/.installed-test
 	$(BIN)/ruff check src tests benchmarks
 
 clean:
-	rm -rf $(VENV) build dist .pytest_cache .hypothesis
+	rm -rf $(VENV) $(VENV_BLENDER) build dist .pytest_cache .hypothesis

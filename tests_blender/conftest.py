@@ -1,0 +1,39 @@
+"""Fixtures for the Blender tests: a fresh empty scene per test, and the shared BVH data."""
+
+from pathlib import Path
+
+import bpy
+import pytest
+
+HERE = Path(__file__).resolve().parent
+EXCERPT = HERE / "data" / "cmu_iclone_005_06_first130.bvh"
+SHARED_BVH = HERE.parent.parent / "shared" / "data" / "bvh"
+
+
+def shared_bvh_files():
+    """The shared CMU BVH files, or [] when ../shared is not there (a user's clone)."""
+    return sorted(SHARED_BVH.glob("*.bvh")) if SHARED_BVH.is_dir() else []
+
+
+def pytest_report_header(config):
+    files = shared_bvh_files()
+    if files:
+        state = f"{len(files)} shared CMU files in {SHARED_BVH}"
+    else:
+        state = (f"ABSENT ({SHARED_BVH} not found): the extended BVH tests run on the "
+                 f"committed excerpt {EXCERPT.name} only")
+    return [f"bpy {bpy.app.version_string}; BVH data: {state}"]
+
+
+def pytest_terminal_summary(terminalreporter):
+    if not shared_bvh_files():
+        terminalreporter.write_line(
+            f"NOTE: shared BVH data absent ({SHARED_BVH}); the imported-BVH tests ran on "
+            f"{EXCERPT.name} only, not on the seven shared CMU files.", yellow=True)
+
+
+@pytest.fixture
+def scene():
+    """An empty scene (factory settings, nothing in it) with frames 1..250."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    return bpy.context.scene
