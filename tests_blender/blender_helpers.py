@@ -167,3 +167,29 @@ def owner_matrices(owner, scene, frames):
         scene.frame_set(int(math.floor(t)), subframe=float(t - math.floor(t)))
         out.append(Matrix(owner.matrix_basis).to_3x3().normalized())
     return out
+
+
+class editor:
+    """Context manager: run operators as if in an editor of ``area_type`` (headless works:
+    the bpy module has a window and a screen; one of its areas is switched for the while)."""
+
+    def __init__(self, area_type, ui_type=None):
+        self.area_type = area_type
+        self.ui_type = ui_type
+
+    def __enter__(self):
+        window = bpy.context.window
+        self.area = window.screen.areas[0]
+        self.old = self.area.type
+        self.area.type = self.area_type
+        if self.ui_type:
+            self.area.ui_type = self.ui_type
+        region = next(r for r in self.area.regions if r.type == "WINDOW")
+        self.override = bpy.context.temp_override(window=window, area=self.area, region=region)
+        self.override.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        self.override.__exit__(*exc)
+        self.area.type = self.old
+        return False

@@ -62,9 +62,19 @@ def _owner_of_curve(curve):
     return None
 
 
+def _selected_curves(context):
+    """The editable F-curves shown in the editor whose channel (or channel group) is selected.
+
+    ``context.selected_editable_fcurves`` means selected channels in the Graph Editor but
+    curves with selected keys in the Dope Sheet, so the channel flags are read directly.
+    """
+    return [curve for curve in (getattr(context, "editable_fcurves", None) or [])
+            if curve.select or (curve.group is not None and curve.group.select)]
+
+
 def _curve_selection(context):
     """Map each object to (include_object, bone names) from the selected rotation F-curves."""
-    selected = list(getattr(context, "selected_editable_fcurves", None) or [])
+    selected = _selected_curves(context)
     wanted = {}
     for ob in context.view_layer.objects:
         sources = channels.curve_sources(ob)
@@ -93,7 +103,7 @@ class _CurvesFilter:
     @classmethod
     def poll(cls, context):
         """Say why the operator is greyed out (nothing suitable selected)."""
-        if not getattr(context, "selected_editable_fcurves", None):
+        if not _selected_curves(context):
             cls.poll_message_set("Select the rotation curves (channels) to filter")
             return False
         return True

@@ -242,7 +242,8 @@ def _write(rotation, curves, frames, indices, new, signs):
         points = curve.keyframe_points
         for j in range(frames.size):
             k = int(indices[i][j])
-            if k >= 0 and np.float32(points[k].co[1]) != stored[j, i]:
+            # A negated key moves its handles even where its value is 0 (-0 == 0).
+            if k >= 0 and (np.float32(points[k].co[1]) != stored[j, i] or signs[j, i] < 0):
                 _move_key(points[k], float(new[j, i]), signs[j, i])
                 changed += 1
     for i, curve in enumerate(curves):
