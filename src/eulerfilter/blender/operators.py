@@ -63,7 +63,7 @@ def _owner_of_curve(curve):
 
 
 def _selected_curves(context):
-    """The editable F-curves shown in the editor whose channel (or channel group) is selected.
+    """Return the editable F-curves shown whose channel (or channel group) is selected.
 
     ``context.selected_editable_fcurves`` means selected channels in the Graph Editor but
     curves with selected keys in the Dope Sheet, so the channel flags are read directly.
