@@ -1,0 +1,151 @@
+"""convert_rotation_mode: same rotation at every key, continuous curves, the mode set."""
+
+import math
+
+import bpy
+import numpy as np
+import pytest
+from blender_helpers import (
+    ALL_MODES,
+    EULER_MODES,
+    FRAMES,
+    angle_between,
+    curves,
+    key_table,
+    key_values,
+    naive_values,
+    new_armature,
+    new_object,
+    owner_matrices,
+    step_excess,
+)
+
+from eulerfilter.blender import convert_rotation_mode
+
+
+def _continuous(ob, prefix, mode):
+    _, values = key_table(curves(ob, prefix, mode))
+    if mode == "QUATERNION":
+        return np.einsum("ij,ij->i", values[1:], values[:-1]).min() >= 0
+    return step_excess(values, mode).max() < 1e-4
+
+
+def _assert_same_pose(before, after):
+    errors = [angle_between(b, a) for b, a in zip(before, after, strict=True)]
+    assert max(errors) < 1e-5
+
+
+@pytest.mark.parametrize(("old_mode", "new_mode"),
+                         [(a, b) for a in ALL_MODES for b in ALL_MODES if a != b])
+def test_convert_object_keeps_the_pose_at_every_key(scene, old_mode, new_mode):
+    ob = new_object(scene, old_mode)
+    key_values(ob, old_mode, naive_values(old_mode, np.random.default_rng(6)))
+    before = owner_matrices(ob, scene, FRAMES)
+    report = convert_rotation_mode(ob, new_mode)
+    assert ob.rotation_mode == new_mode
+    assert report.rotations == 1 and report.keys_changed == FRAMES.size * (
+        4 if new_mode == "QUATERNION" else 3)
+    frames, _ = key_table(curves(ob, "", new_mode))
+    np.testing.assert_array_equal(frames, FRAMES)
+    _assert_same_pose(before, owner_matrices(ob, scene, FRAMES))
+    assert _continuous(ob, "", new_mode)
+    if (new_mode == "QUATERNION") != (old_mode == "QUATERNION"):
+        assert all(fc is None for fc in curves(ob, "", old_mode))
+
+
+@pytest.mark.parametrize("new_mode", ["XYZ", "QUATERNION"])
+def test_convert_bones_in_mixed_modes(scene, new_mode):
+    modes = ["ZXY", "YXZ", "QUATERNION", "ZYX"]
+    ob = new_armature(scene, modes)
+    rng = np.random.default_rng(8)
+    for i, mode in enumerate(modes):
+        key_values(ob.pose.bones[f"Bone.{i}"], mode, naive_values(mode, rng), group=f"Bone.{i}")
+    before = {pb.name: owner_matrices(pb, scene, FRAMES) for pb in ob.pose.bones}
+    report = convert_rotation_mode(ob, new_mode, bones=["Bone.0", "Bone.1", "Bone.2"],
+                                   include_object=False)
+    assert [pb.rotation_mode for pb in ob.pose.bones][:3] == [new_mode] * 3
+    assert ob.pose.bones["Bone.3"].rotation_mode == "ZYX" and ob.rotation_mode == "XYZ"
+    assert report.rotations == sum(m != new_mode for m in modes[:3])
+    for i, pb in enumerate(ob.pose.bones):
+        _assert_same_pose(before[pb.name], owner_matrices(pb, scene, FRAMES))
+        mode = new_mode if i < 3 else "ZYX"
+        fcs = curves(ob, f'pose.bones["Bone.{i}"].', mode)
+        assert all(fc.group.name == pb.name for fc in fcs)
+        if i < 3 and modes[i] != new_mode:  # a bone already in new_mode is left as it is
+            assert _continuous(ob, f'pose.bones["Bone.{i}"].', mode)
+
+
+def test_convert_from_axis_angle(scene):
+    ob = new_object(scene, "AXIS_ANGLE")
+    for t in FRAMES:
+        ob.rotation_axis_angle = (0.2 * t, math.sin(t), 1.0, math.cos(0.1 * t))
+        ob.keyframe_insert("rotation_axis_angle", frame=float(t))
+    before = owner_matrices(ob, scene, FRAMES)
+    convert_rotation_mode(ob, "ZXY")
+    _assert_same_pose(before, owner_matrices(ob, scene, FRAMES))
+    assert _continuous(ob, "", "ZXY")
+
+
+def test_convert_keys_on_the_union_of_frames(scene):
+    ob = new_object(scene, "YZX")
+    naive = naive_values("YZX", np.random.default_rng(12))
+    for axis, step in enumerate([1, 2, 5]):
+        for t in FRAMES[::step]:
+            ob.rotation_euler[axis] = naive[t - 1, axis]
+            ob.keyframe_insert("rotation_euler", index=axis, frame=float(t))
+    before = owner_matrices(ob, scene, FRAMES)
+    convert_rotation_mode(ob, "QUATERNION")
+    frames, _ = key_table(curves(ob, "", "QUATERNION"))
+    np.testing.assert_array_equal(frames, FRAMES)
+    _assert_same_pose(before, owner_matrices(ob, scene, FRAMES))
+
+
+def test_convert_unanimated_object_converts_the_static_value(scene):
+    ob = new_object(scene, "ZXY")
+    ob.rotation_euler = (0.3, -1.2, 2.5)
+    before = owner_matrices(ob, scene, [1])
+    report = convert_rotation_mode(ob, "QUATERNION")
+    assert report.rotations == 1 and report.keys_changed == 0
+    assert ob.rotation_mode == "QUATERNION"
+    _assert_same_pose(before, owner_matrices(ob, scene, [1]))
+
+
+def test_inactive_curves_of_the_new_kind_are_replaced(scene):
+    ob = new_object(scene, "ZXY")
+    key_values(ob, "ZXY", naive_values("ZXY", np.random.default_rng(13)))
+    ob.rotation_quaternion = (0.0, 1.0, 0.0, 0.0)  # stray keys, unused in ZXY mode
+    ob.keyframe_insert("rotation_quaternion", frame=50)
+    before = owner_matrices(ob, scene, FRAMES)
+    report = convert_rotation_mode(ob, "QUATERNION")
+    assert report.notes == ["Target: replaced 4 unused rotation_quaternion curves"]
+    _assert_same_pose(before, owner_matrices(ob, scene, FRAMES))
+
+
+def test_convert_to_the_same_mode_changes_nothing(scene):
+    ob = new_object(scene, "ZXY")
+    key_values(ob, "ZXY", naive_values("ZXY", np.random.default_rng(14)))
+    _, before = key_table(curves(ob, "", "ZXY"))
+    report = convert_rotation_mode(ob, "ZXY")
+    assert not report.changed and report.notes == ["Target: already ZXY"]
+    np.testing.assert_array_equal(key_table(curves(ob, "", "ZXY"))[1], before)
+
+
+def test_convert_with_nla_strips_says_they_are_left_alone(scene):
+    ob = new_object(scene, "ZXY")
+    key_values(ob, "ZXY", naive_values("ZXY", np.random.default_rng(15)))
+    ob.animation_data.nla_tracks.new().strips.new("walk", 1, ob.animation_data.action)
+    report = convert_rotation_mode(ob, "XYZ")
+    assert report.notes == ["Target: NLA strips left alone (their curves keep the old mode)"]
+
+
+@pytest.mark.parametrize("mode", EULER_MODES)
+def test_blender_setting_the_mode_does_not_convert_the_animation(scene, mode):
+    # The problem convert_rotation_mode solves: Blender converts the static value only.
+    ob = new_object(scene, "QUATERNION")
+    key_values(ob, "QUATERNION", naive_values("QUATERNION", np.random.default_rng(16)))
+    before = owner_matrices(ob, scene, FRAMES)
+    ob.rotation_mode = mode
+    errors = [angle_between(b, a) for b, a in
+              zip(before, owner_matrices(ob, scene, FRAMES), strict=True)]
+    assert max(errors) > 0.5
+    assert bpy.app.version >= (4, 2)
