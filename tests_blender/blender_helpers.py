@@ -129,35 +129,35 @@ def curves(ob, prefix, mode):
     return [bag.fcurves.find(prefix + path, index=i) for i in range(n)]
 
 
+def _coords(fc):
+    co = np.empty(2 * len(fc.keyframe_points), dtype=np.float32)
+    fc.keyframe_points.foreach_get("co", co)
+    return co.reshape(-1, 2).astype(float)
+
+
 def key_table(fcurves):
     """(frames, values) of curves keyed on the same frames."""
-    frames = [np.array([kp.co[0] for kp in fc.keyframe_points]) for fc in fcurves]
-    for f in frames[1:]:
-        np.testing.assert_array_equal(f, frames[0])
-    values = np.array([[kp.co[1] for kp in fc.keyframe_points] for fc in fcurves]).T
-    return frames[0], values
+    coords = [_coords(fc) for fc in fcurves]
+    for c in coords[1:]:
+        np.testing.assert_array_equal(c[:, 0], coords[0][:, 0])
+    return coords[0][:, 0], np.stack([c[:, 1] for c in coords], axis=1)
 
 
 def evaluate(fcurves, frames):
     return np.array([[fc.evaluate(float(t)) for fc in fcurves] for t in frames])
 
 
-def equivalents_seq(abc, turns=3):
-    """All triplets equal to ``abc`` (application order): both branches, shifts in
-    [-turns, turns]^3. Shape (2 * (2 turns + 1)^3, 3)."""
-    k = np.arange(-turns, turns + 1) * 2 * math.pi
-    shifts = np.stack(np.meshgrid(k, k, k, indexing="ij"), axis=-1).reshape(-1, 3)
-    return np.concatenate([abc + shifts, other_branch_seq(abc) + shifts])
-
-
 def step_excess(values, mode):
     """Per step, ours minus the smallest L1 step over equivalent triplets (>= -tol if minimal)."""
-    seq = by_axis_to_seq(values, mode)
-    excess = []
-    for prev, cur in zip(seq[:-1], seq[1:], strict=True):
-        best = np.abs(equivalents_seq(cur) - prev).sum(axis=1).min()
-        excess.append(np.abs(cur - prev).sum() - best)
-    return np.array(excess)
+    seq = by_axis_to_seq(np.asarray(values, dtype=float), mode)
+    k = np.arange(-3, 4) * 2 * math.pi
+    shifts = np.stack(np.meshgrid(k, k, k, indexing="ij"), axis=-1).reshape(-1, 3)
+    cur = seq[1:, None, :]
+    flipped = np.stack([cur[..., 0] + math.pi, math.pi - cur[..., 1], cur[..., 2] + math.pi],
+                       axis=-1)
+    candidates = np.concatenate([cur + shifts, flipped + shifts], axis=1)
+    best = np.abs(candidates - seq[:-1, None, :]).sum(axis=-1).min(axis=1)
+    return np.abs(seq[1:] - seq[:-1]).sum(axis=-1) - best
 
 
 def owner_matrices(owner, scene, frames):
