@@ -107,8 +107,10 @@ def test_filter_repairs_naively_rewritten_imported_curves(imported, capsys):
     with capsys.disabled():
         print(f"\n  {path.name} rewritten canonically: {report.summary()}; non-minimal steps "
               f"{sum(int((e > 1e-4).sum()) for e in naive)} before")
-    assert max(e.max() for e in naive) > 1.0
-    assert report.rotations > 0 and report.skipped == []
+    # Each file that the rewrite broke is repaired; one that it did not (the clean walk
+    # cmu_crlf_02_01, the negative control) is left exactly as it is.
+    assert (report.keys_changed > 0) == (max(e.max() for e in naive) > 1e-4)
+    assert report.skipped == []
     assert _worst_angle(before, _pose(ob, frames)) < 1e-4
     for p in prefixes:
         assert step_excess(key_table(curves(ob, p, "ZYX"))[1], "ZYX").max() < 1e-4
@@ -124,7 +126,10 @@ def test_convert_imported_rotations_keeps_every_pose(imported, mode):
     assert report.rotations == len(ob.pose.bones)
     assert _worst_angle(before, _pose(ob, frames)) < 1e-4
     for pb in ob.pose.bones:
-        _, values = key_table(curves(ob, f'pose.bones["{pb.name}"].', mode))
+        fcs = curves(ob, f'pose.bones["{pb.name}"].', mode)
+        _, values = key_table(fcs)
+        # The importer keys every frame with linear interpolation; the new keys keep it.
+        assert {kp.interpolation for fc in fcs for kp in fc.keyframe_points} == {"LINEAR"}
         if mode == "QUATERNION":
             assert np.einsum("ij,ij->i", values[1:], values[:-1]).min() >= 0
         else:

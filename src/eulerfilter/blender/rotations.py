@@ -207,15 +207,23 @@ def _sample(curves, static, frames):
     return values, indices
 
 
-def _interpolation_before(curve, frame):
-    """Return the interpolation of the segment of ``curve`` that contains ``frame``."""
-    chosen = None
-    for point in curve.keyframe_points:
-        if point.co[0] <= frame:
-            chosen = point.interpolation
-        elif chosen is None:
-            chosen = point.interpolation
-    return chosen or "BEZIER"
+def _segment_interpolations(curve, frames):
+    """Return, per frame, the interpolation (enum value) of the segment of ``curve`` holding it.
+
+    A segment takes the interpolation of its left key; frames before the first key take the
+    first key's.
+    """
+    points = curve.keyframe_points
+    values = np.empty(len(points), dtype=np.int32)
+    points.foreach_get("interpolation", values)
+    left = np.searchsorted(_key_frames(curve), frames, side="right") - 1
+    return values[np.clip(left, 0, len(points) - 1)]
+
+
+def _enum_name(point, prop, value):
+    """Return the identifier of enum value ``value`` of a keyframe property."""
+    items = point.bl_rna.properties[prop].enum_items
+    return next(item.identifier for item in items if item.value == value)
 
 
 def _move_key(point, value, sign):
@@ -250,18 +258,16 @@ def _write(rotation, curves, frames, indices, new, signs):
         missing = np.flatnonzero(indices[i] < 0)
         if missing.size == 0:
             continue
+        template = curve if curve is not None else next(c for c in curves if c is not None)
+        interpolations = _segment_interpolations(template, frames[missing])
         if curve is None:
-            template = next(c for c in curves if c is not None)
             curve = channels.new_curve(rotation.source, rotation.data_path, i,
                                        rotation.group_name)
             curves[i] = curve
-            interpolations = [_interpolation_before(template, frames[j]) for j in missing]
-        else:
-            interpolations = [_interpolation_before(curve, frames[j]) for j in missing]
         for j, interpolation in zip(missing, interpolations, strict=True):
             point = curve.keyframe_points.insert(float(frames[j]), float(new[j, i]),
                                                  options={"FAST"})
-            point.interpolation = interpolation
+            point.interpolation = _enum_name(point, "interpolation", interpolation)
             added += 1
     for curve in curves:
         curve.update()
@@ -476,7 +482,9 @@ def _convert_rotation(rotation, new_mode, report):
     static = _static_value(target.owner, rotation.mode)
     old, indices = _sample(rotation.curves, static, frames)
     template = next(c for c in rotation.curves if c is not None)
-    interpolations = [_interpolation_before(template, frame) for frame in frames]
+    interpolations = _segment_interpolations(template, frames)
+    auto_clamped = template.keyframe_points[0].bl_rna.properties[
+        "handle_left_type"].enum_items["AUTO_CLAMPED"].value
     new = _from_quat(_to_quat(old, rotation.mode), new_mode)
     for curve in rotation.curves:
         if curve is not None:
@@ -487,9 +495,10 @@ def _convert_rotation(rotation, new_mode, report):
         points = curve.keyframe_points
         points.add(frames.size)
         points.foreach_set("co", np.column_stack([frames, new[:, i]]).ravel().astype(np.float32))
-        for point, interpolation in zip(points, interpolations, strict=True):
-            point.interpolation = interpolation
-            point.handle_left_type = point.handle_right_type = "AUTO_CLAMPED"
+        points.foreach_set("interpolation", interpolations)
+        handles = np.full(frames.size, auto_clamped, dtype=np.int32)
+        points.foreach_set("handle_left_type", handles)
+        points.foreach_set("handle_right_type", handles)
         curve.update()
     report.keys_changed += frames.size * count
 
