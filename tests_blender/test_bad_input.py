@@ -171,3 +171,25 @@ def test_filter_twice_changes_nothing_the_second_time(scene):
     _, twice = key_table(curves(ob, "", "YXZ"))
     np.testing.assert_array_equal(twice, once)
     assert report.rotations == 0 and report.keys_changed == 0 and report.skipped == []
+
+
+def test_zero_quaternion_key_is_reported_and_nothing_changes(scene):
+    ob = new_object(scene, "QUATERNION")
+    key_values(ob, "QUATERNION", [(1, 0, 0, 0), (0, 0, 0, 0), (-1, 0, 0, 0)], frames=[1, 2, 3])
+    before = _all_values(ob)
+    report = euler_filter(ob)
+    assert len(report.skipped) == 1
+    assert report.skipped[0].startswith("Target (active action): quat")
+    assert "index 1" in report.skipped[0]
+    assert _all_values(ob) == before
+
+
+def test_non_finite_key_is_reported_by_convert_and_nothing_changes(scene):
+    ob = _flipped(scene)
+    curves(ob, "", "ZXY")[0].keyframe_points[5].co[1] = float("nan")
+    before = _all_values(ob)
+    report = convert_rotation_mode(ob, "QUATERNION")
+    assert len(report.skipped) == 1 and report.skipped[0].startswith("Target (active action): ")
+    assert "finite" in report.skipped[0]
+    assert ob.rotation_mode == "ZXY" and not report.changed
+    assert str(_all_values(ob)) == str(before)  # NaN != NaN, so compare the text

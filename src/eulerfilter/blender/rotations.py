@@ -319,25 +319,33 @@ def _filter_rotation(rotation, frame_range, report):
         return
     static = _static_value(rotation.target.owner, rotation.mode)
     old, indices = _sample(curves, static, frames)
-    if rotation.mode == modes.QUATERNION:
-        new = unflip_quat(old)
-        flipped = np.einsum("ij,ij->i", new, old) < 0
-        signs = np.where(flipped[:, None], -1.0, 1.0) * np.ones((1, 4))
-    else:
-        seq = modes.mode_to_seq(rotation.mode)
-        new = modes.seq_to_axis_order(
-            unroll(modes.axis_to_seq_order(old, rotation.mode), seq), rotation.mode)
-        signs = np.ones_like(new)
-        middle = modes.middle_axis(rotation.mode)
-        step = new[:, middle] - old[:, middle]
-        shifted = np.abs(step - _TWO_PI * np.round(step / _TWO_PI)) < 1e-6
-        signs[~shifted, middle] = -1.0
+    try:
+        new, signs = _filtered(old, rotation.mode)
+    except ValueError as error:  # a zero quaternion, a non-finite or huge angle
+        report.skipped.append(f"{where}: {error}")
+        return
     if np.all(new.astype(np.float32) == old.astype(np.float32)):
         return
     changed, added = _write(rotation, curves, frames, indices, new, signs)
     report.rotations += 1
     report.keys_changed += changed
     report.keys_added += added
+
+
+def _filtered(old, mode):
+    """Return the continuous values and, per value, +1 (shifted) or -1 (reflected)."""
+    if mode == modes.QUATERNION:
+        new = unflip_quat(old)
+        flipped = np.einsum("ij,ij->i", new, old) < 0
+        return new, np.where(flipped[:, None], -1.0, 1.0) * np.ones((1, 4))
+    seq = modes.mode_to_seq(mode)
+    new = modes.seq_to_axis_order(unroll(modes.axis_to_seq_order(old, mode), seq), mode)
+    signs = np.ones_like(new)
+    middle = modes.middle_axis(mode)
+    step = new[:, middle] - old[:, middle]
+    shifted = np.abs(step - _TWO_PI * np.round(step / _TWO_PI)) < 1e-6
+    signs[~shifted, middle] = -1.0
+    return new, signs
 
 
 def _rotations(obj, targets, sources, report):
@@ -474,24 +482,32 @@ def _from_quat(quat, mode):
     return modes.seq_to_axis_order(unroll(quat_to_euler(quat, seq, scalar_first=True), seq), mode)
 
 
-def _convert_rotation(rotation, new_mode, report):
-    """Rewrite one rotation's curves in ``new_mode``; add to ``report``."""
-    source = rotation.source
-    target = rotation.target
+def _converted(rotation, new_mode):
+    """Return (frames, interpolations, values in ``new_mode``) of one rotation.
+
+    Raises ValueError for values eulerfilter rejects (non-finite or huge angles).
+    """
     frames = _union_frames(rotation.curves, None)
-    static = _static_value(target.owner, rotation.mode)
-    old, indices = _sample(rotation.curves, static, frames)
+    static = _static_value(rotation.target.owner, rotation.mode)
+    old, _ = _sample(rotation.curves, static, frames)
     template = next(c for c in rotation.curves if c is not None)
-    interpolations = _segment_interpolations(template, frames)
+    new = _from_quat(_to_quat(old, rotation.mode), new_mode)
+    return frames, _segment_interpolations(template, frames), new
+
+
+def _write_converted(rotation, new_mode, converted, report):
+    """Replace one rotation's curves by new ones in ``new_mode``; add to ``report``."""
+    frames, interpolations, new = converted
+    template = next(c for c in rotation.curves if c is not None)
     auto_clamped = template.keyframe_points[0].bl_rna.properties[
         "handle_left_type"].enum_items["AUTO_CLAMPED"].value
-    new = _from_quat(_to_quat(old, rotation.mode), new_mode)
     for curve in rotation.curves:
         if curve is not None:
-            channels.remove_curve(source, curve)
+            channels.remove_curve(rotation.source, curve)
     name, count = _rotation_path(new_mode)
     for i in range(count):
-        curve = channels.new_curve(source, target.prefix + name, i, rotation.group_name)
+        curve = channels.new_curve(rotation.source, rotation.target.prefix + name, i,
+                                   rotation.group_name)
         points = curve.keyframe_points
         points.add(frames.size)
         points.foreach_set("co", np.column_stack([frames, new[:, i]]).ravel().astype(np.float32))
@@ -571,6 +587,14 @@ def convert_rotation_mode(obj, new_mode, *, bones=None, include_object=True):
         if target.owner.rotation_mode == new_mode:
             report.notes.append(f"{target.label}: already {new_mode}")
             continue
+        rotation = animated.get(target)
+        converted = None
+        if rotation is not None:
+            try:
+                converted = _converted(rotation, new_mode)
+            except ValueError as error:  # a non-finite or huge angle: nothing changed
+                report.skipped.append(f"{target.label} ({rotation.source.label}): {error}")
+                continue
         old_path = _rotation_path(target.owner.rotation_mode)[0]
         if sources and new_path != old_path:
             # Curves of the new kind are inactive now; left in place they would take over.
@@ -586,9 +610,8 @@ def convert_rotation_mode(obj, new_mode, *, bones=None, include_object=True):
             if stale:
                 report.notes.append(f"{target.label}: replaced {len(stale)} unused {new_path} "
                                     "curves")
-        rotation = animated.get(target)
-        if rotation is not None:
-            _convert_rotation(rotation, new_mode, report)
+        if converted is not None:
+            _write_converted(rotation, new_mode, converted, report)
         target.owner.rotation_mode = new_mode
         report.rotations += 1
     return report
