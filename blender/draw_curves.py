@@ -31,7 +31,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _intended(t):
-    """The intended motion, by axis (rx, ry, rz) in mode ZXY."""
+    """Return the intended motion, by axis (rx, ry, rz) in mode ZXY."""
     rz = 0.3 + 0.09 * t
     rx = 0.5 + 1.3 * np.sin(0.06 * t)
     ry = 0.8 * np.cos(0.05 * t) - 0.04 * t

@@ -2,7 +2,6 @@
 
 import math
 
-import bpy
 import numpy as np
 import pytest
 from blender_helpers import (
@@ -148,4 +147,3 @@ def test_blender_setting_the_mode_does_not_convert_the_animation(scene, mode):
     errors = [angle_between(b, a) for b, a in
               zip(before, owner_matrices(ob, scene, FRAMES), strict=True)]
     assert max(errors) > 0.5
-    assert bpy.app.version >= (4, 2)

@@ -44,6 +44,28 @@ def test_curves_keyed_on_different_frames_get_keys_on_the_union(scene):
     assert step_excess(after, "ZXY").max() < 1e-4
 
 
+def test_a_missing_curve_of_the_rotation_is_created(scene):
+    ob = new_object(scene, "ZXY")  # middle angle X
+    ob.rotation_euler = (0.0, 0.4, 0.0)  # Y is not animated: this value holds at every frame
+    # Keys of X and Z only; frame 2 is the other branch of (0.2, 0.4, 0.3) in all but Y,
+    # which only a keyed Y can represent: pi + 0.4.
+    for t, (rx, rz) in [(1, (0.1, 0.2)), (2, (math.pi - 0.2, 0.3 + math.pi)), (3, (0.3, 0.4))]:
+        ob.rotation_euler[0], ob.rotation_euler[2] = rx, rz
+        ob.keyframe_insert("rotation_euler", index=0, frame=t)
+        ob.keyframe_insert("rotation_euler", index=2, frame=t)
+    fx, _, fz = curves(ob, "", "ZXY")
+    before = [(fx.evaluate(t), 0.4, fz.evaluate(t)) for t in (1, 2, 3)]
+    report = euler_filter(ob)
+    keyed, after = key_table(curves(ob, "", "ZXY"))
+    np.testing.assert_array_equal(keyed, [1, 2, 3])
+    assert report.keys_added == 3
+    errors = [angle_between(matrix_of(b, "ZXY"), matrix_of(a, "ZXY"))
+              for b, a in zip(before, after, strict=True)]
+    assert max(errors) < 1e-5
+    assert step_excess(after, "ZXY").max() < 1e-4
+    assert step_excess(np.array(before), "ZXY").max() > 1.0
+
+
 def _free_keys(ob, values, frames):
     for axis in range(3):
         fc = curves(ob, "", ob.rotation_mode)[axis] if ob.animation_data else None
