@@ -115,6 +115,7 @@ def _targets(obj, bones, include_object):
 
 
 def _check_frame_range(frame_range):
+    """Return ``frame_range`` as two floats, or raise naming the parameter."""
     if frame_range is None:
         return None
     try:
@@ -155,12 +156,14 @@ def _curve_problem(curves):
 
 
 def _key_frames(curve):
+    """Return the frames of the keys of ``curve`` (sorted, as Blender keeps them)."""
     frames = np.empty(len(curve.keyframe_points) * 2, dtype=np.float32)
     curve.keyframe_points.foreach_get("co", frames)
     return frames[0::2].astype(float)
 
 
 def _union_frames(curves, frame_range):
+    """Return the sorted union of the key frames of ``curves`` (within ``frame_range``)."""
     frames = np.unique(np.concatenate([_key_frames(c) for c in curves if c is not None]))
     if frames.size:
         keep = np.concatenate([[True], np.diff(frames) > FRAME_TOL])
@@ -178,13 +181,12 @@ def _keys_at(curve, frames):
     own = _key_frames(curve)
     if own.size == 0:
         return np.full(frames.size, -1)
-    pos = np.clip(np.searchsorted(own, frames), 1, own.size - 1) if own.size > 1 else np.zeros(
-        frames.size, dtype=int)
-    best = pos.copy()
-    if own.size > 1:
-        left = pos - 1
-        closer = np.abs(own[left] - frames) <= np.abs(own[pos] - frames)
-        best = np.where(closer, left, pos)
+    if own.size == 1:
+        best = np.zeros(frames.size, dtype=int)
+    else:
+        right = np.clip(np.searchsorted(own, frames), 1, own.size - 1)
+        left = right - 1
+        best = np.where(np.abs(own[left] - frames) <= np.abs(own[right] - frames), left, right)
     return np.where(np.abs(own[best] - frames) <= FRAME_TOL, best, -1)
 
 
