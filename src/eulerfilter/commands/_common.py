@@ -282,6 +282,9 @@ def rotation_format(text: str) -> RotationFormat:
 def add_bvh_options(parser: argparse.ArgumentParser, verb: str) -> None:
     """Add the options ``fix`` and ``check`` share (same names, defaults and help).
 
+    They apply to BVH and USD files alike, except ``--strict`` (BVH only) and
+    ``--follow-references`` (USD only).
+
     Parameters
     ----------
     parser : argparse.ArgumentParser
@@ -294,8 +297,8 @@ def add_bvh_options(parser: argparse.ArgumentParser, verb: str) -> None:
     >>> parser = argparse.ArgumentParser()
     >>> add_bvh_options(parser, "check")
     >>> args = parser.parse_args([])
-    >>> args.threshold, args.lock_margin, args.jobs, args.strict
-    (30.0, 10.0, 1, False)
+    >>> args.threshold, args.lock_margin, args.jobs, args.strict, args.follow_references
+    (30.0, 10.0, 1, False, False)
     """
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument(
@@ -311,8 +314,13 @@ def add_bvh_options(parser: argparse.ArgumentParser, verb: str) -> None:
                         help=f"{verb} N files in parallel (default 1)")
     parser.add_argument(
         "--strict", action="store_true",
-        help="refuse files that readers usually accept with a warning (a Frames: count off "
-        "by one)",
+        help="refuse BVH files that readers usually accept with a warning (a Frames: count "
+        "off by one)",
     )
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress bar (it is shown for batches on a terminal)")
+    parser.add_argument(
+        "--follow-references", action="store_true",
+        help="USD files: also the sublayers, references and payloads they bring in"
+        + (", repaired where they are (needs --in-place)" if verb == "process" else ""),
+    )

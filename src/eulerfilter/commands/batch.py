@@ -1,4 +1,4 @@
-"""Run one job per BVH file: collect the files, use a process pool, show progress on stderr.
+"""Run one job per file: collect BVH and USD files, use a process pool, show progress on stderr.
 
 A job never stops the batch: whatever one task raises (in this process or in a worker, even a
 worker that dies) becomes that task's failure value, and the other tasks go on.
@@ -14,14 +14,20 @@ from pathlib import Path
 
 from ._common import printable
 
+#: Extensions of USD layers (the same as ``eulerfilter.usd.USD_EXTENSIONS``, which needs pxr).
+USD_SUFFIXES = (".usd", ".usda", ".usdc")
+#: Extensions collected from folders, in any case.
+FOLDER_SUFFIXES = (".bvh", *USD_SUFFIXES)
 
-def collect_bvh_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
-    """Expand files and folders (recursively, ``*.bvh`` in any case) into ``(file, root)``.
+
+def collect_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
+    """Expand files and folders into ``(file, root)``: folders give ``*.bvh`` and ``*.usd[ac]``.
 
     Parameters
     ----------
     paths : sequence of str or os.PathLike
-        Files are taken as given (any extension); folders are searched recursively, sorted.
+        Files are taken as given (any extension); folders are searched recursively, sorted,
+        for ``.bvh``, ``.usd``, ``.usda`` and ``.usdc`` files in any case.
     skip_suffix : str, optional
         Inside folders, skip files whose stem already ends with it (earlier outputs of
         ``fix --suffix``).
@@ -38,17 +44,17 @@ def collect_bvh_files(paths, *, skip_suffix: str | None = None, skip_folder=None
     --------
     >>> import pathlib, tempfile
     >>> folder = pathlib.Path(tempfile.mkdtemp())
-    >>> for name in ("b.bvh", "a.BVH", "a.fixed.bvh", "notes.txt"):
+    >>> for name in ("b.bvh", "a.BVH", "a.fixed.bvh", "notes.txt", "c.usda", "d.usdz"):
     ...     _ = (folder / name).write_text("")
-    >>> [p.name for p, _ in collect_bvh_files([folder], skip_suffix=".fixed")]
-    ['a.BVH', 'b.bvh']
+    >>> [p.name for p, _ in collect_files([folder], skip_suffix=".fixed")]
+    ['a.BVH', 'b.bvh', 'c.usda']
     """
     found = []
     skipped = None if skip_folder is None else Path(skip_folder).resolve()
     for path in map(Path, paths):
         if path.is_dir():
             for file in sorted(path.rglob("*")):
-                if file.suffix.lower() != ".bvh" or not file.is_file():
+                if file.suffix.lower() not in FOLDER_SUFFIXES or not file.is_file():
                     continue
                 if skip_suffix and file.stem.endswith(skip_suffix):
                     continue

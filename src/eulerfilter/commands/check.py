@@ -1,4 +1,4 @@
-"""``eulerfilter check``: report what ``fix`` would change; exit 1 if anything, else 0.
+"""``eulerfilter check``: report what ``fix`` would change in BVH and USD files; exit 1 if any.
 
 Reported per file: the joint-frames ``fix`` would change, split into 360-degree wraps and
 180-degree flips (the same computation ``fix`` runs), and for information only the real jumps
@@ -6,13 +6,14 @@ Reported per file: the joint-frames ``fix`` would change, split into 360-degree 
 spliced T-pose, which no filter may "fix") and the joints near gimbal lock. A file that cannot
 be checked (unreadable, malformed, an internal error) is reported on stderr with its line and
 gives exit 3, so the command works as a lint in an asset pipeline: 0 clean, 1 needs fix,
-3 not checked.
+3 not checked. In a USD file a joint is a rotation attribute and a frame a time code;
+``--follow-references`` also checks the layers it brings in.
 """
 
 from __future__ import annotations
 
 from ._common import ExitCode, add_bvh_options, plain, usage_error
-from .batch import collect_bvh_files
+from .batch import collect_files
 from .files import FileTask, check_file, run_files
 from .report import check_text
 
@@ -25,9 +26,10 @@ def add_parser(subparsers) -> None:
     parser = subparsers.add_parser(
         "check",
         help="report wraps, flips, real jumps and near-lock joints; exit 1 if fix would change",
-        description="Check BVH files or folders of them (recursive *.bvh). " + DESCRIPTION,
+        description="Check BVH and USD files or folders of them (recursive *.bvh, *.usd, "
+        "*.usda, *.usdc). " + DESCRIPTION,
     )
-    parser.add_argument("inputs", nargs="+", metavar="IN", help="BVH files or folders")
+    parser.add_argument("inputs", nargs="+", metavar="IN", help="BVH or USD files or folders")
     add_bvh_options(parser, "check")
     parser.add_argument("-v", "--verbose", action="store_true", help="list every real jump")
     parser.set_defaults(run=run, parser=parser)
@@ -35,10 +37,12 @@ def add_parser(subparsers) -> None:
 
 def run(args) -> int:
     """Check the files; 3 if any could not be checked, else 1 if any would change, else 0."""
-    files = collect_bvh_files(args.inputs)
+    files = collect_files(args.inputs)
     if not files:
-        return usage_error(COMMAND, "no .bvh files found in " + ", ".join(args.inputs))
-    tasks = [FileTask(str(file), None, args.threshold, args.lock_margin, args.strict)
+        return usage_error(COMMAND, "no .bvh or .usd/.usda/.usdc files found in "
+                           + ", ".join(args.inputs))
+    tasks = [FileTask(str(file), None, args.threshold, args.lock_margin, args.strict,
+                      args.follow_references)
              for file, _ in files]
     summaries = run_files(COMMAND, check_file, tasks, args)
     if not args.json:

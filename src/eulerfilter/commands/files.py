@@ -2,8 +2,13 @@
 
 Each job takes a :class:`FileTask` and returns a :class:`~.report.FileSummary`, or a
 :class:`~.report.FileFailure` for any exception: a malformed file (with its line), a file that
-cannot be read or written, or an unexpected error of eulerfilter itself, which says "internal
-error". Jobs are module-level functions so that a process pool can run them.
+cannot be read or written, a USD file without usd-core installed (the line says how to
+install it), or an unexpected error of eulerfilter itself, which says "internal error". Jobs
+are module-level functions so that a process pool can run them.
+
+A file is BVH or USD by its extension (:func:`file_format`); with another extension, by its
+first bytes. :mod:`eulerfilter.usd` is imported only when a USD file is met, so BVH files
+never need usd-core.
 """
 
 from __future__ import annotations
@@ -16,8 +21,11 @@ from dataclasses import dataclass
 from ..bvh import BvhError, read_bvh, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ._common import os_error_message, print_error, print_warning
-from .batch import Progress, run_batch
-from .report import FileFailure, FileSummary, summarize
+from .batch import USD_SUFFIXES, Progress, run_batch
+from .report import FileFailure, FileSummary, summarize, summarize_usd
+
+#: First bytes of a USD crate file and of a USD text layer.
+USDC_MAGIC, USDA_MAGIC = b"PXR-USDC", b"#usda"
 
 
 @dataclass(frozen=True)
@@ -33,7 +41,10 @@ class FileTask:
     threshold, lock_margin : float
         Degrees for real jumps and near-lock frames.
     strict : bool
-        Refuse what the reader would accept with a warning.
+        Refuse what the reader would accept with a warning (BVH).
+    follow_references : bool
+        USD: also the sublayers, references and payloads the file brings in (``fix``: where
+        they are, so only with ``target == source``).
     """
 
     source: str
@@ -41,6 +52,50 @@ class FileTask:
     threshold: float = REAL_JUMP_DEG
     lock_margin: float = LOCK_MARGIN_DEG
     strict: bool = False
+    follow_references: bool = False
+
+
+def file_format(path: str | os.PathLike) -> str:
+    r"""Tell how to read ``path``: ``"bvh"``, ``"usd"`` (a USD extension), ``"usda"``, ``"usdc"``.
+
+    ``.bvh`` is BVH and ``.usd``/``.usda``/``.usdc`` are USD, whatever they hold (the reader
+    then says what is wrong). A file with another extension is read by its content: a crate
+    file starts with ``PXR-USDC`` (``"usdc"``), a text layer with ``#usda`` (``"usda"``);
+    anything else goes to the BVH reader, which starts with ``HIERARCHY`` and otherwise
+    reports where the file goes wrong.
+
+    Raises
+    ------
+    OSError
+        A file with another extension that cannot be read.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "scene.layer"
+    >>> _ = path.write_text("#usda 1.0\n")
+    >>> file_format(path), file_format("walk.BVH"), file_format("shot.usdc")
+    ('usda', 'bvh', 'usd')
+    """
+    suffix = os.path.splitext(os.fspath(path))[1].lower()
+    if suffix == ".bvh":
+        return "bvh"
+    if suffix in USD_SUFFIXES:
+        return "usd"
+    with open(path, "rb") as file:
+        head = file.read(len(USDC_MAGIC))
+    if head.startswith(USDC_MAGIC):
+        return "usdc"
+    if head.startswith(USDA_MAGIC):
+        return "usda"
+    return "bvh"
+
+
+def _usd():
+    """:mod:`eulerfilter.usd`; without usd-core its ImportError says how to install it."""
+    from .. import usd
+
+    return usd
 
 
 def failure(task: FileTask, error: BaseException) -> FileFailure:
@@ -59,6 +114,8 @@ def failure(task: FileTask, error: BaseException) -> FileFailure:
         if not message.startswith(source):
             message = f"{source}: {message}"
         return FileFailure(source, message, error.line)
+    if isinstance(error, ImportError):  # usd-core missing: the message has the pip command
+        return FileFailure(source, f"{source}: {error}")
     if isinstance(error, OSError):
         return FileFailure(source, os_error_message(error, source))
     if isinstance(error, MemoryError):
@@ -84,11 +141,75 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
     'missing.bvh: No such file or directory'
     """
     try:
+        kind = file_format(task.source)
+        if kind != "bvh":
+            return _check_usd(task, kind)
         motion = _read(task)
         result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin)
         return summarize(result, task.source, warnings=getattr(motion, "warnings", ()))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
+
+
+def _usd_failure(task: FileTask, error: BaseException) -> FileFailure:
+    """Turn a UsdRepairError (it names the layer, attribute, time code) into the file's line."""
+    message = str(error)
+    if not message.startswith(task.source):
+        message = f"{task.source}: {message}"
+    return FileFailure(task.source, message)
+
+
+def _encoding(kind: str) -> str | None:
+    return kind if kind in ("usda", "usdc") else None
+
+
+def _check_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
+    usd = _usd()
+    try:
+        report = usd.check_file(task.source, follow_references=task.follow_references,
+                                threshold=task.threshold, lock_margin=task.lock_margin,
+                                encoding=_encoding(kind))
+    except usd.UsdRepairError as error:
+        return _usd_failure(task, error)
+    return summarize_usd(report, task.source)
+
+
+def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
+    usd = _usd()
+    folder = os.path.dirname(os.path.abspath(task.target))
+
+    def repair_file():
+        return usd.repair_file(task.source, task.target,
+                               follow_references=task.follow_references,
+                               threshold=task.threshold, lock_margin=task.lock_margin,
+                               encoding=_encoding(kind))
+
+    try:
+        try:
+            report = repair_file()
+        except FileNotFoundError as error:
+            # The output folder is missing: made only now that the file proved repairable
+            # (a failed file leaves no folder behind), then the repair runs again.
+            if os.path.isdir(folder) or error.filename is None or not same_file(
+                    error.filename, task.target):
+                raise
+            os.makedirs(folder, exist_ok=True)
+            report = repair_file()
+    except usd.UsdRepairError as error:
+        return _usd_failure(task, error)
+    except OSError as error:
+        if error.filename is not None and _on_the_way(error.filename, task.target):
+            return FileFailure(task.source, f"{task.target}: cannot write: "
+                               f"{error.strerror or error}")
+        raise
+    return summarize_usd(report, task.source, task.target)
+
+
+def _on_the_way(name, target: str) -> bool:
+    """Tell whether ``name`` is ``target`` or one of the folders it is written in."""
+    target = os.path.abspath(target)
+    name = os.path.abspath(os.fsdecode(name))
+    return same_file(name, target) or target.startswith(name.rstrip(os.sep) + os.sep)
 
 
 def same_file(first: str | os.PathLike, second: str | os.PathLike) -> bool:
@@ -123,6 +244,9 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
     (1, '190 0 0')
     """
     try:
+        kind = file_format(task.source)
+        if kind != "bvh":
+            return _fix_usd(task, kind)
         motion = _read(task)
         result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin)
         summary = summarize(result, task.source, task.target,

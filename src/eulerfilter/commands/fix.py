@@ -1,8 +1,10 @@
-"""``eulerfilter fix``: repair BVH files (360-degree wraps and 180-degree flips), atomically.
+"""``eulerfilter fix``: repair BVH and USD files (360-degree wraps, 180-degree flips), atomically.
 
 Where the output goes must be named: ``-o OUT`` (one input file), ``--out-dir DIR`` (folder
 arguments keep their sub-folders), ``--suffix S`` (``walk.bvh`` -> ``walk{S}.bvh`` beside the
-input) or ``--in-place``. Without one of them the command refuses with a usage error (exit 2):
+input; ``scene.usdc`` -> ``scene{S}.usdc``) or ``--in-place``. USD files keep their extension
+and encoding; ``--follow-references`` repairs the layers a USD file brings in where they are,
+so it needs ``--in-place``. Without one of them the command refuses with a usage error (exit 2):
 an input is never overwritten unless ``--in-place`` says so. Every output is written to a
 temporary file in its folder and renamed over the destination (through a symbolic link: the
 file it points to is repaired, the link stays). A bad file is reported on stderr with its
@@ -15,7 +17,7 @@ import os
 from pathlib import Path
 
 from ._common import ExitCode, add_bvh_options, plain, usage_error
-from .batch import collect_bvh_files
+from .batch import USD_SUFFIXES, collect_files
 from .files import FileTask, fix_file, run_files, same_file
 from .report import fix_table
 
@@ -27,14 +29,15 @@ def add_parser(subparsers) -> None:
     """Register ``fix`` and its options."""
     parser = subparsers.add_parser(
         "fix",
-        help="repair BVH files: no 360-degree wraps, no 180-degree flips",
-        description="Repair BVH files or folders of them (recursive *.bvh). " + DESCRIPTION,
+        help="repair BVH and USD files: no 360-degree wraps, no 180-degree flips",
+        description="Repair BVH and USD files or folders of them (recursive *.bvh, *.usd, "
+        "*.usda, *.usdc). " + DESCRIPTION,
     )
-    parser.add_argument("inputs", nargs="+", metavar="IN", help="BVH files or folders")
+    parser.add_argument("inputs", nargs="+", metavar="IN", help="BVH or USD files or folders")
     where = parser.add_mutually_exclusive_group()
     where.add_argument("-o", "--output", metavar="OUT", help="output file (one input file only)")
     where.add_argument("--out-dir", metavar="DIR", help="folder for the outputs (created)")
-    where.add_argument("--suffix", metavar="S", help="write IN as <stem>S.bvh beside it")
+    where.add_argument("--suffix", metavar="S", help="write IN as <stem>S<extension> beside it")
     where.add_argument("--in-place", action="store_true", help="overwrite the inputs")
     add_bvh_options(parser, "process")
     parser.set_defaults(run=run, parser=parser)
@@ -51,6 +54,9 @@ def _check_destination(args) -> str | None:
             "name where to write: -o OUT, --out-dir DIR, --suffix S or --in-place "
             "(the input is never overwritten without --in-place)"
         )
+    if args.follow_references and not args.in_place:
+        return ("--follow-references repairs the files a USD file brings in where they are: "
+                "it needs --in-place")
     if args.suffix is not None and (not args.suffix or os.sep in args.suffix or "/" in args.suffix):
         return f"--suffix: expected a non-empty name part without '/', got {args.suffix!r}"
     if args.output and (args.output.endswith(("/", os.sep)) or os.path.isdir(args.output)):
@@ -69,17 +75,31 @@ def _check_destination(args) -> str | None:
     return None
 
 
+def _output_kind(source: Path, target: Path) -> str | None:
+    """Return a usage-error message if ``-o`` names a BVH file for USD input, or the reverse."""
+    kinds = {".bvh": "BVH", **dict.fromkeys(USD_SUFFIXES, "USD")}
+    given, wanted = kinds.get(source.suffix.lower()), kinds.get(target.suffix.lower())
+    if given and wanted and given != wanted:
+        names = ".bvh" if given == "BVH" else ".usd, .usda or .usdc"
+        return (f"-o/--output: {source} is a {given} file; the output keeps its format, so "
+                f"name it {names}, got {target}")
+    return None
+
+
 def plan_outputs(args) -> list[tuple[str, str]] | str:
     """``(input, output)`` pairs, or a usage-error message."""
     problem = _check_destination(args)
     if problem:
         return problem
-    files = collect_bvh_files(args.inputs, skip_suffix=args.suffix, skip_folder=args.out_dir)
+    files = collect_files(args.inputs, skip_suffix=args.suffix, skip_folder=args.out_dir)
     if not files:
-        return "no .bvh files found in " + ", ".join(args.inputs)
+        return "no .bvh or .usd/.usda/.usdc files found in " + ", ".join(args.inputs)
     if args.output:
         if len(files) != 1 or files[0][1] is not None:
             return "-o/--output takes exactly one input file; use --out-dir for several"
+        problem = _output_kind(files[0][0], Path(args.output))
+        if problem:
+            return problem
         pairs = [(files[0][0], Path(args.output))]
     elif args.out_dir:
         out_dir = Path(args.out_dir)
@@ -107,7 +127,8 @@ def run(args) -> int:
     pairs = plan_outputs(args)
     if isinstance(pairs, str):
         return usage_error(COMMAND, pairs)
-    tasks = [FileTask(source, target, args.threshold, args.lock_margin, args.strict)
+    tasks = [FileTask(source, target, args.threshold, args.lock_margin, args.strict,
+                      args.follow_references)
              for source, target in pairs]
     summaries = run_files(COMMAND, fix_file, tasks, args)
     if not args.json:

@@ -2,7 +2,9 @@ r"""Summaries of one file's repair for people (text) and programs (``to_json()``
 
 ``eulerfilter fix`` and ``eulerfilter check`` both print these, so what ``check`` reports is
 exactly what ``fix`` changes. A file is summarised as a :class:`FileSummary` (repaired or
-checked) or a :class:`FileFailure` (it could not be processed); names read from the file are
+checked; :class:`UsdFileSummary` for a USD file, where a "joint" is a rotation attribute and a
+"frame" a time code) or a :class:`FileFailure` (it could not be processed); names read from
+the file are
 shown through :func:`~eulerfilter.commands._common.printable`, so bytes that are not UTF-8
 appear as ``\xNN`` escapes in the text and in the JSON.
 """
@@ -10,9 +12,13 @@ appear as ``\xNN`` escapes in the text and in the JSON.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from ..bvh import RepairResult
 from ._common import plural, printable
+
+if TYPE_CHECKING:  # eulerfilter.usd needs usd-core: imported only when a USD file is met
+    from ..usd import UsdReport
 
 
 @dataclass(frozen=True)
@@ -107,12 +113,15 @@ class FileSummary:
     warnings: tuple[str, ...] = ()
 
     failed = False
+    #: ``"bvh"``, or ``"usd"`` for a :class:`UsdFileSummary`.
+    format = "bvh"
 
     def to_json(self) -> dict:
         """Return the JSON-ready dict (``warnings`` only when there are any)."""
         data = {
             "file": printable(self.file),
             "output": None if self.output is None else printable(self.output),
+            "format": self.format,
             "frames": self.frames,
             "joints": self.joints,
             "needs_fix": self.needs_fix,
@@ -132,6 +141,71 @@ class FileSummary:
         if self.warnings:
             data["warnings"] = [printable(w) for w in self.warnings]
         return data
+
+
+@dataclass(frozen=True)
+class UsdOpSummary(JointSummary):
+    """One USD rotation attribute with something to report (a :class:`JointSummary`).
+
+    ``name`` is the attribute path and the frames are time codes; the attribute's layer, op
+    type, value type and largest rotation change from rounding are added.
+    """
+
+    layer: str = ""
+    op: str = ""
+    value_type: str = ""
+    max_rotation_change: float = 0.0
+
+    def to_json(self) -> dict:
+        """Return the JSON form: the joint keys plus ``layer``, ``op``, ``value_type``..."""
+        data = super().to_json()
+        data.update(layer=printable(self.layer), op=self.op, value_type=self.value_type,
+                    max_rotation_change=self.max_rotation_change)
+        return data
+
+
+@dataclass(frozen=True)
+class UsdFileSummary(FileSummary):
+    """One USD file repaired or checked: the keys of :class:`FileSummary`, and its layers.
+
+    A joint is a time-sampled rotation attribute, a frame a time code and ``frames`` the
+    largest sample count of one attribute (see docs/usd.md, "The report").
+
+    Attributes
+    ----------
+    layers : tuple of str
+        The layers examined (the file's own first; more with ``--follow-references``).
+    layers_changed : tuple of str
+        The layers ``fix`` changes (``fix``: has changed).
+    ops_changed : int
+        Rotation attributes with a changed sample.
+    moved_relative_paths : tuple of str
+        Relative composition paths that resolve from another folder in the output.
+    """
+
+    layers: tuple[str, ...] = ()
+    layers_changed: tuple[str, ...] = ()
+    ops_changed: int = 0
+    moved_relative_paths: tuple[str, ...] = ()
+
+    format = "usd"
+
+    def to_json(self) -> dict:
+        """Return the JSON-ready dict: :meth:`FileSummary.to_json` plus the USD keys."""
+        data = super().to_json()
+        data.update(
+            layers=[printable(layer) for layer in self.layers],
+            layers_changed=[printable(layer) for layer in self.layers_changed],
+            ops_changed=self.ops_changed,
+            moved_relative_paths=[printable(path) for path in self.moved_relative_paths],
+        )
+        return data
+
+    @property
+    def other_layers_changed(self) -> tuple[str, ...]:
+        """Changed layers other than the file's own (``--follow-references``)."""
+        return self.layers_changed[1:] if self.layers_changed[:1] == self.layers[:1] else (
+            self.layers_changed)
 
 
 @dataclass(frozen=True)
@@ -241,6 +315,90 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
     )
 
 
+def summarize_usd(report: UsdReport, file: str, output: str | None = None) -> UsdFileSummary:
+    """Return the summary of one USD file's repair or check (from its ``to_json()``).
+
+    Parameters
+    ----------
+    report : eulerfilter.usd.UsdReport
+        From :func:`eulerfilter.usd.check_file` or :func:`eulerfilter.usd.repair_file`.
+    file : str
+        The input's name as the user gave it.
+    output : str, optional
+        Where ``fix`` wrote the repair.
+
+    Returns
+    -------
+    UsdFileSummary
+        ``warnings`` holds one line when relative asset paths moved with the output.
+
+    Examples
+    --------
+    >>> from pxr import Gf, Usd, UsdGeom
+    >>> from eulerfilter.usd import repair_stage
+    >>> stage = Usd.Stage.CreateInMemory()
+    >>> op = UsdGeom.Xform.Define(stage, "/Lid").AddRotateXOp()
+    >>> for time, x in enumerate([170.0, -175.0]):
+    ...     _ = op.Set(x, time)
+    >>> summary = summarize_usd(repair_stage(stage, dry_run=True), "lid.usda")
+    >>> summary.wraps, summary.joint_details[0].name, summary.joint_details[0].wrap_frames
+    (1, '/Lid.xformOp:rotateX', (1,))
+    """
+    data = report.to_json()
+    details = tuple(
+        UsdOpSummary(
+            name=printable(d["name"]),
+            seq=d["seq"],
+            wrap_frames=tuple(d["wrap_frames"]),
+            flip_frames=tuple(d["flip_frames"]),
+            repaired_steps=tuple(d["repaired_steps"]),
+            real_jumps=tuple(tuple(jump) for jump in d["real_jumps"]),
+            near_lock_frames=d["near_lock_frames"],
+            worst_step_before=d["worst_step_before"],
+            worst_step_after=d["worst_step_after"],
+            layer=d["layer"],
+            op=d["op"],
+            value_type=d["value_type"],
+            max_rotation_change=d["max_rotation_change"],
+        )
+        for d in data["joint_details"]
+    )
+    moved = tuple(data["moved_relative_paths"])
+    warnings = ()
+    if moved:
+        warnings = (f"{output}: {plural(len(moved), 'relative asset path')} kept as authored "
+                    f"now resolve from the output's folder: {', '.join(moved)}",)
+    return UsdFileSummary(
+        file=file,
+        output=output,
+        frames=data["frames"],
+        joints=data["joints"],
+        needs_fix=data["needs_fix"],
+        joint_frames_changed=data["joint_frames_changed"],
+        wraps=data["wraps"],
+        flips=data["flips"],
+        channels_changed=data["channels_changed"],
+        frames_changed=data["frames_changed"],
+        worst_step_before=data["worst_step_before"],
+        worst_step_after=data["worst_step_after"],
+        near_lock_joints=tuple(printable(name) for name in data["near_lock_joints"]),
+        real_jumps=tuple(RealJump(printable(j["joint"]), j["frame"], j["degrees"])
+                         for j in data["real_jumps"]),
+        threshold=data["threshold"],
+        lock_margin=data["lock_margin"],
+        joint_details=details,
+        warnings=warnings,
+        layers=tuple(data["layers"]),
+        layers_changed=tuple(data["layers_changed"]),
+        ops_changed=data["ops_changed"],
+        moved_relative_paths=moved,
+    )
+
+
+#: The words of a report: (changed item, what holds rotations, where they change).
+_WORDS = {"bvh": ("joint-frame", "joint", "frame"), "usd": ("sample", "attribute", "time code")}
+
+
 def frame_ranges(frames, limit: int = 6) -> str:
     """Frames as compact ranges, e.g. ``"3-5, 9, 12-40 (+2 more ranges)"``.
 
@@ -276,31 +434,32 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
     a.bvh: NEEDS FIX: 1 joint-frame (1 360-degree wrap, 0 180-degree flips) in 1 joint
       wraps      Hips (ZYX): frames 1
     """
+    item, holder, frame = _WORDS[summary.format]
     head = f"{printable(summary.file)}: "
     if summary.needs_fix:
         fixing = [j for j in summary.joint_details if j.wrap_frames or j.flip_frames]
         head += (
-            f"NEEDS FIX: {plural(summary.joint_frames_changed, 'joint-frame')} "
+            f"NEEDS FIX: {plural(summary.joint_frames_changed, item)} "
             f"({plural(summary.wraps, '360-degree wrap')}, "
-            f"{plural(summary.flips, '180-degree flip')}) in {plural(len(fixing), 'joint')}"
+            f"{plural(summary.flips, '180-degree flip')}) in {plural(len(fixing), holder)}"
         )
     else:
         head += "ok"
     lines = [head]
     for joint in summary.joint_details:
-        name = f"{joint.name} ({joint.seq or 'partial'})"
+        name = f"{joint.name} ({joint.seq or getattr(joint, 'op', '') or 'partial'})"
         if joint.wrap_frames:
-            lines.append(f"  wraps      {name}: frames {frame_ranges(joint.wrap_frames)}")
+            lines.append(f"  wraps      {name}: {frame}s {frame_ranges(joint.wrap_frames)}")
         if joint.flip_frames:
-            lines.append(f"  flips      {name}: frames {frame_ranges(joint.flip_frames)}")
+            lines.append(f"  flips      {name}: {frame}s {frame_ranges(joint.flip_frames)}")
     jumps = summary.real_jumps
     if jumps:
         lines.append(
-            f"  real jumps (rotation moves > {summary.threshold:g} deg in one frame; "
+            f"  real jumps (rotation moves > {summary.threshold:g} deg in one {frame}; "
             "the jump stays, no filter removes it):"
         )
         shown = jumps if verbose else jumps[:10]
-        lines += [f"    {j.joint} frame {j.frame}: {j.degrees:.1f} deg" for j in shown]
+        lines += [f"    {j.joint} {frame} {j.frame}: {j.degrees:.1f} deg" for j in shown]
         if len(shown) < len(jumps):
             lines.append(f"    ... {len(jumps) - len(shown)} more (--verbose lists all)")
     near = summary.near_lock_joints
@@ -311,6 +470,11 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
             f"  near gimbal lock (middle angle within {summary.lock_margin:g} deg of +-90): "
             f"{', '.join(shown)}{more}"
         )
+    if len(getattr(summary, "layers", ())) > 1:
+        changed = summary.layers_changed
+        lines.append(f"  layers: {len(summary.layers)} examined, "
+                     + (f"changes in {', '.join(map(printable, changed))}" if changed
+                        else "no changes"))
     return "\n".join(lines)
 
 
@@ -342,7 +506,7 @@ def fix_table(summaries) -> str:
                 f"{s.worst_step_before:.1f} -> {s.worst_step_after:.1f}",
                 str(len(s.near_lock_joints)),
                 str(len(s.real_jumps)),
-                printable(s.output) if s.output else "-",
+                _output_cell(s),
             ]
         )
     widths = [len(h) for h in headers]
@@ -356,3 +520,11 @@ def fix_table(summaries) -> str:
     for row in rows:  # failed rows are shorter than the header
         lines.append("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=False)).rstrip())
     return "\n".join(lines)
+
+
+def _output_cell(summary: FileSummary) -> str:
+    cell = printable(summary.output) if summary.output else "-"
+    others = getattr(summary, "other_layers_changed", ())
+    if others:  # --follow-references rewrote the files it brings in
+        cell += f" (+{plural(len(others), 'referenced layer')})"
+    return cell

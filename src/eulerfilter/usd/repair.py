@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -486,30 +488,47 @@ def is_usd_path(path) -> bool:
     return Path(path).suffix.lower() in USD_EXTENSIONS
 
 
-def _encoding(path: Path) -> str:
-    """``"usdc"`` for a crate file, ``"usda"`` for text (a ``.usd`` may be either)."""
+def _check_encoding(encoding) -> None:
+    if encoding not in (None, "usda", "usdc"):
+        raise ValueError(f"encoding: expected 'usda', 'usdc' or None, got {encoding!r}")
+
+
+def _encoding(path: Path, encoding=None) -> str:
+    """``"usdc"`` for a crate file, ``"usda"`` for text (a ``.usd`` may be either).
+
+    ``encoding`` is what a file without a USD extension holds (the caller read its content).
+    """
     suffix = path.suffix.lower()
     if suffix in (".usda", ".usdc"):
         return suffix[1:]
+    if suffix != ".usd" and encoding is not None:
+        return encoding
     with open(path, "rb") as file:
         return "usdc" if file.read(8) == b"PXR-USDC" else "usda"
 
 
 def _tf_message(exc: Exception) -> str:
     """Return the last reason of a Tf error, without the C++ function and source line."""
-    text = str(exc).strip().splitlines()[-1].strip() if str(exc).strip() else repr(exc)
-    if " : " in text:
-        text = text.rsplit(" : ", 1)[1].strip().strip("'")
-    return text
+    text = str(exc).strip()
+    if not text:
+        return repr(exc)
+    # "Error in 'function' at line N in file F : 'message'", the message perhaps over lines.
+    reasons = re.findall(r"Error in .*? : '(.*?)'(?=\s*Error in |\s*$)", text, re.DOTALL)
+    text = reasons[0] if reasons else text.splitlines()[-1]
+    text = re.sub(r"pxrInternal_v\w+?__pxrReserved__::", "", text)
+    return " ".join(text.split())
 
 
-def read_layer(path):
+def read_layer(path, *, encoding=None):
     """Open a USD file as a new anonymous layer of its own (USD's layer registry untouched).
 
     Parameters
     ----------
     path : str or os.PathLike
         A ``.usd``, ``.usda`` or ``.usdc`` file.
+    encoding : {"usda", "usdc"}, optional
+        For a file with another extension: read it as text (``"usda"``) or crate
+        (``"usdc"``). Without it such a file is refused.
 
     Returns
     -------
@@ -533,18 +552,44 @@ def read_layer(path):
     ['/A']
     """
     path = Path(path)
-    if not is_usd_path(path):
+    _check_encoding(encoding)
+    if not is_usd_path(path) and encoding is None:
         got = path.suffix or "no extension"
         raise UsdRepairError(f"expected a .usd, .usda or .usdc file, got {got}", path=str(path))
     with open(path, "rb"):  # OSError with the file's name, as for any other file
         pass
     try:
-        layer = Sdf.Layer.OpenAsAnonymous(str(path))
+        if is_usd_path(path):
+            layer = Sdf.Layer.OpenAsAnonymous(str(path))
+        else:
+            layer = _open_as(path, encoding)
     except Tf.ErrorException as exc:
         raise UsdRepairError(f"not a USD layer USD can read: {_tf_message(exc)}",
                              path=str(path)) from None
     if layer is None:
         raise UsdRepairError("not a USD layer USD can read", path=str(path))
+    return layer
+
+
+def _open_as(path: Path, encoding: str):
+    """Open a file with a foreign extension as an in-memory layer of ``encoding``.
+
+    USD picks the format by extension only, so the file is read through a link named
+    ``layer.usda``/``layer.usdc`` (a copy where links are refused) in a private temporary
+    folder, removed before returning.
+    """
+    with tempfile.TemporaryDirectory(prefix="eulerfilter-") as folder:
+        alias = os.path.join(folder, "layer." + encoding)
+        try:
+            os.symlink(os.path.abspath(path), alias)
+        except OSError:
+            shutil.copyfile(path, alias)
+        opened = Sdf.Layer.OpenAsAnonymous(alias)
+        if opened is None:
+            return None
+        layer = Sdf.Layer.CreateAnonymous("." + encoding)
+        layer.TransferContent(opened)  # every value read now, while the alias exists
+        del opened
     return layer
 
 
@@ -560,7 +605,9 @@ def write_layer(layer, path, *, encoding=None) -> None:
     path : str or os.PathLike
         ``.usda`` is written as text, ``.usdc`` as crate, ``.usd`` as ``encoding``.
     encoding : {"usda", "usdc"}, optional
-        For a ``.usd`` destination (default: USD's default, crate).
+        For a ``.usd`` destination (default: USD's default, crate); needed for a
+        destination with another extension (its temporary file is named ``.usda`` or
+        ``.usdc``, then renamed to ``path``).
 
     Examples
     --------
@@ -575,15 +622,15 @@ def write_layer(layer, path, *, encoding=None) -> None:
     '#usda'
     """
     target = Path(path)
-    if not is_usd_path(target):
+    _check_encoding(encoding)
+    if not is_usd_path(target) and encoding is None:
         raise UsdRepairError(f"expected a .usd, .usda or .usdc output, got "
                              f"{target.suffix or 'no extension'}", path=str(target))
-    if encoding not in (None, "usda", "usdc"):
-        raise ValueError(f"encoding: expected 'usda', 'usdc' or None, got {encoding!r}")
     args = {"format": encoding} if encoding and target.suffix.lower() == ".usd" else {}
+    suffix = target.suffix if is_usd_path(target) else "." + encoding
     try:
         fd, temp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.",
-                                    suffix=target.suffix)
+                                    suffix=suffix)
     except OSError as exc:  # report the file the user named, not the temporary one
         raise OSError(exc.errno, exc.strerror, str(target)) from None
     os.close(fd)
@@ -615,7 +662,7 @@ def _new_file_mode(target: Path) -> int:
 
 
 def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JUMP_DEG,
-                lock_margin=LOCK_MARGIN_DEG):
+                lock_margin=LOCK_MARGIN_DEG, encoding=None):
     """Repair the rotation time samples of a USD file's own layer and write it to ``path_out``.
 
     References, payloads and sublayers are other files and are not changed, unless
@@ -635,6 +682,9 @@ def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JU
         stage through USD's layer registry), in place; needs ``path_out`` to be ``path_in``.
     threshold, lock_margin : float, optional
         Degrees, as for :func:`repair_layer`.
+    encoding : {"usda", "usdc"}, optional
+        What ``path_in`` holds when its extension is not USD's (see :func:`read_layer`);
+        ``path_out`` may then have a foreign extension too, and is written the same way.
 
     Returns
     -------
@@ -672,12 +722,14 @@ def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JU
     source, target = Path(path_in), Path(path_out)
     threshold = _check_degrees(threshold, "threshold")
     lock_margin = _check_degrees(lock_margin, "lock_margin")
-    if not is_usd_path(target):
+    _check_encoding(encoding)
+    if not is_usd_path(target) and (encoding is None or is_usd_path(source)):
         raise UsdRepairError(f"expected a .usd, .usda or .usdc output, got "
                              f"{target.suffix or 'no extension'}", path=str(target))
     if follow_references:
+        _stage_extension(source)
         return _repair_in_place_with_references(source, target, threshold, lock_margin)
-    layer = read_layer(source)
+    layer = read_layer(source, encoding=encoding)
     plan = _plan_layer(layer, str(source), threshold, lock_margin)
     plan.apply()
     same = target.exists() and os.path.samefile(source, target)
@@ -688,7 +740,7 @@ def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JU
     if target.parent.resolve() != source.parent.resolve():
         moved = tuple(path for path in layer.GetCompositionAssetDependencies()
                       if _is_relative_asset(path))
-    write_layer(layer, target, encoding=_encoding(source))
+    write_layer(layer, target, encoding=_encoding(source, encoding))
     return UsdReport(str(source), (str(source),), tuple(plan.reports), threshold, lock_margin,
                      output=str(target), moved_relative_paths=moved)
 
@@ -703,7 +755,7 @@ def _is_relative_asset(path: str) -> bool:
 
 
 def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
-               lock_margin=LOCK_MARGIN_DEG):
+               lock_margin=LOCK_MARGIN_DEG, encoding=None):
     """Report what :func:`repair_file` would change in a USD file, changing nothing.
 
     Parameters
@@ -715,6 +767,8 @@ def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
         stage through USD's layer registry.
     threshold, lock_margin : float, optional
         Degrees, as for :func:`repair_layer`.
+    encoding : {"usda", "usdc"}, optional
+        What ``path`` holds when its extension is not USD's (see :func:`read_layer`).
 
     Returns
     -------
@@ -739,13 +793,22 @@ def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
     threshold = _check_degrees(threshold, "threshold")
     lock_margin = _check_degrees(lock_margin, "lock_margin")
     if not follow_references:
-        layer = read_layer(source)
+        layer = read_layer(source, encoding=encoding)
         plan = _plan_layer(layer, str(source), threshold, lock_margin)
         return UsdReport(str(source), (str(source),), tuple(plan.reports), threshold,
                          lock_margin)
+    _stage_extension(source)
     stage, plans = _plan_stage_file(source, threshold, lock_margin)
     return UsdReport(str(source), tuple(p.name for p in plans),
                      tuple(r for p in plans for r in p.reports), threshold, lock_margin)
+
+
+def _stage_extension(source: Path) -> None:
+    if not is_usd_path(source):
+        got = source.suffix or "no extension"
+        raise UsdRepairError("following references opens the file as a stage, which USD does "
+                             f"by its extension: expected .usd, .usda or .usdc, got {got}",
+                             path=str(source))
 
 
 def _plan_stage_file(source: Path, threshold: float, lock_margin: float):
