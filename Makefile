@@ -18,7 +18,7 @@ $(VENV)/.installed-plot: pyproject.toml | $(BIN)/python
 	touch $@
 
 $(VENV)/.installed-bench: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[bench]'
+	$(BIN)/python -m pip install --quiet -e '.[bench,usd]'
 	touch $@
 
 test: $(VENV)/.installed-test
@@ -30,6 +30,8 @@ demo: $(VENV)/.installed-plot
 bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/bench_unroll.py
 	$(BIN)/python benchmarks/bench_bvh.py
+	$(BIN)/python benchmarks/bench_usd.py
+	@if [ -f benchmarks/bench_single.py ]; then $(BIN)/python benchmarks/bench_single.py; fi
 
 lint: $(VENV)/.installed-test
 	$(BIN)/python -m pip install --quiet 'ruff>=0.5'

@@ -356,9 +356,10 @@ def write_shot(folder: Path) -> tuple[Path, Path]:
         op.Set(Gf.Vec3f(0, 0, z), t)
     stage.SetDefaultPrim(stage.GetPrimAtPath("/Asset"))
     assert layer.Export(str(asset))
-    shot_layer = Sdf.Layer.CreateAnonymous(".usda")
-    shot_stage = Usd.Stage.Open(shot_layer)
-    shot_stage.DefinePrim("/Shot").GetReferences().AddReference("./asset.usda")
+    shot_layer = Sdf.Layer.CreateAnonymous(".usda")  # Sdf only: nothing composed here
+    prim = Sdf.CreatePrimInLayer(shot_layer, "/Shot")
+    prim.specifier = Sdf.SpecifierDef
+    prim.referenceList.Prepend(Sdf.Reference("./asset.usda"))
     shot = folder / "shot.usda"
     assert shot_layer.Export(str(shot))
     return shot, asset
@@ -390,6 +391,21 @@ def test_follow_references(tmp_path, capsys):
         170.0, 185.0, 200.0]
     assert run(capsys, "check", shot, "--follow-references")[0] == 0
     assert hidden(tmp_path) == []
+
+
+@pytest.mark.parametrize("command", [["check"], ["fix", "--in-place"]])
+def test_follow_references_to_a_missing_layer(tmp_path, capfd, command):
+    shot, asset = write_shot(tmp_path / "shot")
+    asset.unlink()
+    data = shot.read_bytes()
+    code = main([*command, str(shot), "--follow-references"])
+    out, err = capfd.readouterr()  # the file descriptors: USD's own warnings would show here
+    assert code == (3 if command == ["check"] else 1)
+    assert err.splitlines() == [
+        f"eulerfilter {command[0]}: error: {shot}: a layer it brings in cannot be used: Could "
+        f"not open asset @{asset}@ for reference introduced by @{shot}@</Shot>."]
+    assert shot.read_bytes() == data and sorted(p.name for p in shot.parent.iterdir()) == [
+        "shot.usda"]
 
 
 def test_follow_references_is_ignored_for_bvh(tmp_path, capsys):

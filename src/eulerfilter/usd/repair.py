@@ -814,11 +814,21 @@ def _stage_extension(source: Path) -> None:
 def _plan_stage_file(source: Path, threshold: float, lock_margin: float):
     """Open ``source`` as a stage; plan the repair of every layer it uses (session excluded)."""
     read_layer(source)  # the same errors as without follow_references, before the stage
+    trap = getattr(Tf, "DiagnosticTrap", contextlib.nullcontext)
     try:
-        stage = Usd.Stage.Open(str(source))
+        with trap() as diagnostics:  # composition warnings: raised below, not printed
+            stage = Usd.Stage.Open(str(source))
+            if diagnostics is not None:
+                diagnostics.Clear()
     except Tf.ErrorException as exc:
         raise UsdRepairError(f"USD cannot open the stage: {_tf_message(exc)}",
                              path=str(source)) from None
+    errors = stage.GetCompositionErrors() if hasattr(stage, "GetCompositionErrors") else []
+    if errors:
+        more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+        first = " ".join(str(errors[0]).split())
+        raise UsdRepairError(f"a layer it brings in cannot be used: {first}{more}",
+                             path=str(source))
     for layer in stage_layers(stage, follow_references=True):
         # The registry may hold a layer of this process: the files are what counts here.
         if layer.dirty:
