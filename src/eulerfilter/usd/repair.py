@@ -550,6 +550,10 @@ def read_layer(path, *, encoding=None):
     >>> layer = read_layer(path)
     >>> [str(prim.path) for prim in layer.rootPrims]
     ['/A']
+    >>> os.rename(path, path[:-5] + ".scene")  # another extension: say what it holds
+    >>> layer = read_layer(path[:-5] + ".scene", encoding="usda")
+    >>> [str(prim.path) for prim in layer.rootPrims]
+    ['/A']
     """
     path = Path(path)
     _check_encoding(encoding)
