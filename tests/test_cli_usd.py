@@ -273,6 +273,17 @@ def test_failed_file_leaves_no_output_folder(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.usda"]
 
 
+def test_in_place_through_a_symbolic_link(tmp_path, capsys):
+    (tmp_path / "real").mkdir()
+    real = write_scene(tmp_path / "real" / "scene.usdc")
+    (tmp_path / "links").mkdir()
+    link = tmp_path / "links" / "scene.usdc"
+    link.symlink_to(real)
+    assert run(capsys, "fix", link, "--in-place")[0] == 0
+    assert link.is_symlink() and link.resolve() == real
+    assert run(capsys, "check", real)[0] == 0 and hidden(tmp_path) == []
+
+
 def test_destination_through_a_file(tmp_path, capsys):
     source = write_scene(tmp_path / "scene.usda")
     (tmp_path / "plain").write_text("x")

@@ -176,10 +176,12 @@ def _check_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
 
 def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
     usd = _usd()
-    folder = os.path.dirname(os.path.abspath(task.target))
+    # Through a symbolic link, as for BVH: the file it points to is replaced, the link stays.
+    target = os.path.realpath(task.target) if os.path.islink(task.target) else task.target
+    folder = os.path.dirname(os.path.abspath(target))
 
     def repair_file():
-        return usd.repair_file(task.source, task.target,
+        return usd.repair_file(task.source, target,
                                follow_references=task.follow_references,
                                threshold=task.threshold, lock_margin=task.lock_margin,
                                encoding=_encoding(kind))
@@ -191,14 +193,14 @@ def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
             # The output folder is missing: made only now that the file proved repairable
             # (a failed file leaves no folder behind), then the repair runs again.
             if os.path.isdir(folder) or error.filename is None or not same_file(
-                    error.filename, task.target):
+                    error.filename, target):
                 raise
             os.makedirs(folder, exist_ok=True)
             report = repair_file()
     except usd.UsdRepairError as error:
         return _usd_failure(task, error)
     except OSError as error:
-        if error.filename is not None and _on_the_way(error.filename, task.target):
+        if error.filename is not None and _on_the_way(error.filename, target):
             return FileFailure(task.source, f"{task.target}: cannot write: "
                                f"{error.strerror or error}")
         raise
