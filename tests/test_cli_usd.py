@@ -284,6 +284,15 @@ def test_in_place_through_a_symbolic_link(tmp_path, capsys):
     assert run(capsys, "check", real)[0] == 0 and hidden(tmp_path) == []
 
 
+@pytest.mark.parametrize("in_place", [True, False])
+def test_missing_usd_file(tmp_path, capsys, in_place):
+    gone = tmp_path / "gone.usda"
+    where = ["--in-place"] if in_place else ["-o", tmp_path / "out.usda"]
+    code, _, err = run(capsys, "fix", gone, *where)
+    assert (code, err) == (1, f"eulerfilter fix: error: {gone}: No such file or directory\n")
+    assert run(capsys, "check", gone)[:3:2] == (3, err.replace(" fix:", " check:"))
+
+
 def test_destination_through_a_file(tmp_path, capsys):
     source = write_scene(tmp_path / "scene.usda")
     (tmp_path / "plain").write_text("x")

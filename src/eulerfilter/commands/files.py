@@ -200,7 +200,8 @@ def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
     except usd.UsdRepairError as error:
         return _usd_failure(task, error)
     except OSError as error:
-        if error.filename is not None and _on_the_way(error.filename, target):
+        readable = os.path.isfile(task.source) and os.access(task.source, os.R_OK)
+        if readable and error.filename is not None and _on_the_way(error.filename, target):
             return FileFailure(task.source, f"{task.target}: cannot write: "
                                f"{error.strerror or error}")
         raise
