@@ -266,6 +266,22 @@ def test_bad_file_in_a_batch(tmp_path, capsys, case, jobs):
     assert code == 1 and words in err and bad.read_bytes() == data and hidden(tmp_path) == []
 
 
+def test_real_jump_is_reported_and_stays(tmp_path, capsys):
+    path = tmp_path / "door.usda"
+    stage = Usd.Stage.CreateNew(str(path))
+    op = UsdGeom.Xform.Define(stage, "/Door").AddRotateYOp()
+    for t, y in enumerate([0.0, 5.0, 95.0, 100.0]):  # 90 degrees between time codes 1 and 2
+        op.Set(y, t)
+    stage.GetRootLayer().Save()
+    code, out, _ = run(capsys, "check", path)
+    assert code == 0
+    assert out.splitlines() == [
+        f"{path}: ok",
+        "  real jumps (rotation moves > 30 deg from one sample to the next; the jump stays, no "
+        "filter removes it):",
+        "    /Door.xformOp:rotateY time code 2: 90.0 deg"]
+
+
 def test_failed_file_leaves_no_output_folder(tmp_path, capsys):
     bad = tmp_path / "bad.usda"
     _nan(bad)

@@ -395,8 +395,9 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None) -> Us
     )
 
 
-#: The words of a report: (changed item, what holds rotations, where they change).
-_WORDS = {"bvh": ("joint-frame", "joint", "frame"), "usd": ("sample", "attribute", "time code")}
+#: The words of a report: (changed item, what holds rotations, where they change, one step).
+_WORDS = {"bvh": ("joint-frame", "joint", "frame", "in one frame"),
+          "usd": ("sample", "attribute", "time code", "from one sample to the next")}
 
 
 def frame_ranges(frames, limit: int = 6) -> str:
@@ -434,7 +435,7 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
     a.bvh: NEEDS FIX: 1 joint-frame (1 360-degree wrap, 0 180-degree flips) in 1 joint
       wraps      Hips (ZYX): frames 1
     """
-    item, holder, frame = _WORDS[summary.format]
+    item, holder, frame, step = _WORDS[summary.format]
     head = f"{printable(summary.file)}: "
     if summary.needs_fix:
         fixing = [j for j in summary.joint_details if j.wrap_frames or j.flip_frames]
@@ -455,7 +456,7 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
     jumps = summary.real_jumps
     if jumps:
         lines.append(
-            f"  real jumps (rotation moves > {summary.threshold:g} deg in one {frame}; "
+            f"  real jumps (rotation moves > {summary.threshold:g} deg {step}; "
             "the jump stays, no filter removes it):"
         )
         shown = jumps if verbose else jumps[:10]
