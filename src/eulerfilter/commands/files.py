@@ -191,9 +191,9 @@ def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
             report = repair_file()
         except FileNotFoundError as error:
             # The output folder is missing: made only now that the file proved repairable
-            # (a failed file leaves no folder behind), then the repair runs again.
-            if os.path.isdir(folder) or error.filename is None or not same_file(
-                    error.filename, target):
+            # (a failed file leaves no folder behind), then the repair runs again. (Another
+            # worker of the batch may have made the folder meanwhile: retry all the same.)
+            if error.filename is None or not same_file(error.filename, target):
                 raise
             os.makedirs(folder, exist_ok=True)
             report = repair_file()

@@ -30,6 +30,7 @@ import numpy as np
 from pxr import Gf, Sdf, Tf, Usd, Vt
 
 from .. import euler_to_quat, unflip_quat, unroll, unwrap_angles
+from .._atomic import atomic_output
 from .errors import UsdRepairError
 from .ops import RotateOp, rotate_op
 from .report import OpReport, UsdReport
@@ -632,37 +633,20 @@ def write_layer(layer, path, *, encoding=None) -> None:
                              f"{target.suffix or 'no extension'}", path=str(target))
     args = {"format": encoding} if encoding and target.suffix.lower() == ".usd" else {}
     suffix = target.suffix if is_usd_path(target) else "." + encoding
-    try:
-        fd, temp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.",
-                                    suffix=suffix)
-    except OSError as exc:  # report the file the user named, not the temporary one
-        raise OSError(exc.errno, exc.strerror, str(target)) from None
-    os.close(fd)
-    try:
+    # USD writes only to a path whose extension names the format: export into a private
+    # folder, then move the bytes into place through the one atomic writer, which writes
+    # through symbolic links, keeps the file mode and leaves no temporary file behind.
+    with tempfile.TemporaryDirectory(prefix="eulerfilter-") as folder:
+        exported = os.path.join(folder, "layer" + suffix)
         try:
-            written = layer.Export(temp, args=args)
+            written = layer.Export(exported, args=args)
         except Tf.ErrorException as exc:
             raise UsdRepairError(f"USD could not write the layer: {_tf_message(exc)}",
                                  path=str(target)) from None
         if not written:
             raise UsdRepairError("USD could not write the layer", path=str(target))
-        os.chmod(temp, _new_file_mode(target))
-        with open(temp, "rb+") as file:
-            os.fsync(file.fileno())  # the data is on disk before the name points to it
-        os.replace(temp, target)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(temp)
-        raise
-
-
-def _new_file_mode(target: Path) -> int:
-    try:
-        return target.stat().st_mode & 0o7777
-    except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
+        with open(exported, "rb") as source, atomic_output(target, "wb") as destination:
+            shutil.copyfileobj(source, destination)
 
 
 def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JUMP_DEG,
