@@ -12,6 +12,8 @@ one run, with the ratio to scipy's single ``Rotation.from_quat(q).as_euler(seq)`
 - ``closest_euler(x, seq, reference=r)`` on one triplet;
 - ``EulerFilter.update(q)``: the continuous triplet, one frame;
 - ``EulerFilter.update`` of a (50, 4) array: 50 bones at once, per bone-frame;
+- ``EulerFilter.update(q)`` with ``bounds`` (each step ``closest_euler(..., bounds=)``, which
+  has no scalar path: the cost of the array kernels on one rotation);
 - Blender's ``mathutils`` ``Quaternion.to_euler(order, compat)``, where it is installed and
   works (a C function in float32).
 
@@ -135,6 +137,7 @@ def main() -> None:
     bones = np.stack([smooth_motion(args.frames // 10, seed) for seed in range(BONES)], axis=1)
 
     stream, rig = EulerFilter(seq), EulerFilter(seq)
+    limited = EulerFilter(seq, bounds=[[-np.pi, np.pi]] * 3)
     label, blender = mathutils_call(seq)
     methods = [
         ("scipy `Rotation.from_quat(q).as_euler(seq)`",
@@ -147,6 +150,7 @@ def main() -> None:
          list(zip(canonical, reference, strict=True)), None),
         ("`EulerFilter.update(q)`", stream.update, singles, 0.5),
         (f"`EulerFilter.update` of ({BONES}, 4), per bone-frame", rig.update, list(bones), None),
+        ("`EulerFilter.update(q)` with `bounds`", limited.update, singles, None),
     ]
     if blender is not None:
         methods.append((label, blender, singles, None))

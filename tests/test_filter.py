@@ -1,11 +1,12 @@
 """EulerFilter: frame by frame it is unroll's rule; bad samples leave it as it was.
 
-Equality with ``unroll`` on whole curves is tested where the two rules are the same: curves
-with no frame within ``lock_tol`` of gimbal lock (random smooth motions, curves passing 1e-8 ..
-1e-4 rad from lock, curves full of exact ties). Inside runs of locked frames ``unroll``
-keeps the input's own step where that is one of the (many) L1 optima, while the filter, which
-sees one frame, takes closest_euler's even split: there the test checks that every output
-encodes its rotation and is an L1-closest triplet to the previous output.
+Equality with ``unroll`` on whole curves is tested wherever the two rules are the same:
+curves with no frame within ``lock_tol`` of gimbal lock (random smooth motions, curves passing
+1e-8 .. 1e-4 rad from lock, curves full of exact ties, real jumps), in both units, and curves
+whose locked frames are single frames after an output. Where ``unroll`` looks ahead (runs of
+locked frames, a locked frame 0 without reference) the test checks that the frames before the
+run agree and that every output encodes its rotation and is an L1-closest triplet to the
+previous output. With ``bounds`` each update is a ``closest_euler(..., bounds=)`` step.
 """
 
 from __future__ import annotations
@@ -77,10 +78,11 @@ def test_matches_unroll_on_smooth_curves(seq, degrees, seed, step, with_referenc
     assert_close_angles(got, expected, degrees)
 
 
+@pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
 @pytest.mark.parametrize("seq", SEQS)
 @settings(max_examples=CURVE_EXAMPLES, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), gap=st.sampled_from([1e-8, 1e-6, 1e-4]))
-def test_matches_unroll_near_lock(seq, seed, gap):
+def test_matches_unroll_near_lock(seq, degrees, seed, gap):
     # The middle angle sweeps towards a lock value and back, passing within ``gap`` of it,
     # while the outer angles move fast: near lock their steps are large and branches flip.
     rng = np.random.default_rng(seed)
@@ -91,10 +93,10 @@ def test_matches_unroll_near_lock(seq, seed, gap):
     angles = np.column_stack([np.cumsum(rng.normal(0, 0.4, count)), middle,
                               np.cumsum(rng.normal(0, 0.4, count))])
     quat = Rotation.from_euler(seq, angles).as_quat()
-    canonical = ef.quat_to_euler(quat, seq)
-    assert 0.5 * gap < lock_gap(canonical, seq) < 2 * gap
-    got = run_filter(ef.EulerFilter(seq), quat)
-    assert_close_angles(got, ef.unroll(canonical, seq), False)
+    canonical = ef.quat_to_euler(quat, seq, degrees=degrees)
+    assert 0.5 * gap < lock_gap(canonical, seq, degrees) < 2 * gap
+    got = run_filter(ef.EulerFilter(seq, degrees=degrees), quat)
+    assert_close_angles(got, ef.unroll(canonical, seq, degrees=degrees), degrees)
 
 
 def tie_count(curve, seq):
@@ -224,15 +226,34 @@ def test_jump_threshold_keeps_own_branch_across_a_real_jump():
     np.testing.assert_allclose(jump, expected, atol=1e-12)
 
 
+def spliced_quats(seed: int, shape: tuple[int, ...]) -> np.ndarray:
+    """Smooth motion with random rotations spliced in (marker swaps, T-poses)."""
+    rng = np.random.default_rng(seed)
+    quat = smooth_quats(seed, int(np.prod(shape)), 0.05).reshape(shape + (4,))
+    spliced = rng.random(shape) < 0.1
+    quat[spliced] = Rotation.random(int(spliced.sum()), random_state=seed).as_quat()
+    return quat
+
+
+@pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
 @pytest.mark.parametrize("seq", ["xyz", "ZXY", "zyz", "XZX"])
 @settings(max_examples=CURVE_EXAMPLES, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
-def test_jump_threshold_matches_unroll(seq, seed):
-    # Smooth motion with random rotations spliced in (marker swaps, T-poses).
-    rng = np.random.default_rng(seed)
-    quat = smooth_quats(seed, 100, 0.05)
-    spliced = rng.random(100) < 0.1
-    quat[spliced] = Rotation.random(int(spliced.sum()), random_state=seed).as_quat()
+def test_jump_threshold_matches_unroll(seq, degrees, seed):
+    quat = spliced_quats(seed, (100,))
+    canonical = ef.quat_to_euler(quat, seq, degrees=degrees)
+    assert lock_gap(canonical, seq, degrees) > 1e-7
+    threshold = 30.0 if degrees else np.deg2rad(30.0)
+    expected = ef.unroll(canonical, seq, degrees=degrees, jump_threshold=threshold)
+    got = run_filter(ef.EulerFilter(seq, degrees=degrees, jump_threshold=threshold), quat)
+    assert_close_angles(got, expected, degrees)
+
+
+@pytest.mark.parametrize("seq", ["ZYX", "yzy"])
+def test_bones_jump_threshold_matches_unroll(seq):
+    # Spliced frames along time for one bone at a time: each bone its own jumps. The time
+    # axis is 0 (the splices were drawn over a (frames, bones) grid).
+    quat = spliced_quats(17, (80, 5))
     canonical = ef.quat_to_euler(quat, seq, degrees=True)
     assert lock_gap(canonical, seq, True) > 1e-7
     expected = ef.unroll(canonical, seq, degrees=True, jump_threshold=30.0)
@@ -356,13 +377,15 @@ def test_first_euler_frame_comes_back_as_given():
         (dict(seq="xyz", jump_threshold=-1.0), ValueError,
          "jump_threshold: expected a positive angle or None, got -1.0"),
         (dict(seq="xyz", jump_threshold="30"), TypeError,
-         "jump_threshold: expected a number (an angle) or None, got str"),
+         "jump_threshold: expected a number or None, got str"),
         (dict(seq="xyz", reference=[0.0, np.nan, 0.0]), ValueError,
          "reference: expected finite values, got NaN or inf"),
-        (dict(seq="xyz", bounds=[(-1.0, 1.0), None, None]), NotImplementedError,
-         "bounds: per-angle limits are not available"),
+        (dict(seq="xyz", bounds=[(1.0, -1.0), None, None]), ValueError, "bounds: expected"),
+        (dict(seq="xyz", bounds=np.zeros((3, 3))), ValueError,
+         "bounds: expected shape (3, 2) (per angle [low, high]) or (..., 3, 2), got shape (3, 3)"),
     ],
-    ids=["seq", "degrees", "lock_tol", "jump-value", "jump-type", "reference", "bounds"],
+    ids=["seq", "degrees", "lock_tol", "jump-value", "jump-type", "reference", "bounds-order",
+         "bounds-shape"],
 )
 def test_construction_errors(kwargs, error, message):
     seq = kwargs.pop("seq")
@@ -378,6 +401,151 @@ def test_reference_shape_must_fit_the_first_frame():
     assert f.state is None
     assert f.update(np.tile([0.0, 0.0, 0.0, 1.0], (2, 1))).shape == (2, 3)
 
+
+
+# --------------------------------------------------------------------------- lock runs
+
+
+def curve_with_locked_frames(seq, seed, locked_frames, offset=0.0):
+    """A random-walk curve (radians) whose ``locked_frames`` sit at a lock value + offset."""
+    rng = np.random.default_rng(seed)
+    count = 60
+    angles = np.cumsum(rng.normal(0, 0.3, (count, 3)), axis=0)
+    locks = np.array(lock_values(seq))[rng.integers(0, 2, count)]
+    angles[locked_frames, 1] = locks[locked_frames] + offset
+    return angles
+
+
+@pytest.mark.parametrize("seq", SEQS)
+@pytest.mark.parametrize("offset", [0.0, 4e-10], ids=["exact", "within-tol"])
+def test_single_locked_frames_match_unroll(seq, offset):
+    # A locked frame between off-lock frames is a run of one: unroll takes closest_euler
+    # from the output before it, as the filter does, and the curves agree throughout.
+    locked = np.arange(3, 60, 7)
+    angles = curve_with_locked_frames(seq, 5, locked, offset)
+    assert lock_gap(angles[locked], seq) < 1e-9
+    got = run_filter(ef.EulerFilter(seq), angles, "update_euler")
+    assert_close_angles(got, ef.unroll(angles, seq), False)
+
+
+@pytest.mark.parametrize("seq", SEQS)
+@pytest.mark.parametrize("first", [0, 20], ids=["at-frame-0", "inside"])
+def test_locked_run_differs_only_from_the_run_on(seq, first):
+    # Four locked frames in a row: unroll looks ahead across them, the filter cannot. Before
+    # the run the two agree; from the run on every output is still the closest triplet to
+    # the filter's previous output and encodes its rotation.
+    run = np.arange(first, first + 4)
+    angles = curve_with_locked_frames(seq, 8, run)
+    got = run_filter(ef.EulerFilter(seq), angles, "update_euler")
+    expected = ef.unroll(angles, seq)
+    atol = 1e-12 * (1 + np.abs(expected).max())
+    np.testing.assert_allclose(got[:first], expected[:first], rtol=0, atol=atol)
+    assert np.array_equal(got[0], angles[0])  # frame 0 without reference: as given
+    err = rotation_error(matrix_from_euler(got, seq), matrix_from_euler(angles, seq))
+    assert err.max() <= np.pi * 1e-9 * 1.01 + 1e-12
+    for t in range(1, len(got)):
+        closest = ef.closest_euler(angles[t], seq, reference=got[t - 1])
+        assert np.array_equal(got[t], closest)
+
+
+# --------------------------------------------------------------------------- bounds
+
+
+def closest_loop(frames, seq, bounds, reference, degrees):
+    """The filter's rule with bounds, as a loop of the public closest_euler."""
+    ref = frames[0] if reference is None else reference
+    out = [ef.closest_euler(frames[0], seq, reference=ref, bounds=bounds, degrees=degrees)]
+    for frame in frames[1:]:
+        out.append(ef.closest_euler(frame, seq, reference=out[-1], bounds=bounds,
+                                    degrees=degrees))
+    return np.array(out)
+
+
+@st.composite
+def limits(draw, degrees):
+    """Per angle None or ``[low, high]`` of width 30 .. 400 degrees around -200 .. 200."""
+    out = []
+    for _ in range(3):
+        if draw(st.booleans()):
+            out.append(None)
+            continue
+        centre, width = draw(st.floats(-200, 200)), draw(st.floats(30, 400))
+        side = [centre - width / 2, centre + width / 2]
+        out.append(side if degrees else list(np.deg2rad(side)))
+    return out
+
+
+@pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
+@pytest.mark.parametrize("seq", ["xyz", "ZXY", "zxz", "YZY"])
+@settings(max_examples=CURVE_EXAMPLES, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), data=st.data(), with_reference=st.booleans())
+def test_bounds_is_a_loop_of_closest_euler_with_bounds(seq, degrees, seed, data,
+                                                       with_reference):
+    quat = smooth_quats(seed, 60, 0.3)
+    bounds = data.draw(limits(degrees))
+    canonical = ef.quat_to_euler(quat, seq, degrees=degrees)
+    reference = canonical[0] + 400.0 if with_reference else None
+    expected = closest_loop(canonical, seq, bounds, reference, degrees)
+    kwargs = dict(degrees=degrees, bounds=bounds, reference=reference)
+    got = run_filter(ef.EulerFilter(seq, **kwargs), quat)
+    assert np.array_equal(got, expected)
+    from_euler = run_filter(ef.EulerFilter(seq, **kwargs), canonical, "update_euler")
+    assert np.array_equal(from_euler, expected)
+
+
+@pytest.mark.parametrize("seq", SEQS)
+@pytest.mark.parametrize("bones", [None, 4])
+def test_bounds_that_every_rotation_meets_are_never_left(seq, bones):
+    # [-180, 180] per angle holds a triplet of every rotation: the outputs stay inside, even
+    # for a fast spin that would wind up turns, and still encode the input rotations.
+    count = 80
+    if bones is None:
+        quat = smooth_quats(2, count, 0.7)
+    else:
+        quat = np.stack([smooth_quats(b, count, 0.7) for b in range(bones)], axis=1)
+    bounds = [[-180.0, 180.0]] * 3
+    got = run_filter(ef.EulerFilter(seq, degrees=True, bounds=bounds), quat)
+    assert np.all(ef.bounds_violation(got, bounds) == 0)
+    free = run_filter(ef.EulerFilter(seq, degrees=True), quat)
+    assert np.abs(free).max() > 180.0  # without bounds the same stream leaves them
+    err = rotation_error(matrix_from_euler(got, seq, degrees=True), matrix_from_quat(quat))
+    assert err.max() < 1e-9
+
+
+def test_bounds_first_frame_is_the_canonical_triplet_moved_inside():
+    # Canonical (0, 0, 170) degrees; with c limited to [200, 600] the closest triplet inside
+    # is (0, 0, 530); with a reference the one inside nearest to it.
+    s, c = np.sin(np.deg2rad(85.0)), np.cos(np.deg2rad(85.0))
+    bounds = [None, None, [200.0, 600.0]]
+    f = ef.EulerFilter("xyz", degrees=True, bounds=bounds)
+    np.testing.assert_allclose(f.update([0.0, 0.0, s, c]), [0.0, 0.0, 530.0], atol=1e-12)
+    g = ef.EulerFilter("xyz", degrees=True, bounds=bounds, reference=[0.0, 0.0, 900.0])
+    np.testing.assert_allclose(g.update([0.0, 0.0, s, c]), [0.0, 0.0, 530.0], atol=1e-12)
+    h = ef.EulerFilter("xyz", degrees=True, bounds=[None, None, [-400.0, 600.0]],
+                       reference=[0.0, 0.0, -500.0])
+    np.testing.assert_allclose(h.update([0.0, 0.0, s, c]), [0.0, 0.0, -190.0], atol=1e-12)
+
+
+def test_bounds_no_triplet_meets_least_violation():
+    # A middle angle of 50 degrees about y (xyz): the branches have b = 50 and 130; bounds
+    # [-10, 10] on b cannot be met, so the output leaves them least (b = 50, by 40).
+    half = np.deg2rad(25.0)
+    f = ef.EulerFilter("xyz", degrees=True, bounds=[None, [-10.0, 10.0], None])
+    out = f.update([0.0, np.sin(half), 0.0, np.cos(half)])
+    np.testing.assert_allclose(out, [0.0, 50.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(ef.bounds_violation(out, [None, [-10.0, 10.0], None]),
+                               [0.0, 40.0, 0.0], atol=1e-12)
+
+
+def test_bones_bounds_broadcast_per_bone_and_must_fit():
+    quat = np.tile([0.0, 0.0, np.sin(np.deg2rad(85.0)), np.cos(np.deg2rad(85.0))], (2, 1))
+    bounds = np.array([[[-np.inf, np.inf]] * 3, [[-np.inf, np.inf]] * 2 + [[200.0, 600.0]]])
+    f = ef.EulerFilter("xyz", degrees=True, bounds=bounds)
+    np.testing.assert_allclose(f.update(quat), [[0, 0, 170], [0, 0, 530]], atol=1e-12)
+    g = ef.EulerFilter("xyz", degrees=True, bounds=bounds)
+    with pytest.raises(ValueError, match="bounds"):
+        g.update(quat[0])
+    assert g.state is None
 
 
 # --------------------------------------------------------------------------- examples

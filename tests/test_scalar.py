@@ -107,7 +107,9 @@ def test_closest_euler_bits(seq, data):
     if degrees:
         angles, ref = np.rad2deg(angles), np.rad2deg(ref)
     period = 360.0 if degrees else TWO_PI
-    turns = data.draw(st.sampled_from([0, 5, -200_000]))  # huge inputs, small references
+    # Huge inputs with small references; the largest put the middle angle near 9e7, where
+    # only an exact whole-turn reduction tells locked from not.
+    turns = data.draw(st.sampled_from([0, 5, -200_000, int(9e7 / period)]))
     angles = angles + turns * period
     lock_tol = data.draw(st.sampled_from([1e-9, 0.0, 1e-6]))
     single = ef.closest_euler(as_form(angles, data.draw(FORMS)), seq,
@@ -132,6 +134,27 @@ def test_euler_to_quat_bits(seq, data):
                               scalar_first=scalar_first)
     batch = ef.euler_to_quat(angles[None], seq, degrees=degrees, scalar_first=scalar_first)
     assert_same_bits(single, batch)
+
+
+@pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
+@pytest.mark.parametrize("end", [1e8, -1e8], ids=["high", "low"])
+@pytest.mark.parametrize("c", np.linspace(-3.0, 3.0, 7).tolist())
+def test_results_folded_back_inside_the_bound_match(degrees, end, c):
+    # The closest shift of c to a reference at +-1e8 may lie beyond +-1e8: the kernel moves
+    # it back by a turn (fold_into_range); the scalar path hands those to the array path.
+    ref = [0.0, 0.1, end]
+    single = ef.closest_euler([0.0, 0.1, c], "zyx", reference=ref, degrees=degrees)
+    batch = ef.closest_euler(np.array([[0.0, 0.1, c]]), "zyx", reference=[ref], degrees=degrees)
+    assert_same_bits(single, batch)
+    assert abs(single[2]) <= 1e8
+
+
+def test_a_result_beyond_the_bound_takes_the_array_path():
+    # 3 + k * 2pi nearest to 1e8 is about 1e8 + 2.4, beyond the bound: the scalar kernel
+    # declines (None), and the public function returns the array path's folded value.
+    assert _scalar.closest_euler([0.0, 0.1, 3.0], "zyx", [0.0, 0.1, 1e8], False, 1e-9) is None
+    out = ef.closest_euler([0.0, 0.1, 3.0], "zyx", reference=[0.0, 0.1, 1e8])
+    assert 1e8 - TWO_PI < out[2] <= 1e8
 
 
 def test_turn_constants_split_two_pi_exactly():

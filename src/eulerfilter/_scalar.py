@@ -16,8 +16,12 @@ Validation is shared with the arrays in a simple way: the readers below accept o
 input (Python floats and ints, tuples, lists, 1-D float arrays) and every kernel returns None
 for anything it would have to reject (NaN, infinity, a zero quaternion, an angle beyond
 ``MAX_ANGLE``, a matrix that is not clearly a rotation). The public function then runs its
-array path, which raises the usual error, word for word. Valid borderline cases (a matrix
-near the orthonormality tolerance) take the array path too.
+array path, which raises the usual error, word for word. Valid borderline cases take the
+array path too: a matrix near the orthonormality tolerance, and a closest triplet beyond
+``MAX_ANGLE``, which the array kernel moves back by whole turns (``fold_into_range``). The
+exact reductions of the array kernels are mirrored: degrees lose pairs of whole turns by
+``fmod(angle, 720)`` before conversion, and whole turns of a middle angle come off in the two
+parts of 2*pi (``TURN_HIGH``, ``TURN_LOW``) before the lock test.
 
 Conventions: see :mod:`eulerfilter` (``seq``, sequence-order angles, scalar-last quaternions).
 """
@@ -38,6 +42,7 @@ _cos = np.cos
 _array = np.array
 _ndarray = np.ndarray
 _isfinite = math.isfinite
+_fmod = math.fmod
 
 #: The constants of the array kernels, computed the same way (``test_scalar`` compares them).
 TWO_PI = 2.0 * math.pi
@@ -129,7 +134,7 @@ def finite_angles(values: list[float]) -> bool:
 def quat_to_angles(x: float, y: float, z: float, w: float, seq: Sequence):
     """Canonical radian angles of one scalar-last quaternion; None for NaN/inf or zero.
 
-    Mirrors ``conversions._quat_rows_to_euler`` (and ``_canonical_at_lock``) step by step.
+    Mirrors ``_convert.quat_rows_to_euler`` (and ``canonical_at_lock``) step by step.
     """
     comps = (x, y, z, w)
     i, j, k = seq.axes
@@ -171,9 +176,10 @@ def quat_to_angles(x: float, y: float, z: float, w: float, seq: Sequence):
 
 
 def euler_to_quat4(a: float, b: float, c: float, seq: Sequence, degrees: bool):
-    """Scalar-last unit quaternion of one triplet; mirrors ``conversions._euler_to_quat_kernel``."""
-    if degrees:
-        a, b, c = a * DEG_TO_RAD, b * DEG_TO_RAD, c * DEG_TO_RAD
+    """Scalar-last unit quaternion of one triplet; mirrors ``_convert.euler_to_quat``."""
+    if degrees:  # pairs of whole turns off first, exactly (conversions._to_radians)
+        a, b, c = (_fmod(a, 720.0) * DEG_TO_RAD, _fmod(b, 720.0) * DEG_TO_RAD,
+                   _fmod(c, 720.0) * DEG_TO_RAD)
     if seq.extrinsic:
         a, c = c, a
     halves = (0.5 * a, 0.5 * b, 0.5 * c)
@@ -189,7 +195,7 @@ def euler_to_quat4(a: float, b: float, c: float, seq: Sequence, degrees: bool):
 
 
 def _multiply(p, q):
-    """Hamilton product of scalar-last quaternions, in ``_quat_multiply``'s order of terms."""
+    """Hamilton product of scalar-last quaternions (``_convert.quat_multiply``'s order)."""
     px, py, pz, pw = p
     qx, qy, qz, qw = q
     return (
@@ -206,7 +212,7 @@ def matrix_to_quat4(m: list[float]):
     The checks decide as ``_checks.check_matrix`` does, with a margin: a matrix within 10% of
     the orthonormality tolerance (or with a determinant below 0.5) returns None and takes
     the array path, so the two paths never disagree on what is valid. The quaternion mirrors
-    ``conversions._matrix_to_quat_kernel``.
+    ``_convert.matrix_to_quat``.
     """
     if not all(map(_isfinite, m)):
         return None
@@ -249,7 +255,7 @@ def matrix_to_quat4(m: list[float]):
 
 
 def _shift(angle: float, target: float, period: float, high: float, low: float) -> float:
-    """``closest.shift_nearest`` for one angle (``apply_turns`` of the rounded turns)."""
+    """``_equivalents.shift_nearest`` for one angle (``apply_turns`` of the rounded turns)."""
     turns = round((target - angle) / period)
     if not turns:
         return angle
@@ -259,124 +265,95 @@ def _shift(angle: float, target: float, period: float, high: float, low: float) 
     return shifted
 
 
-def closest_angles(
-    a: float,
-    b: float,
-    c: float,
-    ra: float,
-    rb: float,
-    rc: float,
-    seq: Sequence,
-    degrees: bool,
-    lock_tol: float,
-    margin: float = 0.0,
-    after_second: bool = False,
-):
-    """``closest.closest_kernel`` for one triplet; also says which branch was taken.
+def lock_side(b: float, seq: Sequence, period: float, high: float, low: float, tol: float):
+    """``_equivalents.lock_sign_and_mask`` for one middle angle: None off lock, else ``s``.
 
-    With the defaults it is the closest triplet, bit for bit. ``margin`` (> 0 for a real
-    jump of that angle, see ``unroll(jump_threshold=...)``) makes the second branch win only
-    when nearer by more than ``margin``, unless the previous frame was on its second branch
-    (``after_second``), when nearness alone decides, as in unroll's recurrence.
-
-    Returns
-    -------
-    tuple
-        ``(a', b', c', branch)``: the triplet, and 1 (second branch), 0 (first) or -1 (at
-        lock, where the given branch is kept and the outer angles are on the continuum).
+    The whole turns come off in two parts (exact, as ``lock_distances`` does them), so huge
+    radian middles are judged as small ones.
     """
-    if degrees:
-        period, high, low = 360.0, 360.0, 0.0
-        tol = lock_tol * RAD_TO_DEG
+    turns = round(b / period)
+    wrapped = b - turns * high
+    if low:
+        wrapped -= turns * low
+    if seq.proper:
+        lower = abs(wrapped)
+        upper = 0.5 * period - lower
     else:
-        period, high, low = TWO_PI, TURN_HIGH, TURN_LOW
-        tol = lock_tol
+        quarter = 0.25 * period
+        upper = abs(wrapped - quarter)
+        lower = abs(wrapped + quarter)
+    if upper <= tol:
+        return seq.lock_sign(True)
+    if lower <= tol:
+        return seq.lock_sign(False)
+    return None
+
+
+def units(degrees: bool, lock_tol: float) -> tuple[float, float, float, float]:
+    """``(period, high, low, tol)``: ``_equivalents.working_units`` and ``turn_parts``."""
+    if degrees:
+        return 360.0, 360.0, 0.0, lock_tol * RAD_TO_DEG
+    return TWO_PI, TURN_HIGH, TURN_LOW, lock_tol
+
+
+def closest_angles(a: float, b: float, c: float, ra: float, rb: float, rc: float,
+                   seq: Sequence, degrees: bool, lock_tol: float):
+    """``_equivalents.closest`` for one triplet, bit for bit; None if the result needs folding.
+
+    None where a result lies beyond ``MAX_ANGLE`` (``fold_into_range`` would move it): the
+    caller then takes the array path, which folds it.
+    """
+    period, high, low, tol = units(degrees, lock_tol)
     half = 0.5 * period
     # Whole turns first, then the other branch from the reduced triplet (as the kernel).
     f0 = _shift(a, ra, period, high, low)
     f1 = _shift(b, rb, period, high, low)
     f2 = _shift(c, rc, period, high, low)
-
-    # Gimbal lock is judged on the given middle angle (closest.lock_distances).
-    wrapped = b - round(b / period) * period
-    if seq.proper:
-        lower = abs(wrapped)
-        upper = half - lower
-    else:
-        quarter = 0.25 * period
-        upper = abs(wrapped - quarter)
-        lower = abs(wrapped + quarter)
-    is_upper = upper <= tol
-    if is_upper or lower <= tol:
-        sign = seq.lock_sign(is_upper)
-        # closest.continuum_point on the given branch's shifted outer angles.
+    sign = lock_side(b, seq, period, high, low, tol)  # judged on the given middle angle
+    if sign is not None:
+        # _equivalents.continuum_point on the given branch's shifted outer angles.
         u = f0 - ra
         v = sign * (f2 - rc)
         total = u + v
         slack = SLACK * (abs(ra) + abs(rc) + period)
-        if abs(u) + abs(v) <= abs(total) + slack and abs(total) <= half:
-            return f0, f1, f2, -1
-        residual = total - period * round(total / period)
-        half_residual = 0.5 * residual
-        if half_residual == 0:
-            return ra, f1, rc, -1
-        return ra + half_residual, f1, rc + sign * half_residual, -1
-
-    s0 = _shift(f0 + half, ra, period, high, low)
-    s1 = _shift(-f1 if seq.proper else half - f1, rb, period, high, low)
-    s2 = _shift(f2 + half, rc, period, high, low)
-    dist_second = abs(s0 - ra) + abs(s1 - rb) + abs(s2 - rc)
-    dist_first = abs(f0 - ra) + abs(f1 - rb) + abs(f2 - rc)
-    if not after_second:
-        dist_second += margin  # + 0.0 leaves the comparison as the kernel's
-    if dist_second < dist_first:
-        return s0, s1, s2, 1
-    return f0, f1, f2, 0
-
-
-def branch_input(x, branch: int, seq: Sequence, half: float):
-    """Return the input triplet on the chosen branch, before any whole turn (``z``)."""
-    if branch != 1:
-        return x
-    return (x[0] + half, -x[1] if seq.proper else half - x[1], x[2] + half)
-
-
-def filter_step(x, prev, z_prev, prev_branch: int, seq: Sequence, degrees: bool,
-                lock_tol: float, margin: float = 0.0):
-    """One frame of ``unroll``'s rule: the triplet of ``x`` closest to the previous output.
-
-    ``prev`` is the previous output, ``z_prev`` the previous input on its chosen branch and
-    ``prev_branch`` its branch (1 second, 0 first, -1 locked). The result is
-    :func:`closest_angles` (``margin`` as there), except at an exact half-turn tie of one
-    angle after an unlocked frame: there both whole-turn shifts are equally near, and the
-    angle keeps the previous frame's whole turns relative to the input (it follows the
-    input's own half-turn step), as ``unroll``'s cumulative turns do.
-
-    Returns
-    -------
-    tuple
-        ``(y, branch, z)``: the output triplet, its branch and the input on that branch.
-    """
-    y0, y1, y2, branch = closest_angles(x[0], x[1], x[2], prev[0], prev[1], prev[2], seq,
-                                        degrees, lock_tol, margin, prev_branch == 1)
-    half = 180.0 if degrees else math.pi
-    z = x if branch != 1 else branch_input(x, branch, seq, half)
-    if prev_branch < 0 or branch < 0 or (
-        abs(y0 - prev[0]) != half and abs(y1 - prev[1]) != half and abs(y2 - prev[2]) != half
+        if not (abs(u) + abs(v) <= abs(total) + slack and abs(total) <= half):
+            residual = total - period * round(total / period)
+            half_residual = 0.5 * residual
+            if half_residual == 0:
+                f0, f2 = ra, rc
+            else:
+                f0, f2 = ra + half_residual, rc + sign * half_residual
+        result = (f0, f1, f2)
+    else:
+        s0 = _shift(f0 + half, ra, period, high, low)
+        s1 = _shift(-f1 if seq.proper else half - f1, rb, period, high, low)
+        s2 = _shift(f2 + half, rc, period, high, low)
+        if abs(s0 - ra) + abs(s1 - rb) + abs(s2 - rc) < abs(f0 - ra) + abs(f1 - rb) + abs(
+            f2 - rc
+        ):
+            result = (s0, s1, s2)
+        else:
+            result = (f0, f1, f2)
+    limit = _checks.MAX_ANGLE
+    if -limit <= result[0] <= limit and -limit <= result[1] <= limit and (
+        -limit <= result[2] <= limit
     ):
-        return (y0, y1, y2), branch, z
-    period, high, low = (360.0, 360.0, 0.0) if degrees else (TWO_PI, TURN_HIGH, TURN_LOW)
-    y = [y0, y1, y2]
+        return result
+    return None
+
+
+def jump_candidate(x, prev_x, degrees: bool, threshold: float) -> bool:
+    """Whether ``_jumps.real_jump_angles`` would build quaternions for this step.
+
+    Its cheap pre-test, mirrored: the summed wrapped angle steps exceed ``threshold``.
+    """
+    period = 360.0 if degrees else TWO_PI
+    total = 0.0
     for n in range(3):
-        if abs(y[n] - prev[n]) == half:
-            turns = round((prev[n] - z_prev[n]) / period) + round((z_prev[n] - z[n]) / period)
-            value = z[n]
-            if turns:
-                value = value + turns * high
-                if low:
-                    value += turns * low
-            y[n] = value
-    return tuple(y), branch, z
+        step = x[n] - prev_x[n]
+        step -= period * round(step / period)
+        total += abs(step)
+    return total > threshold
 
 
 # --------------------------------------------------------------------------- fronts
@@ -424,8 +401,8 @@ def _finish(angles, seq_info, reference, degrees, lock_tol):
     ref = read_vector(reference, 3)
     if ref is None or not finite_angles(ref):
         return None
-    return _array(closest_angles(a, b, c, ref[0], ref[1], ref[2], seq_info, degrees,
-                                 lock_tol)[:3])
+    result = closest_angles(a, b, c, ref[0], ref[1], ref[2], seq_info, degrees, lock_tol)
+    return None if result is None else _array(result)
 
 
 def closest_euler(angles, seq, reference, degrees, lock_tol):
@@ -439,8 +416,9 @@ def closest_euler(angles, seq, reference, degrees, lock_tol):
     ref = read_vector(reference, 3)
     if ref is None or not finite_angles(x) or not finite_angles(ref):
         return None
-    return _array(closest_angles(x[0], x[1], x[2], ref[0], ref[1], ref[2], seq_info, degrees,
-                                 lock_tol)[:3])
+    result = closest_angles(x[0], x[1], x[2], ref[0], ref[1], ref[2], seq_info, degrees,
+                            lock_tol)
+    return None if result is None else _array(result)
 
 
 def euler_to_quat(angles, seq, degrees, scalar_first):

@@ -2,60 +2,42 @@
 
 A rotation manipulator in a UI, a physics step, a live mocap or IMU stream, a game's per-bone
 update: there the whole curve is never available, only the next rotation. :class:`EulerFilter`
-applies :func:`~eulerfilter.unroll`'s rule one frame at a time: each output is the triplet
-closest (L1) to the previous output, so a curve fed frame by frame comes out as ``unroll``
-gives it. Conventions: see :mod:`eulerfilter`.
+applies :func:`~eulerfilter.unroll`'s rule one frame at a time: each output is
+``closest_euler`` of the frame from the previous output, so a curve fed frame by frame comes
+out as ``unroll`` gives it, except where ``unroll`` looks ahead (docs/per-frame.md says
+exactly where). Conventions: see :mod:`eulerfilter`.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from . import _checks, _scalar
+from ._equivalents import closest, lock_sign_and_mask, working_units
+from ._jumps import real_jump_angles
 from ._seq import parse_seq
-from .conversions import euler_to_quat, matrix_to_euler, quat_to_euler
-
-
-def _check_jump_threshold(value: object) -> float | None:
-    """Validate ``jump_threshold`` with unroll's wording."""
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(
-            f"jump_threshold: expected a number (an angle) or None, got {type(value).__name__}"
-        )
-    if not math.isfinite(value) or value <= 0:
-        raise ValueError(f"jump_threshold: expected a positive angle or None, got {value!r}")
-    return float(value)
-
-
-def _rotation_angle(p, q) -> float:
-    """Angle (radians) of the rotation between unit quaternions ``p`` and ``q``.
-
-    ``4 atan2(|q - p|, |q + p|)`` with ``q`` on ``p``'s hemisphere, the formula of
-    ``unroll(jump_threshold=...)``.
-    """
-    if p[0] * q[0] + p[1] * q[1] + p[2] * q[2] + p[3] * q[3] < 0:
-        q = (-q[0], -q[1], -q[2], -q[3])
-    minus = math.sqrt(sum((b - a) ** 2 for a, b in zip(p, q, strict=True)))
-    plus = math.sqrt(sum((b + a) ** 2 for a, b in zip(p, q, strict=True)))
-    return 4.0 * math.atan2(minus, plus)
+from .conversions import matrix_to_euler, quat_to_euler
 
 
 class EulerFilter:
     """Continuous Euler angles one frame at a time: each the triplet closest to the last.
 
     Feed rotations with :meth:`update` (quaternions), :meth:`update_matrix` or
-    :meth:`update_euler`; each call returns the equivalent triplet nearest in L1 to the
-    previous output, among whole-turn shifts of each angle, both branches and, within
-    ``lock_tol`` of gimbal lock, the continuum on which only ``a + s*c`` is fixed: exactly
-    :func:`~eulerfilter.unroll`'s rule for every frame after the first, so a curve fed frame by
-    frame gives ``unroll``'s result (see ``docs/per-frame.md`` for the one place where they may
-    differ: inside runs of frames locked to rounding, where ``unroll`` sees the whole run).
-    The first call returns the triplet closest to ``reference``, or without one the canonical
-    triplet (for :meth:`update_euler`, the angles as given, like ``unroll``'s frame 0).
+    :meth:`update_euler`. Each call after the first returns
+    ``closest_euler(frame, seq, reference=<previous output>)`` (see Conventions for the
+    equivalent triplets and the L1 distance; ties as there), which is :func:`~eulerfilter.unroll`'s
+    rule for every frame off gimbal lock, so a curve fed frame by frame gives ``unroll``'s
+    result to rounding. The first call returns the triplet closest to ``reference``, or
+    without one the canonical triplet (for :meth:`update_euler`, the angles as given), as
+    ``unroll``'s frame 0.
+
+    Where the two may differ (see docs/per-frame.md): ``unroll`` looks ahead, and a filter
+    cannot, (1) across a run of two or more frames within ``lock_tol`` of lock followed by an
+    off-lock frame, where ``unroll`` spreads the free combination ``a - s*c`` over the run,
+    (2) at a locked first frame without ``reference``, whose free combination ``unroll``
+    takes from the first frame off lock, and (3) with ``bounds``, where ``unroll`` optimises
+    the whole curve. There the filter stays greedy: every output is the closest triplet to
+    the previous output (inside the bounds), and later frames follow from it.
 
     One rotation per call takes a scalar path in plain Python floats (a few microseconds);
     an ``(n_bones, 4)`` array (or any ``(..., 4)``) filters every bone with its own state.
@@ -65,20 +47,29 @@ class EulerFilter:
     seq : str
         Three letters; lowercase = extrinsic, uppercase = intrinsic (see Conventions).
     degrees : bool, optional
-        Outputs, ``update_euler`` inputs, ``reference`` and ``jump_threshold`` in degrees.
+        Outputs, ``update_euler`` inputs, ``reference``, ``bounds`` and ``jump_threshold`` in
+        degrees.
     reference : array_like, shape (3,) or the frame's shape, optional
         Triplet(s) the first output stays close to.
     lock_tol : float, optional
         Radians from gimbal lock within which a middle angle counts as locked.
-    bounds : None
-        Per-angle limits; reserved for the limits feature (``closest_euler(..., bounds=)``).
-        Anything but None raises NotImplementedError in this version.
+    bounds : array_like, shape (3, 2) or (..., 3, 2), optional
+        Joint limits, per angle ``[low, high]`` or None, in the filter's unit (see
+        :func:`~eulerfilter.closest_euler`); an array broadcasts to the frame's leading shape
+        (one limit per bone). Each update is then
+        ``closest_euler(frame, seq, reference=<previous output>, bounds=bounds)``: the closest
+        triplet inside the bounds (or the one leaving them least). The first update without
+        ``reference`` takes the canonical triplet (or the given angles) moved into the
+        bounds: closest_euler with that triplet as the reference. Greedy, frame by frame:
+        ``unroll(bounds=...)`` chooses the best path over the whole curve and can differ.
+        ``jump_threshold`` is not used with bounds (as in ``unroll``).
     scalar_first : bool, optional
         Quaternions given to :meth:`update` are ``(w, x, y, z)``.
     jump_threshold : float, optional
-        As in :func:`~eulerfilter.unroll`: a frame whose rotation moves by an angle ``j``
-        above this from the previous input is a real jump; it leaves its own branch only for
-        one nearer by more than ``j`` (unless the previous frame was on its second branch).
+        As in :func:`~eulerfilter.unroll`: an off-lock frame whose input rotation moves by an
+        angle ``j`` above this from the previous input is a real jump; it keeps its input as
+        given (its own branch and turns) unless a triplet nearer to the previous output by
+        more than ``j`` exists, which it then takes.
 
     Examples
     --------
@@ -94,6 +85,12 @@ class EulerFilter:
     >>> [float(f.update(q)[0]) for q in quats]
     [0.0, 90.0, 180.0, 270.0]
 
+    With limits the same spin stays inside them (here its turns wrap, as asked):
+
+    >>> g = EulerFilter("xyz", degrees=True, bounds=[[-180, 180], None, None])
+    >>> [float(g.update(q)[0]) for q in quats]
+    [0.0, 90.0, 180.0, -90.0]
+
     Many bones at once, each with its own history:
 
     >>> bones = EulerFilter("ZXY", degrees=True)
@@ -107,15 +104,13 @@ class EulerFilter:
         self._degrees = _checks.check_flag(degrees, "degrees")
         self._scalar_first = _checks.check_flag(scalar_first, "scalar_first")
         self._lock_tol = _checks.check_lock_tol(lock_tol)
+        self._bounds = None
         if bounds is not None:
-            # Wiring, once closest_euler takes bounds: store them here instead, and let
-            # _step_single and _step_array (after their first frame) return
-            # closest_euler(x, seq, reference=<previous output>, bounds=self._bounds, ...).
-            raise NotImplementedError(
-                "bounds: per-angle limits are not available in this version of eulerfilter "
-                "(they need closest_euler(..., bounds=)); pass bounds=None"
-            )
-        self._jump = _check_jump_threshold(jump_threshold)
+            from ._bounds import check_bounds
+
+            self._bounds = check_bounds(bounds)
+        self._jump = _checks.check_positive_finite(jump_threshold, "jump_threshold", "angle",
+                                                   optional=True)
         self._initial = None if reference is None else _checks.check_angles(reference,
                                                                             "reference")
         self._reset_history(self._initial)
@@ -126,10 +121,9 @@ class EulerFilter:
         self._reference = reference
         self._shape = None  # None before the first update, () for one rotation, else a batch
         self._last = None  # one rotation: the last output as three floats
-        self._output = None  # a batch: the last outputs, (..., 3)
-        self._branch = None  # 1/0/-1 per item: second branch, first, locked
-        self._z = None  # the last inputs on their chosen branch (for exact half-turn ties)
-        self._quat = None  # the last input's unit quaternion(s); for jump_threshold
+        self._output = None  # a batch: the last outputs, (n, 3)
+        self._input = None  # the last input triplet(s), for the jump rule
+        self._limits = None  # the bounds broadcast to the batch, (n, 3, 2), or (3, 2)
         self._frames = 0
 
     def reset(self, *, reference=None):
@@ -338,36 +332,65 @@ class EulerFilter:
 
     # ----------------------------------------------------------------- steps
 
-    def _unit_quat(self, x):
-        """Return the unit quaternion of one input triplet (what the jump rule compares)."""
-        return _scalar.euler_to_quat4(x[0], x[1], x[2], self._seq, self._degrees)
-
     def _step_single(self, x):
         """Advance a one-rotation filter by the (validated) input triplet ``x``."""
-        quat = None if self._jump is None else self._unit_quat(x)
         if self._last is None:
             ref = self._reference
-            if ref is None:
-                y, branch, z = x, 0, x
+            if ref is not None:
+                ref = np.broadcast_to(_checks.check_reference(ref, (3,), frame=True), (3,))
+            limits = None
+            if self._bounds is not None:
+                limits = _single_limits(self._bounds)
+            if limits is not None:
+                y = self._within(x, x if ref is None else ref.tolist(), limits)
+            elif ref is None:
+                y = tuple(x)
             else:
-                r = np.broadcast_to(_checks.check_reference(ref, (3,), frame=True), (3,))
-                r = r.tolist()
-                out = _scalar.closest_angles(x[0], x[1], x[2], r[0], r[1], r[2], self._seq,
-                                             self._degrees, self._lock_tol)
-                y, branch = out[:3], out[3]
-                z = _scalar.branch_input(x, branch, self._seq, self._half)
+                y = self._closest(x, ref.tolist())
+            self._limits = limits
+        elif self._limits is not None:
+            y = self._within(x, self._last, self._limits)
         else:
-            margin = 0.0
-            if quat is not None:
-                angle = _rotation_angle(self._quat, quat) * self._unit
-                if angle > self._jump:
-                    margin = angle
-            y, branch, z = _scalar.filter_step(x, self._last, self._z, self._branch, self._seq,
-                                               self._degrees, self._lock_tol, margin)
+            y = self._closest(x, self._last)
+            if self._jump is not None and _scalar.jump_candidate(x, self._input, self._degrees,
+                                                                 self._jump):
+                y = self._jump_step(x, y)
         self._shape = ()
-        self._last, self._branch, self._z, self._quat = y, branch, z, quat
+        self._last, self._input = y, x
         self._frames += 1
         return np.array(y)
+
+    def _closest(self, x, ref):
+        """``closest_euler`` of one triplet (scalar kernel; the array one where it folds)."""
+        y = _scalar.closest_angles(x[0], x[1], x[2], ref[0], ref[1], ref[2], self._seq,
+                                   self._degrees, self._lock_tol)
+        if y is None:
+            period, tol = working_units(self._degrees, self._lock_tol)
+            y = tuple(closest(np.array(x), np.array(ref), self._seq, period, tol).tolist())
+        return y
+
+    def _within(self, x, ref, limits):
+        """``closest_euler(..., bounds=)`` of one triplet."""
+        from ._bounds import closest_within
+
+        y = closest_within(np.array(x), np.array(ref), limits, self._seq, self._degrees,
+                           self._lock_tol)
+        return tuple(y.tolist())
+
+    def _jump_step(self, x, nearest):
+        """Apply the real-jump rule of unroll to one frame; ``nearest`` is its closest triplet."""
+        period, tol = working_units(self._degrees, self._lock_tol)
+        if _scalar.lock_side(x[1], self._seq, *_scalar.units(self._degrees,
+                                                             self._lock_tol)) is not None:
+            return nearest  # a locked frame is no real jump
+        pair = np.array([[self._input], [x]])
+        jump = float(real_jump_angles(pair, self._seq, self._degrees, self._jump)[1, 0])
+        if jump == 0.0:
+            return nearest
+        prev = self._last
+        near = abs(nearest[0] - prev[0]) + abs(nearest[1] - prev[1]) + abs(nearest[2] - prev[2])
+        given = abs(x[0] - prev[0]) + abs(x[1] - prev[1]) + abs(x[2] - prev[2])
+        return nearest if near + jump < given else tuple(x)
 
     def _step_array(self, x: np.ndarray, name: str):
         """Advance by the canonical (or given) triplets ``x`` of a validated array input."""
@@ -382,114 +405,54 @@ class EulerFilter:
         if shape == ():
             return self._step_single(tuple(x.tolist()))
         flat = x.reshape(-1, 3)
-        quat = None
-        if self._jump is not None:
-            quat = euler_to_quat(flat, self._seq.text, degrees=self._degrees)
+        period, tol = working_units(self._degrees, self._lock_tol)
         if self._shape is None:
             ref = self._reference
-            if ref is None:
-                y, branch, z = flat, np.zeros(len(flat), dtype=np.int8), flat
-            else:
+            if ref is not None:
                 ref = _checks.check_reference(ref, x.shape, frame=True)
                 ref = np.broadcast_to(ref, x.shape).reshape(-1, 3)
-                y, branch, z = _batch_step(flat, ref, None, None, None, self._seq,
-                                           self._degrees, self._lock_tol)
+            limits = None
+            if self._bounds is not None:
+                from ._bounds import check_bounds
+
+                limits = check_bounds(self._bounds, shape).reshape(-1, 3, 2)
+            if limits is not None:
+                y = self._within_rows(flat, flat if ref is None else ref, limits)
+            elif ref is None:
+                y = flat.copy()
+            else:
+                y = closest(flat, ref, self._seq, period, tol)
+            self._limits = limits
+        elif self._limits is not None:
+            y = self._within_rows(flat, self._output, self._limits)
         else:
-            margin = None
-            if quat is not None:
-                angle = _rotation_angles(self._quat, quat) * self._unit
-                margin = np.where(angle > self._jump, angle, 0.0)
-            y, branch, z = _batch_step(flat, self._output, self._z, self._branch, margin,
-                                       self._seq, self._degrees, self._lock_tol)
+            y = closest(flat, self._output, self._seq, period, tol)
+            if self._jump is not None:
+                y = self._jump_rows(flat, y, period, tol)
         self._shape = shape
-        self._output, self._branch, self._z, self._quat = y, branch, z, quat
+        self._output, self._input = y, flat
         self._frames += 1
         return y.reshape(x.shape).copy()  # the caller may write to it; the state stays
 
-    @property
-    def _half(self) -> float:
-        return 180.0 if self._degrees else np.pi
+    def _within_rows(self, flat, ref, limits):
+        from ._bounds import closest_within
 
-    @property
-    def _unit(self) -> float:
-        """Radians to the filter's unit."""
-        return _scalar.RAD_TO_DEG if self._degrees else 1.0
+        return closest_within(flat, ref, limits, self._seq, self._degrees, self._lock_tol)
+
+    def _jump_rows(self, flat, nearest, period, tol):
+        """Apply the real-jump rule of unroll, row by row (each bone its own previous input)."""
+        jumps = real_jump_angles(np.stack([self._input, flat]), self._seq, self._degrees,
+                                 self._jump)[1]
+        locked, _ = lock_sign_and_mask(flat[:, 1], self._seq, period, tol)
+        prev = self._output
+        near = np.abs(nearest - prev).sum(axis=-1)
+        given = np.abs(flat - prev).sum(axis=-1)
+        keep_given = (jumps > 0) & ~locked & ~(near + jumps < given)
+        return np.where(keep_given[:, None], flat, nearest)
 
 
-def _rotation_angles(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Row-wise :func:`_rotation_angle` of (n, 4) unit quaternions."""
-    q = np.where((np.einsum("ij,ij->i", p, q) < 0)[:, None], -q, q)
-    return 4.0 * np.arctan2(np.linalg.norm(q - p, axis=1), np.linalg.norm(q + p, axis=1))
+def _single_limits(bounds: np.ndarray) -> np.ndarray:
+    """Bounds for a one-rotation filter: (3, 2), with the batch-broadcast message otherwise."""
+    from ._bounds import check_bounds
 
-
-def _batch_step(x, prev, z_prev, prev_branch, margin, seq, degrees, lock_tol):
-    """:func:`eulerfilter._scalar.filter_step` for (n, 3) rows, with the same arithmetic.
-
-    The closest triplets are ``closest_euler``'s, operation for operation (so one bone of a
-    batch and a filter of one rotation agree bit for bit), with the branch of each row, the
-    margin of a real jump and unroll's rule at exact half-turn ties. ``z_prev`` None: a first
-    frame (no tie rule). Returns ``(y, branch, z)`` as the scalar step.
-    """
-    period, high, low = (360.0, 360.0, 0.0) if degrees else (
-        _scalar.TWO_PI, _scalar.TURN_HIGH, _scalar.TURN_LOW)
-    half = 0.5 * period
-
-    def shift(angle, target):
-        turns = np.round((target - angle) / period)
-        shifted = angle + turns * high
-        if low:
-            shifted += turns * low
-        return np.where(turns == 0, angle, shifted)
-
-    def other_branch(t):
-        middle = -t[:, 1] if seq.proper else half - t[:, 1]
-        return np.stack([t[:, 0] + half, middle, t[:, 2] + half], axis=-1)
-
-    first = shift(x, prev)
-    second = shift(other_branch(first), prev)
-    dist_second = np.abs(second - prev).sum(axis=-1)
-    dist_first = np.abs(first - prev).sum(axis=-1)
-    if margin is not None:
-        dist_second = dist_second + np.where(prev_branch == 1, 0.0, margin)
-    use_second = dist_second < dist_first
-    y = np.where(use_second[:, None], second, first)
-
-    tol = lock_tol * _scalar.RAD_TO_DEG if degrees else lock_tol
-    middle = x[:, 1]
-    wrapped = middle - np.rint(middle / period) * period
-    if seq.proper:
-        lower = np.abs(wrapped)
-        upper = half - lower
-    else:
-        upper = np.abs(wrapped - 0.25 * period)
-        lower = np.abs(wrapped + 0.25 * period)
-    is_upper = upper <= tol
-    locked = is_upper | (lower <= tol)
-    if locked.any():
-        # The continuum point of closest_euler, on the given branch's shifted outer angles.
-        sign = np.where(is_upper, seq.lock_sign(True), seq.lock_sign(False))[locked]
-        chosen = first[locked]
-        ref_first, ref_third = prev[locked, 0], prev[locked, 2]
-        u = chosen[:, 0] - ref_first
-        v = sign * (chosen[:, 2] - ref_third)
-        total = u + v
-        slack = _scalar.SLACK * (np.abs(ref_first) + np.abs(ref_third) + period)
-        keep = (np.abs(u) + np.abs(v) <= np.abs(total) + slack) & (np.abs(total) <= half)
-        half_residual = 0.5 * (total - period * np.round(total / period))
-        split_first = np.where(half_residual == 0, ref_first, ref_first + half_residual)
-        split_third = np.where(half_residual == 0, ref_third, ref_third + sign * half_residual)
-        chosen[:, 0] = np.where(keep, chosen[:, 0], split_first)
-        chosen[:, 2] = np.where(keep, chosen[:, 2], split_third)
-        y[locked] = chosen
-    branch = np.where(locked, -1, use_second).astype(np.int8)
-    z = np.where((branch == 1)[:, None], other_branch(x), x)
-
-    if z_prev is not None:
-        tied = (np.abs(y - prev) == half) & ((prev_branch >= 0) & (branch >= 0))[:, None]
-        if tied.any():
-            turns = np.round((prev - z_prev) / period) + np.round((z_prev - z) / period)
-            value = z + turns * high
-            if low:
-                value += turns * low
-            y = np.where(tied, np.where(turns == 0, z, value), y)
-    return y, branch, z
+    return check_bounds(bounds, ())
