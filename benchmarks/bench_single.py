@@ -12,8 +12,8 @@ one run, with the ratio to scipy's single ``Rotation.from_quat(q).as_euler(seq)`
 - ``closest_euler(x, seq, reference=r)`` on one triplet;
 - ``EulerFilter.update(q)``: the continuous triplet, one frame;
 - ``EulerFilter.update`` of a (50, 4) array: 50 bones at once, per bone-frame;
-- ``EulerFilter.update(q)`` with ``bounds`` (each step ``closest_euler(..., bounds=)``, which
-  has no scalar path: the cost of the array kernels on one rotation);
+- ``EulerFilter.update(q)`` with ``bounds`` of +-pi per angle (each step
+  ``closest_euler(..., bounds=)``; scalar while the stream stays inside the bounds);
 - Blender's ``mathutils`` ``Quaternion.to_euler(order, compat)``, where it is installed and
   works (a C function in float32).
 

@@ -333,15 +333,17 @@ def test_one_rotation_then_a_batch_is_a_shape_error():
         f.update(np.tile([0.0, 0.0, 0.0, 1.0], (2, 1)))
 
 
-@pytest.mark.parametrize("jump_threshold", [None, 0.5])
+@pytest.mark.parametrize(("jump_threshold", "bounds"),
+                         [(None, None), (0.5, None), (None, [[-1.0, 4.0], None, [-3.0, 3.0]])],
+                         ids=["plain", "jumps", "bounds"])
 @pytest.mark.parametrize("bones", [None, 4])
-def test_pickled_filter_continues_the_same_stream(jump_threshold, bones):
+def test_pickled_filter_continues_the_same_stream(jump_threshold, bounds, bones):
     count = 30
     if bones is None:
         quat = smooth_quats(5, count, 0.5)
     else:
         quat = np.stack([smooth_quats(b, count, 0.5) for b in range(bones)], axis=1)
-    f = ef.EulerFilter("YXZ", jump_threshold=jump_threshold)
+    f = ef.EulerFilter("YXZ", jump_threshold=jump_threshold, bounds=bounds)
     run_filter(f, quat[:15])
     copy = pickle.loads(pickle.dumps(f))
     assert copy.frames == 15 and np.array_equal(copy.state, f.state)
@@ -491,6 +493,23 @@ def test_bounds_is_a_loop_of_closest_euler_with_bounds(seq, degrees, seed, data,
     assert np.array_equal(got, expected)
     from_euler = run_filter(ef.EulerFilter(seq, **kwargs), canonical, "update_euler")
     assert np.array_equal(from_euler, expected)
+
+
+@pytest.mark.parametrize("seq", SEQS)
+@pytest.mark.parametrize("seed", range(2))
+def test_bounds_with_exact_ties_is_a_loop_of_closest_euler(seq, seed):
+    # Multiples of 45 degrees against limits on multiples of 45: ties between branches,
+    # half-turn ties and values exactly on a limit, for one rotation and for bones.
+    angles = tie_curves(seq, seed, (120, 3))
+    bounds = np.array([[-135.0, 225.0], [-90.0, 180.0], [-405.0, 45.0]])
+    expected = np.stack([closest_loop(angles[:, b], seq, bounds, None, True)
+                         for b in range(3)], axis=1)
+    alone = run_filter(ef.EulerFilter(seq, degrees=True, bounds=bounds), angles[:, 0],
+                       "update_euler")
+    assert np.array_equal(alone, expected[:, 0])
+    together = run_filter(ef.EulerFilter(seq, degrees=True, bounds=bounds), angles,
+                          "update_euler")
+    assert np.array_equal(together, expected)
 
 
 @pytest.mark.parametrize("seq", SEQS)

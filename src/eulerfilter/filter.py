@@ -124,6 +124,7 @@ class EulerFilter:
         self._output = None  # a batch: the last outputs, (n, 3)
         self._input = None  # the last input triplet(s), for the jump rule
         self._limits = None  # the bounds broadcast to the batch, (n, 3, 2), or (3, 2)
+        self._sides = None  # one rotation: the bounds as (lows, highs) tuples of floats
         self._frames = 0
 
     def reset(self, *, reference=None):
@@ -348,8 +349,10 @@ class EulerFilter:
             else:
                 y = self._closest(x, ref.tolist())
             self._limits = limits
+            if limits is not None:  # (lows, highs) as floats, for the scalar test
+                self._sides = (tuple(limits[:, 0].tolist()), tuple(limits[:, 1].tolist()))
         elif self._limits is not None:
-            y = self._within(x, self._last, self._limits)
+            y = self._within_single(x)
         else:
             y = self._closest(x, self._last)
             if self._jump is not None and _scalar.jump_candidate(x, self._input, self._degrees,
@@ -368,6 +371,27 @@ class EulerFilter:
             period, tol = working_units(self._degrees, self._lock_tol)
             y = tuple(closest(np.array(x), np.array(ref), self._seq, period, tol).tolist())
         return y
+
+    def _within_single(self, x):
+        """``closest_euler(x, reference=<last output>, bounds=)``, scalar where it may be.
+
+        When the last output and the unbounded closest triplet both lie inside the bounds,
+        the bounded kernel returns that same triplet bit for bit (its reference is not
+        clipped, its candidates are the unbounded ones and the inside one ranks first), so
+        the scalar kernel serves; otherwise the bounded kernel decides.
+        """
+        low, high = self._sides
+        prev = self._last
+        if low[0] <= prev[0] <= high[0] and low[1] <= prev[1] <= high[1] and (
+            low[2] <= prev[2] <= high[2]
+        ):
+            y = _scalar.closest_angles(x[0], x[1], x[2], prev[0], prev[1], prev[2], self._seq,
+                                       self._degrees, self._lock_tol)
+            if y is not None and low[0] <= y[0] <= high[0] and low[1] <= y[1] <= high[1] and (
+                low[2] <= y[2] <= high[2]
+            ):
+                return y
+        return self._within(x, prev, self._limits)
 
     def _within(self, x, ref, limits):
         """``closest_euler(..., bounds=)`` of one triplet."""
