@@ -128,6 +128,18 @@ def test_matches_unroll_with_exact_ties(seq, seed):
     np.testing.assert_array_equal(got, expected)
 
 
+@pytest.mark.parametrize("seq", SEQS)
+def test_jump_threshold_matches_unroll_with_exact_ties(seq):
+    # Steps of many multiples of 45 degrees are real jumps above 60; nearness ties and the
+    # jump rule's own comparison (nearer by more than the jump) meet in exact arithmetic.
+    angles = tie_curves(seq, 3, (150,))
+    expected = ef.unroll(angles, seq, degrees=True, jump_threshold=60.0)
+    got = run_filter(ef.EulerFilter(seq, degrees=True, jump_threshold=60.0), angles,
+                     "update_euler")
+    np.testing.assert_array_equal(got, expected)
+    assert not np.array_equal(expected, ef.unroll(angles, seq, degrees=True))  # jumps matter
+
+
 @pytest.mark.parametrize("seq", ["xyz", "ZYZ", "yxy"])
 def test_bones_match_unroll_with_exact_ties(seq):
     angles = tie_curves(seq, 9, (150, 6))
