@@ -50,7 +50,9 @@ bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/bench_unroll.py
 	$(BIN)/python benchmarks/bench_bvh.py
 	$(BIN)/python benchmarks/bench_usd.py
-	@if [ -f benchmarks/bench_single.py ]; then $(BIN)/python benchmarks/bench_single.py; fi
+	$(BIN)/python benchmarks/bench_single.py
+	$(BIN)/python benchmarks/bench_bounds.py
+	$(BIN)/python benchmarks/accuracy.py
 
 lint: $(VENV)/.installed-test
 	$(BIN)/python -m pip install --quiet 'ruff>=0.5'
