@@ -56,7 +56,7 @@ bench: $(VENV)/.installed-bench
 
 lint: $(VENV)/.installed-test
 	$(BIN)/python -m pip install --quiet 'ruff>=0.5'
-	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff check src tests tests_blender benchmarks examples fuzz blender
 
 clean:
 	rm -rf $(VENV) $(VENV_BLENDER) build dist .pytest_cache .hypothesis
