@@ -17,10 +17,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._bounds import _allowed_turns, bounds_violation, check_bounds
 from .._checks import check_positive_finite
 from .._equivalents import lock_distances, other_branch
 from .._jumps import real_jump_angles, rotation_angle
 from .._seq import parse_seq
+from .._equivalents import apply_turns
+from ..closest import closest_euler
 from ..conversions import euler_to_quat
 from ..unroll import unroll, unwrap_angles
 from .channels import padded_seq
@@ -68,6 +71,13 @@ class JointReport:
         a BVH joint's three rotation channels name three different axes, a Tait-Bryan order).
     worst_step_before, worst_step_after : float
         Largest one-frame change of any rotation channel, degrees, before and after.
+    limited : bool
+        The joint has limits (``repair(..., limits=)``).
+    outside_frames : tuple of int
+        Frames whose input values lie outside the joint's limits.
+    unreachable_frames : tuple of int
+        Frames where no equivalent triplet (no whole turn, for one or two channels) is inside
+        the limits: the repair leaves them as close to the limits as it can, and only there.
     """
 
     name: str
@@ -80,6 +90,9 @@ class JointReport:
     near_lock_frames: tuple[int, ...]
     worst_step_before: float
     worst_step_after: float
+    limited: bool = False
+    outside_frames: tuple[int, ...] = ()
+    unreachable_frames: tuple[int, ...] = ()
 
     @property
     def changed_frames(self) -> tuple[int, ...]:
@@ -124,7 +137,7 @@ class RepairResult:
         return self.motion.data
 
 
-def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG):
+def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG, limits=None):
     r"""Remove 360-degree wraps and 180-degree flips from every joint of a motion.
 
     Parameters
@@ -137,6 +150,14 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
         Degrees: a one-frame rotation change above it is reported as a real jump.
     lock_margin : float, optional
         Degrees: a middle angle this close to +-90 is reported as near gimbal lock.
+    limits : mapping of str to array_like, optional
+        Joint limits: joint name -> per rotation channel ``[low, high]`` in degrees, in the
+        joint's channel order (shape (3, 2) for three channels, (n, 2) for n), ``-inf`` /
+        ``inf`` (or None) where unlimited. A three-channel joint with limits becomes the
+        best curve inside them (``unroll(..., bounds=)``: least violation, then least total
+        length; ``threshold`` does not steer it); one with fewer channels is unwrapped and
+        each value moved by whole turns into its range where one fits (the turn nearest the
+        unwrapped curve, anchored at frame 0). Rotations stay as they are.
 
     Returns
     -------
@@ -161,6 +182,17 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
     ((1,), (2,))
     >>> print(result.data.decode().splitlines()[-1])
     160.0 10.0 10.0
+
+    With limits (Zrotation in [-180, 180], Yrotation in [-90, 90]) frame 1 keeps its text
+    and frame 2, outside the limits in the file, is moved inside:
+
+    >>> limited = repair(motion, limits={"Hips": [[-180, 180], [-90, 90], None]})
+    >>> limited.motion.values
+    array([[ 170.,   10.,    0.],
+           [-175.,   10.,    0.],
+           [ 160.,   10.,   10.]])
+    >>> limited.joints[0].outside_frames, limited.joints[0].unreachable_frames
+    ((2,), ())
     """
     if not isinstance(motion, Motion):
         raise TypeError(
@@ -168,7 +200,7 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
         )
     threshold = check_positive_finite(threshold, "threshold", "number of degrees")
     lock_margin = check_positive_finite(lock_margin, "lock_margin", "number of degrees")
-    layout = _Layout(motion)
+    layout = _Layout(motion, _check_limits(motion, limits))
     target = _targets(motion, layout, threshold)
     for _ in range(_SETTLE_ROUNDS):
         fixed, changed, data, spans, proposal = _render(motion, layout, target, threshold)
@@ -205,8 +237,13 @@ class _Layout:
     two rotation channels read as three-angle triplets of their :func:`padded_seq`.
     """
 
-    def __init__(self, motion: Motion):
+    def __init__(self, motion: Motion, bounds: np.ndarray | None = None):
         joints = motion.joints
+        if bounds is None:
+            bounds = np.tile([-np.inf, np.inf], (len(joints), 3, 1))
+        #: Per joint, (3, 2) degrees per rotation channel (padded rows unlimited).
+        self.bounds = bounds
+        self.limited = np.isfinite(bounds).any(axis=(1, 2))
         self.count = len(joints)
         self.zero = motion.channel_count  # the appended zero column
         pad = (self.zero,) * 3
@@ -234,12 +271,29 @@ class _Layout:
 def _targets(motion: Motion, layout: _Layout, threshold: float, only=None) -> np.ndarray:
     """Return the repaired values before rendering: ``unroll`` or ``unwrap_angles``.
 
-    ``only``: indices of the joints to compute (the others keep their values).
+    Joints with limits go first (a single frame too is moved inside them); ``only``: indices
+    of the joints to compute (the others keep their values).
     """
     values = motion.values
     target = values.copy()
+    for seq, (columns, bounds) in _limited_groups(motion, layout, only).items():
+        target[:, columns] = unroll(values[:, columns], seq, axis=0, degrees=True,
+                                    bounds=bounds)
+    limited_partial = [
+        j for j in motion.joints
+        if j.seq is None and j.rotation_columns and layout.limited[j.index]
+        and (only is None or j.index in only)
+    ]
+    if limited_partial:
+        columns = [c for j in limited_partial for c in j.rotation_columns]
+        bounds = np.concatenate(
+            [layout.bounds[j.index, : len(j.rotation_columns)] for j in limited_partial]
+        )
+        target[:, columns] = _partial_within(values[:, columns], bounds)
     if motion.frame_count < 2:
         return target
+    free = np.flatnonzero(~layout.limited).tolist()
+    only = set(free) if only is None else set(only) & set(free)
     for seq, columns in _three_channel_groups(motion, only).items():
         # Across a real jump nearness cannot tell a flip from motion: the branch nearest
         # the pose before a spliced T-pose or a marker swap would carry the rest of the
@@ -260,6 +314,79 @@ def _targets(motion: Motion, layout: _Layout, threshold: float, only=None) -> np
     if partial:
         target[:, partial] = unwrap_angles(values[:, partial], axis=0, degrees=True)
     return target
+
+
+def _check_limits(motion: Motion, limits) -> np.ndarray | None:
+    """Validate ``limits``; return per joint (3, 2) degrees (padded rows unlimited) or None."""
+    if limits is None:
+        return None
+    if not hasattr(limits, "items"):
+        raise TypeError(
+            "limits: expected a mapping of joint name to per-channel [low, high], got "
+            f"{type(limits).__name__}"
+        )
+    by_name = {joint.name: joint for joint in motion.joints}
+    bounds = np.tile([-np.inf, np.inf], (len(motion.joints), 3, 1))
+    for name, value in limits.items():
+        joint = by_name.get(name)
+        if joint is None:
+            raise ValueError(f"limits: no joint named {name!r} in {motion.source}")
+        count = len(joint.rotation_columns)
+        if count == 0:
+            raise ValueError(f"limits[{name!r}]: the joint has no rotation channels")
+        rows = value
+        if count < 3:
+            array = np.asarray(value, dtype=object)
+            if array.shape[:1] != (count,):
+                raise ValueError(
+                    f"limits[{name!r}]: expected {count} [low, high] pairs (one per rotation "
+                    f"channel), got {value!r}"
+                )
+            rows = list(value) + [None] * (3 - count)
+        try:
+            bounds[joint.index] = check_bounds(rows)
+        except (TypeError, ValueError) as error:
+            raise type(error)(f"limits[{name!r}]: {error}") from None
+    return bounds
+
+
+def _limited_groups(motion: Motion, layout: _Layout, only=None):
+    """Per seq, rotation columns (joints, 3) and bounds (joints, 3, 2) of limited joints."""
+    groups: dict[str, list] = {}
+    for joint in motion.joints:
+        if (joint.seq is not None and layout.limited[joint.index]
+                and (only is None or joint.index in only)):
+            groups.setdefault(joint.seq, []).append(joint)
+    return {
+        seq: (np.array([j.rotation_columns for j in members], dtype=np.intp),
+              layout.bounds[[j.index for j in members]])
+        for seq, members in groups.items()
+    }
+
+
+def _partial_turns(values: np.ndarray, bounds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Whole turns putting one- or two-channel curves inside ``bounds``, and what is left.
+
+    ``values`` (frames, n) degrees, ``bounds`` (n, 2). The curves are unwrapped, then each
+    value takes, among the turns of least violation, the one nearest the unwrapped curve
+    shifted as its frame 0 needs (so a repaired curve is its own repair). Returns the turns
+    relative to ``values`` and the violation no turn removes.
+    """
+    unwrapped = unwrap_angles(values, axis=0, degrees=True)
+    turns = np.round((unwrapped - values) / 360.0)
+    low, high = bounds[:, 0], bounds[:, 1]
+    klo, khi, violation = _allowed_turns(unwrapped, low, high, 360.0)
+    anchor = np.clip(0.0, klo[0], khi[0])
+    extra = np.clip(anchor, klo, khi)
+    return turns + extra, violation
+
+
+def _partial_within(values: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """One- and two-channel curves unwrapped and moved by whole turns into ``bounds``."""
+    if values.shape[0] == 0:
+        return values.copy()
+    turns, _ = _partial_turns(values, bounds)
+    return apply_turns(values, turns, 360.0)
 
 
 def _three_channel_groups(motion: Motion, only=None) -> dict[str, np.ndarray]:
@@ -566,6 +693,7 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
     three = np.array([j.index for j in motion.joints if j.seq is not None], dtype=np.intp)
     if three.size and frame_count:
         near[:, three] = _lock_distance(before[:, three, 1]) <= lock_margin
+    outside, unreachable = _limit_frames(motion, layout, before)
     changed_columns = np.concatenate([changed.any(axis=0), [False]])[padded].sum(axis=1)
     wrap_frames = _per_joint(wraps)
     flip_frames = _per_joint(changed_rows & ~wraps)
@@ -583,6 +711,38 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
             near_lock_frames=near_frames[joint.index],
             worst_step_before=float(worst_before[joint.index]),
             worst_step_after=float(worst_after[joint.index]),
+            limited=bool(layout.limited[joint.index]),
+            outside_frames=outside[joint.index],
+            unreachable_frames=unreachable[joint.index],
         )
         for joint in motion.joints
     )
+
+
+def _limit_frames(motion: Motion, layout: _Layout, before: np.ndarray):
+    """Per joint, the frames outside its limits and those no equivalent brings inside.
+
+    ``before``: the input's padded angles, (frames, joints, 3). Three-channel joints are
+    compared with the closest triplet inside their limits (``closest_euler(..., bounds=)``,
+    which leaves them least where none is inside); the others with their best whole turns.
+    """
+    shape = before.shape[:2]
+    outside = np.zeros(shape, dtype=bool)
+    unreachable = np.zeros(shape, dtype=bool)
+    if layout.limited.any() and shape[0]:
+        members = np.flatnonzero(layout.limited)
+        outside[:, members] = (
+            bounds_violation(before[:, members], layout.bounds[members]) > 0
+        ).any(axis=2)
+        for seq, (columns, bounds) in _limited_groups(motion, layout).items():
+            angles = motion.values[:, columns]
+            best = closest_euler(angles, seq, reference=angles, degrees=True, bounds=bounds)
+            index = [layout.owner[c[0]] for c in columns.tolist()]
+            unreachable[:, index] = (bounds_violation(best, bounds) > 0).any(axis=2)
+        for joint in motion.joints:
+            if joint.seq is None and joint.rotation_columns and layout.limited[joint.index]:
+                count = len(joint.rotation_columns)
+                _, left = _partial_turns(motion.values[:, list(joint.rotation_columns)],
+                                         layout.bounds[joint.index, :count])
+                unreachable[:, joint.index] = (left > 0).any(axis=1)
+    return _per_joint(outside), _per_joint(unreachable)
