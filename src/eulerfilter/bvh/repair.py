@@ -19,10 +19,9 @@ import numpy as np
 
 from .._bounds import _allowed_turns, bounds_violation, check_bounds
 from .._checks import check_positive_finite
-from .._equivalents import lock_distances, other_branch
+from .._equivalents import apply_turns, lock_distances, other_branch
 from .._jumps import real_jump_angles, rotation_angle
 from .._seq import parse_seq
-from .._equivalents import apply_turns
 from ..closest import closest_euler
 from ..conversions import euler_to_quat
 from ..unroll import unroll, unwrap_angles
@@ -325,29 +324,36 @@ def _check_limits(motion: Motion, limits) -> np.ndarray | None:
             "limits: expected a mapping of joint name to per-channel [low, high], got "
             f"{type(limits).__name__}"
         )
-    by_name = {joint.name: joint for joint in motion.joints}
+    by_name: dict[str, list] = {}
+    for joint in motion.joints:
+        by_name.setdefault(joint.name, []).append(joint)
     bounds = np.tile([-np.inf, np.inf], (len(motion.joints), 3, 1))
     for name, value in limits.items():
-        joint = by_name.get(name)
-        if joint is None:
+        if name not in by_name:
             raise ValueError(f"limits: no joint named {name!r} in {motion.source}")
-        count = len(joint.rotation_columns)
-        if count == 0:
-            raise ValueError(f"limits[{name!r}]: the joint has no rotation channels")
-        rows = value
-        if count < 3:
-            array = np.asarray(value, dtype=object)
-            if array.shape[:1] != (count,):
-                raise ValueError(
-                    f"limits[{name!r}]: expected {count} [low, high] pairs (one per rotation "
-                    f"channel), got {value!r}"
-                )
-            rows = list(value) + [None] * (3 - count)
-        try:
-            bounds[joint.index] = check_bounds(rows)
-        except (TypeError, ValueError) as error:
-            raise type(error)(f"limits[{name!r}]: {error}") from None
+        for joint in by_name[name]:
+            _set_limits(bounds, joint, name, value)
     return bounds
+
+
+def _set_limits(bounds: np.ndarray, joint, name: str, value) -> None:
+    """Validate one joint's limits into its row of ``bounds``."""
+    count = len(joint.rotation_columns)
+    if count == 0:
+        raise ValueError(f"limits[{name!r}]: the joint has no rotation channels")
+    rows = value
+    if count < 3:
+        array = np.asarray(value, dtype=object)
+        if array.shape[:1] != (count,):
+            raise ValueError(
+                f"limits[{name!r}]: expected {count} [low, high] pairs (one per rotation "
+                f"channel), got {value!r}"
+            )
+        rows = list(value) + [None] * (3 - count)
+    try:
+        bounds[joint.index] = check_bounds(rows)
+    except (TypeError, ValueError) as error:
+        raise type(error)(f"limits[{name!r}]: {error}") from None
 
 
 def _limited_groups(motion: Motion, layout: _Layout, only=None):

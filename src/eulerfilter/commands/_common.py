@@ -16,6 +16,7 @@ import os
 import sys
 
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
+from .limits import add_limit_options
 from .tables import RotationFormat, parse_format
 
 __all__ = [
@@ -316,3 +317,4 @@ def add_bvh_options(parser: argparse.ArgumentParser, verb: str) -> None:
     )
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress bar (it is shown for batches on a terminal)")
+    add_limit_options(parser)  # --limits FILE, --range LOW:HIGH

@@ -14,6 +14,7 @@ from __future__ import annotations
 from ._common import ExitCode, add_bvh_options, plain, usage_error
 from .batch import collect_bvh_files
 from .files import FileTask, check_file, run_files
+from .limits import LimitsFileError, limits_from_args
 from .report import check_text
 
 COMMAND = "check"
@@ -38,7 +39,11 @@ def run(args) -> int:
     files = collect_bvh_files(args.inputs)
     if not files:
         return usage_error(COMMAND, "no .bvh files found in " + ", ".join(args.inputs))
-    tasks = [FileTask(str(file), None, args.threshold, args.lock_margin, args.strict)
+    try:
+        limits = limits_from_args(args)
+    except LimitsFileError as error:
+        return usage_error(COMMAND, str(error))
+    tasks = [FileTask(str(file), None, args.threshold, args.lock_margin, args.strict, limits)
              for file, _ in files]
     summaries = run_files(COMMAND, check_file, tasks, args)
     if not args.json:

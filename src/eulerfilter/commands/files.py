@@ -17,6 +17,7 @@ from ..bvh import BvhError, read_bvh, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ._common import os_error_message, print_error, print_warning
 from .batch import Progress, run_batch
+from .limits import Limits
 from .report import FileFailure, FileSummary, summarize
 
 
@@ -34,6 +35,8 @@ class FileTask:
         Degrees for real jumps and near-lock frames.
     strict : bool
         Refuse what the reader would accept with a warning.
+    limits : Limits or None
+        Joint limits (``--limits``, ``--range``), resolved per file by joint name.
     """
 
     source: str
@@ -41,6 +44,7 @@ class FileTask:
     threshold: float = REAL_JUMP_DEG
     lock_margin: float = LOCK_MARGIN_DEG
     strict: bool = False
+    limits: Limits | None = None
 
 
 def failure(task: FileTask, error: BaseException) -> FileFailure:
@@ -85,7 +89,9 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
     """
     try:
         motion = _read(task)
-        result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin)
+        limits = None if task.limits is None else task.limits.for_joints(motion.joints)
+        result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin,
+                        limits=limits)
         return summarize(result, task.source, warnings=getattr(motion, "warnings", ()))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
@@ -124,7 +130,9 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
     """
     try:
         motion = _read(task)
-        result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin)
+        limits = None if task.limits is None else task.limits.for_joints(motion.joints)
+        result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin,
+                        limits=limits)
         summary = summarize(result, task.source, task.target,
                             warnings=getattr(motion, "warnings", ()))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure

@@ -17,6 +17,7 @@ from pathlib import Path
 from ._common import ExitCode, add_bvh_options, plain, usage_error
 from .batch import collect_bvh_files
 from .files import FileTask, fix_file, run_files, same_file
+from .limits import LimitsFileError, limits_from_args
 from .report import fix_table
 
 COMMAND = "fix"
@@ -107,7 +108,11 @@ def run(args) -> int:
     pairs = plan_outputs(args)
     if isinstance(pairs, str):
         return usage_error(COMMAND, pairs)
-    tasks = [FileTask(source, target, args.threshold, args.lock_margin, args.strict)
+    try:
+        limits = limits_from_args(args)
+    except LimitsFileError as error:
+        return usage_error(COMMAND, str(error))
+    tasks = [FileTask(source, target, args.threshold, args.lock_margin, args.strict, limits)
              for source, target in pairs]
     summaries = run_files(COMMAND, fix_file, tasks, args)
     if not args.json:

@@ -41,10 +41,16 @@ class JointSummary:
     near_lock_frames: int
     worst_step_before: float
     worst_step_after: float
+    #: Joint limits (``--limits``/``--range``): input frames outside them, frames no
+    #: equivalent triplet brings inside.
+    outside_limit_frames: tuple[int, ...] = ()
+    unreachable_frames: tuple[int, ...] = ()
 
     def to_json(self) -> dict:
         """Return the JSON form (lists for the frame tuples)."""
         return {
+            "outside_limit_frames": list(self.outside_limit_frames),
+            "unreachable_frames": list(self.unreachable_frames),
             "name": self.name,
             "seq": self.seq,
             "wrap_frames": list(self.wrap_frames),
@@ -105,6 +111,8 @@ class FileSummary:
     lock_margin: float
     joint_details: tuple[JointSummary, ...]
     warnings: tuple[str, ...] = ()
+    outside_limits: int = 0  # joint-frames of the input outside the joint limits
+    unreachable: int = 0  # of those, joint-frames no equivalent triplet brings inside
 
     failed = False
 
@@ -128,6 +136,8 @@ class FileSummary:
             "threshold": self.threshold,
             "lock_margin": self.lock_margin,
             "joint_details": [joint.to_json() for joint in self.joint_details],
+            "outside_limits": self.outside_limits,
+            "unreachable_limits": self.unreachable,
         }
         if self.warnings:
             data["warnings"] = [printable(w) for w in self.warnings]
@@ -204,7 +214,9 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
         name = printable(report.name)
         jumps = [RealJump(name, f, round(d, 3)) for f, d in report.real_jumps]
         real_jumps += jumps
-        if report.changed_frames or jumps or report.near_lock_frames:
+        outside = getattr(report, "outside_frames", ())
+        unreachable = getattr(report, "unreachable_frames", ())
+        if report.changed_frames or jumps or report.near_lock_frames or outside:
             joints.append(
                 JointSummary(
                     name=name,
@@ -216,6 +228,8 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
                     near_lock_frames=len(report.near_lock_frames),
                     worst_step_before=round(report.worst_step_before, 6),
                     worst_step_after=round(report.worst_step_after, 6),
+                    outside_limit_frames=tuple(outside),
+                    unreachable_frames=tuple(unreachable),
                 )
             )
     changed = result.changed
@@ -238,6 +252,8 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
         lock_margin=result.lock_margin,
         joint_details=tuple(joints),
         warnings=tuple(str(w) for w in warnings),
+        outside_limits=sum(len(j.outside_limit_frames) for j in joints),
+        unreachable=sum(len(j.unreachable_frames) for j in joints),
     )
 
 
@@ -293,6 +309,7 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
             lines.append(f"  wraps      {name}: frames {frame_ranges(joint.wrap_frames)}")
         if joint.flip_frames:
             lines.append(f"  flips      {name}: frames {frame_ranges(joint.flip_frames)}")
+        lines += limit_lines(joint, name)
     jumps = summary.real_jumps
     if jumps:
         lines.append(
@@ -312,6 +329,30 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
             f"{', '.join(shown)}{more}"
         )
     return "\n".join(lines)
+
+
+def limit_lines(joint: JointSummary, name: str) -> list[str]:
+    """Return the ``check`` lines of a joint's limits: frames outside, frames none can meet.
+
+    Examples
+    --------
+    >>> joint = JointSummary("Knee", "ZXY", (), (4, 5), (4,), (), 0, 1.0, 1.0, (4, 5, 9), (9,))
+    >>> for line in limit_lines(joint, "Knee (ZXY)"):
+    ...     print(line)
+      outside limits  Knee (ZXY): frames 4-5 (fix moves them inside)
+      cannot meet limits  Knee (ZXY): frames 9 (no equivalent triplet is inside; left nearest)
+    """
+    unreachable = set(joint.unreachable_frames)
+    movable = [f for f in joint.outside_limit_frames if f not in unreachable]
+    lines = []
+    if movable:
+        lines.append(f"  outside limits  {name}: frames {frame_ranges(movable)} "
+                     "(fix moves them inside)")
+    if unreachable:
+        lines.append(f"  cannot meet limits  {name}: frames "
+                     f"{frame_ranges(sorted(unreachable))} (no equivalent triplet is inside; "
+                     "left nearest)")
+    return lines
 
 
 def fix_table(summaries) -> str:

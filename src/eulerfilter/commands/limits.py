@@ -1,0 +1,285 @@
+r"""Joint limits for ``fix`` and ``check``: the ``--limits FILE`` TOML file and ``--range``.
+
+The file holds one table per joint name or glob pattern, and in it one ``[low, high]`` pair
+of degrees per rotation channel, named as in the BVH file (``Xrotation``) or by its axis
+(``X``), in any case::
+
+    ["LeftKnee"]                # quote names with dots or spaces
+    Xrotation = [-10, 170]
+    Zrotation = [-15, 15]
+
+    ["*UpLeg"]                  # fnmatch glob: * ? [seq], case-sensitive
+    X = [-120, 45]
+    Z = [-inf, 90]              # inf: no limit on that side
+
+A joint takes the table of its exact name if there is one, otherwise the first glob (in
+file order) that matches it; tables are not merged. ``--range LOW:HIGH`` limits every
+rotation channel of every joint; where the joint's table names a channel, the table wins.
+A channel the joint does not have is ignored (a glob may match joints with fewer channels).
+"""
+
+from __future__ import annotations
+
+import argparse
+import fnmatch
+import math
+import re
+import sys
+from dataclasses import dataclass
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+__all__ = ["Limits", "LimitsFileError", "add_limit_options", "limit_range", "read_limits"]
+
+_MAX_DEGREES = 1e8  # the library's bound on angles and limits
+_AXES = ("X", "Y", "Z")
+
+
+class LimitsFileError(ValueError):
+    """A limits file that cannot be used: the message names the file and the key."""
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Limits from a file and ``--range``, resolved per joint by :meth:`for_joints`.
+
+    Attributes
+    ----------
+    tables : tuple of (str, tuple of (str, float, float))
+        Per joint name or glob, in file order: ``(axis, low, high)`` per named channel.
+    default : tuple of (float, float) or None
+        ``--range LOW:HIGH`` for every rotation channel not named by the joint's table.
+    """
+
+    tables: tuple[tuple[str, tuple[tuple[str, float, float], ...]], ...] = ()
+    default: tuple[float, float] | None = None
+
+    def table_for(self, name: str):
+        """Return the ``(axis, low, high)`` entries of joint ``name`` (exact, else first glob).
+
+        Examples
+        --------
+        >>> limits = Limits((("*Arm", (("X", -90.0, 90.0),)), ("LeftArm", (("Z", 0.0, 1.0),))))
+        >>> limits.table_for("LeftArm"), limits.table_for("RightArm"), limits.table_for("Hip")
+        ((('Z', 0.0, 1.0),), (('X', -90.0, 90.0),), ())
+        """
+        for pattern, entries in self.tables:
+            if pattern == name:
+                return entries
+        for pattern, entries in self.tables:
+            if fnmatch.fnmatchcase(name, pattern):
+                return entries
+        return ()
+
+    def for_joints(self, joints) -> dict[str, list]:
+        r"""Map joint name to ``[low, high]`` per rotation channel, channel order.
+
+        Parameters
+        ----------
+        joints : iterable of eulerfilter.bvh.Joint
+            The motion's joints; those without rotation channels or without any limit are
+            left out.
+
+        Returns
+        -------
+        dict
+            What :func:`eulerfilter.bvh.repair` takes as ``limits=``.
+
+        Examples
+        --------
+        >>> from eulerfilter.bvh import parse_bvh
+        >>> motion = parse_bvh("HIERARCHY\nROOT Knee\n{\n OFFSET 0 0 0\n"
+        ...     " CHANNELS 3 Zrotation Xrotation Yrotation\n}\nMOTION\nFrames: 1\n"
+        ...     "Frame Time: 0.1\n0 10 0\n")
+        >>> Limits((("Knee", (("X", -10.0, 170.0),)),), (-180.0, 180.0)).for_joints(
+        ...     motion.joints)
+        {'Knee': [[-180.0, 180.0], [-10.0, 170.0], [-180.0, 180.0]]}
+        """
+        found = {}
+        for joint in joints:
+            rotations = set(joint.rotation_columns)
+            axes = [channel[0] for channel, column in zip(joint.channels, joint.columns,
+                                                          strict=True) if column in rotations]
+            if not axes:
+                continue
+            named = {axis: (low, high) for axis, low, high in self.table_for(joint.name)}
+            rows = [named.get(axis, self.default) for axis in axes]
+            if any(row is not None for row in rows):
+                found[joint.name] = [None if row is None else list(row) for row in rows]
+        return found
+
+
+def _number(value, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise LimitsFileError(f"{where}: expected a number of degrees, got {value!r}")
+    number = float(value)
+    if math.isnan(number) or (math.isfinite(number) and abs(number) > _MAX_DEGREES):
+        raise LimitsFileError(
+            f"{where}: expected degrees within +-{_MAX_DEGREES:g} (or +-inf), got {value!r}"
+        )
+    return number
+
+
+def _pair(value, where: str) -> tuple[float, float]:
+    if not isinstance(value, list) or len(value) != 2:
+        raise LimitsFileError(f"{where}: expected [low, high] in degrees, got {value!r}")
+    low = _number(value[0], where)
+    high = _number(value[1], where)
+    if low == math.inf or high == -math.inf:
+        raise LimitsFileError(f"{where}: expected low < inf and high > -inf, got {value!r}")
+    if low > high:
+        raise LimitsFileError(f"{where}: expected low <= high, got {value!r}")
+    return low, high
+
+
+def _axis(key: str, where: str) -> str:
+    text = key.strip()
+    spelled = text[:1].upper() + text[1:].lower()
+    if spelled in _AXES or (spelled[:1] in _AXES and spelled[1:] == "rotation"):
+        return spelled[0]
+    raise LimitsFileError(
+        f"{where}: unknown channel {key!r} (expected Xrotation, Yrotation, Zrotation or "
+        "X, Y, Z)"
+    )
+
+
+def parse_limits(text: str, source: str) -> Limits:
+    r"""Read limits from TOML text; ``source`` names the file in messages.
+
+    Examples
+    --------
+    >>> parse_limits('["*Knee"]\nXrotation = [-10, 170]\n', "limits.toml").tables
+    (('*Knee', (('X', -10.0, 170.0),)),)
+    >>> parse_limits('[Knee]\nX = [170, -10]\n', "limits.toml")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    eulerfilter.commands.limits.LimitsFileError: limits.toml: Knee.X: expected low <= high, ...
+    """
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise LimitsFileError(f"{source}: not a valid TOML file: {error}") from None
+    tables = []
+    for name, table in document.items():
+        if not isinstance(table, dict):
+            raise LimitsFileError(
+                f"{source}: {name}: expected a table of channel = [low, high] "
+                f"(write [\"{name}\"] above its channels), got {table!r}"
+            )
+        entries = {}
+        for key, value in table.items():
+            where = f"{source}: {name}.{key}"
+            if isinstance(value, dict):
+                raise LimitsFileError(
+                    f"{where}: expected [low, high]; quote joint names that hold a dot "
+                    f"([\"{name}.{key}\"])"
+                )
+            axis = _axis(key, where)
+            if axis in entries:
+                raise LimitsFileError(f"{where}: the {axis} channel is limited twice")
+            entries[axis] = _pair(value, where)
+        tables.append((name, tuple((axis, *pair) for axis, pair in entries.items())))
+    return Limits(tuple(tables))
+
+
+def read_limits(path: str, default: tuple[float, float] | None = None) -> Limits:
+    """Read a limits file (see the module docs); :class:`LimitsFileError` if it is bad.
+
+    Examples
+    --------
+    >>> read_limits("missing.toml")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    eulerfilter.commands.limits.LimitsFileError: missing.toml: cannot read the limits file: ...
+    """
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read()
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise LimitsFileError(f"{path}: cannot read the limits file: {reason}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise LimitsFileError(f"{path}: not a valid TOML file: not UTF-8 ({error})") from None
+    limits = parse_limits(text, path)
+    return Limits(limits.tables, default)
+
+
+def limit_range(text: str) -> tuple[float, float]:
+    """Argument type of ``--range``: ``LOW:HIGH`` degrees, ``LOW <= HIGH``.
+
+    Examples
+    --------
+    >>> limit_range("-180:180")
+    (-180.0, 180.0)
+    >>> limit_range("180")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected LOW:HIGH in degrees with LOW <= HIGH, got '180'
+    """
+    parts = text.split(":")
+    problem = argparse.ArgumentTypeError(
+        f"expected LOW:HIGH in degrees with LOW <= HIGH, got {text!r}"
+    )
+    if len(parts) != 2:
+        raise problem
+    try:
+        low, high = (float(part) for part in parts)
+    except ValueError:
+        raise problem from None
+    if not (math.isfinite(low) and math.isfinite(high)) or low > high:
+        raise problem
+    if max(abs(low), abs(high)) > _MAX_DEGREES:
+        raise problem
+    return low, high
+
+
+# ``--range -180:180``: argparse takes a word that starts with "-" for an option unless it
+# looks like a negative number; a LOW:HIGH pair with a negative LOW does too.
+_NEGATIVE = re.compile(r"^-\d+$|^-\d*\.\d+$|^-[\d.eE+-]*:[-+]?[\d.eE+-]*$")
+
+
+def add_limit_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``--limits FILE`` and ``--range LOW:HIGH`` to a ``fix`` or ``check`` parser.
+
+    Examples
+    --------
+    >>> parser = argparse.ArgumentParser()
+    >>> add_limit_options(parser)
+    >>> args = parser.parse_args(["--range", "-180:180"])
+    >>> args.limits, args.range
+    (None, (-180.0, 180.0))
+    """
+    parser.add_argument(
+        "--limits", metavar="FILE",
+        help="joint limits, TOML: per joint name or glob, per rotation channel [low, high] "
+        "degrees; each joint's curve becomes the best one inside them",
+    )
+    parser.add_argument(
+        "--range", type=limit_range, metavar="LOW:HIGH",
+        help="limit every rotation channel to [LOW, HIGH] degrees (e.g. -180:180 stops the "
+        "winding near gimbal lock); --limits wins where it names a channel",
+    )
+    if hasattr(parser, "_negative_number_matcher"):
+        parser._negative_number_matcher = _NEGATIVE
+
+
+def limits_from_args(args) -> Limits | None:
+    """Return the :class:`Limits` of ``--limits`` and ``--range`` (None if neither given).
+
+    Raises :class:`LimitsFileError` for a bad file (the caller's usage error).
+
+    Examples
+    --------
+    >>> limits_from_args(argparse.Namespace(limits=None, range=(-180.0, 180.0)))
+    Limits(tables=(), default=(-180.0, 180.0))
+    """
+    path = getattr(args, "limits", None)
+    default = getattr(args, "range", None)
+    if path is None:
+        return None if default is None else Limits((), default)
+    return read_limits(path, default)
