@@ -154,7 +154,8 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
         joint's channel order (shape (3, 2) for three channels, (n, 2) for n), ``-inf`` /
         ``inf`` (or None) where unlimited. A three-channel joint with limits becomes the
         best curve inside them (``unroll(..., bounds=)``: least violation, then least total
-        length; ``threshold`` does not steer it); one with fewer channels is unwrapped and
+        length, frame 0 the triplet inside them closest to its own; ``threshold`` does not
+        steer it); one with fewer channels is unwrapped and
         each value moved by whole turns into its range where one fits (the turn nearest the
         unwrapped curve, anchored at frame 0). Rotations stay as they are.
 
@@ -276,8 +277,16 @@ def _targets(motion: Motion, layout: _Layout, threshold: float, only=None) -> np
     values = motion.values
     target = values.copy()
     for seq, (columns, bounds) in _limited_groups(motion, layout, only).items():
-        target[:, columns] = unroll(values[:, columns], seq, axis=0, degrees=True,
-                                    bounds=bounds)
+        # Frame 0 is anchored to itself (its closest triplet inside the limits), so that a
+        # take that starts inside them starts as the file has it.
+        angles = values[:, columns].copy()
+        if len(angles):
+            # Frame 0 is given as its own best triplet (unroll with a reference would take
+            # the same, but keeps frame 0 on its given branch when rebuilding it).
+            angles[0] = closest_euler(angles[0], seq, reference=angles[0], degrees=True,
+                                      bounds=bounds)
+        target[:, columns] = unroll(angles, seq, axis=0, degrees=True, bounds=bounds,
+                                    reference=angles[0] if len(angles) else None)
     limited_partial = [
         j for j in motion.joints
         if j.seq is None and j.rotation_columns and layout.limited[j.index]
