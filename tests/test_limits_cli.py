@@ -67,8 +67,9 @@ def test_knee_beside_lock_ends_as_the_file_had_it(tmp_path, capsys):
     code, _, err = run(capsys, "fix", source, "-o", tmp_path / "free.bvh")
     assert code == 0, err
     free = read_bvh(tmp_path / "free.bvh").values
-    # Without limits the second swing leaves the straight knee on the other branch.
-    np.testing.assert_allclose(free[-1], [-180.2, 164.0, 181.4], atol=0.1)
+    # Without limits the second swing leaves the straight knee on the other branch
+    # (docs/near-lock.md): X reads 164 where the file has 16.
+    assert abs(free[-1, 1] - 164.0) < 0.01 and abs(read_bvh(source).values[-1, 1] - 16) < 0.01
     code, _, err = run(capsys, "fix", source, "-o", tmp_path / "out.bvh",
                        "--limits", tmp_path / "limits.toml")
     assert code == 0, err

@@ -276,7 +276,7 @@ def _targets(motion: Motion, layout: _Layout, threshold: float, only=None) -> np
     """
     values = motion.values
     target = values.copy()
-    for seq, (columns, bounds) in _limited_groups(motion, layout, only).items():
+    for seq, (columns, bounds) in _limited_groups(motion, layout, only, True).items():
         # Frame 0 is anchored to itself (its closest triplet inside the limits), so that a
         # take that starts inside them starts as the file has it.
         angles = values[:, columns].copy()
@@ -365,13 +365,31 @@ def _set_limits(bounds: np.ndarray, joint, name: str, value) -> None:
         raise type(error)(f"limits[{name!r}]: {error}") from None
 
 
-def _limited_groups(motion: Motion, layout: _Layout, only=None):
-    """Per seq, rotation columns (joints, 3) and bounds (joints, 3, 2) of limited joints."""
+def _limited_groups(motion: Motion, layout: _Layout, only=None, skip_fixed=False):
+    """Per seq, rotation columns (joints, 3) and bounds (joints, 3, 2) of limited joints.
+
+    ``skip_fixed``: leave out the joints the bounded ``unroll`` would return as they are:
+    inside their limits at every frame and a fixed point of the closest-step rule (see
+    :func:`_three_channel_groups`: every step under ``_FIXED_STEP_DEG``, off lock). Their
+    path has no violation and each step is the shortest, so no other path is as good.
+    """
+    joints = [
+        joint for joint in motion.joints
+        if joint.seq is not None and layout.limited[joint.index]
+        and (only is None or joint.index in only)
+    ]
+    if skip_fixed and joints and motion.frame_count >= 1:
+        columns = np.array([j.rotation_columns for j in joints], dtype=np.intp)
+        angles = motion.values[:, columns]  # (frames, joints, 3)
+        bounds = layout.bounds[[j.index for j in joints]]
+        moving = (bounds_violation(angles, bounds) > 0).any(axis=(0, 2))
+        if motion.frame_count >= 2:
+            moving |= np.abs(np.diff(angles, axis=0)).max(axis=(0, 2)) >= _FIXED_STEP_DEG
+        moving |= (_lock_distance(angles[:, :, 1]) <= _LOCK_GUARD_DEG).any(axis=0)
+        joints = [j for j, keep in zip(joints, moving.tolist(), strict=True) if keep]
     groups: dict[str, list] = {}
-    for joint in motion.joints:
-        if (joint.seq is not None and layout.limited[joint.index]
-                and (only is None or joint.index in only)):
-            groups.setdefault(joint.seq, []).append(joint)
+    for joint in joints:
+        groups.setdefault(joint.seq, []).append(joint)
     return {
         seq: (np.array([j.rotation_columns for j in members], dtype=np.intp),
               layout.bounds[[j.index for j in members]])
