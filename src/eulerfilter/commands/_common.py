@@ -16,6 +16,7 @@ import os
 import sys
 
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
+from .limits import add_limit_options
 from .tables import RotationFormat, parse_format
 
 __all__ = [
@@ -324,3 +325,4 @@ def add_bvh_options(parser: argparse.ArgumentParser, verb: str) -> None:
         help="USD files: also the sublayers, references and payloads they bring in"
         + (", repaired where they are (needs --in-place)" if verb == "process" else ""),
     )
+    add_limit_options(parser)  # --limits FILE, --range LOW:HIGH

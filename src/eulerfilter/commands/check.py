@@ -15,6 +15,7 @@ from __future__ import annotations
 from ._common import ExitCode, add_bvh_options, plain, usage_error
 from .batch import collect_files
 from .files import FileTask, check_file, run_files
+from .limits import LimitsFileError, limits_from_args
 from .report import check_text
 
 COMMAND = "check"
@@ -41,8 +42,12 @@ def run(args) -> int:
     if not files:
         return usage_error(COMMAND, "no .bvh or .usd/.usda/.usdc files found in "
                            + ", ".join(args.inputs))
+    try:
+        limits = limits_from_args(args)
+    except LimitsFileError as error:
+        return usage_error(COMMAND, str(error))
     tasks = [FileTask(str(file), None, args.threshold, args.lock_margin, args.strict,
-                      args.follow_references)
+                      follow_references=args.follow_references, limits=limits)
              for file, _ in files]
     summaries = run_files(COMMAND, check_file, tasks, args)
     if not args.json:

@@ -22,6 +22,7 @@ from ..bvh import BvhError, read_bvh, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ._common import os_error_message, print_error, print_warning
 from .batch import USD_SUFFIXES, Progress, run_batch
+from .limits import Limits
 from .report import FileFailure, FileSummary, summarize, summarize_usd
 
 #: First bytes of a USD crate file and of a USD text layer.
@@ -45,6 +46,8 @@ class FileTask:
     follow_references : bool
         USD: also the sublayers, references and payloads the file brings in (``fix``: where
         they are, so only with ``target == source``).
+    limits : Limits or None
+        Joint limits (``--limits``, ``--range``), resolved per file by joint name (BVH).
     """
 
     source: str
@@ -53,6 +56,7 @@ class FileTask:
     lock_margin: float = LOCK_MARGIN_DEG
     strict: bool = False
     follow_references: bool = False
+    limits: Limits | None = None
 
 
 def file_format(path: str | os.PathLike) -> str:
@@ -145,7 +149,9 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
         if kind != "bvh":
             return _check_usd(task, kind)
         motion = _read(task)
-        result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin)
+        limits = None if task.limits is None else task.limits.for_joints(motion.joints)
+        result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin,
+                        limits=limits)
         return summarize(result, task.source, warnings=getattr(motion, "warnings", ()))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
@@ -251,7 +257,9 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
         if kind != "bvh":
             return _fix_usd(task, kind)
         motion = _read(task)
-        result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin)
+        limits = None if task.limits is None else task.limits.for_joints(motion.joints)
+        result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin,
+                        limits=limits)
         summary = summarize(result, task.source, task.target,
                             warnings=getattr(motion, "warnings", ()))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure

@@ -19,6 +19,7 @@ from pathlib import Path
 from ._common import ExitCode, add_bvh_options, plain, usage_error
 from .batch import USD_SUFFIXES, collect_files
 from .files import FileTask, fix_file, run_files, same_file
+from .limits import LimitsFileError, limits_from_args
 from .report import fix_table
 
 COMMAND = "fix"
@@ -127,8 +128,12 @@ def run(args) -> int:
     pairs = plan_outputs(args)
     if isinstance(pairs, str):
         return usage_error(COMMAND, pairs)
+    try:
+        limits = limits_from_args(args)
+    except LimitsFileError as error:
+        return usage_error(COMMAND, str(error))
     tasks = [FileTask(source, target, args.threshold, args.lock_margin, args.strict,
-                      args.follow_references)
+                      follow_references=args.follow_references, limits=limits)
              for source, target in pairs]
     summaries = run_files(COMMAND, fix_file, tasks, args)
     if not args.json:

@@ -47,10 +47,18 @@ class JointSummary:
     near_lock_frames: int
     worst_step_before: float
     worst_step_after: float
+    #: Joint limits (``--limits``/``--range``): whether the joint had any, the input frames
+    #: outside them, and the frames no equivalent triplet brings inside.
+    limited: bool = False
+    outside_limit_frames: tuple[int, ...] = ()
+    unreachable_frames: tuple[int, ...] = ()
 
     def to_json(self) -> dict:
-        """Return the JSON form (lists for the frame tuples)."""
+        """Return the JSON form (lists for the frame tuples; limit keys for limited joints)."""
+        limits = {"outside_limit_frames": list(self.outside_limit_frames),
+                  "unreachable_frames": list(self.unreachable_frames)} if self.limited else {}
         return {
+            **limits,
             "name": self.name,
             "seq": self.seq,
             "wrap_frames": list(self.wrap_frames),
@@ -111,6 +119,9 @@ class FileSummary:
     lock_margin: float
     joint_details: tuple[JointSummary, ...]
     warnings: tuple[str, ...] = ()
+    limited: bool = False  # joint limits were given for some joint of the file
+    outside_limits: int = 0  # joint-frames of the input outside the joint limits
+    unreachable: int = 0  # of those, joint-frames no equivalent triplet brings inside
 
     failed = False
     #: ``"bvh"``, or ``"usd"`` for a :class:`UsdFileSummary`.
@@ -138,6 +149,8 @@ class FileSummary:
             "lock_margin": self.lock_margin,
             "joint_details": [joint.to_json() for joint in self.joint_details],
         }
+        if self.limited:  # without --limits/--range the JSON is as it always was
+            data.update(outside_limits=self.outside_limits, unreachable_limits=self.unreachable)
         if self.warnings:
             data["warnings"] = [printable(w) for w in self.warnings]
         return data
@@ -278,7 +291,9 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
         name = printable(report.name)
         jumps = [RealJump(name, f, round(d, 3)) for f, d in report.real_jumps]
         real_jumps += jumps
-        if report.changed_frames or jumps or report.near_lock_frames:
+        outside = getattr(report, "outside_frames", ())
+        unreachable = getattr(report, "unreachable_frames", ())
+        if report.changed_frames or jumps or report.near_lock_frames or outside:
             joints.append(
                 JointSummary(
                     name=name,
@@ -290,6 +305,9 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
                     near_lock_frames=len(report.near_lock_frames),
                     worst_step_before=round(report.worst_step_before, 6),
                     worst_step_after=round(report.worst_step_after, 6),
+                    limited=bool(getattr(report, "limited", False)),
+                    outside_limit_frames=tuple(outside),
+                    unreachable_frames=tuple(unreachable),
                 )
             )
     changed = result.changed
@@ -312,6 +330,9 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
         lock_margin=result.lock_margin,
         joint_details=tuple(joints),
         warnings=tuple(str(w) for w in warnings),
+        limited=any(getattr(r, "limited", False) for r in result.joints),
+        outside_limits=sum(len(j.outside_limit_frames) for j in joints),
+        unreachable=sum(len(j.unreachable_frames) for j in joints),
     )
 
 
@@ -453,6 +474,7 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
             lines.append(f"  wraps      {name}: {frame}s {frame_ranges(joint.wrap_frames)}")
         if joint.flip_frames:
             lines.append(f"  flips      {name}: {frame}s {frame_ranges(joint.flip_frames)}")
+        lines += limit_lines(joint, name)
     jumps = summary.real_jumps
     if jumps:
         lines.append(
@@ -477,6 +499,31 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
                      + (f"changes in {', '.join(map(printable, changed))}" if changed
                         else "no changes"))
     return "\n".join(lines)
+
+
+def limit_lines(joint: JointSummary, name: str) -> list[str]:
+    """Return the ``check`` lines of a joint's limits: frames outside, frames none can meet.
+
+    Examples
+    --------
+    >>> joint = JointSummary("Knee", "ZXY", (), (4, 5), (4,), (), 0, 1.0, 1.0, limited=True,
+    ...                      outside_limit_frames=(4, 5, 9), unreachable_frames=(9,))
+    >>> for line in limit_lines(joint, "Knee (ZXY)"):
+    ...     print(line)
+      outside limits  Knee (ZXY): frames 4-5 (fix moves them inside)
+      cannot meet limits  Knee (ZXY): frames 9 (no equivalent triplet is inside; left nearest)
+    """
+    unreachable = set(joint.unreachable_frames)
+    movable = [f for f in joint.outside_limit_frames if f not in unreachable]
+    lines = []
+    if movable:
+        lines.append(f"  outside limits  {name}: frames {frame_ranges(movable)} "
+                     "(fix moves them inside)")
+    if unreachable:
+        lines.append(f"  cannot meet limits  {name}: frames "
+                     f"{frame_ranges(sorted(unreachable))} (no equivalent triplet is inside; "
+                     "left nearest)")
+    return lines
 
 
 def fix_table(summaries) -> str:
