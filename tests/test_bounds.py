@@ -316,6 +316,32 @@ def test_unroll_is_the_best_path(seq, seed, frames):
     assert got_l <= want_l + 1e-7
 
 
+@pytest.mark.parametrize("seq", ["ZXY", "xyz", "ZXZ", "yxy"])
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), frames=st.integers(1, 5))
+def test_unroll_with_reference_starts_at_the_bounded_closest(seq, seed, frames):
+    # Frame 0 with a reference is closest_euler(frame 0, reference, bounds), on whichever
+    # branch that lies; the rest of the curve keeps every rotation.
+    rng = np.random.default_rng(seed)
+    x = ef.quat_to_euler(_walk(rng, frames), seq, degrees=True)
+    bounds = draw_bounds(rng, 1)[0]
+    reference = rng.uniform(-400, 400, 3)
+    out = ef.unroll(x, seq, degrees=True, bounds=bounds, reference=reference)
+    assert_same_rotation(out, x, seq, True)
+    start = ef.closest_euler(x[0], seq, reference=reference, degrees=True, bounds=bounds)
+    np.testing.assert_allclose(out[0], start, atol=1e-9)
+
+
+def test_reference_start_on_the_other_branch_is_inside_the_bounds():
+    # Found in review: the start lies on the other branch of frame 0; it used to be rebuilt on
+    # the given branch and came back as the input, outside the limit of the third angle.
+    x = np.array([[51.674, -85, 80.8202], [47.1019, -77.1205, 59.8892]])
+    bounds = [None, None, [-243.29, 56.71]]
+    out = ef.unroll(x, "XYZ", degrees=True, bounds=bounds, reference=x[0])
+    assert ef.bounds_violation(out, bounds).max() == 0
+    assert_same_rotation(out, x, "XYZ", True)
+
+
 def _walk(rng, frames):
     """Quaternions of a random walk with steps of a few to tens of degrees."""
     q = [Rotation.from_rotvec(rng.normal(size=3))]

@@ -422,11 +422,19 @@ def unroll_within(
     # Each hypothesis's totals: violation, L1 length, branch changes (ranked in that order).
     score = np.zeros((series, 2, 3))
 
+    rows = np.arange(series)
     if reference is not None:
         start = closest_within(x[0], reference, bounds, seq, degrees, lock_tol)
+        # The start goes into the hypothesis of the branch it lies on (its middle angle is the
+        # given one or the mirrored one, plus whole turns), so the rebuild below takes its
+        # turns from the right branch; the other hypothesis is closed.
+        given = start[:, 1] - x[0, :, 1]
+        mirrored = start[:, 1] - other_branch(x[0], seq, half)[:, 1]
+        on_second = np.abs(mirrored - period * np.round(mirrored / period)) < np.abs(
+            given - period * np.round(given / period))
         values[0] = start[:, None, :]
-        score[:, 0, 0] = _violation(start, low, high).sum(axis=-1)
-        score[:, 1, 0] = np.inf  # one start only
+        score[:, :, 0] = np.inf  # one start only
+        score[rows, on_second.astype(int), 0] = _violation(start, low, high).sum(axis=-1)
     else:
         own = np.stack([x[0], other_branch(x[0], seq, half)], axis=1)
         values[0] = _shift_within(bases[0], own, klo[0], khi[0], period)
@@ -440,7 +448,6 @@ def unroll_within(
             score[lock0, 0, 0] = _violation(start, low[lock0], high[lock0]).sum(axis=-1)
             score[lock0, 1, 0] = np.inf
 
-    rows = np.arange(series)
     eps_scale = 16 * np.finfo(float).eps * period
     change = 1.0 - np.eye(2)  # [from, to]
     same, other = [0, 1], [1, 0]  # stay on each branch / come from the other one
