@@ -8,8 +8,10 @@ rotation (best of several repeats) and the ratio to scipy's plain ``as_euler``:
 
 - scipy ``Rotation.from_quat(q).as_euler(seq)``: canonical angles, discontinuous;
 - scipy plus ``np.unwrap``: continuous per channel, but 180-degree flips remain;
-- a per-frame Python loop calling ``closest_euler`` with the previous frame (what a user
-  writes today; timed on the first 10,000 frames and reported per rotation);
+- per-frame Python loops (timed on the first 10,000 frames, reported per rotation): scipy's
+  single ``from_quat(q).as_euler(seq)`` per frame (what a stream with scipy costs before any
+  continuity), and ``closest_euler`` of each frame from the previous output (the continuous
+  curve one frame at a time);
 - eulerfilter ``unroll(quat_to_euler(q, seq), seq)``: continuous, no flips.
 
 It also reports eulerfilter's peak memory (tracemalloc, which sees NumPy's buffers) relative
@@ -66,6 +68,11 @@ def python_loop(quat: np.ndarray, seq: str) -> np.ndarray:
     return out
 
 
+def scipy_loop(quat: np.ndarray, seq: str) -> np.ndarray:
+    """One scipy conversion per frame, as a stream or a per-bone update does it."""
+    return np.array([Rotation.from_quat(q).as_euler(seq) for q in quat])
+
+
 def peak_memory_ratio(quat: np.ndarray, seq: str) -> float:
     """Peak traced memory of the eulerfilter pipeline over the input's size."""
     tracemalloc.start()
@@ -90,9 +97,10 @@ def main() -> None:
     print(f"{args.data} motion, sequence {seq!r}; ns per rotation, best of {args.repeats}; "
           "ratio = time / scipy")
     print()
-    print("| rotations | scipy as_euler | scipy + np.unwrap | Python loop + closest_euler "
-          "| eulerfilter unroll(quat_to_euler) | eulerfilter / scipy | peak memory / input |")
-    print("|---:|---:|---:|---:|---:|---:|---:|")
+    print("| rotations | scipy as_euler | scipy + np.unwrap | Python loop of scipy "
+          "| Python loop + closest_euler | eulerfilter unroll(quat_to_euler) "
+          "| eulerfilter / scipy | loops / eulerfilter | peak memory / input |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for count in args.sizes:
         quat = (smooth_motion(count) if args.data == "smooth"
                 else Rotation.random(count, random_state=0).as_quat())
@@ -102,14 +110,18 @@ def main() -> None:
         )
         loop_quat = quat[:LOOP_FRAMES]
         loop_time = best_time(lambda q=loop_quat: python_loop(q, seq), 1) * count / len(loop_quat)
+        scipy_loop_time = (best_time(lambda q=loop_quat: scipy_loop(q, seq), 1)
+                           * count / len(loop_quat))
         ours_time = best_time(lambda q=quat: unroll(quat_to_euler(q, seq), seq), args.repeats)
         memory = peak_memory_ratio(quat, seq)
         per = 1e9 / count
         print(
             f"| {count:,} | {scipy_time * per:.0f} ns | {unwrap_time * per:.0f} ns "
-            f"({unwrap_time / scipy_time:.2f}x) | {loop_time * per:,.0f} ns "
-            f"({loop_time / scipy_time:.0f}x) | {ours_time * per:.0f} ns "
-            f"| {ours_time / scipy_time:.2f}x | {memory:.1f}x |"
+            f"({unwrap_time / scipy_time:.2f}x) | {scipy_loop_time * per:,.0f} ns "
+            f"| {loop_time * per:,.0f} ns | {ours_time * per:.0f} ns "
+            f"| {ours_time / scipy_time:.2f}x "
+            f"| {scipy_loop_time / ours_time:.0f}x, {loop_time / ours_time:.0f}x "
+            f"| {memory:.1f}x |"
         )
 
     print()
