@@ -293,7 +293,7 @@ def test_strict_is_passed_to_the_reader(tmp_path, capsys, reader_spy, command):
     extra = ["--suffix", ".fixed"] if command == "fix" else []
     run(capsys, command, tmp_path / "w.bvh", *extra)
     run(capsys, command, tmp_path / "w.bvh", "--strict", *extra)
-    assert reader_spy == [{}, {"strict": True}]
+    assert reader_spy == [{"strict": False}, {"strict": True}]
 
 
 @pytest.mark.parametrize("command", ["fix", "check"])

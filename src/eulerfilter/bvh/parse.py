@@ -191,6 +191,33 @@ class _OpenJoint:
     end_site: tuple[float, float, float] | None = None
 
 
+def _finished(joint: _OpenJoint, line: int, layouts: dict) -> Joint:
+    """Return the :class:`Joint` of a closed block (both parsers end here).
+
+    ``layouts`` caches the rotation positions and sequence of each CHANNELS layout: the same
+    line repeats over a skeleton, so it is derived once.
+    """
+    channels = joint.channels or ()
+    known = layouts.get(channels)
+    if known is None:
+        rotations = tuple(i for i, c in enumerate(channels) if c.endswith("rotation"))
+        known = layouts[channels] = (rotations, channels_to_seq(channels))
+    rotations, seq = known
+    first = joint.columns[0] if joint.columns else 0
+    return Joint(
+        name=joint.name,
+        index=joint.index,
+        parent=joint.parent,
+        offset=joint.offset,
+        channels=channels,
+        columns=joint.columns,
+        rotation_columns=tuple(first + i for i in rotations),
+        seq=seq,
+        end_site=joint.end_site,
+        line=line,
+    )
+
+
 class _Header:
     """Line-by-line reader for everything before the frame table."""
 
@@ -372,25 +399,7 @@ class _Header:
     def close_joint(self, joint: _OpenJoint) -> None:
         if joint.offset is None:
             raise self.error(f"joint {_shown(joint.name)} has no OFFSET", joint.line)
-        channels = joint.channels or ()
-        known = self.layouts.get(channels)
-        if known is None:  # the same CHANNELS line repeats over a skeleton: derive it once
-            rotations = tuple(i for i, c in enumerate(channels) if c.endswith("rotation"))
-            known = self.layouts[channels] = (rotations, channels_to_seq(channels))
-        rotations, seq = known
-        first = joint.columns[0] if joint.columns else 0
-        self.joints[joint.index] = Joint(
-            name=joint.name,
-            index=joint.index,
-            parent=joint.parent,
-            offset=joint.offset,
-            channels=channels,
-            columns=joint.columns,
-            rotation_columns=tuple(first + i for i in rotations),
-            seq=seq,
-            end_site=joint.end_site,
-            line=joint.line,
-        )
+        self.joints[joint.index] = _finished(joint, joint.line, self.layouts)
 
     def channels(self, joint_name: str, line: int) -> tuple[str, ...]:
         word, count_line = self.take()
@@ -553,28 +562,8 @@ def _fast_hierarchy(data: bytes, start: int, stop: int, first_line: int):
         return None
     newlines = np.flatnonzero(np.frombuffer(data, np.uint8, count=stop - start, offset=start) == 10)
     lines = (first_line + np.searchsorted(newlines, np.array(where) - start)).tolist()
-    derived: dict[tuple[str, ...], tuple] = {}
-    joints = []
-    for joint, line in zip(opened, lines, strict=True):
-        channels = joint.channels or ()
-        known = derived.get(channels)
-        if known is None:
-            rotations = tuple(i for i, c in enumerate(channels) if c.endswith("rotation"))
-            known = derived[channels] = (rotations, channels_to_seq(channels))
-        rotations, seq = known
-        first = joint.columns[0] if joint.columns else 0
-        joints.append(Joint(
-            name=joint.name,
-            index=joint.index,
-            parent=joint.parent,
-            offset=joint.offset,
-            channels=channels,
-            columns=joint.columns,
-            rotation_columns=tuple(first + i for i in rotations),
-            seq=seq,
-            end_site=joint.end_site,
-            line=line,
-        ))
+    layouts: dict[tuple[str, ...], tuple] = {}
+    joints = [_finished(joint, line, layouts) for joint, line in zip(opened, lines, strict=True)]
     return joints, columns
 
 

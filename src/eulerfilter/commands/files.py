@@ -130,10 +130,16 @@ def failure(task: FileTask, error: BaseException) -> FileFailure:
                        internal=True)
 
 
-def _read(task: FileTask):
-    if task.strict:  # the keyword exists once the reader knows strict mode
-        return read_bvh(task.source, strict=True)
-    return read_bvh(task.source)
+def _read_and_repair(task: FileTask):
+    """Read a BVH file and compute its repair, as ``check`` and ``fix`` both do.
+
+    The limits are resolved for the file's joints. Returns ``(motion, result)``.
+    """
+    motion = read_bvh(task.source, strict=task.strict)
+    limits = None if task.limits is None else task.limits.for_joints(motion.joints)
+    result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin,
+                    limits=limits)
+    return motion, result
 
 
 def check_file(task: FileTask) -> FileSummary | FileFailure:
@@ -148,10 +154,7 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
         kind = file_format(task.source)
         if kind != "bvh":
             return _check_usd(task, kind)
-        motion = _read(task)
-        limits = None if task.limits is None else task.limits.for_joints(motion.joints)
-        result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin,
-                        limits=limits)
+        motion, result = _read_and_repair(task)
         return summarize(result, task.source, warnings=getattr(motion, "warnings", ()))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
@@ -256,10 +259,7 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
         kind = file_format(task.source)
         if kind != "bvh":
             return _fix_usd(task, kind)
-        motion = _read(task)
-        limits = None if task.limits is None else task.limits.for_joints(motion.joints)
-        result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin,
-                        limits=limits)
+        motion, result = _read_and_repair(task)
         summary = summarize(result, task.source, task.target,
                             warnings=getattr(motion, "warnings", ()))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
