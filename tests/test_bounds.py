@@ -521,3 +521,30 @@ def test_every_frame_leaves_the_limits_least(seq, seed):
     least = ef.closest_euler(x, seq, reference=out, degrees=True, bounds=limits)
     assert np.allclose(ef.bounds_violation(out, limits).sum(-1),
                        ef.bounds_violation(least, limits).sum(-1), rtol=0, atol=1e-9)
+
+
+def test_jump_rule_keeps_a_take_inside_its_limits_as_the_closest_steps_make_it():
+    # A spliced T-pose on frame 0, then a clean take inside [-180, 180]: the whole-curve optimum
+    # alone would carry frames 1.. onto the other branch (shorter from the T-pose); with the
+    # jump rule the take stays as the closest-step rule keeps it.
+    t = np.arange(100.0)
+    take = np.c_[np.full(100, 150.0), -40 + 5 * np.sin(t / 10), -110 + 3 * np.cos(t / 7)]
+    take[0] = 0.0
+    bounds = [(-180, 180)] * 3
+    kept = ef.unroll(take, "ZYX", degrees=True, bounds=bounds, jump_threshold=30)
+    np.testing.assert_array_equal(kept, ef.unroll(take, "ZYX", degrees=True, jump_threshold=30))
+    np.testing.assert_array_equal(kept, take)
+    optimum = ef.unroll(take, "ZYX", degrees=True, bounds=bounds)
+    assert np.abs(optimum[1:] - take[1:]).max() > 90  # what the rule prevents
+
+
+def test_jump_rule_leaves_the_optimum_to_curves_that_would_leave_the_limits():
+    # A spin past 180 cannot stay inside [-180, 180] by the closest steps: it takes the
+    # bounded optimum (inside), with and without a jump rule alike.
+    spin = np.c_[np.linspace(0, 400, 41), np.zeros(41), np.zeros(41)]
+    canonical = (spin + 180) % 360 - 180
+    bounds = [(-180, 180)] * 3
+    with_rule = ef.unroll(canonical, "xyz", degrees=True, bounds=bounds, jump_threshold=30)
+    np.testing.assert_array_equal(with_rule, ef.unroll(canonical, "xyz", degrees=True,
+                                                       bounds=bounds))
+    assert ef.bounds_violation(with_rule, bounds).max() == 0

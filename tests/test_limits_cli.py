@@ -11,6 +11,7 @@ import json
 
 import numpy as np
 import pytest
+from conftest import EXCERPT_DIR
 
 from eulerfilter import euler_to_matrix, euler_to_quat, matrix_to_euler
 from eulerfilter.bvh import JointSpec, format_bvh, read_bvh
@@ -254,3 +255,13 @@ def test_bad_range_is_a_usage_error(tmp_path, capsys, text):
     source = write_motion(tmp_path / "a.bvh", ["Knee"], np.zeros((2, 1, 3)))
     code, _, err = run(capsys, "check", source, f"--range={text}")
     assert code == 2 and "--range" in err and "LOW:HIGH" in err
+
+
+def test_range_does_not_flip_a_take_after_a_spliced_t_pose(capsys):
+    # The committed cgspeed excerpt: a T-pose on frame 0 (a real jump at frame 1), every value
+    # inside [-180, 180], nothing to fix: --range must not move the take onto the other branch.
+    path = EXCERPT_DIR / "cmu_cgspeed_01_01.bvh"
+    assert run(capsys, "check", path)[0] == 0
+    code, out, _ = run(capsys, "check", path, "--range", "-180:180", "--json")
+    [summary] = json.loads(out)
+    assert code == 0 and summary["joint_frames_changed"] == 0 and summary["outside_limits"] == 0

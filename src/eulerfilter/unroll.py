@@ -11,7 +11,7 @@ import numpy as np
 from . import _checks
 from ._equivalents import apply_turns, fold_into_range, period_of, working_units
 from ._jumps import real_jump_angles
-from ._seq import parse_seq
+from ._seq import Sequence, parse_seq
 from ._unroll.fast import unroll_off_lock
 from ._unroll.general import unroll_general
 
@@ -171,8 +171,12 @@ def unroll(
         broadcasts to one frame's leading shape (one limit per curve). The curve is then the
         best path over the whole take inside the limits, not frame by frame: least total
         violation first (see :func:`bounds_violation`), then least total L1 length; a branch
-        change needed to stay inside happens where it costs least (see docs/near-lock.md).
-        ``jump_threshold`` is not used then: no step drags the rest of the take.
+        change needed to stay inside happens where it costs least (see docs/near-lock.md;
+        exactly optimal where every limited range is at most one turn wide). With
+        ``jump_threshold`` too, a curve that the closest-step rule with its jump rule keeps
+        inside the limits comes back as that rule makes it (a real jump does not drag the
+        take onto the other branch), and only curves that would leave the limits take the
+        whole-curve optimum, in which jumps have no special role.
 
     Returns
     -------
@@ -235,9 +239,30 @@ def unroll(
         return angles.copy()
     period, tol = working_units(degrees, lock_tol)
     flat = np.ascontiguousarray(moved).reshape(moved.shape[0], -1, 3)
-    if bounds is not None:
-        out = unroll_within(flat, ref, limits.reshape(-1, 3, 2), seq_info, degrees, lock_tol)
+    if bounds is None:
+        out = _closest_steps(flat, ref, seq_info, degrees, period, tol, threshold)
         return np.moveaxis(out.reshape(moved.shape), 0, axis)
+    limits = np.broadcast_to(limits, frame_shape[:-1] + (3, 2)).reshape(-1, 3, 2)
+    out = np.empty_like(flat)
+    todo = np.ones(flat.shape[1], dtype=bool)
+    if threshold is not None:
+        # With a jump rule, a curve that the closest-step rule already keeps inside its limits
+        # stays as that rule makes it: the whole-curve optimum would otherwise carry the take
+        # after a real jump (a spliced T-pose) onto the other branch to save length.
+        plain = _closest_steps(flat, ref, seq_info, degrees, period, tol, threshold)
+        low, high = limits[None, :, :, 0], limits[None, :, :, 1]
+        inside = ((plain >= low) & (plain <= high)).all(axis=(0, 2))
+        out[:, inside] = plain[:, inside]
+        todo = ~inside
+    if todo.any():
+        out[:, todo] = unroll_within(flat[:, todo], None if ref is None else ref[todo],
+                                     limits[todo], seq_info, degrees, lock_tol)
+    return np.moveaxis(out.reshape(moved.shape), 0, axis)
+
+
+def _closest_steps(flat, ref, seq_info: Sequence, degrees: bool, period: float, tol: float,
+                   threshold: float | None) -> np.ndarray:
+    """Return the closest-step curves of ``flat`` (frames, curves, 3), jump rule if given."""
     jumps = None
     if threshold is not None:
         jumps = real_jump_angles(flat, seq_info, degrees, threshold)
@@ -250,5 +275,4 @@ def unroll(
         out = unroll_off_lock(flat, ref, seq_info, period, tol)
     if out is None:
         out = unroll_general(flat, ref, seq_info, period, tol, jumps)
-    out = fold_into_range(out, period)
-    return np.moveaxis(out.reshape(moved.shape), 0, axis)
+    return fold_into_range(out, period)

@@ -278,15 +278,12 @@ def _targets(motion: Motion, layout: _Layout, threshold: float, only=None) -> np
     target = values.copy()
     for seq, (columns, bounds) in _limited_groups(motion, layout, only, True).items():
         # Frame 0 is anchored to itself (its closest triplet inside the limits), so that a
-        # take that starts inside them starts as the file has it.
-        angles = values[:, columns].copy()
-        if len(angles):
-            # Frame 0 is given as its own best triplet (unroll with a reference would take
-            # the same, but keeps frame 0 on its given branch when rebuilding it).
-            angles[0] = closest_euler(angles[0], seq, reference=angles[0], degrees=True,
-                                      bounds=bounds)
+        # take that starts inside them starts as the file has it; with the jump rule, a joint
+        # the ordinary repair keeps inside its limits is repaired as without limits.
+        angles = values[:, columns]
         target[:, columns] = unroll(angles, seq, axis=0, degrees=True, bounds=bounds,
-                                    reference=angles[0] if len(angles) else None)
+                                    reference=angles[0] if len(angles) else None,
+                                    jump_threshold=threshold)
     limited_partial = [
         j for j in motion.joints
         if j.seq is None and j.rotation_columns and layout.limited[j.index]
