@@ -122,3 +122,16 @@ def test_a_signal_during_a_write_leaves_no_temporary_file(tmp_path, signum, way)
         assert sorted(os.listdir(tmp_path)) == ["next.bvh", "out.bvh"]
     else:
         assert left == []
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no named pipes on this system")
+def test_a_destination_that_is_not_a_regular_file_is_refused_and_kept(tmp_path):
+    # Renaming over a FIFO (or /dev/null, as root) would replace it with a plain file.
+    fifo = tmp_path / "pipe.bvh"
+    os.mkfifo(fifo)
+    with pytest.raises(OSError, match="not a regular file") as info:
+        with atomic_output(fifo) as file:
+            file.write("data")
+    assert info.value.filename == str(fifo)
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    assert sorted(os.listdir(tmp_path)) == ["pipe.bvh"]

@@ -405,3 +405,30 @@ def test_frames_off_by_one_warns_and_strict_refuses_end_to_end(tmp_path, capsys,
     [line] = error_lines(err, command)
     assert f"{path}:" in line
     assert not (tmp_path / "short.fixed.bvh").exists()
+
+
+@pytest.mark.parametrize("command", [
+    ["fix", "{src}", "-o", "{src}/x.bvh"],
+    ["plot", "{src}", "--joint", "Hips", "-o", "{src}/p.png"],
+    ["demo", "--out", "{src}/demo"],
+])
+def test_a_file_where_a_folder_must_be_is_named(tmp_path, capsys, command):
+    source = tmp_path / "walk.bvh"
+    source.write_text(WRAPPED)
+    code, _, err = run(capsys, *[part.format(src=source) for part in command])
+    assert code == 1
+    [line] = err.splitlines()
+    assert line.endswith(f"{os.path.relpath(source)} is a file, not a folder"), line
+    assert source.read_text() == WRAPPED
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+def test_a_full_output_is_not_an_internal_error(tmp_path):
+    path = tmp_path / "w.bvh"
+    path.write_text(WRAPPED)
+    with open("/dev/full", "w") as full:
+        done = subprocess.run([sys.executable, "-m", "eulerfilter", "check", "-v", str(path)],
+                              stdout=full, stderr=subprocess.PIPE, text=True, check=False)
+    assert done.returncode == 3
+    assert done.stderr == ("eulerfilter check: error: cannot write the output: "
+                           "No space left on device\n")

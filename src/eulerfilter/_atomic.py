@@ -13,7 +13,8 @@ file outlives the write:
   process is gone.
 - A symbolic link is written through: the file it points to is replaced, the link stays.
 - An existing destination keeps its permission bits; one the user may not write is refused
-  (renaming over it would succeed in a writable folder).
+  (renaming over it would succeed in a writable folder), and so is one that is not a regular
+  file (``/dev/null``, a FIFO): it is never replaced by a plain file.
 
 Errors name the destination as the caller gave it, never the temporary file.
 """
@@ -110,6 +111,10 @@ def _link_unnamed(fd: int, name: Path) -> None:
 def _check_destination(target: Path, shown: str) -> None:
     if target.is_dir():
         raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), shown)
+    if target.exists() and not target.is_file():
+        # A device, a pipe or a socket: renaming over it would replace it with a plain file.
+        raise OSError(errno.EPERM, "not a regular file (a device, pipe or socket is never "
+                      "replaced)", shown)
     if target.exists() and not os.access(target, os.W_OK):
         raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), shown)
 

@@ -114,10 +114,22 @@ def main(argv: list[str] | None = None) -> int:
         return ExitCode.INTERRUPTED
     except Terminated:
         return ExitCode.TERMINATED
-    except Exception as exc:  # noqa: BLE001 - the last guard: no traceback reaches the user
-        detail = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
-        print_error(args.command, f"internal error: {detail} (please report it)")
+    except OSError as exc:
+        if exc.filename is not None:  # a file error a command did not expect: a bug
+            return _internal_error(args.command, exc)
+        # A stream error (the report going to a full disk, a vanished terminal): say so.
+        _silence_stdout()
+        print_error(args.command, f"cannot write the output: {exc.strerror or exc}")
         return ExitCode.UNCHECKED if args.command == "check" else ExitCode.FAILURE
+    except Exception as exc:  # noqa: BLE001 - the last guard: no traceback reaches the user
+        return _internal_error(args.command, exc)
+
+
+def _internal_error(command: str, exc: BaseException) -> int:
+    """Print the one line of an unexpected exception; return the command's failure code."""
+    detail = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+    print_error(command, f"internal error: {detail} (please report it)")
+    return ExitCode.UNCHECKED if command == "check" else ExitCode.FAILURE
 
 
 if __name__ == "__main__":  # pragma: no cover

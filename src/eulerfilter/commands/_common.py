@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import enum
+import errno
 import math
 import os
 import sys
@@ -35,6 +36,7 @@ __all__ = [
     "printable",
     "rotation_format",
     "usage_error",
+    "write_error_message",
 ]
 
 
@@ -180,9 +182,36 @@ def os_error_message(error: OSError, path: str | os.PathLike | None = None) -> s
     >>> os_error_message(OSError("disk on fire"), "b.bvh")
     'b.bvh: disk on fire'
     """
+    blocker = _file_in_the_way(error)
+    if blocker is not None:  # "File exists" / "Not a directory" would not say which
+        return f"{os.fsdecode(path if path is not None else error.filename)}: {blocker}"
     name = error.filename if error.filename is not None else path
     reason = error.strerror or str(error) or type(error).__name__
     return f"{os.fsdecode(name)}: {reason}" if name is not None else reason
+
+
+def write_error_message(target: str | os.PathLike, error: OSError) -> str:
+    """Return ``TARGET: cannot write: reason`` for an error met writing ``target``.
+
+    Examples
+    --------
+    >>> write_error_message("out/a.bvh", PermissionError(13, "Permission denied", "out"))
+    'out/a.bvh: cannot write: Permission denied'
+    """
+    reason = _file_in_the_way(error) or error.strerror or str(error) or type(error).__name__
+    return f"{os.fsdecode(target)}: cannot write: {reason}"
+
+
+def _file_in_the_way(error: OSError) -> str | None:
+    """``'X is a file, not a folder'`` when a file stands where a folder of the path must be."""
+    if error.errno not in (errno.EEXIST, errno.ENOTDIR) or error.filename is None:
+        return None
+    name = os.path.abspath(os.fsdecode(error.filename))
+    while not os.path.lexists(name) and os.path.dirname(name) != name:
+        name = os.path.dirname(name)
+    if os.path.lexists(name) and not os.path.isdir(name):
+        return f"{os.path.relpath(name)} is a file, not a folder"
+    return None
 
 
 def describe_error(error: BaseException, path: str | os.PathLike | None = None) -> str:

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 from ..bvh import BvhError, read_bvh, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
-from ._common import os_error_message, print_error, print_warning
+from ._common import os_error_message, print_error, print_warning, write_error_message
 from .batch import USD_SUFFIXES, Progress, run_batch
 from .limits import Limits
 from .report import FileFailure, FileSummary, summarize, summarize_usd
@@ -211,8 +211,7 @@ def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
     except OSError as error:
         readable = os.path.isfile(task.source) and os.access(task.source, os.R_OK)
         if readable and error.filename is not None and _on_the_way(error.filename, target):
-            return FileFailure(task.source, f"{task.target}: cannot write: "
-                               f"{error.strerror or error}")
+            return FileFailure(task.source, write_error_message(task.target, error))
         raise
     return summarize_usd(report, task.source, task.target)
 
@@ -270,8 +269,7 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
             os.makedirs(folder, exist_ok=True)
             write_bvh(result, task.target)
         except OSError as error:
-            reason = error.strerror or str(error)
-            return FileFailure(task.source, f"{task.target}: cannot write: {reason}")
+            return FileFailure(task.source, write_error_message(task.target, error))
         except Exception as error:  # noqa: BLE001
             return failure(task, error)
     return summary
