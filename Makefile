@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: test test-blender blender demo bench lint clean
+.PHONY: test test-blender test-blender-all blender demo bench lint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -25,20 +25,32 @@ test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest
 	$(MAKE) test-blender
 
-# eulerfilter.blender runs against real Blender: bpy from PyPI (Python 3.11 only, ~370 MB).
+# eulerfilter.blender runs against real Blender: bpy from PyPI (Python 3.11 only, ~370 MB a wheel),
+# one venv per Blender series: .venv-blender-4.2, -4.5, -5.0. NumPy as Blender 4.2 to 5.0 ship it
+# (1.26; the bpy 4.2 wheel does not pin it, 4.5 and 5.0 pin <2).
+# `make test-blender BLENDER_VERSIONS=4.2` runs one series; `make test-blender-all` runs all three.
 PYTHON_BLENDER ?= python3.11
-VENV_BLENDER := .venv-blender
+BLENDER_ALL := 4.2 4.5 5.0
+BLENDER_VERSIONS ?= $(BLENDER_ALL)
+VENV_BLENDER := .venv-blender-
 
-$(VENV_BLENDER)/.installed: pyproject.toml
-	test -x $(VENV_BLENDER)/bin/python || $(PYTHON_BLENDER) -m venv $(VENV_BLENDER)
-	$(VENV_BLENDER)/bin/python -m pip install --quiet --upgrade pip
-	$(VENV_BLENDER)/bin/python -m pip install --quiet -e '.[blender]' 'bpy==4.5.*' \
+.PRECIOUS: $(VENV_BLENDER)%/.installed
+$(VENV_BLENDER)%/.installed: pyproject.toml
+	test -x $(VENV_BLENDER)$*/bin/python || $(PYTHON_BLENDER) -m venv $(VENV_BLENDER)$*
+	$(VENV_BLENDER)$*/bin/python -m pip install --quiet --upgrade pip
+	$(VENV_BLENDER)$*/bin/python -m pip install --quiet -e '.[blender]' 'bpy==$*.*' 'numpy>=1.26,<2' \
 		'pytest>=7.4' 'hypothesis>=6.80' 'matplotlib>=3.6,<3.10'
 	touch $@
 
-test-blender: $(VENV_BLENDER)/.installed
-	$(VENV_BLENDER)/bin/python -m pytest -c tests_blender/pytest.ini --rootdir=. \
-		tests_blender src/eulerfilter/blender
+# One run per series; each prints "bpy <version>" in its header and a line when it is done.
+test-blender-%: $(VENV_BLENDER)%/.installed
+	@echo "=== eulerfilter.blender against bpy $*.x ($(VENV_BLENDER)$*) ==="
+	EULERFILTER_BPY_SERIES=$* $(VENV_BLENDER)$*/bin/python -m pytest \
+		-c tests_blender/pytest.ini --rootdir=. tests_blender src/eulerfilter/blender
+
+test-blender: $(addprefix test-blender-,$(BLENDER_VERSIONS))
+
+test-blender-all: $(addprefix test-blender-,$(BLENDER_ALL))
 
 blender:
 	$(PYTHON) blender/build_extension.py --out-dir dist
@@ -57,4 +69,4 @@ lint: $(VENV)/.installed-test
 	$(BIN)/ruff check src tests benchmarks
 
 clean:
-	rm -rf $(VENV) $(VENV_BLENDER) build dist .pytest_cache .hypothesis
+	rm -rf $(VENV) .venv-blender $(addprefix $(VENV_BLENDER),$(BLENDER_ALL)) build dist .pytest_cache .hypothesis

@@ -6,7 +6,7 @@ naive keys, after Blender's Graph Editor "Discontinuity (Euler) Filter", and aft
 ``eulerfilter.blender.euler_filter``. The motion is a ZXY rotation: a smooth spin with the
 middle angle swinging past 90 degrees, keyed from Blender's canonical conversion.
 
-    .venv-blender/bin/python blender/draw_curves.py [-o docs/blender_curves.png]
+    .venv-blender-4.5/bin/python blender/draw_curves.py [-o docs/blender_curves.png]
 """
 
 import argparse

@@ -9,13 +9,16 @@ import math
 
 import bpy
 import numpy as np
-from bpy_extras.anim_utils import action_get_channelbag_for_slot
 from mathutils import Euler, Matrix, Quaternion
 
 EULER_MODES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 ALL_MODES = (*EULER_MODES, "QUATERNION")
 AXIS = {"X": 0, "Y": 1, "Z": 2}
 FRAMES = np.arange(1, 121)
+# Slotted (layered) actions arrived in Blender 4.4 and are the only kind in 5.x; 4.2 LTS keeps
+# its F-curves in action.fcurves. The tests choose by version number, the module by feature, so
+# a disagreement between the two shows up as a failing test.
+LAYERED = bpy.app.version >= (4, 4)
 
 
 def path_of(mode):
@@ -114,6 +117,15 @@ def new_armature(scene, bone_modes):
     return ob
 
 
+def select_pose_bone(pb, state):
+    """Select or deselect a pose bone: the flag is PoseBone.select from Blender 5.0, Bone.select
+    before (5.0 separated pose selection from the armature's bones)."""
+    if bpy.app.version >= (5, 0):
+        pb.select = state
+    else:
+        pb.bone.select = state
+
+
 def key_values(owner, mode, values, frames=FRAMES, group=None):
     path, _ = path_of(mode)
     for t, v in zip(frames, values, strict=True):
@@ -121,12 +133,26 @@ def key_values(owner, mode, values, frames=FRAMES, group=None):
         owner.keyframe_insert(path, frame=float(t), group=group or "")
 
 
+def action_curves(action, slot=None):
+    """All F-curves of ``action`` (only those of ``slot`` when given, Blender 4.4+)."""
+    if not LAYERED:
+        return list(action.fcurves)
+    return [fc for layer in action.layers for strip in layer.strips
+            for bag in strip.channelbags if slot is None or bag.slot == slot
+            for fc in bag.fcurves]
+
+
+def find_curves_of(action, slot, data_path, n):
+    """F-curves ``data_path[0..n-1]`` of one slot of ``action`` (None where missing)."""
+    found = {(fc.data_path, fc.array_index): fc for fc in action_curves(action, slot)}
+    return [found.get((data_path, i)) for i in range(n)]
+
+
 def curves(ob, prefix, mode):
-    """The rotation F-curves of one owner (Blender 4.4+ channelbag of the object's slot)."""
+    """The rotation F-curves of one owner in the object's active action."""
     path, n = path_of(mode)
     anim = ob.animation_data
-    bag = action_get_channelbag_for_slot(anim.action, anim.action_slot)
-    return [bag.fcurves.find(prefix + path, index=i) for i in range(n)]
+    return find_curves_of(anim.action, anim.action_slot if LAYERED else None, prefix + path, n)
 
 
 def _coords(fc):

@@ -1,5 +1,10 @@
-"""Fixtures for the Blender tests: a fresh empty scene per test, and the shared BVH data."""
+"""Fixtures for the Blender tests: a fresh empty scene per test, and the shared BVH data.
 
+``make test-blender-<series>`` sets ``EULERFILTER_BPY_SERIES`` (e.g. ``4.2``); the run refuses
+to start when the bpy it imports is another series, and its first and last lines name it.
+"""
+
+import os
 from pathlib import Path
 
 import bpy
@@ -15,6 +20,14 @@ def shared_bvh_files():
     return sorted(SHARED_BVH.glob("*.bvh")) if SHARED_BVH.is_dir() else []
 
 
+def pytest_configure(config):
+    wanted = os.environ.get("EULERFILTER_BPY_SERIES")
+    found = "{}.{}".format(*bpy.app.version[:2])
+    if wanted and wanted != found:
+        raise pytest.UsageError(f"EULERFILTER_BPY_SERIES={wanted} but bpy is "
+                                f"{bpy.app.version_string} (from {bpy.__file__})")
+
+
 def pytest_report_header(config):
     files = shared_bvh_files()
     if files:
@@ -26,6 +39,7 @@ def pytest_report_header(config):
 
 
 def pytest_terminal_summary(terminalreporter):
+    terminalreporter.write_line(f"eulerfilter.blender tested against bpy {bpy.app.version_string}")
     if not shared_bvh_files():
         terminalreporter.write_line(
             f"NOTE: shared BVH data absent ({SHARED_BVH}); the imported-BVH tests ran on "

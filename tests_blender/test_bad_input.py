@@ -3,7 +3,16 @@
 import bpy
 import numpy as np
 import pytest
-from blender_helpers import curves, key_table, key_values, naive_values, new_armature, new_object
+from blender_helpers import (
+    LAYERED,
+    action_curves,
+    curves,
+    key_table,
+    key_values,
+    naive_values,
+    new_armature,
+    new_object,
+)
 
 from eulerfilter.blender import convert_rotation_mode, euler_filter
 
@@ -13,7 +22,7 @@ def _all_values(ob):
     if anim is None or anim.action is None:
         return []
     return [tuple(kp.co) + tuple(kp.handle_left) + tuple(kp.handle_right)
-            for fc in anim.action.fcurves for kp in fc.keyframe_points]
+            for fc in action_curves(anim.action) for kp in fc.keyframe_points]
 
 
 def test_object_without_animation(scene):
@@ -126,7 +135,8 @@ def test_linked_action_on_a_local_object(linked, scene):
     ob = new_object(bpy.context.scene, "ZXY", name="Local")
     ob.animation_data_create()
     ob.animation_data.action = linked.animation_data.action
-    ob.animation_data.action_slot = linked.animation_data.action_slot
+    if LAYERED:  # 4.4+: the object animates through the action's slot for the linked object
+        ob.animation_data.action_slot = linked.animation_data.action_slot
     before = _all_values(ob)
     report = euler_filter(ob)
     assert len(report.skipped) == 1

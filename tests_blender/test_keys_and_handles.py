@@ -6,9 +6,12 @@ import bpy
 import numpy as np
 import pytest
 from blender_helpers import (
+    LAYERED,
+    action_curves,
     angle_between,
     curves,
     evaluate,
+    find_curves_of,
     key_table,
     key_values,
     matrix_of,
@@ -17,7 +20,7 @@ from blender_helpers import (
     step_excess,
 )
 
-from eulerfilter.blender import euler_filter
+from eulerfilter.blender import channels, euler_filter
 
 PI = math.pi
 
@@ -162,7 +165,7 @@ def _nla_scene(scene):
 
 
 def _values(action):
-    return [kp.co[1] for fc in action.fcurves for kp in fc.keyframe_points]
+    return [kp.co[1] for fc in action_curves(action) for kp in fc.keyframe_points]
 
 
 def test_nla_strips_are_left_alone_by_default(scene):
@@ -181,18 +184,28 @@ def test_nla_strips_are_filtered_when_asked(scene):
     assert report.rotations == 2
     assert _values(pushed) != strip_values
     strip = ob.animation_data.nla_tracks[0].strips[0]
-    bag = pushed.layers[0].strips[0].channelbag(strip.action_slot)
-    _, after = key_table([bag.fcurves.find("rotation_euler", index=i) for i in range(3)])
+    slot = strip.action_slot if LAYERED else None
+    _, after = key_table(find_curves_of(pushed, slot, "rotation_euler", 3))
     assert step_excess(after, "ZXY").max() < 1e-4
 
 
-def test_legacy_fcurves_shim_sees_the_same_curves(scene):
-    # Blender 4.4/4.5 keep action.fcurves as a view of the first slot; the module reads the
-    # layered API, and both must agree on what was written.
+def test_the_action_api_of_this_blender(scene):
+    # Which API holds the curves depends on the series, and the module must pick the right
+    # one: 4.2 has only action.fcurves; 4.4/4.5 the layered API plus action.fcurves as a view
+    # of the first slot (both must agree on what was written); 5.x the layered API only.
     ob = new_object(scene, "XZY")
     key_values(ob, "XZY", naive_values("XZY", np.random.default_rng(4)))
     euler_filter(ob)
-    assert bpy.app.version >= (4, 4)
-    layered = [[kp.co[1] for kp in fc.keyframe_points] for fc in curves(ob, "", "XZY")]
-    legacy = [[kp.co[1] for kp in fc.keyframe_points] for fc in ob.animation_data.action.fcurves]
-    assert layered == legacy
+    action = ob.animation_data.action
+    assert channels.is_layered(action) == LAYERED
+    written = [[kp.co[1] for kp in fc.keyframe_points] for fc in curves(ob, "", "XZY")]
+    assert step_excess(np.array(written).T, "XZY").max() < 1e-4
+    if bpy.app.version < (4, 4):
+        assert not hasattr(action, "layers") and not hasattr(ob.animation_data, "action_slot")
+        assert [fc.data_path for fc in action.fcurves] == ["rotation_euler"] * 3
+    elif bpy.app.version < (5, 0):
+        legacy = [[kp.co[1] for kp in fc.keyframe_points] for fc in action.fcurves]
+        assert legacy == written
+    else:
+        assert not hasattr(bpy.types.Action, "fcurves")
+        assert len(action.layers) == 1 and len(action.slots) == 1

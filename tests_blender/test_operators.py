@@ -11,6 +11,7 @@ from blender_helpers import (
     naive_values,
     new_armature,
     new_object,
+    select_pose_bone,
     step_excess,
 )
 
@@ -72,7 +73,7 @@ def test_pose_operator_filters_the_selected_bones_only(registered):
     bpy.context.view_layer.objects.active = ob
     bpy.ops.object.mode_set(mode="POSE")
     for pb in ob.pose.bones:
-        pb.bone.select = pb.name != "Bone.1"
+        select_pose_bone(pb, pb.name != "Bone.1")
     _, untouched = key_table(curves(ob, 'pose.bones["Bone.1"].', "YZX"))
     assert bpy.ops.pose.eulerfilter_filter() == {"FINISHED"}
     assert _minimal(ob, 'pose.bones["Bone.0"].', "ZXY")
@@ -88,7 +89,7 @@ def test_curve_operators_filter_the_selected_curves(registered, area, ui_type, o
     ob.select_set(True)
     bpy.context.view_layer.objects.active = ob
     for pb in ob.pose.bones:
-        pb.bone.select = True  # the editors show the channels of selected bones only
+        select_pose_bone(pb, True)  # the editors show the channels of selected bones only
     for i, mode in enumerate(["ZXY", "YZX", "QUATERNION"]):
         for fc in curves(ob, f'pose.bones["Bone.{i}"].', mode):
             fc.select = i == 1 and fc.array_index == 2  # one curve of Bone.1's rotation
@@ -116,7 +117,7 @@ def test_convert_operators(registered, mode):
     bpy.context.view_layer.objects.active = ob
     bpy.ops.object.mode_set(mode="POSE")
     for pb in ob.pose.bones:
-        pb.bone.select = pb.name == "Bone.0"
+        select_pose_bone(pb, pb.name == "Bone.0")
     assert bpy.ops.pose.eulerfilter_convert_rotation_mode(mode=mode) == {"FINISHED"}
     assert [pb.rotation_mode for pb in ob.pose.bones] == [mode, "YZX", "QUATERNION"]
     assert _minimal(ob, 'pose.bones["Bone.0"].', mode)
