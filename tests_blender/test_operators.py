@@ -180,3 +180,44 @@ def test_menus_draw_the_operators(registered):
     for idname in drawn:
         module, name = idname.split(".")
         assert getattr(getattr(bpy.ops, module), name).idname()
+
+
+class _RecordingLayout:
+    """Stands in for a UILayout: records the submenus drawn, accepts every other call."""
+
+    def __init__(self, menus):
+        object.__setattr__(self, "menus", menus)
+
+    def menu(self, name, *args, **kwargs):
+        self.menus.append(name)
+
+    def __getattr__(self, name):
+        return lambda *args, **kwargs: self
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+@pytest.mark.parametrize(("header", "area", "ui_type", "mode", "ours"), [
+    ("GRAPH_MT_editor_menus", "GRAPH_EDITOR", None, "OBJECT", 0),
+    ("DOPESHEET_MT_editor_menus", "DOPESHEET_EDITOR", "DOPESHEET", "OBJECT", 1),
+    ("VIEW3D_MT_object", "VIEW_3D", None, "OBJECT", 2),
+    ("VIEW3D_MT_pose", "VIEW_3D", None, "POSE", 2),
+])
+def test_the_menus_we_extend_are_the_ones_this_blender_shows(scene, header, area, ui_type,
+                                                             mode, ours):
+    # Blender's own menu code for this series (Graph Editor and Dope Sheet headers, Object
+    # and Pose menus) must draw the submenu the operators are appended to.
+    new_armature(scene, ["ZXY"])
+    bpy.ops.object.mode_set(mode=mode)
+    menus = []
+
+    class Menu:
+        layout = _RecordingLayout(menus)
+
+    with editor(area, ui_type):
+        getattr(bpy.types, header).draw(Menu(), bpy.context)
+    assert operators._MENUS[ours][0] in menus, menus
