@@ -11,6 +11,7 @@ from blender_helpers import (
     naive_values,
     new_armature,
     new_object,
+    select_pose_bone,
     step_excess,
 )
 
@@ -72,7 +73,7 @@ def test_pose_operator_filters_the_selected_bones_only(registered):
     bpy.context.view_layer.objects.active = ob
     bpy.ops.object.mode_set(mode="POSE")
     for pb in ob.pose.bones:
-        pb.bone.select = pb.name != "Bone.1"
+        select_pose_bone(pb, pb.name != "Bone.1")
     _, untouched = key_table(curves(ob, 'pose.bones["Bone.1"].', "YZX"))
     assert bpy.ops.pose.eulerfilter_filter() == {"FINISHED"}
     assert _minimal(ob, 'pose.bones["Bone.0"].', "ZXY")
@@ -88,7 +89,7 @@ def test_curve_operators_filter_the_selected_curves(registered, area, ui_type, o
     ob.select_set(True)
     bpy.context.view_layer.objects.active = ob
     for pb in ob.pose.bones:
-        pb.bone.select = True  # the editors show the channels of selected bones only
+        select_pose_bone(pb, True)  # the editors show the channels of selected bones only
     for i, mode in enumerate(["ZXY", "YZX", "QUATERNION"]):
         for fc in curves(ob, f'pose.bones["Bone.{i}"].', mode):
             fc.select = i == 1 and fc.array_index == 2  # one curve of Bone.1's rotation
@@ -116,7 +117,7 @@ def test_convert_operators(registered, mode):
     bpy.context.view_layer.objects.active = ob
     bpy.ops.object.mode_set(mode="POSE")
     for pb in ob.pose.bones:
-        pb.bone.select = pb.name == "Bone.0"
+        select_pose_bone(pb, pb.name == "Bone.0")
     assert bpy.ops.pose.eulerfilter_convert_rotation_mode(mode=mode) == {"FINISHED"}
     assert [pb.rotation_mode for pb in ob.pose.bones] == [mode, "YZX", "QUATERNION"]
     assert _minimal(ob, 'pose.bones["Bone.0"].', mode)
@@ -179,3 +180,44 @@ def test_menus_draw_the_operators(registered):
     for idname in drawn:
         module, name = idname.split(".")
         assert getattr(getattr(bpy.ops, module), name).idname()
+
+
+class _RecordingLayout:
+    """Stands in for a UILayout: records the submenus drawn, accepts every other call."""
+
+    def __init__(self, menus):
+        object.__setattr__(self, "menus", menus)
+
+    def menu(self, name, *args, **kwargs):
+        self.menus.append(name)
+
+    def __getattr__(self, name):
+        return lambda *args, **kwargs: self
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+@pytest.mark.parametrize(("header", "area", "ui_type", "mode", "ours"), [
+    ("GRAPH_MT_editor_menus", "GRAPH_EDITOR", None, "OBJECT", 0),
+    ("DOPESHEET_MT_editor_menus", "DOPESHEET_EDITOR", "DOPESHEET", "OBJECT", 1),
+    ("VIEW3D_MT_object", "VIEW_3D", None, "OBJECT", 2),
+    ("VIEW3D_MT_pose", "VIEW_3D", None, "POSE", 2),
+])
+def test_the_menus_we_extend_are_the_ones_this_blender_shows(scene, header, area, ui_type,
+                                                             mode, ours):
+    # Blender's own menu code for this series (Graph Editor and Dope Sheet headers, Object
+    # and Pose menus) must draw the submenu the operators are appended to.
+    new_armature(scene, ["ZXY"])
+    bpy.ops.object.mode_set(mode=mode)
+    menus = []
+
+    class Menu:
+        layout = _RecordingLayout(menus)
+
+    with editor(area, ui_type):
+        getattr(bpy.types, header).draw(Menu(), bpy.context)
+    assert operators._MENUS[ours][0] in menus, menus
