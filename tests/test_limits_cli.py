@@ -250,7 +250,7 @@ def test_bad_limits_file_is_a_usage_error(tmp_path, capsys, command, content, wo
     assert not (tmp_path / "out.bvh").exists()
 
 
-@pytest.mark.parametrize("text", ["180", "10:-10", "a:b", "-inf:0", "1:2:3", "0:1e9"])
+@pytest.mark.parametrize("text", ["180", "10:-10", "a:b", "1:2:3", "0:1e9"])
 def test_bad_range_is_a_usage_error(tmp_path, capsys, text):
     source = write_motion(tmp_path / "a.bvh", ["Knee"], np.zeros((2, 1, 3)))
     code, _, err = run(capsys, "check", source, f"--range={text}")
@@ -265,3 +265,21 @@ def test_range_does_not_flip_a_take_after_a_spliced_t_pose(capsys):
     code, out, _ = run(capsys, "check", path, "--range", "-180:180", "--json")
     [summary] = json.loads(out)
     assert code == 0 and summary["joint_frames_changed"] == 0 and summary["outside_limits"] == 0
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("-inf:inf", (-np.inf, np.inf)), ("0:inf", (0.0, np.inf)), ("-inf:-10", (-np.inf, -10.0)),
+])
+def test_range_takes_inf_for_no_limit(tmp_path, capsys, text, expected):
+    from eulerfilter.commands.limits import limit_range
+
+    assert limit_range(text) == expected
+    angles = np.array([[[170.0, 10.0, 5.0]], [[-170.0, 10.0, 5.0]]])
+    source = write_motion(tmp_path / "a.bvh", ["Arm"], angles)
+    assert run(capsys, "check", source, "--range", text)[0] == 1  # the wrap is still fixable
+
+
+@pytest.mark.parametrize("text", ["inf:inf", "-inf:-inf", "nan:10", "10:nan", "inf:-inf"])
+def test_range_refuses_nan_and_the_wrong_infinity(capsys, text):
+    code, _, err = run(capsys, "check", "x.bvh", f"--range={text}")
+    assert code == 2 and "--range" in err

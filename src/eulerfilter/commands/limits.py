@@ -216,6 +216,8 @@ def limit_range(text: str) -> tuple[float, float]:
     --------
     >>> limit_range("-180:180")
     (-180.0, 180.0)
+    >>> limit_range("0:inf")
+    (0.0, inf)
     >>> limit_range("180")
     Traceback (most recent call last):
     ...
@@ -231,16 +233,17 @@ def limit_range(text: str) -> tuple[float, float]:
         low, high = (float(part) for part in parts)
     except ValueError:
         raise problem from None
-    if not (math.isfinite(low) and math.isfinite(high)) or low > high:
+    # inf is "no limit on that side", as in a limits file; NaN and the wrong infinity are not.
+    if math.isnan(low) or math.isnan(high) or low > high or low == math.inf or high == -math.inf:
         raise problem
-    if max(abs(low), abs(high)) > _MAX_DEGREES:
+    if any(math.isfinite(v) and abs(v) > _MAX_DEGREES for v in (low, high)):
         raise problem
     return low, high
 
 
 # ``--range -180:180``: argparse takes a word that starts with "-" for an option unless it
 # looks like a negative number; a LOW:HIGH pair with a negative LOW does too.
-_NEGATIVE = re.compile(r"^-\d+$|^-\d*\.\d+$|^-[\d.eE+-]*:[-+]?[\d.eE+-]*$")
+_NEGATIVE = re.compile(r"^-\d+$|^-\d*\.\d+$|^-(?:inf|[\d.eE+-]*):[-+]?(?:inf|[\d.eE+-]*)$")
 
 
 def add_limit_options(parser: argparse.ArgumentParser) -> None:
