@@ -455,7 +455,7 @@ def test_moved_relative_paths_warn_once_per_file(tmp_path, capsys):
     assert code == 0
     assert err.splitlines() == [
         f"eulerfilter fix: warning: {tmp_path / 'out' / 'shot.usda'}: 1 relative asset path "
-        "kept as authored now resolve from the output's folder: ./asset.usda"]
+        "kept as authored now resolves from the output's folder: ./asset.usda"]
     code, _, err = run(capsys, "fix", shot, "--suffix", ".f")  # same folder: still resolves
     assert (code, err) == (0, "")
 

@@ -387,8 +387,9 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None) -> Us
     moved = tuple(data["moved_relative_paths"])
     warnings = ()
     if moved:
+        verb = "resolves" if len(moved) == 1 else "resolve"
         warnings = (f"{output}: {plural(len(moved), 'relative asset path')} kept as authored "
-                    f"now resolve from the output's folder: {', '.join(moved)}",)
+                    f"now {verb} from the output's folder: {', '.join(moved)}",)
     return UsdFileSummary(
         file=file,
         output=output,
