@@ -16,10 +16,10 @@ degrees (full of wraps and flips), with limits ``[-180, 180]`` on all angles.
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+from timing import best_time
 
 from eulerfilter import quat_to_euler, unroll
 
@@ -33,13 +33,6 @@ def curves(frames: int, count: int, seed: int = 0) -> np.ndarray:
     return quat_to_euler(quat, "ZXY", degrees=True)
 
 
-def best_time(function, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main() -> None:

@@ -22,11 +22,11 @@ few frames (``--locked``, default 10) put exactly at gimbal lock, against the lo
 from __future__ import annotations
 
 import argparse
-import time
 import tracemalloc
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+from timing import best_time
 
 from eulerfilter import closest_euler, quat_to_euler, unroll
 
@@ -49,14 +49,6 @@ def with_locked_frames(quat: np.ndarray, seq: str, count: int) -> np.ndarray:
     return Rotation.from_euler(seq, angles).as_quat()
 
 
-def best_time(function, repeats: int) -> float:
-    """Shortest wall time of ``repeats`` calls, in seconds."""
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def python_loop(quat: np.ndarray, seq: str) -> np.ndarray:

@@ -25,6 +25,7 @@ import time
 
 import numpy as np
 from pxr import Gf, Sdf, Usd, UsdGeom
+from timing import best_time
 
 from eulerfilter import euler_to_matrix, quat_to_euler, unroll
 from eulerfilter.usd import repair_layer, rotate_op
@@ -65,13 +66,6 @@ def build(prims: int, samples: int, rng):
     return stage, curves
 
 
-def best(function, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def gf_curve(matrices, order, first) -> np.ndarray:
@@ -106,10 +100,10 @@ def main(argv=None) -> int:
     repaired = [np.array([list(layer.QueryTimeSample(p.GetPath().AppendProperty(
         "xformOp:" + "rotate" + seq.upper()), t)) for t in range(args.samples)])[:, order]
         for p, seq, order, _ in curves]
-    unroll_time = best(lambda: [unroll(a, s, degrees=True, jump_threshold=30.0)
+    unroll_time = best_time(lambda: [unroll(a, s, degrees=True, jump_threshold=30.0)
                                 for _, s, _, a in curves], args.repeat)
     layer.ImportFromString(text)
-    local_time = best(lambda: [UsdGeom.Xformable(curves[0][0]).GetLocalTransformation(t)
+    local_time = best_time(lambda: [UsdGeom.Xformable(curves[0][0]).GetLocalTransformation(t)
                                for t in range(args.samples)], args.repeat) * args.prims
     matrices = [[Gf.Matrix4d(Gf.Matrix3d(*m.T.ravel().tolist()), Gf.Vec3d(0.0))
                  for m in euler_to_matrix(a, s, degrees=True)] for _, s, _, a in curves]
@@ -120,7 +114,7 @@ def main(argv=None) -> int:
         for (_, _, order, angles), mats in zip(curves, matrices, strict=True):
             gf_curves.append(gf_curve(mats, order, angles[0]))
 
-    gf_time = best(run_gf, args.repeat)
+    gf_time = best_time(run_gf, args.repeat)
 
     farther = 0
     worst_extra = 0.0
