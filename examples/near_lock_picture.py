@@ -26,7 +26,8 @@ from eulerfilter import bounds_violation, quat_to_euler, unroll
 
 KNEE_LIMITS = [[-90, 90], [-10, 170], [-90, 90]]
 ARM_LIMITS = [[-180, 180]] * 3
-COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c")
+#: Curves take their axis colour, as in every animation package (X red, Y green, Z blue).
+AXIS_COLORS = {"X": "#d62728", "Y": "#2ca02c", "Z": "#1f77b4"}
 
 
 def knee(frames: int = 240, seed: int = 3) -> np.ndarray:
@@ -67,7 +68,7 @@ def main() -> None:
         for row, (title, curve) in enumerate(rows):
             ax = axes[row, col]
             for channel, letter in enumerate("ZXY"):
-                ax.plot(curve[:, channel], color=COLORS[channel], lw=1.2, label=letter)
+                ax.plot(curve[:, channel], color=AXIS_COLORS[letter], lw=1.2, label=letter)
             ax.set_title(f"{name}: {title}", fontsize=9)
             ax.set_ylabel("degrees")
             ax.grid(alpha=0.3)
@@ -75,7 +76,7 @@ def main() -> None:
                 outside = np.flatnonzero(bounds_violation(curve, limits).any(axis=-1))
                 if len(outside):
                     ax.plot(outside, np.full(len(outside), ax.get_ylim()[0]), "|",
-                            color="#d62728", ms=10, label="outside limits")
+                            color="#333333", ms=10, label="outside limits")
                 ax.set_xlabel("frame")
             ax.legend(fontsize=7, loc="upper right", ncol=4)
     figure.savefig(args.output, dpi=90)
