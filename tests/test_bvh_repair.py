@@ -16,6 +16,7 @@ import pytest
 from eulerfilter import closest_euler, euler_to_quat, quat_to_euler, unroll
 from eulerfilter.bvh import JointSpec, bvh_bytes, format_bvh, parse_bvh, read_bvh, repair
 from eulerfilter.bvh.repair import ROTATION_TOL_DEG, rotation_distance
+from strategies import LOCK_SIGNS, lock_distance
 
 CLEAN = "cmu_crlf_02_01.bvh"
 # Only a real jump (the T-pose spliced onto frame 0): nothing to fix, the jump is reported.
@@ -99,6 +100,24 @@ def test_every_joint_frame_keeps_its_rotation(repaired, name):
     assert worst <= ROTATION_TOL_DEG * (1 + 1e-9)
 
 
+def lock_step_is_within_its_run(angles: np.ndarray, seq: str, excess: np.ndarray) -> np.ndarray:
+    """Per step: it ends at a locked frame and ``excess`` is within its run's change of d."""
+    distance, upper = lock_distance(np.deg2rad(angles[:, 1]), seq)
+    locked = distance < 1e-9
+    within = np.zeros(len(angles) - 1, dtype=bool)
+    for t in np.nonzero(locked[1:])[0] + 1:
+        sign = LOCK_SIGNS[(seq, bool(upper[t]))]
+        first, last = t, t
+        while first > 0 and locked[first - 1]:
+            first -= 1
+        while last + 1 < len(angles) and locked[last + 1]:
+            last += 1
+        ends = angles[[max(first - 1, 0), min(last + 1, len(angles) - 1)]]
+        change = abs(np.diff(ends[:, 0] - sign * ends[:, 2])[0])
+        within[t - 1] = excess[t - 1] <= change + 1e-4
+    return within
+
+
 @pytest.mark.parametrize("name", FLAWED)
 def test_no_step_is_left_that_an_equivalent_triplet_would_shorten(repaired, name):
     motion, result, output = repaired(name)
@@ -112,6 +131,10 @@ def test_no_step_is_left_that_an_equivalent_triplet_would_shorten(repaired, name
         jumps = np.array([frame - 1 for frame, _ in report.real_jumps], dtype=int)
         optimal = taken <= shortest + 1e-4
         optimal[jumps] = True
+        # Into a locked frame, a - s*c is free: the run keeps its own reading or moves it
+        # evenly to the exit. The step may exceed the shortest by no more than the whole
+        # change of a - s*c across its run (from the output before to the one after).
+        optimal |= lock_step_is_within_its_run(angles, joint.seq, taken - shortest)
         assert optimal.all(), joint.name
     # ...whereas the input had such steps (otherwise the test above proves nothing).
     steps_in = max(

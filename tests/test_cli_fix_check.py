@@ -262,3 +262,23 @@ def test_rotation_value_out_of_range_is_a_file_error(tmp_path, capsys):
     assert "big.bvh:11: rotation value 200000000.0 of joint 'A' in frame 1 is outside" in err
     assert (tmp_path / "out" / "clean.bvh").read_text() == CLEAN
     assert not (tmp_path / "out" / "big.bvh").exists()
+
+
+@pytest.mark.parametrize(("order", "lock"), [("ZYX", 90.0), ("XZY", -90.0)])
+def test_keys_at_exact_lock_pass_check_and_fix_changes_nothing(tmp_path, capsys, order, lock):
+    # Issue 16: keyed ramps through a key at exactly gimbal lock (the outer angles moving in
+    # opposite directions in the second joint) were reported as 180-degree flips, and fix
+    # doubled the worst step.
+    t = np.arange(-3, 4, dtype=float)
+    ramp = np.stack([40 + 7.5 * t, lock + 10 * t, -20 + 7.5 * t], -1)
+    against = np.stack([40 + 7.5 * t, lock - 10 * t, -20 - 7.5 * t], -1)
+    channels = tuple(f"{axis}rotation" for axis in order)
+    spec = [JointSpec("A", None, (0, 0, 0), channels), JointSpec("B", 0, (0, 1, 0), channels)]
+    text = format_bvh(spec, np.hstack([ramp, against]), 1 / 24, decimals=4)
+    path = tmp_path / "keys.bvh"
+    path.write_text(text)
+    code, out, _ = run(capsys, "check", path)
+    assert code == 0, out
+    code, _, _ = run(capsys, "fix", path, "-o", tmp_path / "fixed.bvh")
+    assert code == 0
+    assert (tmp_path / "fixed.bvh").read_text() == text

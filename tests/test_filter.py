@@ -46,6 +46,15 @@ def smooth_quats(seed: int, count: int, step: float) -> np.ndarray:
     return quat * rng.choice([-1.0, 1.0], (count, 1))
 
 
+def first_jump(angles, seq: str, degrees: bool, threshold: float) -> int:
+    """The first frame whose rotation moves by more than ``threshold`` (len if none)."""
+    m = matrix_from_euler(np.asarray(angles), seq, degrees)
+    moved = rotation_error(m[1:], m[:-1])
+    limit = np.deg2rad(threshold) if degrees else threshold
+    over = np.flatnonzero(moved > limit)
+    return int(over[0]) + 1 if over.size else len(angles)
+
+
 def run_filter(f: ef.EulerFilter, frames, method: str = "update") -> np.ndarray:
     return np.array([getattr(f, method)(frame) for frame in frames])
 
@@ -136,7 +145,11 @@ def test_jump_threshold_matches_unroll_with_exact_ties(seq):
     expected = ef.unroll(angles, seq, degrees=True, jump_threshold=60.0)
     got = run_filter(ef.EulerFilter(seq, degrees=True, jump_threshold=60.0), angles,
                      "update_euler")
-    np.testing.assert_array_equal(got, expected)
+    # unroll tells glitches, cuts and fast motion apart by the motion around each jump (issue
+    # 16); the filter sees one frame and keeps the per-frame rule: the two agree up to the
+    # first real jump (docs/per-frame.md).
+    first = first_jump(angles, seq, True, 60.0)
+    np.testing.assert_array_equal(got[:first], expected[:first])
     assert not np.array_equal(expected, ef.unroll(angles, seq, degrees=True))  # jumps matter
 
 
@@ -258,7 +271,8 @@ def test_jump_threshold_matches_unroll(seq, degrees, seed):
     threshold = 30.0 if degrees else np.deg2rad(30.0)
     expected = ef.unroll(canonical, seq, degrees=degrees, jump_threshold=threshold)
     got = run_filter(ef.EulerFilter(seq, degrees=degrees, jump_threshold=threshold), quat)
-    assert_close_angles(got, expected, degrees)
+    first = first_jump(canonical, seq, degrees, threshold)  # as in the test above
+    assert_close_angles(got[:first], expected[:first], degrees)
 
 
 @pytest.mark.parametrize("seq", ["ZYX", "yzy"])
@@ -270,7 +284,9 @@ def test_bones_jump_threshold_matches_unroll(seq):
     assert lock_gap(canonical, seq, True) > 1e-7
     expected = ef.unroll(canonical, seq, degrees=True, jump_threshold=30.0)
     got = run_filter(ef.EulerFilter(seq, degrees=True, jump_threshold=30.0), quat)
-    assert_close_angles(got, expected, True)
+    for bone in range(canonical.shape[1]):  # each bone agrees up to its own first jump
+        first = first_jump(canonical[:, bone], seq, True, 30.0)
+        assert_close_angles(got[:first, bone], expected[:first, bone], True)
 
 
 BAD_SAMPLES = [
@@ -433,13 +449,22 @@ def curve_with_locked_frames(seq, seed, locked_frames, offset=0.0):
 @pytest.mark.parametrize("seq", SEQS)
 @pytest.mark.parametrize("offset", [0.0, 4e-10], ids=["exact", "within-tol"])
 def test_single_locked_frames_match_unroll(seq, offset):
-    # A locked frame between off-lock frames is a run of one: unroll takes closest_euler
-    # from the output before it, as the filter does, and the curves agree throughout.
+    # A locked frame between off-lock frames is a run of one: unroll looks ahead across it
+    # (issue 16: a keyed ramp through a key at lock comes back as it is), the filter cannot
+    # and takes closest_euler from its previous output. Off lock the curves agree; at each
+    # locked frame both encode the rotation and differ only in the free a - s*c.
     locked = np.arange(3, 60, 7)
     angles = curve_with_locked_frames(seq, 5, locked, offset)
     assert lock_gap(angles[locked], seq) < 1e-9
     got = run_filter(ef.EulerFilter(seq), angles, "update_euler")
-    assert_close_angles(got, ef.unroll(angles, seq), False)
+    expected = ef.unroll(angles, seq)
+    off = np.ones(len(angles), dtype=bool)
+    off[locked] = False
+    assert_close_angles(got[off], expected[off], False)
+    for t in locked:
+        assert np.array_equal(got[t], ef.closest_euler(angles[t], seq, reference=got[t - 1]))
+    err = rotation_error(matrix_from_euler(got, seq), matrix_from_euler(expected, seq))
+    assert err.max() <= 2 * np.pi * 1e-9 + 1e-12
 
 
 @pytest.mark.parametrize("seq", SEQS)

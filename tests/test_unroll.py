@@ -407,10 +407,19 @@ class TestJumpThreshold:
         np.testing.assert_array_equal(out, curve)
 
     def test_whole_turns_still_follow_across_a_jump(self):
+        # A take wound up to 700 degrees, then a cut whose reading is canonical: the cut keeps
+        # its branch and takes the whole turns nearest the take (720, not 0).
+        held = np.tile([0.0, 0.0, 700.0], (15, 1))
+        curve = np.vstack([held, [[90.0, 0.0, 0.0], [91.0, 0.0, 1.0]]])
+        out = unroll(curve, "xyz", degrees=True, jump_threshold=30.0)
+        np.testing.assert_allclose(out[15:], [[90.0, 0.0, 720.0], [91.0, 0.0, 721.0]])
+
+    def test_a_jump_near_the_start_ends_a_spliced_pose(self):
+        # Within the first frames a jump ends a pose spliced at the start: the take after it
+        # keeps its reading as given (here frame 0 may be the pose, at 700).
         curve = np.array([[0.0, 0.0, 700.0], [90.0, 0.0, 0.0], [91.0, 0.0, 1.0]])
         out = unroll(curve, "xyz", degrees=True, jump_threshold=30.0)
-        np.testing.assert_allclose(out, [[0.0, 0.0, 700.0], [90.0, 0.0, 720.0],
-                                         [91.0, 0.0, 721.0]])
+        np.testing.assert_array_equal(out, curve)
 
     def test_small_changes_are_not_jumps(self, rng):
         naive = quat_to_euler(Rotation.from_rotvec(
@@ -419,26 +428,28 @@ class TestJumpThreshold:
                                       unroll(naive, "XYZ"))
 
     @settings(max_examples=30, deadline=None)
-    @given(seq=st.sampled_from(ALL_SEQUENCES), seed=st.integers(0, 2**32 - 1))
-    def test_steps_minimal_except_at_jumps(self, seq, seed):
+    @given(seq=st.sampled_from([s for s in ALL_SEQUENCES if not is_proper(s)]),
+           seed=st.integers(0, 2**32 - 1))
+    def test_glitches_are_repaired_as_if_absent(self, seq, seed):
+        # Issue 16: a smooth take with five one-frame glitches (a random rotation added to a
+        # frame). Away from the glitch frames the output is the output of the same take
+        # without the glitches: the clean frames after a glitch connect to those before it.
+        # (Tait-Bryan: the walk starts at the identity, far from their lock. Near lock the
+        # reading of a take depends on the exact path through it, glitch or none; there
+        # TestGlitchesKeepTheTail checks the tail against a take that is continuous as given.)
         rng = np.random.default_rng(seed)
         rotvec = np.cumsum(rng.normal(0, 0.05, (150, 3)), axis=0)
-        rotvec[rng.choice(np.arange(1, 150), 5, replace=False)] += rng.normal(0, 2.0, 3)
+        clean = quat_to_euler(Rotation.from_rotvec(rotvec).as_quat(), seq)
+        frames = np.sort(rng.choice(np.arange(1, 149), 5, replace=False))
+        rotvec[frames] += rng.normal(0, 2.0, (5, 3))
         quat = Rotation.from_rotvec(rotvec).as_quat()
         naive = quat_to_euler(quat, seq)
         out = unroll(naive, seq, jump_threshold=0.5)
         assert rotation_error(out, quat, seq).max() < 1e-12
-        steps = np.abs(np.diff(out, axis=0)).sum(axis=-1)
-        best = brute_force_best(naive[1:], out[:-1], seq)
-        jumps = rotation_error(naive[1:], euler_to_quat(naive[:-1], seq), seq) > 0.5
-        # Off jumps the step is optimal; at a jump of angle t it is the nearest triplet or the
-        # frame's own branch (whole turns following), and at most t longer than the nearest.
-        assert np.all(steps[~jumps] <= best[~jumps] + 3e-9)
-        own_turns = (out[1:] - naive[1:]) / (2 * np.pi)
-        on_own = np.all(np.abs(own_turns - np.round(own_turns)) < 1e-9, axis=-1)
-        assert np.all(on_own[jumps] | (steps[jumps] <= best[jumps] + 3e-9))
-        angle = rotation_error(naive[1:], euler_to_quat(naive[:-1], seq), seq)
-        assert np.all(steps[jumps] <= best[jumps] + angle[jumps] + 3e-9)
+        away = np.ones(150, dtype=bool)
+        away[frames] = False
+        expected = unroll(clean, seq)
+        np.testing.assert_allclose(out[away], expected[away], rtol=0, atol=1e-9)
 
     @pytest.mark.parametrize("bad", [0.0, -1.0, np.nan])
     def test_bad_threshold(self, bad):

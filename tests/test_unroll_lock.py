@@ -210,11 +210,11 @@ class TestRealJumpKeepsTheTail:
         np.testing.assert_array_equal(out[20:24, 0], [174.0, 177.0, 181.0, 184.0])
 
     def test_a_much_nearer_candidate_still_wins(self):
-        # From 700 degrees, the jump frame's own value (90) is 610 degrees farther than its
-        # nearest triplet (810): more than the 110-degree jump, so the turns follow.
-        curve = np.array([[0.0, 0.0, 700.0], [90.0, 0.0, 0.0]])
+        # From 700 degrees (a take held there), the jump frame's own value (0) takes the
+        # whole turns nearest the take (720): a cut keeps its branch, not its turns.
+        curve = np.vstack([np.tile([0.0, 0.0, 700.0], (15, 1)), [[90.0, 0.0, 0.0]]])
         out = ef.unroll(curve, "xyz", degrees=True, jump_threshold=30.0)
-        np.testing.assert_allclose(out[1], [90.0, 0.0, 720.0])
+        np.testing.assert_allclose(out[-1], [90.0, 0.0, 720.0])
 
 
 class TestBatches:
@@ -231,3 +231,122 @@ class TestBatches:
         for n in range(4):
             alone = ef.unroll(curves[:, n], seq, reference=reference[n], jump_threshold=jumps)
             np.testing.assert_array_equal(out[:, n], alone)
+
+
+def keyed_through_lock(seq: str, frames: int, key: int, upper: bool, slopes, start) -> np.ndarray:
+    """A keyed ramp in degrees whose frame ``key`` sits exactly at gimbal lock.
+
+    Every angle moves linearly (the outer ones at their own speed and direction), so the
+    curve is continuous and its free combination ``a - s*c`` is monotone through the lock.
+    """
+    lock = np.rad2deg(lock_values(seq)[int(upper)])
+    t = np.arange(frames, dtype=float) - key
+    a = start[0] + slopes[0] * t
+    b = lock + slopes[1] * t
+    c = start[2] + slopes[2] * t
+    return np.stack([a, b, c], -1)
+
+
+# Slopes and starts in multiples of 1/8 degree: exact in binary, so the key is exactly at lock.
+eighths = st.integers(-240, 240).map(lambda n: n / 8)
+
+
+class TestKeysAtExactLock:
+    """Issue 16, class 1: a continuous keyed curve with keys at exactly gimbal lock needs
+    nothing, and comes back bit-identical, wherever the locked key is."""
+
+    def test_hand_checked_ramp_through_90_degrees(self):
+        curve = np.array([[67.5, 67.5, 67.5], [90.0, 90.0, 90.0], [112.5, 112.5, 112.5]])
+        out = ef.unroll(curve, "xyz", degrees=True)
+        # Before: (67.5, 90, 67.5) in the middle, X and Z steps of 0 and 45 degrees.
+        np.testing.assert_array_equal(out, curve)
+
+    @settings(max_examples=300, deadline=None)
+    @given(seq=st.sampled_from(ALL_SEQS), upper=st.booleans(),
+           frames=st.integers(3, 9), key=st.integers(0, 8),
+           slopes=st.tuples(eighths, st.integers(1, 200).map(lambda n: n / 8), eighths),
+           start=st.tuples(eighths, st.just(0.0), eighths), down=st.booleans())
+    def test_linear_keys_through_lock_come_back_unchanged(self, seq, upper, frames, key,
+                                                          slopes, start, down):
+        # The locked key may be the first or the last frame; a third frame shows the trend
+        # there (two-frame curves: see test_two_frames_with_a_locked_key).
+        key = min(key, frames - 1)
+        slopes = (slopes[0], -slopes[1] if down else slopes[1], slopes[2])
+        curve = keyed_through_lock(seq, frames, key, upper, slopes, start)
+        # Continuous: no step of any angle reaches a quarter turn.
+        assert np.abs(np.diff(curve, axis=0)).max(initial=0) <= 30.0
+        out = ef.unroll(curve, seq, degrees=True)
+        np.testing.assert_array_equal(out, curve)
+
+    @settings(max_examples=100, deadline=None)
+    @given(seq=st.sampled_from(ALL_SEQS), upper=st.booleans(), key=st.integers(1, 5),
+           slopes=st.tuples(eighths, st.integers(1, 200).map(lambda n: n / 8), eighths))
+    def test_a_locked_key_in_a_longer_take_keeps_the_take(self, seq, upper, key, slopes):
+        # Held keys around the lock (an ease in and out) as well as the ramp itself.
+        ramp = keyed_through_lock(seq, 7, key, upper, slopes, (10.0, 0.0, -20.0))
+        curve = np.vstack([np.repeat(ramp[:1], 3, 0), ramp, np.repeat(ramp[-1:], 3, 0)])
+        np.testing.assert_array_equal(ef.unroll(curve, seq, degrees=True), curve)
+
+    def test_a_converter_reading_at_lock_is_still_repaired(self):
+        # The converter's reading at exact lock (third angle 0) is a spike of a - s*c: the
+        # run takes the look-ahead, and the curve comes out as the keyed ramp (to rounding).
+        curve = keyed_through_lock("xyz", 7, 3, True, (5.0, 5.0, 5.0), (90.0, 0.0, 90.0))
+        naive = ef.quat_to_euler(ef.euler_to_quat(curve, "xyz", degrees=True), "xyz",
+                                 degrees=True)
+        assert abs(naive[3, 2]) < 1e-9 or abs(naive[3, 0]) < 1e-9  # a spike of d
+        out = ef.unroll(naive, "xyz", degrees=True)
+        np.testing.assert_allclose(out, curve, atol=1e-9)
+        assert rotation_error(matrix(out, "xyz", degrees=True),
+                              matrix(naive, "xyz", degrees=True)).max() < 1e-12
+
+    @pytest.mark.parametrize("first", [True, False])
+    def test_two_frames_with_a_locked_key(self, first):
+        # No trend to compare: the locked key keeps its reading while a - s*c moves no more
+        # than twice b and w do over the step (a ramp moving every angle alike) ...
+        ramp = np.array([[0.0, -90.0, 0.0], [0.125, -89.875, 0.125]])
+        ramp = ramp if first else ramp[::-1].copy()
+        np.testing.assert_array_equal(ef.unroll(ramp, "xyz", degrees=True), ramp)
+        # ... and a converter's reading, whose a - s*c jumps by 100 degrees, is repaired.
+        spike = np.array([[-20.0, 90.0, 0.0], [30.2, 89.8, -49.8]])
+        spike = spike if first else spike[::-1].copy()
+        out = ef.unroll(spike, "ZXY", degrees=True)
+        assert steps(out).max() < 1.0 < steps(spike).max()
+        assert rotation_error(matrix(out, "ZXY", degrees=True),
+                              matrix(spike, "ZXY", degrees=True)).max() < 1e-12
+
+
+class TestTiesWithoutRounding:
+    """Issue 16, class 5: exact ties (grids of a quarter of a half turn) are decided by a rule,
+    not by how ``1.5 * pi`` happened to round: unroll is idempotent bit for bit in both units
+    and, off lock, equals the loop of closest_euler."""
+
+    def test_hand_checked_half_turn_in_radians(self):
+        # Frame 1's third angle is exactly three half turns from frame 0's (1.5 pi - -1.5 pi):
+        # the two nearest values are -0.5 pi and -2.5 pi; the one fewer turn away is taken.
+        curve = np.pi * np.array([[1.5, 3.0, -1.5], [-0.5, -3.0, 1.5]])
+        once = ef.unroll(curve, "xyz")
+        np.testing.assert_allclose(once[1] / np.pi, [1.5, 3.0, -0.5], atol=1e-15)
+        np.testing.assert_array_equal(ef.unroll(once, "xyz"), once)
+        np.testing.assert_array_equal(
+            once[1], ef.closest_euler(curve[1], "xyz", reference=once[0]))
+
+    @settings(max_examples=300, deadline=None)
+    @given(seq=st.sampled_from(ALL_SEQS), degrees=st.booleans(),
+           grid=st.lists(st.lists(st.integers(-12, 12), min_size=3, max_size=3),
+                         min_size=2, max_size=8))
+    def test_quarter_grids_are_idempotent_and_the_closest_loop(self, seq, degrees, grid):
+        unit = 45.0 if degrees else np.pi / 4
+        curve = np.array(grid, dtype=float) * unit
+        once = ef.unroll(curve, seq, degrees=degrees)
+        np.testing.assert_array_equal(ef.unroll(once, seq, degrees=degrees), once)
+        period = 360.0 if degrees else 2 * np.pi
+        tol = np.rad2deg(TOL) if degrees else TOL
+        off_lock = lock_distance(curve[1:, 1], seq, period)[0] > tol
+        before_lock = np.cumprod(off_lock).astype(bool)  # a lock run looks ahead: stop there
+        expected = ef.closest_euler(curve[1:], seq, reference=once[:-1], degrees=degrees)
+        # The same triplet (branch and turns); its last bit may differ by the order in which
+        # the branch's half turn and the whole turns were added.
+        np.testing.assert_allclose(once[1:][before_lock], expected[before_lock], rtol=0,
+                                   atol=1e-12 * period)
+        matrices = matrix(curve, seq, degrees=degrees)
+        assert rotation_error(matrix(once, seq, degrees=degrees), matrices).max() < 1e-12

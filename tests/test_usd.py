@@ -827,7 +827,15 @@ def test_property_every_step_smallest_and_matrix_kept(op_type, precision, data):
     after = np.array([list(op.Get(t)) for t in range(samples)])[:, order]
     steps = np.abs(np.diff(after, axis=0)).sum(axis=1)
     slack = 1e-6 if precision == "double" else 2e-3
-    assert (steps <= smallest_steps(vecs[:, order], after) + slack).all()
+    excess = steps - smallest_steps(vecs[:, order], after)
+    # Into a frame at gimbal lock the free a - s*c moves as its run needs (its own reading
+    # kept, or moved evenly to the exit): by no more than the outer angles move across it.
+    locked = np.abs(np.abs(vecs[:, order][:, 1]) - 90.0) < 1e-7
+    allowed = np.full(len(steps), slack)
+    for t in np.flatnonzero(locked[1:]) + 1:
+        ends = after[[t - 1, min(t + 1, samples - 1)]]
+        allowed[t - 1] += np.abs(ends[1, [0, 2]] - ends[0, [0, 2]]).sum()
+    assert (excess <= allowed).all()
     for t in range(samples):
         np.testing.assert_allclose(usd_matrix(prim.GetPrim(), t), before[t],
                                    atol=MATRIX_TOL[precision])

@@ -36,13 +36,39 @@ def turn_parts(period: float) -> tuple[float, float]:
     return (period, 0.0) if period == 360.0 else (TURN_HIGH, TURN_LOW)
 
 
+#: Ties are decided within this many ulps of the magnitudes involved (plus a turn): inputs
+#: such as ``1.5 * np.pi`` are not exact multiples of pi, so a tie in exact arithmetic is a
+#: near-tie of a few ulps in doubles, and its side must not depend on how it rounded.
+TIE_ULPS = 32
+EPS = float(np.finfo(float).eps)
+
+
+def tie_band(scale, period: float):
+    """Width within which two L1 distances (or a half turn) count as a tie."""
+    return TIE_ULPS * EPS * (scale + period)
+
+
+def nearest_turns(angle: np.ndarray, target: np.ndarray, period: float) -> np.ndarray:
+    """Whole turns that move ``angle`` nearest ``target``; at a half turn, the fewer turns.
+
+    A value half a turn from the target (within :func:`tie_band`) has two nearest shifts; it
+    takes the one that moves it least (toward zero turns), whatever the rounding, so a
+    value exactly half a turn away stays and a second pass keeps what the first chose.
+    """
+    quotient = (target - angle) / period
+    toward = np.trunc(quotient)
+    band = tie_band(np.maximum(np.abs(target), np.abs(angle)), period) / period
+    tie = np.abs(np.abs(quotient - toward) - 0.5) <= band
+    return np.where(tie, toward, np.round(quotient))
+
+
 def shift_nearest(angle: np.ndarray, target: np.ndarray, period: float) -> np.ndarray:
     """Move ``angle`` by whole periods to the value nearest ``target`` (exact, no search).
 
-    Values that need no shift are returned as they are (also ``-0.0``); a half turn rounds
-    to even (NumPy's ``round``), so a value exactly half a turn from the target stays.
+    Values that need no shift are returned as they are (also ``-0.0``); at a half turn the
+    value moves least (:func:`nearest_turns`), so a value half a turn from the target stays.
     """
-    return apply_turns(angle, np.round((target - angle) / period), period)
+    return apply_turns(angle, nearest_turns(angle, target, period), period)
 
 
 def other_branch(angles: np.ndarray, seq: Sequence, half: float) -> np.ndarray:
@@ -153,9 +179,9 @@ def nearest_branch(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Off-lock optimum: which branch, and how many whole turns per angle.
 
-    The one place where the closest triplet's branch and turns are decided (ties: the first
-    branch; a half turn: to even, NumPy's ``round``), for :func:`closest` and for the frames
-    of unroll that start from a given output.
+    The one place where the closest triplet's branch and turns are decided (ties within
+    :func:`tie_band`: the first branch; a half turn: the fewer turns, :func:`nearest_turns`),
+    for :func:`closest` and for the frames of unroll that start from a given output.
 
     Returns
     -------
@@ -167,12 +193,15 @@ def nearest_branch(
     first, second : ndarray, shape (..., 3)
         The candidates of both branches, already shifted next to the reference.
     """
-    first_turns = np.round((reference - angles) / period)
+    first_turns = nearest_turns(angles, reference, period)
     first = apply_turns(angles, first_turns, period)
     second = other_branch(first, seq, 0.5 * period)
-    second_turns = np.round((reference - second) / period)
+    second_turns = nearest_turns(second, reference, period)
     second = apply_turns(second, second_turns, period)
-    use_second = np.abs(second - reference).sum(axis=-1) < np.abs(first - reference).sum(axis=-1)
+    # Strictly closer beyond rounding: a tie within tie_band stays on the given branch.
+    scale = np.maximum(np.abs(angles), np.abs(reference)).max(axis=-1)
+    use_second = np.abs(second - reference).sum(axis=-1) < (
+        np.abs(first - reference).sum(axis=-1) - tie_band(scale, period))
     # other_branch(first) is other_branch(angles) moved by the first turns, the middle negated.
     first_turns[..., 1] = np.negative(first_turns[..., 1])
     second_turns += first_turns

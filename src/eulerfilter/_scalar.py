@@ -55,6 +55,9 @@ DEG_TO_RAD = math.pi / 180.0
 LOCK_NOISE = (2.0 * sys.float_info.epsilon) ** 2
 #: Slack of the continuum test: 8 eps.
 SLACK = 8 * sys.float_info.epsilon
+#: Ties within this many ulps (``_equivalents.TIE_ULPS``, ``EPS``).
+TIE_ULPS = 32
+EPS = sys.float_info.epsilon
 #: Below and above these squared norms the array kernel rescales the quaternion first.
 TINY, HUGE = 1e-200, 1e200
 #: Largest integer every reader converts to float exactly.
@@ -255,8 +258,14 @@ def matrix_to_quat4(m: list[float]):
 
 
 def _shift(angle: float, target: float, period: float, high: float, low: float) -> float:
-    """``_equivalents.shift_nearest`` for one angle (``apply_turns`` of the rounded turns)."""
-    turns = round((target - angle) / period)
+    """``_equivalents.shift_nearest`` for one angle (``apply_turns`` of ``nearest_turns``)."""
+    quotient = (target - angle) / period
+    toward = float(math.trunc(quotient))
+    band = TIE_ULPS * EPS * (max(abs(target), abs(angle)) + period) / period
+    if abs(abs(quotient - toward) - 0.5) <= band:
+        turns = toward
+    else:
+        turns = round(quotient)
     if not turns:
         return angle
     shifted = angle + turns * high
@@ -328,9 +337,10 @@ def closest_angles(a: float, b: float, c: float, ra: float, rb: float, rc: float
         s0 = _shift(f0 + half, ra, period, high, low)
         s1 = _shift(-f1 if seq.proper else half - f1, rb, period, high, low)
         s2 = _shift(f2 + half, rc, period, high, low)
+        scale = max(abs(a), abs(b), abs(c), abs(ra), abs(rb), abs(rc))
         if abs(s0 - ra) + abs(s1 - rb) + abs(s2 - rc) < abs(f0 - ra) + abs(f1 - rb) + abs(
             f2 - rc
-        ):
+        ) - TIE_ULPS * EPS * (scale + period):
             result = (s0, s1, s2)
         else:
             result = (f0, f1, f2)

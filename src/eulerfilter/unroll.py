@@ -134,10 +134,12 @@ def unroll(
     as given (or moves to the triplet closest to ``reference``); every later frame off gimbal
     lock is exactly ``closest_euler`` of its input from the *output* of the frame before, ties
     included. The one exception is frames within ``lock_tol`` of lock, where only
-    ``a + s*c`` is fixed: there unroll looks ahead, so that the curve meets, where it leaves
-    the lock, the triplet its next frame needs, moving the free combination ``a - s*c``
-    evenly across the locked run (a run at frame 0 with no reference takes it from the first
-    frame off lock); a locked run that nothing follows is the ``closest_euler`` loop too. The
+    ``a + s*c`` is fixed: a locked run keeps its own reading (whole turns only) where its
+    free combination ``a - s*c`` is continuous with the frames around it, so keys at exactly
+    90 degrees come back as they are; otherwise unroll looks ahead, so that the curve meets,
+    where it leaves the lock, the triplet its next frame needs, moving ``a - s*c`` evenly
+    across the locked run (a run at frame 0 with no reference takes it from the first frame
+    off lock); a locked run that nothing follows is the ``closest_euler`` loop too. The
     result has no 360-degree sawtooth, no 180-degree flip and no jump on the way out of a
     lock, keeps multi-turn windings, and leaves real jumps of the motion as jumps.
 
@@ -274,5 +276,5 @@ def _closest_steps(flat, ref, seq_info: Sequence, degrees: bool, period: float, 
     if jumps is None and flat.shape[0] > 1:
         out = unroll_off_lock(flat, ref, seq_info, period, tol)
     if out is None:
-        out = unroll_general(flat, ref, seq_info, period, tol, jumps)
+        out = unroll_general(flat, ref, seq_info, period, tol, jumps, threshold)
     return fold_into_range(out, period)

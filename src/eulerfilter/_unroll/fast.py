@@ -6,8 +6,8 @@ lock, each frame is a branch of its input plus whole turns; the branch given the
 branch is a two-state recurrence (the costs of keeping and of changing branch do not depend
 on the previous branch), solved with a cumulative sum of swaps, and the whole turns are a
 cumulative sum of integer step counts. A frame where the recurrence cannot decide as
-:func:`~eulerfilter._equivalents.closest` does (an exact tie between the branches, or a step
-of exactly half a turn, which closest rounds to even turns *in total*) restarts the
+:func:`~eulerfilter._equivalents.closest` does (a tie between the branches, or a step of
+half a turn, within the rounding of either computation: ``tie_band``) restarts the
 recurrence there with closest's own decision.
 """
 
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._equivalents import lock_distances, nearest_branch, turn_parts
+from .._equivalents import lock_distances, nearest_branch, tie_band, turn_parts
 from .._seq import Sequence
 from .branches import branch_costs, branch_offsets
 
@@ -132,16 +132,24 @@ def follow(
         middle += span[..., 1]
         quotients = [np.subtract(change, steps[..., 0]), middle[:-1] - middle[1:],
                      np.subtract(change, steps[..., 2])]
-        tied = cross == same
+        # Near-ties restart too: closest decides them within tie_band of the magnitudes of
+        # the outputs, which here grow by at most a turn a frame from the carried turns. Twice
+        # that band covers both computations' rounding, so every frame the recurrence keeps is
+        # one that closest decides the same way.
+        scale = np.abs(span).max(initial=0.0) + period * (
+            np.abs(turns).max(initial=0) + (stop - start) + 1)
+        band = 2 * tie_band(scale, period)
+        tied = np.abs(cross - same) <= band
         tie_found = bool(tied.any())
         for col, quotient in enumerate(quotients):
             quotient /= period
             quotient += 0.5
             whole = np.floor(quotient)
             step_turns[..., col] = whole
-            quotient -= whole  # 0 exactly at a tie (or where q + 1/2 rounded up to one)
-            if quotient.min() == 0:
-                tied |= quotient == 0
+            quotient -= whole  # near 0 or 1 at a half-turn step
+            near = (quotient <= band / period) | (quotient >= 1 - band / period)
+            if near.any():
+                tied |= near
                 tie_found = True
         ties = ()
         if tie_found:  # stop before the first tie frame; the caller restarts there

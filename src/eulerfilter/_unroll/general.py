@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._equivalents import closest, lock_sign_and_mask
+from .._equivalents import closest, lock_sign_and_mask, other_branch, shift_nearest
+from .._jumps import MAX_GLITCH, classify_jumps, rotation_angle
 from .._seq import Sequence
 from .fast import follow_from
 from .locked import locked_run
@@ -26,10 +27,12 @@ def unroll_general(
     period: float,
     tol: float,
     jumps: np.ndarray | None = None,
+    threshold: float | None = None,
 ) -> np.ndarray:
     """Unroll (T, N, 3) curves along axis 0; ``reference`` is None or (N, 3).
 
-    ``jumps`` (T, N), if given, holds each frame's real-jump angle (0 if none).
+    ``jumps`` (T, N), if given, holds each frame's real-jump angle (0 if none), found with
+    ``threshold``; each curve's are told apart by :func:`~eulerfilter._jumps.classify_jumps`.
     """
     locked, sign = lock_sign_and_mask(x[..., 1], seq, period, tol)
     eventful = locked.any(axis=0)
@@ -52,6 +55,7 @@ def unroll_general(
             seq,
             period,
             tol,
+            threshold,
         )
     return out
 
@@ -66,20 +70,28 @@ def locked_runs(locked: np.ndarray, sign: np.ndarray) -> tuple[np.ndarray, np.nd
 
 
 def jump_step(
-    frame: np.ndarray, previous: np.ndarray, jump: float, seq: Sequence, period: float,
-    tol: float,
+    frame: np.ndarray, before_in: np.ndarray, before_out: np.ndarray, aim: np.ndarray,
+    seq: Sequence, period: float,
 ) -> np.ndarray:
-    """Return the output of a real jump of angle ``jump`` after the output ``previous``.
+    """Return the output of a real jump (a cut) ``frame``.
 
-    The frame as given, unless a triplet nearer to ``previous`` by more than ``jump`` exists
-    (then that one). Across a jump nearness cannot tell a flip from motion, so the frame
-    keeps its own branch and its own whole turns, and the rest of the take after it is not
-    dragged along.
+    Across a jump nearness cannot tell a flip from motion, so the frame takes the branch that
+    the frame before took relative to its own input (``before_in`` -> ``before_out``: a take
+    repaired onto the other branch stays there, one on its own branch stays too); each angle
+    then takes the whole turns nearest ``aim`` (a take wound up by turns stays wound).
     """
-    nearest = closest(frame, previous, seq, period, tol)
-    if np.abs(nearest - previous).sum() + jump < np.abs(frame - previous).sum():
-        return nearest
-    return frame.copy()
+    half = 0.5 * period
+
+    def whole_turns(value: float) -> bool:
+        turns = value / period
+        return abs(turns - round(turns)) <= 1e-9 * (1.0 + abs(turns))
+
+    mirrored = -before_in[1] if seq.proper else half - before_in[1]
+    # At lock both branches have the same middle angle: that counts as the own branch.
+    other = not whole_turns(before_out[1] - before_in[1]) and whole_turns(
+        before_out[1] - mirrored)
+    chosen = other_branch(frame, seq, half) if other else frame
+    return shift_nearest(chosen, aim, period)
 
 
 def unroll_curve(
@@ -91,30 +103,88 @@ def unroll_curve(
     seq: Sequence,
     period: float,
     tol: float,
+    threshold: float | None = None,
 ) -> np.ndarray:
-    """Unroll one curve ``x`` (T, 3), event by event; ``reference`` is None or (3,)."""
+    """Unroll one curve ``x`` (T, 3), event by event; ``reference`` is None or (3,).
+
+    Real jumps (``jumps``, found with ``threshold``) are told apart by
+    :func:`~eulerfilter._jumps.classify_jumps`: fast motion is nothing special; a jump keeps
+    the branch the frame before had relative to its input, with the whole turns nearest the
+    take (:func:`jump_step`; one of over an eighth of a turn within ``MAX_GLITCH`` frames of
+    the start, with no ``reference``, ends a spliced pose and keeps its reading as given),
+    unless it starts a glitch,
+    whose frames are the
+    closest triplets to the frames before them; a return, the first clean frame after it, is
+    the closest triplet to where the clean motion before the glitch was heading (its output
+    and velocity carried over the gap), so the rest of the take connects as if the glitch
+    were absent.
+    """
     count = x.shape[0]
-    jump = np.zeros(count, dtype=bool) if jumps is None else (jumps > 0) & ~locked
+    cuts = np.zeros(count)
+    resume: dict = {}  # a glitch's return frame -> (the glitch's first frame, its heading)
+    if jumps is not None and jumps.any():
+        cuts, resume = classify_jumps(x, jumps, seq, period == 360.0, float(threshold))
+    in_glitch = np.zeros(count, dtype=bool)
+    for after, (first, _) in resume.items():
+        in_glitch[first:after] = True
+    # Jumps keep their own reading; with hindsight a glitch's frames take the closest triplet
+    # to the frame before them (nearest their own neighbours) instead.
+    jump = (cuts > 0) & ~locked & ~in_glitch
+    # Jumps of more than an eighth of a turn within MAX_GLITCH frames of the start, before
+    # any glitch, end a spliced pose (a smaller one is a step of the take, to be repaired).
+    splice_end = min([MAX_GLITCH + 1] + [first for first, _ in resume.values()])
+    splices = np.zeros(count, dtype=bool)
+    if reference is None:
+        splices[:splice_end] = jump[:splice_end] & (cuts[:splice_end] > 0.125 * period)
+    # Neither a cut nor a glitch is plain motion for a look-ahead across lock to aim at.
+    special = jump | in_glitch
     run_first, run_last = locked_runs(locked, sign)
     run_of = dict(zip(run_first.tolist(), run_last.tolist(), strict=True))
-    events = np.union1d(run_first, np.flatnonzero(jump))
+    events = np.union1d(np.union1d(run_first, np.flatnonzero(jump)),
+                        np.array(sorted(resume), dtype=np.int64))
     out = np.empty_like(x)
     previous = reference  # the output before frame t (for t = 0, the reference)
     t = 0
     while t < count:
-        if locked[t] and run_of[t] == t and previous is not None:
-            # One locked frame after an output: nothing to spread, it is the closest triplet.
-            out[t] = closest(x[t], previous, seq, period, tol)
-            t += 1
-        elif locked[t]:
+        if t in resume:
+            first, heading = resume[t]
+            aim, moving = carried_over(out, first, t, heading, period)
+            # After slow motion a return reads, each angle, within a quarter turn of the
+            # output before the glitch plus what the motion's last step carries over the gap;
+            # otherwise what looked like a glitch was motion, and the curve goes on from it.
+            reach = 0.25 * period
+            if first >= 2:
+                reach += (t - first + 1) * np.abs(out[first - 1] - out[first - 2]).max()
+            if moving or np.abs(closest(x[t], aim, seq, period, tol) - aim).max() <= reach:
+                previous = aim
+        if locked[t]:
             last = run_of[t]
             after = last + 1
-            look = after < count and not locked[after] and not jump[after]
+            look = after < count and not locked[after] and not special[after]
+            beyond = after + 1
+            trend_after = look and beyond < count and not locked[beyond] and not special[beyond]
+            # The output before ``previous`` shows the motion's trend, if it is plain motion.
+            before = None
+            if t >= 2 and not locked[t - 1] and not special[t - 1] and t not in resume:
+                before = out[t - 2]
             out[t : last + 1] = locked_run(x, t, last, float(sign[t]), previous,
-                                           after if look else None, seq, period, tol)
+                                           after if look else None, seq, period, tol,
+                                           before=before,
+                                           exit_next=beyond if trend_after else None)
             t = after
         elif jump[t]:
-            out[t] = jump_step(x[t], previous, float(jumps[t]), seq, period, tol)
+            # A jump within MAX_GLITCH frames of the start ends (a frame of) a pose spliced
+            # there: the take after it keeps its own reading as given.
+            if splices[t]:
+                out[t] = x[t]
+            else:
+                # In fast motion the cut's turns are those nearest where the motion was going.
+                aim = previous
+                if t >= 2 and not (special[t - 2 : t].any() or locked[t - 2 : t].any()):
+                    step = out[t - 1] - out[t - 2]
+                    if np.abs(step).max() > 0.25 * period:
+                        aim = previous + step
+                out[t] = jump_step(x[t], x[t - 1], out[t - 1], aim, seq, period)
             t += 1
         else:
             later = events[np.searchsorted(events, t, side="right"):]
@@ -128,4 +198,35 @@ def unroll_curve(
                             period, out[t:stop, None])
             t = stop
         previous = out[t - 1]
+    spliced = np.flatnonzero(splices)
+    if spliced.size:
+        # The take after a spliced pose keeps its reading from the last jump on; the plain
+        # frames just before that jump (back to the jump before it) belong to the take too,
+        # and take the triplet nearest the frame after them.
+        last = int(spliced[-1])
+        stop = int(spliced[-2]) if spliced.size > 1 else 0
+        for frame in range(last - 1, stop, -1):
+            if locked[frame]:
+                break
+            out[frame] = closest(x[frame], out[frame + 1], seq, period, tol)
     return out
+
+
+def carried_over(
+    out: np.ndarray, first: int, resume: int, heading: np.ndarray, period: float
+) -> tuple[np.ndarray, bool]:
+    """The output the clean motion before a glitch (frames ``first .. resume-1``) reaches,
+    and whether it was carried on by the motion (True) or is the output before it.
+
+    Where the motion (``heading``, the step before the glitch as a quaternion) turns by more
+    than 0.4 of a turn over the gap, the output before the glitch moves on by its last step
+    for every frame of the gap (a fast spin goes on spinning). Slower motion: the output
+    before the glitch itself, from which the frame after the gap is less than half a turn
+    away (an extrapolated reading swings far on a small error, near gimbal lock above all). The first clean frame after the glitch takes the triplet closest to this.
+    """
+    last = out[first - 1]
+    gap = resume - first + 1
+    turned = gap * rotation_angle(heading, np.array([0.0, 0.0, 0.0, 1.0]))
+    if first < 2 or turned <= 0.8 * np.pi:
+        return last, False
+    return last + gap * (last - out[first - 2]), True

@@ -3,15 +3,18 @@
 At lock only ``w = a + s*c`` (and the middle angle) is fixed by the rotation; the free
 combination ``d = a - s*c`` is whatever the curve needs. In a run of locked frames:
 
-- the entry frame is the closest triplet to the output before the run (or to unroll's
-  ``reference``); a run at frame 0 with no reference starts from frame 0 as given;
+- the run's own reading (its input moved by whole turns only) is kept where ``d`` is
+  continuous with the curve around it (:func:`own_is_continuous`): keyed animation with a key
+  at exactly 90 degrees needs nothing and comes back as it is;
+- otherwise the entry frame is the closest triplet to the output before the run (or to
+  unroll's ``reference``); a run at frame 0 with no reference starts from frame 0 as given;
 - the middle angle and ``w`` follow the input's own steps, wrapped to at most half a turn
   (they move as the rotation does);
 - when an off-lock frame follows the run (and it is no real jump), ``unroll`` looks ahead:
   that frame's closest triplet to the end of the run (``d`` held) gives the ``d`` the curve
-  needs where it leaves, and ``d`` moves there evenly over the run's steps, so the way out is
-  no jump. A run at frame 0 with no reference takes that ``d`` from its first frame (frame 0's
-  free combination comes from the first frame off lock);
+  needs where it leaves, and ``d`` moves there evenly from the output before the run, so the
+  way out is no jump. A run at frame 0 with no reference takes that ``d`` from its first frame
+  (frame 0's free combination comes from the first frame off lock);
 - otherwise (the run ends the curve, or a real jump or another lock follows) each frame is
   the closest triplet to the output before it, as a loop of ``closest_euler`` gives.
 
@@ -24,7 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._equivalents import apply_turns, closest, continuum_keeps, shift_nearest
+from .._equivalents import (apply_turns, closest, continuum_keeps, nearest_turns, shift_nearest,
+                             tie_band)
 from .._seq import Sequence
 
 #: Rounds of the keep-or-split fixed point before a frame-by-frame loop takes over.
@@ -37,9 +41,10 @@ def own_steps(frames: np.ndarray, sign: float, period: float) -> np.ndarray:
     The step of ``w = a + s*c`` is wrapped too, by a turn of ``a``.
     """
     steps = frames[1:] - frames[:-1]
-    turns = np.round(-steps / period)
+    zero = np.zeros(())
+    turns = nearest_turns(steps, zero, period)
     wrapped = apply_turns(steps, turns, period)
-    turns[:, 0] += np.round(-(wrapped[:, 0] + sign * wrapped[:, 2]) / period)
+    turns[:, 0] += nearest_turns(wrapped[:, 0] + sign * wrapped[:, 2], zero, period)
     return turns
 
 
@@ -51,6 +56,15 @@ def free_part(values: np.ndarray, sign: float) -> np.ndarray:
 def fixed_part(values: np.ndarray, sign: float) -> np.ndarray:
     """``w = a + s*c`` of triplets (or of differences of triplets)."""
     return values[..., 0] + sign * values[..., 2]
+
+
+def with_free_part(triplet: np.ndarray, free: float, sign: float) -> np.ndarray:
+    """``triplet`` with ``d = a - s*c`` set to ``free``, ``w = a + s*c`` and ``b`` kept."""
+    fixed = fixed_part(triplet, sign)
+    out = triplet.copy()
+    out[0] = 0.5 * (fixed + free)
+    out[2] = sign * 0.5 * (fixed - free)
+    return out
 
 
 class Run:
@@ -93,12 +107,26 @@ class Run:
         da, dc = half_w + half_d, self.sign * (half_w - half_d)
         out[:, 0] = np.where(da == 0, anchor[:, 0], anchor[:, 0] + da)
         out[:, 2] = np.where(dc == 0, anchor[:, 2], anchor[:, 2] + dc)
-        middle_turns = self.turns[:, 1] + np.round(
-            (anchor[:, 1] - apply_turns(self.frames[anchor_frame, 1],
-                                        self.turns[anchor_frame, 1], self.period))
-            / self.period)
+        middle_turns = self.turns[:, 1] + nearest_turns(
+            apply_turns(self.frames[anchor_frame, 1], self.turns[anchor_frame, 1], self.period),
+            anchor[:, 1], self.period)
         out[:, 1] = apply_turns(self.frames[:, 1], middle_turns, self.period)
         return out
+
+    def own_path(self, previous: np.ndarray | None) -> np.ndarray:
+        """The run's input moved by whole turns only: its own path, next to ``previous``.
+
+        The first frame's angles each take the whole turns nearest ``previous`` (then ``w``'s
+        step from it is wrapped too, by a turn of ``a``); later frames follow the own path.
+        Without ``previous`` the first frame stays as given.
+        """
+        entry_turns = np.zeros(3)
+        if previous is not None:
+            entry_turns = nearest_turns(self.frames[0], previous, self.period)
+            step = apply_turns(self.frames[0], entry_turns, self.period) - previous
+            entry_turns[0] += nearest_turns(fixed_part(step, self.sign), np.zeros(()),
+                                            self.period)
+        return apply_turns(self.frames, self.turns + entry_turns, self.period)
 
     def snapped(self, out: np.ndarray) -> np.ndarray:
         """``out`` with values within a few ulps of the input replaced by the input."""
@@ -116,26 +144,151 @@ def locked_run(
     seq: Sequence,
     period: float,
     tol: float,
+    before: np.ndarray | None = None,
+    exit_next: int | None = None,
 ) -> np.ndarray:
     """Return the outputs (L, 3) of the locked frames ``first..last`` of one curve ``x`` (T, 3).
 
     ``previous`` is the output before the run (or unroll's ``reference`` for a run at frame
-    0), None if there is neither. ``exit_frame`` is the off-lock frame after the run to look
-    ahead to, or None.
+    0), None if there is neither, and ``before`` the output before ``previous`` (None if
+    there is none). ``exit_frame`` is the off-lock frame after the run to look ahead to, or
+    None; ``exit_next`` the off-lock frame after that one, if it can show the motion's trend.
+    The run's own reading (its input moved by whole turns only) is kept wherever it is
+    continuous (:func:`own_is_continuous`); otherwise the look-ahead or the closest loop.
     """
     frames = x[first : last + 1]
     count = frames.shape[0]
-    entry = frames[0] if previous is None else closest(frames[0], previous, seq, period, tol)
     run = Run(frames, sign, period)
-    if exit_frame is None:
-        return run.snapped(closest_chain(run, entry, seq, period, tol))
+    entry = frames[0] if previous is None else closest(frames[0], previous, seq, period, tol)
     at_entry = np.zeros(count, dtype=np.int64)
     anchors = np.broadcast_to(entry, frames.shape)
-    held = run.from_anchor(anchors, at_entry)
-    target = closest(x[exit_frame], held[-1], seq, period, tol)
+    held = run.from_anchor(anchors, at_entry)  # d held at the entry's, w as the input's
+    at_reference = first == 0 and previous is not None
+    # The exit's reading is aimed at from the run's end with d held at the output before the
+    # run: not from the own run (a converter's spike of d would pull the exit onto the other
+    # branch and look monotone), and not from the entry's d, which closest keeps from the
+    # input where it can (a second pass over this run's output must aim at the same exit).
+    aim = held[-1]
+    if previous is not None and not at_reference:
+        aim = with_free_part(held[-1], free_part(previous, sign), sign)
+    target = None if exit_frame is None else closest(x[exit_frame], aim, seq, period, tol)
+    if keeps_own_reading(x, run, previous, before, target, exit_frame, exit_next, entry,
+                         aim, first == 0, seq, period, tol):
+        return run.own_path(previous)
+    if exit_frame is None:
+        return run.snapped(closest_chain(run, entry, seq, period, tol))
     gap = free_part(target - held[-1], sign)  # the change of d that the exit needs
-    share = np.full(count, gap) if previous is None else gap * np.arange(count) / count
+    if previous is None:
+        share = np.full(count, gap)
+    elif at_reference:
+        share = gap * np.arange(count) / count  # frame 0 stays the closest to the reference
+    else:
+        # d moves evenly over the run's count + 1 steps, from the output before the run
+        # (whose d the entry may not hold, if its own outer angles were kept) to the exit.
+        start = free_part(previous - entry, sign)
+        total = gap - start
+        share = start + total * np.arange(1, count + 1) / (count + 1)
     return run.snapped(run.from_anchor(anchors, at_entry, share))
+
+
+def keeps_own_reading(
+    x: np.ndarray,
+    run: Run,
+    previous: np.ndarray | None,
+    before: np.ndarray | None,
+    target: np.ndarray | None,
+    exit_frame: int | None,
+    exit_next: int | None,
+    entry: np.ndarray,
+    held_end: np.ndarray,
+    at_start: bool,
+    seq: Sequence,
+    period: float,
+    tol: float,
+) -> bool:
+    """Whether the locked run keeps its own reading (input moved by whole turns only)."""
+    own = run.own_path(previous)
+    sign = run.sign
+    if at_start and previous is not None and not np.array_equal(own[0], entry):
+        return False  # frame 0 with a reference is the closest triplet to it
+    if target is not None:
+        exit_own = closest(x[exit_frame], own[-1], seq, period, tol)
+        if not np.array_equal(exit_own, target):
+            # The exit would read otherwise after the own run: only a tie may (a second pass
+            # over a look-ahead's output); a converter's spike of d pulls it farther away.
+            scale = max(np.abs(held_end).max(), np.abs(target).max(), np.abs(exit_own).max())
+            if np.abs(exit_own - held_end).sum() > np.abs(target - held_end).sum() + tie_band(
+                    scale, period):
+                return False
+            target = exit_own
+    trend = None
+    if previous is not None and before is not None:
+        trend = free_part(previous - before, sign)
+    elif previous is None and target is not None and exit_next is not None:
+        after = closest(x[exit_next], target, seq, period, tol)
+        trend = free_part(after - target, sign)
+    # The step between the run and its one neighbour, in what the rotation fixes (b and w):
+    # the scale of the motion there when no trend beyond it can be seen.
+    motion = 0.0
+    if previous is not None and target is None:
+        motion = motion_between(previous, own[0], sign)
+    elif previous is None and target is not None:
+        motion = motion_between(own[-1], target, sign)
+    return own_is_continuous(own, previous, target, trend, sign, period, motion)
+
+
+def own_is_continuous(
+    own: np.ndarray,
+    previous: np.ndarray | None,
+    target: np.ndarray | None,
+    trend: np.ndarray | None,
+    sign: float,
+    period: float,
+    motion: float = 0.0,
+) -> bool:
+    """Whether a locked run's own reading ``own`` (L, 3) needs nothing.
+
+    At lock the rotation fixes ``w = a + s*c`` and leaves ``d = a - s*c`` free, so the own
+    reading is one of many; it is kept when its ``d`` is continuous with the curve around:
+
+    - between an output before (``previous``) and an exit (``target``, the exit frame's
+      closest triplet to the run's own end), ``d`` goes monotonically from one to the other
+      (a keyed ramp or ease through a key at exactly 90 degrees);
+    - at one end of the curve (nothing before, or nothing to look ahead to), ``d`` continues
+      the motion beside it: every step of ``d`` between the run and its one neighbour goes
+      the way of ``trend`` (the change of ``d`` over the step beyond that neighbour) and is at
+      most twice as large. With no trend to compare (a curve of two frames), every step of
+      ``d`` is at most twice ``motion``, the step of what the rotation fixes (``b`` and
+      ``w``) between the run and its neighbour: a keyed ramp moves all its angles alike.
+
+    A converter's reading at exact lock (third angle 0) is a spike of ``d`` and is not kept.
+    """
+    d = free_part(own, sign)
+    slack = 64 * np.finfo(float).eps * (np.abs(own[:, [0, 2]]).max() + period)
+    if previous is not None and target is not None:
+        path = np.concatenate([[free_part(previous, sign)], d, [free_part(target, sign)]])
+        steps = np.diff(path)
+        return bool(np.abs(steps).sum() <= abs(path[-1] - path[0]) + slack)
+    if previous is not None:
+        path = np.concatenate([[free_part(previous, sign)], d])
+    elif target is not None:
+        path = np.concatenate([d, [free_part(target, sign)]])
+    else:
+        return False
+    steps = np.diff(path)
+    if trend is None:
+        return bool(np.all(np.abs(steps) <= 2 * motion + slack))
+    limit = float(trend)
+    if abs(limit) <= slack:
+        return bool(np.all(np.abs(steps) <= slack))
+    along = steps * np.sign(limit)
+    return bool(np.all((along >= -slack) & (along <= 2 * abs(limit) + slack)))
+
+
+def motion_between(first: np.ndarray, second: np.ndarray, sign: float) -> float:
+    """``|step of b| + |step of w|`` from triplet ``first`` to ``second``."""
+    step = second - first
+    return float(abs(step[1]) + abs(fixed_part(step, sign)))
 
 
 def closest_chain(

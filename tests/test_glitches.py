@@ -1,0 +1,117 @@
+"""Real jumps in continuous takes (issue 16, class 2): a glitch, a spliced pose or a marker
+swap must not move the rest of the take, and fast motion is still unwrapped.
+
+The oracle is the take itself: it is generated continuous (every step well under half a
+turn), so every frame outside the glitch must come back exactly as given.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from strategies import ALL_SEQS, is_proper, rotation_error
+from strategies import matrix_from_euler as matrix
+
+import eulerfilter as ef
+
+THRESHOLD = 30.0  # degrees: the command line's default
+
+
+def continuous_take(seq: str, rng: np.random.Generator, frames: int, fast: bool,
+                    top_speed: float = 120.0) -> np.ndarray:
+    """A continuous take in degrees, away from gimbal lock; ``fast``: a spin on one axis of
+    35 to ``top_speed`` degrees a frame."""
+    t = np.arange(frames)
+    middle = (90.0 if is_proper(seq) else 0.0) + 40.0 * np.sin(t / rng.uniform(8, 40) + rng.uniform(0, 6))
+    spread = rng.uniform(0.2, 3.0)
+    a = rng.uniform(-170, 170) + np.cumsum(rng.normal(0, spread, frames))
+    c = rng.uniform(-170, 170) + np.cumsum(rng.normal(0, spread, frames))
+    if fast:
+        a = a + rng.choice([-1.0, 1.0]) * rng.uniform(35.0, top_speed) * t
+    return np.stack([a, middle, c], -1)
+
+
+def glitch_rotations(seq: str, rng: np.random.Generator, take: np.ndarray, kind: str):
+    """Rotations (degrees, canonical readings) for the glitch frames of ``take``."""
+    if kind == "t-pose":
+        return np.zeros_like(take)
+    if kind == "random":
+        quat = rng.normal(size=(len(take), 4))
+        quat /= np.linalg.norm(quat, axis=-1, keepdims=True)
+        return ef.quat_to_euler(quat, seq, degrees=True)
+    # A marker swap: the take's own rotation turned about 175 degrees about one axis.
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    angle = np.deg2rad(rng.uniform(170, 180))
+    swap = np.append(axis * np.sin(angle / 2), np.cos(angle / 2))
+    own = ef.euler_to_quat(take, seq, degrees=True)
+    x, y, z, w = own[:, 0], own[:, 1], own[:, 2], own[:, 3]
+    sx, sy, sz, sw = swap
+    turned = np.stack([sw * x + sx * w + sy * z - sz * y, sw * y - sx * z + sy * w + sz * x,
+                       sw * z + sx * y - sy * x + sz * w, sw * w - sx * x - sy * y - sz * z], -1)
+    return ef.quat_to_euler(turned, seq, degrees=True)
+
+
+@settings(max_examples=300, deadline=None)
+@given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1), fast=st.booleans(),
+       kind=st.sampled_from(["t-pose", "random", "swap"]),
+       where=st.sampled_from(["inside", "start", "end"]), length=st.integers(1, 10))
+def test_a_glitch_leaves_the_rest_of_the_take_as_it_is(seq, seed, fast, kind, where, length):
+    # Fast takes spin at up to 120 degrees a frame: faster, a glitch pose can lie as near the
+    # spin's next frame as its own (see docs/conventions.md, real jumps).
+    rng = np.random.default_rng(seed)
+    frames = 80
+    if fast:
+        # In fast motion the heading is known to the typical deviation a frame, which adds
+        # up over a gap: glitches of up to 5 frames are told apart (docs/conventions.md).
+        length = min(length, 5)
+    take = continuous_take(seq, rng, frames, fast)
+    first = {"inside": int(rng.integers(12, frames - length - 12)), "start": 0,
+             "end": frames - length}[where]
+    glitch = slice(first, first + length)
+    curve = take.copy()
+    curve[glitch] = glitch_rotations(seq, rng, take[glitch], kind)
+    # A glitch pose that lies within reach of the take's frames beside it or where the take
+    # was meanwhile is no glitch the motion can tell: it could be the take's own frame.
+    beside = [frame for frame in range(first - 1, first + length + 1) if 0 <= frame < frames]
+    reach = rotation_error(matrix(curve[glitch][:, None], seq, degrees=True),
+                           matrix(take[beside][None], seq, degrees=True))
+    assume(np.rad2deg(reach).min() > 2 * THRESHOLD)
+    out = ef.unroll(curve, seq, degrees=True, jump_threshold=THRESHOLD)
+    clean = np.ones(frames, dtype=bool)
+    clean[glitch] = False
+    if where == "start":
+        # A pose spliced at the start: frame 0 is kept as given, and the take after it too
+        # (it keeps its own reading across the jump).
+        clean[glitch] = False
+    np.testing.assert_array_equal(out[clean], take[clean])
+    assert rotation_error(matrix(out, seq, degrees=True),
+                          matrix(curve, seq, degrees=True)).max() < 1e-9
+
+
+@settings(max_examples=100, deadline=None)
+@given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1))
+def test_fast_motion_read_canonically_is_unwrapped_whatever_the_threshold(seq, seed):
+    # Every step of a spin at 35 to 165 degrees a frame (plus noise: the steps stay under half
+    # a turn) exceeds the 30-degree threshold; read
+    # back canonically it wraps every few frames, and unroll must give the spin back.
+    rng = np.random.default_rng(seed)
+    take = continuous_take(seq, rng, 60, fast=True, top_speed=165.0)
+    take -= 360.0 * np.round(take[0] / 360.0)  # frame 0 canonical, as the reading gives it
+    naive = ef.quat_to_euler(ef.euler_to_quat(take, seq, degrees=True), seq, degrees=True)
+    out = ef.unroll(naive, seq, degrees=True, jump_threshold=THRESHOLD)
+    expected = ef.unroll(naive, seq, degrees=True)
+    np.testing.assert_allclose(out, expected, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(out[:, [0, 2]] - out[0, [0, 2]],
+                               take[:, [0, 2]] - take[0, [0, 2]], rtol=0, atol=1e-6)
+
+
+def test_hand_checked_spin_with_a_t_pose():
+    # A spin of 50 degrees a frame with the T-pose spliced at frame 5: the tail stays
+    # 300 .. 500 (before: -60, -10, 40, 90, 140 with the threshold).
+    spin = np.stack([np.zeros(11), np.zeros(11), np.arange(11) * 50.0], -1)
+    spin[5] = 0.0
+    out = ef.unroll(spin, "xyz", degrees=True, jump_threshold=THRESHOLD)
+    np.testing.assert_array_equal(out[6:, 2], np.arange(6, 11) * 50.0)
+    np.testing.assert_array_equal(out[:5, 2], np.arange(5) * 50.0)
