@@ -19,6 +19,25 @@ from ._seq import Sequence
 #: small enough that the temporaries stay in cache and are reused between blocks.
 BLOCK = 1 << 14
 
+#: Squared norms inside which no product of the kernel over- or underflows. The kernel forms
+#: products of two squared terms (``outer * inner``, up to ``norm2**2 / 4``), so the band is
+#: the square root of the float range, with margin: ``norm2**2`` stays within 1e-280..1e280,
+#: where an underflowing product loses at most 2**-1074 (its root about 2e-162, against a
+#: norm of at least 1e-70) and nothing overflows. Outside it the rows are rescaled first.
+NORM2_LOW, NORM2_HIGH = 1e-140, 1e140
+
+
+def rescaled(quat: np.ndarray) -> np.ndarray:
+    """Scale each quaternion (last axis) by a power of two: its largest component in [0.5, 1).
+
+    A power of two is exact (every component keeps its digits, also subnormal ones), so
+    ``q * 2**k`` gives bit for bit the angles of ``q``, and every atan2 is unchanged: the
+    conversion is scale-free for every finite non-zero quaternion. Rows must be non-zero.
+    """
+    _, exponent = np.frexp(np.abs(quat).max(axis=-1, keepdims=True))
+    return np.ldexp(quat, -exponent)
+
+
 def axis_quat(angle: np.ndarray, axis: int) -> np.ndarray:
     """Quaternions (scalar-last) of rotations by ``angle`` about a coordinate axis."""
     half = 0.5 * angle
@@ -167,11 +186,8 @@ def quat_rows_to_euler(
         inner += np.multiply(p_k, p_k, out=buffer)  # sin^2(b/2)
         norm2 = np.add(outer, inner, out=buffer)
     check_quat_norms(norm2, comps, batch_shape, offset)
-    if not (norm2.min() > 1e-200 and norm2.max() < 1e200):
-        # Scaling leaves every atan2 unchanged; it guards the products against overflow and
-        # underflow.
-        scaled = quat / np.abs(quat).max(axis=1, keepdims=True)
-        quat_rows_to_euler(scaled, seq, out, batch_shape, offset)
+    if not (norm2.min() > NORM2_LOW and norm2.max() < NORM2_HIGH):
+        quat_rows_to_euler(rescaled(quat), seq, out, batch_shape, offset)
         return
 
     col_first, col_third = (2, 0) if seq.extrinsic else (0, 2)

@@ -43,6 +43,8 @@ _array = np.array
 _ndarray = np.ndarray
 _isfinite = math.isfinite
 _fmod = math.fmod
+_frexp = math.frexp
+_ldexp = math.ldexp
 
 #: The constants of the array kernels, computed the same way (``test_scalar`` compares them).
 TWO_PI = 2.0 * math.pi
@@ -56,7 +58,7 @@ LOCK_NOISE = (2.0 * sys.float_info.epsilon) ** 2
 #: Slack of the continuum test: 8 eps.
 SLACK = 8 * sys.float_info.epsilon
 #: Below and above these squared norms the array kernel rescales the quaternion first.
-TINY, HUGE = 1e-200, 1e200
+TINY, HUGE = 1e-140, 1e140
 #: Largest integer every reader converts to float exactly.
 _EXACT_INT = 2**53
 
@@ -153,8 +155,11 @@ def quat_to_angles(x: float, y: float, z: float, w: float, seq: Sequence):
     if not TINY < norm2 < HUGE:
         if not all(map(_isfinite, comps)) or not any(comps):
             return None  # the array path raises its message
-        scale = max(abs(x), abs(y), abs(z), abs(w))
-        return quat_to_angles(x / scale, y / scale, z / scale, w / scale, seq)
+        # _convert.rescaled: by the power of two that puts the largest component in
+        # [0.5, 1) (exact, as np.frexp / np.ldexp are).
+        shift = -_frexp(max(abs(x), abs(y), abs(z), abs(w)))[1]
+        return quat_to_angles(_ldexp(x, shift), _ldexp(y, shift), _ldexp(z, shift),
+                              _ldexp(w, shift), seq)
 
     ij, wk = p_i * p_j, p_w * p_k
     wj, ik = p_w * p_j, p_i * p_k

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _checks
+from . import _convert as kernels
 from ._equivalents import apply_turns, fold_into_range, period_of, working_units
 from ._jumps import real_jump_angles
 from ._seq import Sequence, parse_seq
@@ -110,10 +111,11 @@ def unflip_quat(quat, *, axis=0):
     moved = np.moveaxis(quat, axis, 0)
     if moved.shape[0] < 2:
         return quat.copy()
-    if norm2.size and not (norm2.min() > 1e-200 and norm2.max() < 1e200):
+    if norm2.size and not (norm2.min() > kernels.NORM2_LOW and norm2.max() < kernels.NORM2_HIGH):
         # Tiny or huge norms would underflow or overflow the dot products: scale each
-        # quaternion by its largest component first (signs are all that is read).
-        scaled = moved / np.abs(moved).max(axis=-1, keepdims=True)
+        # quaternion by a power of two first (exact, so the signs read are those of any
+        # other scale).
+        scaled = kernels.rescaled(moved)
     else:
         scaled = moved
     # A flip between raw neighbours toggles the sign of every later quaternion.
