@@ -36,6 +36,11 @@ from ._equivalents import (
 
 _ANGLE_NAMES = ("a (first)", "b (middle)", "c (third)")
 
+#: At lock the mirrored middle angle replaces the given one (inside the bounds alike) only
+#: when nearer the reference by more than this many lock tolerances: the two are 2 * tol
+#: apart at most modulo a turn (rounding aside), so only a whole turn of difference counts.
+LOCK_SLACK = 4.0
+
 
 # --------------------------------------------------------------------------- validation
 
@@ -344,10 +349,20 @@ def closest_within(
     if np.any(locked):
         result = np.array(result, copy=True)
         ref_l, lo_l, hi_l = reference[locked], low[locked], high[locked]
-        # Middle: the given branch's, unless the mirrored one (2 * lock distance away at most)
-        # leaves the bounds less.
-        mirror = over[locked][:, 1, 1] < over[locked][:, 0, 1]
-        middle = np.where(mirror, candidates[locked][:, 1, 1], candidates[locked][:, 0, 1])
+        # Middle: at lock both branches lie on one continuum of the outer angles (the same
+        # ``a + s*c``), so the middle angle is chosen on its own, by the rule of the whole
+        # triplet: least violation, then nearest the reference. Each branch's middle is
+        # already at its best whole turns. Modulo a turn the two differ by twice the lock
+        # distance (at most 2 * tol), and there the given one is kept, as without bounds;
+        # but a bound can put them a turn apart (b = 180 + 3e-8 inside [-180, 180] is
+        # -179.99999997 on the given branch, 179.99999997 on the mirrored one), and then
+        # the nearer one is taken: violation alone would take the far one.
+        mid = candidates[locked][:, :, 1]
+        mid_over = over[locked][:, :, 1]
+        mid_dist = np.abs(mid - ref_l[:, None, 1])
+        nearer = mid_dist[:, 1] + LOCK_SLACK * tol < mid_dist[:, 0]
+        mirror = (mid_over[:, 1] < mid_over[:, 0]) | ((mid_over[:, 1] == mid_over[:, 0]) & nearer)
+        middle = np.where(mirror, mid[:, 1], mid[:, 0])
         # Outer angles: the unbounded continuum optimum when it is inside, else the box's.
         free = shift_nearest(angles[locked], ref_l, period)
         s = sign[locked]
