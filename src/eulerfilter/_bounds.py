@@ -310,6 +310,54 @@ def _continuum_in_box(a0, c0, ra, rc, sign, low, high, period):
 # --------------------------------------------------------------------------- closest triplet
 
 
+def _locked_middle(b, mid, mid_over, ref_b, low_b, high_b, seq, period, tol):
+    """The middle angle of a triplet within ``tol`` of lock, inside limits where possible.
+
+    ``mid`` and ``mid_over`` (n, 2) are the given and the mirrored middle angle at their
+    best whole turns (formed from the reduced triplet, exact for huge inputs) and their
+    violations. The same two are also formed from the raw input ``b``: at a limit on the
+    lock value the reduction can leave a value an ulp outside (``3*pi/2 - 2*pi`` below
+    ``-pi/2``) where the raw mirror (``pi - 3*pi/2``) is exactly on it. Among the four, the
+    given one (reduced) is kept unless another leaves the limits less (beyond rounding), or
+    as little and is nearer the reference by more than ``LOCK_SLACK * tol``: a whole turn.
+    """
+    mirrored = -b if seq.proper else 0.5 * period - b
+    raw = np.stack([b, mirrored], axis=-1)
+    lo, hi = low_b[:, None], high_b[:, None]
+    klo, khi, raw_over = _allowed_turns(raw, lo, hi, period)
+    raw_mid = _shift_within(raw, ref_b[:, None], klo, khi, period)
+    values = np.concatenate([mid, raw_mid], axis=-1)  # given, mirrored, raw given, raw mirror
+    overs = np.concatenate([mid_over, raw_over], axis=-1)
+    dists = np.abs(values - ref_b[:, None])
+    rounding = 16 * np.finfo(float).eps * period  # violations equal to rounding are equal
+    best = values[:, 0]
+    best_over, best_dist = overs[:, 0], dists[:, 0]
+    for k in (1, 2, 3):
+        less = overs[:, k] < best_over - rounding
+        level = np.abs(overs[:, k] - best_over) <= rounding
+        take = less | (level & (dists[:, k] + LOCK_SLACK * tol < best_dist))
+        best = np.where(take, values[:, k], best)
+        best_over = np.where(take, overs[:, k], best_over)
+        best_dist = np.where(take, dists[:, k], best_dist)
+    return best
+
+
+def _rebuilt(angles, chosen, second, seq, period, low, high):
+    """``chosen`` (a branch of ``angles`` plus whole turns) rebuilt from ``angles`` exactly.
+
+    The candidates were formed in steps (turns, branch, turns again), each rounding at the
+    size of the values; rebuilt with all the turns off the input first and the branch formed
+    from the reduced triplet (``branch_with_turns``, as ``closest`` and ``unroll`` do), a
+    huge result rounds once, at its own size. Where the rebuilt value would leave the bounds
+    by an ulp more (a value on a limit), the candidate stays.
+    """
+    raw = np.where(second[..., None], other_branch(angles, seq, 0.5 * period), angles)
+    turns = np.round((chosen - raw) / period)
+    exact = branch_with_turns(angles, second, turns, seq, period)
+    worse = _violation(exact, low, high) > _violation(chosen, low, high)
+    return np.where(worse, chosen, exact)
+
+
 def closest_within(
     angles: np.ndarray,
     reference: np.ndarray,
@@ -343,6 +391,7 @@ def closest_within(
         (violation[..., 1] == violation[..., 0]) & (distance[..., 1] < distance[..., 0])
     )
     result = np.where(second[..., None], candidates[..., 1, :], candidates[..., 0, :])
+    result = _rebuilt(angles, result, second, seq, period, low, high)
 
     tol = np.rad2deg(lock_tol) if degrees else lock_tol
     locked, sign = lock_sign_and_mask(angles[..., 1], seq, period, tol)
@@ -357,12 +406,9 @@ def closest_within(
         # but a bound can put them a turn apart (b = 180 + 3e-8 inside [-180, 180] is
         # -179.99999997 on the given branch, 179.99999997 on the mirrored one), and then
         # the nearer one is taken: violation alone would take the far one.
-        mid = candidates[locked][:, :, 1]
-        mid_over = over[locked][:, :, 1]
-        mid_dist = np.abs(mid - ref_l[:, None, 1])
-        nearer = mid_dist[:, 1] + LOCK_SLACK * tol < mid_dist[:, 0]
-        mirror = (mid_over[:, 1] < mid_over[:, 0]) | ((mid_over[:, 1] == mid_over[:, 0]) & nearer)
-        middle = np.where(mirror, mid[:, 1], mid[:, 0])
+        middle = _locked_middle(angles[locked][:, 1], candidates[locked][:, :, 1],
+                                over[locked][:, :, 1], ref_l[:, 1], lo_l[:, 1], hi_l[:, 1],
+                                seq, period, tol)
         # Outer angles: the unbounded continuum optimum when it is inside, else the box's.
         free = shift_nearest(angles[locked], ref_l, period)
         s = sign[locked]

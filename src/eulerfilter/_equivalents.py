@@ -235,10 +235,13 @@ def closest(
     ``period`` (one turn) and ``tol`` (the lock tolerance) are in the working unit.
     """
     angles, reference = np.broadcast_arrays(angles, reference)
-    # Whole turns first (exact), then the other branch from the reduced triplet, so that a
-    # huge input close to the reference loses no digits on either branch.
-    use_second, _, first, second = nearest_branch(angles, reference, seq, period)
-    result = np.where(use_second[..., None], second, first)
+    # The branch and turns are nearest_branch's; the result is rebuilt from the input with
+    # all its turns at once and the branch applied to the reduced triplet (as unroll writes
+    # its frames, so the two agree bit for bit): a huge second branch rounds at its own
+    # size only, not three times (turns, branch, turns again), and a huge input close to
+    # the reference loses no digits on either branch.
+    use_second, turns, first, _ = nearest_branch(angles, reference, seq, period)
+    result = branch_with_turns(angles, use_second, turns, seq, period)
 
     locked, sign = lock_sign_and_mask(angles[..., 1], seq, period, tol)
     if np.any(locked):

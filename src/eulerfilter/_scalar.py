@@ -270,6 +270,21 @@ def _shift(angle: float, target: float, period: float, high: float, low: float) 
     return shifted
 
 
+def _turns(angle: float, target: float, period: float) -> int:
+    """The whole turns ``_shift`` adds (NumPy's ``round`` of the same quotient)."""
+    return round((target - angle) / period)
+
+
+def _apply(angle: float, turns: int, high: float, low: float) -> float:
+    """``_equivalents.apply_turns`` for one angle: ``angle`` itself when no turn."""
+    if not turns:
+        return angle
+    shifted = angle + turns * high
+    if low:
+        shifted += turns * low
+    return shifted
+
+
 def lock_side(b: float, seq: Sequence, period: float, high: float, low: float, tol: float):
     """``_equivalents.lock_sign_and_mask`` for one middle angle: None off lock, else ``s``.
 
@@ -336,7 +351,14 @@ def closest_angles(a: float, b: float, c: float, ra: float, rb: float, rc: float
         if abs(s0 - ra) + abs(s1 - rb) + abs(s2 - rc) < abs(f0 - ra) + abs(f1 - rb) + abs(
             f2 - rc
         ):
-            result = (s0, s1, s2)
+            # _equivalents.branch_with_turns: all the turns off the input first, then the
+            # branch of the reduced triplet (one rounding at the result's size, not three).
+            k0 = _turns(a, ra, period) + _turns(f0 + half, ra, period)
+            k1 = _turns(b, rb, period) - _turns(-f1 if seq.proper else half - f1, rb, period)
+            k2 = _turns(c, rc, period) + _turns(f2 + half, rc, period)
+            r1 = _apply(b, k1, high, low)
+            result = (_apply(a, k0, high, low) + half, -r1 if seq.proper else half - r1,
+                      _apply(c, k2, high, low) + half)
         else:
             result = (f0, f1, f2)
     limit = _checks.MAX_ANGLE
