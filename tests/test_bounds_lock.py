@@ -138,35 +138,36 @@ def test_near_lock_hand_checked(seq, lock, limits, degrees):
     np.testing.assert_allclose(out, expected, rtol=0, atol=1e-10)
 
 
-def near_lock_curve(rng, seq, period, frames=30):
-    """A middle angle that climbs to a lock edge, touches it within lock_tol, and goes back.
+def near_lock_curve(rng, seq, period, upper, side, frames=30):
+    """A middle angle that comes to a lock edge, touches it within lock_tol, and goes back.
 
-    The outer angles move a little per frame; the middle stays on one side of the lock but
-    for the frames that land just beyond it (by less than lock_tol).
+    ``side`` (+1 or -1) is the side of the lock (``upper`` or lower) the curve keeps, and
+    the limits lie on: ``[lock, lock + turn]`` or ``[lock - turn, lock]``. The outer angles
+    move a little per frame; the middle stays on its side but for the frames that land just
+    beyond the lock (by less than lock_tol).
     """
     tol = np.rad2deg(LOCK_TOL) if period == 360.0 else LOCK_TOL
-    lock = lock_values(seq, period)[1]
+    lock = lock_values(seq, period)[1 if upper else 0]
     depth = np.abs(np.sin(np.linspace(0, 3 * np.pi, frames))) * 0.05 * period  # 0 .. 18 deg
     touch = depth < 0.004 * period
-    side = -1.0  # below the upper lock value (Tait-Bryan +90, proper 180)
     b = lock + side * depth
     b[touch] = lock - side * rng.uniform(0.1, 0.9, touch.sum()) * tol  # just beyond
     outer = np.cumsum(rng.uniform(-0.01, 0.01, (frames, 2)) * period, axis=0)
     x = np.stack([outer[:, 0], b, outer[:, 1]], axis=-1)
-    limits = [None, [lock - period, lock], None]
-    return x, limits, touch
+    limits = [None, sorted([lock, lock + side * period]), None]
+    return x, limits, touch, lock
 
 
 @pytest.mark.parametrize("degrees", [True, False], ids=["deg", "rad"])
 @pytest.mark.parametrize("seq", ["ZXZ", "xyx", "ZXY", "zyx"])
-@settings(max_examples=10, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1))
-def test_curves_touching_the_lock_edge_make_no_excursion(seq, degrees, seed):
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), upper=st.booleans(), side=st.sampled_from([1.0, -1.0]))
+def test_curves_touching_the_lock_edge_make_no_excursion(seq, degrees, seed, upper, side):
     """unroll(bounds=) and EulerFilter(bounds=): no step beyond the input's own steps."""
     rng = np.random.default_rng(seed)
     period = 360.0 if degrees else 2 * np.pi
     tol = np.rad2deg(LOCK_TOL) if degrees else LOCK_TOL
-    x, limits, touch = near_lock_curve(rng, seq, period)
+    x, limits, touch, lock = near_lock_curve(rng, seq, period, upper, side)
     own_step = np.abs(np.diff(x, axis=0)).sum(axis=-1).max()
     f = ef.EulerFilter(seq, degrees=degrees, bounds=limits)
     filtered = np.array([f.update_euler(frame) for frame in x])
@@ -176,7 +177,7 @@ def test_curves_touching_the_lock_edge_make_no_excursion(seq, degrees, seed):
         assert steps.max() <= own_step + 4 * tol  # no excursion out and back
         # Off lock the frames come back as given; at the touches the middle is mirrored.
         np.testing.assert_array_equal(out[~touch], x[~touch])
-        np.testing.assert_allclose(out[touch, 1], 2 * limits[1][1] - x[touch, 1], rtol=0,
+        np.testing.assert_allclose(out[touch, 1], 2 * lock - x[touch, 1], rtol=0,
                                    atol=1e-9 * period)
         error = rotation_error(matrix_from_euler(out, seq, degrees),
                                matrix_from_euler(x, seq, degrees))

@@ -168,3 +168,14 @@ def test_the_reported_example():
                                    rtol=0, atol=1e-15)
         np.testing.assert_allclose(ef.quat_to_euler(list(quat * scale), "xyz"), [0.3, 0.7, 0.1],
                                    rtol=0, atol=1e-15)
+
+
+def test_scalar_and_array_guards_agree():
+    """The scalar path rescales exactly where the arrays do (same band, same power of two)."""
+    from eulerfilter import _convert, _scalar
+
+    assert (_scalar.TINY, _scalar.HUGE) == (_convert.NORM2_LOW, _convert.NORM2_HIGH)
+    quat = np.array([[3e-150, -7e-151, 1e-300, 5e-324]])
+    _, exponent = np.frexp(np.abs(quat).max())
+    np.testing.assert_array_equal(_convert.rescaled(quat), np.ldexp(quat, -exponent))
+    assert 0.5 <= np.abs(_convert.rescaled(quat)).max() < 1.0
