@@ -4,7 +4,8 @@ Doubles are ``np.spacing(M)`` apart at magnitude ``M`` (1.9e-9 at 1e7 rad, 1.5e-
 the exact equivalent of a huge angle (``pi - b`` plus whole turns, ``a + pi``, ...) can only
 be rounded. The rule tested here (docs/conventions.md, "Precision of huge angles"): off lock
 every output angle is within ``2 ulp(M) + 2.5e-16`` of its exact equivalent, ``M`` the larger
-of its input and output magnitudes (``2.5e-16`` covers the rounding of pi itself); below 1e3
+of its input and output magnitudes plus half a turn (``2.5e-16`` covers the rounding of pi
+itself); below 1e3
 rad the whole triplet encodes its rotation to 1e-12 rad; an angle that needs no change
 comes back bit-identical. Every path is tested: ``closest_euler`` (arrays, the scalar path,
 with limits), ``unroll`` and ``EulerFilter``.
@@ -60,8 +61,12 @@ def exact_errors(out, angles, seq, degrees):
 
 
 def allowed(out, angles, degrees):
-    """``2 ulp(M) + 2.5e-16`` per angle (radians), M = max(|output|, |input|)."""
-    magnitude = np.maximum(np.abs(out), np.abs(angles))
+    """``2 ulp(M) + 2.5e-16`` per angle (radians), M = max(|output|, |input|) + half a turn.
+
+    (Three roundings at most, each of half an ulp of a value no larger than M: 1.5 ulp.)
+    """
+    half = 180.0 if degrees else np.pi
+    magnitude = np.maximum(np.abs(out), np.abs(angles)) + half
     to_rad = np.pi / 180 if degrees else 1.0
     return 2.0 * np.spacing(magnitude) * to_rad + PI_SLACK
 
