@@ -179,3 +179,22 @@ def test_scalar_and_array_guards_agree():
     _, exponent = np.frexp(np.abs(quat).max())
     np.testing.assert_array_equal(_convert.rescaled(quat), np.ldexp(quat, -exponent))
     assert 0.5 <= np.abs(_convert.rescaled(quat)).max() < 1.0
+
+
+@pytest.mark.parametrize("seq", ["xyz", "ZXZ"])
+def test_beyond_the_range_any_finite_non_zero_quaternion(seq):
+    """Norms far beyond the range, up to overflow: the power-of-two scaling is exact.
+
+    (Down to where the components themselves turn subnormal and lose digits: below about
+    2**-1017 here; a subnormal-only quaternion still converts, from the digits it has.)
+    """
+    unit = Rotation.from_euler(seq, [0.3, 0.7, 0.1]).as_quat()
+    base = ef.quat_to_euler(unit, seq)
+    for k in (-1016, -1000, -900, 900, 1000, 1023):
+        quat = np.ldexp(unit, k)
+        assert np.all(np.isfinite(quat)) and quat.any()
+        np.testing.assert_allclose(ef.quat_to_euler(quat, seq), base, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ef.quat_to_euler(tuple(quat.tolist()), seq), base, rtol=0,
+                                   atol=1e-12)
+    np.testing.assert_array_equal(ef.quat_to_euler([0.0, 0.0, 0.0, 5e-324], seq), [0, 0, 0])
+    np.testing.assert_array_equal(ef.quat_to_euler([0.0, 0.0, 0.0, -1.7e308], seq), [0, 0, 0])
