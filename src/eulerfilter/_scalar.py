@@ -43,6 +43,8 @@ _array = np.array
 _ndarray = np.ndarray
 _isfinite = math.isfinite
 _fmod = math.fmod
+_frexp = math.frexp
+_ldexp = math.ldexp
 
 #: The constants of the array kernels, computed the same way (``test_scalar`` compares them).
 TWO_PI = 2.0 * math.pi
@@ -59,7 +61,7 @@ SLACK = 8 * sys.float_info.epsilon
 TIE_ULPS = 32
 EPS = sys.float_info.epsilon
 #: Below and above these squared norms the array kernel rescales the quaternion first.
-TINY, HUGE = 1e-200, 1e200
+TINY, HUGE = 1e-140, 1e140
 #: Largest integer every reader converts to float exactly.
 _EXACT_INT = 2**53
 
@@ -156,8 +158,11 @@ def quat_to_angles(x: float, y: float, z: float, w: float, seq: Sequence):
     if not TINY < norm2 < HUGE:
         if not all(map(_isfinite, comps)) or not any(comps):
             return None  # the array path raises its message
-        scale = max(abs(x), abs(y), abs(z), abs(w))
-        return quat_to_angles(x / scale, y / scale, z / scale, w / scale, seq)
+        # _convert.rescaled: by the power of two that puts the largest component in
+        # [0.5, 1) (exact, as np.frexp / np.ldexp are).
+        shift = -_frexp(max(abs(x), abs(y), abs(z), abs(w)))[1]
+        return quat_to_angles(_ldexp(x, shift), _ldexp(y, shift), _ldexp(z, shift),
+                              _ldexp(w, shift), seq)
 
     ij, wk = p_i * p_j, p_w * p_k
     wj, ik = p_w * p_j, p_i * p_k
@@ -259,13 +264,21 @@ def matrix_to_quat4(m: list[float]):
 
 def _shift(angle: float, target: float, period: float, high: float, low: float) -> float:
     """``_equivalents.shift_nearest`` for one angle (``apply_turns`` of ``nearest_turns``)."""
+    return _apply(angle, _turns(angle, target, period), high, low)
+
+
+def _turns(angle: float, target: float, period: float) -> int:
+    """``_equivalents.nearest_turns`` for one angle: at a half turn, the fewer turns."""
     quotient = (target - angle) / period
-    toward = float(math.trunc(quotient))
+    toward = math.trunc(quotient)
     band = TIE_ULPS * EPS * (max(abs(target), abs(angle)) + period) / period
     if abs(abs(quotient - toward) - 0.5) <= band:
-        turns = toward
-    else:
-        turns = round(quotient)
+        return toward
+    return round(quotient)
+
+
+def _apply(angle: float, turns: int, high: float, low: float) -> float:
+    """``_equivalents.apply_turns`` for one angle: ``angle`` itself when no turn."""
     if not turns:
         return angle
     shifted = angle + turns * high
@@ -341,7 +354,14 @@ def closest_angles(a: float, b: float, c: float, ra: float, rb: float, rc: float
         if abs(s0 - ra) + abs(s1 - rb) + abs(s2 - rc) < abs(f0 - ra) + abs(f1 - rb) + abs(
             f2 - rc
         ) - TIE_ULPS * EPS * (scale + period):
-            result = (s0, s1, s2)
+            # _equivalents.branch_with_turns: all the turns off the input first, then the
+            # branch of the reduced triplet (one rounding at the result's size, not three).
+            k0 = _turns(a, ra, period) + _turns(f0 + half, ra, period)
+            k1 = _turns(b, rb, period) - _turns(-f1 if seq.proper else half - f1, rb, period)
+            k2 = _turns(c, rc, period) + _turns(f2 + half, rc, period)
+            r1 = _apply(b, k1, high, low)
+            result = (_apply(a, k0, high, low) + half, -r1 if seq.proper else half - r1,
+                      _apply(c, k2, high, low) + half)
         else:
             result = (f0, f1, f2)
     limit = _checks.MAX_ANGLE
