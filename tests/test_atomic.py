@@ -59,15 +59,104 @@ def test_a_folder_as_destination_names_it(tmp_path, way):
     assert info.value.filename == str(tmp_path)
 
 
-def test_writes_through_a_symlink(tmp_path, way):
+def test_follow_links_writes_through_a_symlink(tmp_path, way):
     target = tmp_path / "real.txt"
     target.write_text("old")
     link = tmp_path / "link.txt"
     link.symlink_to("real.txt")
-    with atomic_output(link) as file:
+    with atomic_output(link, follow_links=True) as file:
         file.write("new")
     assert link.is_symlink() and os.readlink(link) == "real.txt"
     assert target.read_text() == "new"
+
+
+@pytest.mark.parametrize("points_to", ["../victim.txt", "../missing/new.txt", "/dev/null",
+                                       "../victim_dir"])
+def test_a_link_at_the_destination_is_replaced_never_written_through(tmp_path, way, points_to):
+    out = tmp_path / "out"
+    out.mkdir()
+    (tmp_path / "victim.txt").write_text("victim")
+    (tmp_path / "victim_dir").mkdir()
+    link = out / "walk.bvh"
+    link.symlink_to(points_to)
+    with atomic_output(link) as file:
+        file.write("new")
+    assert not link.is_symlink() and link.read_text() == "new"
+    assert (tmp_path / "victim.txt").read_text() == "victim"
+    assert os.listdir(tmp_path / "victim_dir") == [] and not (tmp_path / "missing").exists()
+    assert sorted(os.listdir(out)) == ["walk.bvh"]
+
+
+@pytest.mark.parametrize("length", [200, 240, 255])
+def test_a_name_as_long_as_the_file_system_allows_can_be_written(tmp_path, way, length):
+    target = tmp_path / ("n" * (length - 4) + ".bvh")
+    for text in ("first", "second"):  # created, then replaced
+        with atomic_output(target) as file:
+            file.write(text)
+    assert target.read_text() == "second" and os.listdir(tmp_path) == [target.name]
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() != 0,
+                    reason="needs root to give a file to another user")
+def test_the_owner_and_group_of_a_replaced_file_are_kept(tmp_path, way):
+    import pwd
+
+    nobody = pwd.getpwnam("nobody")
+    target = tmp_path / "walk.bvh"
+    target.write_text("old")
+    os.chown(target, nobody.pw_uid, nobody.pw_gid)
+    os.chmod(target, 0o640)
+    with atomic_output(target) as file:
+        file.write("new")
+    status = target.stat()
+    assert (status.st_uid, status.st_gid) == (nobody.pw_uid, nobody.pw_gid)
+    assert stat.S_IMODE(status.st_mode) == 0o640 and target.read_text() == "new"
+
+
+def test_an_owner_that_cannot_be_kept_is_a_warning(tmp_path, way, monkeypatch):
+    target = tmp_path / "walk.bvh"
+    target.write_text("old")
+
+    def refuse(fd, uid, gid):
+        raise PermissionError(1, "Operation not permitted")
+
+    monkeypatch.setattr(os, "fchown", refuse)
+    monkeypatch.setattr(os, "geteuid", lambda: target.stat().st_uid + 1)
+    with pytest.warns(_atomic.OutputWarning, match="may not keep its owner and group"):
+        with atomic_output(target) as file:
+            file.write("new")
+    assert target.read_text() == "new"
+
+
+def test_other_hard_links_are_a_warning(tmp_path, way):
+    target = tmp_path / "walk.bvh"
+    target.write_text("old")
+    os.link(target, tmp_path / "other.bvh")
+    with pytest.warns(_atomic.OutputWarning, match="1 other hard link"):
+        with atomic_output(target) as file:
+            file.write("new")
+    assert (tmp_path / "other.bvh").read_text() == "old" and target.read_text() == "new"
+
+
+def test_a_write_error_without_a_name_names_the_destination(tmp_path, way):
+    target = tmp_path / "out.usdc"
+    with pytest.raises(OSError) as info, atomic_output(target, "wb"):
+        raise OSError(28, "No space left on device")  # as a full disk reports it
+    assert info.value.filename == str(target) and os.listdir(tmp_path) == []
+
+
+def test_a_group_renames_nothing_until_every_file_is_ready(tmp_path, way):
+    (tmp_path / "a.txt").write_text("old a")
+    blocked = tmp_path / "ro"
+    blocked.mkdir()
+    (blocked / "b.txt").mkdir()  # refused as a destination, by root too
+    with pytest.raises(IsADirectoryError) as info, _atomic.OutputGroup() as group:
+        for path in (tmp_path / "a.txt", blocked / "b.txt"):
+            with group.open(path) as file:
+                file.write("new")
+    assert info.value.filename == str(blocked / "b.txt")
+    assert (tmp_path / "a.txt").read_text() == "old a"
+    assert sorted(os.listdir(tmp_path)) == ["a.txt", "ro"] and os.listdir(blocked / "b.txt") == []
 
 
 def test_unnamed_while_writing_on_linux(tmp_path):

@@ -11,10 +11,19 @@ file outlives the write:
   folder and removed on any exception (Ctrl-C included; the command line turns SIGTERM into
   one). After a SIGKILL the next write into that folder removes the temporary files whose
   process is gone.
-- A symbolic link is written through: the file it points to is replaced, the link stays.
-- An existing destination keeps its permission bits; one the user may not write is refused
-  (renaming over it would succeed in a writable folder), and so is one that is not a regular
-  file (``/dev/null``, a FIFO): it is never replaced by a plain file.
+- The temporary name is short (``.ef.<pid>.<random>.eftmp``), so a destination whose name
+  is as long as the file system allows can still be written.
+- A symbolic link at the destination is replaced by the file (the link goes, what it pointed
+  to is untouched), so no write ever lands outside the destination's folder; only
+  ``follow_links=True`` (an in-place repair) writes through it onto the file it names.
+- An existing destination keeps its permission bits, and its owner and group where the
+  process may set them; where it may not, or where the file has other hard links (which keep
+  the old content: the name gets a new file), an :class:`OutputWarning` says so. One the
+  user may not write is refused (renaming over it would succeed in a writable folder), and
+  so is one that is not a regular file (``/dev/null``, a FIFO): it is never replaced by a
+  plain file.
+- :class:`OutputGroup` writes several files all or nothing: every temporary file is written
+  first, and the renames start only when all are ready.
 
 Errors name the destination as the caller gave it, never the temporary file.
 """
@@ -26,21 +35,26 @@ import errno
 import os
 import re
 import secrets
+import shutil
+import stat
+import tempfile
+import warnings
 from pathlib import Path
 
 _SUFFIX = ".eftmp"
 _STALE = re.compile(r"\A\..*\.([0-9]+)\.[0-9a-f]{8}" + re.escape(_SUFFIX) + r"\Z")
 _cleaned: set[str] = set()  # folders already swept by this process
+_PRIVATE = "eulerfilter-"  # prefix of the private folders in the system's temporary folder
 
 
-def _new_file_mode(target: Path) -> int:
-    """Return the mode ``open(target, "w")`` would give: the old file's, else per umask."""
-    try:
-        return target.stat().st_mode & 0o7777
-    except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
+class OutputWarning(UserWarning):
+    """A destination was written, but something about the old file could not be kept."""
+
+
+def _umask_mode() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
 
 
 def _alive(pid: int) -> bool:
@@ -82,8 +96,27 @@ def remove_stale_temporaries(folder: str | os.PathLike) -> list[str]:
     return sorted(removed)
 
 
+def private_folder():
+    """A private folder in the system's temporary folder, removed on exit (a context manager).
+
+    Its name holds the process id, so that :func:`remove_private_folders` can remove what a
+    killed process left.
+    """
+    return tempfile.TemporaryDirectory(prefix=f"{_PRIVATE}{os.getpid()}-")
+
+
+def remove_private_folders(pid: int) -> None:
+    """Remove the private folders (:func:`private_folder`) of process ``pid``, which is gone."""
+    prefix = f"{_PRIVATE}{pid}-"
+    with contextlib.suppress(OSError), os.scandir(tempfile.gettempdir()) as entries:
+        for entry in entries:
+            if entry.name.startswith(prefix) and entry.is_dir(follow_symlinks=False):
+                shutil.rmtree(entry.path, ignore_errors=True)
+
+
 def _temp_name(target: Path) -> Path:
-    return target.with_name(f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}{_SUFFIX}")
+    # Short and independent of the destination's name, which may already be NAME_MAX long.
+    return target.with_name(f".ef.{os.getpid()}.{secrets.token_hex(4)}{_SUFFIX}")
 
 
 def _unnamed_file(folder: Path, mode: int) -> int | None:
@@ -108,23 +141,196 @@ def _link_unnamed(fd: int, name: Path) -> None:
         os.close(folder)
 
 
-def _check_destination(target: Path, shown: str) -> None:
-    if target.is_dir():
+def _check_destination(target: Path, shown: str) -> os.stat_result | None:
+    """Refuse a destination that must not be replaced; return its status (None: none yet).
+
+    ``target`` is never a symbolic link here unless it is one to replace (its own status).
+    """
+    try:
+        status = os.lstat(target)
+    except FileNotFoundError:
+        return None
+    if stat.S_ISLNK(status.st_mode):
+        return None  # the link itself is replaced: nothing of what it names is kept or touched
+    if stat.S_ISDIR(status.st_mode):
         raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), shown)
-    if target.exists() and not target.is_file():
+    if not stat.S_ISREG(status.st_mode):
         # A device, a pipe or a socket: renaming over it would replace it with a plain file.
         raise OSError(errno.EPERM, "not a regular file (a device, pipe or socket is never "
                       "replaced)", shown)
-    if target.exists() and not os.access(target, os.W_OK):
+    if not os.access(target, os.W_OK):
         raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), shown)
+    return status
+
+
+def _keep_owner(fd: int, old: os.stat_result, shown: str) -> None:
+    """Give the new file the old one's owner and group, or warn about what could not be kept."""
+    if not hasattr(os, "fchown"):
+        return
+    if (old.st_uid, old.st_gid) == (os.geteuid(), os.getegid()):
+        return  # the new file has them already
+    try:
+        os.fchown(fd, old.st_uid, old.st_gid)
+        return
+    except OSError:
+        pass
+    kept = "owner"
+    try:  # a member of the file's group may still keep the group
+        os.fchown(fd, -1, old.st_gid)
+        kept = "owner (the group is kept)"
+    except OSError:
+        kept = "owner and group"
+    warnings.warn(OutputWarning(
+        f"{shown}: written, but this process may not keep its {kept}: it now belongs to "
+        f"user {os.geteuid()}, was {old.st_uid}:{old.st_gid}"), stacklevel=4)
+
+
+def _resolve(path: str | os.PathLike, follow_links: bool) -> Path:
+    """The destination's absolute name: its folder resolved, the last name resolved only
+    when ``follow_links``."""
+    if follow_links:
+        return Path(os.path.realpath(path))
+    folder, name = os.path.split(os.path.abspath(path))
+    return Path(os.path.realpath(folder)) / name
+
+
+class _Pending:
+    """One output being written aside: open, write, :meth:`finish`, then :meth:`commit`."""
+
+    def __init__(self, path, follow_links: bool):
+        self.shown = os.fspath(path)
+        self.target = _resolve(path, follow_links)
+        self.temp: Path | None = None
+
+    def open(self, mode: str, kwargs: dict):
+        target, shown = self.target, self.shown
+        old = _check_destination(target, shown)
+        if str(target.parent) not in _cleaned:
+            _cleaned.add(str(target.parent))
+            remove_stale_temporaries(target.parent)
+        file_mode = old.st_mode & 0o7777 if old is not None else _umask_mode()
+        fd = _unnamed_file(target.parent, file_mode)
+        if fd is None:
+            self.temp = _temp_name(target)
+            fd = os.open(self.temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        try:
+            if old is not None:
+                _keep_owner(fd, old, shown)
+                if old.st_nlink > 1:
+                    warnings.warn(OutputWarning(
+                        f"{shown}: has {old.st_nlink - 1} other hard link(s), which keep the "
+                        "old content: the name now points to a new file"), stacklevel=3)
+            if hasattr(os, "fchmod"):
+                os.fchmod(fd, file_mode)  # exactly what open() would give (after fchown)
+            encoding = None if "b" in mode else kwargs.pop("encoding", "utf-8")
+            return os.fdopen(fd, mode, encoding=encoding, **kwargs)
+        except BaseException:
+            os.close(fd)
+            raise
+
+    def finish(self, file) -> None:
+        """Put the data on disk and give the file its temporary name (not yet the target's)."""
+        file.flush()
+        os.fsync(file.fileno())  # the data is on disk before the name points to it
+        if self.temp is None:  # give the unnamed file a name, renamed over the target later
+            self.temp = _temp_name(self.target)
+            _link_unnamed(file.fileno(), self.temp)
+
+    def commit(self) -> None:
+        os.replace(self.temp, self.target)
+        self.temp = None
+
+    def discard(self) -> None:
+        if self.temp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(self.temp)
+            self.temp = None
+
+    def named(self, exc: OSError) -> OSError:
+        """The error naming the destination as given (never the temporary name)."""
+        if exc.filename is None or os.fspath(exc.filename) != self.shown:
+            # (ENOSPC and EIO from a write carry no name at all: the destination is meant)
+            return type(exc)(exc.errno, exc.strerror or str(exc), self.shown)
+        return exc
+
+
+class OutputGroup:
+    """Write several files all or nothing: nothing is renamed before every file is ready.
+
+    Use :meth:`open` as :func:`atomic_output` for each file inside ``with OutputGroup() as
+    group``; the renames happen when the ``with`` block ends without an error, and on any
+    error every temporary file is removed and no destination is touched.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> folder = tempfile.mkdtemp()
+    >>> with OutputGroup() as group:
+    ...     for name in ("a.txt", "b.txt"):
+    ...         with group.open(os.path.join(folder, name)) as file:
+    ...             _ = file.write(name)
+    ...     print(sorted(os.listdir(folder)))  # written aside, not renamed yet
+    []
+    >>> sorted(os.listdir(folder))
+    ['a.txt', 'b.txt']
+    """
+
+    def __init__(self):
+        self._ready: list[_Pending] = []
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, value, traceback):
+        try:
+            if kind is None:
+                for pending in self._ready:
+                    try:
+                        pending.commit()
+                    except OSError as exc:
+                        raise pending.named(exc) from None
+        finally:
+            for pending in self._ready:
+                pending.discard()
+            self._ready = []
+        return False
+
+    @contextlib.contextmanager
+    def open(self, path: str | os.PathLike, mode: str = "w", *, follow_links: bool = False,
+             **kwargs):
+        """Open a file to write ``path`` with; it is renamed into place when the group ends."""
+        pending = _Pending(path, follow_links)
+        try:
+            with pending.open(mode, kwargs) as file:
+                yield file
+                pending.finish(file)
+        except OSError as exc:
+            pending.discard()
+            raise pending.named(exc) from None
+        except BaseException:
+            pending.discard()
+            raise
+        self._ready.append(pending)
 
 
 @contextlib.contextmanager
-def atomic_output(path: str | os.PathLike, mode: str = "w", **kwargs):
+def atomic_output(path: str | os.PathLike, mode: str = "w", *, follow_links: bool = False,
+                  **kwargs):
     """Open a file to write ``path`` with; on success it replaces ``path`` in one rename.
 
     If the block raises, nothing is left behind and ``path`` is untouched, so a reader never
-    sees a partial file (see the module docstring for symbolic links, modes and kills).
+    sees a partial file (see the module docstring for symbolic links, owners, modes and
+    kills).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The destination. A symbolic link there is replaced by the new file, unless
+        ``follow_links``: then the file it names is replaced and the link stays.
+    mode : str, optional
+        ``"w"`` (text, UTF-8 unless ``encoding=`` is given) or ``"wb"``.
+    follow_links : bool, optional
+        Write through a symbolic link at ``path`` (what an in-place repair means).
 
     Examples
     --------
@@ -136,36 +342,6 @@ def atomic_output(path: str | os.PathLike, mode: str = "w", **kwargs):
     >>> Path(path).read_text(), os.listdir(os.path.dirname(path))
     ('done', ['a.txt'])
     """
-    shown = os.fspath(path)
-    target = Path(os.path.realpath(path))  # through a symbolic link, onto the file it names
-    temp: Path | None = None
-    try:
-        _check_destination(target, shown)
-        if str(target.parent) not in _cleaned:
-            _cleaned.add(str(target.parent))
-            remove_stale_temporaries(target.parent)
-        file_mode = _new_file_mode(target)
-        fd = _unnamed_file(target.parent, file_mode)
-        if fd is None:
-            temp = _temp_name(target)
-            fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
-        if hasattr(os, "fchmod"):
-            os.fchmod(fd, file_mode)  # exactly what open() would give, umask or not
-        encoding = None if "b" in mode else kwargs.pop("encoding", "utf-8")
-        with os.fdopen(fd, mode, encoding=encoding, **kwargs) as file:
-            yield file
-            file.flush()
-            os.fsync(file.fileno())  # the data is on disk before the name points to it
-            if temp is None:  # give the unnamed file a name, then rename it over the target
-                temp = _temp_name(target)
-                _link_unnamed(file.fileno(), temp)
-        os.replace(temp, target)
-        temp = None
-    except OSError as exc:
-        if exc.filename is not None and os.fspath(exc.filename) != shown:
-            raise type(exc)(exc.errno, exc.strerror, shown) from None  # not the temporary name
-        raise
-    finally:
-        if temp is not None:
-            with contextlib.suppress(OSError):
-                os.unlink(temp)
+    with OutputGroup() as group, group.open(path, mode, follow_links=follow_links,
+                                            **kwargs) as file:
+        yield file
