@@ -122,8 +122,7 @@ def _dies_on_odd(number: int) -> int:
 def test_a_worker_that_dies_becomes_failures_not_a_crash():
     results = run_batch(_dies_on_odd, [0, 1, 2, 3], jobs=2,
                         failure=lambda task, error: f"failed {task}: {type(error).__name__}")
-    assert results[1] == "failed 1: BrokenProcessPool"
-    assert all(r in (n, f"failed {n}: BrokenProcessPool") for n, r in enumerate(results))
+    assert results == [0, "failed 1: WorkerDied", 2, "failed 3: WorkerDied"]
 
 
 # -- names that are not UTF-8 -----------------------------------------------------------------

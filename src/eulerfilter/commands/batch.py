@@ -1,15 +1,19 @@
 """Run one job per file: collect BVH and USD files, use a process pool, show progress on stderr.
 
 A job never stops the batch: whatever one task raises (in this process or in a worker, even a
-worker that dies) becomes that task's failure value, and the other tasks go on.
+worker that dies) becomes that task's failure value, and the other tasks go on. The pool is
+this module's own (not ``concurrent.futures``, whose pool breaks as a whole when one worker
+dies): each worker runs one task at a time, a dead worker fails only the task it held and is
+replaced, and SIGTERM or Ctrl-C in the parent stops every worker (SIGTERM unwinds them, so
+their temporary files go) before the parent removes what a killed worker left.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import sys
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from ._common import printable
@@ -109,6 +113,10 @@ class Terminated(BaseException):
     """SIGTERM arrived: unwinds like Ctrl-C, so open temporary files are removed."""
 
 
+class WorkerDied(Exception):
+    """The worker process running a task ended without a result (killed, out of memory)."""
+
+
 def raise_terminated(signum, frame) -> None:
     """Signal handler: raise :class:`Terminated`.
 
@@ -124,17 +132,209 @@ def raise_terminated(signum, frame) -> None:
     raise Terminated(signum)
 
 
-def _worker_init() -> None:
+def _how_it_ended(exitcode: int | None) -> str:
+    """``'was killed by SIGKILL'`` / ``'exited with status 7'`` for a worker's exit code."""
+    if exitcode is not None and exitcode < 0:
+        try:
+            name = signal.Signals(-exitcode).name
+        except ValueError:
+            name = f"signal {-exitcode}"
+        hint = " (out of memory?)" if -exitcode == signal.SIGKILL else ""
+        return f"was killed by {name}{hint}"
+    return f"exited with status {exitcode}"
+
+
+def _worker_main(function, connection) -> None:
+    """A worker: run ``function`` on each ``(index, task)`` received, send back the outcome."""
     signal.signal(signal.SIGTERM, raise_terminated)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C: the parent stops the workers
+    try:
+        while True:
+            try:
+                item = connection.recv()
+            except (EOFError, OSError):
+                return  # the parent went away
+            if item is None:
+                return
+            index, task = item
+            try:
+                outcome = (index, True, function(task))
+            except Exception as error:  # noqa: BLE001 - one task's failure, sent back
+                outcome = (index, False, error)
+            try:
+                connection.send(outcome)
+            except (EOFError, OSError):
+                return
+            except Exception as error:  # noqa: BLE001 - a result or error that cannot pickle
+                connection.send((index, False, RuntimeError(f"{type(error).__name__}: {error}")))
+    except Terminated:
+        return  # unwound: the task's temporary files are gone
+    finally:
+        connection.close()
 
 
-def run_batch(function, tasks, *, failure, jobs: int = 1, progress: Progress | None = None):
+class _Worker:
+    """One worker process, its end of the pipe and the task it is running (an index)."""
+
+    def __init__(self, context, function):
+        self.connection, child = context.Pipe()
+        self.process = context.Process(target=_worker_main, args=(function, child), daemon=True)
+        self.process.start()
+        child.close()
+        self.task: int | None = None
+
+    def give(self, index: int, task) -> bool:
+        """Send a task (False: the worker is gone already)."""
+        try:
+            self.connection.send((index, task))
+        except (OSError, EOFError):
+            return False
+        self.task = index
+        return True
+
+    def results(self):
+        """The outcomes waiting in the pipe, without blocking."""
+        found = []
+        try:
+            while self.connection.poll():
+                found.append(self.connection.recv())
+        except (EOFError, OSError):
+            pass
+        return found
+
+
+def _run_pool(function, tasks, results, *, failure, workers, progress, cleanup) -> None:
+    """Run the tasks in ``workers`` processes; a worker that dies fails its task only."""
+    import multiprocessing
+    from multiprocessing.connection import wait
+
+    from .._atomic import remove_private_folders
+
+    context = multiprocessing.get_context()
+    waiting = list(range(len(tasks)))
+    waiting.reverse()  # popped from the end: input order
+    running: list[_Worker] = []
+    left = len(tasks)
+
+    def finish(index: int, value) -> None:
+        nonlocal left
+        results[index] = value
+        left -= 1
+        if progress:
+            progress.update(_name(tasks[index]))
+
+    def feed(worker: _Worker) -> None:
+        worker.task = None
+        if waiting:
+            index = waiting.pop()
+            if not worker.give(index, tasks[index]):
+                waiting.append(index)  # the worker is gone: its sentinel says so next
+            return
+        with contextlib.suppress(OSError, EOFError):
+            worker.connection.send(None)  # nothing left: the worker ends
+
+    def reap(worker: _Worker) -> None:
+        worker.process.join()
+        running.remove(worker)
+        worker.connection.close()
+        pid = worker.process.pid
+        if worker.task is not None:
+            index, worker.task = worker.task, None
+            error = WorkerDied(f"the worker process {_how_it_ended(worker.process.exitcode)} "
+                               "before it finished this file")
+            if cleanup is not None:
+                with contextlib.suppress(Exception):
+                    cleanup(tasks[index])
+            finish(index, failure(tasks[index], error))
+        remove_private_folders(pid)
+
+    try:
+        for _ in range(workers):
+            worker = _Worker(context, function)
+            running.append(worker)
+            feed(worker)
+        while left:
+            by_handle = {}
+            for worker in running:
+                by_handle[worker.connection] = worker
+                by_handle[worker.process.sentinel] = worker
+            if not by_handle:  # every worker gone with tasks waiting: start one more
+                worker = _Worker(context, function)
+                running.append(worker)
+                feed(worker)
+                continue
+            for handle in wait(list(by_handle)):
+                worker = by_handle[handle]
+                if worker not in running:
+                    continue  # reaped already in this round
+                outcomes = worker.results()
+                for index, ok, value in outcomes:
+                    if index == worker.task:
+                        worker.task = None
+                    finish(index, value if ok else failure(tasks[index], value))
+                if handle == worker.process.sentinel or not outcomes:
+                    # The process ended (or closed its pipe, which it does only to end).
+                    reap(worker)
+                    if waiting and len(running) < workers:
+                        replacement = _Worker(context, function)
+                        running.append(replacement)
+                        feed(replacement)
+                elif worker.task is None:
+                    feed(worker)
+    finally:
+        _stop(running, tasks, cleanup)
+
+
+def _stop(running, tasks, cleanup) -> None:
+    """End every worker still running (SIGTERM unwinds them), then clean what they left."""
+    from .._atomic import remove_private_folders
+
+    for worker in running:
+        with contextlib.suppress(OSError, EOFError):
+            worker.connection.send(None)
+        if worker.task is not None and worker.process.is_alive():
+            with contextlib.suppress(OSError):
+                worker.process.terminate()
+    for worker in running:
+        worker.process.join(timeout=10)
+        if worker.process.exitcode is None:  # stuck in a system call: no unwinding then
+            with contextlib.suppress(OSError):
+                worker.process.kill()
+            worker.process.join()
+        worker.connection.close()
+        if worker.task is not None and cleanup is not None:
+            with contextlib.suppress(Exception):
+                cleanup(tasks[worker.task])
+        remove_private_folders(worker.process.pid)
+
+
+def run_batch(function, tasks, *, failure, jobs: int = 1, progress: Progress | None = None,
+              cleanup=None):
     """``[function(task) for task in tasks]``, in parallel processes when ``jobs > 1``.
 
     ``function`` must be importable at module level. Whatever it raises for one task (an
     ``Exception``, in this process or in a worker process) is turned into that task's result by
-    ``failure(task, error)``, so one bad file never stops the others. Results keep the order
-    of ``tasks``.
+    ``failure(task, error)``, so one bad file never stops the others. A worker process that
+    dies (SIGKILL, the out-of-memory killer, ``os._exit``) fails the one task it was running
+    with a :class:`WorkerDied` error; a new worker takes over the tasks left. Results keep the
+    order of ``tasks``.
+
+    Parameters
+    ----------
+    function : callable
+        Called with one task.
+    tasks : iterable
+        The tasks.
+    failure : callable
+        ``failure(task, error)`` -> the task's result when it raised.
+    jobs : int, optional
+        Worker processes (1: everything runs in this process).
+    progress : Progress, optional
+        Counts each finished task.
+    cleanup : callable, optional
+        ``cleanup(task)`` after the worker running ``task`` died or was stopped: removes
+        what it may have left (the temporary files of its output). The private temporary
+        folders of a dead worker are always removed.
 
     Examples
     --------
@@ -153,19 +353,8 @@ def run_batch(function, tasks, *, failure, jobs: int = 1, progress: Progress | N
             if progress:
                 progress.update(_name(task))
     else:
-        pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init)
-        try:
-            futures = {pool.submit(function, task): index for index, task in enumerate(tasks)}
-            for future in as_completed(futures):
-                index = futures[future]
-                try:
-                    results[index] = future.result()
-                except Exception as error:  # noqa: BLE001 - includes a worker that died
-                    results[index] = failure(tasks[index], error)
-                if progress:
-                    progress.update(_name(tasks[index]))
-        finally:
-            pool.shutdown(wait=True, cancel_futures=True)
+        _run_pool(function, tasks, results, failure=failure, workers=workers,
+                  progress=progress, cleanup=cleanup)
     if progress:
         progress.close()
     return results

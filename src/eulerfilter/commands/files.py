@@ -21,7 +21,8 @@ from dataclasses import dataclass
 from ..bvh import BvhError, read_bvh, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ._common import os_error_message, print_error, print_warning, write_error_message
-from .batch import USD_SUFFIXES, Progress, run_batch
+from .._atomic import remove_stale_temporaries
+from .batch import USD_SUFFIXES, Progress, WorkerDied, run_batch
 from .limits import Limits
 from .report import FileFailure, FileSummary, summarize, summarize_usd
 
@@ -118,6 +119,8 @@ def failure(task: FileTask, error: BaseException) -> FileFailure:
         if not message.startswith(source):
             message = f"{source}: {message}"
         return FileFailure(source, message, error.line)
+    if isinstance(error, WorkerDied):  # killed mid-file: not a bug of eulerfilter's
+        return FileFailure(source, f"{source}: {error}")
     if isinstance(error, ImportError):  # usd-core missing: the message has the pip command
         return FileFailure(source, f"{source}: {error}")
     if isinstance(error, OSError):
@@ -275,6 +278,12 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
     return summary
 
 
+def _remove_leftovers(task: FileTask) -> None:
+    """After the worker repairing ``task`` died: remove its temporary output files, if any."""
+    if task.target is not None:
+        remove_stale_temporaries(os.path.dirname(os.path.abspath(task.target)))
+
+
 def run_files(command: str, job, tasks: list[FileTask], args) -> list:
     r"""Run ``job`` over ``tasks`` as ``fix`` and ``check`` do; report problems; print JSON.
 
@@ -292,7 +301,8 @@ def run_files(command: str, job, tasks: list[FileTask], args) -> list:
     (True, 'eulerfilter check: error: gone.bvh: No such file or directory\n')
     """
     progress = Progress(len(tasks), sys.stderr, enabled=False if args.no_progress else None)
-    summaries = run_batch(job, tasks, failure=failure, jobs=args.jobs, progress=progress)
+    summaries = run_batch(job, tasks, failure=failure, jobs=args.jobs, progress=progress,
+                          cleanup=_remove_leftovers)
     for summary in summaries:
         if summary.failed:
             print_error(command, summary.message)
