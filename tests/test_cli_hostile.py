@@ -372,10 +372,10 @@ def test_a_signal_mid_batch_exits_with_its_code_and_leaves_no_file(tmp_path, cap
     before = signal.getsignal(signal.SIGTERM)
     real_write = file_jobs.write_bvh
 
-    def write_bvh(result, target):
+    def write_bvh(result, target, **options):
         if target.endswith("b.bvh"):  # the signal arrives as the second file is written
             os.kill(os.getpid(), getattr(signal, signum))
-        real_write(result, target)
+        real_write(result, target, **options)
 
     monkeypatch.setattr(file_jobs, "write_bvh", write_bvh)
     code, out, err = run(capsys, "fix", tmp_path / "in", "--out-dir", tmp_path / "out")

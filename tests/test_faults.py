@@ -137,3 +137,159 @@ def test_sigterm_to_the_parent_stops_the_batch_and_its_workers(tmp_path):
         os.kill(worker, 0)  # the worker was stopped and reaped
     assert "c.bvh" not in os.listdir(out) and leftovers(out) == []
     assert b"Traceback" not in err
+
+
+# -- 2. a link in the output folder ------------------------------------------------------------
+
+def _usd_text(values=(170.0, -175.0)) -> str:
+    samples = ", ".join(f"{t}: {v}" for t, v in enumerate(values))
+    return ('#usda 1.0\ndef Xform "Lid"\n{\n    float xformOp:rotateX.timeSamples = { '
+            + samples + ' }\n    uniform token[] xformOpOrder = ["xformOp:rotateX"]\n}\n')
+
+
+@pytest.mark.parametrize("kind", ["bvh", "usda"])
+@pytest.mark.parametrize("way", ["-o", "--out-dir", "--suffix"])
+def test_a_planted_link_at_the_destination_is_replaced_not_written_through(tmp_path, capsys,
+                                                                           kind, way):
+    source = tmp_path / f"walk.{kind}"
+    source.write_text(WRAPPED if kind == "bvh" else _usd_text())
+    out = tmp_path / "out"
+    out.mkdir()
+    victim = tmp_path / "victim.txt"
+    victim.write_text("victim")
+    if way == "-o":
+        link, argv = out / f"walk.{kind}", ["-o", out / f"walk.{kind}"]
+    elif way == "--out-dir":
+        link, argv = out / f"walk.{kind}", ["--out-dir", out]
+    else:
+        link, argv = tmp_path / f"walk.fixed.{kind}", ["--suffix", ".fixed"]
+    link.symlink_to(os.path.relpath(victim, link.parent))
+    code, _, err = run(capsys, "fix", source, *argv)
+    assert code == 0, err
+    assert victim.read_text() == "victim"
+    assert not link.is_symlink()
+    assert ("Lid" if kind == "usda" else "HIERARCHY") in link.read_text()
+
+
+def test_demo_out_replaces_planted_links(tmp_path, capsys):
+    out = tmp_path / "demo"
+    out.mkdir()
+    victim = tmp_path / "victim.txt"
+    victim.write_text("victim")
+    for name in ("naive.bvh", "repaired.bvh", "demo.png"):
+        (out / name).symlink_to("../victim.txt")
+    run(capsys, "demo", "--out", out)
+    assert victim.read_text() == "victim"
+    assert not any((out / name).is_symlink() for name in ("naive.bvh", "repaired.bvh"))
+
+
+def test_a_folder_link_inside_out_dir_is_refused(tmp_path, capsys):
+    folder = tmp_path / "in"
+    (folder / "sub").mkdir(parents=True)
+    (folder / "sub" / "walk.bvh").write_text(WRAPPED)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "sub").symlink_to(elsewhere)
+    code, _, err = run(capsys, "fix", folder, "--out-dir", out)
+    assert code == 2 and "outside" in err and os.listdir(elsewhere) == []
+
+
+@pytest.mark.parametrize("kind", ["bvh", "usda"])
+def test_in_place_writes_through_a_link_and_keeps_it(tmp_path, capsys, kind):
+    real = tmp_path / f"real.{kind}"
+    real.write_text(WRAPPED if kind == "bvh" else _usd_text())
+    link = tmp_path / f"link.{kind}"
+    link.symlink_to(real.name)
+    code, _, err = run(capsys, "fix", link, "--in-place")
+    assert code == 0, err
+    assert link.is_symlink() and ("190" in real.read_text() or "185" in real.read_text())
+
+
+# -- 3. owner and group; 5. hard links ---------------------------------------------------------
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() != 0,
+                    reason="needs root to give a file to another user")
+@pytest.mark.parametrize("kind", ["bvh", "usda"])
+def test_in_place_keeps_the_owner_group_and_mode(tmp_path, capsys, kind):
+    import pwd
+    import stat
+
+    nobody = pwd.getpwnam("nobody")
+    path = tmp_path / f"walk.{kind}"
+    path.write_text(WRAPPED if kind == "bvh" else _usd_text())
+    os.chown(path, nobody.pw_uid, nobody.pw_gid)
+    os.chmod(path, 0o640)
+    code, _, err = run(capsys, "fix", path, "--in-place")
+    assert code == 0 and err == ""
+    status = path.stat()
+    assert (status.st_uid, status.st_gid) == (nobody.pw_uid, nobody.pw_gid)
+    assert stat.S_IMODE(status.st_mode) == 0o640
+
+
+@pytest.mark.parametrize("kind", ["bvh", "usda"])
+def test_an_owner_that_cannot_be_kept_is_a_warning_on_stderr(tmp_path, capsys, monkeypatch,
+                                                             kind):
+    path = tmp_path / f"walk.{kind}"
+    path.write_text(WRAPPED if kind == "bvh" else _usd_text())
+
+    def refuse(fd, uid, gid):
+        raise PermissionError(1, "Operation not permitted")
+
+    monkeypatch.setattr(os, "fchown", refuse)
+    monkeypatch.setattr(os, "geteuid", lambda: path.stat().st_uid + 1)
+    code, _, err = run(capsys, "fix", path, "--in-place", "--jobs", "1")
+    assert code == 0
+    assert err.startswith(f"eulerfilter fix: warning: {path}: written, but this process may "
+                          "not keep its owner")
+
+
+@pytest.mark.parametrize("kind", ["bvh", "usda"])
+def test_other_hard_links_are_a_warning_on_stderr(tmp_path, capsys, kind):
+    path = tmp_path / f"walk.{kind}"
+    path.write_text(WRAPPED if kind == "bvh" else _usd_text())
+    os.link(path, tmp_path / f"other.{kind}")
+    code, out, err = run(capsys, "fix", path, "--in-place", "--json")
+    assert code == 0
+    assert err == (f"eulerfilter fix: warning: {path}: has 1 other hard link(s), which keep "
+                   "the old content: the name now points to a new file\n")
+    assert json.loads(out)[0]["warnings"] == [err.split("warning: ", 1)[1].rstrip("\n")]
+
+
+# -- 11. long names ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("kind", ["bvh", "usda"])
+@pytest.mark.parametrize("way", ["-o", "--in-place"])
+def test_a_name_of_255_bytes_can_be_written(tmp_path, capsys, kind, way):
+    long = tmp_path / ("n" * (255 - len(kind) - 1) + "." + kind)
+    text = WRAPPED if kind == "bvh" else _usd_text()
+    if way == "-o":
+        source = tmp_path / f"walk.{kind}"
+        source.write_text(text)
+        argv = [source, "-o", long]
+    else:
+        long.write_text(text)
+        argv = [long, "--in-place"]
+    code, _, err = run(capsys, "fix", *argv)
+    assert code == 0, err
+    assert long.read_text() != text and not [p for p in os.listdir(tmp_path) if "eftmp" in p]
+
+
+@pytest.mark.parametrize("kind", ["bvh", "usda"])
+def test_a_failed_output_into_a_new_deep_path_leaves_no_folders(tmp_path, capsys, monkeypatch,
+                                                                 kind):
+    from eulerfilter import _atomic
+
+    source = tmp_path / f"walk.{kind}"
+    source.write_text(WRAPPED if kind == "bvh" else _usd_text())
+
+    def full(self, file):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(_atomic._Pending, "finish", full)
+    target = tmp_path / "a" / "b" / "c" / f"out.{kind}"
+    code, _, err = run(capsys, "fix", source, "-o", target)
+    assert code == 1
+    assert err == f"eulerfilter fix: error: {target}: cannot write: No space left on device\n"
+    assert sorted(os.listdir(tmp_path)) == [source.name]

@@ -114,6 +114,50 @@ def remove_private_folders(pid: int) -> None:
                 shutil.rmtree(entry.path, ignore_errors=True)
 
 
+@contextlib.contextmanager
+def folders_for(path: str | os.PathLike):
+    """Create the missing folders ``path`` is written in; remove them again if the block fails.
+
+    A failed write into a new deep path so leaves no empty folders behind (a folder that
+    is not empty by then is kept).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> root = Path(tempfile.mkdtemp())
+    >>> try:
+    ...     with folders_for(root / "a" / "b" / "out.bvh"):
+    ...         raise OSError("disk full")
+    ... except OSError:
+    ...     pass
+    >>> os.listdir(root)
+    []
+    """
+    folder = os.path.dirname(os.path.abspath(path))
+    missing = []
+    while not os.path.lexists(folder) and os.path.dirname(folder) != folder:
+        missing.append(folder)
+        folder = os.path.dirname(folder)
+    made: list[str] = []
+    try:
+        for name in reversed(missing):  # outermost first
+            try:
+                os.mkdir(name)
+            except FileExistsError:  # another process of the batch made it meanwhile
+                continue
+            made.append(name)
+        yield
+    except BaseException:
+        _remove_empty(reversed(made))
+        raise
+
+
+def _remove_empty(folders) -> None:
+    for name in folders:  # deepest first
+        with contextlib.suppress(OSError):
+            os.rmdir(name)
+
+
 def _temp_name(target: Path) -> Path:
     # Short and independent of the destination's name, which may already be NAME_MAX long.
     return target.with_name(f".ef.{os.getpid()}.{secrets.token_hex(4)}{_SUFFIX}")

@@ -77,20 +77,26 @@ def render_bvh(motion_or_result) -> str:
     return bvh_bytes(motion_or_result).decode("utf-8", "surrogateescape")
 
 
-def write_bvh(motion_or_result, path) -> None:
+def write_bvh(motion_or_result, path, *, follow_links: bool = False) -> None:
     r"""Write a motion (or a repair's result) to ``path`` atomically.
 
     The bytes go to a temporary file in the destination folder, are flushed to disk, and the
     file is renamed over ``path`` (``os.replace``): readers see the old file or the new one,
     never a partial one, and a failure leaves no temporary file behind. An existing
-    destination keeps its permission bits.
+    destination keeps its permission bits (and its owner and group where the process may
+    set them; an ``OutputWarning`` says what could not be kept, and when the file has other
+    hard links, which keep the old content).
 
     Parameters
     ----------
     motion_or_result : Motion or RepairResult
         What to write (a result writes its repaired motion).
     path : str or os.PathLike
-        Destination; its folder must exist.
+        Destination; its folder must exist. A symbolic link there is replaced by the file
+        (nothing is written where it points), unless ``follow_links``.
+    follow_links : bool, optional
+        Write through a symbolic link at ``path`` onto the file it names (an in-place
+        repair).
 
     Examples
     --------
@@ -104,7 +110,7 @@ def write_bvh(motion_or_result, path) -> None:
     True
     """
     data = bvh_bytes(motion_or_result)
-    with atomic_output(path, "wb") as stream:
+    with atomic_output(path, "wb", follow_links=follow_links) as stream:
         stream.write(data)
 
 

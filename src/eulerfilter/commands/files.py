@@ -13,15 +13,18 @@ never need usd-core.
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import json
 import os
 import sys
+import warnings
 from dataclasses import dataclass
 
 from ..bvh import BvhError, read_bvh, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ._common import os_error_message, print_error, print_warning, write_error_message
-from .._atomic import remove_stale_temporaries
+from .._atomic import OutputWarning, folders_for, remove_stale_temporaries
 from .batch import USD_SUFFIXES, Progress, WorkerDied, run_batch
 from .limits import Limits
 from .report import FileFailure, FileSummary, summarize, summarize_usd
@@ -188,35 +191,39 @@ def _check_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
 
 def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
     usd = _usd()
-    # Through a symbolic link, as for BVH: the file it points to is replaced, the link stays.
-    target = os.path.realpath(task.target) if os.path.islink(task.target) else task.target
-    folder = os.path.dirname(os.path.abspath(target))
-
-    def repair_file():
-        return usd.repair_file(task.source, target,
-                               follow_references=task.follow_references,
-                               threshold=task.threshold, lock_margin=task.lock_margin,
-                               encoding=_encoding(kind))
-
     try:
-        try:
-            report = repair_file()
-        except FileNotFoundError as error:
-            # The output folder is missing: made only now that the file proved repairable
-            # (a failed file leaves no folder behind), then the repair runs again. (Another
-            # worker of the batch may have made the folder meanwhile: retry all the same.)
-            if error.filename is None or not same_file(error.filename, target):
-                raise
-            os.makedirs(folder, exist_ok=True)
-            report = repair_file()
+        with _output_warnings() as kept, folders_for(task.target):
+            report = usd.repair_file(task.source, task.target,
+                                     follow_references=task.follow_references,
+                                     threshold=task.threshold, lock_margin=task.lock_margin,
+                                     encoding=_encoding(kind))
     except usd.UsdRepairError as error:
         return _usd_failure(task, error)
     except OSError as error:
         readable = os.path.isfile(task.source) and os.access(task.source, os.R_OK)
-        if readable and error.filename is not None and _on_the_way(error.filename, target):
+        if readable and error.filename is not None and _on_the_way(error.filename, task.target):
             return FileFailure(task.source, write_error_message(task.target, error))
         raise
-    return summarize_usd(report, task.source, task.target)
+    summary = summarize_usd(report, task.source, task.target)
+    return _with_warnings(summary, kept)
+
+
+@contextlib.contextmanager
+def _output_warnings():
+    """Collect the writer's :class:`~eulerfilter._atomic.OutputWarning` lines (owner, links)."""
+    kept: list[str] = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", OutputWarning)
+        try:
+            yield kept
+        finally:
+            kept += [str(w.message) for w in caught if issubclass(w.category, OutputWarning)]
+
+
+def _with_warnings(summary, extra):
+    if not extra:
+        return summary
+    return dataclasses.replace(summary, warnings=tuple(summary.warnings) + tuple(extra))
 
 
 def _on_the_way(name, target: str) -> bool:
@@ -243,8 +250,11 @@ def same_file(first: str | os.PathLike, second: str | os.PathLike) -> bool:
 def fix_file(task: FileTask) -> FileSummary | FileFailure:
     r"""Read, repair and write one file; every error comes back as a failure, never raised.
 
-    An in-place repair that changes nothing leaves the file untouched. Writing goes through
-    the link of a symbolic link: the target is repaired, the link stays.
+    An in-place repair that changes nothing leaves the file untouched; one through a symbolic
+    link repairs the file it points to (the link stays). Any other output replaces a link at
+    the destination, never what it points to. Folders made for the output are removed again
+    when the write fails. What the writer could not keep (the owner, other hard links) comes
+    back in the summary's warnings.
 
     Examples
     --------
@@ -266,15 +276,16 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
                             warnings=getattr(motion, "warnings", ()))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
-    if result.needs_fix or not same_file(task.source, task.target):
+    in_place = same_file(task.source, task.target)
+    if result.needs_fix or not in_place:
         try:
-            folder = os.path.dirname(os.path.abspath(task.target))
-            os.makedirs(folder, exist_ok=True)
-            write_bvh(result, task.target)
+            with _output_warnings() as kept, folders_for(task.target):
+                write_bvh(result, task.target, follow_links=in_place)
         except OSError as error:
             return FileFailure(task.source, write_error_message(task.target, error))
         except Exception as error:  # noqa: BLE001
             return failure(task, error)
+        summary = _with_warnings(summary, kept)
     return summary
 
 

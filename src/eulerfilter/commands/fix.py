@@ -6,8 +6,9 @@ input; ``scene.usdc`` -> ``scene{S}.usdc``) or ``--in-place``. USD files keep th
 and encoding; ``--follow-references`` repairs the layers a USD file brings in where they are,
 so it needs ``--in-place``. Without one of them the command refuses with a usage error (exit 2):
 an input is never overwritten unless ``--in-place`` says so. Every output is written to a
-temporary file in its folder and renamed over the destination (through a symbolic link: the
-file it points to is repaired, the link stays). A bad file is reported on stderr with its
+temporary file in its folder and renamed over the destination: a symbolic link there is
+replaced (nothing is written where it points), except with ``--in-place``, which repairs the
+file the link points to (the link stays). A bad file is reported on stderr with its
 name and line and the others still go on (exit 1).
 """
 
@@ -60,6 +61,9 @@ def _check_destination(args) -> str | None:
                 "it needs --in-place")
     if args.suffix is not None and (not args.suffix or os.sep in args.suffix or "/" in args.suffix):
         return f"--suffix: expected a non-empty name part without '/', got {args.suffix!r}"
+    if args.output == "-":
+        return ("-o/--output: '-' (standard output) is not supported: a repair is written to "
+                "a file; name one")
     if args.output and (args.output.endswith(("/", os.sep)) or os.path.isdir(args.output)):
         return (f"-o/--output: {args.output} is a folder; use --out-dir {args.output} to "
                 "write into it")
@@ -108,6 +112,13 @@ def plan_outputs(args) -> list[tuple[str, str]] | str:
             (file, out_dir / (file.relative_to(root) if root is not None else file.name))
             for file, root in files
         ]
+        inside = os.path.realpath(out_dir)
+        for _, target in pairs:
+            folder = os.path.realpath(target.parent)
+            if os.path.commonpath([inside, folder]) != inside:
+                return (f"--out-dir: {target} would be written outside {out_dir}, through a "
+                        "symbolic link to a folder; nothing is written outside the folder "
+                        "given")
     elif args.suffix:
         pairs = [(file, file.with_name(file.stem + args.suffix + file.suffix)) for file, _ in files]
     else:

@@ -23,14 +23,13 @@ import contextlib
 import os
 import re
 import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from pxr import Gf, Sdf, Tf, Usd, Vt
 
 from .. import euler_to_quat, unflip_quat, unroll, unwrap_angles
-from .._atomic import atomic_output
+from .._atomic import OutputGroup, atomic_output, private_folder
 from .errors import UsdRepairError
 from .ops import RotateOp, rotate_op
 from .report import OpReport, UsdReport
@@ -583,7 +582,7 @@ def _open_as(path: Path, encoding: str):
     ``layer.usda``/``layer.usdc`` (a copy where links are refused) in a private temporary
     folder, removed before returning.
     """
-    with tempfile.TemporaryDirectory(prefix="eulerfilter-") as folder:
+    with private_folder() as folder:
         alias = os.path.join(folder, "layer." + encoding)
         try:
             os.symlink(os.path.abspath(path), alias)
@@ -598,7 +597,7 @@ def _open_as(path: Path, encoding: str):
     return layer
 
 
-def write_layer(layer, path, *, encoding=None) -> None:
+def write_layer(layer, path, *, encoding=None, follow_links=False, group=None) -> None:
     """Write a layer to ``path`` atomically: a temporary file beside it, then a rename.
 
     The temporary file has the destination's extension (USD picks the format from it), so a
@@ -613,6 +612,12 @@ def write_layer(layer, path, *, encoding=None) -> None:
         For a ``.usd`` destination (default: USD's default, crate); needed for a
         destination with another extension (its temporary file is named ``.usda`` or
         ``.usdc``, then renamed to ``path``).
+    follow_links : bool, optional
+        Write through a symbolic link at ``path`` onto the file it names (an in-place
+        repair); otherwise the link itself is replaced.
+    group : eulerfilter._atomic.OutputGroup, optional
+        Write aside only: the file is renamed into place when the group ends (all or
+        nothing for several layers).
 
     Examples
     --------
@@ -636,7 +641,7 @@ def write_layer(layer, path, *, encoding=None) -> None:
     # USD writes only to a path whose extension names the format: export into a private
     # folder, then move the bytes into place through the one atomic writer, which writes
     # through symbolic links, keeps the file mode and leaves no temporary file behind.
-    with tempfile.TemporaryDirectory(prefix="eulerfilter-") as folder:
+    with private_folder() as folder:
         exported = os.path.join(folder, "layer" + suffix)
         try:
             written = layer.Export(exported, args=args)
@@ -645,7 +650,9 @@ def write_layer(layer, path, *, encoding=None) -> None:
                                  path=str(target)) from None
         if not written:
             raise UsdRepairError("USD could not write the layer", path=str(target))
-        with open(exported, "rb") as source, atomic_output(target, "wb") as destination:
+        output = atomic_output if group is None else group.open
+        with open(exported, "rb") as source, output(target, "wb",
+                                                    follow_links=follow_links) as destination:
             shutil.copyfileobj(source, destination)
 
 
@@ -728,7 +735,7 @@ def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JU
     if target.parent.resolve() != source.parent.resolve():
         moved = tuple(path for path in layer.GetCompositionAssetDependencies()
                       if _is_relative_asset(path))
-    write_layer(layer, target, encoding=_encoding(source, encoding))
+    write_layer(layer, target, encoding=_encoding(source, encoding), follow_links=same)
     return UsdReport(str(source), (str(source),), tuple(plan.reports), threshold, lock_margin,
                      output=str(target), moved_relative_paths=moved)
 
