@@ -313,7 +313,7 @@ class OutputGroup:
     ...     for name in ("a.txt", "b.txt"):
     ...         with group.open(os.path.join(folder, name)) as file:
     ...             _ = file.write(name)
-    ...     print(sorted(os.listdir(folder)))  # written aside, not renamed yet
+    ...     print([n for n in os.listdir(folder) if not n.endswith(".eftmp")])  # not yet
     []
     >>> sorted(os.listdir(folder))
     ['a.txt', 'b.txt']
