@@ -293,3 +293,58 @@ def test_a_failed_output_into_a_new_deep_path_leaves_no_folders(tmp_path, capsys
     assert code == 1
     assert err == f"eulerfilter fix: error: {target}: cannot write: No space left on device\n"
     assert sorted(os.listdir(tmp_path)) == [source.name]
+
+
+# -- 9. all or nothing with --follow-references ------------------------------------------------
+
+def _asset(path: Path, prim: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(_usd_text().replace('"Lid"', f'"{prim}"'))
+
+
+def _shot(tmp_path) -> tuple[Path, Path, Path]:
+    _asset(tmp_path / "open" / "a.usda", "A")
+    _asset(tmp_path / "locked" / "b.usda", "B")
+    shot = tmp_path / "shot.usda"
+    shot.write_text(_usd_text().replace(
+        'def Xform "Lid"\n{', 'def Xform "Lid" (\n    prepend references = [@./open/a.usda@</A>, '
+        '@./locked/b.usda@</B>]\n)\n{'))
+    return shot, tmp_path / "open" / "a.usda", tmp_path / "locked" / "b.usda"
+
+
+def test_follow_references_writes_every_layer_or_none(tmp_path, capsys, monkeypatch):
+    shot, writable, blocked = _shot(tmp_path)
+    texts = {path: path.read_text() for path in (shot, writable, blocked)}
+    assert run(capsys, "check", shot, "--follow-references")[0] == 1  # all three wrap
+    real_access = os.access
+
+    def access(path, mode, **kwargs):  # the user may not write b.usda (root included)
+        if mode & os.W_OK and os.path.abspath(path) == str(blocked):
+            return False
+        return real_access(path, mode, **kwargs)
+
+    monkeypatch.setattr(os, "access", access)
+    code, _, err = run(capsys, "fix", shot, "--in-place", "--follow-references")
+    assert code == 1
+    assert err == (f"eulerfilter fix: error: {shot}: cannot write {blocked}: Permission denied; "
+                   "no file was changed (the layers are written all or none)\n")
+    assert {path: path.read_text() for path in texts} == texts
+    assert not [p for p in tmp_path.rglob("*") if p.name.endswith(".eftmp")]
+    monkeypatch.setattr(os, "access", real_access)
+    code, _, err = run(capsys, "fix", shot, "--in-place", "--follow-references")
+    assert code == 0, err
+    assert all(path.read_text() != text for path, text in texts.items())
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0,
+                    reason="root may write into a read-only folder")
+def test_follow_references_with_a_read_only_folder_changes_nothing(tmp_path, capsys):
+    shot, writable, blocked = _shot(tmp_path)
+    texts = {path: path.read_text() for path in (shot, writable, blocked)}
+    os.chmod(blocked.parent, 0o555)
+    try:
+        code, _, err = run(capsys, "fix", shot, "--in-place", "--follow-references")
+    finally:
+        os.chmod(blocked.parent, 0o755)
+    assert code == 1 and str(blocked) in err
+    assert {path: path.read_text() for path in texts} == texts

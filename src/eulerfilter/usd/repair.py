@@ -662,7 +662,8 @@ def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JU
 
     References, payloads and sublayers are other files and are not changed, unless
     ``follow_references`` (in place only: then each changed file the stage uses is replaced
-    where it is, each one atomically). ``path_out``
+    where it is, all or none: every file is written aside first, and the renames start only
+    when all are ready). ``path_out``
     is written atomically (temporary file with the same extension beside it, then a rename),
     as text for ``.usda``, crate for ``.usdc``; a ``.usd`` keeps the input's encoding. The
     input is only read (unless ``path_out`` is the same file: then it is replaced, and only
@@ -849,11 +850,23 @@ def _repair_in_place_with_references(source: Path, target: Path, threshold, lock
             raise plan.error("an in-memory layer with changes cannot be written")
         if plan.writes and not plan.layer.permissionToEdit:
             raise plan.error("the layer is not editable (permissionToEdit is off)")
-    for plan in plans:
-        if plan.writes:
-            plan.apply()
-            path = Path(plan.layer.realPath)
-            write_layer(plan.layer, path, encoding=_encoding(path))
+    changing = [plan for plan in plans if plan.writes]
+    # All or nothing: every file is written aside first (each destination checked as its
+    # temporary file is made), and the renames start only when all are ready.
+    try:
+        with OutputGroup() as group:
+            for plan in changing:
+                plan.apply()
+                path = Path(plan.layer.realPath)
+                write_layer(plan.layer, path, encoding=_encoding(path), follow_links=True,
+                            group=group)
+    except OSError as exc:
+        name = os.fsdecode(exc.filename) if exc.filename is not None else "a layer"
+        reason = exc.strerror or str(exc)
+        raise UsdRepairError(f"cannot write {name}: {reason}; no file was changed (the "
+                             "layers are written all or none)", path=str(source)) from None
+    finally:
+        for plan in changing:
             plan.layer.Reload()  # the registry's copy matches the file again
     changed = any(plan.writes for plan in plans)
     del stage
