@@ -348,3 +348,40 @@ def test_follow_references_with_a_read_only_folder_changes_nothing(tmp_path, cap
         os.chmod(blocked.parent, 0o755)
     assert code == 1 and str(blocked) in err
     assert {path: path.read_text() for path in texts} == texts
+
+
+# -- 8. value clips ----------------------------------------------------------------------------
+
+CLIPPED_SHOT = """#usda 1.0
+(
+    startTimeCode = 0
+    endTimeCode = 1
+)
+def Xform "Lid" (
+    clips = {
+        dictionary default = {
+            asset[] assetPaths = [@./clip1.usda@]
+            string primPath = "/Lid"
+            double2[] active = [(0, 0)]
+            double2[] times = [(0, 0), (1, 1)]
+        }
+    }
+)
+{
+    uniform token[] xformOpOrder = ["xformOp:rotateX"]
+}
+"""
+
+
+def test_value_clips_are_checked_and_repaired_without_usds_generated_manifest(tmp_path, capsys):
+    (tmp_path / "clip1.usda").write_text(_usd_text())
+    shot = tmp_path / "shot.usda"
+    shot.write_text(CLIPPED_SHOT)
+    code, out, err = run(capsys, "check", shot, "--follow-references", "--json")
+    assert code == 1, err
+    [summary] = json.loads(out)
+    assert summary["layers"] == [str(shot), str(tmp_path / "clip1.usda")]
+    code, _, err = run(capsys, "fix", shot, "--follow-references", "--in-place")
+    assert code == 0, err
+    assert run(capsys, "check", shot, "--follow-references")[0] == 0
+    assert "185" in (tmp_path / "clip1.usda").read_text()

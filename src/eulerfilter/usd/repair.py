@@ -406,8 +406,9 @@ def stage_layers(stage, *, follow_references=False) -> list:
     ----------
     stage : pxr.Usd.Stage
     follow_references : bool, optional
-        Also every other layer the stage uses (sublayers, references, payloads), except the
-        session layer and its sublayers.
+        Also every other layer the stage uses (sublayers, references, payloads, value clips),
+        except the session layer and its sublayers and the layers USD generates for itself
+        (the manifest of a value clip set that names none).
 
     Returns
     -------
@@ -426,9 +427,18 @@ def stage_layers(stage, *, follow_references=False) -> list:
         session = set(stage.GetLayerStack(includeSessionLayers=True)) - set(
             stage.GetLayerStack(includeSessionLayers=False))
         others = [layer for layer in stage.GetUsedLayers()
-                  if layer != root and layer not in session]
+                  if layer != root and layer not in session and not _generated(layer)]
         layers += sorted(others, key=lambda layer: layer.identifier)
     return layers
+
+
+#: Display names of the anonymous layers USD makes for itself (a value clip set's manifest).
+_GENERATED = ("generated_manifest.usda",)
+
+
+def _generated(layer) -> bool:
+    """Tell whether ``layer`` is one USD generated for itself (not a file of the user's)."""
+    return layer.anonymous and layer.GetDisplayName() in _GENERATED
 
 
 def repair_stage(stage, *, follow_references=False, threshold=REAL_JUMP_DEG,
