@@ -385,3 +385,106 @@ def test_value_clips_are_checked_and_repaired_without_usds_generated_manifest(tm
     assert code == 0, err
     assert run(capsys, "check", shot, "--follow-references")[0] == 0
     assert "185" in (tmp_path / "clip1.usda").read_text()
+
+
+# -- 4. float and half ops keep their rotation ---------------------------------------------------
+
+def _layer(type_name: str, op: str, samples) -> "object":
+    from pxr import Sdf
+
+    values = ", ".join(f"{t}: {v}" for t, v in enumerate(samples))
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    layer.ImportFromString('#usda 1.0\ndef Xform "A"\n{\n    ' + type_name + f' xformOp:{op}'
+                           '.timeSamples = { ' + values + ' }\n}\n')
+    return layer
+
+
+def _turn_error(before, after) -> float:
+    import numpy as np
+
+    delta = np.asarray(after, dtype=float) - np.asarray(before, dtype=float)
+    return float(np.abs(delta - 360.0 * np.round(delta / 360.0)).max(initial=0.0))
+
+
+PRECISION_CASES = [
+    ("float", [99999992, 12.3]),
+    ("float", [12.3, 99999992]),
+    ("float", [-99999000, 170, -170, 99999000]),
+    ("float", [3e7, -3e7 + 170.5, 0.1]),
+    ("half", [65000, -65000, 100]),
+    ("half", [65400, 65500, -65500, 100]),
+    ("half", [-60000, 100.5, 60000, -0.3]),
+    ("half", [30000, -30000.0, 45.7]),
+]
+
+
+@pytest.mark.parametrize(("type_name", "samples"), PRECISION_CASES)
+def test_a_float_or_half_sample_never_turns_beyond_its_precision(type_name, samples):
+    import numpy as np
+
+    from eulerfilter.usd import repair_layer
+
+    layer = _layer(type_name, "rotateX", samples)
+    before = [layer.QueryTimeSample("/A.xformOp:rotateX", t) for t in range(len(samples))]
+    dtype = np.float32 if type_name == "float" else np.float16
+    with np.errstate(all="raise"):  # no raw NumPy warning either
+        report = repair_layer(layer)
+    after = [layer.QueryTimeSample("/A.xformOp:rotateX", t) for t in range(len(samples))]
+    [op] = report.ops
+    if after == before:
+        exact = _layer("double", "rotateX", [repr(float(v)) for v in before])
+        if repair_layer(exact).needs_fix:  # a repair was due: it was refused, and said so
+            assert op.warnings and "left unchanged" in op.warnings[0]
+    else:
+        assert not op.warnings
+        own = np.finfo(dtype).eps * np.exp2(np.floor(np.log2(np.maximum(np.abs(before), 360))))
+        for b, a, tol in zip(before, after, own, strict=True):
+            assert _turn_error([b], [a]) <= max(2 * tol, 1e-3), (b, a)
+
+
+@pytest.mark.parametrize("type_name", ["float3", "half3"])
+def test_a_three_axis_float_or_half_op_keeps_its_rotation(type_name):
+    import numpy as np
+
+    from eulerfilter.usd import repair_layer
+
+    big = 99999000 if type_name == "float3" else 65000
+    samples = [f"({big}, 10, 0)", f"({-big}, 10, 0)", "(12.3, 10, 0)"]
+    layer = _layer(type_name, "rotateXYZ", samples)
+    before = [tuple(layer.QueryTimeSample("/A.xformOp:rotateXYZ", t)) for t in range(3)]
+    with np.errstate(all="raise"):
+        [op] = repair_layer(layer).ops
+    after = [tuple(layer.QueryTimeSample("/A.xformOp:rotateXYZ", t)) for t in range(3)]
+    assert after == before and "left unchanged" in op.warnings[0]
+
+
+def test_the_precision_warning_reaches_the_command_line(tmp_path, capsys):
+    source = tmp_path / "lid.usda"
+    source.write_text(_usd_text((99999992, 12.3)))
+    code, out, err = run(capsys, "fix", source, "-o", tmp_path / "out.usda", "--json")
+    assert code == 0
+    assert err == (f"eulerfilter fix: warning: {source}: /Lid.xformOp:rotateX: left unchanged: "
+                   "stored as float, the repair of time code 1 would turn its rotation by 3.7 "
+                   "degrees (1 of 2 samples cannot be held); store it as double to repair it\n")
+    assert json.loads(out)[0]["warnings"] and json.loads(out)[0]["frames_changed"] == 0
+    code, _, err = run(capsys, "check", source)
+    assert code == 0 and "left unchanged" in err
+
+
+@pytest.mark.parametrize("type_name", ["float", "half"])
+def test_any_float_or_half_samples_keep_their_rotation(type_name):
+    import numpy as np
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    limit = 1e8 if type_name == "float" else 65504
+    width = 32 if type_name == "float" else 16
+    values = st.lists(st.floats(-limit, limit, width=width), min_size=2, max_size=6)
+
+    @settings(max_examples=150, deadline=None, derandomize=True)
+    @given(values)
+    def check(samples):
+        test_a_float_or_half_sample_never_turns_beyond_its_precision(
+            type_name, [repr(float(v)) for v in samples])
+
+    check()

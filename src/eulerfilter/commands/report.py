@@ -385,11 +385,11 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None) -> Us
         for d in data["joint_details"]
     )
     moved = tuple(data["moved_relative_paths"])
-    warnings = ()
+    warnings = tuple(data.get("warnings", ()))
     if moved:
         verb = "resolves" if len(moved) == 1 else "resolve"
-        warnings = (f"{output}: {plural(len(moved), 'relative asset path')} kept as authored "
-                    f"now {verb} from the output's folder: {', '.join(moved)}",)
+        warnings += (f"{output}: {plural(len(moved), 'relative asset path')} kept as authored "
+                     f"now {verb} from the output's folder: {', '.join(moved)}",)
     return UsdFileSummary(
         file=file,
         output=output,

@@ -42,6 +42,7 @@ LOCK_MARGIN_DEG = 10.0
 USD_EXTENSIONS = (".usd", ".usda", ".usdc")
 
 _MAX_ANGLE = 1e8  # degrees: eulerfilter's bound for exact whole-turn arithmetic
+_HOLD_DEG = 1e-3  # degrees a repaired float or half sample may round off, at least
 # cppTypeName -> (Gf class, NumPy dtype)
 _VEC3 = {"GfVec3f": (Gf.Vec3f, np.float32, Vt.Vec3fArray),
          "GfVec3d": (Gf.Vec3d, np.float64, Vt.Vec3dArray),
@@ -118,6 +119,41 @@ def _fmt(t: float) -> str:
     return f"{t:g}"
 
 
+def _stored(plan: _Plan, spec, times, before: np.ndarray, target: np.ndarray, dtype):
+    """``target`` as the value type stores it, or ``before`` with a warning if it cannot.
+
+    A repaired sample must keep its rotation to the type's precision near its own value
+    (two steps of the type at its own magnitude, a turn at least; never finer than
+    ``_HOLD_DEG``, 0.001 degrees): a ``float`` or ``half``
+    moved to a large magnitude rounds to another rotation (``float`` 12.3 unrolled next to
+    99999992 would turn by 3.7 degrees; a ``half`` past 65504 becomes infinite). Then the
+    attribute keeps every sample as it is, and the warning says where and by how much.
+    Returns ``(after, warnings)``.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        after = target.astype(dtype).astype(np.float64)
+        # One step of the type at the sample's own magnitude (a turn at least), or
+        # _HOLD_DEG where that is finer (a float spinning for dozens of turns is repaired).
+        step = np.finfo(dtype).eps * np.exp2(np.floor(np.log2(np.maximum(np.abs(before),
+                                                                          360.0))))
+        step = np.maximum(2.0 * step, _HOLD_DEG)
+        error = np.abs(after - target)
+    lost = ~(error <= step)  # NaN and infinity count as lost
+    if not lost.any():
+        return after, ()
+    flat = lost.reshape(len(times), -1).any(axis=1)
+    row = int(np.argmax(flat))
+    worst = error.reshape(len(times), -1)[row].max()
+    if np.isfinite(after.reshape(len(times), -1)[row]).all():
+        what = f"would turn its rotation by {worst:.3g} degrees"
+    else:
+        what = "would pass the largest value the type holds"
+    warning = (f"{plan.name}: {spec.path}: left unchanged: stored as {spec.typeName}, the "
+               f"repair of time code {_fmt(times[row])} {what} ({int(flat.sum())} of "
+               f"{len(times)} samples cannot be held); store it as double to repair it")
+    return before.copy(), (warning,)
+
+
 def _whole_turns(delta: np.ndarray, tol: np.ndarray) -> np.ndarray:
     return np.abs(delta - 360.0 * np.round(delta / 360.0)) <= tol
 
@@ -150,7 +186,7 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
     target = before
     if len(times) >= 2:
         target = unroll(before, op.seq, degrees=True, jump_threshold=threshold)
-    after = target.astype(dtype).astype(np.float64)  # the value as stored
+    after, warnings = _stored(plan, spec, times, before, target, dtype)  # the value as stored
     rows = np.flatnonzero((after != before).any(axis=1))
     if rows.size:
         back = np.empty((rows.size, 3), dtype=dtype)
@@ -188,6 +224,7 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
             worst_step_before=float(steps_before.max(initial=0.0)),
             worst_step_after=float(steps_after.max(initial=0.0)),
             max_rotation_change=float(change.max(initial=0.0)),
+            warnings=warnings,
         )
     )
 
@@ -223,7 +260,7 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
     before = np.array(values, dtype=np.float64)
     _finite(plan, spec, times, before)
     target = unwrap_angles(before, degrees=True) if len(times) >= 2 else before
-    after = target.astype(dtype).astype(np.float64)
+    after, warnings = _stored(plan, spec, times, before, target, dtype)
     rows = np.flatnonzero(after != before)
     for row in rows.tolist():
         plan.writes.append((spec.path, times[row], wrap(float(after[row]))))
@@ -247,6 +284,7 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
             worst_step_before=float(np.abs(np.diff(before)).max(initial=0.0)),
             worst_step_after=float(np.abs(np.diff(after)).max(initial=0.0)),
             max_rotation_change=float(change.max(initial=0.0)),
+            warnings=warnings,
         )
     )
 

@@ -48,6 +48,9 @@ class OpReport:
     worst_step_before, worst_step_after : float
         Degrees: the largest change of one angle between consecutive samples (for
         ``rotations``, the largest angle interpolation sweeps between two samples).
+    warnings : tuple of str
+        What was left alone, and why (a repair the value type cannot hold: the attribute
+        keeps its samples).
     max_rotation_change : float
         Degrees: the largest rotation difference between a sample before and after, from
         rounding to the stored precision (0 where nothing changes).
@@ -68,6 +71,7 @@ class OpReport:
     worst_step_before: float
     worst_step_after: float
     max_rotation_change: float
+    warnings: tuple[str, ...] = ()
 
     @property
     def changed_samples(self) -> tuple[float, ...]:
@@ -157,7 +161,8 @@ class UsdReport:
                         "max_rotation_change": op.max_rotation_change,
                     }
                 )
-        return {
+        warnings = [warning for op in self.ops for warning in op.warnings]
+        summary = {
             "file": self.file,
             "output": self.output,
             "format": "usd",
@@ -182,6 +187,9 @@ class UsdReport:
             "lock_margin": self.lock_margin,
             "joint_details": details,
         }
+        if warnings:  # (only when there are any, as for a BVH file)
+            summary["warnings"] = warnings
+        return summary
 
     @property
     def sample_count(self) -> int:
