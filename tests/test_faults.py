@@ -488,3 +488,204 @@ def test_any_float_or_half_samples_keep_their_rotation(type_name):
             type_name, [repr(float(v)) for v in samples])
 
     check()
+
+
+# -- 6. unbounded inputs -----------------------------------------------------------------------
+
+@pytest.fixture
+def fifo(tmp_path):
+    path = tmp_path / "pipe.bvh"
+    os.mkfifo(path)
+    return path
+
+
+def _in_a_child(argv, tmp_path):
+    """Run the command line in a child process, so that a fault that blocks cannot block us."""
+    return subprocess.run([sys.executable, "-m", "eulerfilter", *map(str, argv)],
+                          capture_output=True, text=True, timeout=120, cwd=tmp_path,
+                          env=dict(os.environ, PYTHONPATH=SRC))
+
+
+@pytest.mark.parametrize("where", ["input", "limits", "usd reference", "csv", "no extension"])
+def test_a_fifo_or_device_is_refused_before_it_is_opened(tmp_path, fifo, where):
+    walk = tmp_path / "walk.bvh"
+    walk.write_text(WRAPPED)
+    if where == "input":
+        argv, expected = ["check", fifo, walk, "--jobs", "2"], 3
+    elif where == "limits":
+        argv, expected = ["check", walk, "--limits", fifo], 2
+    elif where == "csv":
+        csv = tmp_path / "pipe.csv"
+        os.mkfifo(csv)
+        argv, expected = ["convert", csv, tmp_path / "out.csv", "--from", "quat", "--to",
+                          "euler:ZXY"], 1
+    elif where == "no extension":
+        other = tmp_path / "pipe.motion"
+        os.mkfifo(other)
+        argv, expected = ["check", other], 3
+    else:
+        shot = tmp_path / "shot.usda"
+        os.mkfifo(tmp_path / "pipe.usda")
+        shot.write_text('#usda 1.0\ndef Xform "A" (\n    prepend references = @./pipe.usda@\n)\n{\n}\n')
+        argv, expected = ["check", shot, "--follow-references"], 3
+    done = _in_a_child(argv, tmp_path)  # (a child blocked on the FIFO would time out here)
+    assert done.returncode == expected, done.stderr
+    assert "FIFO (named pipe), not a regular file" in done.stderr
+    assert "Traceback" not in done.stderr and "internal error" not in done.stderr
+
+
+@pytest.mark.parametrize("argv", [["check", "/dev/zero"], ["check", "walk.bvh", "--limits",
+                                                                     "/dev/zero"]])
+def test_dev_zero_is_refused_not_read(tmp_path, argv):
+    (tmp_path / "walk.bvh").write_text(WRAPPED)
+    done = _in_a_child(argv, tmp_path)
+    assert done.returncode == (3 if len(argv) == 2 else 2)
+    assert "/dev/zero: " in done.stderr and "a device, not a regular file" in done.stderr
+
+
+def test_a_file_larger_than_its_kind_may_hold_is_refused_from_its_size(tmp_path, capsys):
+    from eulerfilter import _inputs
+
+    limits = tmp_path / "limits.toml"
+    with open(limits, "wb") as file:  # sparse: nothing is written, the size says it all
+        file.truncate(_inputs.MAX_LIMITS_BYTES + 1)
+    motion = tmp_path / "huge.bvh"
+    with open(motion, "wb") as file:
+        file.truncate(_inputs.MAX_MOTION_BYTES + 1)
+    walk = tmp_path / "walk.bvh"
+    walk.write_text(WRAPPED)
+    code, _, err = run(capsys, "check", walk, "--limits", limits)
+    assert code == 2 and "too large" in err
+    code, _, err = run(capsys, "check", motion)
+    assert code == 3 and f"{motion}: too large (1,073,741,825 bytes" in err
+
+
+# -- 7. inputs that are only bad: their one-line message, not "internal error" -------------------
+
+BAD_INPUTS = {
+    "latin1.usda": b'#usda 1.0\n(\n    doc = "caf\xe9"\n)\ndef Xform "A"\n{\n}\n',
+    "empty.usda": (b'#usda 1.0\ndef Xform "A"\n{\n    float3 xformOp:rotateXYZ.timeSamples = '
+                   b'{ }\n}\n'),
+    "halfover.usda": (b'#usda 1.0\ndef Xform "A"\n{\n    half xformOp:rotateX.timeSamples = '
+                      b'{ 0: 65400, 1: 65500, 2: -65500, 3: 100 }\n}\n'),
+}
+
+
+def _corrupt_crates(tmp_path) -> list[Path]:
+    """Crate files with bytes changed in their value section (seeded, so always the same)."""
+    import random
+
+    from pxr import Sdf
+
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    layer.ImportFromString(_usd_text((170.0, -175.0, -160.0, 150.0)))
+    good = tmp_path / "good.usdc"
+    layer.Export(str(good))
+    data = good.read_bytes()
+    rng = random.Random(1)
+    paths = []
+    for number in range(60):
+        mutated = bytearray(data)
+        for _ in range(rng.randint(1, 4)):
+            mutated[rng.randrange(len(mutated))] = rng.randrange(256)
+        path = tmp_path / f"corrupt{number}.usdc"
+        path.write_bytes(bytes(mutated))
+        paths.append(path)
+    return paths
+
+
+@pytest.mark.parametrize("name", sorted(BAD_INPUTS))
+@pytest.mark.parametrize("command", ["check", "fix"])
+def test_a_bad_usd_file_gets_its_message_not_an_internal_error(tmp_path, capsys, name, command):
+    import warnings
+
+    path = tmp_path / name
+    path.write_bytes(BAD_INPUTS[name])
+    argv = [path] if command == "check" else [path, "-o", tmp_path / f"out-{name}"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no raw NumPy RuntimeWarning either
+        code, _, err = run(capsys, command, *argv)
+    assert "internal error" not in err and "Warning" not in err, err
+    if name == "latin1.usda":
+        assert code == (3 if command == "check" else 1)
+        assert err.endswith(f"{path}: not a USD layer USD can read: the file holds text that is "
+                            "not UTF-8\n")
+    else:
+        assert code == 0, err
+
+
+def test_corrupt_crate_files_are_reported_never_internal_errors(tmp_path, capsys):
+    for path in _corrupt_crates(tmp_path):
+        for follow in ([], ["--follow-references"]):
+            code, _, err = run(capsys, "check", path, *follow)
+            assert "internal error" not in err, err
+            assert code in (0, 1, 3)
+
+
+def test_a_limits_file_nested_too_deeply_is_a_usage_error(tmp_path, capsys):
+    walk = tmp_path / "walk.bvh"
+    walk.write_text(WRAPPED)
+    for text in ("x = " + "[" * 5000 + "]" * 5000, "x = " + "{a = " * 5000 + "1" + "}" * 5000,
+                 "[" + "a." * 5000 + "b]\nX = [0, 1]"):
+        limits = tmp_path / "deep.toml"
+        limits.write_text(text)
+        code, _, err = run(capsys, "check", walk, "--limits", limits)
+        assert code == 2, err
+        assert err.startswith(f"eulerfilter check: error: {limits}: ") and "internal" not in err
+
+
+@pytest.mark.parametrize("command", ["check", "fix"])
+def test_a_closed_stdout_is_said_not_an_internal_error(tmp_path, command):
+    walk = tmp_path / "walk.bvh"
+    walk.write_text(WRAPPED)
+    argv = [sys.executable, "-m", "eulerfilter", command, str(walk)]
+    if command == "fix":
+        argv += ["-o", str(tmp_path / "out.bvh")]
+    done = subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                          env=dict(os.environ, PYTHONPATH=SRC), timeout=120,
+                          preexec_fn=lambda: os.close(1))
+    assert done.stderr == (f"eulerfilter {command}: error: cannot write the output: standard "
+                           "output is closed\n")
+    assert done.returncode == (3 if command == "check" else 1)
+    if command == "fix":
+        assert read_bvh(tmp_path / "out.bvh").frame_count == 2
+
+
+# -- 10. a limits file with many globs --------------------------------------------------------
+
+def test_fifty_thousand_globs_are_each_compiled_once(tmp_path, capsys, monkeypatch):
+    import fnmatch
+    import re
+
+    compiled = []
+    real_compile = re.compile
+    monkeypatch.setattr(fnmatch, "fnmatchcase", None)  # the per-call path is gone
+    monkeypatch.setattr(re, "compile", lambda *a, **k: compiled.append(a) or real_compile(*a, **k))
+    limits = tmp_path / "limits.toml"
+    limits.write_text("".join(f'["*Joint{i}?x*"]\nX = [-10, 10]\n' for i in range(50_000))
+                      + '["H*s"]\nZ = [100, 300]\n')
+    walk = tmp_path / "walk.bvh"
+    walk.write_text(WRAPPED)
+    code, out, err = run(capsys, "check", walk, "--limits", limits, "--json")
+    assert code == 1, err
+    globs = [a for a in compiled if a and isinstance(a[0], str) and "Joint" in a[0]]
+    assert len(globs) == 50_000  # once each, not once per joint
+
+
+def test_the_glob_matcher_is_fnmatchcase():
+    import fnmatch
+
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from eulerfilter.commands.limits import glob_matcher
+
+    text = st.text(alphabet="ab*?[]!x", max_size=8)
+
+    @settings(max_examples=400, deadline=None, derandomize=True)
+    @given(text, st.text(alphabet="ab*?[]!x", max_size=10))
+    def check(pattern, name):
+        if any(c in pattern for c in "*?["):
+            assert glob_matcher(pattern)(name) == fnmatch.fnmatchcase(name, pattern)
+
+    check()

@@ -54,6 +54,19 @@ def _safe_streams() -> None:
             stream.reconfigure(errors="backslashreplace")
 
 
+def _open_closed_streams() -> set[str]:
+    """Point a closed stdout or stderr (``>&-``: Python sets it to None) at /dev/null.
+
+    Returns the names of the streams that were closed, so that :func:`main` can say so.
+    """
+    closed = set()
+    for name in ("stdout", "stderr"):
+        if getattr(sys, name) is None:
+            closed.add(name)
+            setattr(sys, name, open(os.devnull, "w", encoding="utf-8"))  # noqa: SIM115
+    return closed
+
+
 def _silence_stdout() -> None:
     """After a broken pipe: point stdout at /dev/null so the final flush cannot fail again."""
     with contextlib.suppress(AttributeError, OSError, ValueError):
@@ -96,6 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     >>> main(["--version"])  # doctest: +SKIP
     eulerfilter 0.1.0
     """
+    closed = _open_closed_streams()
     _safe_streams()
     parser = build_parser()
     try:
@@ -106,6 +120,9 @@ def main(argv: list[str] | None = None) -> int:
         with _sigterm_unwinds():
             code = int(args.run(args))
             sys.stdout.flush()  # a closed pipe shows here, while we can still catch it
+            if "stdout" in closed:  # the work is done, but nobody saw its report
+                print_error(args.command, "cannot write the output: standard output is closed")
+                return ExitCode.UNCHECKED if args.command == "check" else ExitCode.FAILURE
             return code
     except BrokenPipeError:
         _silence_stdout()

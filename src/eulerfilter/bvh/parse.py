@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._checks import MAX_ANGLE
+from .._inputs import MAX_MOTION_BYTES, read_regular
 from .channels import CHANNEL_NAMES, channels_to_seq
 from .errors import BvhError
 from .model import Joint, Motion
@@ -86,8 +87,7 @@ def read_bvh(path, *, strict: bool = False) -> Motion:
     >>> read_bvh(path).joints[0].seq
     'ZXY'
     """
-    with open(path, "rb") as handle:
-        data = handle.read()
+    data = read_regular(path, MAX_MOTION_BYTES)  # a FIFO or device is refused, never read
     return parse_bvh(data, source=os.fspath(path), strict=strict)
 
 

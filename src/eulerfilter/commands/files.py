@@ -25,6 +25,7 @@ from ..bvh import BvhError, read_bvh, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ._common import os_error_message, print_error, print_warning, write_error_message
 from .._atomic import OutputWarning, folders_for, remove_stale_temporaries
+from .._inputs import open_regular
 from .batch import USD_SUFFIXES, Progress, WorkerDied, run_batch
 from .limits import Limits
 from .report import FileFailure, FileSummary, summarize, summarize_usd
@@ -90,7 +91,7 @@ def file_format(path: str | os.PathLike) -> str:
         return "bvh"
     if suffix in USD_SUFFIXES:
         return "usd"
-    with open(path, "rb") as file:
+    with open_regular(path) as file:
         head = file.read(len(USDC_MAGIC))
     if head.startswith(USDC_MAGIC):
         return "usdc"

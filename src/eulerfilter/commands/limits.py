@@ -27,6 +27,8 @@ import re
 import sys
 from dataclasses import dataclass
 
+from .._inputs import MAX_LIMITS_BYTES, read_regular
+
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - Python 3.10
@@ -57,6 +59,26 @@ class Limits:
     tables: tuple[tuple[str, tuple[tuple[str, float, float], ...]], ...] = ()
     default: tuple[float, float] | None = None
 
+    def __reduce__(self):
+        # Only the tables cross to a worker process; the compiled globs are made there.
+        return (Limits, (self.tables, self.default))
+
+    def _lookup(self):
+        """Exact names (first wins) and the globs compiled once, in file order (cached)."""
+        cached = self.__dict__.get("_compiled")
+        if cached is None:
+            exact: dict[str, tuple] = {}
+            globs = []
+            for pattern, entries in self.tables:
+                exact.setdefault(pattern, entries)
+                if any(c in pattern for c in "*?["):
+                    # fnmatch caches 32,768 patterns only: past that it compiled every one
+                    # again for every name (50,000 globs took minutes); made once here.
+                    globs.append((glob_matcher(pattern), entries))
+            cached = (exact, tuple(globs))
+            object.__setattr__(self, "_compiled", cached)
+        return cached
+
     def table_for(self, name: str):
         """Return the ``(axis, low, high)`` entries of joint ``name`` (exact, else first glob).
 
@@ -66,11 +88,11 @@ class Limits:
         >>> limits.table_for("LeftArm"), limits.table_for("RightArm"), limits.table_for("Hip")
         ((('Z', 0.0, 1.0),), (('X', -90.0, 90.0),), ())
         """
-        for pattern, entries in self.tables:
-            if pattern == name:
-                return entries
-        for pattern, entries in self.tables:
-            if fnmatch.fnmatchcase(name, pattern):
+        exact, globs = self._lookup()
+        if name in exact:
+            return exact[name]
+        for match, entries in globs:
+            if match(name):
                 return entries
         return ()
 
@@ -110,6 +132,40 @@ class Limits:
             if any(row is not None for row in rows):
                 found[joint.name] = [None if row is None else list(row) for row in rows]
         return found
+
+
+def glob_matcher(pattern: str):
+    """Return ``match(name) -> bool``, :func:`fnmatch.fnmatchcase` for one glob, made once.
+
+    A glob of text and ``*`` only (the usual kind) needs no regular expression: its pieces
+    are found in order; ``?`` and ``[...]`` are compiled once through :func:`fnmatch.translate`.
+
+    Examples
+    --------
+    >>> match = glob_matcher("Left*Arm*")
+    >>> match("LeftForeArm"), match("LeftArmRoll"), match("RightArm")
+    (True, True, False)
+    >>> glob_matcher("Spine[12]")("Spine2")
+    True
+    """
+    if "?" in pattern or "[" in pattern:
+        compiled = re.compile(fnmatch.translate(pattern)).match
+        return lambda name: compiled(name) is not None
+    head, *middle, tail = pattern.split("*")
+
+    def match(name: str) -> bool:
+        end = len(name) - len(tail)
+        if end < len(head) or not name.startswith(head) or not name.endswith(tail):
+            return False
+        position = len(head)
+        for piece in middle:
+            found = name.find(piece, position, end)
+            if found < 0:
+                return False
+            position = found + len(piece)
+        return True
+
+    return match
 
 
 def _number(value, where: str) -> float:
@@ -162,6 +218,9 @@ def parse_limits(text: str, source: str) -> Limits:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise LimitsFileError(f"{source}: not a valid TOML file: {error}") from None
+    except RecursionError:
+        raise LimitsFileError(f"{source}: not a valid TOML file: its arrays or tables are "
+                              "nested too deeply") from None
     tables = []
     for name, table in document.items():
         if not isinstance(table, dict):
@@ -196,8 +255,7 @@ def read_limits(path: str, default: tuple[float, float] | None = None) -> Limits
     eulerfilter.commands.limits.LimitsFileError: missing.toml: cannot read the limits file: ...
     """
     try:
-        with open(path, "rb") as handle:
-            data = handle.read()
+        data = read_regular(path, MAX_LIMITS_BYTES)  # never /dev/zero, never a FIFO
     except OSError as error:
         reason = error.strerror or str(error)
         raise LimitsFileError(f"{path}: cannot read the limits file: {reason}") from None

@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from .._atomic import atomic_output
+from .._inputs import MAX_MOTION_BYTES, open_regular, read_regular
 from .._seq import parse_seq
 
 #: File extensions understood as tables, and their format names.
@@ -234,8 +235,7 @@ def read_table(path: str | os.PathLike) -> Table:
     """
     if table_format(path) == "npy":
         return _read_npy(path)
-    with open(path, "rb") as file:
-        data = file.read()
+    data = read_regular(path, MAX_MOTION_BYTES)  # a FIFO or device is refused, never read
     return parse_csv(data, str(path))
 
 
@@ -333,7 +333,7 @@ def _header(row: list[str], line: int, source: str) -> list[str]:
 
 def _read_npy(path: str | os.PathLike) -> Table:
     source = str(path)
-    with open(path, "rb") as file:
+    with open_regular(path, MAX_MOTION_BYTES) as file:
         size = os.fstat(file.fileno()).st_size
         shape, fortran, dtype = _npy_header(file, source, size)
         body = size - file.tell()

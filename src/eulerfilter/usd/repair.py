@@ -20,6 +20,7 @@ so the same repair keeps its matrix too. Values keep their type (``Gf.Vec3f`` st
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import re
 import shutil
@@ -30,6 +31,7 @@ from pxr import Gf, Sdf, Tf, Usd, Vt
 
 from .. import euler_to_quat, unflip_quat, unroll, unwrap_angles
 from .._atomic import OutputGroup, atomic_output, private_folder
+from .._inputs import check_regular, open_regular
 from .errors import UsdRepairError
 from .ops import RotateOp, rotate_op
 from .report import OpReport, UsdReport
@@ -95,6 +97,8 @@ def _samples(plan: _Plan, spec) -> tuple[list[float], list[object]]:
 
 
 def _finite(plan: _Plan, spec, times, array: np.ndarray) -> None:
+    if not len(times):
+        return  # an empty timeSamples dictionary: nothing to check, nothing to repair
     bad = ~np.isfinite(array).reshape(len(times), -1).all(axis=1)
     if bad.any():
         raise plan.error(f"time code {_fmt(times[int(np.argmax(bad))])}: the sample is not "
@@ -351,7 +355,21 @@ def _repair_quats(plan: _Plan, spec, threshold: float):
 
 
 def _plan_layer(layer: Sdf.Layer, name: str, threshold: float, lock_margin: float) -> _Plan:
-    """Read every rotation attribute of ``layer`` and work out its repair (nothing written)."""
+    """Read every rotation attribute of ``layer`` and work out its repair (nothing written).
+
+    A crate file's values are read only now: one USD cannot unpack (a corrupt file) is a
+    :class:`UsdRepairError`, as is text that is not UTF-8.
+    """
+    try:
+        return _plan_values(layer, name, threshold, lock_margin)
+    except Tf.ErrorException as exc:
+        raise UsdRepairError(f"USD cannot read a value of the layer: {_tf_message(exc)}",
+                             path=name) from None
+    except UnicodeError:
+        raise UsdRepairError("the layer holds text that is not UTF-8", path=name) from None
+
+
+def _plan_values(layer: Sdf.Layer, name: str, threshold: float, lock_margin: float) -> _Plan:
     plan = _Plan(layer, name)
     paths: list[Sdf.Path] = []
     layer.Traverse(Sdf.Path.absoluteRootPath,
@@ -551,13 +569,16 @@ def _encoding(path: Path, encoding=None) -> str:
         return suffix[1:]
     if suffix != ".usd" and encoding is not None:
         return encoding
-    with open(path, "rb") as file:
+    with open_regular(path) as file:
         return "usdc" if file.read(8) == b"PXR-USDC" else "usda"
 
 
 def _tf_message(exc: Exception) -> str:
     """Return the last reason of a Tf error, without the C++ function and source line."""
-    text = str(exc).strip()
+    try:
+        text = str(exc).strip()
+    except UnicodeError:  # USD quotes the offending line, whose bytes are not UTF-8
+        return "the file holds text that is not UTF-8"
     if not text:
         return repr(exc)
     # "Error in 'function' at line N in file F : 'message'", the message perhaps over lines.
@@ -608,7 +629,7 @@ def read_layer(path, *, encoding=None):
     if not is_usd_path(path) and encoding is None:
         got = path.suffix or "no extension"
         raise UsdRepairError(f"expected a .usd, .usda or .usdc file, got {got}", path=str(path))
-    with open(path, "rb"):  # OSError with the file's name, as for any other file
+    with open_regular(path):  # OSError with the file's name; a FIFO is refused, never read
         pass
     try:
         if is_usd_path(path):
@@ -704,6 +725,25 @@ def write_layer(layer, path, *, encoding=None, follow_links=False, group=None) -
             shutil.copyfileobj(source, destination)
 
 
+def _usd_errors(function):
+    """Turn what USD raises reading a bad file (a Tf error, bytes that are not UTF-8) into a
+    :class:`UsdRepairError` naming the file: a bad input is never an internal error."""
+
+    @functools.wraps(function)
+    def guarded(path, *args, **kwargs):
+        try:
+            return function(path, *args, **kwargs)
+        except Tf.ErrorException as exc:
+            raise UsdRepairError(f"USD cannot read it: {_tf_message(exc)}",
+                                 path=str(path)) from None
+        except UnicodeError:
+            raise UsdRepairError("the file holds text that is not UTF-8",
+                                 path=str(path)) from None
+
+    return guarded
+
+
+@_usd_errors
 def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JUMP_DEG,
                 lock_margin=LOCK_MARGIN_DEG, encoding=None):
     """Repair the rotation time samples of a USD file's own layer and write it to ``path_out``.
@@ -798,6 +838,7 @@ def _is_relative_asset(path: str) -> bool:
     return bool(path) and not os.path.isabs(path) and ":" not in path
 
 
+@_usd_errors
 def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
                lock_margin=LOCK_MARGIN_DEG, encoding=None):
     """Report what :func:`repair_file` would change in a USD file, changing nothing.
@@ -855,9 +896,38 @@ def _stage_extension(source: Path) -> None:
                              path=str(source))
 
 
+def _check_brought_in(source: Path) -> None:
+    """Refuse a stage that brings in a FIFO, a device or a folder, before USD opens it.
+
+    USD would block forever opening a FIFO named by a reference; so every file the layers
+    name (sublayers, references, payloads, recursively; the ones found next to the layer
+    that names them, or by an absolute path) is looked at before the stage is opened.
+    """
+    seen = {os.path.realpath(source)}
+    todo = [(source, read_layer(source))]
+    while todo:
+        path, layer = todo.pop()
+        for asset in layer.GetCompositionAssetDependencies():
+            if not asset or ":" in asset and not os.path.isabs(asset):
+                continue  # a URI or a resolver's own name: not a file here
+            name = asset if os.path.isabs(asset) else os.path.join(os.path.dirname(path),
+                                                                   asset)
+            if not os.path.exists(name):
+                continue  # USD's resolver may find it elsewhere, or report it missing
+            try:
+                check_regular(name)
+            except OSError as exc:
+                raise UsdRepairError(f"brings in {asset}, which is {exc.strerror}; the stage "
+                                     "is not opened", path=str(path)) from None
+            key = os.path.realpath(name)
+            if key not in seen and is_usd_path(name):
+                seen.add(key)
+                todo.append((Path(name), read_layer(name)))
+
+
 def _plan_stage_file(source: Path, threshold: float, lock_margin: float):
     """Open ``source`` as a stage; plan the repair of every layer it uses (session excluded)."""
-    read_layer(source)  # the same errors as without follow_references, before the stage
+    _check_brought_in(source)  # read_layer's errors first; no FIFO reaches USD's stage
     trap = getattr(Tf, "DiagnosticTrap", contextlib.nullcontext)
     try:
         with trap() as diagnostics:  # composition warnings: raised below, not printed
