@@ -689,3 +689,185 @@ def test_the_glob_matcher_is_fnmatchcase():
             assert glob_matcher(pattern)(name) == fnmatch.fnmatchcase(name, pattern)
 
     check()
+
+
+# -- the smaller points ------------------------------------------------------------------------
+
+def test_a_full_disk_names_the_destination_of_a_usd_output(tmp_path, capsys, monkeypatch):
+    from eulerfilter import _atomic
+
+    source = tmp_path / "scene.usda"
+    source.write_text(_usd_text())
+
+    def full(self, file):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(_atomic._Pending, "finish", full)
+    code, _, err = run(capsys, "fix", source, "-o", tmp_path / "o.usdc")
+    assert code == 1
+    assert err == (f"eulerfilter fix: error: {tmp_path / 'o.usdc'}: cannot write: No space left "
+                   "on device\n")
+
+
+@pytest.mark.parametrize("command", ["check", "fix"])
+def test_a_folder_without_motion_files_in_a_batch_is_said(tmp_path, capsys, command):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    (empty / "notes.txt").write_text("no motion here")
+    walk = tmp_path / "walk.bvh"
+    walk.write_text(WRAPPED)
+    extra = ["--out-dir", tmp_path / "out"] if command == "fix" else []
+    code, _, err = run(capsys, command, empty, walk, *extra)
+    assert code in (0, 1)
+    assert err == (f"eulerfilter {command}: warning: {empty}: no .bvh or .usd/.usda/.usdc files "
+                   "in this folder\n")
+
+
+@pytest.mark.parametrize("argv", [["fix", "walk.bvh", "-o", "-"], ["fix", "-", "-o", "x.bvh"],
+                                  ["check", "-"]])
+def test_a_dash_is_refused_not_taken_for_a_file_name(tmp_path, capsys, monkeypatch, argv):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "walk.bvh").write_text(WRAPPED)
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and "'-' (standard" in err and "not supported" in err
+    assert sorted(os.listdir(tmp_path)) == ["walk.bvh"]
+
+
+@pytest.mark.parametrize("text", ["\u0661\u0660:20", "1_0:20", "-10:2_0", "\uff11:5", "0x10:20"])
+def test_range_takes_what_the_csv_reader_takes(tmp_path, capsys, text):
+    walk = tmp_path / "walk.bvh"
+    walk.write_text(WRAPPED)
+    code, _, err = run(capsys, "check", walk, "--range", text)
+    assert code == 2 and "--range" in err
+
+
+def test_sigterm_while_a_module_loads_is_not_swallowed():
+    from eulerfilter.commands.batch import Terminated, sigterm_deferred
+
+    previous = signal.getsignal(signal.SIGTERM)
+    with pytest.raises(Terminated):
+        with sigterm_deferred():
+            try:  # what a loader that catches everything would do
+                os.kill(os.getpid(), signal.SIGTERM)
+                signal.pthread_sigmask(signal.SIG_BLOCK, [])  # a point where handlers run
+            except BaseException:  # noqa: BLE001
+                pass
+    assert signal.getsignal(signal.SIGTERM) == previous
+
+
+_LOADING = """
+import os, signal, sys
+sys.path.insert(0, {src!r})
+import builtins
+real_import = builtins.__import__
+def swallowing_import(name, *args, **kwargs):
+    if name == "pxr" or name.startswith("pxr."):
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)  # arrives while pxr loads
+            return real_import(name, *args, **kwargs)
+        except BaseException:  # as a loader that swallows exceptions would
+            return real_import(name, *args, **kwargs)
+    return real_import(name, *args, **kwargs)
+builtins.__import__ = swallowing_import
+from eulerfilter.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_sigterm_while_pxr_loads_stops_the_repair(tmp_path):
+    source = tmp_path / "lid.usda"
+    source.write_text(_usd_text())
+    script = tmp_path / "run.py"
+    script.write_text(_LOADING.format(src=SRC))
+    done = subprocess.run([sys.executable, str(script), "fix", str(source), "-o",
+                           str(tmp_path / "out.usda")], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 143, done.stderr
+    assert "Traceback" not in done.stderr and not (tmp_path / "out.usda").exists()
+
+
+# -- fuzz targets with a bounded number of inputs ------------------------------------------------
+
+def _mutations(seed_text: bytes):
+    from hypothesis import strategies as st
+
+    @st.composite
+    def mutated(draw):
+        data = bytearray(seed_text)
+        for _ in range(draw(st.integers(1, 6))):
+            where = draw(st.integers(0, max(len(data) - 1, 0)))
+            how = draw(st.sampled_from(["replace", "insert", "delete", "duplicate"]))
+            byte = draw(st.sampled_from(list(b"{}[]()<>@\"'=:;,.-+0123456789eE \n\t\xe9\x00#")
+                                        + [draw(st.integers(0, 255))]))
+            if how == "replace" and data:
+                data[where] = byte
+            elif how == "insert":
+                data.insert(where, byte)
+            elif how == "delete" and data:
+                del data[where]
+            else:
+                data[where:where] = data[where:where + draw(st.integers(1, 40))]
+        return bytes(data)
+
+    return mutated()
+
+
+USDA_SEED = (b'#usda 1.0\n(\n    doc = "shot"\n    startTimeCode = 0\n)\n'
+             b'def Xform "Rig"\n{\n    float3 xformOp:rotateZXY.timeSamples = { 0: (170, 10, 0), '
+             b'1: (-175, 10, 0), 2: (-160, 12, 1) }\n'
+             b'    half xformOp:rotateX:lid.timeSamples = { 0: 170, 1: -175 }\n'
+             b'    uniform token[] xformOpOrder = ["xformOp:rotateZXY", "xformOp:rotateX:lid"]\n'
+             b'    def SkelAnimation "Anim"\n    {\n        quatf[] rotations.timeSamples = '
+             b'{ 0: [(1, 0, 0, 0)], 1: [(-1, 0, 0, 0)] }\n    }\n}\n')
+TOML_SEED = (b'["*UpLeg"]\nXrotation = [-120, 45]\n\n[Knee]\nX = [-10, 170]\nZ = ["-inf", 10]\n'
+             b'\n["Spine[12]"]\nY = [-30, 30.5]\n')
+
+
+def test_fuzz_usda_never_an_internal_error(tmp_path):
+    from hypothesis import HealthCheck, given, settings
+
+    from eulerfilter.commands.files import FileTask, check_file, fix_file
+
+    path, out = tmp_path / "fuzz.usda", tmp_path / "out.usda"
+
+    @settings(max_examples=120, deadline=None, derandomize=True,
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+    @given(_mutations(USDA_SEED))
+    def check(data):
+        path.write_bytes(data)
+        for result in (check_file(FileTask(str(path))),
+                       fix_file(FileTask(str(path), str(out)))):
+            assert not getattr(result, "internal", False), result.message
+        assert path.read_bytes() == data  # the input is never changed
+
+    check()
+
+
+def test_fuzz_limits_toml_is_a_limits_file_error_or_limits(tmp_path):
+    from hypothesis import HealthCheck, given, settings
+
+    from eulerfilter.commands.limits import Limits, LimitsFileError, read_limits
+
+    path = tmp_path / "limits.toml"
+    motion = read_bvh_text(WRAPPED)
+
+    @settings(max_examples=300, deadline=None, derandomize=True,
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+    @given(_mutations(TOML_SEED))
+    def check(data):
+        path.write_bytes(data)
+        try:
+            limits = read_limits(str(path))
+        except LimitsFileError as error:
+            assert str(error).startswith(f"{path}: ")
+            return
+        assert isinstance(limits, Limits)
+        limits.for_joints(motion.joints)  # usable as it is
+
+    check()
+
+
+def read_bvh_text(text: str):
+    from eulerfilter.bvh import parse_bvh
+
+    return parse_bvh(text)

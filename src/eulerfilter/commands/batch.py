@@ -70,6 +70,21 @@ def collect_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
     return found
 
 
+def empty_folders(paths, found) -> list[str]:
+    """The folder arguments in which :func:`collect_files` found nothing (to say so).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> folder = tempfile.mkdtemp()
+    >>> empty_folders([folder, "walk.bvh"], [(Path("walk.bvh"), None)]) == [folder]
+    True
+    """
+    roots = {os.fspath(root) for _, root in found if root is not None}
+    return [os.fspath(path) for path in paths
+            if os.path.isdir(path) and os.fspath(Path(path)) not in roots]
+
+
 class Progress:
     r"""A one-line progress bar (``[#####-----] 5/10 name``) redrawn with carriage returns.
 
@@ -130,6 +145,29 @@ def raise_terminated(signum, frame) -> None:
     True
     """
     raise Terminated(signum)
+
+
+@contextlib.contextmanager
+def sigterm_deferred():
+    """Hold SIGTERM back while the block runs, then raise :class:`Terminated` if it came.
+
+    For code that swallows exceptions, such as USD's module loader (a SIGTERM arriving while
+    ``pxr`` loads would otherwise be lost, and the repair go on). Outside the main thread
+    the block runs as it is.
+    """
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    arrived = []
+    previous = signal.signal(signal.SIGTERM, lambda signum, frame: arrived.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    if arrived:
+        raise Terminated(arrived[0])
 
 
 def _how_it_ended(exitcode: int | None) -> str:

@@ -12,8 +12,10 @@ gives exit 3, so the command works as a lint in an asset pipeline: 0 clean, 1 ne
 
 from __future__ import annotations
 
-from ._common import ExitCode, add_bvh_options, plain, usage_error
-from .batch import collect_files
+import os
+
+from ._common import ExitCode, add_bvh_options, plain, print_warning, usage_error
+from .batch import collect_files, empty_folders
 from .files import FileTask, check_file, run_files
 from .limits import LimitsFileError, limits_from_args
 from .report import check_text
@@ -38,6 +40,9 @@ def add_parser(subparsers) -> None:
 
 def run(args) -> int:
     """Check the files; 3 if any could not be checked, else 1 if any would change, else 0."""
+    if "-" in args.inputs and not os.path.exists("-"):
+        return usage_error(COMMAND, "'-' (standard input) is not supported: name the files "
+                           "to check")
     files = collect_files(args.inputs)
     if not files:
         return usage_error(COMMAND, "no .bvh or .usd/.usda/.usdc files found in "
@@ -46,6 +51,8 @@ def run(args) -> int:
         limits = limits_from_args(args)
     except LimitsFileError as error:
         return usage_error(COMMAND, str(error))
+    for folder in empty_folders(args.inputs, files):
+        print_warning(COMMAND, f"{folder}: no .bvh or .usd/.usda/.usdc files in this folder")
     tasks = [FileTask(str(file), None, args.threshold, args.lock_margin, args.strict,
                       follow_references=args.follow_references, limits=limits)
              for file, _ in files]

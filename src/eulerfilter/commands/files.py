@@ -26,7 +26,7 @@ from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ._common import os_error_message, print_error, print_warning, write_error_message
 from .._atomic import OutputWarning, folders_for, remove_stale_temporaries
 from .._inputs import open_regular
-from .batch import USD_SUFFIXES, Progress, WorkerDied, run_batch
+from .batch import USD_SUFFIXES, Progress, WorkerDied, run_batch, sigterm_deferred
 from .limits import Limits
 from .report import FileFailure, FileSummary, summarize, summarize_usd
 
@@ -101,8 +101,13 @@ def file_format(path: str | os.PathLike) -> str:
 
 
 def _usd():
-    """:mod:`eulerfilter.usd`; without usd-core its ImportError says how to install it."""
-    from .. import usd
+    """:mod:`eulerfilter.usd`; without usd-core its ImportError says how to install it.
+
+    A SIGTERM while ``pxr`` loads is held back until the import ends, then stops the run
+    (USD's loader would swallow the exception the signal raises).
+    """
+    with sigterm_deferred():
+        from .. import usd
 
     return usd
 

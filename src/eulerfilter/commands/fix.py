@@ -17,7 +17,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ._common import ExitCode, add_bvh_options, plain, usage_error
+from ._common import ExitCode, add_bvh_options, plain, print_warning, usage_error
 from .batch import USD_SUFFIXES, collect_files
 from .files import FileTask, fix_file, run_files, same_file
 from .limits import LimitsFileError, limits_from_args
@@ -61,6 +61,8 @@ def _check_destination(args) -> str | None:
                 "it needs --in-place")
     if args.suffix is not None and (not args.suffix or os.sep in args.suffix or "/" in args.suffix):
         return f"--suffix: expected a non-empty name part without '/', got {args.suffix!r}"
+    if "-" in args.inputs and not os.path.exists("-"):
+        return "'-' (standard input) is not supported: name the files to repair"
     if args.output == "-":
         return ("-o/--output: '-' (standard output) is not supported: a repair is written to "
                 "a file; name one")
@@ -143,6 +145,10 @@ def run(args) -> int:
         limits = limits_from_args(args)
     except LimitsFileError as error:
         return usage_error(COMMAND, str(error))
+    sources = [Path(source) for source, _ in pairs]
+    for folder in args.inputs:
+        if os.path.isdir(folder) and not any(source.is_relative_to(folder) for source in sources):
+            print_warning(COMMAND, f"{folder}: no .bvh or .usd/.usda/.usdc files in this folder")
     tasks = [FileTask(source, target, args.threshold, args.lock_margin, args.strict,
                       follow_references=args.follow_references, limits=limits)
              for source, target in pairs]

@@ -28,6 +28,7 @@ import sys
 from dataclasses import dataclass
 
 from .._inputs import MAX_LIMITS_BYTES, read_regular
+from .tables import _NUMBER
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -285,8 +286,8 @@ def limit_range(text: str) -> tuple[float, float]:
     problem = argparse.ArgumentTypeError(
         f"expected LOW:HIGH in degrees with LOW <= HIGH, got {text!r}"
     )
-    if len(parts) != 2:
-        raise problem
+    if len(parts) != 2 or not all(_NUMBER.match(part) for part in parts):
+        raise problem  # (ASCII digits only, no "1_0": what the CSV reader takes)
     try:
         low, high = (float(part) for part in parts)
     except ValueError:
