@@ -871,3 +871,44 @@ def read_bvh_text(text: str):
     from eulerfilter.bvh import parse_bvh
 
     return parse_bvh(text)
+
+
+@pytest.mark.parametrize("command", ["convert", "plot"])
+def test_convert_and_plot_replace_a_planted_link(tmp_path, capsys, command):
+    if command == "plot":
+        pytest.importorskip("matplotlib")
+    victim = tmp_path / "victim.txt"
+    victim.write_text("victim")
+    out = tmp_path / "out"
+    out.mkdir()
+    if command == "convert":
+        source = tmp_path / "poses.csv"
+        source.write_text("time,qx,qy,qz,qw\n0.0,0,0,0,1\n0.1,0,0,1,0\n")
+        link = out / "curves.csv"
+        argv = ["convert", source, link, "--from", "quat", "--to", "euler:ZXY", "--degrees"]
+    else:
+        source = tmp_path / "walk.bvh"
+        source.write_text(WRAPPED)
+        link = out / "walk.png"
+        argv = ["plot", source, "--joint", "Hips", "-o", link]
+    link.symlink_to("../victim.txt")
+    code, _, err = run(capsys, *argv)
+    assert code == 0, err
+    assert victim.read_text() == "victim" and not link.is_symlink()
+
+
+def test_a_failed_picture_into_a_new_deep_path_leaves_no_folders(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("matplotlib")
+    from eulerfilter import _atomic
+
+    source = tmp_path / "walk.bvh"
+    source.write_text(WRAPPED)
+
+    def full(self, file):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(_atomic._Pending, "finish", full)
+    code, _, err = run(capsys, "plot", source, "--joint", "Hips", "-o",
+                       tmp_path / "a" / "b" / "walk.png")
+    assert code == 1 and "No space left on device" in err
+    assert sorted(os.listdir(tmp_path)) == ["walk.bvh"]

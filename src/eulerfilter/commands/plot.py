@@ -22,6 +22,7 @@ import os
 import re
 from pathlib import Path
 
+from .._atomic import folders_for
 from ._common import ExitCode, describe_error, fail, plain, printable, usage_error
 
 COMMAND = "plot"
@@ -125,10 +126,8 @@ def run(args) -> int:
     title = (f"{printable(os.path.basename(args.input))}: joint {name}, before and after "
              "eulerfilter")
     try:
-        folder = os.path.dirname(output)
-        if folder:
-            os.makedirs(folder, exist_ok=True)
-        plot.plot_joints([curves], output, title=title, before_title="as in the file")
+        with folders_for(output):  # (removed again if the picture cannot be written)
+            plot.plot_joints([curves], output, title=title, before_title="as in the file")
     except OSError as exc:
         return fail(COMMAND, describe_error(exc, output))
     changed = int(curves.changed.sum())
