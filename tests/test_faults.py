@@ -571,8 +571,8 @@ BAD_INPUTS = {
 }
 
 
-def _corrupt_crates(tmp_path) -> list[Path]:
-    """Crate files with bytes changed in their value section (seeded, so always the same)."""
+def _corrupt_crate(tmp_path, seed: int) -> Path:
+    """A crate file with a few bytes changed (seeded, so always the same)."""
     import random
 
     from pxr import Sdf
@@ -581,17 +581,13 @@ def _corrupt_crates(tmp_path) -> list[Path]:
     layer.ImportFromString(_usd_text((170.0, -175.0, -160.0, 150.0)))
     good = tmp_path / "good.usdc"
     layer.Export(str(good))
-    data = good.read_bytes()
-    rng = random.Random(1)
-    paths = []
-    for number in range(60):
-        mutated = bytearray(data)
-        for _ in range(rng.randint(1, 4)):
-            mutated[rng.randrange(len(mutated))] = rng.randrange(256)
-        path = tmp_path / f"corrupt{number}.usdc"
-        path.write_bytes(bytes(mutated))
-        paths.append(path)
-    return paths
+    mutated = bytearray(good.read_bytes())
+    rng = random.Random(seed)
+    for _ in range(rng.randint(1, 4)):
+        mutated[rng.randrange(len(mutated))] = rng.randrange(256)
+    path = tmp_path / "corrupt.usdc"
+    path.write_bytes(bytes(mutated))
+    return path
 
 
 @pytest.mark.parametrize("name", sorted(BAD_INPUTS))
@@ -614,24 +610,25 @@ def test_a_bad_usd_file_gets_its_message_not_an_internal_error(tmp_path, capsys,
         assert code == 0, err
 
 
-def test_corrupt_crate_files_are_reported_never_internal_errors(tmp_path, capsys):
-    for path in _corrupt_crates(tmp_path):
-        for follow in ([], ["--follow-references"]):
-            code, _, err = run(capsys, "check", path, *follow)
-            assert "internal error" not in err, err
-            assert code in (0, 1, 3)
+@pytest.mark.parametrize("seed", range(39))  # (seed 39: USD itself takes 18 s)
+@pytest.mark.parametrize("follow", [[], ["--follow-references"]])
+def test_corrupt_crate_files_are_reported_never_internal_errors(tmp_path, capsys, seed, follow):
+    code, _, err = run(capsys, "check", _corrupt_crate(tmp_path, seed), *follow)
+    assert "internal error" not in err, err
+    assert code in (0, 1, 3)
 
 
-def test_a_limits_file_nested_too_deeply_is_a_usage_error(tmp_path, capsys):
+@pytest.mark.parametrize("text", ["x = " + "[" * 5000 + "]" * 5000,
+                                  "x = " + "{a = " * 5000 + "1" + "}" * 5000,
+                                  "[" + "a." * 5000 + "b]\nX = [0, 1]"])
+def test_a_limits_file_nested_too_deeply_is_a_usage_error(tmp_path, capsys, text):
     walk = tmp_path / "walk.bvh"
     walk.write_text(WRAPPED)
-    for text in ("x = " + "[" * 5000 + "]" * 5000, "x = " + "{a = " * 5000 + "1" + "}" * 5000,
-                 "[" + "a." * 5000 + "b]\nX = [0, 1]"):
-        limits = tmp_path / "deep.toml"
-        limits.write_text(text)
-        code, _, err = run(capsys, "check", walk, "--limits", limits)
-        assert code == 2, err
-        assert err.startswith(f"eulerfilter check: error: {limits}: ") and "internal" not in err
+    limits = tmp_path / "deep.toml"
+    limits.write_text(text)
+    code, _, err = run(capsys, "check", walk, "--limits", limits)
+    assert code == 2, err
+    assert err.startswith(f"eulerfilter check: error: {limits}: ") and "internal" not in err
 
 
 @pytest.mark.parametrize("command", ["check", "fix"])
