@@ -506,7 +506,8 @@ def _in_a_child(argv, tmp_path):
                           env=dict(os.environ, PYTHONPATH=SRC))
 
 
-@pytest.mark.parametrize("where", ["input", "limits", "usd reference", "csv", "no extension"])
+@pytest.mark.parametrize("where", ["input", "limits", "usd reference", "usd clip", "csv",
+                                   "no extension"])
 def test_a_fifo_or_device_is_refused_before_it_is_opened(tmp_path, fifo, where):
     walk = tmp_path / "walk.bvh"
     walk.write_text(WRAPPED)
@@ -519,6 +520,11 @@ def test_a_fifo_or_device_is_refused_before_it_is_opened(tmp_path, fifo, where):
         os.mkfifo(csv)
         argv, expected = ["convert", csv, tmp_path / "out.csv", "--from", "quat", "--to",
                           "euler:ZXY"], 1
+    elif where == "usd clip":
+        shot = tmp_path / "shot.usda"
+        os.mkfifo(tmp_path / "pipe.usda")
+        shot.write_text(CLIPPED_SHOT.replace("@./clip1.usda@", "@./pipe.usda@"))
+        argv, expected = ["check", shot, "--follow-references"], 3
     elif where == "no extension":
         other = tmp_path / "pipe.motion"
         os.mkfifo(other)
@@ -526,7 +532,8 @@ def test_a_fifo_or_device_is_refused_before_it_is_opened(tmp_path, fifo, where):
     else:
         shot = tmp_path / "shot.usda"
         os.mkfifo(tmp_path / "pipe.usda")
-        shot.write_text('#usda 1.0\ndef Xform "A" (\n    prepend references = @./pipe.usda@\n)\n{\n}\n')
+        shot.write_text('#usda 1.0\ndef Xform "A" (\n    prepend references = @./pipe.usda@\n'
+                        ')\n{\n}\n')
         argv, expected = ["check", shot, "--follow-references"], 3
     done = _in_a_child(argv, tmp_path)  # (a child blocked on the FIFO would time out here)
     assert done.returncode == expected, done.stderr

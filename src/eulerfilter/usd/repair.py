@@ -896,18 +896,38 @@ def _stage_extension(source: Path) -> None:
                              path=str(source))
 
 
+def _clip_assets(layer) -> list[str]:
+    """The asset paths of the value clips authored in ``layer`` (clips and manifests)."""
+    found: list[str] = []
+
+    def visit(path) -> None:
+        if not path.IsPrimPath():
+            return
+        spec = layer.GetPrimAtPath(path)
+        if spec is None or not spec.HasInfo("clips"):
+            return
+        for clip_set in dict(spec.GetInfo("clips")).values():
+            if not isinstance(clip_set, dict):
+                continue
+            assets = list(clip_set.get("assetPaths", ())) + [clip_set.get("manifestAssetPath")]
+            found.extend(a.path for a in assets if isinstance(a, Sdf.AssetPath) and a.path)
+
+    layer.Traverse(Sdf.Path.absoluteRootPath, visit)
+    return found
+
+
 def _check_brought_in(source: Path) -> None:
     """Refuse a stage that brings in a FIFO, a device or a folder, before USD opens it.
 
     USD would block forever opening a FIFO named by a reference; so every file the layers
-    name (sublayers, references, payloads, recursively; the ones found next to the layer
-    that names them, or by an absolute path) is looked at before the stage is opened.
+    name (sublayers, references, payloads, value clips, recursively; the ones found next to
+    the layer that names them, or by an absolute path) is looked at before the stage opens.
     """
     seen = {os.path.realpath(source)}
     todo = [(source, read_layer(source))]
     while todo:
         path, layer = todo.pop()
-        for asset in layer.GetCompositionAssetDependencies():
+        for asset in [*layer.GetCompositionAssetDependencies(), *_clip_assets(layer)]:
             if not asset or ":" in asset and not os.path.isabs(asset):
                 continue  # a URI or a resolver's own name: not a file here
             name = asset if os.path.isabs(asset) else os.path.join(os.path.dirname(path),
