@@ -36,7 +36,14 @@ def _kind(mode: int) -> str:
 
 
 def not_regular(path: str | os.PathLike, mode: int) -> OSError:
-    """The error for an input that is not a regular file (its kind named)."""
+    """The error for an input that is not a regular file (its kind named).
+
+    Examples
+    --------
+    >>> import stat
+    >>> str(not_regular("pipe.bvh", stat.S_IFIFO))
+    "[Errno 22] a FIFO (named pipe), not a regular file: 'pipe.bvh'"
+    """
     kind = _kind(mode)
     code = errno.EISDIR if stat.S_ISDIR(mode) else errno.EINVAL
     what = kind if kind == "not a regular file" else f"{kind}, not a regular file"

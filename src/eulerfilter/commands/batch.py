@@ -154,6 +154,19 @@ def sigterm_deferred():
     For code that swallows exceptions, such as USD's module loader (a SIGTERM arriving while
     ``pxr`` loads would otherwise be lost, and the repair go on). Outside the main thread
     the block runs as it is.
+
+    Examples
+    --------
+    >>> import os, signal
+    >>> try:
+    ...     with sigterm_deferred():
+    ...         try:
+    ...             os.kill(os.getpid(), signal.SIGTERM)
+    ...         except BaseException:
+    ...             pass  # what a loader that swallows everything does
+    ... except Terminated:
+    ...     print("stopped after the block")
+    stopped after the block
     """
     import threading
 
