@@ -118,7 +118,8 @@ sys.exit(main(sys.argv[1:]))
 """
 
 
-def test_sigterm_to_the_parent_stops_the_batch_and_its_workers(tmp_path):
+@pytest.mark.parametrize(("signum", "expected"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_signal_to_the_parent_stops_the_batch_and_its_workers(tmp_path, signum, expected):
     folder, out, marker = five_files(tmp_path), tmp_path / "out", tmp_path / "hung"
     out.mkdir()
     script = tmp_path / "run.py"
@@ -130,9 +131,9 @@ def test_sigterm_to_the_parent_stops_the_batch_and_its_workers(tmp_path):
         assert parent.poll() is None, parent.communicate()
         time.sleep(0.05)
     worker = int(marker.read_text())
-    parent.send_signal(signal.SIGTERM)
+    parent.send_signal(signum)
     _, err = parent.communicate()
-    assert parent.returncode == 143, err
+    assert parent.returncode == expected, err
     with pytest.raises(ProcessLookupError):
         os.kill(worker, 0)  # the worker was stopped and reaped
     assert "c.bvh" not in os.listdir(out) and leftovers(out) == []
