@@ -249,7 +249,7 @@ class _Worker:
         try:
             while self.connection.poll():
                 found.append(self.connection.recv())
-        except (EOFError, OSError):
+        except Exception:  # noqa: BLE001 - the pipe closed, or a message cut off by a kill
             pass
         return found
 
