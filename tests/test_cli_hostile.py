@@ -122,8 +122,7 @@ def _dies_on_odd(number: int) -> int:
 def test_a_worker_that_dies_becomes_failures_not_a_crash():
     results = run_batch(_dies_on_odd, [0, 1, 2, 3], jobs=2,
                         failure=lambda task, error: f"failed {task}: {type(error).__name__}")
-    assert results[1] == "failed 1: BrokenProcessPool"
-    assert all(r in (n, f"failed {n}: BrokenProcessPool") for n, r in enumerate(results))
+    assert results == [0, "failed 1: WorkerDied", 2, "failed 3: WorkerDied"]
 
 
 # -- names that are not UTF-8 -----------------------------------------------------------------
@@ -373,10 +372,10 @@ def test_a_signal_mid_batch_exits_with_its_code_and_leaves_no_file(tmp_path, cap
     before = signal.getsignal(signal.SIGTERM)
     real_write = file_jobs.write_bvh
 
-    def write_bvh(result, target):
+    def write_bvh(result, target, **options):
         if target.endswith("b.bvh"):  # the signal arrives as the second file is written
             os.kill(os.getpid(), getattr(signal, signum))
-        real_write(result, target)
+        real_write(result, target, **options)
 
     monkeypatch.setattr(file_jobs, "write_bvh", write_bvh)
     code, out, err = run(capsys, "fix", tmp_path / "in", "--out-dir", tmp_path / "out")

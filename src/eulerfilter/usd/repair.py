@@ -20,17 +20,18 @@ so the same repair keeps its matrix too. Values keep their type (``Gf.Vec3f`` st
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import re
 import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from pxr import Gf, Sdf, Tf, Usd, Vt
 
 from .. import euler_to_quat, unflip_quat, unroll, unwrap_angles
-from .._atomic import atomic_output
+from .._atomic import OutputGroup, atomic_output, private_folder
+from .._inputs import check_regular, open_regular
 from .errors import UsdRepairError
 from .ops import RotateOp, rotate_op
 from .report import OpReport, UsdReport
@@ -43,6 +44,7 @@ LOCK_MARGIN_DEG = 10.0
 USD_EXTENSIONS = (".usd", ".usda", ".usdc")
 
 _MAX_ANGLE = 1e8  # degrees: eulerfilter's bound for exact whole-turn arithmetic
+_HOLD_DEG = 1e-3  # degrees a repaired float or half sample may round off, at least
 # cppTypeName -> (Gf class, NumPy dtype)
 _VEC3 = {"GfVec3f": (Gf.Vec3f, np.float32, Vt.Vec3fArray),
          "GfVec3d": (Gf.Vec3d, np.float64, Vt.Vec3dArray),
@@ -95,6 +97,8 @@ def _samples(plan: _Plan, spec) -> tuple[list[float], list[object]]:
 
 
 def _finite(plan: _Plan, spec, times, array: np.ndarray) -> None:
+    if not len(times):
+        return  # an empty timeSamples dictionary: nothing to check, nothing to repair
     bad = ~np.isfinite(array).reshape(len(times), -1).all(axis=1)
     if bad.any():
         raise plan.error(f"time code {_fmt(times[int(np.argmax(bad))])}: the sample is not "
@@ -117,6 +121,41 @@ def _check_types(plan: _Plan, spec, times, values, cls) -> None:
 
 def _fmt(t: float) -> str:
     return f"{t:g}"
+
+
+def _stored(plan: _Plan, spec, times, before: np.ndarray, target: np.ndarray, dtype):
+    """``target`` as the value type stores it, or ``before`` with a warning if it cannot.
+
+    A repaired sample must keep its rotation to the type's precision near its own value
+    (two steps of the type at its own magnitude, a turn at least; never finer than
+    ``_HOLD_DEG``, 0.001 degrees): a ``float`` or ``half``
+    moved to a large magnitude rounds to another rotation (``float`` 12.3 unrolled next to
+    99999992 would turn by 3.7 degrees; a ``half`` past 65504 becomes infinite). Then the
+    attribute keeps every sample as it is, and the warning says where and by how much.
+    Returns ``(after, warnings)``.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        after = target.astype(dtype).astype(np.float64)
+        # One step of the type at the sample's own magnitude (a turn at least), or
+        # _HOLD_DEG where that is finer (a float spinning for dozens of turns is repaired).
+        step = np.finfo(dtype).eps * np.exp2(np.floor(np.log2(np.maximum(np.abs(before),
+                                                                          360.0))))
+        step = np.maximum(2.0 * step, _HOLD_DEG)
+        error = np.abs(after - target)
+    lost = ~(error <= step)  # NaN and infinity count as lost
+    if not lost.any():
+        return after, ()
+    flat = lost.reshape(len(times), -1).any(axis=1)
+    row = int(np.argmax(flat))
+    worst = error.reshape(len(times), -1)[row].max()
+    if np.isfinite(after.reshape(len(times), -1)[row]).all():
+        what = f"would turn its rotation by {worst:.3g} degrees"
+    else:
+        what = "would pass the largest value the type holds"
+    warning = (f"{plan.name}: {spec.path}: left unchanged: stored as {spec.typeName}, the "
+               f"repair of time code {_fmt(times[row])} {what} ({int(flat.sum())} of "
+               f"{len(times)} samples cannot be held); store it as double to repair it")
+    return before.copy(), (warning,)
 
 
 def _whole_turns(delta: np.ndarray, tol: np.ndarray) -> np.ndarray:
@@ -151,7 +190,7 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
     target = before
     if len(times) >= 2:
         target = unroll(before, op.seq, degrees=True, jump_threshold=threshold)
-    after = target.astype(dtype).astype(np.float64)  # the value as stored
+    after, warnings = _stored(plan, spec, times, before, target, dtype)  # the value as stored
     rows = np.flatnonzero((after != before).any(axis=1))
     if rows.size:
         back = np.empty((rows.size, 3), dtype=dtype)
@@ -189,6 +228,7 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
             worst_step_before=float(steps_before.max(initial=0.0)),
             worst_step_after=float(steps_after.max(initial=0.0)),
             max_rotation_change=float(change.max(initial=0.0)),
+            warnings=warnings,
         )
     )
 
@@ -224,7 +264,7 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
     before = np.array(values, dtype=np.float64)
     _finite(plan, spec, times, before)
     target = unwrap_angles(before, degrees=True) if len(times) >= 2 else before
-    after = target.astype(dtype).astype(np.float64)
+    after, warnings = _stored(plan, spec, times, before, target, dtype)
     rows = np.flatnonzero(after != before)
     for row in rows.tolist():
         plan.writes.append((spec.path, times[row], wrap(float(after[row]))))
@@ -248,6 +288,7 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
             worst_step_before=float(np.abs(np.diff(before)).max(initial=0.0)),
             worst_step_after=float(np.abs(np.diff(after)).max(initial=0.0)),
             max_rotation_change=float(change.max(initial=0.0)),
+            warnings=warnings,
         )
     )
 
@@ -314,7 +355,21 @@ def _repair_quats(plan: _Plan, spec, threshold: float):
 
 
 def _plan_layer(layer: Sdf.Layer, name: str, threshold: float, lock_margin: float) -> _Plan:
-    """Read every rotation attribute of ``layer`` and work out its repair (nothing written)."""
+    """Read every rotation attribute of ``layer`` and work out its repair (nothing written).
+
+    A crate file's values are read only now: one USD cannot unpack (a corrupt file) is a
+    :class:`UsdRepairError`, as is text that is not UTF-8.
+    """
+    try:
+        return _plan_values(layer, name, threshold, lock_margin)
+    except Tf.ErrorException as exc:
+        raise UsdRepairError(f"USD cannot read a value of the layer: {_tf_message(exc)}",
+                             path=name) from None
+    except UnicodeError:
+        raise UsdRepairError("the layer holds text that is not UTF-8", path=name) from None
+
+
+def _plan_values(layer: Sdf.Layer, name: str, threshold: float, lock_margin: float) -> _Plan:
     plan = _Plan(layer, name)
     paths: list[Sdf.Path] = []
     layer.Traverse(Sdf.Path.absoluteRootPath,
@@ -407,8 +462,9 @@ def stage_layers(stage, *, follow_references=False) -> list:
     ----------
     stage : pxr.Usd.Stage
     follow_references : bool, optional
-        Also every other layer the stage uses (sublayers, references, payloads), except the
-        session layer and its sublayers.
+        Also every other layer the stage uses (sublayers, references, payloads, value clips),
+        except the session layer and its sublayers and the layers USD generates for itself
+        (the manifest of a value clip set that names none).
 
     Returns
     -------
@@ -427,9 +483,18 @@ def stage_layers(stage, *, follow_references=False) -> list:
         session = set(stage.GetLayerStack(includeSessionLayers=True)) - set(
             stage.GetLayerStack(includeSessionLayers=False))
         others = [layer for layer in stage.GetUsedLayers()
-                  if layer != root and layer not in session]
+                  if layer != root and layer not in session and not _generated(layer)]
         layers += sorted(others, key=lambda layer: layer.identifier)
     return layers
+
+
+#: Display names of the anonymous layers USD makes for itself (a value clip set's manifest).
+_GENERATED = ("generated_manifest.usda",)
+
+
+def _generated(layer) -> bool:
+    """Tell whether ``layer`` is one USD generated for itself (not a file of the user's)."""
+    return layer.anonymous and layer.GetDisplayName() in _GENERATED
 
 
 def repair_stage(stage, *, follow_references=False, threshold=REAL_JUMP_DEG,
@@ -504,13 +569,16 @@ def _encoding(path: Path, encoding=None) -> str:
         return suffix[1:]
     if suffix != ".usd" and encoding is not None:
         return encoding
-    with open(path, "rb") as file:
+    with open_regular(path) as file:
         return "usdc" if file.read(8) == b"PXR-USDC" else "usda"
 
 
 def _tf_message(exc: Exception) -> str:
     """Return the last reason of a Tf error, without the C++ function and source line."""
-    text = str(exc).strip()
+    try:
+        text = str(exc).strip()
+    except UnicodeError:  # USD quotes the offending line, whose bytes are not UTF-8
+        return "the file holds text that is not UTF-8"
     if not text:
         return repr(exc)
     # "Error in 'function' at line N in file F : 'message'", the message perhaps over lines.
@@ -561,7 +629,7 @@ def read_layer(path, *, encoding=None):
     if not is_usd_path(path) and encoding is None:
         got = path.suffix or "no extension"
         raise UsdRepairError(f"expected a .usd, .usda or .usdc file, got {got}", path=str(path))
-    with open(path, "rb"):  # OSError with the file's name, as for any other file
+    with open_regular(path):  # OSError with the file's name; a FIFO is refused, never read
         pass
     try:
         if is_usd_path(path):
@@ -583,7 +651,7 @@ def _open_as(path: Path, encoding: str):
     ``layer.usda``/``layer.usdc`` (a copy where links are refused) in a private temporary
     folder, removed before returning.
     """
-    with tempfile.TemporaryDirectory(prefix="eulerfilter-") as folder:
+    with private_folder() as folder:
         alias = os.path.join(folder, "layer." + encoding)
         try:
             os.symlink(os.path.abspath(path), alias)
@@ -598,7 +666,7 @@ def _open_as(path: Path, encoding: str):
     return layer
 
 
-def write_layer(layer, path, *, encoding=None) -> None:
+def write_layer(layer, path, *, encoding=None, follow_links=False, group=None) -> None:
     """Write a layer to ``path`` atomically: a temporary file beside it, then a rename.
 
     The temporary file has the destination's extension (USD picks the format from it), so a
@@ -613,6 +681,12 @@ def write_layer(layer, path, *, encoding=None) -> None:
         For a ``.usd`` destination (default: USD's default, crate); needed for a
         destination with another extension (its temporary file is named ``.usda`` or
         ``.usdc``, then renamed to ``path``).
+    follow_links : bool, optional
+        Write through a symbolic link at ``path`` onto the file it names (an in-place
+        repair); otherwise the link itself is replaced.
+    group : eulerfilter._atomic.OutputGroup, optional
+        Write aside only: the file is renamed into place when the group ends (all or
+        nothing for several layers).
 
     Examples
     --------
@@ -636,7 +710,7 @@ def write_layer(layer, path, *, encoding=None) -> None:
     # USD writes only to a path whose extension names the format: export into a private
     # folder, then move the bytes into place through the one atomic writer, which writes
     # through symbolic links, keeps the file mode and leaves no temporary file behind.
-    with tempfile.TemporaryDirectory(prefix="eulerfilter-") as folder:
+    with private_folder() as folder:
         exported = os.path.join(folder, "layer" + suffix)
         try:
             written = layer.Export(exported, args=args)
@@ -645,17 +719,39 @@ def write_layer(layer, path, *, encoding=None) -> None:
                                  path=str(target)) from None
         if not written:
             raise UsdRepairError("USD could not write the layer", path=str(target))
-        with open(exported, "rb") as source, atomic_output(target, "wb") as destination:
+        output = atomic_output if group is None else group.open
+        with open(exported, "rb") as source, output(target, "wb",
+                                                    follow_links=follow_links) as destination:
             shutil.copyfileobj(source, destination)
 
 
+def _usd_errors(function):
+    """Turn what USD raises reading a bad file (a Tf error, bytes that are not UTF-8) into a
+    :class:`UsdRepairError` naming the file: a bad input is never an internal error."""
+
+    @functools.wraps(function)
+    def guarded(path, *args, **kwargs):
+        try:
+            return function(path, *args, **kwargs)
+        except Tf.ErrorException as exc:
+            raise UsdRepairError(f"USD cannot read it: {_tf_message(exc)}",
+                                 path=str(path)) from None
+        except UnicodeError:
+            raise UsdRepairError("the file holds text that is not UTF-8",
+                                 path=str(path)) from None
+
+    return guarded
+
+
+@_usd_errors
 def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JUMP_DEG,
                 lock_margin=LOCK_MARGIN_DEG, encoding=None):
     """Repair the rotation time samples of a USD file's own layer and write it to ``path_out``.
 
     References, payloads and sublayers are other files and are not changed, unless
     ``follow_references`` (in place only: then each changed file the stage uses is replaced
-    where it is, each one atomically). ``path_out``
+    where it is, all or none: every file is written aside first, and the renames start only
+    when all are ready). ``path_out``
     is written atomically (temporary file with the same extension beside it, then a rename),
     as text for ``.usda``, crate for ``.usdc``; a ``.usd`` keeps the input's encoding. The
     input is only read (unless ``path_out`` is the same file: then it is replaced, and only
@@ -728,7 +824,7 @@ def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JU
     if target.parent.resolve() != source.parent.resolve():
         moved = tuple(path for path in layer.GetCompositionAssetDependencies()
                       if _is_relative_asset(path))
-    write_layer(layer, target, encoding=_encoding(source, encoding))
+    write_layer(layer, target, encoding=_encoding(source, encoding), follow_links=same)
     return UsdReport(str(source), (str(source),), tuple(plan.reports), threshold, lock_margin,
                      output=str(target), moved_relative_paths=moved)
 
@@ -742,6 +838,7 @@ def _is_relative_asset(path: str) -> bool:
     return bool(path) and not os.path.isabs(path) and ":" not in path
 
 
+@_usd_errors
 def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
                lock_margin=LOCK_MARGIN_DEG, encoding=None):
     """Report what :func:`repair_file` would change in a USD file, changing nothing.
@@ -799,9 +896,58 @@ def _stage_extension(source: Path) -> None:
                              path=str(source))
 
 
+def _clip_assets(layer) -> list[str]:
+    """The asset paths of the value clips authored in ``layer`` (clips and manifests)."""
+    found: list[str] = []
+
+    def visit(path) -> None:
+        if not path.IsPrimPath():
+            return
+        spec = layer.GetPrimAtPath(path)
+        if spec is None or not spec.HasInfo("clips"):
+            return
+        for clip_set in dict(spec.GetInfo("clips")).values():
+            if not isinstance(clip_set, dict):
+                continue
+            assets = list(clip_set.get("assetPaths", ())) + [clip_set.get("manifestAssetPath")]
+            found.extend(a.path for a in assets if isinstance(a, Sdf.AssetPath) and a.path)
+
+    layer.Traverse(Sdf.Path.absoluteRootPath, visit)
+    return found
+
+
+def _check_brought_in(source: Path) -> None:
+    """Refuse a stage that brings in a FIFO, a device or a folder, before USD opens it.
+
+    USD would block forever opening a FIFO named by a reference; so every file the layers
+    name (sublayers, references, payloads, value clips, recursively; the ones found next to
+    the layer that names them, or by an absolute path) is looked at before the stage opens.
+    """
+    seen = {os.path.realpath(source)}
+    todo = [(source, read_layer(source))]
+    while todo:
+        path, layer = todo.pop()
+        for asset in [*layer.GetCompositionAssetDependencies(), *_clip_assets(layer)]:
+            if not asset or ":" in asset and not os.path.isabs(asset):
+                continue  # a URI or a resolver's own name: not a file here
+            name = asset if os.path.isabs(asset) else os.path.join(os.path.dirname(path),
+                                                                   asset)
+            if not os.path.exists(name):
+                continue  # USD's resolver may find it elsewhere, or report it missing
+            try:
+                check_regular(name)
+            except OSError as exc:
+                raise UsdRepairError(f"brings in {asset}, which is {exc.strerror}; the stage "
+                                     "is not opened", path=str(path)) from None
+            key = os.path.realpath(name)
+            if key not in seen and is_usd_path(name):
+                seen.add(key)
+                todo.append((Path(name), read_layer(name)))
+
+
 def _plan_stage_file(source: Path, threshold: float, lock_margin: float):
     """Open ``source`` as a stage; plan the repair of every layer it uses (session excluded)."""
-    read_layer(source)  # the same errors as without follow_references, before the stage
+    _check_brought_in(source)  # read_layer's errors first; no FIFO reaches USD's stage
     trap = getattr(Tf, "DiagnosticTrap", contextlib.nullcontext)
     try:
         with trap() as diagnostics:  # composition warnings: raised below, not printed
@@ -842,11 +988,23 @@ def _repair_in_place_with_references(source: Path, target: Path, threshold, lock
             raise plan.error("an in-memory layer with changes cannot be written")
         if plan.writes and not plan.layer.permissionToEdit:
             raise plan.error("the layer is not editable (permissionToEdit is off)")
-    for plan in plans:
-        if plan.writes:
-            plan.apply()
-            path = Path(plan.layer.realPath)
-            write_layer(plan.layer, path, encoding=_encoding(path))
+    changing = [plan for plan in plans if plan.writes]
+    # All or nothing: every file is written aside first (each destination checked as its
+    # temporary file is made), and the renames start only when all are ready.
+    try:
+        with OutputGroup() as group:
+            for plan in changing:
+                plan.apply()
+                path = Path(plan.layer.realPath)
+                write_layer(plan.layer, path, encoding=_encoding(path), follow_links=True,
+                            group=group)
+    except OSError as exc:
+        name = os.fsdecode(exc.filename) if exc.filename is not None else "a layer"
+        reason = exc.strerror or str(exc)
+        raise UsdRepairError(f"cannot write {name}: {reason}; no file was changed (the "
+                             "layers are written all or none)", path=str(source)) from None
+    finally:
+        for plan in changing:
             plan.layer.Reload()  # the registry's copy matches the file again
     changed = any(plan.writes for plan in plans)
     del stage
