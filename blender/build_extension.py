@@ -4,7 +4,8 @@ The zip holds ``blender_manifest.toml`` (from ``blender_manifest.toml.in``), the
 point (``addon/__init__.py``) and the eulerfilter wheel under ``wheels/``, which Blender
 installs when the extension is enabled ("Install from Disk"). The wheel is built from this
 checkout with ``pip wheel --no-deps`` unless ``--wheel`` names one. The zip is written to a
-temporary file and renamed, so a failed build leaves no partial zip.
+temporary file and renamed, so a failed build leaves no partial zip; it gets the mode any
+new file gets (0644 under the usual umask 022), not the temporary file's private 0600.
 
     python blender/build_extension.py [--out-dir dist] [--wheel PATH]
 """
@@ -48,6 +49,13 @@ def manifest_text(version, wheel_name):
     return text.replace("@VERSION@", version).replace("@WHEEL@", wheel_name)
 
 
+def new_file_mode():
+    """Return the mode ``open(path, "w")`` gives a new file: 0666 less the umask."""
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
 def build(out_dir, wheel=None):
     """Write the extension zip into ``out_dir`` and return its path."""
     version = project_version()
@@ -65,6 +73,7 @@ def build(out_dir, wheel=None):
                 zf.writestr("blender_manifest.toml", manifest_text(version, wheel.name))
                 zf.write(HERE / "addon" / "__init__.py", "__init__.py")
                 zf.write(wheel, f"wheels/{wheel.name}")
+            os.chmod(tmp, new_file_mode())  # mkstemp made it 0600, for its owner alone
             os.replace(tmp, target)
         except BaseException:
             os.unlink(tmp)

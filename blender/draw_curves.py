@@ -11,8 +11,6 @@ middle angle swinging past 90 degrees, keyed from Blender's canonical conversion
 
 import argparse
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import bpy
@@ -20,6 +18,7 @@ import matplotlib
 import numpy as np
 from mathutils import Euler
 
+from eulerfilter._atomic import atomic_output
 from eulerfilter.blender import euler_filter
 
 matplotlib.use("Agg")
@@ -111,14 +110,9 @@ def main(argv=None):
                  "(FCurve.evaluate, drawn with matplotlib)", fontsize=11)
     fig.tight_layout()
     out = Path(args.output)
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=out.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=90)
-        os.replace(tmp, out)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    # The project's one atomic writer: no partial picture, and the mode a new file gets.
+    with atomic_output(out, "wb") as file:
+        fig.savefig(file, format="png", dpi=90)
     print(out)
 
 
