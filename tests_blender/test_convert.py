@@ -147,3 +147,47 @@ def test_blender_setting_the_mode_does_not_convert_the_animation(scene, mode):
     errors = [angle_between(b, a) for b, a in
               zip(before, owner_matrices(ob, scene, FRAMES), strict=True)]
     assert max(errors) > 0.5
+
+
+def _all_keys(ob):
+    """Every key of the object's active action: {(data_path, index): [(frame, value), ...]}."""
+    from blender_helpers import action_curves
+
+    anim = ob.animation_data
+    slot = anim.action_slot if hasattr(anim, "action_slot") else None
+    return {(fc.data_path, fc.array_index): [tuple(p.co) for p in fc.keyframe_points]
+            for fc in action_curves(anim.action, slot)}
+
+
+@pytest.mark.parametrize("function", ["convert", "filter"])
+def test_naming_bones_touches_only_those_bones(scene, function):
+    # The armature object is animated too, in ZXY with flips: a call that names bones must
+    # leave its mode and its curves alone (it used to convert the object as well).
+    from eulerfilter.blender import euler_filter
+
+    ob = new_armature(scene, ["ZXY", "YXZ"])
+    ob.rotation_mode = "ZXY"
+    rng = np.random.default_rng(11)
+    key_values(ob, "ZXY", naive_values("ZXY", rng), group="Object Transforms")
+    for i, mode in enumerate(["ZXY", "YXZ"]):
+        key_values(ob.pose.bones[f"Bone.{i}"], mode, naive_values(mode, rng), group=f"Bone.{i}")
+    before = _all_keys(ob)
+    if function == "convert":
+        report = convert_rotation_mode(ob, "QUATERNION", bones=["Bone.0"])
+    else:
+        report = euler_filter(ob, bones=["Bone.0"])
+    assert report.rotations == 1  # the bone named, and nothing else
+    after = _all_keys(ob)
+    untouched = [key for key in before if not key[0].startswith('pose.bones["Bone.0"]')]
+    assert untouched and all(after[key] == before[key] for key in untouched)
+    assert ob.rotation_mode == "ZXY" and ob.pose.bones["Bone.1"].rotation_mode == "YXZ"
+    assert ob.pose.bones["Bone.0"].rotation_mode == ("QUATERNION" if function == "convert"
+                                                     else "ZXY")
+    # Asking for the object as well still works.
+    kwargs = {"bones": ["Bone.1"], "include_object": True}
+    if function == "convert":
+        report = convert_rotation_mode(ob, "XYZ", **kwargs)
+        assert ob.rotation_mode == "XYZ" and ob.pose.bones["Bone.1"].rotation_mode == "XYZ"
+    else:
+        report = euler_filter(ob, **kwargs)
+    assert report.rotations == 2

@@ -91,9 +91,15 @@ class _Target:
 
 
 def _targets(obj, bones, include_object):
-    """Return the rotation owners of ``obj`` named by ``bones`` (None: all)."""
+    """Return the rotation owners of ``obj`` named by ``bones`` (None: all).
+
+    ``include_object=None`` means: the object too unless ``bones`` names the bones, so a call
+    that names bones touches only those.
+    """
     if not hasattr(obj, "animation_data") or not hasattr(obj, "rotation_mode"):
         raise TypeError(f"obj: expected a bpy.types.Object, got {type(obj).__name__}")
+    if include_object is None:
+        include_object = bones is None
     targets = [_Target(obj, obj.name, "", "Object Transforms")] if include_object else []
     pose = getattr(obj, "pose", None)
     if bones is None:
@@ -378,7 +384,7 @@ def _rotations(obj, targets, sources, report):
     return found, blocked
 
 
-def euler_filter(obj, *, bones=None, include_object=True, frame_range=None, include_nla=False):
+def euler_filter(obj, *, bones=None, include_object=None, frame_range=None, include_nla=False):
     """Make the rotation F-curves of an object and its pose bones continuous.
 
     Each rotation is filtered in its own rotation mode: Euler modes (``XYZ`` ... ``ZYX``, see
@@ -406,7 +412,8 @@ def euler_filter(obj, *, bones=None, include_object=True, frame_range=None, incl
     bones : list of str, optional
         Names of the pose bones to filter; None (default) filters all of them.
     include_object : bool, optional
-        Filter the object's own rotation too (default True).
+        Filter the object's own rotation too. Default: yes when ``bones`` is None, no when
+        it names bones (only what is named is touched).
     frame_range : (float, float), optional
         Only keys in ``[start, end]`` change; the first key in the range stays as it is.
     include_nla : bool, optional
@@ -521,7 +528,7 @@ def _write_converted(rotation, new_mode, converted, report):
     report.keys_changed += frames.size * count
 
 
-def convert_rotation_mode(obj, new_mode, *, bones=None, include_object=True):
+def convert_rotation_mode(obj, new_mode, *, bones=None, include_object=None):
     """Rewrite the rotation animation of an object and its pose bones in another mode.
 
     Every key keeps its rotation: the curves of the current mode (Euler, quaternion or
@@ -543,7 +550,8 @@ def convert_rotation_mode(obj, new_mode, *, bones=None, include_object=True):
     bones : list of str, optional
         Names of the pose bones to convert; None (default) converts all of them.
     include_object : bool, optional
-        Convert the object's own rotation too (default True).
+        Convert the object's own rotation (its mode and curves) too. Default: yes when
+        ``bones`` is None, no when it names bones (only what is named is touched).
 
     Returns
     -------
