@@ -8,7 +8,7 @@ from pictures import png_size
 
 from eulerfilter.bvh import JointSpec, format_bvh, parse_bvh, repair
 from eulerfilter.cli import main
-from eulerfilter.commands.plot import joint_curves
+from eulerfilter.commands.plot import joint_curves, most_changed
 from eulerfilter.plot import INSTALL_HINT, JointCurves, frame_runs, plot_joints
 
 ROOT = ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")
@@ -121,9 +121,86 @@ def test_two_inputs_show_the_plot_usage(bvh, capsys):
     assert f"eulerfilter plot: error: unrecognized arguments: {bvh}" in err
 
 
-def test_joint_is_required(bvh, capsys):
-    assert main(["plot", str(bvh)]) == 2
-    assert "the following arguments are required: --joint" in capsys.readouterr().err
+@pytest.fixture
+def drawn(monkeypatch):
+    """The rows each ``plot`` call draws (the picture is still written)."""
+    from eulerfilter import plot
+
+    calls = []
+    original = plot.plot_joints
+
+    def record(rows, path, **kwargs):
+        calls.append(list(rows))
+        return original(rows, path, **kwargs)
+
+    monkeypatch.setattr(plot, "plot_joints", record)
+    return calls
+
+
+def test_without_a_joint_the_joints_fix_changes_most(tmp_path, bvh, capsys, drawn,
+                                                      monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["plot", str(bvh)]) == 0
+    assert png_size(tmp_path / "walk-rotations.png")[0] > 0
+    assert capsys.readouterr().out.splitlines() == [
+        "wrote walk-rotations.png: 3 curves",
+        "  Hips (ZXY), 45 of 60 frames changed, 0 near gimbal lock",
+        "  Spine (ZYX), 0 of 60 frames changed, 17 near gimbal lock",
+        "  Elbow (ZX), 40 of 60 frames changed, 0 near gimbal lock"]
+    assert [row.name for row in drawn[0]] == ["Hips", "Spine", "Elbow"]  # Prop: no rotations
+
+
+def test_most_changed_keeps_the_few_that_change_most_in_file_order():
+    def row(name, shift):
+        before = np.zeros((4, 1))
+        after = before.copy()
+        after[4 - len(shift):, 0] = shift
+        return JointCurves(name, "Z", before, after)
+
+    rows = [row("A", [360]), row("B", []), row("C", [360, 360]), row("D", [720]),
+            row("E", [360, 360, 360]), row("F", [-360])]
+    assert [r.name for r in most_changed(rows, 3)] == ["C", "D", "E"]
+    assert [r.name for r in most_changed(rows[:2], 4)] == ["A", "B"]
+
+
+def test_joint_globs_and_repeats(tmp_path, bvh, capsys, drawn):
+    out = tmp_path / "p.png"
+    assert main(["plot", str(bvh), "--joint", "E*", "--joint", "Hips", "-o", str(out)]) == 0
+    assert [row.name for row in drawn[0]] == ["Hips", "Elbow"]  # file order, each once
+    assert main(["plot", str(bvh), "--joint", "*", "-o", str(out)]) == 0
+    assert [row.name for row in drawn[1]] == ["Hips", "Spine", "Elbow"]
+
+
+def test_plot_shows_what_fix_writes_with_limits(tmp_path, capsys, drawn):
+    from test_limits_cli import KNEE_LIMITS, knee_beside_lock, write_motion
+
+    from eulerfilter.bvh import read_bvh
+
+    source = write_motion(tmp_path / "knee.bvh", ["LeftKnee"], knee_beside_lock()[:, None])
+    (tmp_path / "limits.toml").write_text(KNEE_LIMITS)
+    for options in ([], ["--limits", str(tmp_path / "limits.toml")], ["--range", "-180:180"]):
+        fixed = tmp_path / "fixed.bvh"
+        assert main(["fix", str(source), "-o", str(fixed), *options]) == 0
+        assert main(["plot", str(source), "-o", str(tmp_path / "p.png"), *options]) == 0
+        np.testing.assert_array_equal(drawn[-1][0].after, read_bvh(fixed).values)
+    free, limited = drawn[0][0].after, drawn[1][0].after
+    assert not np.array_equal(free, limited)  # the limits changed the answer, and it shows
+
+
+def test_bad_limits_file_is_a_usage_error(tmp_path, bvh, capsys):
+    (tmp_path / "limits.toml").write_text("[Knee]\nX = [170, -10]\n")
+    code = main(["plot", str(bvh), "--limits", str(tmp_path / "limits.toml"), "-o",
+                 str(tmp_path / "p.png")])
+    assert code == 2
+    assert "expected low <= high" in capsys.readouterr().err
+
+
+def test_usd_file_is_not_read_as_bvh(tmp_path, capsys):
+    pytest.importorskip("pxr")
+    (tmp_path / "empty.usda").write_text("#usda 1.0\n")
+    assert main(["plot", str(tmp_path / "empty.usda"), "-o", str(tmp_path / "p.png")]) == 1
+    err = capsys.readouterr().err
+    assert "no time-sampled rotate op" in err and "HIERARCHY" not in err
 
 
 def test_without_matplotlib(tmp_path, bvh, capsys, monkeypatch):

@@ -481,3 +481,121 @@ def test_without_usd_core(tmp_path, command, expected):
     assert str(walk) in done.stdout
     if command == "fix":
         assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["walk.bvh"]
+
+
+# ----------------------------------------------------------------------------------------
+# plot: the curves of a USD file, as fix would repair them (issue 23, item 1)
+# ----------------------------------------------------------------------------------------
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The rows each ``plot`` call draws (the picture is still written)."""
+    from eulerfilter import plot
+
+    calls = []
+    original = plot.plot_joints
+
+    def record(rows, path, **kwargs):
+        calls.append(list(rows))
+        return original(rows, path, **kwargs)
+
+    monkeypatch.setattr(plot, "plot_joints", record)
+    return calls
+
+
+def test_plot_usd_without_a_joint_draws_what_fix_changes(tmp_path, capsys, drawn, monkeypatch):
+    scene = write_scene(tmp_path / "scene.usda")
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, "plot", scene)
+    assert (code, err) == (0, "")
+    assert (tmp_path / "scene-rotations.png").read_bytes()[:4] == b"\x89PNG"
+    assert out.splitlines() == [
+        "wrote scene-rotations.png: 2 curves",
+        f"  {X} (x), 3 of 40 samples changed, 0 near gimbal lock",
+        f"  {ZXY} (zxy), 6 of 40 samples changed, 0 near gimbal lock"]
+    # The right panels show exactly what fix writes, against the time codes.
+    assert run(capsys, "fix", scene, "-o", tmp_path / "fixed.usda")[0] == 0
+    zxy, x = curves(tmp_path / "fixed.usda")
+    rows = {row.name: row for row in drawn[0]}
+    np.testing.assert_array_equal(rows[ZXY].after, zxy)
+    np.testing.assert_array_equal(rows[X].after[:, 0], x)
+    np.testing.assert_array_equal(rows[ZXY].before, curves(scene)[0])
+    assert rows[ZXY].positions().tolist() == list(range(FRAMES))
+    assert rows[ZXY].time_label == "time code"
+
+
+@pytest.mark.parametrize("joint,expected", [
+    ("Arm", [X, ZXY]), ("/Rig/Arm", [X, ZXY]), (ZXY, [ZXY]), ("*rotateX", [X]),
+    ("*:rotate[XYZ]", [X]), ("/Rig/*", [X, ZXY])])
+def test_plot_usd_by_prim_attribute_or_glob(tmp_path, capsys, drawn, joint, expected):
+    scene = write_scene(tmp_path / "scene.usda")
+    code, out, err = run(capsys, "plot", scene, "--joint", joint, "-o", tmp_path / "p.svg")
+    assert (code, err) == (0, "")
+    assert [row.name for row in drawn[0]] == expected
+    assert (tmp_path / "p.svg").read_bytes().startswith(b"<?xml")
+
+
+def test_plot_usd_default_name_and_samples_at_their_time_codes(tmp_path, capsys, drawn,
+                                                               monkeypatch):
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    stage = Usd.Stage.Open(layer)
+    op = UsdGeom.Xform.Define(stage, "/Wheel").AddRotateYOp()
+    times = [0.5, 1.25, 2.0, 4.0]
+    for t, y in zip(times, [170.0, -175.0, -160.0, -150.0]):
+        op.Set(y, t)
+    assert layer.Export(str(tmp_path / "wheel.usda"))
+    monkeypatch.chdir(tmp_path)
+    code, out, _ = run(capsys, "plot", "wheel.usda", "--joint", "Wheel")
+    assert code == 0
+    assert out == ("wrote wheel-Wheel.png: /Wheel.xformOp:rotateY (y), 3 of 4 samples "
+                   "changed, 0 near gimbal lock\n")
+    [row] = drawn[0]
+    assert row.positions().tolist() == times
+    assert row.after[:, 0].tolist() == [170.0, 185.0, 200.0, 210.0]
+
+
+def test_plot_usd_wrong_name_suggests(tmp_path, capsys):
+    scene = write_scene(tmp_path / "scene.usda")
+    code, out, err = run(capsys, "plot", scene, "--joint", "arm", "-o", tmp_path / "p.png")
+    assert (code, out) == (1, "")
+    assert err == (f"eulerfilter plot: error: {scene}: no rotate op of a prim named 'arm'; "
+                   "did you mean 'Arm'?\n")
+    assert not (tmp_path / "p.png").exists()
+
+
+def test_plot_usd_limits_are_ignored_as_fix_ignores_them(tmp_path, capsys, drawn):
+    scene = write_scene(tmp_path / "scene.usda")
+    code, _, err = run(capsys, "plot", scene, "--range", "0:10", "-o", tmp_path / "p.png")
+    assert code == 0
+    assert err == (f"eulerfilter plot: warning: {scene}: --limits and --range apply to BVH "
+                   "joints; fix does not apply them to USD files, so neither does this "
+                   "picture\n")
+    assert run(capsys, "fix", scene, "--range", "0:10", "-o", tmp_path / "f.usda")[0] == 0
+    np.testing.assert_array_equal(drawn[0][1].after, curves(tmp_path / "f.usda")[0])
+
+
+def test_plot_usd_without_rotate_ops(tmp_path, capsys):
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    stage = Usd.Stage.Open(layer)
+    UsdGeom.Xform.Define(stage, "/Still").AddRotateXOp().Set(5.0)
+    assert layer.Export(str(tmp_path / "still.usda"))
+    code, _, err = run(capsys, "plot", tmp_path / "still.usda", "-o", tmp_path / "p.png")
+    assert code == 1
+    assert err == (f"eulerfilter plot: error: {tmp_path / 'still.usda'}: no time-sampled "
+                   "rotate op (xformOp:rotate*) to plot; pass --follow-references to look in "
+                   "the layers it brings in\n")
+
+
+def test_plot_usd_follow_references(tmp_path, capsys, drawn):
+    shot, asset = write_shot(tmp_path / "shot")
+    code, out, _ = run(capsys, "plot", shot, "--follow-references", "-o", tmp_path / "p.png")
+    assert code == 0
+    assert out == ("wrote " + str(tmp_path / "p.png") + ": asset.usda "
+                   "/Asset.xformOp:rotateXYZ (xyz), 2 of 3 samples changed, 0 near gimbal "
+                   "lock\n")
+    assert drawn[0][0].after[:, 2].tolist() == [170.0, 185.0, 200.0]
+
+
+def test_plot_content_decides_for_another_extension(tmp_path, capsys):
+    scene = write_scene(tmp_path / "scene.layer", encoding="usdc")
+    assert run(capsys, "plot", scene, "--joint", ZXY, "-o", tmp_path / "p.png")[0] == 0

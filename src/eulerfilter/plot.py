@@ -44,17 +44,23 @@ class JointCurves:
     Attributes
     ----------
     name : str
-        The joint name, shown in the row title.
+        The joint name (or a USD attribute path), shown in the row title.
     order : str
         The rotation order, e.g. ``"ZXY"`` (BVH ``Zrotation Xrotation Yrotation``, angles in
-        channel order; see Conventions), or the axis letters of a joint with fewer than three
-        rotation channels. Each curve takes its axis colour.
+        channel order) or ``"zxy"`` (USD ``rotateZXY``; see Conventions), or the axis letters
+        of a joint with fewer than three rotation channels. Each curve takes its axis colour.
     before, after : ndarray, shape (frames, k)
         Angles in degrees, ``k`` = ``len(order)`` curves in channel order.
     labels : tuple of str, optional
         One legend label per curve; default ``"Z (1st)"``, ``"X (2nd)"``...
     near_lock : ndarray of bool, shape (frames,), optional
         Frames near gimbal lock, shaded.
+    times : ndarray, shape (frames,), optional
+        Where each frame lies on the horizontal axis, increasing (USD time codes, glTF
+        seconds); default: the frame numbers 0, 1, 2... With times, the panel titles count
+        samples rather than frames.
+    time_label : str, optional
+        The horizontal axis label (default ``"frame"``).
     """
 
     name: str
@@ -63,6 +69,8 @@ class JointCurves:
     after: np.ndarray
     labels: tuple[str, ...] | None = None
     near_lock: np.ndarray | None = None
+    times: np.ndarray | None = None
+    time_label: str = "frame"
 
     @property
     def changed(self) -> np.ndarray:
@@ -79,7 +87,19 @@ class JointCurves:
         """
         if self.labels is not None:
             return tuple(self.labels)
-        return tuple(f"{axis} ({_ORDINALS[i]})" for i, axis in enumerate(self.order))
+        return tuple(f"{axis.upper()} ({_ORDINALS[i]})" for i, axis in enumerate(self.order))
+
+    def positions(self) -> np.ndarray:
+        """Return where each frame lies on the horizontal axis: :attr:`times` or 0, 1, 2...
+
+        Examples
+        --------
+        >>> JointCurves("Hips", "Z", np.zeros((3, 1)), np.zeros((3, 1))).positions()
+        array([0., 1., 2.])
+        """
+        if self.times is not None:
+            return np.asarray(self.times, dtype=np.float64)
+        return np.arange(len(self.after), dtype=np.float64)
 
 
 def load_matplotlib():
@@ -139,9 +159,28 @@ def curve_style(order: str, k: int) -> tuple[str, str]:
     return AXIS_COLORS[axis], ("--" if repeated else "-")
 
 
-def _mark_frames(ax, mask, color, height, label) -> None:
+def frame_edges(positions) -> np.ndarray:
+    """Return the edges of the cells around each frame: midpoints, half a step at both ends.
+
+    Examples
+    --------
+    >>> frame_edges([0.0, 1.0, 2.0]).tolist()
+    [-0.5, 0.5, 1.5, 2.5]
+    >>> frame_edges([10.0, 10.5, 12.5]).tolist()
+    [9.75, 10.25, 11.5, 13.5]
+    >>> frame_edges([7.0]).tolist()
+    [6.5, 7.5]
+    """
+    x = np.asarray(positions, dtype=np.float64)
+    if x.size < 2:
+        return np.concatenate([x - 0.5, x + 0.5])
+    middle = (x[1:] + x[:-1]) / 2
+    return np.concatenate([[x[0] - (x[1] - x[0]) / 2], middle, [x[-1] + (x[-1] - x[-2]) / 2]])
+
+
+def _mark_frames(ax, edges, mask, color, height, label) -> None:
     """Mark runs of frames: a band across the bottom ``height`` of the panel (axes fraction)."""
-    spans = [(first - 0.5, last - first + 1) for first, last in frame_runs(mask)]
+    spans = [(edges[first], edges[last + 1] - edges[first]) for first, last in frame_runs(mask)]
     ax.broken_barh(spans, (0.0, height), transform=ax.get_xaxis_transform(), color=color,
                    linewidth=0, label=label)
 
@@ -167,9 +206,10 @@ def _y_range(curves: JointCurves) -> tuple[float, float]:
 
 
 def _draw_panel(ax, curves: JointCurves, values: np.ndarray, title: str, ylim) -> None:
-    frames = np.arange(values.shape[0])
+    frames = curves.positions()
+    edges = frame_edges(frames)
     if curves.near_lock is not None and np.any(curves.near_lock):
-        _mark_frames(ax, curves.near_lock, _LOCK_COLOR, 1.0, "near gimbal lock")
+        _mark_frames(ax, edges, curves.near_lock, _LOCK_COLOR, 1.0, "near gimbal lock")
     for k, label in enumerate(curves.curve_labels()):
         color, style = curve_style(curves.order, k)
         ax.plot(frames, values[:, k], color=color, linestyle=style, linewidth=1.6, label=label)
@@ -179,11 +219,11 @@ def _draw_panel(ax, curves: JointCurves, values: np.ndarray, title: str, ylim) -
         # The band sits in a margin added below the curves, so it never hides them.
         low, high = ax.get_ylim()
         ax.set_ylim(low - 0.07 * (high - low), high)
-        _mark_frames(ax, curves.changed, CHANGED_COLOR, 0.04, "changed frames")
+        _mark_frames(ax, edges, curves.changed, CHANGED_COLOR, 0.04, "changed frames")
     ax.set_title(title, fontsize=11)
-    ax.set_xlabel("frame")
+    ax.set_xlabel(curves.time_label)
     ax.set_ylabel(f"{curves.order} angles (degrees)")
-    ax.set_xlim(-0.5, max(values.shape[0] - 0.5, 0.5))
+    ax.set_xlim(edges[0], edges[-1])
     ax.grid(True, color="0.9", linewidth=0.8)
     ax.set_axisbelow(True)
 
@@ -204,7 +244,8 @@ def plot_joints(joints, path, *, title: str, before_title: str = "before",
         The figure title, e.g. the file name.
     before_title, after_title : str, optional
         Panel titles (after the joint name) of the left and right column. The left one gets
-        the number of frames the repair changes, the right one the count of all frames.
+        the number of frames (samples, for curves with ``times``) the repair changes, the
+        right one the count of all frames.
 
     Returns
     -------
@@ -246,11 +287,12 @@ def plot_joints(joints, path, *, title: str, before_title: str = "before",
         frames = len(curves.after)
         heading = f"{curves.name} ({curves.order})"
         ylim = _y_range(curves)
-        will = "frame fix will change" if n_changed == 1 else "frames fix will change"
+        noun = "frame" if curves.times is None else "sample"
+        will = f"{noun} fix will change" if n_changed == 1 else f"{noun}s fix will change"
         _draw_panel(row[0], curves, np.asarray(curves.before),
                     f"{heading}: {before_title} ({n_changed} {will})", ylim)
         _draw_panel(row[1], curves, np.asarray(curves.after),
-                    f"{heading}: {after_title} ({n_changed} of {frames} frames changed)", ylim)
+                    f"{heading}: {after_title} ({n_changed} of {frames} {noun}s changed)", ylim)
         # One legend per row: the curves, then the markings, each once.
         entries = dict(zip(*reversed(row[1].get_legend_handles_labels()), strict=True))
         for label, handle in zip(*reversed(row[0].get_legend_handles_labels()), strict=True):

@@ -130,8 +130,8 @@ def failure(task: FileTask, error: BaseException) -> FileFailure:
                        internal=True)
 
 
-def _read_and_repair(task: FileTask):
-    """Read a BVH file and compute its repair, as ``check`` and ``fix`` both do.
+def read_and_repair(task: FileTask):
+    """Read a BVH file and compute its repair, as ``check``, ``fix`` and ``plot`` all do.
 
     The limits are resolved for the file's joints. Returns ``(motion, result)``.
     """
@@ -154,7 +154,7 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
         kind = file_format(task.source)
         if kind != "bvh":
             return _check_usd(task, kind)
-        motion, result = _read_and_repair(task)
+        motion, result = read_and_repair(task)
         return summarize(result, task.source, warnings=getattr(motion, "warnings", ()))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
@@ -168,7 +168,14 @@ def _usd_failure(task: FileTask, error: BaseException) -> FileFailure:
     return FileFailure(task.source, message)
 
 
-def _encoding(kind: str) -> str | None:
+def usd_encoding(kind: str) -> str | None:
+    """The ``encoding=`` of the USD readers for a :func:`file_format` answer.
+
+    Examples
+    --------
+    >>> usd_encoding("usd"), usd_encoding("usda")
+    (None, 'usda')
+    """
     return kind if kind in ("usda", "usdc") else None
 
 
@@ -177,7 +184,7 @@ def _check_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
     try:
         report = usd.check_file(task.source, follow_references=task.follow_references,
                                 threshold=task.threshold, lock_margin=task.lock_margin,
-                                encoding=_encoding(kind))
+                                encoding=usd_encoding(kind))
     except usd.UsdRepairError as error:
         return _usd_failure(task, error)
     return summarize_usd(report, task.source)
@@ -193,7 +200,7 @@ def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
         return usd.repair_file(task.source, target,
                                follow_references=task.follow_references,
                                threshold=task.threshold, lock_margin=task.lock_margin,
-                               encoding=_encoding(kind))
+                               encoding=usd_encoding(kind))
 
     try:
         try:
@@ -258,7 +265,7 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
         kind = file_format(task.source)
         if kind != "bvh":
             return _fix_usd(task, kind)
-        motion, result = _read_and_repair(task)
+        motion, result = read_and_repair(task)
         summary = summarize(result, task.source, task.target,
                             warnings=getattr(motion, "warnings", ()))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure

@@ -41,16 +41,18 @@ from .repair import (
     repair_file,
     repair_layer,
     repair_stage,
+    rotation_curves,
     stage_layers,
     write_layer,
 )
-from .report import OpReport, UsdReport
+from .report import OpReport, RotationCurve, UsdReport
 
 __all__ = [
     "LOCK_MARGIN_DEG",
     "OpReport",
     "REAL_JUMP_DEG",
     "RotateOp",
+    "RotationCurve",
     "USD_EXTENSIONS",
     "UsdReport",
     "UsdRepairError",
@@ -61,6 +63,7 @@ __all__ = [
     "repair_layer",
     "repair_stage",
     "rotate_op",
+    "rotation_curves",
     "stage_layers",
     "write_layer",
 ]

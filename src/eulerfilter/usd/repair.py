@@ -33,7 +33,7 @@ from .. import euler_to_quat, unflip_quat, unroll, unwrap_angles
 from .._atomic import atomic_output
 from .errors import UsdRepairError
 from .ops import RotateOp, rotate_op
-from .report import OpReport, UsdReport
+from .report import OpReport, RotationCurve, UsdReport
 
 #: Default size (degrees) of a one-sample rotation change reported as a real jump.
 REAL_JUMP_DEG = 30.0
@@ -70,6 +70,7 @@ class _Plan:
         self.layer = layer
         self.name = name
         self.reports: list[OpReport] = []
+        self.curves: list[RotationCurve] = []  # rotate ops only, for pictures
         self.writes: list[tuple[Sdf.Path, float, object]] = []
 
     def error(self, message: str, attribute=None) -> UsdRepairError:
@@ -171,7 +172,11 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
     else:
         moves = np.zeros(0)
     middle = before[:, 1]
-    near = np.flatnonzero(np.abs(np.mod(middle, 180.0) - 90.0) <= lock_margin)
+    near_mask = np.abs(np.mod(middle, 180.0) - 90.0) <= lock_margin
+    near = np.flatnonzero(near_mask)
+    plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type, op.seq,
+                                     np.array(times, dtype=np.float64), before, after,
+                                     near_mask))
     plan.reports.append(
         OpReport(
             layer=plan.name,
@@ -231,6 +236,10 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
     moves = np.abs(np.mod(np.diff(before) + 180.0, 360.0) - 180.0)
     repaired = np.flatnonzero(np.diff(np.round((after - before) / 360.0)) != 0) + 1
     change = np.abs(np.mod(after[rows] - before[rows] + 180.0, 360.0) - 180.0)
+    plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type,
+                                     op.op_type[-1].lower(), np.array(times, dtype=np.float64),
+                                     before[:, None], after[:, None],
+                                     np.zeros(len(times), dtype=bool)))
     plan.reports.append(
         OpReport(
             layer=plan.name,
@@ -780,15 +789,65 @@ def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
     source = Path(path)
     threshold = _check_degrees(threshold, "threshold")
     lock_margin = _check_degrees(lock_margin, "lock_margin")
-    if not follow_references:
-        layer = read_layer(source, encoding=encoding)
-        plan = _plan_layer(layer, str(source), threshold, lock_margin)
-        return UsdReport(str(source), (str(source),), tuple(plan.reports), threshold,
-                         lock_margin)
-    _stage_extension(source)
-    stage, plans = _plan_stage_file(source, threshold, lock_margin)
+    plans = _plan_file(source, follow_references, threshold, lock_margin, encoding)
     return UsdReport(str(source), tuple(p.name for p in plans),
                      tuple(r for p in plans for r in p.reports), threshold, lock_margin)
+
+
+def rotation_curves(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
+                    lock_margin=LOCK_MARGIN_DEG, encoding=None):
+    """Return the rotate ops of a USD file before and after :func:`repair_file`'s repair.
+
+    The same computation as :func:`check_file` (nothing is written), kept as curves: one
+    :class:`RotationCurve` per time-sampled rotate op (three-axis ops in their sequence
+    order, see Conventions; single-axis ops as one angle), layer by layer. SkelAnimation
+    ``rotations`` (quaternions) are not curves of angles and are left out.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.usd``, ``.usda`` or ``.usdc`` file.
+    follow_references, threshold, lock_margin, encoding
+        As for :func:`check_file`.
+
+    Returns
+    -------
+    tuple of RotationCurve
+
+    Raises
+    ------
+    OSError, UsdRepairError
+        As for :func:`check_file`.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from pxr import Gf, Usd, UsdGeom
+    >>> path = os.path.join(tempfile.mkdtemp(), "wheel.usda")
+    >>> stage = Usd.Stage.CreateNew(path)
+    >>> op = UsdGeom.Xform.Define(stage, "/Wheel").AddRotateZXYOp()
+    >>> for time, z in enumerate([170.0, -175.0, -160.0]):
+    ...     _ = op.Set(Gf.Vec3f(0.0, 0.0, z), time)
+    >>> _ = stage.Save()
+    >>> [curve] = rotation_curves(path)
+    >>> curve.attribute, curve.seq, curve.times.tolist(), curve.after[:, 0].tolist()
+    ('/Wheel.xformOp:rotateZXY', 'zxy', [0.0, 1.0, 2.0], [170.0, 185.0, 200.0])
+    """
+    source = Path(path)
+    threshold = _check_degrees(threshold, "threshold")
+    lock_margin = _check_degrees(lock_margin, "lock_margin")
+    plans = _plan_file(source, follow_references, threshold, lock_margin, encoding)
+    return tuple(curve for plan in plans for curve in plan.curves)
+
+
+def _plan_file(source: Path, follow_references: bool, threshold: float, lock_margin: float,
+               encoding) -> list[_Plan]:
+    """Plan the repair of a file's layer (and with ``follow_references``, of all it uses)."""
+    if not follow_references:
+        layer = read_layer(source, encoding=encoding)
+        return [_plan_layer(layer, str(source), threshold, lock_margin)]
+    _stage_extension(source)
+    return _plan_stage_file(source, threshold, lock_margin)[1]
 
 
 def _stage_extension(source: Path) -> None:

@@ -1,12 +1,55 @@
 """What a USD repair changes, for people and programs.
 
 One :class:`OpReport` per rotation attribute, one :class:`UsdReport` per file or stage, and
-its JSON-ready summary (the same keys as a BVH summary).
+its JSON-ready summary (the same keys as a BVH summary); :class:`RotationCurve` holds one
+rotate op's values before and after, for pictures.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True, eq=False)
+class RotationCurve:
+    """One time-sampled rotate op of one layer: its angles before and after the repair.
+
+    Attributes
+    ----------
+    layer : str
+        The layer's identifier (its file path for a file).
+    attribute : str
+        The attribute's path, e.g. ``"/Rig/Hips.xformOp:rotateZXY"``.
+    op_type : str
+        ``"rotateXYZ"`` ... ``"rotateZYX"`` or ``"rotateX"``/``"rotateY"``/``"rotateZ"``.
+    seq : str
+        The sequence of the angles' columns: a three-axis op's eulerfilter sequence
+        (``rotateZXY`` is ``"zxy"``, lowercase = extrinsic, see Conventions), or the one
+        lowercase axis letter of a single-axis op.
+    times : ndarray, shape (samples,)
+        The time codes of the samples (value blocks left out), increasing.
+    before, after : ndarray, shape (samples, len(seq))
+        Degrees in sequence order (``rotateZXY``: ``(z, x, y)`` of the stored ``(x, y, z)``),
+        as stored and as the repair stores them.
+    near_lock : ndarray of bool, shape (samples,)
+        Samples whose middle angle is within the lock margin of +-90 degrees.
+    """
+
+    layer: str
+    attribute: str
+    op_type: str
+    seq: str
+    times: np.ndarray
+    before: np.ndarray
+    after: np.ndarray
+    near_lock: np.ndarray
+
+    @property
+    def changed(self) -> np.ndarray:
+        """Samples with a changed value, shape (samples,)."""
+        return (self.before != self.after).any(axis=1)
 
 
 @dataclass(frozen=True)
