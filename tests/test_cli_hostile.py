@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import stat
 import subprocess
 import sys
@@ -203,7 +204,8 @@ def test_output_that_is_the_input_by_another_name_is_refused(tmp_path, capsys, h
     else:
         os.link(source, other)
     code, _, err = run(capsys, "fix", source, "-o", other)
-    assert code == 2 and "the output is the input; pass --in-place" in err
+    assert code == 2 and f"the output is the input; instead of -o {other}, " in err
+    assert "overwrite the input (--in-place)" in err
     assert source.read_text() == WRAPPED
 
 
@@ -233,7 +235,9 @@ def test_a_closed_pipe_ends_quietly(tmp_path, argv):
         (["fix", "IN", "--out-dir", "IN"], "--out-dir IN holds the input folder IN"),
         (["fix", "IN", "--out-dir", "FILE"], "--out-dir: FILE is a file, expected a folder"),
         (["fix", "WALK", "-o", "OUT/"], "-o/--output: OUT/ is a folder; use --out-dir OUT/"),
-        (["fix", "WALK", "-o", "IN"], "-o/--output: IN is a folder; use --out-dir IN"),
+        (["fix", "WALK", "-o", "IN"], "-o/--output: IN is a folder that holds the input "
+         "(--out-dir refuses it too); instead of -o IN, name a new file (-o IN/walk_fixed.bvh), "
+         "write beside the input (--suffix _fixed) or overwrite the input (--in-place)"),
         (["check", "WALK", "--lock-margin", "100"],
          "argument --lock-margin: expected degrees above 0 and below 90, got '100'"),
         (["fix", "WALK", "--in-place", "--lock-margin", "0"],
@@ -253,6 +257,33 @@ def test_misleading_cases_get_a_message_that_says_what_is_wrong(tmp_path, capsys
     assert code == 2 and out == ""
     assert f"eulerfilter {argv[0]}: error: {message}" in err
     assert sorted(tmp_path.rglob("*")) == before
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["in/walk.bvh", "-o", "in"], ["in/walk.bvh", "-o", "in/"], ["in/walk.bvh", "-o", "in/."],
+     ["in/walk.bvh", "--out-dir", "in"], ["in/walk.bvh", "-o", "in/walk.bvh"],
+     ["in/walk.bvh", "-o", "link.bvh"], ["in", "-o", "in/"], ["in", "-o", "."],
+     ["in", "--out-dir", "in"], ["in", "--out-dir", "."]],
+)
+def test_a_refused_destination_suggests_options_that_are_accepted(tmp_path, capsys,
+                                                                  monkeypatch, argv):
+    """Issue 23, item 2: each option a refusal suggests, put in place of the refused one,
+    is accepted (the folder of the input is no --out-dir for it)."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "in").mkdir()
+    (tmp_path / "in" / "walk.bvh").write_text(WRAPPED)
+    (tmp_path / "link.bvh").symlink_to(tmp_path / "in" / "walk.bvh")
+    code, out, err = run(capsys, "fix", *argv)
+    assert code == 2 and out == ""
+    assert f"; instead of {argv[1]} {argv[2]}, " in err
+    suggested = re.findall(r"\((-o \S+|--suffix \S+|--in-place)\)", err)
+    assert "--in-place" in suggested and "--suffix _fixed" in suggested, err
+    assert ("-o in/walk_fixed.bvh" in suggested) == (argv[0] == "in/walk.bvh")
+    for option in suggested:
+        (tmp_path / "in" / "walk.bvh").write_text(WRAPPED)
+        assert run(capsys, "fix", argv[0], *option.split())[:3:2] == (0, ""), option
+    assert (tmp_path / "in" / "walk.bvh").read_text() != WRAPPED  # --in-place came last
 
 
 @pytest.mark.parametrize("command", ["fix", "check", "plot", "convert", "demo"])

@@ -13,7 +13,9 @@ name and line and the others still go on (exit 1).
 
 from __future__ import annotations
 
+import argparse
 import os
+import shlex
 from pathlib import Path
 
 from ._common import ExitCode, add_bvh_options, plain, usage_error
@@ -61,8 +63,7 @@ def _check_destination(args) -> str | None:
     if args.suffix is not None and (not args.suffix or os.sep in args.suffix or "/" in args.suffix):
         return f"--suffix: expected a non-empty name part without '/', got {args.suffix!r}"
     if args.output and (args.output.endswith(("/", os.sep)) or os.path.isdir(args.output)):
-        return (f"-o/--output: {args.output} is a folder; use --out-dir {args.output} to "
-                "write into it")
+        return _output_is_a_folder(args)
     if args.out_dir:
         if os.path.exists(args.out_dir) and not os.path.isdir(args.out_dir):
             return f"--out-dir: {args.out_dir} is a file, expected a folder"
@@ -72,8 +73,50 @@ def _check_destination(args) -> str | None:
             if folder.is_dir() and (folder.resolve() == out_dir
                                     or out_dir in folder.resolve().parents):
                 return (f"--out-dir {args.out_dir} holds the input folder {name}, whose files "
-                        "would be skipped as earlier outputs; name another folder")
+                        "would be skipped as earlier outputs; "
+                        + _alternatives(args, f"--out-dir {shlex.quote(args.out_dir)}",
+                                        "name another folder"))
     return None
+
+
+#: The name part ``fix`` suggests for an output written beside its input.
+SUGGESTED_SUFFIX = "_fixed"
+
+
+def _accepted(args, **change) -> bool:
+    """Tell whether the command line with ``change`` made would plan its outputs."""
+    trial = {**vars(args), "output": None, "out_dir": None, "suffix": None, "in_place": False}
+    return not isinstance(plan_outputs(argparse.Namespace(**{**trial, **change})), str)
+
+
+def _alternatives(args, instead: str, *first: str) -> str:
+    """What to write instead of ``instead`` (an option that would write over the input).
+
+    After the ways in ``first``, each suggestion is one the command accepts: a new file name
+    beside the input (one input file), ``--suffix``, and ``--in-place``.
+    """
+    ways = list(first)
+    if len(args.inputs) == 1 and os.path.isfile(args.inputs[0]):
+        source = Path(args.inputs[0])
+        folder = args.output if args.output and os.path.isdir(args.output) else source.parent
+        named = str(Path(folder) / f"{source.stem}{SUGGESTED_SUFFIX}{source.suffix}")
+        if _accepted(args, output=named):
+            ways.append(f"name a new file (-o {shlex.quote(named)})")
+    if _accepted(args, suffix=SUGGESTED_SUFFIX):
+        ways.append(f"write beside the input (--suffix {SUGGESTED_SUFFIX})")
+    ways.append("overwrite the input (--in-place)")
+    listed = ", ".join(ways[:-1]) + " or " + ways[-1] if len(ways) > 1 else ways[0]
+    return f"instead of {instead}, {listed}"
+
+
+def _output_is_a_folder(args) -> str:
+    """The message for ``-o`` naming a folder: ``--out-dir`` if that is accepted, else what is."""
+    folder = args.output
+    if _accepted(args, out_dir=folder):
+        return (f"-o/--output: {folder} is a folder; use --out-dir {shlex.quote(folder)} to "
+                "write into it")
+    return (f"-o/--output: {folder} is a folder that holds the input (--out-dir refuses it "
+            f"too); {_alternatives(args, '-o ' + shlex.quote(folder))}")
 
 
 def _output_kind(source: Path, target: Path) -> str | None:
@@ -119,7 +162,10 @@ def plan_outputs(args) -> list[tuple[str, str]] | str:
             return f"{seen[key]} and {source} would both be written to {target}"
         seen[key] = source
         if not args.in_place and same_file(source, target):
-            return f"{source}: the output is the input; pass --in-place to overwrite it"
+            given = (f"-o {shlex.quote(args.output)}" if args.output else
+                     f"--out-dir {shlex.quote(args.out_dir)}" if args.out_dir else
+                     f"--suffix {shlex.quote(args.suffix)}")
+            return f"{source}: the output is the input; {_alternatives(args, given)}"
     return [(str(source), str(target)) for source, target in pairs]
 
 
