@@ -599,3 +599,33 @@ def test_plot_usd_follow_references(tmp_path, capsys, drawn):
 def test_plot_content_decides_for_another_extension(tmp_path, capsys):
     scene = write_scene(tmp_path / "scene.layer", encoding="usdc")
     assert run(capsys, "plot", scene, "--joint", ZXY, "-o", tmp_path / "p.png")[0] == 0
+
+
+# ----------------------------------------------------------------------------------------
+# check: time codes as a converter writes them (issue 23, item 3)
+# ----------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("step,expected", [
+    (1.0000000521, "time codes 3-5, 9, 20-21"),  # float noise on whole frames
+    (0.5, "time codes 1.5-2.5, 4.5, 10-10.5"),   # samples every half time code
+    (1 / 24, "time codes 0.125-0.20834, 0.375, 0.83334-0.875"),  # seconds at 24 fps
+])
+def test_check_groups_samples_by_their_own_spacing(tmp_path, capsys, step, expected):
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    stage = Usd.Stage.Open(layer)
+    op = UsdGeom.Xform.Define(stage, "/Lid").AddRotateXOp()
+    angles = 100 + 2.0 * np.arange(30)
+    wrapped = [3, 4, 5, 9, 20, 21]
+    angles[wrapped] -= 360
+    times = 2e-6 + step * np.arange(30)
+    for t, x in zip(times.tolist(), angles.tolist()):
+        op.Set(x, t)
+    path = tmp_path / "lid.usda"
+    assert layer.Export(str(path))
+    code, out, _ = run(capsys, "check", path)
+    assert code == 1
+    assert f"  wraps      /Lid.xformOp:rotateX (rotateX): {expected}\n" in out
+    code, out, _ = run(capsys, "check", path, "--json")
+    [detail] = json.loads(out)[0]["joint_details"]
+    assert detail["wrap_frames"] == [times[i] for i in wrapped]  # programs get them exact
+    assert detail["time_step"] == pytest.approx(step)

@@ -11,6 +11,7 @@ appear as ``\xNN`` escapes in the text and in the JSON.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -52,6 +53,8 @@ class JointSummary:
     limited: bool = False
     outside_limit_frames: tuple[int, ...] = ()
     unreachable_frames: tuple[int, ...] = ()
+    #: The spacing of frames, by which reports group them as ranges (USD: the attribute's).
+    time_step = 1
 
     def to_json(self) -> dict:
         """Return the JSON form (lists for the frame tuples; limit keys for limited joints)."""
@@ -161,19 +164,21 @@ class UsdOpSummary(JointSummary):
     """One USD rotation attribute with something to report (a :class:`JointSummary`).
 
     ``name`` is the attribute path and the frames are time codes; the attribute's layer, op
-    type, value type and largest rotation change from rounding are added.
+    type, value type, largest rotation change from rounding and own spacing of time codes
+    (the median step between its samples) are added.
     """
 
     layer: str = ""
     op: str = ""
     value_type: str = ""
     max_rotation_change: float = 0.0
+    time_step: float = 1.0
 
     def to_json(self) -> dict:
         """Return the JSON form: the joint keys plus ``layer``, ``op``, ``value_type``..."""
         data = super().to_json()
         data.update(layer=printable(self.layer), op=self.op, value_type=self.value_type,
-                    max_rotation_change=self.max_rotation_change)
+                    max_rotation_change=self.max_rotation_change, time_step=self.time_step)
         return data
 
 
@@ -381,6 +386,7 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None) -> Us
             op=d["op"],
             value_type=d["value_type"],
             max_rotation_change=d["max_rotation_change"],
+            time_step=d["time_step"],
         )
         for d in data["joint_details"]
     )
@@ -422,8 +428,32 @@ _WORDS = {"bvh": ("joint-frame", "joint", "frame", "in one frame"),
           "usd": ("sample", "attribute", "time code", "from one sample to the next")}
 
 
-def frame_ranges(frames, limit: int = 6) -> str:
+def frame_text(frame, step=1) -> str:
+    """A frame number or time code for people: rounded to a thousandth of ``step``.
+
+    Whole numbers lose their ``.0``; converters' float noise (``39.0000020340085``) goes.
+
+    Examples
+    --------
+    >>> frame_text(12), frame_text(39.0000020340085), frame_text(40.5), frame_text(2.0)
+    ('12', '39', '40.5', '2')
+    >>> frame_text(0.0416667, step=1 / 24), frame_text(1e-9)
+    ('0.04167', '0')
+    """
+    if isinstance(frame, int):
+        return str(frame)
+    step = abs(float(step)) or 1.0
+    digits = max(0, math.ceil(-math.log10(step / 1000)))
+    text = f"{round(float(frame), digits):.{digits}f}"
+    text = text.rstrip("0").rstrip(".") if "." in text else text
+    return "0" if text in ("-0", "") else text
+
+
+def frame_ranges(frames, limit: int = 6, step=1) -> str:
     """Frames as compact ranges, e.g. ``"3-5, 9, 12-40 (+2 more ranges)"``.
+
+    Frames ``step`` apart (within a hundredth of it) make one range: BVH frames 1 apart, USD
+    time codes their attribute's own spacing; each is shown by :func:`frame_text`.
 
     Examples
     --------
@@ -431,14 +461,20 @@ def frame_ranges(frames, limit: int = 6) -> str:
     '3-5, 9, 12-13'
     >>> frame_ranges(range(0, 20, 2), limit=3)
     '0, 2, 4 (+7 more ranges)'
+    >>> frame_ranges([39.0000020340085, 40.00000208616257, 41.0000021, 47.5], step=1.0000000521)
+    '39-41, 47.5'
+    >>> frame_ranges([0.0, 0.5, 1.0, 3.0], step=0.5)
+    '0-1, 3'
     """
-    runs: list[list[int]] = []
+    runs: list[list] = []
+    tolerance = abs(step) / 100
     for frame in frames:
-        if runs and frame == runs[-1][1] + 1:
+        if runs and abs(frame - runs[-1][1] - step) <= tolerance:
             runs[-1][1] = frame
         else:
             runs.append([frame, frame])
-    text = ", ".join(f"{a}-{b}" if b > a else f"{a}" for a, b in runs[:limit])
+    text = ", ".join(f"{frame_text(a, step)}-{frame_text(b, step)}" if b != a
+                     else frame_text(a, step) for a, b in runs[:limit])
     if len(runs) > limit:
         text += f" (+{len(runs) - limit} more ranges)"
     return text
@@ -471,10 +507,13 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
     lines = [head]
     for joint in summary.joint_details:
         name = f"{joint.name} ({joint.seq or getattr(joint, 'op', '') or 'partial'})"
+        ranges = {"step": joint.time_step}
         if joint.wrap_frames:
-            lines.append(f"  wraps      {name}: {frame}s {frame_ranges(joint.wrap_frames)}")
+            lines.append(f"  wraps      {name}: {frame}s "
+                         f"{frame_ranges(joint.wrap_frames, **ranges)}")
         if joint.flip_frames:
-            lines.append(f"  flips      {name}: {frame}s {frame_ranges(joint.flip_frames)}")
+            lines.append(f"  flips      {name}: {frame}s "
+                         f"{frame_ranges(joint.flip_frames, **ranges)}")
         lines += limit_lines(joint, name)
     jumps = summary.real_jumps
     if jumps:
@@ -483,7 +522,8 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
             "the jump stays, no filter removes it):"
         )
         shown = jumps if verbose else jumps[:10]
-        lines += [f"    {j.joint} {frame} {j.frame}: {j.degrees:.1f} deg" for j in shown]
+        lines += [f"    {j.joint} {frame} {frame_text(j.frame)}: {j.degrees:.1f} deg"
+                  for j in shown]
         if len(shown) < len(jumps):
             lines.append(f"    ... {len(jumps) - len(shown)} more (--verbose lists all)")
     near = summary.near_lock_joints

@@ -116,6 +116,16 @@ def _check_types(plan: _Plan, spec, times, values, cls) -> None:
                              f"{type(value).__name__}", spec.path)
 
 
+def _time_step(times) -> float:
+    """The attribute's own spacing of time codes: the median step between its samples.
+
+    1.0 for fewer than two samples. Holes (a missing sample) do not move a median.
+    """
+    if len(times) < 2:
+        return 1.0
+    return float(np.median(np.diff(np.asarray(times, dtype=np.float64))))
+
+
 def _fmt(t: float) -> str:
     return f"{t:g}"
 
@@ -194,6 +204,7 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
             worst_step_before=float(steps_before.max(initial=0.0)),
             worst_step_after=float(steps_after.max(initial=0.0)),
             max_rotation_change=float(change.max(initial=0.0)),
+            time_step=_time_step(times),
         )
     )
 
@@ -257,6 +268,7 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
             worst_step_before=float(np.abs(np.diff(before)).max(initial=0.0)),
             worst_step_after=float(np.abs(np.diff(after)).max(initial=0.0)),
             max_rotation_change=float(change.max(initial=0.0)),
+            time_step=_time_step(times),
         )
     )
 
@@ -318,6 +330,7 @@ def _repair_quats(plan: _Plan, spec, threshold: float):
             worst_step_before=float(sweep_before.max(initial=0.0)),
             worst_step_after=float(sweep_after.max(initial=0.0)),
             max_rotation_change=0.0,
+            time_step=_time_step(times),
         )
     )
 

@@ -94,6 +94,9 @@ class OpReport:
     max_rotation_change : float
         Degrees: the largest rotation difference between a sample before and after, from
         rounding to the stored precision (0 where nothing changes).
+    time_step : float
+        The attribute's own spacing of time codes: the median step between consecutive
+        samples (1.0 with fewer than two). Reports group samples one step apart as ranges.
     """
 
     layer: str
@@ -111,6 +114,7 @@ class OpReport:
     worst_step_before: float
     worst_step_after: float
     max_rotation_change: float
+    time_step: float = 1.0
 
     @property
     def changed_samples(self) -> tuple[float, ...]:
@@ -198,6 +202,7 @@ class UsdReport:
                         "worst_step_before": round(op.worst_step_before, 6),
                         "worst_step_after": round(op.worst_step_after, 6),
                         "max_rotation_change": op.max_rotation_change,
+                        "time_step": _time(op.time_step),
                     }
                 )
         return {
