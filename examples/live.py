@@ -1,8 +1,10 @@
 """A rotation manipulator: drag to turn a box (a trackball), read its Euler angles live.
 
-Run: ``python examples/live.py`` (needs an interactive matplotlib backend), or
-``python examples/live.py --snapshot docs/live.png`` to script a drag and save a picture
-without a display.
+Run: ``python examples/live.py`` (needs matplotlib, ``pip install 'eulerfilter[plot]'``, and
+a display), or ``python examples/live.py --snapshot docs/live.png`` to script a drag and save
+a picture without a display. Where matplotlib has no window to open (no display, or a
+non-interactive backend such as Agg), the plain command says so, scripts the drag and writes
+``live.png`` in the current folder instead.
 
 Dragging with the mouse rotates the box about the axis perpendicular to the drag (a virtual
 trackball). Two read-outs show its orientation as "xyz" Euler angles in degrees: the naive
@@ -23,6 +25,10 @@ from eulerfilter import EulerFilter, euler_to_matrix, quat_to_euler
 
 SEQ = "xyz"
 HISTORY = 400
+#: matplotlib backends that draw to files only: ``plt.show()`` opens no window with them.
+FILE_BACKENDS = {"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"}
+#: Where the picture goes when no window can be opened.
+HEADLESS_SNAPSHOT = Path("live.png")
 
 #: The box: half-extents and its 12 edges as pairs of corner indices.
 HALF = np.array([1.0, 0.6, 0.35])
@@ -199,6 +205,13 @@ def main(argv: list[str] | None = None) -> None:
     if args.snapshot is not None:
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    backend = matplotlib.get_backend().lower()
+    if args.snapshot is None and backend in FILE_BACKENDS:
+        print(f"no window to open (matplotlib backend {backend!r}: no display?); scripting "
+              f"a drag and saving it as {HEADLESS_SNAPSHOT} instead (--snapshot PATH names "
+              "the file)")
+        args.snapshot = HEADLESS_SNAPSHOT
 
     figure = plt.figure(figsize=(9, 6.5), layout="constrained")
     manipulator = Manipulator(figure, live=args.snapshot is None)

@@ -1,8 +1,9 @@
 """Draw docs/near-lock.png: two takes near gimbal lock, without and with joint limits.
 
-Run: ``python examples/near_lock_picture.py [-o docs/near-lock.png]`` (needs matplotlib and
-scipy). Both takes are synthetic, made from rotations, and saved as a file would hold them
-(canonical ZXY triplets in degrees):
+Run: ``python examples/near_lock_picture.py [-o docs/near-lock.png]``. It needs matplotlib
+only (``pip install 'eulerfilter[plot]'``, which ``make demo`` installs); the rotations are
+composed with eulerfilter and NumPy. Both takes are synthetic, made from rotations, and saved
+as a file would hold them (canonical ZXY triplets in degrees):
 
 - a knee: a hinge about X from 16 degrees past 90 to 145 and back, with 1.5 degrees of smooth
   noise about all axes, so it passes near lock twice; limits Z, Y in [-90, 90], X in
@@ -20,14 +21,32 @@ import argparse
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from scipy.spatial.transform import Rotation
 
-from eulerfilter import bounds_violation, quat_to_euler, unroll
+from eulerfilter import bounds_violation, euler_to_quat, quat_to_euler, unroll
 
 KNEE_LIMITS = [[-90, 90], [-10, 170], [-90, 90]]
 ARM_LIMITS = [[-180, 180]] * 3
 #: Curves take their axis colour, as in every animation package (X red, Y green, Z blue).
 AXIS_COLORS = {"X": "#d62728", "Y": "#2ca02c", "Z": "#1f77b4"}
+
+
+def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
+    """Scalar-last quaternions of rotation vectors (axis times angle, radians), shape (..., 4)."""
+    angle = np.linalg.norm(rotvec, axis=-1, keepdims=True)
+    # sin(angle / 2) / angle, with its limit 1/2 at angle 0
+    scale = np.where(angle > 1e-12, np.sin(angle / 2) / np.where(angle > 0, angle, 1), 0.5)
+    return np.concatenate([scale * rotvec, np.cos(angle / 2)], axis=-1)
+
+
+def multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Hamilton products ``p * q`` of scalar-last quaternions: ``q`` first, then ``p``."""
+    p, q = np.broadcast_arrays(p, q)
+    px, py, pz, pw = np.moveaxis(p, -1, 0)
+    qx, qy, qz, qw = np.moveaxis(q, -1, 0)
+    return np.stack([pw * qx + px * qw + py * qz - pz * qy,
+                     pw * qy - px * qz + py * qw + pz * qx,
+                     pw * qz + px * qy - py * qx + pz * qw,
+                     pw * qw - px * qx - py * qy - pz * qz], axis=-1)
 
 
 def knee(frames: int = 240, seed: int = 3) -> np.ndarray:
@@ -39,16 +58,17 @@ def knee(frames: int = 240, seed: int = 3) -> np.ndarray:
     for _ in range(3):
         noise = np.apply_along_axis(lambda v: np.convolve(v, np.ones(9) / 9, "same"), 0, noise)
     noise = noise[8:-8] / noise[8:-8].std() * np.deg2rad(1.5)
-    rot = Rotation.from_euler("X", hinge[:, None], degrees=True) * Rotation.from_rotvec(noise)
-    return quat_to_euler(rot.as_quat(), "ZXY", degrees=True)
+    zeros = np.zeros(frames)
+    bend = euler_to_quat(np.stack([hinge, zeros, zeros], -1), "XYZ", degrees=True)
+    return quat_to_euler(multiply(bend, rotvec_to_quat(noise)), "ZXY", degrees=True)
 
 
 def held_arm(frames: int = 400, circles: int = 8) -> np.ndarray:
     """Canonical ZXY degrees of an orientation circling the lock at b = 90."""
     phase = 2 * np.pi * circles * np.arange(frames) / frames
     wobble = np.deg2rad(6.0) * np.stack([np.cos(phase), 0 * phase, np.sin(phase)], -1)
-    rot = Rotation.from_euler("ZXY", [10, 90, -5], degrees=True) * Rotation.from_rotvec(wobble)
-    return quat_to_euler(rot.as_quat(), "ZXY", degrees=True)
+    held = euler_to_quat([10.0, 90.0, -5.0], "ZXY", degrees=True)
+    return quat_to_euler(multiply(held, rotvec_to_quat(wobble)), "ZXY", degrees=True)
 
 
 def main() -> None:
