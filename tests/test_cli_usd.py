@@ -35,7 +35,8 @@ BVH_KEYS = {"file", "output", "frames", "joints", "needs_fix", "joint_frames_cha
             "flips", "channels_changed", "frames_changed", "worst_step_before",
             "worst_step_after", "near_lock_joints", "real_jumps", "threshold", "lock_margin",
             "joint_details"}
-USD_KEYS = {"format", "layers", "layers_changed", "ops_changed", "moved_relative_paths"}
+USD_KEYS = {"format", "layers", "layers_changed", "ops_changed", "moved_relative_paths",
+            "skipped_assets"}
 SPEC = [JointSpec("Hips", None, (0, 0, 0), ("Zrotation", "Yrotation", "Xrotation"))]
 WRAPPED_BVH = format_bvh(SPEC, [[170, 10, 0], [-175, 10, 0]], 0.01, decimals=4)
 
@@ -442,6 +443,61 @@ def test_follow_references_to_a_missing_layer(tmp_path, capfd, command):
         f"not open asset @{asset}@ for reference introduced by @{shot}@</Shot>."]
     assert shot.read_bytes() == data and sorted(p.name for p in shot.parent.iterdir()) == [
         "shot.usda"]
+
+
+def write_bishop(folder: Path, *, materials=("Bishop_mat.mtlx",)) -> Path:
+    """bishop.usda: a wrapping rotateXYZ, and a Materials prim referencing each material file
+    (MaterialX, which usd-core without the usdMtlx plugin cannot open as a layer)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    stage = Usd.Stage.Open(layer)
+    op = UsdGeom.Xform.Define(stage, "/Bishop").AddRotateXYZOp()
+    for t, z in enumerate([170.0, -175.0, -160.0]):
+        op.Set(Gf.Vec3f(0, 0, z), t)
+    for i, name in enumerate(materials):
+        if name.endswith(".mtlx"):
+            (folder / name).write_text('<?xml version="1.0"?>\n<materialx version="1.38">\n'
+                                       '</materialx>\n')
+        stage.DefinePrim(f"/Bishop/Material{i}").GetReferences().AddReference(f"./{name}")
+    path = folder / "bishop.usda"
+    assert layer.Export(str(path))
+    return path
+
+
+@pytest.mark.skipif(Sdf.FileFormat.FindByExtension("mtlx") is not None,
+                    reason="this USD opens .mtlx files as layers (the usdMtlx plugin)")
+@pytest.mark.parametrize("materials", [("Bishop_mat.mtlx",), ("a.mtlx", "b.mtlx", "c.mtlx")])
+def test_follow_references_notes_material_files_and_goes_on(tmp_path, capfd, materials):
+    """Issue 23, item 7: a .mtlx reference is no reason to fail the whole file."""
+    bishop = write_bishop(tmp_path / "bishop", materials=materials)
+    capfd.readouterr()  # USD's own warnings while the test wrote the file
+    assets = ", ".join(str(tmp_path / "bishop" / name) for name in materials)
+    n = len(materials)
+    note = (f"{bishop}: {n} asset{'s' * (n > 1)} it brings in "
+            f"{'are not USD layers' if n > 1 else 'is not a USD layer'} here (no layer format "
+            f"for .mtlx), so {'they were' if n > 1 else 'it was'} not checked: {assets}")
+    code = main(["check", str(bishop), "--follow-references"])
+    out, err = capfd.readouterr()
+    assert code == 1  # the rotation is checked all the same: it needs a fix
+    assert "/Bishop.xformOp:rotateXYZ (xyz): time codes 1-2" in out
+    assert err == f"eulerfilter check: warning: {note}\n"
+    code = main(["check", str(bishop), "--follow-references", "--json"])
+    [summary] = json.loads(capfd.readouterr().out)
+    assert summary["skipped_assets"] == assets.split(", ")
+    assert main(["fix", str(bishop), "--follow-references", "--in-place"]) == 0
+    out, err = capfd.readouterr()
+    assert err == f"eulerfilter fix: warning: {note}\n"
+    assert main(["check", str(bishop), "--follow-references"]) == 0
+    assert (tmp_path / "bishop" / materials[0]).read_text().startswith("<?xml")  # untouched
+
+
+def test_follow_references_still_fails_for_a_missing_layer_beside_a_material(tmp_path, capfd):
+    bishop = write_bishop(tmp_path / "bishop", materials=("Bishop_mat.mtlx", "gone.usda"))
+    capfd.readouterr()
+    assert main(["check", str(bishop), "--follow-references"]) == 3
+    err = capfd.readouterr().err
+    assert "a layer it brings in cannot be used: Could not open asset" in err
+    assert "gone.usda" in err and "(and" not in err  # the material is not counted
 
 
 def test_follow_references_is_ignored_for_bvh(tmp_path, capsys):

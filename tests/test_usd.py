@@ -620,6 +620,31 @@ def test_follow_references_files(tmp_path):
                                                           "shot_fixed.usda"]
 
 
+@pytest.mark.skipif(Sdf.FileFormat.FindByExtension("mtlx") is not None,
+                    reason="this USD opens .mtlx files as layers (the usdMtlx plugin)")
+def test_follow_references_skips_assets_that_are_no_layers(tmp_path):
+    """A MaterialX reference is noted in skipped_assets; the referenced asset is repaired."""
+    root, child = write_shot(tmp_path)
+    material = tmp_path / "Bishop_mat.mtlx"
+    material.write_text('<?xml version="1.0"?>\n<materialx version="1.38">\n</materialx>\n')
+    shot = Usd.Stage.Open(str(root))
+    shot.DefinePrim("/Shot/Looks").GetReferences().AddReference("./Bishop_mat.mtlx")
+    shot.GetRootLayer().Save()
+    del shot
+    report = check_file(root, follow_references=True)
+    assert report.skipped_assets == (str(material),)
+    assert report.to_json()["skipped_assets"] == [str(material)]
+    assert report.changed_layers == (str(child),)
+    assert check_file(root).skipped_assets == ()  # without following, nothing is opened
+    fixed = repair_file(root, root, follow_references=True)
+    assert fixed.skipped_assets == (str(material),) and fixed.changed_layers == (str(child),)
+    material.unlink()  # missing or not, it is no layer: still no reason to fail
+    assert check_file(root, follow_references=True).skipped_assets == (str(material),)
+    child.unlink()  # a missing USD layer is
+    with pytest.raises(UsdRepairError, match="a layer it brings in cannot be used"):
+        check_file(root, follow_references=True)
+
+
 def test_follow_references_stage_in_memory(tmp_path):
     root, child = write_shot(tmp_path)
     child_bytes = child.read_bytes()

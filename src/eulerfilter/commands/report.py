@@ -12,6 +12,7 @@ appear as ``\xNN`` escapes in the text and in the JSON.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -199,12 +200,16 @@ class UsdFileSummary(FileSummary):
         Rotation attributes with a changed sample.
     moved_relative_paths : tuple of str
         Relative composition paths that resolve from another folder in the output.
+    skipped_assets : tuple of str
+        Assets it brings in that USD cannot open as layers (``--follow-references``): noted
+        in a warning, not checked.
     """
 
     layers: tuple[str, ...] = ()
     layers_changed: tuple[str, ...] = ()
     ops_changed: int = 0
     moved_relative_paths: tuple[str, ...] = ()
+    skipped_assets: tuple[str, ...] = ()
 
     format = "usd"
 
@@ -216,6 +221,7 @@ class UsdFileSummary(FileSummary):
             layers_changed=[printable(layer) for layer in self.layers_changed],
             ops_changed=self.ops_changed,
             moved_relative_paths=[printable(path) for path in self.moved_relative_paths],
+            skipped_assets=[printable(path) for path in self.skipped_assets],
         )
         return data
 
@@ -391,11 +397,19 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None) -> Us
         for d in data["joint_details"]
     )
     moved = tuple(data["moved_relative_paths"])
+    skipped = tuple(data["skipped_assets"])
     warnings = ()
     if moved:
         verb = "resolves" if len(moved) == 1 else "resolve"
         warnings = (f"{output}: {plural(len(moved), 'relative asset path')} kept as authored "
                     f"now {verb} from the output's folder: {', '.join(moved)}",)
+    if skipped:
+        kinds = sorted({os.path.splitext(path)[1] for path in skipped})
+        one = len(skipped) == 1
+        warnings += (f"{file}: {plural(len(skipped), 'asset')} it brings in "
+                     f"{'is not a USD layer' if one else 'are not USD layers'} here (no layer "
+                     f"format for {', '.join(kinds)}), so {'it was' if one else 'they were'} "
+                     f"not checked: {', '.join(skipped)}",)
     return UsdFileSummary(
         file=file,
         output=output,
@@ -420,6 +434,7 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None) -> Us
         layers_changed=tuple(data["layers_changed"]),
         ops_changed=data["ops_changed"],
         moved_relative_paths=moved,
+        skipped_assets=skipped,
     )
 
 

@@ -802,9 +802,10 @@ def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
     source = Path(path)
     threshold = _check_degrees(threshold, "threshold")
     lock_margin = _check_degrees(lock_margin, "lock_margin")
-    plans = _plan_file(source, follow_references, threshold, lock_margin, encoding)
+    plans, skipped = _plan_file(source, follow_references, threshold, lock_margin, encoding)
     return UsdReport(str(source), tuple(p.name for p in plans),
-                     tuple(r for p in plans for r in p.reports), threshold, lock_margin)
+                     tuple(r for p in plans for r in p.reports), threshold, lock_margin,
+                     skipped_assets=skipped)
 
 
 def rotation_curves(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
@@ -849,18 +850,21 @@ def rotation_curves(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
     source = Path(path)
     threshold = _check_degrees(threshold, "threshold")
     lock_margin = _check_degrees(lock_margin, "lock_margin")
-    plans = _plan_file(source, follow_references, threshold, lock_margin, encoding)
+    plans, _ = _plan_file(source, follow_references, threshold, lock_margin, encoding)
     return tuple(curve for plan in plans for curve in plan.curves)
 
 
 def _plan_file(source: Path, follow_references: bool, threshold: float, lock_margin: float,
-               encoding) -> list[_Plan]:
-    """Plan the repair of a file's layer (and with ``follow_references``, of all it uses)."""
+               encoding) -> tuple[list[_Plan], tuple[str, ...]]:
+    """Plan the repair of a file's layer (and with ``follow_references``, of all it uses).
+
+    Returns the plans and the assets skipped as no USD layers (see :func:`_not_a_layer`).
+    """
     if not follow_references:
         layer = read_layer(source, encoding=encoding)
-        return [_plan_layer(layer, str(source), threshold, lock_margin)]
+        return [_plan_layer(layer, str(source), threshold, lock_margin)], ()
     _stage_extension(source)
-    return _plan_stage_file(source, threshold, lock_margin)[1]
+    return _plan_stage_file(source, threshold, lock_margin)[1:]
 
 
 def _stage_extension(source: Path) -> None:
@@ -884,6 +888,8 @@ def _plan_stage_file(source: Path, threshold: float, lock_margin: float):
         raise UsdRepairError(f"USD cannot open the stage: {_tf_message(exc)}",
                              path=str(source)) from None
     errors = stage.GetCompositionErrors() if hasattr(stage, "GetCompositionErrors") else []
+    skipped = tuple(dict.fromkeys(a for a in map(_not_a_layer, errors) if a is not None))
+    errors = [error for error in errors if _not_a_layer(error) is None]
     if errors:
         more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
         first = " ".join(str(errors[0]).split())
@@ -900,7 +906,27 @@ def _plan_stage_file(source: Path, threshold: float, lock_margin: float):
     names = [str(source)] + [layer.realPath or layer.identifier for layer in layers[1:]]
     plans = [_plan_layer(layer, name, threshold, lock_margin)
              for layer, name in zip(layers, names, strict=True)]
-    return stage, plans
+    return stage, plans, skipped
+
+
+_UNOPENED_ASSET = re.compile(r"Could not open asset @([^@]*)@")
+
+
+def _not_a_layer(error) -> str | None:
+    """The asset of a composition error that is no USD layer at all, else None.
+
+    A reference to a file USD has no layer format for here (a MaterialX ``.mtlx`` without
+    the usdMtlx plugin, say) cannot hold time-sampled rotations that USD composes: it is
+    noted, not a reason to fail. A missing or broken USD layer still is.
+    """
+    found = _UNOPENED_ASSET.search(str(error))
+    if found is None:
+        return None
+    asset = found.group(1)
+    extension = os.path.splitext(asset.split(":SDF_FORMAT_ARGS:", 1)[0])[1].lstrip(".")
+    if not extension or Sdf.FileFormat.FindByExtension(extension) is not None:
+        return None
+    return asset
 
 
 def _repair_in_place_with_references(source: Path, target: Path, threshold, lock_margin):
@@ -908,7 +934,7 @@ def _repair_in_place_with_references(source: Path, target: Path, threshold, lock
         raise UsdRepairError("follow_references repairs the referenced files where they are, "
                              "so it needs an in-place repair (the output must be the input)",
                              path=str(source))
-    stage, plans = _plan_stage_file(source, threshold, lock_margin)
+    stage, plans, skipped = _plan_stage_file(source, threshold, lock_margin)
     for plan in plans:  # every file checked before any is written
         if plan.writes and not plan.layer.realPath:
             raise plan.error("an in-memory layer with changes cannot be written")
@@ -924,4 +950,4 @@ def _repair_in_place_with_references(source: Path, target: Path, threshold, lock
     del stage
     return UsdReport(str(source), tuple(p.name for p in plans),
                      tuple(r for p in plans for r in p.reports), threshold, lock_margin,
-                     output=str(target) if changed else None)
+                     output=str(target) if changed else None, skipped_assets=skipped)

@@ -143,6 +143,11 @@ class UsdReport:
         Relative asset paths of the file's composition (sublayers, references, payloads),
         as authored, when the output is in another folder than the input: they are kept
         as they are, so they now resolve against the output's folder.
+    skipped_assets : tuple of str
+        With ``follow_references``: assets the file brings in that USD cannot open as
+        layers here (no file format for their extension, such as a MaterialX ``.mtlx``
+        without the usdMtlx plugin). They hold no time samples USD composes, so they are
+        noted, not checked, and not a reason to fail.
     """
 
     file: str
@@ -152,6 +157,7 @@ class UsdReport:
     lock_margin: float
     output: str | None = None
     moved_relative_paths: tuple[str, ...] = ()
+    skipped_assets: tuple[str, ...] = ()
 
     @property
     def needs_fix(self) -> bool:
@@ -212,6 +218,7 @@ class UsdReport:
             "layers": list(self.layers),
             "layers_changed": list(self.changed_layers),
             "moved_relative_paths": list(self.moved_relative_paths),
+            "skipped_assets": list(self.skipped_assets),
             "frames": self.sample_count,
             "joints": len(self.ops),
             "needs_fix": self.needs_fix,
