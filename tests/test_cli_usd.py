@@ -597,7 +597,7 @@ def test_plot_usd_default_name_and_samples_at_their_time_codes(tmp_path, capsys,
     stage = Usd.Stage.Open(layer)
     op = UsdGeom.Xform.Define(stage, "/Wheel").AddRotateYOp()
     times = [0.5, 1.25, 2.0, 4.0]
-    for t, y in zip(times, [170.0, -175.0, -160.0, -150.0]):
+    for t, y in zip(times, [170.0, -175.0, -160.0, -150.0], strict=True):
         op.Set(y, t)
     assert layer.Export(str(tmp_path / "wheel.usda"))
     monkeypatch.chdir(tmp_path)
@@ -674,7 +674,7 @@ def test_check_groups_samples_by_their_own_spacing(tmp_path, capsys, step, expec
     wrapped = [3, 4, 5, 9, 20, 21]
     angles[wrapped] -= 360
     times = 2e-6 + step * np.arange(30)
-    for t, x in zip(times.tolist(), angles.tolist()):
+    for t, x in zip(times.tolist(), angles.tolist(), strict=True):
         op.Set(x, t)
     path = tmp_path / "lid.usda"
     assert layer.Export(str(path))

@@ -169,7 +169,7 @@ def _usd_failure(task: FileTask, error: BaseException) -> FileFailure:
 
 
 def usd_encoding(kind: str) -> str | None:
-    """The ``encoding=`` of the USD readers for a :func:`file_format` answer.
+    """Return the ``encoding=`` of the USD readers for a :func:`file_format` answer.
 
     Examples
     --------

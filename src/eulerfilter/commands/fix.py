@@ -90,7 +90,7 @@ def _accepted(args, **change) -> bool:
 
 
 def _alternatives(args, instead: str, *first: str) -> str:
-    """What to write instead of ``instead`` (an option that would write over the input).
+    """Say what to write instead of ``instead`` (an option that would write over the input).
 
     After the ways in ``first``, each suggestion is one the command accepts: a new file name
     beside the input (one input file), ``--suffix``, and ``--in-place``.
@@ -110,7 +110,7 @@ def _alternatives(args, instead: str, *first: str) -> str:
 
 
 def _output_is_a_folder(args) -> str:
-    """The message for ``-o`` naming a folder: ``--out-dir`` if that is accepted, else what is."""
+    """Word the refusal of ``-o`` naming a folder: ``--out-dir`` if accepted, else what is."""
     folder = args.output
     if _accepted(args, out_dir=folder):
         return (f"-o/--output: {folder} is a folder; use --out-dir {shlex.quote(folder)} to "

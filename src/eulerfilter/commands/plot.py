@@ -43,7 +43,6 @@ from ._common import (
     fail,
     lock_margin,
     plain,
-    plural,
     positive_degrees,
     print_warning,
     printable,
@@ -192,7 +191,7 @@ def select_joints(motion, patterns):
 
 
 def _usd_names(curve) -> tuple[str, ...]:
-    """What ``--joint`` may call a USD curve: attribute path, prim path, prim name."""
+    """Return what ``--joint`` may call a USD curve: attribute path, prim path, prim name."""
     prim = curve.attribute.rsplit(".", 1)[0]
     return curve.attribute, prim, prim.rsplit("/", 1)[-1]
 
@@ -293,7 +292,7 @@ def usd_joint_curves(curve, name: str | None = None):
 
 
 def _check_output(output: str):
-    """A usage-error message for ``-o``, or None; MissingMatplotlibError without matplotlib."""
+    """Return a usage-error message for ``-o``, or None (MissingMatplotlibError: no matplotlib)."""
     from .. import plot
 
     formats = plot.supported_formats()

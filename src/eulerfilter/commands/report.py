@@ -444,7 +444,7 @@ _WORDS = {"bvh": ("joint-frame", "joint", "frame", "in one frame"),
 
 
 def frame_text(frame, step=1) -> str:
-    """A frame number or time code for people: rounded to a thousandth of ``step``.
+    """Show a frame number or time code for people: rounded to a thousandth of ``step``.
 
     Whole numbers lose their ``.0``; converters' float noise (``39.0000020340085``) goes.
 

@@ -117,7 +117,7 @@ def _check_types(plan: _Plan, spec, times, values, cls) -> None:
 
 
 def _time_step(times) -> float:
-    """The attribute's own spacing of time codes: the median step between its samples.
+    """Return the attribute's own spacing of time codes: the median step between samples.
 
     1.0 for fewer than two samples. Holes (a missing sample) do not move a median.
     """
@@ -913,7 +913,7 @@ _UNOPENED_ASSET = re.compile(r"Could not open asset @([^@]*)@")
 
 
 def _not_a_layer(error) -> str | None:
-    """The asset of a composition error that is no USD layer at all, else None.
+    """Return the asset of a composition error that is no USD layer at all, else None.
 
     A reference to a file USD has no layer format for here (a MaterialX ``.mtlx`` without
     the usdMtlx plugin, say) cannot hold time-sampled rotations that USD composes: it is
