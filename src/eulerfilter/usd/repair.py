@@ -888,7 +888,8 @@ def _plan_stage_file(source: Path, threshold: float, lock_margin: float):
         raise UsdRepairError(f"USD cannot open the stage: {_tf_message(exc)}",
                              path=str(source)) from None
     errors = stage.GetCompositionErrors() if hasattr(stage, "GetCompositionErrors") else []
-    skipped = tuple(dict.fromkeys(a for a in map(_not_a_layer, errors) if a is not None))
+    # Sorted: USD reports composition errors in no fixed order.
+    skipped = tuple(sorted({a for a in map(_not_a_layer, errors) if a is not None}))
     errors = [error for error in errors if _not_a_layer(error) is None]
     if errors:
         more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""

@@ -147,7 +147,7 @@ class UsdReport:
         With ``follow_references``: assets the file brings in that USD cannot open as
         layers here (no file format for their extension, such as a MaterialX ``.mtlx``
         without the usdMtlx plugin). They hold no time samples USD composes, so they are
-        noted, not checked, and not a reason to fail.
+        noted (sorted), not checked, and not a reason to fail.
     """
 
     file: str
