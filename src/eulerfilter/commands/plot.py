@@ -75,8 +75,8 @@ def add_parser(subparsers) -> None:
     )
     parser.add_argument(
         "-o", "--output", metavar="FILE",
-        help="the picture to write, any format matplotlib writes (default: <IN stem>-<NAME>.png "
-        "in the current folder)",
+        help="the picture to write, any format matplotlib writes (default, in the current "
+        "folder: <IN stem>-<NAME>.png for one --joint, else <IN stem>-rotations.png)",
     )
     parser.add_argument(
         "--threshold", type=positive_degrees, default=REAL_JUMP_DEG, metavar="DEG",
