@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from pxr import Gf, Sdf, Usd, UsdGeom
+from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt
 
 from eulerfilter import euler_to_quat, quat_to_euler
 from eulerfilter.bvh import JointSpec, format_bvh
@@ -685,3 +685,17 @@ def test_check_groups_samples_by_their_own_spacing(tmp_path, capsys, step, expec
     [detail] = json.loads(out)[0]["joint_details"]
     assert detail["wrap_frames"] == [times[i] for i in wrapped]  # programs get them exact
     assert detail["time_step"] == pytest.approx(step)
+
+
+def test_plot_usd_skel_animation_says_why_nothing_is_drawn(tmp_path, capsys):
+    path = tmp_path / "skel.usda"
+    stage = Usd.Stage.CreateNew(str(path))
+    rotations = UsdSkel.Animation.Define(stage, "/Anim").CreateRotationsAttr()
+    rotations.Set(Vt.QuatfArray([Gf.Quatf(1, 0, 0, 0)]), 0)
+    rotations.Set(Vt.QuatfArray([Gf.Quatf(-1, 0, 0, 0)]), 1)
+    stage.GetRootLayer().Save()
+    code, _, err = run(capsys, "plot", path, "-o", tmp_path / "p.png")
+    assert code == 1
+    assert err == (f"eulerfilter plot: error: {path}: no time-sampled rotate op "
+                   "(xformOp:rotate*) to plot; its rotations are UsdSkel quaternions, which "
+                   "plot does not draw (check and fix repair them)\n")

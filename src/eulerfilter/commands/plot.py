@@ -405,9 +405,17 @@ def _usd_rows(args, kind: str):
     except Exception as error:  # noqa: BLE001 - one line, as fix and check say it
         return fail(COMMAND, failure(FileTask(args.input), error).message)
     if not curves:
+        report = usd.check_file(args.input, follow_references=args.follow_references,
+                                encoding=usd_encoding(kind))  # read once already: no error
+        if any(op.op_type == "rotations" for op in report.ops):
+            hint = ("; its rotations are UsdSkel quaternions, which plot does not draw (check "
+                    "and fix repair them)")
+        elif not args.follow_references:
+            hint = "; pass --follow-references to look in the layers it brings in"
+        else:
+            hint = ""
         return fail(COMMAND, f"{args.input}: no time-sampled rotate op (xformOp:rotate*) to "
-                    "plot" + ("" if args.follow_references else
-                              "; pass --follow-references to look in the layers it brings in"))
+                    f"plot{hint}")
     try:
         chosen = select_usd_curves(curves, args.joint) if args.joint else list(curves)
     except KeyError as exc:
