@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from pxr import Gf, Sdf, Usd, UsdGeom
+from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt
 
 from eulerfilter import euler_to_quat, quat_to_euler
 from eulerfilter.bvh import JointSpec, format_bvh
@@ -35,7 +35,8 @@ BVH_KEYS = {"file", "output", "frames", "joints", "needs_fix", "joint_frames_cha
             "flips", "channels_changed", "frames_changed", "worst_step_before",
             "worst_step_after", "near_lock_joints", "real_jumps", "threshold", "lock_margin",
             "joint_details"}
-USD_KEYS = {"format", "layers", "layers_changed", "ops_changed", "moved_relative_paths"}
+USD_KEYS = {"format", "layers", "layers_changed", "ops_changed", "moved_relative_paths",
+            "skipped_assets"}
 SPEC = [JointSpec("Hips", None, (0, 0, 0), ("Zrotation", "Yrotation", "Xrotation"))]
 WRAPPED_BVH = format_bvh(SPEC, [[170, 10, 0], [-175, 10, 0]], 0.01, decimals=4)
 
@@ -444,6 +445,61 @@ def test_follow_references_to_a_missing_layer(tmp_path, capfd, command):
         "shot.usda"]
 
 
+def write_bishop(folder: Path, *, materials=("Bishop_mat.mtlx",)) -> Path:
+    """bishop.usda: a wrapping rotateXYZ, and a Materials prim referencing each material file
+    (MaterialX, which usd-core without the usdMtlx plugin cannot open as a layer)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    stage = Usd.Stage.Open(layer)
+    op = UsdGeom.Xform.Define(stage, "/Bishop").AddRotateXYZOp()
+    for t, z in enumerate([170.0, -175.0, -160.0]):
+        op.Set(Gf.Vec3f(0, 0, z), t)
+    for i, name in enumerate(materials):
+        if name.endswith(".mtlx"):
+            (folder / name).write_text('<?xml version="1.0"?>\n<materialx version="1.38">\n'
+                                       '</materialx>\n')
+        stage.DefinePrim(f"/Bishop/Material{i}").GetReferences().AddReference(f"./{name}")
+    path = folder / "bishop.usda"
+    assert layer.Export(str(path))
+    return path
+
+
+@pytest.mark.skipif(Sdf.FileFormat.FindByExtension("mtlx") is not None,
+                    reason="this USD opens .mtlx files as layers (the usdMtlx plugin)")
+@pytest.mark.parametrize("materials", [("Bishop_mat.mtlx",), ("a.mtlx", "b.mtlx", "c.mtlx")])
+def test_follow_references_notes_material_files_and_goes_on(tmp_path, capfd, materials):
+    """Issue 23, item 7: a .mtlx reference is no reason to fail the whole file."""
+    bishop = write_bishop(tmp_path / "bishop", materials=materials)
+    capfd.readouterr()  # USD's own warnings while the test wrote the file
+    assets = ", ".join(str(tmp_path / "bishop" / name) for name in materials)
+    n = len(materials)
+    note = (f"{bishop}: {n} asset{'s' * (n > 1)} it brings in "
+            f"{'are not USD layers' if n > 1 else 'is not a USD layer'} here (no layer format "
+            f"for .mtlx), so {'they were' if n > 1 else 'it was'} not checked: {assets}")
+    code = main(["check", str(bishop), "--follow-references"])
+    out, err = capfd.readouterr()
+    assert code == 1  # the rotation is checked all the same: it needs a fix
+    assert "/Bishop.xformOp:rotateXYZ (xyz): time codes 1-2" in out
+    assert err == f"eulerfilter check: warning: {note}\n"
+    code = main(["check", str(bishop), "--follow-references", "--json"])
+    [summary] = json.loads(capfd.readouterr().out)
+    assert summary["skipped_assets"] == assets.split(", ")
+    assert main(["fix", str(bishop), "--follow-references", "--in-place"]) == 0
+    out, err = capfd.readouterr()
+    assert err == f"eulerfilter fix: warning: {note}\n"
+    assert main(["check", str(bishop), "--follow-references"]) == 0
+    assert (tmp_path / "bishop" / materials[0]).read_text().startswith("<?xml")  # untouched
+
+
+def test_follow_references_still_fails_for_a_missing_layer_beside_a_material(tmp_path, capfd):
+    bishop = write_bishop(tmp_path / "bishop", materials=("Bishop_mat.mtlx", "gone.usda"))
+    capfd.readouterr()
+    assert main(["check", str(bishop), "--follow-references"]) == 3
+    err = capfd.readouterr().err
+    assert "a layer it brings in cannot be used: Could not open asset" in err
+    assert "gone.usda" in err and "(and" not in err  # the material is not counted
+
+
 def test_follow_references_is_ignored_for_bvh(tmp_path, capsys):
     (tmp_path / "walk.bvh").write_text(WRAPPED_BVH)
     assert run(capsys, "check", tmp_path / "walk.bvh", "--follow-references")[0] == 1
@@ -481,3 +537,165 @@ def test_without_usd_core(tmp_path, command, expected):
     assert str(walk) in done.stdout
     if command == "fix":
         assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["walk.bvh"]
+
+
+# ----------------------------------------------------------------------------------------
+# plot: the curves of a USD file, as fix would repair them (issue 23, item 1)
+# ----------------------------------------------------------------------------------------
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The rows each ``plot`` call draws (the picture is still written)."""
+    from eulerfilter import plot
+
+    calls = []
+    original = plot.plot_joints
+
+    def record(rows, path, **kwargs):
+        calls.append(list(rows))
+        return original(rows, path, **kwargs)
+
+    monkeypatch.setattr(plot, "plot_joints", record)
+    return calls
+
+
+def test_plot_usd_without_a_joint_draws_what_fix_changes(tmp_path, capsys, drawn, monkeypatch):
+    scene = write_scene(tmp_path / "scene.usda")
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, "plot", scene)
+    assert (code, err) == (0, "")
+    assert (tmp_path / "scene-rotations.png").read_bytes()[:4] == b"\x89PNG"
+    assert out.splitlines() == [
+        "wrote scene-rotations.png: 2 curves",
+        f"  {X} (x), 3 of 40 samples changed, 0 near gimbal lock",
+        f"  {ZXY} (zxy), 6 of 40 samples changed, 0 near gimbal lock"]
+    # The right panels show exactly what fix writes, against the time codes.
+    assert run(capsys, "fix", scene, "-o", tmp_path / "fixed.usda")[0] == 0
+    zxy, x = curves(tmp_path / "fixed.usda")
+    rows = {row.name: row for row in drawn[0]}
+    np.testing.assert_array_equal(rows[ZXY].after, zxy)
+    np.testing.assert_array_equal(rows[X].after[:, 0], x)
+    np.testing.assert_array_equal(rows[ZXY].before, curves(scene)[0])
+    assert rows[ZXY].positions().tolist() == list(range(FRAMES))
+    assert rows[ZXY].time_label == "time code"
+
+
+@pytest.mark.parametrize("joint,expected", [
+    ("Arm", [X, ZXY]), ("/Rig/Arm", [X, ZXY]), (ZXY, [ZXY]), ("*rotateX", [X]),
+    ("*:rotate[XYZ]", [X]), ("/Rig/*", [X, ZXY])])
+def test_plot_usd_by_prim_attribute_or_glob(tmp_path, capsys, drawn, joint, expected):
+    scene = write_scene(tmp_path / "scene.usda")
+    code, out, err = run(capsys, "plot", scene, "--joint", joint, "-o", tmp_path / "p.svg")
+    assert (code, err) == (0, "")
+    assert [row.name for row in drawn[0]] == expected
+    assert (tmp_path / "p.svg").read_bytes().startswith(b"<?xml")
+
+
+def test_plot_usd_default_name_and_samples_at_their_time_codes(tmp_path, capsys, drawn,
+                                                               monkeypatch):
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    stage = Usd.Stage.Open(layer)
+    op = UsdGeom.Xform.Define(stage, "/Wheel").AddRotateYOp()
+    times = [0.5, 1.25, 2.0, 4.0]
+    for t, y in zip(times, [170.0, -175.0, -160.0, -150.0], strict=True):
+        op.Set(y, t)
+    assert layer.Export(str(tmp_path / "wheel.usda"))
+    monkeypatch.chdir(tmp_path)
+    code, out, _ = run(capsys, "plot", "wheel.usda", "--joint", "Wheel")
+    assert code == 0
+    assert out == ("wrote wheel-Wheel.png: /Wheel.xformOp:rotateY (y), 3 of 4 samples "
+                   "changed, 0 near gimbal lock\n")
+    [row] = drawn[0]
+    assert row.positions().tolist() == times
+    assert row.after[:, 0].tolist() == [170.0, 185.0, 200.0, 210.0]
+
+
+def test_plot_usd_wrong_name_suggests(tmp_path, capsys):
+    scene = write_scene(tmp_path / "scene.usda")
+    code, out, err = run(capsys, "plot", scene, "--joint", "arm", "-o", tmp_path / "p.png")
+    assert (code, out) == (1, "")
+    assert err == (f"eulerfilter plot: error: {scene}: no rotate op of a prim named 'arm'; "
+                   "did you mean 'Arm'?\n")
+    assert not (tmp_path / "p.png").exists()
+
+
+def test_plot_usd_limits_are_ignored_as_fix_ignores_them(tmp_path, capsys, drawn):
+    scene = write_scene(tmp_path / "scene.usda")
+    code, _, err = run(capsys, "plot", scene, "--range", "0:10", "-o", tmp_path / "p.png")
+    assert code == 0
+    assert err == (f"eulerfilter plot: warning: {scene}: --limits and --range apply to BVH "
+                   "joints; fix does not apply them to USD files, so neither does this "
+                   "picture\n")
+    assert run(capsys, "fix", scene, "--range", "0:10", "-o", tmp_path / "f.usda")[0] == 0
+    np.testing.assert_array_equal(drawn[0][1].after, curves(tmp_path / "f.usda")[0])
+
+
+def test_plot_usd_without_rotate_ops(tmp_path, capsys):
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    stage = Usd.Stage.Open(layer)
+    UsdGeom.Xform.Define(stage, "/Still").AddRotateXOp().Set(5.0)
+    assert layer.Export(str(tmp_path / "still.usda"))
+    code, _, err = run(capsys, "plot", tmp_path / "still.usda", "-o", tmp_path / "p.png")
+    assert code == 1
+    assert err == (f"eulerfilter plot: error: {tmp_path / 'still.usda'}: no time-sampled "
+                   "rotate op (xformOp:rotate*) to plot; pass --follow-references to look in "
+                   "the layers it brings in\n")
+
+
+def test_plot_usd_follow_references(tmp_path, capsys, drawn):
+    shot, asset = write_shot(tmp_path / "shot")
+    code, out, _ = run(capsys, "plot", shot, "--follow-references", "-o", tmp_path / "p.png")
+    assert code == 0
+    assert out == ("wrote " + str(tmp_path / "p.png") + ": asset.usda "
+                   "/Asset.xformOp:rotateXYZ (xyz), 2 of 3 samples changed, 0 near gimbal "
+                   "lock\n")
+    assert drawn[0][0].after[:, 2].tolist() == [170.0, 185.0, 200.0]
+
+
+def test_plot_content_decides_for_another_extension(tmp_path, capsys):
+    scene = write_scene(tmp_path / "scene.layer", encoding="usdc")
+    assert run(capsys, "plot", scene, "--joint", ZXY, "-o", tmp_path / "p.png")[0] == 0
+
+
+# ----------------------------------------------------------------------------------------
+# check: time codes as a converter writes them (issue 23, item 3)
+# ----------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("step,expected", [
+    (1.0000000521, "time codes 3-5, 9, 20-21"),  # float noise on whole frames
+    (0.5, "time codes 1.5-2.5, 4.5, 10-10.5"),   # samples every half time code
+    (1 / 24, "time codes 0.125-0.20834, 0.375, 0.83334-0.875"),  # seconds at 24 fps
+])
+def test_check_groups_samples_by_their_own_spacing(tmp_path, capsys, step, expected):
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    stage = Usd.Stage.Open(layer)
+    op = UsdGeom.Xform.Define(stage, "/Lid").AddRotateXOp()
+    angles = 100 + 2.0 * np.arange(30)
+    wrapped = [3, 4, 5, 9, 20, 21]
+    angles[wrapped] -= 360
+    times = 2e-6 + step * np.arange(30)
+    for t, x in zip(times.tolist(), angles.tolist(), strict=True):
+        op.Set(x, t)
+    path = tmp_path / "lid.usda"
+    assert layer.Export(str(path))
+    code, out, _ = run(capsys, "check", path)
+    assert code == 1
+    assert f"  wraps      /Lid.xformOp:rotateX (rotateX): {expected}\n" in out
+    code, out, _ = run(capsys, "check", path, "--json")
+    [detail] = json.loads(out)[0]["joint_details"]
+    assert detail["wrap_frames"] == [times[i] for i in wrapped]  # programs get them exact
+    assert detail["time_step"] == pytest.approx(step)
+
+
+def test_plot_usd_skel_animation_says_why_nothing_is_drawn(tmp_path, capsys):
+    path = tmp_path / "skel.usda"
+    stage = Usd.Stage.CreateNew(str(path))
+    rotations = UsdSkel.Animation.Define(stage, "/Anim").CreateRotationsAttr()
+    rotations.Set(Vt.QuatfArray([Gf.Quatf(1, 0, 0, 0)]), 0)
+    rotations.Set(Vt.QuatfArray([Gf.Quatf(-1, 0, 0, 0)]), 1)
+    stage.GetRootLayer().Save()
+    code, _, err = run(capsys, "plot", path, "-o", tmp_path / "p.png")
+    assert code == 1
+    assert err == (f"eulerfilter plot: error: {path}: no time-sampled rotate op "
+                   "(xformOp:rotate*) to plot; its rotations are UsdSkel quaternions, which "
+                   "plot does not draw (check and fix repair them)\n")

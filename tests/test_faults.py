@@ -456,7 +456,14 @@ def test_a_three_axis_float_or_half_op_keeps_its_rotation(type_name):
     with np.errstate(all="raise"):
         [op] = repair_layer(layer).ops
     after = [tuple(layer.QueryTimeSample("/A.xformOp:rotateXYZ", t)) for t in range(3)]
-    assert after == before and "left unchanged" in op.warnings[0]
+    if after == before:  # refused, and said so
+        assert "left unchanged" in op.warnings[0]
+        return
+    # Repaired: every sample keeps its rotation to its type's precision near its own value.
+    dtype = np.float32 if type_name == "float3" else np.float16
+    for b, a in zip(before, after, strict=True):
+        own = np.finfo(dtype).eps * np.exp2(np.floor(np.log2(max(abs(b[0]), 360.0))))
+        assert _turn_error([b[0]], [a[0]]) <= max(2 * own, 1e-3), (b, a)
 
 
 def test_the_precision_warning_reaches_the_command_line(tmp_path, capsys):

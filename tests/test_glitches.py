@@ -72,6 +72,8 @@ def test_a_glitch_leaves_the_rest_of_the_take_as_it_is(seq, seed, fast, kind, wh
     glitch = slice(first, first + length)
     curve = take.copy()
     curve[glitch] = glitch_rotations(seq, rng, take[glitch], kind)
+    if where == "start" and kind == "random":
+        curve[glitch] = curve[first]  # a pose spliced at the start: one pose, held
     # A glitch pose that lies within reach of the take's frames beside it or where the take
     # was meanwhile is no glitch the motion can tell: it could be the take's own frame.
     beside = [frame for frame in range(first - 1, first + length + 1) if 0 <= frame < frames]

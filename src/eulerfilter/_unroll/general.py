@@ -199,12 +199,11 @@ def unroll_curve(
             t = stop
         previous = out[t - 1]
     spliced = np.flatnonzero(splices)
-    if spliced.size:
-        # The take after a spliced pose keeps its reading from the last jump on; the plain
-        # frames just before that jump (back to the jump before it) belong to the take too,
-        # and take the triplet nearest the frame after them.
-        last = int(spliced[-1])
-        stop = int(spliced[-2]) if spliced.size > 1 else 0
+    if spliced.size > 1:
+        # The take after a spliced pose (of several jumps) keeps its reading from the last
+        # jump on; the plain frames just before that jump (back to the jump before it)
+        # belong to the take too, and take the triplet nearest the frame after them.
+        last, stop = int(spliced[-1]), int(spliced[-2])
         for frame in range(last - 1, stop, -1):
             if locked[frame]:
                 break

@@ -34,7 +34,7 @@ from .._atomic import OutputGroup, atomic_output, private_folder
 from .._inputs import check_regular, open_regular
 from .errors import UsdRepairError
 from .ops import RotateOp, rotate_op
-from .report import OpReport, UsdReport
+from .report import OpReport, RotationCurve, UsdReport
 
 #: Default size (degrees) of a one-sample rotation change reported as a real jump.
 REAL_JUMP_DEG = 30.0
@@ -72,6 +72,7 @@ class _Plan:
         self.layer = layer
         self.name = name
         self.reports: list[OpReport] = []
+        self.curves: list[RotationCurve] = []  # rotate ops only, for pictures
         self.writes: list[tuple[Sdf.Path, float, object]] = []
 
     def error(self, message: str, attribute=None) -> UsdRepairError:
@@ -117,6 +118,16 @@ def _check_types(plan: _Plan, spec, times, values, cls) -> None:
         if not isinstance(value, cls):
             raise plan.error(f"time code {_fmt(t)}: expected a {spec.typeName} sample, got "
                              f"{type(value).__name__}", spec.path)
+
+
+def _time_step(times) -> float:
+    """Return the attribute's own spacing of time codes: the median step between samples.
+
+    1.0 for fewer than two samples. Holes (a missing sample) do not move a median.
+    """
+    if len(times) < 2:
+        return 1.0
+    return float(np.median(np.diff(np.asarray(times, dtype=np.float64))))
 
 
 def _fmt(t: float) -> str:
@@ -210,7 +221,11 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
     else:
         moves = np.zeros(0)
     middle = before[:, 1]
-    near = np.flatnonzero(np.abs(np.mod(middle, 180.0) - 90.0) <= lock_margin)
+    near_mask = np.abs(np.mod(middle, 180.0) - 90.0) <= lock_margin
+    near = np.flatnonzero(near_mask)
+    plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type, op.seq,
+                                     np.array(times, dtype=np.float64), before, after,
+                                     near_mask))
     plan.reports.append(
         OpReport(
             layer=plan.name,
@@ -229,6 +244,7 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
             worst_step_after=float(steps_after.max(initial=0.0)),
             max_rotation_change=float(change.max(initial=0.0)),
             warnings=warnings,
+            time_step=_time_step(times),
         )
     )
 
@@ -271,6 +287,10 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
     moves = np.abs(np.mod(np.diff(before) + 180.0, 360.0) - 180.0)
     repaired = np.flatnonzero(np.diff(np.round((after - before) / 360.0)) != 0) + 1
     change = np.abs(np.mod(after[rows] - before[rows] + 180.0, 360.0) - 180.0)
+    plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type,
+                                     op.op_type[-1].lower(), np.array(times, dtype=np.float64),
+                                     before[:, None], after[:, None],
+                                     np.zeros(len(times), dtype=bool)))
     plan.reports.append(
         OpReport(
             layer=plan.name,
@@ -289,6 +309,7 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
             worst_step_after=float(np.abs(np.diff(after)).max(initial=0.0)),
             max_rotation_change=float(change.max(initial=0.0)),
             warnings=warnings,
+            time_step=_time_step(times),
         )
     )
 
@@ -350,6 +371,7 @@ def _repair_quats(plan: _Plan, spec, threshold: float):
             worst_step_before=float(sweep_before.max(initial=0.0)),
             worst_step_after=float(sweep_after.max(initial=0.0)),
             max_rotation_change=0.0,
+            time_step=_time_step(times),
         )
     )
 
@@ -877,15 +899,69 @@ def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
     source = Path(path)
     threshold = _check_degrees(threshold, "threshold")
     lock_margin = _check_degrees(lock_margin, "lock_margin")
+    plans, skipped = _plan_file(source, follow_references, threshold, lock_margin, encoding)
+    return UsdReport(str(source), tuple(p.name for p in plans),
+                     tuple(r for p in plans for r in p.reports), threshold, lock_margin,
+                     skipped_assets=skipped)
+
+
+def rotation_curves(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
+                    lock_margin=LOCK_MARGIN_DEG, encoding=None):
+    """Return the rotate ops of a USD file before and after :func:`repair_file`'s repair.
+
+    The same computation as :func:`check_file` (nothing is written), kept as curves: one
+    :class:`RotationCurve` per time-sampled rotate op (three-axis ops in their sequence
+    order, see Conventions; single-axis ops as one angle), layer by layer. SkelAnimation
+    ``rotations`` (quaternions) are not curves of angles and are left out.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.usd``, ``.usda`` or ``.usdc`` file.
+    follow_references, threshold, lock_margin, encoding
+        As for :func:`check_file`.
+
+    Returns
+    -------
+    tuple of RotationCurve
+
+    Raises
+    ------
+    OSError, UsdRepairError
+        As for :func:`check_file`.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from pxr import Gf, Usd, UsdGeom
+    >>> path = os.path.join(tempfile.mkdtemp(), "wheel.usda")
+    >>> stage = Usd.Stage.CreateNew(path)
+    >>> op = UsdGeom.Xform.Define(stage, "/Wheel").AddRotateZXYOp()
+    >>> for time, z in enumerate([170.0, -175.0, -160.0]):
+    ...     _ = op.Set(Gf.Vec3f(0.0, 0.0, z), time)
+    >>> _ = stage.Save()
+    >>> [curve] = rotation_curves(path)
+    >>> curve.attribute, curve.seq, curve.times.tolist(), curve.after[:, 0].tolist()
+    ('/Wheel.xformOp:rotateZXY', 'zxy', [0.0, 1.0, 2.0], [170.0, 185.0, 200.0])
+    """
+    source = Path(path)
+    threshold = _check_degrees(threshold, "threshold")
+    lock_margin = _check_degrees(lock_margin, "lock_margin")
+    plans, _ = _plan_file(source, follow_references, threshold, lock_margin, encoding)
+    return tuple(curve for plan in plans for curve in plan.curves)
+
+
+def _plan_file(source: Path, follow_references: bool, threshold: float, lock_margin: float,
+               encoding) -> tuple[list[_Plan], tuple[str, ...]]:
+    """Plan the repair of a file's layer (and with ``follow_references``, of all it uses).
+
+    Returns the plans and the assets skipped as no USD layers (see :func:`_not_a_layer`).
+    """
     if not follow_references:
         layer = read_layer(source, encoding=encoding)
-        plan = _plan_layer(layer, str(source), threshold, lock_margin)
-        return UsdReport(str(source), (str(source),), tuple(plan.reports), threshold,
-                         lock_margin)
+        return [_plan_layer(layer, str(source), threshold, lock_margin)], ()
     _stage_extension(source)
-    stage, plans = _plan_stage_file(source, threshold, lock_margin)
-    return UsdReport(str(source), tuple(p.name for p in plans),
-                     tuple(r for p in plans for r in p.reports), threshold, lock_margin)
+    return _plan_stage_file(source, threshold, lock_margin)[1:]
 
 
 def _stage_extension(source: Path) -> None:
@@ -958,6 +1034,9 @@ def _plan_stage_file(source: Path, threshold: float, lock_margin: float):
         raise UsdRepairError(f"USD cannot open the stage: {_tf_message(exc)}",
                              path=str(source)) from None
     errors = stage.GetCompositionErrors() if hasattr(stage, "GetCompositionErrors") else []
+    # Sorted: USD reports composition errors in no fixed order.
+    skipped = tuple(sorted({a for a in map(_not_a_layer, errors) if a is not None}))
+    errors = [error for error in errors if _not_a_layer(error) is None]
     if errors:
         more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
         first = " ".join(str(errors[0]).split())
@@ -974,7 +1053,27 @@ def _plan_stage_file(source: Path, threshold: float, lock_margin: float):
     names = [str(source)] + [layer.realPath or layer.identifier for layer in layers[1:]]
     plans = [_plan_layer(layer, name, threshold, lock_margin)
              for layer, name in zip(layers, names, strict=True)]
-    return stage, plans
+    return stage, plans, skipped
+
+
+_UNOPENED_ASSET = re.compile(r"Could not open asset @([^@]*)@")
+
+
+def _not_a_layer(error) -> str | None:
+    """Return the asset of a composition error that is no USD layer at all, else None.
+
+    A reference to a file USD has no layer format for here (a MaterialX ``.mtlx`` without
+    the usdMtlx plugin, say) cannot hold time-sampled rotations that USD composes: it is
+    noted, not a reason to fail. A missing or broken USD layer still is.
+    """
+    found = _UNOPENED_ASSET.search(str(error))
+    if found is None:
+        return None
+    asset = found.group(1)
+    extension = os.path.splitext(asset.split(":SDF_FORMAT_ARGS:", 1)[0])[1].lstrip(".")
+    if not extension or Sdf.FileFormat.FindByExtension(extension) is not None:
+        return None
+    return asset
 
 
 def _repair_in_place_with_references(source: Path, target: Path, threshold, lock_margin):
@@ -982,7 +1081,7 @@ def _repair_in_place_with_references(source: Path, target: Path, threshold, lock
         raise UsdRepairError("follow_references repairs the referenced files where they are, "
                              "so it needs an in-place repair (the output must be the input)",
                              path=str(source))
-    stage, plans = _plan_stage_file(source, threshold, lock_margin)
+    stage, plans, skipped = _plan_stage_file(source, threshold, lock_margin)
     for plan in plans:  # every file checked before any is written
         if plan.writes and not plan.layer.realPath:
             raise plan.error("an in-memory layer with changes cannot be written")
@@ -1010,4 +1109,4 @@ def _repair_in_place_with_references(source: Path, target: Path, threshold, lock
     del stage
     return UsdReport(str(source), tuple(p.name for p in plans),
                      tuple(r for p in plans for r in p.reports), threshold, lock_margin,
-                     output=str(target) if changed else None)
+                     output=str(target) if changed else None, skipped_assets=skipped)

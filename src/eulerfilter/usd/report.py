@@ -1,12 +1,55 @@
 """What a USD repair changes, for people and programs.
 
 One :class:`OpReport` per rotation attribute, one :class:`UsdReport` per file or stage, and
-its JSON-ready summary (the same keys as a BVH summary).
+its JSON-ready summary (the same keys as a BVH summary); :class:`RotationCurve` holds one
+rotate op's values before and after, for pictures.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True, eq=False)
+class RotationCurve:
+    """One time-sampled rotate op of one layer: its angles before and after the repair.
+
+    Attributes
+    ----------
+    layer : str
+        The layer's identifier (its file path for a file).
+    attribute : str
+        The attribute's path, e.g. ``"/Rig/Hips.xformOp:rotateZXY"``.
+    op_type : str
+        ``"rotateXYZ"`` ... ``"rotateZYX"`` or ``"rotateX"``/``"rotateY"``/``"rotateZ"``.
+    seq : str
+        The sequence of the angles' columns: a three-axis op's eulerfilter sequence
+        (``rotateZXY`` is ``"zxy"``, lowercase = extrinsic, see Conventions), or the one
+        lowercase axis letter of a single-axis op.
+    times : ndarray, shape (samples,)
+        The time codes of the samples (value blocks left out), increasing.
+    before, after : ndarray, shape (samples, len(seq))
+        Degrees in sequence order (``rotateZXY``: ``(z, x, y)`` of the stored ``(x, y, z)``),
+        as stored and as the repair stores them.
+    near_lock : ndarray of bool, shape (samples,)
+        Samples whose middle angle is within the lock margin of +-90 degrees.
+    """
+
+    layer: str
+    attribute: str
+    op_type: str
+    seq: str
+    times: np.ndarray
+    before: np.ndarray
+    after: np.ndarray
+    near_lock: np.ndarray
+
+    @property
+    def changed(self) -> np.ndarray:
+        """Samples with a changed value, shape (samples,)."""
+        return (self.before != self.after).any(axis=1)
 
 
 @dataclass(frozen=True)
@@ -54,6 +97,9 @@ class OpReport:
     max_rotation_change : float
         Degrees: the largest rotation difference between a sample before and after, from
         rounding to the stored precision (0 where nothing changes).
+    time_step : float
+        The attribute's own spacing of time codes: the median step between consecutive
+        samples (1.0 with fewer than two). Reports group samples one step apart as ranges.
     """
 
     layer: str
@@ -72,6 +118,7 @@ class OpReport:
     worst_step_after: float
     max_rotation_change: float
     warnings: tuple[str, ...] = ()
+    time_step: float = 1.0
 
     @property
     def changed_samples(self) -> tuple[float, ...]:
@@ -100,6 +147,11 @@ class UsdReport:
         Relative asset paths of the file's composition (sublayers, references, payloads),
         as authored, when the output is in another folder than the input: they are kept
         as they are, so they now resolve against the output's folder.
+    skipped_assets : tuple of str
+        With ``follow_references``: assets the file brings in that USD cannot open as
+        layers here (no file format for their extension, such as a MaterialX ``.mtlx``
+        without the usdMtlx plugin). They hold no time samples USD composes, so they are
+        noted (sorted), not checked, and not a reason to fail.
     """
 
     file: str
@@ -109,6 +161,7 @@ class UsdReport:
     lock_margin: float
     output: str | None = None
     moved_relative_paths: tuple[str, ...] = ()
+    skipped_assets: tuple[str, ...] = ()
 
     @property
     def needs_fix(self) -> bool:
@@ -159,6 +212,7 @@ class UsdReport:
                         "worst_step_before": round(op.worst_step_before, 6),
                         "worst_step_after": round(op.worst_step_after, 6),
                         "max_rotation_change": op.max_rotation_change,
+                        "time_step": _time(op.time_step),
                     }
                 )
         warnings = [warning for op in self.ops for warning in op.warnings]
@@ -169,6 +223,7 @@ class UsdReport:
             "layers": list(self.layers),
             "layers_changed": list(self.changed_layers),
             "moved_relative_paths": list(self.moved_relative_paths),
+            "skipped_assets": list(self.skipped_assets),
             "frames": self.sample_count,
             "joints": len(self.ops),
             "needs_fix": self.needs_fix,
