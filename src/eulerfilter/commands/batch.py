@@ -1,4 +1,4 @@
-"""Run one job per file: collect BVH and USD files, use a process pool, show progress on stderr.
+"""Run one job per file: collect BVH, USD and glTF files, use a process pool, show progress on stderr.
 
 A job never stops the batch: whatever one task raises (in this process or in a worker, even a
 worker that dies) becomes that task's failure value, and the other tasks go on.
@@ -16,18 +16,20 @@ from ._common import printable
 
 #: Extensions of USD layers (the same as ``eulerfilter.usd.USD_EXTENSIONS``, which needs pxr).
 USD_SUFFIXES = (".usd", ".usda", ".usdc")
+#: Extensions of glTF files (``eulerfilter.gltf.GLTF_EXTENSIONS``).
+GLTF_SUFFIXES = (".gltf", ".glb")
 #: Extensions collected from folders, in any case.
-FOLDER_SUFFIXES = (".bvh", *USD_SUFFIXES)
+FOLDER_SUFFIXES = (".bvh", *USD_SUFFIXES, *GLTF_SUFFIXES)
 
 
 def collect_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
-    """Expand files and folders into ``(file, root)``: folders give ``*.bvh`` and ``*.usd[ac]``.
+    """Expand files and folders into ``(file, root)``: ``*.bvh``, ``*.usd[ac]``, ``*.gltf``, ``*.glb``.
 
     Parameters
     ----------
     paths : sequence of str or os.PathLike
         Files are taken as given (any extension); folders are searched recursively, sorted,
-        for ``.bvh``, ``.usd``, ``.usda`` and ``.usdc`` files in any case.
+        for ``.bvh``, ``.usd``, ``.usda``, ``.usdc``, ``.gltf`` and ``.glb`` files in any case.
     skip_suffix : str, optional
         Inside folders, skip files whose stem already ends with it (earlier outputs of
         ``fix --suffix``).
@@ -44,10 +46,10 @@ def collect_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
     --------
     >>> import pathlib, tempfile
     >>> folder = pathlib.Path(tempfile.mkdtemp())
-    >>> for name in ("b.bvh", "a.BVH", "a.fixed.bvh", "notes.txt", "c.usda", "d.usdz"):
+    >>> for name in ("b.bvh", "a.BVH", "a.fixed.bvh", "notes.txt", "c.usda", "d.usdz", "e.glb"):
     ...     _ = (folder / name).write_text("")
     >>> [p.name for p, _ in collect_files([folder], skip_suffix=".fixed")]
-    ['a.BVH', 'b.bvh', 'c.usda']
+    ['a.BVH', 'b.bvh', 'c.usda', 'e.glb']
     """
     found = []
     skipped = None if skip_folder is None else Path(skip_folder).resolve()

@@ -1,4 +1,4 @@
-"""``eulerfilter check``: report what ``fix`` would change in BVH and USD files; exit 1 if any.
+"""``eulerfilter check``: report what ``fix`` would change in BVH, USD and glTF files; exit 1 if any.
 
 Reported per file: the joint-frames ``fix`` would change, split into 360-degree wraps and
 180-degree flips (the same computation ``fix`` runs), and for information only the real jumps
@@ -7,7 +7,12 @@ spliced T-pose, which no filter may "fix") and the joints near gimbal lock. A fi
 be checked (unreadable, malformed, an internal error) is reported on stderr with its line and
 gives exit 3, so the command works as a lint in an asset pipeline: 0 clean, 1 needs fix,
 3 not checked. In a USD file a joint is a rotation attribute and a frame a time code;
-``--follow-references`` also checks the layers it brings in.
+``--follow-references`` also checks the layers it brings in. In a glTF file a joint is an
+animation's rotation channel and a frame a key: the keys whose quaternion changes sign are
+flips, and keys at least 170 degrees from the one before are reported as wide (a spin that
+no pair of quaternions can hold: resample). USD quaternion sign flips are a note that does
+not fail the file (USD interpolates them along the shortest path) unless
+``--strict-quaternions``.
 """
 
 from __future__ import annotations
@@ -27,10 +32,10 @@ def add_parser(subparsers) -> None:
     parser = subparsers.add_parser(
         "check",
         help="report wraps, flips, real jumps and near-lock joints; exit 1 if fix would change",
-        description="Check BVH and USD files or folders of them (recursive *.bvh, *.usd, "
-        "*.usda, *.usdc). " + DESCRIPTION,
+        description="Check BVH, USD and glTF files or folders of them (recursive *.bvh, "
+        "*.usd, *.usda, *.usdc, *.gltf, *.glb). " + DESCRIPTION,
     )
-    parser.add_argument("inputs", nargs="+", metavar="IN", help="BVH or USD files or folders")
+    parser.add_argument("inputs", nargs="+", metavar="IN", help="BVH, USD or glTF files or folders")
     add_bvh_options(parser, "check")
     parser.add_argument("-v", "--verbose", action="store_true", help="list every real jump")
     parser.set_defaults(run=run, parser=parser)
@@ -40,7 +45,7 @@ def run(args) -> int:
     """Check the files; 3 if any could not be checked, else 1 if any would change, else 0."""
     files = collect_files(args.inputs)
     if not files:
-        return usage_error(COMMAND, "no .bvh or .usd/.usda/.usdc files found in "
+        return usage_error(COMMAND, "no .bvh, .usd/.usda/.usdc or .gltf/.glb files found in "
                            + ", ".join(args.inputs))
     try:
         limits = limits_from_args(args)

@@ -3,12 +3,12 @@
 Each job takes a :class:`FileTask` and returns a :class:`~.report.FileSummary`, or a
 :class:`~.report.FileFailure` for any exception: a malformed file (with its line), a file that
 cannot be read or written, a USD file without usd-core installed (the line says how to
-install it), or an unexpected error of eulerfilter itself, which says "internal error". Jobs
+install it), a glTF file whose keys cannot be repaired where they live, or an unexpected error of eulerfilter itself, which says "internal error". Jobs
 are module-level functions so that a process pool can run them.
 
-A file is BVH or USD by its extension (:func:`file_format`); with another extension, by its
-first bytes. :mod:`eulerfilter.usd` is imported only when a USD file is met, so BVH files
-never need usd-core.
+A file is BVH, USD or glTF by its extension (:func:`file_format`); with another extension, by
+its first bytes. :mod:`eulerfilter.usd` is imported only when a USD file is met, so BVH and
+glTF files never need usd-core.
 """
 
 from __future__ import annotations
@@ -18,15 +18,19 @@ import os
 import sys
 from dataclasses import dataclass
 
+from .. import gltf
 from ..bvh import BvhError, read_bvh, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
+from ..gltf import GltfError
 from ._common import os_error_message, print_error, print_warning, write_error_message
-from .batch import USD_SUFFIXES, Progress, run_batch
+from .batch import GLTF_SUFFIXES, USD_SUFFIXES, Progress, run_batch
 from .limits import Limits
-from .report import FileFailure, FileSummary, summarize, summarize_usd
+from .report import FileFailure, FileSummary, summarize, summarize_gltf, summarize_usd
 
 #: First bytes of a USD crate file and of a USD text layer.
 USDC_MAGIC, USDA_MAGIC = b"PXR-USDC", b"#usda"
+#: First bytes of a GLB file.
+GLB_MAGIC = b"glTF"
 
 
 @dataclass(frozen=True)
@@ -48,6 +52,8 @@ class FileTask:
         they are, so only with ``target == source``).
     limits : Limits or None
         Joint limits (``--limits``, ``--range``), resolved per file by joint name (BVH).
+    strict_quaternions : bool
+        USD: quaternion sign flips fail ``check`` (by default they are a note).
     """
 
     source: str
@@ -57,16 +63,19 @@ class FileTask:
     strict: bool = False
     follow_references: bool = False
     limits: Limits | None = None
+    strict_quaternions: bool = False
 
 
 def file_format(path: str | os.PathLike) -> str:
-    r"""Tell how to read ``path``: ``"bvh"``, ``"usd"`` (a USD extension), ``"usda"``, ``"usdc"``.
+    r"""Tell how to read ``path``: ``"bvh"``, ``"usd"`` (a USD extension), ``"usda"``, ``"usdc"``,
+    ``"gltf"``.
 
-    ``.bvh`` is BVH and ``.usd``/``.usda``/``.usdc`` are USD, whatever they hold (the reader
-    then says what is wrong). A file with another extension is read by its content: a crate
-    file starts with ``PXR-USDC`` (``"usdc"``), a text layer with ``#usda`` (``"usda"``);
-    anything else goes to the BVH reader, which starts with ``HIERARCHY`` and otherwise
-    reports where the file goes wrong.
+    ``.bvh`` is BVH, ``.usd``/``.usda``/``.usdc`` are USD and ``.gltf``/``.glb`` glTF, whatever
+    they hold (the reader then says what is wrong; the glTF reader tells GLB from JSON by the
+    content). A file with another extension is read by its content: a crate file starts with
+    ``PXR-USDC`` (``"usdc"``), a text layer with ``#usda`` (``"usda"``), a GLB file with
+    ``glTF`` and a glTF JSON file with ``{`` (``"gltf"``); anything else goes to the BVH
+    reader, which starts with ``HIERARCHY`` and otherwise reports where the file goes wrong.
 
     Raises
     ------
@@ -80,18 +89,24 @@ def file_format(path: str | os.PathLike) -> str:
     >>> _ = path.write_text("#usda 1.0\n")
     >>> file_format(path), file_format("walk.BVH"), file_format("shot.usdc")
     ('usda', 'bvh', 'usd')
+    >>> file_format("robot.GLB")
+    'gltf'
     """
     suffix = os.path.splitext(os.fspath(path))[1].lower()
     if suffix == ".bvh":
         return "bvh"
     if suffix in USD_SUFFIXES:
         return "usd"
+    if suffix in GLTF_SUFFIXES:
+        return "gltf"
     with open(path, "rb") as file:
-        head = file.read(len(USDC_MAGIC))
+        head = file.read(64)
     if head.startswith(USDC_MAGIC):
         return "usdc"
     if head.startswith(USDA_MAGIC):
         return "usda"
+    if head.startswith(GLB_MAGIC) or head.removeprefix(b"\xef\xbb\xbf").lstrip().startswith(b"{"):
+        return "gltf"
     return "bvh"
 
 
@@ -113,11 +128,11 @@ def failure(task: FileTask, error: BaseException) -> FileFailure:
     "a.bvh: internal error: KeyError: 'x' (please report it)"
     """
     source = task.source
-    if isinstance(error, BvhError):
+    if isinstance(error, (BvhError, GltfError)):
         message = str(error)
         if not message.startswith(source):
             message = f"{source}: {message}"
-        return FileFailure(source, message, error.line)
+        return FileFailure(source, message, getattr(error, "line", None))
     if isinstance(error, ImportError):  # usd-core missing: the message has the pip command
         return FileFailure(source, f"{source}: {error}")
     if isinstance(error, OSError):
@@ -152,6 +167,9 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
     """
     try:
         kind = file_format(task.source)
+        if kind == "gltf":
+            return summarize_gltf(gltf.check_file(task.source, threshold=task.threshold),
+                                  task.source)
         if kind != "bvh":
             return _check_usd(task, kind)
         motion, result = _read_and_repair(task)
@@ -216,6 +234,32 @@ def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
     return summarize_usd(report, task.source, task.target)
 
 
+def _fix_gltf(task: FileTask) -> FileSummary | FileFailure:
+    # Through a symbolic link, as for BVH: the file it points to is replaced, the link stays.
+    target = os.path.realpath(task.target) if os.path.islink(task.target) else task.target
+
+    def repair_file():
+        return gltf.repair_file(task.source, target, threshold=task.threshold)
+
+    try:
+        try:
+            report = repair_file()
+        except FileNotFoundError as error:
+            # The output folder is missing: made only once the file proved repairable.
+            folder = os.path.dirname(os.path.abspath(target))
+            if error.filename is None or not _on_the_way(error.filename, target) or (
+                    os.path.isdir(folder)):
+                raise
+            os.makedirs(folder, exist_ok=True)
+            report = repair_file()
+    except OSError as error:
+        readable = os.path.isfile(task.source) and os.access(task.source, os.R_OK)
+        if readable and error.filename is not None and _on_the_way(error.filename, target):
+            return FileFailure(task.source, write_error_message(task.target, error))
+        raise
+    return summarize_gltf(report, task.source, task.target)
+
+
 def _on_the_way(name, target: str) -> bool:
     """Tell whether ``name`` is ``target`` or one of the folders it is written in."""
     target = os.path.abspath(target)
@@ -256,6 +300,8 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
     """
     try:
         kind = file_format(task.source)
+        if kind == "gltf":
+            return _fix_gltf(task)
         if kind != "bvh":
             return _fix_usd(task, kind)
         motion, result = _read_and_repair(task)

@@ -1,8 +1,10 @@
-"""``eulerfilter fix``: repair BVH and USD files (360-degree wraps, 180-degree flips), atomically.
+"""``eulerfilter fix``: repair BVH, USD and glTF files (wraps, flips, quaternion signs), atomically.
 
 Where the output goes must be named: ``-o OUT`` (one input file), ``--out-dir DIR`` (folder
 arguments keep their sub-folders), ``--suffix S`` (``walk.bvh`` -> ``walk{S}.bvh`` beside the
-input; ``scene.usdc`` -> ``scene{S}.usdc``) or ``--in-place``. USD files keep their extension
+input; ``scene.usdc`` -> ``scene{S}.usdc``) or ``--in-place``. A glTF file keeps its
+container (``.gltf`` JSON or ``.glb`` binary); a ``.gltf`` file's buffer files are written
+beside the output (renamed ``<output>.bin`` where they would replace an input). USD files keep their extension
 and encoding; ``--follow-references`` repairs the layers a USD file brings in where they are,
 so it needs ``--in-place``. Without one of them the command refuses with a usage error (exit 2):
 an input is never overwritten unless ``--in-place`` says so. Every output is written to a
@@ -30,11 +32,11 @@ def add_parser(subparsers) -> None:
     """Register ``fix`` and its options."""
     parser = subparsers.add_parser(
         "fix",
-        help="repair BVH and USD files: no 360-degree wraps, no 180-degree flips",
-        description="Repair BVH and USD files or folders of them (recursive *.bvh, *.usd, "
-        "*.usda, *.usdc). " + DESCRIPTION,
+        help="repair BVH, USD and glTF files: no 360-degree wraps, no 180-degree flips",
+        description="Repair BVH, USD and glTF files or folders of them (recursive *.bvh, "
+        "*.usd, *.usda, *.usdc, *.gltf, *.glb). " + DESCRIPTION,
     )
-    parser.add_argument("inputs", nargs="+", metavar="IN", help="BVH or USD files or folders")
+    parser.add_argument("inputs", nargs="+", metavar="IN", help="BVH, USD or glTF files or folders")
     where = parser.add_mutually_exclusive_group()
     where.add_argument("-o", "--output", metavar="OUT", help="output file (one input file only)")
     where.add_argument("--out-dir", metavar="DIR", help="folder for the outputs (created)")
@@ -77,11 +79,17 @@ def _check_destination(args) -> str | None:
 
 
 def _output_kind(source: Path, target: Path) -> str | None:
-    """Return a usage-error message if ``-o`` names a BVH file for USD input, or the reverse."""
-    kinds = {".bvh": "BVH", **dict.fromkeys(USD_SUFFIXES, "USD")}
+    """Return a usage-error message if ``-o`` names another format than the input's.
+
+    BVH, USD and glTF differ; so do ``.gltf`` (JSON) and ``.glb`` (binary), since the output
+    keeps its container.
+    """
+    kinds = {".bvh": "BVH", **dict.fromkeys(USD_SUFFIXES, "USD"), ".gltf": "glTF JSON",
+             ".glb": "GLB"}
     given, wanted = kinds.get(source.suffix.lower()), kinds.get(target.suffix.lower())
     if given and wanted and given != wanted:
-        names = ".bvh" if given == "BVH" else ".usd, .usda or .usdc"
+        names = {"BVH": ".bvh", "USD": ".usd, .usda or .usdc", "glTF JSON": ".gltf",
+                 "GLB": ".glb"}[given]
         return (f"-o/--output: {source} is a {given} file; the output keeps its format, so "
                 f"name it {names}, got {target}")
     return None
@@ -94,7 +102,7 @@ def plan_outputs(args) -> list[tuple[str, str]] | str:
         return problem
     files = collect_files(args.inputs, skip_suffix=args.suffix, skip_folder=args.out_dir)
     if not files:
-        return "no .bvh or .usd/.usda/.usdc files found in " + ", ".join(args.inputs)
+        return "no .bvh, .usd/.usda/.usdc or .gltf/.glb files found in " + ", ".join(args.inputs)
     if args.output:
         if len(files) != 1 or files[0][1] is not None:
             return "-o/--output takes exactly one input file; use --out-dir for several"

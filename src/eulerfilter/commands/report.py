@@ -18,6 +18,7 @@ from ..bvh import RepairResult
 from ._common import plural, printable
 
 if TYPE_CHECKING:  # eulerfilter.usd needs usd-core: imported only when a USD file is met
+    from ..gltf import GltfReport
     from ..usd import UsdReport
 
 
@@ -222,6 +223,59 @@ class UsdFileSummary(FileSummary):
 
 
 @dataclass(frozen=True)
+class GltfChannelSummary(JointSummary):
+    """One glTF rotation channel with something to report (a :class:`JointSummary`).
+
+    ``name`` is ``"animation/node"``, the frames are key indices and the flips are keys whose
+    quaternion changes sign; the sampler's interpolation, output accessor and component type
+    are added, and the keys at least 170 degrees from the key before (``wide_steps``).
+    """
+
+    interpolation: str = ""
+    accessor: int = -1
+    component_type: str = ""
+    wide_steps: tuple[tuple[int, float], ...] = ()
+
+    def to_json(self) -> dict:
+        """Return the JSON form: the joint keys plus the glTF keys."""
+        data = super().to_json()
+        data.update(interpolation=self.interpolation, accessor=self.accessor,
+                    component_type=self.component_type,
+                    wide_steps=[list(step) for step in self.wide_steps])
+        return data
+
+
+@dataclass(frozen=True)
+class GltfFileSummary(FileSummary):
+    """One glTF file repaired or checked: the keys of :class:`FileSummary`, and glTF's own.
+
+    A joint is an animation's rotation channel, a frame a key (see docs/gltf.md).
+
+    Attributes
+    ----------
+    container : {"gltf", "glb"}
+        JSON or binary.
+    wide_steps : int
+        Keys at least 170 degrees from the key before, over all channels.
+    buffer_files : tuple of str
+        External buffer files ``fix`` wrote beside the output.
+    """
+
+    container: str = ""
+    wide_steps: int = 0
+    buffer_files: tuple[str, ...] = ()
+
+    format = "gltf"
+
+    def to_json(self) -> dict:
+        """Return the JSON-ready dict: :meth:`FileSummary.to_json` plus the glTF keys."""
+        data = super().to_json()
+        data.update(container=self.container, wide_steps=self.wide_steps,
+                    buffer_files=[printable(p) for p in self.buffer_files])
+        return data
+
+
+@dataclass(frozen=True)
 class FileFailure:
     """A file that could not be processed: one line naming it (and the line where known).
 
@@ -417,9 +471,85 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None) -> Us
     )
 
 
+def summarize_gltf(report: GltfReport, file: str, output: str | None = None) -> GltfFileSummary:
+    """Return the summary of one glTF file's repair or check (from its ``to_json()``).
+
+    Parameters
+    ----------
+    report : eulerfilter.gltf.GltfReport
+        From :func:`eulerfilter.gltf.check_file` or :func:`eulerfilter.gltf.repair_file`.
+    file : str
+        The input's name as the user gave it.
+    output : str, optional
+        Where ``fix`` wrote the repair.
+
+    Returns
+    -------
+    GltfFileSummary
+        ``warnings`` holds one line when relative image paths moved with the output.
+
+    Examples
+    --------
+    >>> from eulerfilter.gltf import GltfReport
+    >>> summary = summarize_gltf(GltfReport("a.glb", "glb", (), 30.0), "a.glb")
+    >>> summary.needs_fix, summary.format, summary.container
+    (False, 'gltf', 'glb')
+    """
+    data = report.to_json()
+    details = tuple(
+        GltfChannelSummary(
+            name=printable(d["name"]),
+            seq=None,
+            wrap_frames=(),
+            flip_frames=tuple(d["flip_frames"]),
+            repaired_steps=tuple(d["repaired_steps"]),
+            real_jumps=tuple(tuple(jump) for jump in d["real_jumps"]),
+            near_lock_frames=0,
+            worst_step_before=d["worst_step_before"],
+            worst_step_after=d["worst_step_after"],
+            interpolation=d["interpolation"],
+            accessor=d["accessor"],
+            component_type=d["component_type"],
+            wide_steps=tuple(tuple(step) for step in d["wide_steps"]),
+        )
+        for d in data["joint_details"]
+    )
+    moved = tuple(data["moved_relative_paths"])
+    warnings = ()
+    if moved:
+        verb = "resolves" if len(moved) == 1 else "resolve"
+        warnings = (f"{output}: {plural(len(moved), 'relative image path')} kept as authored "
+                    f"now {verb} from the output's folder: {', '.join(moved)}",)
+    return GltfFileSummary(
+        file=file,
+        output=output,
+        frames=data["frames"],
+        joints=data["joints"],
+        needs_fix=data["needs_fix"],
+        joint_frames_changed=data["joint_frames_changed"],
+        wraps=0,
+        flips=data["flips"],
+        channels_changed=data["channels_changed"],
+        frames_changed=data["frames_changed"],
+        worst_step_before=data["worst_step_before"],
+        worst_step_after=data["worst_step_after"],
+        near_lock_joints=(),
+        real_jumps=tuple(RealJump(printable(j["joint"]), j["frame"], j["degrees"])
+                         for j in data["real_jumps"]),
+        threshold=data["threshold"],
+        lock_margin=0.0,
+        joint_details=details,
+        warnings=warnings,
+        container=data["container"],
+        wide_steps=data["wide_steps"],
+        buffer_files=tuple(data["buffer_files"]),
+    )
+
+
 #: The words of a report: (changed item, what holds rotations, where they change, one step).
 _WORDS = {"bvh": ("joint-frame", "joint", "frame", "in one frame"),
-          "usd": ("sample", "attribute", "time code", "from one sample to the next")}
+          "usd": ("sample", "attribute", "time code", "from one sample to the next"),
+          "gltf": ("key", "channel", "key", "from one key to the next")}
 
 
 def frame_ranges(frames, limit: int = 6) -> str:
@@ -461,21 +591,29 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
     head = f"{printable(summary.file)}: "
     if summary.needs_fix:
         fixing = [j for j in summary.joint_details if j.wrap_frames or j.flip_frames]
-        head += (
-            f"NEEDS FIX: {plural(summary.joint_frames_changed, item)} "
-            f"({plural(summary.wraps, '360-degree wrap')}, "
-            f"{plural(summary.flips, '180-degree flip')}) in {plural(len(fixing), holder)}"
-        )
+        if summary.format == "gltf":
+            head += (f"NEEDS FIX: {plural(summary.flips, 'quaternion sign flip')} in "
+                     f"{plural(len(fixing), holder)}")
+        else:
+            head += (
+                f"NEEDS FIX: {plural(summary.joint_frames_changed, item)} "
+                f"({plural(summary.wraps, '360-degree wrap')}, "
+                f"{plural(summary.flips, '180-degree flip')}) in {plural(len(fixing), holder)}"
+            )
     else:
         head += "ok"
     lines = [head]
     for joint in summary.joint_details:
-        name = f"{joint.name} ({joint.seq or getattr(joint, 'op', '') or 'partial'})"
+        kind = joint.seq or getattr(joint, "op", "") or getattr(joint, "interpolation", "")
+        name = f"{joint.name} ({kind or 'partial'})"
         if joint.wrap_frames:
             lines.append(f"  wraps      {name}: {frame}s {frame_ranges(joint.wrap_frames)}")
         if joint.flip_frames:
             lines.append(f"  flips      {name}: {frame}s {frame_ranges(joint.flip_frames)}")
         lines += limit_lines(joint, name)
+        for key, degrees in getattr(joint, "wide_steps", ()):
+            lines.append(f"  wide step  {name}: {frame} {key}: {degrees:.1f} deg from the key "
+                         "before (a spin past 180 deg cannot be stored in two keys: resample)")
     jumps = summary.real_jumps
     if jumps:
         lines.append(
