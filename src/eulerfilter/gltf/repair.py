@@ -446,17 +446,38 @@ def _protected(asset: GltfAsset, repaired: set[int]):
             continue  # an accessor we cannot read: its view counts as a whole, below
         ranges += [(layout, f"accessor {index}") for layout in accessor.layouts()]
     views = items(document, "bufferViews", asset.path)
+    named = _view_references(document)
     for v, view in enumerate(views):
-        if v in read_views and not _compressed(view):
+        if v in read_views and v not in named and not _compressed(view):
             continue
         buffer, offset, length = view.get("buffer"), view.get("byteOffset", 0), view.get(
             "byteLength", 0)
         if isinstance(buffer, int) and isinstance(offset, int) and isinstance(length, int):
-            what = "an image" if any(i.get("bufferView") == v for i in document.get(
-                "images", []) if isinstance(i, dict)) else "an extension or unknown data"
+            what = named.get(v, "read by no accessor")
             ranges.append((Layout(buffer, offset, max(length, 1), max(length, 1), 1),
                            f"bufferView {v} ({what})"))
     return ranges
+
+
+def _view_references(document: dict) -> dict[int, str]:
+    """Buffer views named outside ``accessors`` (images, extensions): JSON pointer of one use."""
+    found: dict[int, str] = {}
+
+    def walk(value, where):
+        if isinstance(value, dict):
+            view = value.get("bufferView")
+            if isinstance(view, int) and not isinstance(view, bool):
+                found.setdefault(view, where)
+            for key, item in value.items():
+                walk(item, f"{where}/{key}")
+        elif isinstance(value, list):
+            for index, item in enumerate(value):
+                walk(item, f"{where}/{index}")
+
+    for key, value in document.items():
+        if key not in ("accessors", "bufferViews", "buffers", "animations"):
+            walk(value, f"/{key}")
+    return found
 
 
 def _compressed(view: dict) -> bool:
