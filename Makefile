@@ -21,7 +21,18 @@ $(VENV)/.installed-bench: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e '.[bench,usd]'
 	touch $@
 
-test: $(VENV)/.installed-test
+# The Khronos glTF validator (npm gltf-validator, run by node) judges every glTF file the tests
+# write; tests/test_gltf_validator.py installs it here too when it is missing, and is skipped
+# where node is absent.
+GLTF_VALIDATOR := .cache/gltf-validator
+$(GLTF_VALIDATOR)/.installed:
+	@if command -v npm >/dev/null 2>&1; then \
+		mkdir -p $(GLTF_VALIDATOR) && \
+		npm install --prefix $(GLTF_VALIDATOR) --no-audit --no-fund --silent gltf-validator && \
+		touch $@; \
+	else echo "npm not found: the glTF validator tests will be skipped"; fi
+
+test: $(VENV)/.installed-test $(GLTF_VALIDATOR)/.installed
 	$(BIN)/python -m pytest
 	$(MAKE) test-blender
 
@@ -71,4 +82,4 @@ lint: $(VENV)/.installed-test
 	$(BIN)/ruff check src tests tests_blender benchmarks examples fuzz blender
 
 clean:
-	rm -rf $(VENV) .venv-blender $(addprefix $(VENV_BLENDER),$(BLENDER_ALL)) build dist .pytest_cache .hypothesis
+	rm -rf $(VENV) .cache .venv-blender $(addprefix $(VENV_BLENDER),$(BLENDER_ALL)) build dist .pytest_cache .hypothesis
