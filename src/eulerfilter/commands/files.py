@@ -246,9 +246,10 @@ def _fix_gltf(task: FileTask) -> FileSummary | FileFailure:
             report = repair_file()
         except FileNotFoundError as error:
             # The output folder is missing: made only once the file proved repairable.
+            # (The buffer files go first, beside the output: their name counts too.)
             folder = os.path.dirname(os.path.abspath(target))
-            if error.filename is None or not _on_the_way(error.filename, target) or (
-                    os.path.isdir(folder)):
+            if error.filename is None or os.path.isdir(folder) or not _on_the_way(
+                    os.path.dirname(os.path.abspath(os.fsdecode(error.filename))), target):
                 raise
             os.makedirs(folder, exist_ok=True)
             report = repair_file()
