@@ -1,4 +1,4 @@
-"""Run one job per file: collect BVH, USD and glTF files, use a process pool, show progress on stderr.
+"""Run one job per file: collect BVH, USD and glTF files, use a process pool, show progress.
 
 A job never stops the batch: whatever one task raises (in this process or in a worker, even a
 worker that dies) becomes that task's failure value, and the other tasks go on.
@@ -23,7 +23,7 @@ FOLDER_SUFFIXES = (".bvh", *USD_SUFFIXES, *GLTF_SUFFIXES)
 
 
 def collect_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
-    """Expand files and folders into ``(file, root)``: ``*.bvh``, ``*.usd[ac]``, ``*.gltf``, ``*.glb``.
+    """Expand files and folders into ``(file, root)``: ``*.bvh``, ``*.usd[ac]``, ``*.gl[tf|b]``.
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""``eulerfilter check``: report what ``fix`` would change in BVH, USD and glTF files; exit 1 if any.
+"""``eulerfilter check``: report what ``fix`` would change in BVH, USD, glTF files; exit 1 if any.
 
 Reported per file: the joint-frames ``fix`` would change, split into 360-degree wraps and
 180-degree flips (the same computation ``fix`` runs), and for information only the real jumps

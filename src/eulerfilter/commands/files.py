@@ -3,8 +3,9 @@
 Each job takes a :class:`FileTask` and returns a :class:`~.report.FileSummary`, or a
 :class:`~.report.FileFailure` for any exception: a malformed file (with its line), a file that
 cannot be read or written, a USD file without usd-core installed (the line says how to
-install it), a glTF file whose keys cannot be repaired where they live, or an unexpected error of eulerfilter itself, which says "internal error". Jobs
-are module-level functions so that a process pool can run them.
+install it), a glTF file whose keys cannot be repaired where they live, or an unexpected
+error of eulerfilter itself, which says "internal error". Jobs are module-level functions so
+that a process pool can run them.
 
 A file is BVH, USD or glTF by its extension (:func:`file_format`); with another extension, by
 its first bytes. :mod:`eulerfilter.usd` is imported only when a USD file is met, so BVH and
@@ -67,8 +68,7 @@ class FileTask:
 
 
 def file_format(path: str | os.PathLike) -> str:
-    r"""Tell how to read ``path``: ``"bvh"``, ``"usd"`` (a USD extension), ``"usda"``, ``"usdc"``,
-    ``"gltf"``.
+    r"""Tell how to read ``path``: ``"bvh"``, ``"usd"``, ``"usda"``, ``"usdc"`` or ``"gltf"``.
 
     ``.bvh`` is BVH, ``.usd``/``.usda``/``.usdc`` are USD and ``.gltf``/``.glb`` glTF, whatever
     they hold (the reader then says what is wrong; the glTF reader tells GLB from JSON by the
@@ -105,7 +105,8 @@ def file_format(path: str | os.PathLike) -> str:
         return "usdc"
     if head.startswith(USDA_MAGIC):
         return "usda"
-    if head.startswith(GLB_MAGIC) or head.removeprefix(b"\xef\xbb\xbf").lstrip().startswith(b"{"):
+    text = head.removeprefix(b"\xef\xbb\xbf").lstrip()
+    if head.startswith(GLB_MAGIC) or text.startswith(b"{"):
         return "gltf"
     return "bvh"
 

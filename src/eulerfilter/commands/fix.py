@@ -4,12 +4,12 @@ Where the output goes must be named: ``-o OUT`` (one input file), ``--out-dir DI
 arguments keep their sub-folders), ``--suffix S`` (``walk.bvh`` -> ``walk{S}.bvh`` beside the
 input; ``scene.usdc`` -> ``scene{S}.usdc``) or ``--in-place``. A glTF file keeps its
 container (``.gltf`` JSON or ``.glb`` binary); a ``.gltf`` file's buffer files are written
-beside the output (renamed ``<output>.bin`` where they would replace an input). USD files keep their extension
-and encoding; ``--follow-references`` repairs the layers a USD file brings in where they are,
-so it needs ``--in-place``. Without one of them the command refuses with a usage error (exit 2):
-an input is never overwritten unless ``--in-place`` says so. Every output is written to a
-temporary file in its folder and renamed over the destination (through a symbolic link: the
-file it points to is repaired, the link stays). A bad file is reported on stderr with its
+beside the output (renamed ``<output>.bin`` where they would replace an input). USD files
+keep their extension and encoding; ``--follow-references`` repairs the layers a USD file
+brings in where they are, so it needs ``--in-place``. Without one of them the command refuses
+with a usage error (exit 2): an input is never overwritten unless ``--in-place`` says so.
+Every output is written to a temporary file in its folder and renamed over the destination
+(through a symbolic link: the file it points to is repaired, the link stays). A bad file is reported on stderr with its
 name and line and the others still go on (exit 1).
 """
 

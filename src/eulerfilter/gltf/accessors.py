@@ -56,7 +56,7 @@ def element_size(type_: str, component_type: int) -> int:
 
 
 def decode(values: np.ndarray, component_type: int, normalized: bool = True) -> np.ndarray:
-    """Stored components as float64: normalized integers mapped as glTF says.
+    """Return stored components as float64: normalized integers mapped as glTF says.
 
     Examples
     --------
@@ -71,9 +71,11 @@ def decode(values: np.ndarray, component_type: int, normalized: bool = True) -> 
 
 
 def negate(values: np.ndarray) -> np.ndarray:
-    """Exact negation in the stored type: ``-x`` for floats (the sign bit), for signed
-    normalized integers ``-c`` with the most negative value going to the largest (``-128``
-    decodes as ``-1``, as ``-127`` does, so its negation is ``127``).
+    """Negate stored components exactly, in their type.
+
+    ``-x`` for floats (the sign bit); for signed normalized integers ``-c``, the most
+    negative value going to the largest (``-128`` decodes as ``-1``, as ``-127`` does, so its
+    negation is ``127``).
 
     Examples
     --------
@@ -239,13 +241,13 @@ def read_accessor(document: dict, buffers, index: int, path) -> Accessor:
 
 
 def element_view(buffers, layout: Layout, dtype: np.dtype, components: int) -> np.ndarray:
-    """A writable ``(count, components)`` view of the elements inside the buffer's bytes."""
+    """Return a writable ``(count, components)`` view of the elements inside the buffer's bytes."""
     return np.ndarray((layout.count, components), dtype=dtype, buffer=buffers[layout.buffer].data,
                       offset=layout.start, strides=(layout.stride, dtype.itemsize))
 
 
 def stored_values(buffers, accessor: Accessor) -> np.ndarray:
-    """The accessor's elements as stored (sparse substitution applied), a copy."""
+    """Return the accessor's elements as stored (sparse substitution applied), a copy."""
     values = np.zeros((accessor.count, accessor.components), dtype=accessor.dtype)
     if accessor.base is not None:
         values[:] = element_view(buffers, accessor.base, accessor.dtype, accessor.components)

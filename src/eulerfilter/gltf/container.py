@@ -121,18 +121,18 @@ def _error(path, message: str, where: str | None = None) -> GltfError:
 
 
 def is_glb(head: bytes) -> bool:
-    """Tell whether the first bytes of a file are a GLB header.
+    r"""Tell whether the first bytes of a file are a GLB header.
 
     Examples
     --------
-    >>> is_glb(b"glTF\\x02\\x00\\x00\\x00"), is_glb(b'{"asset"')
+    >>> is_glb(b"glTF\x02\x00\x00\x00"), is_glb(b'{"asset"')
     (True, False)
     """
     return head[:4] == GLB_MAGIC
 
 
 def read_gltf(path) -> GltfAsset:
-    """Read a ``.gltf`` or ``.glb`` file and its buffers (decided by content: ``glTF`` is GLB).
+    r"""Read a ``.gltf`` or ``.glb`` file and its buffers (decided by content: ``glTF`` is GLB).
 
     Parameters
     ----------
@@ -159,7 +159,7 @@ def read_gltf(path) -> GltfAsset:
     ...                    '"uri": "data:application/octet-stream;base64,AAE="}]}')
     >>> asset = read_gltf(path)
     >>> asset.container, asset.buffers[0].kind, bytes(asset.buffers[0].data)
-    ('gltf', 'data', b'\\x00\\x01')
+    ('gltf', 'data', b'\x00\x01')
     """
     path = Path(path)
     with open(path, "rb") as file:
@@ -231,7 +231,7 @@ def _parse_json(path: Path, json_bytes: bytes) -> dict:
 
 
 def items(document: dict, name: str, path) -> list:
-    """The document's array ``name`` (``[]`` when absent); an error if it is not an array."""
+    """Return the document's array ``name`` (``[]`` when absent); an error if it is not an array."""
     value = document.get(name, [])
     if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
         raise _error(path, f"expected an array of objects, got {type(value).__name__}",
@@ -240,7 +240,7 @@ def items(document: dict, name: str, path) -> list:
 
 
 def buffer_file(base: Path, uri: str) -> Path:
-    """The file a relative buffer ``uri`` names, from the folder of the glTF file ``base``.
+    """Return the file a relative buffer ``uri`` names, from the folder of the glTF file ``base``.
 
     Examples
     --------
@@ -295,13 +295,13 @@ def _read_buffers(path: Path, document: dict, binary: bytearray | None) -> list[
 
 
 def data_uri(buffer: Buffer) -> str:
-    """The buffer's ``data:`` URI with its current bytes (same media type as read)."""
+    """Return the buffer's ``data:`` URI with its current bytes (same media type as read)."""
     prefix = buffer.uri[:buffer.uri.index(",") + 1]
     return prefix + base64.b64encode(bytes(buffer.data)).decode("ascii")
 
 
 def json_text(asset: GltfAsset) -> bytes:
-    """The JSON to write: the bytes as read, unless the document or a data: URI changed.
+    """Return the JSON to write: the bytes as read, unless the document or a data: URI changed.
 
     A changed ``data:`` URI is replaced in the text where it appears once as written (its
     length does not change); otherwise, and when the document itself changed, the document
@@ -330,8 +330,11 @@ def json_text(asset: GltfAsset) -> bytes:
 
 
 def glb_bytes(asset: GltfAsset) -> bytes:
-    """The GLB file to write: header, JSON chunk (re-padded with spaces if it changed), the
-    BIN chunk with the buffer's current bytes, then any other chunk as read."""
+    """Return the GLB file to write: header, JSON chunk, BIN chunk, other chunks.
+
+    The JSON chunk is re-padded with spaces if it changed; the BIN chunk holds the buffer's
+    current bytes; any other chunk is kept as read.
+    """
     text = json_text(asset)
     if text is not asset.json_bytes and text != asset.json_bytes:
         text += b" " * (-len(text) % 4)

@@ -301,7 +301,7 @@ def _label(document: dict, kind: str, index) -> str:
 
 
 def _rotation_node(channel: dict):
-    """The node a channel rotates, or False if it does not target a node's rotation."""
+    """Return the node a channel rotates, or False if it does not target a node's rotation."""
     target = channel.get("target")
     if not isinstance(target, dict):
         return False
@@ -346,7 +346,7 @@ def _accessor_users(document: dict, path) -> dict[int, list[str]]:
 
 
 def _rotation_uses(asset: GltfAsset) -> tuple[dict[int, _Use], list]:
-    """The rotation outputs to repair, and every other sampler's accessors (in use)."""
+    """Return the rotation outputs to repair, and every other sampler's accessors."""
     document, path = asset.document, asset.path
     uses: dict[int, _Use] = {}
     others: list[tuple[int, str]] = []  # (accessor, where) of samplers that are not rotations
@@ -515,7 +515,7 @@ def _plan(asset: GltfAsset, threshold: float, *, write: bool) -> list[ChannelRep
             raise GltfError(f"rotation keys: {exc}", path=path, where=where) from None
         keys = len(quat)
         channel_times = {}
-        for a, c, s, node, input_ in use.channels:
+        for a, c, s, _node, input_ in use.channels:
             swhere = f"/animations/{a}/samplers/{s}"
             times = _times(asset, input_, swhere + "/input")
             if len(times) != keys:
@@ -544,7 +544,7 @@ def _plan(asset: GltfAsset, threshold: float, *, write: bool) -> list[ChannelRep
         jumps = tuple((int(k) + 1, float(moves[k])) for k in np.flatnonzero(moves > threshold))
         wide = tuple((int(k) + 1, float(moves[k]))
                      for k in np.flatnonzero(moves >= WIDE_STEP_DEG))
-        for a, c, s, node, input_ in use.channels:
+        for a, c, s, node, _input in use.channels:
             name = f"{_label(document, 'animations', a)}/{_label(document, 'nodes', node)}"
             reports.append(ChannelReport(
                 name=name, animation=a, channel=c, sampler=s, node=node,
