@@ -9,8 +9,8 @@ keep their extension and encoding; ``--follow-references`` repairs the layers a 
 brings in where they are, so it needs ``--in-place``. Without one of them the command refuses
 with a usage error (exit 2): an input is never overwritten unless ``--in-place`` says so.
 Every output is written to a temporary file in its folder and renamed over the destination
-(through a symbolic link: the file it points to is repaired, the link stays). A bad file is reported on stderr with its
-name and line and the others still go on (exit 1).
+(through a symbolic link: the file it points to is repaired, the link stays). A bad file is
+reported on stderr with its name and line and the others still go on (exit 1).
 """
 
 from __future__ import annotations
