@@ -35,7 +35,8 @@ BVH_KEYS = {"file", "output", "frames", "joints", "needs_fix", "joint_frames_cha
             "flips", "channels_changed", "frames_changed", "worst_step_before",
             "worst_step_after", "near_lock_joints", "real_jumps", "threshold", "lock_margin",
             "joint_details"}
-USD_KEYS = {"format", "layers", "layers_changed", "ops_changed", "moved_relative_paths"}
+USD_KEYS = {"format", "layers", "layers_changed", "ops_changed", "moved_relative_paths",
+            "needs_euler_fix", "quaternion_flips"}
 SPEC = [JointSpec("Hips", None, (0, 0, 0), ("Zrotation", "Yrotation", "Xrotation"))]
 WRAPPED_BVH = format_bvh(SPEC, [[170, 10, 0], [-175, 10, 0]], 0.01, decimals=4)
 

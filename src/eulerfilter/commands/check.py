@@ -38,6 +38,11 @@ def add_parser(subparsers) -> None:
     parser.add_argument("inputs", nargs="+", metavar="IN", help="BVH, USD or glTF files or folders")
     add_bvh_options(parser, "check")
     parser.add_argument("-v", "--verbose", action="store_true", help="list every real jump")
+    parser.add_argument(
+        "--strict-quaternions", action="store_true",
+        help="USD: quaternion sign flips (SkelAnimation rotations, xformOp:orient) fail the "
+        "file; by default they are a note, as USD interpolates them along the shortest path",
+    )
     parser.set_defaults(run=run, parser=parser)
 
 
@@ -52,7 +57,8 @@ def run(args) -> int:
     except LimitsFileError as error:
         return usage_error(COMMAND, str(error))
     tasks = [FileTask(str(file), None, args.threshold, args.lock_margin, args.strict,
-                      follow_references=args.follow_references, limits=limits)
+                      follow_references=args.follow_references, limits=limits,
+                      strict_quaternions=args.strict_quaternions)
              for file, _ in files]
     summaries = run_files(COMMAND, check_file, tasks, args)
     if not args.json:

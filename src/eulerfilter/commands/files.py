@@ -199,7 +199,7 @@ def _check_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
                                 encoding=_encoding(kind))
     except usd.UsdRepairError as error:
         return _usd_failure(task, error)
-    return summarize_usd(report, task.source)
+    return summarize_usd(report, task.source, strict_quaternions=task.strict_quaternions)
 
 
 def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:

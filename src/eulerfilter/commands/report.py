@@ -195,12 +195,23 @@ class UsdFileSummary(FileSummary):
         Rotation attributes with a changed sample.
     moved_relative_paths : tuple of str
         Relative composition paths that resolve from another folder in the output.
+    needs_euler_fix : bool
+        True if a value other than a quaternion's sign changes.
+    quaternion_flips : int
+        Time codes where a quaternion attribute (SkelAnimation ``rotations``,
+        ``xformOp:orient``) changes sign.
+    strict_quaternions : bool
+        Whether those flips count in ``needs_fix`` (``check --strict-quaternions``); by
+        default they are a note, since USD interpolates quaternions along the shortest path.
     """
 
     layers: tuple[str, ...] = ()
     layers_changed: tuple[str, ...] = ()
     ops_changed: int = 0
     moved_relative_paths: tuple[str, ...] = ()
+    needs_euler_fix: bool = False
+    quaternion_flips: int = 0
+    strict_quaternions: bool = False
 
     format = "usd"
 
@@ -212,6 +223,8 @@ class UsdFileSummary(FileSummary):
             layers_changed=[printable(layer) for layer in self.layers_changed],
             ops_changed=self.ops_changed,
             moved_relative_paths=[printable(path) for path in self.moved_relative_paths],
+            needs_euler_fix=self.needs_euler_fix,
+            quaternion_flips=self.quaternion_flips,
         )
         return data
 
@@ -390,7 +403,8 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
     )
 
 
-def summarize_usd(report: UsdReport, file: str, output: str | None = None) -> UsdFileSummary:
+def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
+                  strict_quaternions: bool = False) -> UsdFileSummary:
     """Return the summary of one USD file's repair or check (from its ``to_json()``).
 
     Parameters
@@ -401,6 +415,9 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None) -> Us
         The input's name as the user gave it.
     output : str, optional
         Where ``fix`` wrote the repair.
+    strict_quaternions : bool, optional
+        Count quaternion sign flips in ``needs_fix``; by default only Euler changes do
+        (USD interpolates quaternions along the shortest path: the flips are a note).
 
     Returns
     -------
@@ -449,7 +466,7 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None) -> Us
         output=output,
         frames=data["frames"],
         joints=data["joints"],
-        needs_fix=data["needs_fix"],
+        needs_fix=data["needs_fix"] if strict_quaternions else data["needs_euler_fix"],
         joint_frames_changed=data["joint_frames_changed"],
         wraps=data["wraps"],
         flips=data["flips"],
@@ -468,6 +485,9 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None) -> Us
         layers_changed=tuple(data["layers_changed"]),
         ops_changed=data["ops_changed"],
         moved_relative_paths=moved,
+        needs_euler_fix=data["needs_euler_fix"],
+        quaternion_flips=data["quaternion_flips"],
+        strict_quaternions=strict_quaternions,
     )
 
 
@@ -546,6 +566,8 @@ def summarize_gltf(report: GltfReport, file: str, output: str | None = None) -> 
     )
 
 
+#: USD op types holding quaternions (``eulerfilter.usd.QUATERNION_OPS``, which needs pxr).
+_QUATERNION_OPS = ("rotations", "orient")
 #: The words of a report: (changed item, what holds rotations, where they change, one step).
 _WORDS = {"bvh": ("joint-frame", "joint", "frame", "in one frame"),
           "usd": ("sample", "attribute", "time code", "from one sample to the next"),
@@ -608,7 +630,14 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
         name = f"{joint.name} ({kind or 'partial'})"
         if joint.wrap_frames:
             lines.append(f"  wraps      {name}: {frame}s {frame_ranges(joint.wrap_frames)}")
-        if joint.flip_frames:
+        note = (summary.format == "usd" and getattr(joint, "op", "") in _QUATERNION_OPS
+                and not getattr(summary, "strict_quaternions", True))
+        if joint.flip_frames and note:
+            lines.append(f"  note       {name}: quaternion sign flips at {frame}s "
+                         f"{frame_ranges(joint.flip_frames)} (USD interpolates along the "
+                         "shortest path; engines that blend components do not: "
+                         "--strict-quaternions fails on them)")
+        elif joint.flip_frames:
             lines.append(f"  flips      {name}: {frame}s {frame_ranges(joint.flip_frames)}")
         lines += limit_lines(joint, name)
         for key, degrees in getattr(joint, "wide_steps", ()):

@@ -44,11 +44,12 @@ from .repair import (
     stage_layers,
     write_layer,
 )
-from .report import OpReport, UsdReport
+from .report import QUATERNION_OPS, OpReport, UsdReport
 
 __all__ = [
     "LOCK_MARGIN_DEG",
     "OpReport",
+    "QUATERNION_OPS",
     "REAL_JUMP_DEG",
     "RotateOp",
     "USD_EXTENSIONS",

@@ -10,7 +10,11 @@ every other attribute and prim stay as they are):
   previous one (:func:`eulerfilter.unroll`, ``degrees=True``);
 - a single-axis op (``rotateX/Y/Z``) gets whole-turn unwrapping (:func:`eulerfilter.unwrap_angles`);
 - the ``rotations`` quaternion array of a SkelAnimation gets sign continuity per joint
-  (:func:`eulerfilter.unflip_quat` along time).
+  (:func:`eulerfilter.unflip_quat` along time), and so does an ``xformOp:orient`` op
+  (``quatf``, ``quatd`` or ``quath``; any suffix): only signs change, so the transform at
+  every time code stays bit-identical. USD itself interpolates quaternion samples along the
+  shortest path, so these flips matter to consumers that blend components (engines, DCC
+  keys), and a report counts them apart (:attr:`UsdReport.needs_euler_fix`).
 
 The inverse flag of ``xformOpOrder`` (``!invert!xformOp:rotateXYZ``) reads the same attribute,
 so the same repair keeps its matrix too. Values keep their type (``Gf.Vec3f`` stays ``Vec3f``,
@@ -52,6 +56,10 @@ _SCALAR = {"float": (Vt.Float, np.float32), "double": (Vt.Double, np.float64),
 _QUATS = {"VtArray<GfQuatf>": (Vt.QuatfArray, np.float32),
           "VtArray<GfQuatd>": (Vt.QuatdArray, np.float64),
           "VtArray<GfQuath>": (Vt.QuathArray, np.float16)}
+_QUAT = {"GfQuatf": (Gf.Quatf, np.float32, Vt.QuatfArray),
+         "GfQuatd": (Gf.Quatd, np.float64, Vt.QuatdArray),
+         "GfQuath": (Gf.Quath, np.float16, Vt.QuathArray)}
+_ORIENT = re.compile(r"\AxformOp:orient(:.+)?\Z")
 _SKEL_TYPES = ("SkelAnimation", "")  # "" : an over or untyped def, typed in another layer
 
 
@@ -275,17 +283,37 @@ def _repair_quats(plan: _Plan, spec, threshold: float):
     # is (i, j, k, real): scalar-last, eulerfilter's default.
     before = np.array([np.asarray(v, dtype=np.float64).reshape(joints, 4) for v in values],
                       dtype=np.float64).reshape(len(times), joints, 4)
+    _quat_plan(plan, spec, times, before, "rotations", threshold,
+               lambda row: cls.FromNumpy(row.astype(dtype)))
+
+
+def _repair_orient(plan: _Plan, spec, threshold: float):
+    cls, dtype, array_type = _QUAT[spec.typeName.cppTypeName]
+    times, values = _samples(plan, spec)
+    _check_types(plan, spec, times, values, cls)
+    before = np.array(array_type(values), dtype=np.float64).reshape(len(times), 1, 4)
+
+    def value(row):
+        return array_type.FromNumpy(row.astype(dtype))[0]
+
+    _quat_plan(plan, spec, times, before, "orient", threshold, value)
+
+
+def _quat_plan(plan: _Plan, spec, times, before: np.ndarray, op_type: str, threshold: float,
+               value) -> None:
+    """Sign continuity along time for ``before`` (times, joints, 4); plan writes, report."""
     _finite(plan, spec, times, before)
+    joints = before.shape[1]
     after = before
     if len(times) >= 2 and joints:
         try:
             after = unflip_quat(before, axis=0)
         except ValueError as exc:
-            raise plan.error(str(exc).replace("quat:", "rotations:", 1), spec.path) from None
+            raise plan.error(str(exc).replace("quat:", f"{op_type}:", 1), spec.path) from None
     flipped = (after != before).any(axis=2)  # (times, joints)
     rows = np.flatnonzero(flipped.any(axis=1))
     for row in rows.tolist():
-        plan.writes.append((spec.path, times[row], cls.FromNumpy(after[row].astype(dtype))))
+        plan.writes.append((spec.path, times[row], value(after[row])))
     sweep_before = _sweep(before[:-1], before[1:], True) if len(times) >= 2 else np.zeros((0,))
     sweep_after = _sweep(after[:-1], after[1:], True) if len(times) >= 2 else np.zeros((0,))
     moves = (_sweep(before[:-1], before[1:], False).max(axis=1, initial=0.0)
@@ -296,7 +324,7 @@ def _repair_quats(plan: _Plan, spec, threshold: float):
         OpReport(
             layer=plan.name,
             attribute=str(spec.path),
-            op_type="rotations",
+            op_type=op_type,
             seq=None,
             value_type=str(spec.typeName),
             samples=len(times),
@@ -337,6 +365,11 @@ def _plan_layer(layer: Sdf.Layer, name: str, threshold: float, lock_margin: floa
         elif (spec.name == "rotations" and cpp in _QUATS
               and spec.owner.typeName in _SKEL_TYPES):
             _repair_quats(plan, spec, threshold)
+        elif _ORIENT.match(spec.name):
+            if cpp not in _QUAT:
+                raise plan.error(f"an orient op must be quatf, quatd or quath, got "
+                                 f"{spec.typeName}", path)
+            _repair_orient(plan, spec, threshold)
     return plan
 
 

@@ -8,6 +8,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+#: Op types whose values are quaternions: only their signs change, and USD itself
+#: interpolates them along the shortest path, so their flips are counted apart.
+QUATERNION_OPS = ("rotations", "orient")
+
 
 @dataclass(frozen=True)
 class OpReport:
@@ -23,7 +27,8 @@ class OpReport:
         The attribute's path, e.g. ``"/Rig/Hips.xformOp:rotateZXY"``.
     op_type : str
         ``"rotateXYZ"`` ... ``"rotateZYX"``, ``"rotateX"``/``"rotateY"``/``"rotateZ"``, or
-        ``"rotations"`` for a UsdSkelAnimation's joint quaternions.
+        ``"rotations"`` for a UsdSkelAnimation's joint quaternions, ``"orient"`` for an
+        ``xformOp:orient`` quaternion.
     seq : str or None
         eulerfilter sequence of a three-axis op (``rotateZXY`` is ``"zxy"``), else None.
     value_type : str
@@ -112,6 +117,22 @@ class UsdReport:
         return any(op.changed_samples for op in self.ops)
 
     @property
+    def needs_euler_fix(self) -> bool:
+        """True if a value other than a quaternion's sign changes.
+
+        USD interpolates ``quatf``/``quatd``/``quath`` samples along the shortest path (a
+        10-degree sample followed by a negated 30-degree one evaluates to 20 degrees
+        halfway), so quaternion sign flips do not change what USD shows; they matter to
+        consumers that blend components. A check may treat them as a note.
+        """
+        return any(op.changed_samples for op in self.ops if op.op_type not in QUATERNION_OPS)
+
+    @property
+    def quaternion_flips(self) -> int:
+        """Time codes where a quaternion attribute's sign changes, over all attributes."""
+        return sum(len(op.flip_samples) for op in self.ops if op.op_type in QUATERNION_OPS)
+
+    @property
     def changed_layers(self) -> tuple[str, ...]:
         """Identifiers of the layers with at least one changed value, in ``layers`` order."""
         changed = {op.layer for op in self.ops if op.changed_samples}
@@ -167,6 +188,8 @@ class UsdReport:
             "frames": self.sample_count,
             "joints": len(self.ops),
             "needs_fix": self.needs_fix,
+            "needs_euler_fix": self.needs_euler_fix,
+            "quaternion_flips": self.quaternion_flips,
             "joint_frames_changed": sum(len(op.changed_samples) for op in self.ops),
             "wraps": sum(len(op.wrap_samples) for op in self.ops),
             "flips": sum(len(op.flip_samples) for op in self.ops),
