@@ -155,9 +155,10 @@ def test_in_place_with_nothing_to_repair_writes_nothing(tmp_path):
 
 def test_in_place_repairs_gltf_and_its_bin(tmp_path):
     source = simple(tmp_path / "a.gltf", flipped_keys().astype("<f4"), container="gltf")
-    text = source.read_bytes()
+    text, inode = source.read_bytes(), os.stat(source).st_ino
     repair_file(source, source)
-    assert source.read_bytes() == text  # only the .bin holds rotation values
+    # Only the .bin holds rotation values: the .gltf file itself is not rewritten.
+    assert source.read_bytes() == text and os.stat(source).st_ino == inode
     values = decoded(elements(source, 0))
     assert (np.sum(values[1:] * values[:-1], axis=1) >= 0).all()
     assert check_file(source).needs_fix is False

@@ -614,7 +614,9 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
     if summary.needs_fix:
         fixing = [j for j in summary.joint_details if j.wrap_frames or j.flip_frames]
         if summary.format == "gltf":
-            head += (f"NEEDS FIX: {plural(summary.flips, 'quaternion sign flip')} in "
+            steps = sum(len(j.repaired_steps) for j in fixing)
+            head += (f"NEEDS FIX: {plural(summary.flips, 'key')} to negate "
+                     f"({plural(steps, 'quaternion sign flip')}) in "
                      f"{plural(len(fixing), holder)}")
         else:
             head += (
@@ -637,6 +639,10 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
                          f"{frame_ranges(joint.flip_frames)} (USD interpolates along the "
                          "shortest path; engines that blend components do not: "
                          "--strict-quaternions fails on them)")
+        elif joint.flip_frames and summary.format == "gltf":
+            lines.append(f"  flips      {name}: sign flips at {frame}s "
+                         f"{frame_ranges(joint.repaired_steps)}; {frame}s "
+                         f"{frame_ranges(joint.flip_frames)} negated")
         elif joint.flip_frames:
             lines.append(f"  flips      {name}: {frame}s {frame_ranges(joint.flip_frames)}")
         lines += limit_lines(joint, name)

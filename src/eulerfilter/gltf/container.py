@@ -349,7 +349,8 @@ def glb_bytes(asset: GltfAsset) -> bytes:
     return struct.pack("<4sII", GLB_MAGIC, 2, 12 + len(body)) + body
 
 
-def write_gltf(asset: GltfAsset, path, *, buffer_files: dict[int, Path] | None = None) -> None:
+def write_gltf(asset: GltfAsset, path, *, buffer_files: dict[int, Path] | None = None,
+               write_document: bool = True) -> None:
     """Write ``asset`` to ``path`` atomically (the container it was read as).
 
     Parameters
@@ -360,6 +361,8 @@ def write_gltf(asset: GltfAsset, path, *, buffer_files: dict[int, Path] | None =
     buffer_files : dict of int to pathlib.Path, optional
         Where to write external buffer files (``"file"`` buffers), by buffer index; each is
         written atomically before the JSON. Buffers not named are not written.
+    write_document : bool, optional
+        False: write only the buffer files (an in-place repair whose JSON is unchanged).
 
     Examples
     --------
@@ -375,6 +378,8 @@ def write_gltf(asset: GltfAsset, path, *, buffer_files: dict[int, Path] | None =
     for index, file in (buffer_files or {}).items():
         with atomic_output(file, "wb") as out:
             out.write(bytes(asset.buffers[index].data))
+    if not write_document:
+        return
     data = glb_bytes(asset) if asset.container == "glb" else json_text(asset)
     with atomic_output(path, "wb") as out:
         out.write(data)

@@ -54,7 +54,7 @@ from .accessors import (
     read_accessor,
     stored_values,
 )
-from .container import GltfAsset, buffer_file, items, read_gltf, write_gltf
+from .container import GltfAsset, buffer_file, items, json_text, read_gltf, write_gltf
 from .errors import GltfError
 
 #: Default size (degrees) of a one-key rotation change reported as a real jump.
@@ -843,7 +843,9 @@ def repair_file(path_in, path_out, *, threshold=REAL_JUMP_DEG) -> GltfReport:
     moved = ()
     if not in_place and not _same(source.parent, target.parent):
         moved = _relative_images(asset)
-    write_gltf(asset, target, buffer_files=buffers)
+    # In place, a .gltf whose JSON does not change keeps its file: only the .bin is replaced.
+    unchanged = in_place and asset.container == "gltf" and json_text(asset) == asset.raw
+    write_gltf(asset, target, buffer_files=buffers, write_document=not unchanged)
     return GltfReport(str(source), asset.container, channels, threshold, output=str(target),
                       buffer_files=tuple(str(p) for p in buffers.values()),
                       moved_relative_paths=moved)
