@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .container import items
 from .errors import GltfError
 
 #: componentType -> (NumPy dtype, name)
@@ -150,7 +151,7 @@ def _int(spec: dict, key: str, default=None, minimum: int = 0):
 
 def _view_layout(document: dict, buffers, view_index, offset: int, size: int, count: int,
                  where: str, path, *, strided: bool = True) -> Layout:
-    views = document.get("bufferViews", [])
+    views = items(document, "bufferViews", path)
     if (isinstance(view_index, bool) or not isinstance(view_index, int)
             or not 0 <= view_index < len(views) or not isinstance(views[view_index], dict)):
         raise GltfError(f"bufferView {view_index!r} does not exist", path=path, where=where)
@@ -190,14 +191,14 @@ def read_accessor(document: dict, buffers, index: int, path) -> Accessor:
         part are not valid glTF.
     """
     where = f"/accessors/{index}"
-    accessors = document.get("accessors", [])
-    if not isinstance(accessors, list) or not 0 <= index < len(accessors) or not isinstance(
-            accessors[index], dict):
+    accessors = items(document, "accessors", path)
+    if not 0 <= index < len(accessors):
         raise GltfError("the accessor does not exist", path=path, where=where)
     spec = accessors[index]
-    type_, component = spec.get("type"), spec.get("componentType")
+    type_, component = spec.get("type"), _int(spec, "componentType")
     count = _int(spec, "count", minimum=1)
-    if type_ not in TYPE_SIZES or component not in COMPONENT_TYPES or count is None:
+    if not isinstance(type_, str) or type_ not in TYPE_SIZES or (
+            component not in COMPONENT_TYPES) or count is None:
         raise GltfError("expected a type, a componentType and a count >= 1", path=path,
                         where=where)
     normalized = spec.get("normalized", False) is True
@@ -219,7 +220,7 @@ def read_accessor(document: dict, buffers, index: int, path) -> Accessor:
         raise GltfError("expected count, indices and values", path=path, where=swhere)
     scount = _int(sparse, "count", minimum=1)
     ispec, vspec = sparse["indices"], sparse["values"]
-    itype = ispec.get("componentType")
+    itype = _int(ispec, "componentType")
     ioffset, voffset = _int(ispec, "byteOffset", 0), _int(vspec, "byteOffset", 0)
     if scount is None or scount > count or itype not in _SPARSE_INDEX_TYPES or None in (
             ioffset, voffset):

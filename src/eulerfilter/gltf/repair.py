@@ -292,11 +292,26 @@ class _Use:
     channels: list = field(default_factory=list)  # (animation, channel, sampler, node, input)
 
 
+def _obj(value) -> dict:
+    """``value`` if it is a JSON object, else an empty one (the validator's business)."""
+    return value if isinstance(value, dict) else {}
+
+
+def _arr(value) -> list:
+    """``value`` if it is a JSON array, else an empty one."""
+    return value if isinstance(value, list) else []
+
+
+def _index(value):
+    """``value`` if it is a JSON integer (not a boolean), else None."""
+    return value if isinstance(value, int) and not isinstance(value, bool) else None
+
+
 def _label(document: dict, kind: str, index) -> str:
     if index is None:
         return "?"
-    entries = document.get(kind, [])
-    name = entries[index].get("name") if 0 <= index < len(entries) else None
+    entries = _arr(document.get(kind))
+    name = _obj(entries[index]).get("name") if 0 <= index < len(entries) else None
     return name if isinstance(name, str) and name else f"#{index}"
 
 
@@ -306,9 +321,8 @@ def _rotation_node(channel: dict):
     if not isinstance(target, dict):
         return False
     if target.get("path") == "rotation":
-        node = target.get("node")
-        return node if isinstance(node, int) and not isinstance(node, bool) else None
-    pointer = (target.get("extensions") or {}).get("KHR_animation_pointer")
+        return _index(target.get("node"))
+    pointer = _obj(target.get("extensions")).get("KHR_animation_pointer")
     if target.get("path") == "pointer" and isinstance(pointer, dict):
         parts = str(pointer.get("pointer", "")).split("/")
         if len(parts) == 4 and parts[0] == "" and parts[1] == "nodes" and parts[3] == "rotation":
@@ -322,25 +336,24 @@ def _accessor_users(document: dict, path) -> dict[int, list[str]]:
     users: dict[int, list[str]] = {}
 
     def add(index, where):
-        if isinstance(index, int) and not isinstance(index, bool):
+        if _index(index) is not None:
             users.setdefault(index, []).append(where)
 
     for m, mesh in enumerate(items(document, "meshes", path)):
-        for p, primitive in enumerate(mesh.get("primitives") or []):
-            if not isinstance(primitive, dict):
-                continue
+        for p, primitive in enumerate(_arr(mesh.get("primitives"))):
+            primitive = _obj(primitive)
             where = f"/meshes/{m}/primitives/{p}"
-            for name, index in (primitive.get("attributes") or {}).items():
+            for name, index in _obj(primitive.get("attributes")).items():
                 add(index, f"{where}/attributes/{name}")
             add(primitive.get("indices"), f"{where}/indices")
-            for t, target in enumerate(primitive.get("targets") or []):
-                for name, index in (target or {}).items():
+            for t, target in enumerate(_arr(primitive.get("targets"))):
+                for name, index in _obj(target).items():
                     add(index, f"{where}/targets/{t}/{name}")
     for s, skin in enumerate(items(document, "skins", path)):
         add(skin.get("inverseBindMatrices"), f"/skins/{s}/inverseBindMatrices")
     for n, node in enumerate(items(document, "nodes", path)):
-        instancing = (node.get("extensions") or {}).get("EXT_mesh_gpu_instancing") or {}
-        for name, index in (instancing.get("attributes") or {}).items():
+        instancing = _obj(_obj(node.get("extensions")).get("EXT_mesh_gpu_instancing"))
+        for name, index in _obj(instancing.get("attributes")).items():
             add(index, f"/nodes/{n}/extensions/EXT_mesh_gpu_instancing/attributes/{name}")
     return users
 
@@ -376,7 +389,7 @@ def _rotation_uses(asset: GltfAsset) -> tuple[dict[int, _Use], list]:
                 others += [(output, where + "/output"), (input_, where + "/input")]
                 continue
             interpolation = sampler.get("interpolation", "LINEAR")
-            if interpolation not in INTERPOLATIONS:
+            if not isinstance(interpolation, str) or interpolation not in INTERPOLATIONS:
                 raise GltfError(f"expected interpolation LINEAR, STEP or CUBICSPLINE, got "
                                 f"{interpolation!r}", path=str(path), where=where)
             if isinstance(output, bool) or not isinstance(output, int):
@@ -433,10 +446,10 @@ def _protected(asset: GltfAsset, repaired: set[int]):
     ranges = []
     for index in range(len(accessors)):
         spec = accessors[index]
-        for view in (spec.get("bufferView"),
-                     ((spec.get("sparse") or {}).get("indices") or {}).get("bufferView"),
-                     ((spec.get("sparse") or {}).get("values") or {}).get("bufferView")):
-            if isinstance(view, int):
+        sparse = _obj(spec.get("sparse"))
+        for view in (spec.get("bufferView"), _obj(sparse.get("indices")).get("bufferView"),
+                     _obj(sparse.get("values")).get("bufferView")):
+            if _index(view) is not None:
                 read_views.add(view)
         if index in repaired:
             continue
@@ -450,9 +463,9 @@ def _protected(asset: GltfAsset, repaired: set[int]):
     for v, view in enumerate(views):
         if v in read_views and v not in named and not _compressed(view):
             continue
-        buffer, offset, length = view.get("buffer"), view.get("byteOffset", 0), view.get(
-            "byteLength", 0)
-        if isinstance(buffer, int) and isinstance(offset, int) and isinstance(length, int):
+        buffer, offset, length = (_index(view.get("buffer")), _index(view.get("byteOffset", 0)),
+                                  _index(view.get("byteLength", 0)))
+        if None not in (buffer, offset, length):
             what = named.get(v, "read by no accessor")
             ranges.append((Layout(buffer, offset, max(length, 1), max(length, 1), 1),
                            f"bufferView {v} ({what})"))
@@ -465,8 +478,8 @@ def _view_references(document: dict) -> dict[int, str]:
 
     def walk(value, where):
         if isinstance(value, dict):
-            view = value.get("bufferView")
-            if isinstance(view, int) and not isinstance(view, bool):
+            view = _index(value.get("bufferView"))
+            if view is not None:
                 found.setdefault(view, where)
             for key, item in value.items():
                 walk(item, f"{where}/{key}")
@@ -481,7 +494,7 @@ def _view_references(document: dict) -> dict[int, str]:
 
 
 def _compressed(view: dict) -> bool:
-    return any(name in (view.get("extensions") or {}) for name in _COMPRESSION)
+    return any(name in _obj(view.get("extensions")) for name in _COMPRESSION)
 
 
 def _plan(asset: GltfAsset, threshold: float, *, write: bool) -> list[ChannelReport]:
@@ -592,9 +605,9 @@ def _check_overlaps(asset: GltfAsset, pending) -> None:
     path = str(asset.path)
     for accessor, _ in pending:
         spec = asset.document["accessors"][accessor.index]
-        for view in (spec.get("bufferView"),
-                     ((spec.get("sparse") or {}).get("values") or {}).get("bufferView")):
-            if isinstance(view, int) and _compressed(asset.document["bufferViews"][view]):
+        sparse = _obj(spec.get("sparse"))
+        for view in (spec.get("bufferView"), _obj(sparse.get("values")).get("bufferView")):
+            if _index(view) is not None and _compressed(asset.document["bufferViews"][view]):
                 raise GltfError(f"the rotation keys are in bufferView {view}, which is "
                                 "compressed: not repaired", path=path,
                                 where=f"/accessors/{accessor.index}")
