@@ -121,3 +121,24 @@ def test_nothing_to_fix_copies_byte_for_byte(tmp_path, capsys):
     assert code == 0
     assert (tmp_path / "a.fixed.glb").read_bytes() == path.read_bytes()
     assert FLOAT  # the synthetic file is FLOAT
+
+
+def test_parallel_jobs_report_each_file(tmp_path, capsys):
+    good = flipped(tmp_path, "good.glb")
+    bad = tmp_path / "bad.glb"
+    bad.write_bytes(b"glTF\x01\x00\x00\x00\x0c\x00\x00\x00")
+    code, out, err = run(capsys, "check", "--jobs", "2", good, bad)
+    assert code == 3
+    assert err == (f"eulerfilter check: error: {bad}: expected a GLB container of version 2, "
+                   "got version 1\n")
+    assert f"{good}: NEEDS FIX" in out
+
+
+def test_unwritable_output_folder_is_one_line(tmp_path, capsys):
+    source = flipped(tmp_path, "scene.gltf", "gltf")
+    (tmp_path / "blocked").write_text("a file where a folder should be")
+    code, _, err = run(capsys, "fix", source, "-o", tmp_path / "blocked" / "scene.gltf")
+    assert code == 1
+    [line] = err.splitlines()
+    assert line.startswith("eulerfilter fix: error: ") and "cannot write" in line
+    assert "Traceback" not in err

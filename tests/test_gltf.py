@@ -415,3 +415,31 @@ def test_check_reports_flips_per_animation_and_node_and_wide_steps(tmp_path):
     assert [k for k, _ in head.real_jumps] == [4]
     summary = report.to_json()
     assert summary["format"] == "gltf" and summary["flips"] == len(hips.flip_keys)
+
+
+def test_animation_pointer_to_a_node_rotation_is_repaired(tmp_path):
+    asset = Asset()
+    asset.node("Hips")
+    output = asset.keys(flipped_keys(20))
+    asset.doc["animations"] = [{"samplers": [{"input": asset.times(20), "output": output}],
+                                "channels": [{"sampler": 0, "target": {
+                                    "path": "pointer", "extensions": {"KHR_animation_pointer": {
+                                        "pointer": "/nodes/0/rotation"}}}}]}]
+    asset.doc["extensionsUsed"] = ["KHR_animation_pointer"]
+    source = asset.write_glb(tmp_path / "a.glb")
+    report = repair_file(source, tmp_path / "b.glb")
+    assert report.channels[0].name == "#0/Hips" and report.channels[0].flip_keys
+    values = elements(tmp_path / "b.glb", output)
+    assert (np.sum(values[1:] * values[:-1], axis=1) >= 0).all()
+
+
+def test_channels_that_are_not_rotations_are_left_alone(tmp_path):
+    asset = Asset()
+    node = asset.node("Hips")
+    weights = asset.keys(flipped_keys(20))  # a VEC4 that is not a rotation
+    asset.doc["animations"] = [{"samplers": [{"input": asset.times(20), "output": weights}],
+                                "channels": [{"sampler": 0, "target": {"node": node,
+                                                                       "path": "scale"}}]}]
+    source = asset.write_glb(tmp_path / "a.glb")
+    report = repair_file(source, tmp_path / "b.glb")
+    assert report.channels == () and (tmp_path / "b.glb").read_bytes() == source.read_bytes()

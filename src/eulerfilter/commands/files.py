@@ -256,7 +256,10 @@ def _fix_gltf(task: FileTask) -> FileSummary | FileFailure:
             report = repair_file()
     except OSError as error:
         readable = os.path.isfile(task.source) and os.access(task.source, os.R_OK)
-        if readable and error.filename is not None and _on_the_way(error.filename, target):
+        name = None if error.filename is None else os.fsdecode(error.filename)
+        beside = name is not None and not isinstance(error, FileNotFoundError) and _on_the_way(
+            os.path.dirname(os.path.abspath(name)), target)  # a buffer file of the output
+        if readable and name is not None and (_on_the_way(name, target) or beside):
             return FileFailure(task.source, write_error_message(task.target, error))
         raise
     return summarize_gltf(report, task.source, task.target)
