@@ -379,7 +379,8 @@ def repair_layer(layer, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG,
     Every attribute spec of the layer (in every prim, variant and class) is looked at: three-axis
     rotate ops are unrolled in their own order (``rotateABC`` is ``seq = "abc"``, angles taken
     from the Vec3 in letter order, see Conventions), single-axis rotate ops unwrapped by whole
-    turns, SkelAnimation ``rotations`` made sign-continuous per joint. Only time samples whose
+    turns, SkelAnimation ``rotations`` made sign-continuous per joint and ``xformOp:orient``
+    quaternions along time (only signs change, so the transform at each time code stays). Only time samples whose
     stored value changes are written; default values, metadata and every other attribute stay.
     All values are read and checked before anything is written, so an error leaves the layer
     as it was.
@@ -405,7 +406,8 @@ def repair_layer(layer, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG,
     Raises
     ------
     UsdRepairError
-        A rotate op whose type is not a vector (or not a scalar, for ``rotateX/Y/Z``), a
+        A rotate op whose type is not a vector (or not a scalar, for ``rotateX/Y/Z``), an
+        orient op that is not ``quatf``/``quatd``/``quath``, a
         sample that is not finite or beyond +-1e8 degrees, a zero quaternion, or a read-only
         layer with changes; the message names the layer, the attribute and the time code.
 

@@ -39,8 +39,8 @@ class OpReport:
         Time codes whose values change by whole turns only (360-degree wraps).
     flip_samples : tuple of float
         Time codes moved to the other Euler branch ``(a + 180, 180 - b, c + 180)`` or along
-        the gimbal-lock continuum; for ``rotations``, time codes where some joint's quaternion
-        changes sign.
+        the gimbal-lock continuum; for ``rotations`` and ``orient``, time codes where a
+        quaternion changes sign.
     repaired_steps : tuple of float
         Time codes ``t`` whose step from the previous sample changes: discontinuities removed.
     channels_changed : int
