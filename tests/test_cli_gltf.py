@@ -142,3 +142,26 @@ def test_unwritable_output_folder_is_one_line(tmp_path, capsys):
     [line] = err.splitlines()
     assert line.startswith("eulerfilter fix: error: ") and "cannot write" in line
     assert "Traceback" not in err
+
+
+def test_suffix_beside_the_input_gives_the_output_its_own_bin(tmp_path, capsys):
+    source = flipped(tmp_path, "scene.gltf", "gltf")
+    bin_before = (tmp_path / "scene.bin").read_bytes()
+    code, _, err = run(capsys, "fix", source, "--suffix", ".fixed")
+    assert code == 0, err
+    assert (tmp_path / "scene.bin").read_bytes() == bin_before
+    doc = json.loads((tmp_path / "scene.fixed.gltf").read_text())
+    assert doc["buffers"][0]["uri"] == "scene.fixed.bin"
+    assert continuous(elements(tmp_path / "scene.fixed.gltf", 0))
+
+
+def test_relative_images_of_a_moved_output_are_a_warning(tmp_path, capsys):
+    asset = Asset()
+    asset.rotation(asset.node("Hips"), asset.keys(shepperd(spin(20, 40.0))), asset.times(20))
+    asset.doc["images"] = [{"uri": "skin.png"}]
+    source = asset.write_gltf(tmp_path / "scene.gltf")
+    code, _, err = run(capsys, "fix", source, "-o", tmp_path / "out" / "scene.gltf")
+    assert code == 0
+    assert err == (f"eulerfilter fix: warning: {tmp_path / 'out' / 'scene.gltf'}: 1 relative "
+                   "image path kept as authored now resolves from the output's folder: "
+                   "skin.png\n")
