@@ -380,8 +380,9 @@ def repair_layer(layer, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG,
     rotate ops are unrolled in their own order (``rotateABC`` is ``seq = "abc"``, angles taken
     from the Vec3 in letter order, see Conventions), single-axis rotate ops unwrapped by whole
     turns, SkelAnimation ``rotations`` made sign-continuous per joint and ``xformOp:orient``
-    quaternions along time (only signs change, so the transform at each time code stays). Only time samples whose
-    stored value changes are written; default values, metadata and every other attribute stay.
+    quaternions along time (only signs change, so the transform at each time code stays). Only
+    time samples whose stored value changes are written; default values, metadata and every
+    other attribute stay.
     All values are read and checked before anything is written, so an error leaves the layer
     as it was.
 
