@@ -115,10 +115,10 @@ def test_check_notes_quaternion_flips_unless_strict(tmp_path, capsys):
     code, out, _ = run(capsys, "check", source)
     assert code == 0
     assert out.splitlines()[0] == f"{source}: ok"
-    assert "note" in out and "quaternion sign flips" in out and "/Rig/Arm.xformOp:orient" in out
+    assert "note" in out and "change quaternion sign" in out and "/Rig/Arm.xformOp:orient" in out
     code, out, _ = run(capsys, "check", "--strict-quaternions", source)
     assert code == 1 and "NEEDS FIX" in out
     code, _, _ = run(capsys, "fix", source, "-o", tmp_path / "fixed.usda")
     assert code == 0
     code, out, _ = run(capsys, "check", "--strict-quaternions", tmp_path / "fixed.usda")
-    assert code == 0 and "quaternion sign flips" not in out
+    assert code == 0 and "change quaternion sign" not in out

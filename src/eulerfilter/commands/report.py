@@ -635,10 +635,10 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
         note = (summary.format == "usd" and getattr(joint, "op", "") in _QUATERNION_OPS
                 and not getattr(summary, "strict_quaternions", True))
         if joint.flip_frames and note:
-            lines.append(f"  note       {name}: quaternion sign flips at {frame}s "
-                         f"{frame_ranges(joint.flip_frames)} (USD interpolates along the "
-                         "shortest path; engines that blend components do not: "
-                         "--strict-quaternions fails on them)")
+            lines.append(f"  note       {name}: {frame}s {frame_ranges(joint.flip_frames)} "
+                         "change quaternion sign (USD interpolates along the shortest path, "
+                         "engines that blend components do not; --strict-quaternions fails "
+                         "on them)")
         elif joint.flip_frames and summary.format == "gltf":
             lines.append(f"  flips      {name}: sign flips at {frame}s "
                          f"{frame_ranges(joint.repaired_steps)}; {frame}s "
