@@ -11,6 +11,7 @@ from __future__ import annotations
 import base64
 import json
 import struct
+import urllib.parse
 from pathlib import Path
 
 import numpy as np
@@ -183,7 +184,7 @@ def load(path: Path) -> tuple[dict, list[bytes]]:
         elif uri.startswith("data:"):
             buffers.append(base64.b64decode(uri.split(",", 1)[1]))
         else:
-            buffers.append((Path(path).parent / uri).read_bytes())
+            buffers.append((Path(path).parent / urllib.parse.unquote(uri)).read_bytes())
     return doc, buffers
 
 

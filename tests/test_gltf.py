@@ -443,3 +443,32 @@ def test_channels_that_are_not_rotations_are_left_alone(tmp_path):
     source = asset.write_glb(tmp_path / "a.glb")
     report = repair_file(source, tmp_path / "b.glb")
     assert report.channels == () and (tmp_path / "b.glb").read_bytes() == source.read_bytes()
+
+
+def test_buffer_in_a_sub_folder_goes_to_the_same_sub_folder_of_the_output(tmp_path):
+    source = simple(tmp_path / "a.gltf", flipped_keys().astype("<f4"), container="gltf")
+    (tmp_path / "bins").mkdir()
+    (tmp_path / "a.bin").rename(tmp_path / "bins" / "a data.bin")
+    doc = json.loads(source.read_text())
+    doc["buffers"][0]["uri"] = "bins/a%20data.bin"
+    source.write_text(json.dumps(doc))
+    (tmp_path / "out").mkdir()
+    repair_file(source, tmp_path / "out" / "a.gltf")
+    assert (tmp_path / "out" / "bins" / "a data.bin").is_file()
+    assert json.loads((tmp_path / "out" / "a.gltf").read_text()) == doc
+    values = decoded(elements(tmp_path / "out" / "a.gltf", 0))
+    assert (np.sum(values[1:] * values[:-1], axis=1) >= 0).all()
+
+
+def test_buffer_outside_the_output_folder_is_renamed_beside_it(tmp_path):
+    (tmp_path / "shots").mkdir()
+    source = simple(tmp_path / "shots" / "a.gltf", flipped_keys().astype("<f4"), container="gltf")
+    (tmp_path / "shots" / "a.bin").rename(tmp_path / "shared.bin")
+    doc = json.loads(source.read_text())
+    doc["buffers"][0]["uri"] = "../shared.bin"
+    source.write_text(json.dumps(doc))
+    (tmp_path / "out").mkdir()
+    report = repair_file(source, tmp_path / "out" / "b.gltf")
+    assert report.buffer_files == (str(tmp_path / "out" / "b.bin"),)
+    assert json.loads((tmp_path / "out" / "b.gltf").read_text())["buffers"][0]["uri"] == "b.bin"
+    assert not (tmp_path / "shared.bin").read_bytes() == (tmp_path / "out" / "b.bin").read_bytes()

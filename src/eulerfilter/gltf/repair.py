@@ -856,6 +856,10 @@ def repair_file(path_in, path_out, *, threshold=REAL_JUMP_DEG) -> GltfReport:
     moved = ()
     if not in_place and not _same(source.parent, target.parent):
         moved = _relative_images(asset)
+    if target.parent.is_dir():  # buffer files in sub-folders of the output's folder
+        for place in buffers.values():
+            if place.parent != target.parent and _inside(target.parent, place):
+                place.parent.mkdir(parents=True, exist_ok=True)
     # In place, a .gltf whose JSON does not change keeps its file: only the .bin is replaced.
     unchanged = in_place and asset.container == "gltf" and json_text(asset) == asset.raw
     write_gltf(asset, target, buffer_files=buffers, write_document=not unchanged)
