@@ -261,6 +261,9 @@ def stored_values(buffers, accessor: Accessor) -> np.ndarray:
 def negate_elements(buffers, accessor: Accessor, elements: np.ndarray) -> dict[int, np.ndarray]:
     """Negate the listed elements where they are stored (sparse values or the base view).
 
+    Elements of an accessor without ``bufferView`` that no sparse value replaces are zeros,
+    and stay so.
+
     Returns, per buffer index, the byte offsets written.
     """
     written: dict[int, list] = {}
@@ -272,10 +275,8 @@ def negate_elements(buffers, accessor: Accessor, elements: np.ndarray) -> dict[i
         in_sparse = accessor.sparse_indices[position] == elements
         targets.append((accessor.sparse_values, position[in_sparse]))
         elements = elements[~in_sparse]
-    if elements.size:
-        if accessor.base is None:
-            raise GltfError("a key to negate has no stored value (zeros, no bufferView)",
-                            where=f"/accessors/{accessor.index}")
+    if elements.size and accessor.base is not None:
+        # (Without a bufferView the other elements are zeros: their negation changes nothing.)
         targets.append((accessor.base, elements))
     for layout, rows in targets:
         if not rows.size:

@@ -541,9 +541,6 @@ def _plan(asset: GltfAsset, threshold: float, *, write: bool) -> list[ChannelRep
             if users.get(index):
                 raise GltfError(f"rotation keys to negate are also read as "
                                 f"{users[index][0]}: not repaired", path=path, where=where)
-            if accessor.base is None and accessor.sparse_values is None:
-                raise GltfError("rotation keys to negate have no stored bytes: not repaired",
-                                path=path, where=where)
             if accessor.component_type in (5121, 5123):  # unsigned: cannot hold -q
                 raise GltfError("rotation keys to negate are unsigned integers: not repaired",
                                 path=path, where=where)
