@@ -472,3 +472,10 @@ def test_buffer_outside_the_output_folder_is_renamed_beside_it(tmp_path):
     assert report.buffer_files == (str(tmp_path / "out" / "b.bin"),)
     assert json.loads((tmp_path / "out" / "b.gltf").read_text())["buffers"][0]["uri"] == "b.bin"
     assert not (tmp_path / "shared.bin").read_bytes() == (tmp_path / "out" / "b.bin").read_bytes()
+
+
+def test_unsigned_normalized_keys_never_need_a_flip(tmp_path):
+    stored = np.abs(quantize(spin(20, 20.0), SHORT)).astype("<u2")
+    source = simple(tmp_path / "a.glb", stored, component=5123)
+    report = check_file(source)
+    assert report.channels[0].component_type == "UNSIGNED_SHORT" and not report.needs_fix

@@ -18,7 +18,8 @@ For every animation channel whose target path is ``rotation`` (also a
   between keys are the curve of the repaired values.
 - Float and normalized integer components (``BYTE``, ``SHORT``; ``KHR_mesh_quantization``):
   negation is exact in the stored type (``-128`` decodes as ``-1``, as ``-127`` does, so it
-  becomes ``127``). Unsigned components cannot hold a negative quaternion, and need none.
+  becomes ``127``). Unsigned components hold no negative component, so their consecutive
+  dot products are never negative and their keys never change.
 - The values are negated where the accessor stores them: in its buffer view (interleaved,
   ``byteStride``, included) or, for keys listed by a sparse accessor, in its sparse values.
   When those bytes are also read as something else (another accessor, an image, a channel
@@ -541,9 +542,6 @@ def _plan(asset: GltfAsset, threshold: float, *, write: bool) -> list[ChannelRep
             if users.get(index):
                 raise GltfError(f"rotation keys to negate are also read as "
                                 f"{users[index][0]}: not repaired", path=path, where=where)
-            if accessor.component_type in (5121, 5123):  # unsigned: cannot hold -q
-                raise GltfError("rotation keys to negate are unsigned integers: not repaired",
-                                path=path, where=where)
             elements = _elements(flips, interpolation)
             pending.append((accessor, elements))
         after = np.where(flips[:, None], -quat, quat)
