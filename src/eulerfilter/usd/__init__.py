@@ -45,11 +45,12 @@ from .repair import (
     stage_layers,
     write_layer,
 )
-from .report import OpReport, RotationCurve, UsdReport
+from .report import QUATERNION_OPS, OpReport, RotationCurve, UsdReport
 
 __all__ = [
     "LOCK_MARGIN_DEG",
     "OpReport",
+    "QUATERNION_OPS",
     "REAL_JUMP_DEG",
     "RotateOp",
     "RotationCurve",

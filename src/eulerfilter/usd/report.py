@@ -11,6 +11,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+#: Op types whose values are quaternions: only their signs change, and USD itself
+#: interpolates them along the shortest path, so their flips are counted apart.
+QUATERNION_OPS = ("rotations", "orient")
+
 
 @dataclass(frozen=True, eq=False)
 class RotationCurve:
@@ -66,7 +70,8 @@ class OpReport:
         The attribute's path, e.g. ``"/Rig/Hips.xformOp:rotateZXY"``.
     op_type : str
         ``"rotateXYZ"`` ... ``"rotateZYX"``, ``"rotateX"``/``"rotateY"``/``"rotateZ"``, or
-        ``"rotations"`` for a UsdSkelAnimation's joint quaternions.
+        ``"rotations"`` for a UsdSkelAnimation's joint quaternions, ``"orient"`` for an
+        ``xformOp:orient`` quaternion.
     seq : str or None
         eulerfilter sequence of a three-axis op (``rotateZXY`` is ``"zxy"``), else None.
     value_type : str
@@ -77,8 +82,8 @@ class OpReport:
         Time codes whose values change by whole turns only (360-degree wraps).
     flip_samples : tuple of float
         Time codes moved to the other Euler branch ``(a + 180, 180 - b, c + 180)`` or along
-        the gimbal-lock continuum; for ``rotations``, time codes where some joint's quaternion
-        changes sign.
+        the gimbal-lock continuum; for ``rotations`` and ``orient``, time codes where a
+        quaternion changes sign.
     repaired_steps : tuple of float
         Time codes ``t`` whose step from the previous sample changes: discontinuities removed.
     channels_changed : int
@@ -169,6 +174,22 @@ class UsdReport:
         return any(op.changed_samples for op in self.ops)
 
     @property
+    def needs_euler_fix(self) -> bool:
+        """True if a value other than a quaternion's sign changes.
+
+        USD interpolates ``quatf``/``quatd``/``quath`` samples along the shortest path (a
+        10-degree sample followed by a negated 30-degree one evaluates to 20 degrees
+        halfway), so quaternion sign flips do not change what USD shows; they matter to
+        consumers that blend components. A check may treat them as a note.
+        """
+        return any(op.changed_samples for op in self.ops if op.op_type not in QUATERNION_OPS)
+
+    @property
+    def quaternion_flips(self) -> int:
+        """Time codes where a quaternion attribute's sign changes, over all attributes."""
+        return sum(len(op.flip_samples) for op in self.ops if op.op_type in QUATERNION_OPS)
+
+    @property
     def changed_layers(self) -> tuple[str, ...]:
         """Identifiers of the layers with at least one changed value, in ``layers`` order."""
         changed = {op.layer for op in self.ops if op.changed_samples}
@@ -227,6 +248,8 @@ class UsdReport:
             "frames": self.sample_count,
             "joints": len(self.ops),
             "needs_fix": self.needs_fix,
+            "needs_euler_fix": self.needs_euler_fix,
+            "quaternion_flips": self.quaternion_flips,
             "joint_frames_changed": sum(len(op.changed_samples) for op in self.ops),
             "wraps": sum(len(op.wrap_samples) for op in self.ops),
             "flips": sum(len(op.flip_samples) for op in self.ops),
