@@ -34,6 +34,7 @@ from strategies import (
 )
 
 import eulerfilter as ef
+from eulerfilter.bvh import read_bvh
 
 CURVE_EXAMPLES = 8
 
@@ -677,3 +678,30 @@ def test_matrices_and_rotations_filter_like_quaternions(bones):
     from_rotation = run_filter(ef.EulerFilter("zxz"), [Rotation.from_quat(q) for q in quat])
     np.testing.assert_allclose(from_matrix, from_quat, rtol=0, atol=1e-12)
     np.testing.assert_allclose(from_rotation, from_quat, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
+def test_bounds_that_never_bind_keep_the_jump_rule(degrees, real_bvh):
+    # Issue 16, class 7: with bounds and jump_threshold together the filter dropped the jump
+    # rule; on this take (a T-pose spliced onto frame 0) 149 of 150 frames of LeftForeArm
+    # went to the other branch. Limits that never bind must change nothing.
+    motion = read_bvh(real_bvh.path("cmu_cgspeed_01_01.bvh"))
+    joint = motion.joint("LeftForeArm")
+    angles = motion.values[:, list(joint.rotation_columns)]
+    if not degrees:
+        angles = np.deg2rad(angles)
+    threshold = 30.0 if degrees else np.deg2rad(30.0)
+    wide = [[-1e6, 1e6]] * 3
+    plain = run_filter(ef.EulerFilter(joint.seq, degrees=degrees, jump_threshold=threshold),
+                       angles, "update_euler")
+    bounded = run_filter(ef.EulerFilter(joint.seq, degrees=degrees, jump_threshold=threshold,
+                                        bounds=wide), angles, "update_euler")
+    np.testing.assert_array_equal(bounded, plain)
+    expected = ef.unroll(angles, joint.seq, degrees=degrees, jump_threshold=threshold,
+                         bounds=wide)
+    assert_close_angles(bounded, expected, degrees)
+    # The same for a batch of bones (the array path).
+    several = np.stack([angles, angles], axis=1)
+    batch = run_filter(ef.EulerFilter(joint.seq, degrees=degrees, jump_threshold=threshold,
+                                      bounds=wide), several, "update_euler")
+    np.testing.assert_array_equal(batch[:, 0], plain)

@@ -62,7 +62,8 @@ class EulerFilter:
         ``reference`` takes the canonical triplet (or the given angles) moved into the
         bounds: closest_euler with that triplet as the reference. Greedy, frame by frame:
         ``unroll(bounds=...)`` chooses the best path over the whole curve and can differ.
-        ``jump_threshold`` is not used with bounds (as in ``unroll``).
+        With ``jump_threshold`` too, the jump rule's answer stands wherever it stays inside
+        the bounds (as in ``unroll``), and the bounded closest triplet is taken elsewhere.
     scalar_first : bool, optional
         Quaternions given to :meth:`update` are ``(w, x, y, z)``.
     jump_threshold : float, optional
@@ -352,7 +353,17 @@ class EulerFilter:
             if limits is not None:  # (lows, highs) as floats, for the scalar test
                 self._sides = (tuple(limits[:, 0].tolist()), tuple(limits[:, 1].tolist()))
         elif self._limits is not None:
-            y = self._within_single(x)
+            y = None
+            if self._jump is not None:
+                # As unroll: the jump rule's answer stands where it stays inside the bounds.
+                y = self._closest(x, self._last)
+                if _scalar.jump_candidate(x, self._input, self._degrees, self._jump):
+                    y = self._jump_step(x, y)
+                low, high = self._sides
+                if not all(low[n] <= y[n] <= high[n] for n in range(3)):
+                    y = None
+            if y is None:
+                y = self._within_single(x)
         else:
             y = self._closest(x, self._last)
             if self._jump is not None and _scalar.jump_candidate(x, self._input, self._degrees,
@@ -449,6 +460,13 @@ class EulerFilter:
             self._limits = limits
         elif self._limits is not None:
             y = self._within_rows(flat, self._output, self._limits)
+            if self._jump is not None:
+                # As unroll: the jump rule's answer stands where it stays inside the bounds.
+                ruled = self._jump_rows(flat, closest(flat, self._output, self._seq, period,
+                                                      tol), period, tol)
+                low, high = self._limits[..., 0], self._limits[..., 1]
+                inside = ((ruled >= low) & (ruled <= high)).all(axis=-1)
+                y = np.where(inside[:, None], ruled, y)
         else:
             y = closest(flat, self._output, self._seq, period, tol)
             if self._jump is not None:
