@@ -13,9 +13,9 @@ import os
 import shutil
 import struct
 import subprocess
+import sys
 from pathlib import Path
 
-import bpy
 import numpy as np
 import pytest
 from conftest import EXCERPT
@@ -50,14 +50,29 @@ def validation_errors(validator, path):
     return [m for m in report["issues"]["messages"] if m["severity"] == 0]
 
 
+#: Blender's import and export, in a process of its own: bpy 4.2 crashes at exit once its
+#: glTF exporter has run, so the child leaves with os._exit once the file is written.
+EXPORT = """
+import os, sys
+import bpy
+bpy.ops.wm.read_factory_settings(use_empty=True)
+done = bpy.ops.import_anim.bvh(filepath=sys.argv[1], rotate_mode="NATIVE") == {"FINISHED"}
+done = done and bpy.ops.export_scene.gltf(filepath=sys.argv[2], export_format=sys.argv[3],
+                                          export_animations=True) == {"FINISHED"}
+sys.stdout.flush()
+sys.stderr.flush()
+os._exit(0 if done else 1)
+"""
+
+
 def export(tmp_path, fmt):
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    assert bpy.ops.import_anim.bvh(filepath=str(EXCERPT), rotate_mode="NATIVE") == {"FINISHED"}
     name = "walk.glb" if fmt == "GLB" else "walk.gltf"
     path = tmp_path / "export" / name
     path.parent.mkdir()
-    assert bpy.ops.export_scene.gltf(filepath=str(path), export_format=fmt,
-                                     export_animations=True) == {"FINISHED"}
+    done = subprocess.run([sys.executable, "-c", EXPORT, str(EXCERPT), str(path), fmt],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert path.exists()
     return path
 
 
