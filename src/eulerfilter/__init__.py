@@ -32,21 +32,25 @@ from ._bounds import bounds_violation
 from .closest import closest_euler
 from .conversions import euler_to_matrix, euler_to_quat, matrix_to_euler, quat_to_euler, reorder
 from .filter import EulerFilter
+from .measures import OrderAdvice, recommend_order, wobble
 from .unroll import unflip_quat, unroll, unwrap_angles
 
 __version__ = "0.1.0"
 
 __all__ = [
     "EulerFilter",
+    "OrderAdvice",
     "bounds_violation",
     "closest_euler",
     "euler_to_matrix",
     "euler_to_quat",
     "matrix_to_euler",
     "quat_to_euler",
+    "recommend_order",
     "reorder",
     "unflip_quat",
     "unroll",
     "unwrap_angles",
+    "wobble",
     "__version__",
 ]
