@@ -24,6 +24,7 @@ from .._jumps import real_jump_angles, rotation_angle
 from .._seq import parse_seq
 from ..closest import closest_euler
 from ..conversions import euler_to_quat
+from ..measures import recommend_order, wobble
 from ..unroll import unroll, unwrap_angles
 from .channels import padded_seq
 from .model import Motion
@@ -35,6 +36,12 @@ ROTATION_TOL_DEG = 1e-6
 REAL_JUMP_DEG = 30.0
 #: Default distance (degrees) of the middle angle from gimbal lock that counts as near lock.
 LOCK_MARGIN_DEG = 10.0
+#: A repaired outer angle spanning more than this (degrees, 1.5 turns) winds.
+WIND_DEG = 540.0
+#: A step whose wobble exceeds this (degrees) shows between the keys in a DCC.
+WOBBLE_DEG = 5.0
+#: Another order is advised only if its middle angle stays this much farther from lock.
+ADVICE_GAIN_DEG = 5.0
 
 _TURN_TOL = 1e-6  # degrees: a difference this close to whole turns is a wrap, not a flip
 _FIXED_STEP_DEG = 60.0  # below this per-channel step (and off lock) a curve is already unrolled
@@ -77,6 +84,22 @@ class JointReport:
     unreachable_frames : tuple of int
         Frames where no equivalent triplet (no whole turn, for one or two channels) is inside
         the limits: the repair leaves them as close to the limits as it can, and only there.
+    worst_wobble_before, worst_wobble_after : float
+        Largest wobble (:func:`eulerfilter.wobble`, degrees) of a step that is not a real
+        jump, before and after: how far a DCC's component-wise interpolation strays from the
+        rotation halfway between the keys.
+    lock_clearance : float or None
+        Three channels: the smallest distance (degrees) of the input's middle angle from
+        gimbal lock over the take.
+    winds : bool
+        An outer angle of the repaired curve spans more than ``WIND_DEG`` (1.5 turns).
+    advice : tuple of (str, float) or None
+        For a joint near lock or winding: the order whose middle angle stays farthest from
+        lock (:func:`eulerfilter.recommend_order`, six Tait-Bryan orders) and how far,
+        degrees. It may be the joint's own order.
+    reordered_from : str or None
+        The joint's order in the file, where the repair was given another one
+        (:func:`eulerfilter.bvh.reorder_joints`).
     """
 
     name: str
@@ -92,6 +115,19 @@ class JointReport:
     limited: bool = False
     outside_frames: tuple[int, ...] = ()
     unreachable_frames: tuple[int, ...] = ()
+    worst_wobble_before: float = 0.0
+    worst_wobble_after: float = 0.0
+    lock_clearance: float | None = None
+    winds: bool = False
+    advice: tuple[str, float] | None = None
+    reordered_from: str | None = None
+
+    @property
+    def advised(self) -> bool:
+        """Near lock or winding, with an order at least ``ADVICE_GAIN_DEG`` farther from it."""
+        return (self.advice is not None and self.lock_clearance is not None
+                and self.advice[0] != self.seq
+                and self.advice[1] >= self.lock_clearance + ADVICE_GAIN_DEG)
 
     @property
     def changed_frames(self) -> tuple[int, ...]:
@@ -724,6 +760,9 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
     if three.size and frame_count:
         near[:, three] = _lock_distance(before[:, three, 1]) <= lock_margin
     outside, unreachable = _limit_frames(motion, layout, before)
+    wobble_before = _worst_wobbles(motion, layout, values, threshold)
+    wobble_after = _worst_wobbles(motion, layout, fixed, threshold)
+    clearance, winds, advice = _order_reports(motion, fixed, lock_margin)
     changed_columns = np.concatenate([changed.any(axis=0), [False]])[padded].sum(axis=1)
     wrap_frames = _per_joint(wraps)
     flip_frames = _per_joint(changed_rows & ~wraps)
@@ -744,9 +783,70 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
             limited=bool(layout.limited[joint.index]),
             outside_frames=outside[joint.index],
             unreachable_frames=unreachable[joint.index],
+            worst_wobble_before=float(wobble_before[joint.index]),
+            worst_wobble_after=float(wobble_after[joint.index]),
+            lock_clearance=clearance[joint.index],
+            winds=winds[joint.index],
+            advice=advice[joint.index],
         )
         for joint in motion.joints
     )
+
+
+def _worst_wobbles(motion: Motion, layout: _Layout, values: np.ndarray, threshold: float):
+    """Per joint, the largest wobble (degrees) of a step that is not a real jump.
+
+    Joints with fewer than three rotation channels are read through their padded sequence.
+    """
+    worst = np.zeros(layout.count)
+    if motion.frame_count < 2:
+        return worst
+    padded = layout.padded_values(values)
+    for seq, members in layout.by_padded_seq.items():
+        angles = padded[:, layout.padded[members]]  # (frames, joints, 3)
+        steps = wobble(angles, seq, degrees=True)
+        jumps = real_jump_angles(angles, parse_seq(seq), True, threshold)[1:]
+        worst[members] = np.where(jumps > 0, 0.0, steps).max(axis=0)
+    return worst
+
+
+def _order_reports(motion: Motion, fixed: np.ndarray, lock_margin: float):
+    """Per joint: lock clearance of the input, whether the repair winds, and order advice.
+
+    Advice (:func:`order_advice`) is given for three-channel joints near lock (within
+    ``lock_margin``) or winding.
+    """
+    clearance: list = [None] * len(motion.joints)
+    winds = [False] * len(motion.joints)
+    advice: list = [None] * len(motion.joints)
+    for joint in motion.joints:
+        if joint.seq is None or motion.frame_count == 0:
+            continue
+        columns = list(joint.rotation_columns)
+        clearance[joint.index] = float(_lock_distance(motion.values[:, columns[1]]).min())
+        spans = np.ptp(fixed[:, [columns[0], columns[2]]], axis=0)
+        winds[joint.index] = bool((spans > WIND_DEG).any())
+        if clearance[joint.index] <= lock_margin or winds[joint.index]:
+            advice[joint.index] = order_advice(motion.values[:, columns], joint.seq)
+    return clearance, winds, advice
+
+
+def order_advice(angles: np.ndarray, seq: str) -> tuple[str, float]:
+    """The Tait-Bryan order whose middle angle stays farthest from lock, and how far (degrees).
+
+    ``angles``: one joint's (frames, 3) rotation values in degrees, channel order ``seq``
+    (:func:`eulerfilter.recommend_order`; ties go to ``seq``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> arm = np.stack([np.zeros(20), np.linspace(0, 85, 20), np.linspace(-20, 20, 20)], -1)
+    >>> seq, clearance = order_advice(arm, "ZXY")
+    >>> seq, round(clearance, 1)
+    ('XZY', 90.0)
+    """
+    best = recommend_order(angles, seq, degrees=True)
+    return best.seq, round(best.clearance, 6)
 
 
 def _limit_frames(motion: Motion, layout: _Layout, before: np.ndarray):
