@@ -16,7 +16,8 @@ from .channels import channels_to_seq
 from .errors import BvhError
 from .model import Joint, Motion
 from .parse import parse_bvh, read_bvh
-from .repair import JointReport, RepairResult, repair
+from .reorder import bvh_order, reorder_joints
+from .repair import JointReport, RepairResult, order_advice, repair
 from .write import JointSpec, bvh_bytes, format_bvh, render_bvh, write_bvh
 
 __all__ = [
@@ -27,11 +28,14 @@ __all__ = [
     "Motion",
     "RepairResult",
     "bvh_bytes",
+    "bvh_order",
     "channels_to_seq",
     "format_bvh",
+    "order_advice",
     "parse_bvh",
     "read_bvh",
     "render_bvh",
+    "reorder_joints",
     "repair",
     "write_bvh",
 ]

@@ -13,6 +13,7 @@ token's style would change which triplet is nearest, the value gets more decimal
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,6 +30,7 @@ from ..unroll import unroll, unwrap_angles
 from .channels import padded_seq
 from .model import Motion
 from .numbers import MAX_EXTRA_DECIMALS, format_tokens
+from .reorder import reorder_joints
 
 #: Largest rotation change (degrees) a rewritten joint-frame may show against the input.
 ROTATION_TOL_DEG = 1e-6
@@ -152,6 +154,13 @@ class RepairResult:
         One report per joint, in file order.
     threshold, lock_margin : float
         Degrees used for real jumps and near-lock frames.
+    reordered : tuple of (str, str, str)
+        ``(joint, old order, new order)`` for each joint given another rotation order
+        (``repair(..., orders=)``). Then ``original`` is the motion with those joints
+        rewritten in their new order (the repair's input) and ``source`` the file as read;
+        ``changed`` marks every value of a reordered joint whose text changed.
+    source : Motion or None
+        The motion as given, before any reordering (None: same as ``original``).
     """
 
     original: Motion
@@ -160,11 +169,13 @@ class RepairResult:
     joints: tuple[JointReport, ...]
     threshold: float
     lock_margin: float
+    reordered: tuple[tuple[str, str, str], ...] = ()
+    source: Motion | None = None
 
     @property
     def needs_fix(self) -> bool:
         """True if any value changes (what ``eulerfilter check`` exits 1 for)."""
-        return bool(self.changed.any())
+        return bool(self.changed.any()) or bool(self.reordered)
 
     @property
     def data(self) -> bytes:
@@ -172,7 +183,8 @@ class RepairResult:
         return self.motion.data
 
 
-def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG, limits=None):
+def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG, limits=None,
+           orders=None):
     r"""Remove 360-degree wraps and 180-degree flips from every joint of a motion.
 
     Parameters
@@ -193,7 +205,13 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
         length, frame 0 the triplet inside them closest to its own; ``threshold`` does not
         steer it); one with fewer channels is unwrapped and
         each value moved by whole turns into its range where one fits (the turn nearest the
-        unwrapped curve, anchored at frame 0). Rotations stay as they are.
+        unwrapped curve, anchored at frame 0). Rotations stay as they are. With ``orders``,
+        the channel order is each joint's new one.
+    orders : mapping of str to str, optional
+        Joint name -> another rotation order (``"XZY"``), applied first by
+        :func:`reorder_joints`: the joint's CHANNELS line and values are rewritten in that
+        order (every rotation kept), then repaired like any joint. :func:`order_advice`
+        tells which order keeps a joint farthest from gimbal lock.
 
     Returns
     -------
@@ -236,6 +254,10 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
         )
     threshold = check_positive_finite(threshold, "threshold", "number of degrees")
     lock_margin = check_positive_finite(lock_margin, "lock_margin", "number of degrees")
+    source = motion
+    reordered: tuple = ()
+    if orders:
+        motion, reordered = reorder_joints(motion, orders)
     layout = _Layout(motion, _check_limits(motion, limits))
     target = _targets(motion, layout, threshold)
     for _ in range(_SETTLE_ROUNDS):
@@ -247,6 +269,14 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
     changed.flags.writeable = False
     repaired = _with_values(motion, fixed, data, spans)
     reports = _reports(motion, layout, fixed, changed, threshold, lock_margin)
+    if reordered:
+        changed = changed | (fixed != source.values)
+        changed.flags.writeable = False
+        old = {name: seq for name, seq, _ in reordered}
+        reports = tuple(dataclasses.replace(r, reordered_from=old[r.name]) if r.name in old
+                        else r for r in reports)
+        return RepairResult(motion, repaired, changed, reports, threshold, lock_margin,
+                            reordered, source)
     return RepairResult(motion, repaired, changed, reports, threshold, lock_margin)
 
 

@@ -18,6 +18,7 @@ import sys
 
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from .limits import add_limit_options
+from .orders import add_reorder_option
 from .tables import RotationFormat, parse_format
 
 __all__ = [
@@ -355,3 +356,4 @@ def add_bvh_options(parser: argparse.ArgumentParser, verb: str) -> None:
         + (", repaired where they are (needs --in-place)" if verb == "process" else ""),
     )
     add_limit_options(parser)  # --limits FILE, --range LOW:HIGH
+    add_reorder_option(parser)  # --reorder auto|JOINT=ORDER

@@ -23,6 +23,7 @@ from ._common import ExitCode, add_bvh_options, plain, print_warning, usage_erro
 from .batch import collect_files, empty_folders
 from .files import FileTask, check_file, run_files
 from .limits import LimitsFileError, limits_from_args
+from .orders import reorder_from_args
 from .report import check_text
 
 COMMAND = "check"
@@ -65,6 +66,7 @@ def run(args) -> int:
         print_warning(COMMAND, f"{folder}: no .bvh or .usd/.usda/.usdc files in this folder")
     tasks = [FileTask(str(file), None, args.threshold, args.lock_margin, args.strict,
                       follow_references=args.follow_references, limits=limits,
+                      reorder=reorder_from_args(args),
                       strict_quaternions=args.strict_quaternions)
              for file, _ in files]
     summaries = run_files(COMMAND, check_file, tasks, args)

@@ -23,7 +23,7 @@ import warnings
 from dataclasses import dataclass
 
 from .. import gltf
-from ..bvh import BvhError, read_bvh, repair, write_bvh
+from ..bvh import BvhError, read_bvh, reorder_joints, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ..gltf import GltfError
 from ._common import os_error_message, print_error, print_warning, write_error_message
@@ -31,6 +31,7 @@ from .._atomic import OutputWarning, folders_for, remove_stale_temporaries
 from .._inputs import open_regular
 from .batch import GLTF_SUFFIXES, USD_SUFFIXES, Progress, WorkerDied, run_batch, sigterm_deferred
 from .limits import Limits
+from .orders import Reorder
 from .report import FileFailure, FileSummary, summarize, summarize_gltf, summarize_usd
 
 #: First bytes of a USD crate file and of a USD text layer.
@@ -60,6 +61,8 @@ class FileTask:
         Joint limits (``--limits``, ``--range``), resolved per file by joint name (BVH).
     strict_quaternions : bool
         USD: quaternion sign flips fail ``check`` (by default they are a note).
+    reorder : Reorder or None
+        ``--reorder``: other rotation orders for BVH joints, resolved per file.
     """
 
     source: str
@@ -70,6 +73,7 @@ class FileTask:
     follow_references: bool = False
     limits: Limits | None = None
     strict_quaternions: bool = False
+    reorder: Reorder | None = None
 
 
 def file_format(path: str | os.PathLike) -> str:
@@ -161,13 +165,32 @@ def failure(task: FileTask, error: BaseException) -> FileFailure:
 def read_and_repair(task: FileTask):
     """Read a BVH file and compute its repair, as ``check``, ``fix`` and ``plot`` all do.
 
-    The limits are resolved for the file's joints. Returns ``(motion, result)``.
+    The limits and the orders of ``--reorder`` are resolved for the file's joints (``auto``
+    from the advice of a repair without reordering; limits name channels by axis, so they
+    hold in the new orders too). Returns ``(motion, result, notes)``, ``notes`` the
+    warnings about the file's options: limits entries and ``--reorder`` patterns that match
+    no joint, as ``(kind, pattern)`` pairs.
     """
     motion = read_bvh(task.source, strict=task.strict)
-    limits = None if task.limits is None else task.limits.for_joints(motion.joints)
+    notes = []
+    limits = None
+    if task.limits is not None:
+        notes += [("limits", pattern) for pattern in task.limits.unmatched(motion.joints)]
+        limits = task.limits.for_joints(motion.joints)
+    orders = None
+    if task.reorder is not None:
+        notes += [("reorder", pattern) for pattern in task.reorder.unmatched(motion.joints)]
+        reports = None
+        if task.reorder.auto:
+            reports = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin,
+                             limits=limits).joints
+        orders = task.reorder.orders_for(motion.joints, reports)
+        if orders and task.limits is not None:
+            preview, _ = reorder_joints(motion, orders)  # limits in the new channel orders
+            limits = task.limits.for_joints(preview.joints)
     result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin,
-                    limits=limits)
-    return motion, result
+                    limits=limits, orders=orders)
+    return motion, result, tuple(notes)
 
 
 def check_file(task: FileTask) -> FileSummary | FileFailure:
@@ -185,8 +208,9 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
                                   task.source)
         if kind != "bvh":
             return _check_usd(task, kind)
-        motion, result = read_and_repair(task)
-        return summarize(result, task.source, warnings=getattr(motion, "warnings", ()))
+        motion, result, notes = read_and_repair(task)
+        return summarize(result, task.source, warnings=getattr(motion, "warnings", ()),
+                         notes=notes)
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
 
@@ -335,9 +359,9 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
             return _fix_gltf(task)
         if kind != "bvh":
             return _fix_usd(task, kind)
-        motion, result = read_and_repair(task)
+        motion, result, notes = read_and_repair(task)
         summary = summarize(result, task.source, task.target,
-                            warnings=getattr(motion, "warnings", ()))
+                            warnings=getattr(motion, "warnings", ()), notes=notes)
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
     in_place = same_file(task.source, task.target)

@@ -25,6 +25,7 @@ from ._common import ExitCode, add_bvh_options, plain, print_warning, usage_erro
 from .batch import USD_SUFFIXES, collect_files
 from .files import FileTask, fix_file, run_files, same_file
 from .limits import LimitsFileError, limits_from_args
+from .orders import reorder_from_args
 from .report import fix_table
 
 COMMAND = "fix"
@@ -204,7 +205,8 @@ def run(args) -> int:
         if os.path.isdir(folder) and not any(source.is_relative_to(folder) for source in sources):
             print_warning(COMMAND, f"{folder}: no .bvh or .usd/.usda/.usdc files in this folder")
     tasks = [FileTask(source, target, args.threshold, args.lock_margin, args.strict,
-                      follow_references=args.follow_references, limits=limits)
+                      follow_references=args.follow_references, limits=limits,
+                      reorder=reorder_from_args(args))
              for source, target in pairs]
     summaries = run_files(COMMAND, fix_file, tasks, args)
     if not args.json:

@@ -97,6 +97,28 @@ class Limits:
                 return entries
         return ()
 
+    def unmatched(self, joints) -> tuple[str, ...]:
+        """The joint names and globs of the file that match no joint (typos, a glob's case).
+
+        Examples
+        --------
+        >>> from types import SimpleNamespace as Joint
+        >>> limits = Limits((("*knee", (("X", 0.0, 1.0),)), ("*Knee", (("X", 0.0, 1.0),))))
+        >>> limits.unmatched([Joint(name="LeftKnee"), Joint(name="Hips")])
+        ('*knee',)
+        """
+        names = [joint.name for joint in joints]
+        missing = []
+        for pattern, _ in self.tables:
+            if pattern in names:
+                continue
+            if any(c in pattern for c in "*?["):
+                match = glob_matcher(pattern)
+                if any(match(name) for name in names):
+                    continue
+            missing.append(pattern)
+        return tuple(missing)
+
     def for_joints(self, joints) -> dict[str, list]:
         r"""Map joint name to ``[low, high]`` per rotation channel, channel order.
 

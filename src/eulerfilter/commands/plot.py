@@ -51,6 +51,7 @@ from ._common import (
 )
 from .files import FileTask, failure, file_format, read_and_repair, same_file, usd_encoding
 from .limits import LimitsFileError, add_limit_options, limits_from_args
+from .orders import add_reorder_option, reorder_from_args
 
 COMMAND = "plot"
 #: Rows drawn when no ``--joint`` is named: the curves the repair changes most.
@@ -94,6 +95,7 @@ def add_parser(subparsers) -> None:
         help="USD files: also the curves of the sublayers, references and payloads they bring in",
     )
     add_limit_options(parser)  # --limits FILE, --range LOW:HIGH, as fix takes them
+    add_reorder_option(parser)  # --reorder auto|JOINT=ORDER, as fix takes it
     parser.set_defaults(run=run, parser=parser)
 
 
@@ -365,9 +367,12 @@ def run(args) -> int:
 def _bvh_rows(args, limits):
     """``(rows, curves in the file)`` of a BVH file, or an exit code (the error printed)."""
     task = FileTask(args.input, threshold=args.threshold, lock_margin=args.lock_margin,
-                    limits=limits)
+                    limits=limits, reorder=reorder_from_args(args))
     try:
-        motion, result = read_and_repair(task)
+        motion, result, notes = read_and_repair(task)
+        for kind, pattern in notes:
+            print_warning(COMMAND, f"{args.input}: {'limits entry' if kind == 'limits' else '--reorder'} "
+                          f"{printable(pattern)!r} matches no joint")
         joints = None if not args.joint else select_joints(motion, args.joint)
     except KeyError as exc:
         return fail(COMMAND, f"{args.input}: {exc.args[0]}")

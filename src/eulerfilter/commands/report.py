@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from ..bvh import RepairResult
+from ..bvh.repair import WOBBLE_DEG
 from ._common import plural, printable
 
 if TYPE_CHECKING:  # eulerfilter.usd needs usd-core: imported only when a USD file is met
@@ -55,6 +56,20 @@ class JointSummary:
     limited: bool = False
     outside_limit_frames: tuple[int, ...] = ()
     unreachable_frames: tuple[int, ...] = ()
+    #: Largest wobble (degrees) of a step that is not a real jump, before and after the
+    #: repair (None where not measured: USD, glTF).
+    worst_wobble_before: float | None = None
+    worst_wobble_after: float | None = None
+    #: Smallest distance (degrees) of the middle angle from gimbal lock (three channels).
+    lock_clearance: float | None = None
+    #: The repaired curve winds (an outer angle spans more than 1.5 turns).
+    winds: bool = False
+    #: ``(order, clearance)``: the order farthest from lock, for a joint near lock or winding.
+    advice: tuple[str, float] | None = None
+    #: The order is worth changing to (``fix --reorder auto`` does).
+    advised: bool = False
+    #: The joint's order in the file, where ``--reorder`` gave it another.
+    reordered_from: str | None = None
     #: The spacing of frames, by which reports group them as ranges (USD: the attribute's).
     time_step = 1
 
@@ -73,7 +88,22 @@ class JointSummary:
             "near_lock_frames": self.near_lock_frames,
             "worst_step_before": self.worst_step_before,
             "worst_step_after": self.worst_step_after,
+            **self._order_json(),
         }
+
+    def _order_json(self) -> dict:
+        """Wobble, lock clearance, winding, advice and reordering (BVH joints only)."""
+        if self.worst_wobble_before is None:
+            return {}
+        data = {"worst_wobble_before": self.worst_wobble_before,
+                "worst_wobble_after": self.worst_wobble_after,
+                "lock_clearance": self.lock_clearance, "winds": self.winds,
+                "advice": None if self.advice is None else
+                {"seq": self.advice[0], "clearance": self.advice[1],
+                 "advised": self.advised}}
+        if self.reordered_from is not None:
+            data["reordered_from"] = self.reordered_from
+        return data
 
 
 @dataclass(frozen=True)
@@ -127,6 +157,15 @@ class FileSummary:
     limited: bool = False  # joint limits were given for some joint of the file
     outside_limits: int = 0  # joint-frames of the input outside the joint limits
     unreachable: int = 0  # of those, joint-frames no equivalent triplet brings inside
+    #: Largest wobble (degrees) of a step that is no real jump, any joint (None: unmeasured).
+    worst_wobble_before: float | None = None
+    worst_wobble_after: float | None = None
+    #: ``(joint, old order, new order)`` per joint ``--reorder`` rewrote.
+    reordered: tuple[tuple[str, str, str], ...] = ()
+    #: Limits entries (names, globs) that match no joint of the file.
+    unmatched_limits: tuple[str, ...] = ()
+    #: ``--reorder JOINT=ORDER`` patterns that match no three-channel joint of the file.
+    unmatched_reorder: tuple[str, ...] = ()
 
     failed = False
     #: ``"bvh"``, or ``"usd"`` for a :class:`UsdFileSummary`.
@@ -154,8 +193,15 @@ class FileSummary:
             "lock_margin": self.lock_margin,
             "joint_details": [joint.to_json() for joint in self.joint_details],
         }
-        if self.limited:  # without --limits/--range the JSON is as it always was
-            data.update(outside_limits=self.outside_limits, unreachable_limits=self.unreachable)
+        if self.limited or self.unmatched_limits:  # without limits the JSON is as it was
+            data.update(outside_limits=self.outside_limits, unreachable_limits=self.unreachable,
+                        unmatched_limits=[printable(p) for p in self.unmatched_limits])
+        if self.worst_wobble_before is not None:
+            data.update(worst_wobble_before=self.worst_wobble_before,
+                        worst_wobble_after=self.worst_wobble_after,
+                        advised_joints=[j.name for j in self.joint_details if j.advised],
+                        reordered=[list(r) for r in self.reordered],
+                        unmatched_reorder=[printable(p) for p in self.unmatched_reorder])
         if self.warnings:
             data["warnings"] = [printable(w) for w in self.warnings]
         return data
@@ -335,7 +381,7 @@ class FileFailure:
 
 
 def summarize(result: RepairResult, file: str, output: str | None = None,
-              warnings=()) -> FileSummary:
+              warnings=(), notes=()) -> FileSummary:
     r"""Return the summary of one file's repair.
 
     Parameters
@@ -348,6 +394,9 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
         Where the repaired file was written.
     warnings : sequence of str, optional
         The reader's warnings for the file.
+    notes : sequence of (str, str), optional
+        ``("limits" or "reorder", pattern)`` for each option entry that matches no joint;
+        each becomes a warning and is counted.
 
     Returns
     -------
@@ -371,7 +420,9 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
         real_jumps += jumps
         outside = getattr(report, "outside_frames", ())
         unreachable = getattr(report, "unreachable_frames", ())
-        if report.changed_frames or jumps or report.near_lock_frames or outside:
+        wobbly = max(report.worst_wobble_before, report.worst_wobble_after) > WOBBLE_DEG
+        if (report.changed_frames or jumps or report.near_lock_frames or outside or wobbly
+                or report.winds or report.reordered_from):
             joints.append(
                 JointSummary(
                     name=name,
@@ -386,8 +437,24 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
                     limited=bool(getattr(report, "limited", False)),
                     outside_limit_frames=tuple(outside),
                     unreachable_frames=tuple(unreachable),
+                    worst_wobble_before=round(report.worst_wobble_before, 3),
+                    worst_wobble_after=round(report.worst_wobble_after, 3),
+                    lock_clearance=(None if report.lock_clearance is None
+                                    else round(report.lock_clearance, 3)),
+                    winds=report.winds,
+                    advice=(None if report.advice is None
+                            else (report.advice[0], round(report.advice[1], 3))),
+                    advised=report.advised,
+                    reordered_from=report.reordered_from,
                 )
             )
+    unmatched_limits = tuple(pattern for kind, pattern in notes if kind == "limits")
+    unmatched_reorder = tuple(pattern for kind, pattern in notes if kind == "reorder")
+    warnings = tuple(str(w) for w in warnings)
+    warnings += tuple(f"{file}: limits entry {printable(p)!r} matches no joint (names and "
+                      "globs are case-sensitive)" for p in unmatched_limits)
+    warnings += tuple(f"{file}: --reorder {printable(p)!r} matches no joint with three "
+                      "rotation channels" for p in unmatched_reorder)
     changed = result.changed
     return FileSummary(
         file=file,
@@ -407,10 +474,17 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
         threshold=result.threshold,
         lock_margin=result.lock_margin,
         joint_details=tuple(joints),
-        warnings=tuple(str(w) for w in warnings),
+        warnings=warnings,
         limited=any(getattr(r, "limited", False) for r in result.joints),
         outside_limits=sum(len(j.outside_limit_frames) for j in joints),
         unreachable=sum(len(j.unreachable_frames) for j in joints),
+        worst_wobble_before=round(max((r.worst_wobble_before for r in result.joints),
+                                      default=0.0), 3),
+        worst_wobble_after=round(max((r.worst_wobble_after for r in result.joints),
+                                     default=0.0), 3),
+        reordered=tuple((printable(name), old, new) for name, old, new in result.reordered),
+        unmatched_limits=unmatched_limits,
+        unmatched_reorder=unmatched_reorder,
     )
 
 
@@ -701,6 +775,7 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
             lines.append(f"  flips      {name}: {frame}s "
                          f"{frame_ranges(joint.flip_frames, **ranges)}")
         lines += limit_lines(joint, name)
+        lines += order_lines(joint, name)
         for key, degrees in getattr(joint, "wide_steps", ()):
             lines.append(f"  wide step  {name}: {frame} {key}: {degrees:.1f} deg from the key "
                          "before (a spin past 180 deg cannot be stored in two keys: resample)")
@@ -723,12 +798,59 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
             f"  near gimbal lock (middle angle within {summary.lock_margin:g} deg of +-90): "
             f"{', '.join(shown)}{more}"
         )
+    if summary.unmatched_limits:
+        count = len(summary.unmatched_limits)
+        lines.append(f"  limits: {count} {'entry matches' if count == 1 else 'entries match'} "
+                     "no joint (names and globs are case-sensitive): "
+                     + ", ".join(map(printable, summary.unmatched_limits)))
+    if summary.unmatched_reorder:
+        count = len(summary.unmatched_reorder)
+        lines.append(f"  reorder: {plural(count, 'pattern')} "
+                     f"{'matches' if count == 1 else 'match'} no joint with three rotation "
+                     "channels: " + ", ".join(map(printable, summary.unmatched_reorder)))
+    if any(j.advised for j in summary.joint_details):
+        lines.append("  (fix --reorder auto gives each joint the order advised; every rotation "
+                     "is kept)")
     if len(getattr(summary, "layers", ())) > 1:
         changed = summary.layers_changed
         lines.append(f"  layers: {len(summary.layers)} examined, "
                      + (f"changes in {', '.join(map(printable, changed))}" if changed
                         else "no changes"))
     return "\n".join(lines)
+
+
+def order_lines(joint: JointSummary, name: str) -> list[str]:
+    """Return the ``check`` lines of a joint's wobble, rotation order advice and reordering.
+
+    Examples
+    --------
+    >>> joint = JointSummary("UpperArm_R", "ZXY", (), (), (), (), 3, 1.0, 1.0,
+    ...                      worst_wobble_before=12.5, worst_wobble_after=7.25,
+    ...                      lock_clearance=8.0, advice=("XZY", 79.0), advised=True)
+    >>> for line in order_lines(joint, "UpperArm_R (ZXY)"):
+    ...     print(line)
+      wobble     UpperArm_R (ZXY): up to 12.5 deg between keys as in the file, 7.2 after fix
+      order      UpperArm_R: ZXY comes within 8 deg of lock; XZY stays 79 deg away
+    """
+    lines = []
+    if joint.reordered_from:
+        lines.append(f"  reordered  {joint.name}: {joint.reordered_from} -> {joint.seq} "
+                     "(every rotation kept)")
+    before, after = joint.worst_wobble_before, joint.worst_wobble_after
+    if before is not None and max(before, after) > WOBBLE_DEG:
+        lines.append(f"  wobble     {name}: up to {before:.1f} deg between keys as in the "
+                     f"file, {after:.1f} after fix")
+    if joint.advice is not None and joint.lock_clearance is not None:
+        winds = " and winds past 1.5 turns" if joint.winds else ""
+        near = joint.lock_clearance
+        head = (f"  order      {joint.name}: {joint.seq} comes within "
+                f"{near:.{0 if near >= 10 else 1}f} deg of lock{winds}; ")
+        if joint.advised:
+            lines.append(head + f"{joint.advice[0]} stays {joint.advice[1]:.0f} deg away")
+        else:
+            lines.append(head + "no other order stays much farther "
+                         f"(best {joint.advice[0]}, {joint.advice[1]:.0f} deg)")
+    return lines
 
 
 def limit_lines(joint: JointSummary, name: str) -> list[str]:

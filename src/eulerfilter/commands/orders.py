@@ -1,0 +1,145 @@
+"""``--reorder auto|JOINT=ORDER`` for ``fix``, ``check`` and ``plot``: other rotation orders.
+
+``--reorder JOINT=ORDER`` (repeatable) gives the BVH joints named (an exact name, else a
+case-sensitive fnmatch glob) the order ``ORDER`` (``XZY``: channels ``Xrotation Zrotation
+Yrotation``, ``R = Rx(a) @ Rz(b) @ Ry(c)``). ``--reorder auto`` gives each joint that comes
+near gimbal lock or winds the order ``check`` advises, where it keeps the middle angle at
+least ``ADVICE_GAIN_DEG`` farther from lock; a joint named by a ``JOINT=ORDER`` entry takes
+that order instead. Every rotation is kept; the CHANNELS line and the values change.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+
+from ..bvh import bvh_order
+from .limits import glob_matcher
+
+__all__ = ["Reorder", "add_reorder_option", "reorder_entry", "reorder_from_args"]
+
+
+def reorder_entry(text: str) -> tuple[str, str]:
+    """Argument type of ``--reorder``: ``auto`` or ``JOINT=ORDER``.
+
+    Examples
+    --------
+    >>> reorder_entry("auto"), reorder_entry("*UpperArm*=xzy")
+    (('*', 'auto'), ('*UpperArm*', 'XZY'))
+    >>> reorder_entry("Hips")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected auto or JOINT=ORDER (ORDER one of XYZ, XZY, YXZ, \
+YZX, ZXY, ZYX), got 'Hips'
+    """
+    if text.strip().lower() == "auto":
+        return ("*", "auto")
+    name, sep, order = text.rpartition("=")
+    problem = argparse.ArgumentTypeError(
+        "expected auto or JOINT=ORDER (ORDER one of XYZ, XZY, YXZ, YZX, ZXY, ZYX), "
+        f"got {text!r}")
+    if not sep or not name:
+        raise problem
+    try:
+        return (name, bvh_order(order.strip()))
+    except ValueError:
+        raise problem from None
+
+
+@dataclass(frozen=True)
+class Reorder:
+    """What ``--reorder`` asks, resolved per file by :meth:`orders_for`.
+
+    Attributes
+    ----------
+    entries : tuple of (str, str)
+        ``(joint name or glob, order)`` in command-line order.
+    auto : bool
+        ``--reorder auto`` was given.
+    """
+
+    entries: tuple[tuple[str, str], ...] = ()
+    auto: bool = False
+
+    def named(self, joints) -> dict[str, str]:
+        """Joint name -> order of the ``JOINT=ORDER`` entries (exact name, else first glob).
+
+        Only joints with three rotation channels take an order.
+
+        Examples
+        --------
+        >>> from types import SimpleNamespace as J
+        >>> joints = [J(name="LeftArm", seq="ZXY"), J(name="RightArm", seq="ZXY"),
+        ...           J(name="Hips", seq=None)]
+        >>> Reorder((("*Arm", "XZY"), ("RightArm", "YZX"))).named(joints)
+        {'LeftArm': 'XZY', 'RightArm': 'YZX'}
+        """
+        exact = {}
+        globs = []
+        for pattern, order in self.entries:
+            exact.setdefault(pattern, order)
+            if any(c in pattern for c in "*?["):
+                globs.append((glob_matcher(pattern), order))
+        found = {}
+        for joint in joints:
+            if joint.seq is None:
+                continue
+            if joint.name in exact:
+                found[joint.name] = exact[joint.name]
+                continue
+            for match, order in globs:
+                if match(joint.name):
+                    found[joint.name] = order
+                    break
+        return found
+
+    def unmatched(self, joints) -> tuple[str, ...]:
+        """The ``JOINT=ORDER`` patterns that match no joint with three rotation channels.
+
+        Examples
+        --------
+        >>> from types import SimpleNamespace as J
+        >>> Reorder((("*arm", "XZY"), ("Hips", "YZX"))).unmatched([J(name="Hips", seq="ZYX")])
+        ('*arm',)
+        """
+        return tuple(pattern for pattern, order in self.entries
+                     if not Reorder(((pattern, order),)).named(joints))
+
+    def orders_for(self, joints, reports=None) -> dict[str, str]:
+        """Joint name -> new order: ``auto`` from ``reports`` (advised joints), then the entries.
+
+        ``reports``: the :class:`~eulerfilter.bvh.JointReport` of a repair without
+        reordering (needed for ``auto`` only).
+        """
+        found = {}
+        if self.auto and reports is not None:
+            found = {r.name: r.advice[0] for r in reports if r.advised}
+        found.update(self.named(joints))
+        return found
+
+
+def add_reorder_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--reorder auto|JOINT=ORDER`` (repeatable) to a ``fix``, ``check`` or ``plot`` parser.
+
+    Examples
+    --------
+    >>> parser = argparse.ArgumentParser()
+    >>> add_reorder_option(parser)
+    >>> reorder_from_args(parser.parse_args(["--reorder", "auto", "--reorder", "Hips=YZX"]))
+    Reorder(entries=(('Hips', 'YZX'),), auto=True)
+    """
+    parser.add_argument(
+        "--reorder", action="append", type=reorder_entry, metavar="auto|JOINT=ORDER",
+        help="BVH: give joints another rotation order, keeping every rotation: auto (each "
+        "joint near gimbal lock or winding takes the order check advises) or JOINT=ORDER "
+        "(a name or glob, e.g. '*UpperArm*=XZY'; repeatable)",
+    )
+
+
+def reorder_from_args(args) -> Reorder | None:
+    """Return the :class:`Reorder` of ``--reorder`` (None if not given)."""
+    given = getattr(args, "reorder", None)
+    if not given:
+        return None
+    auto = any(order == "auto" for _, order in given)
+    return Reorder(tuple(entry for entry in given if entry[1] != "auto"), auto)
