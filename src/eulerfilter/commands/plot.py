@@ -458,10 +458,18 @@ def joint_curves(result, index: int):
     columns = list(joint.rotation_columns)
     near_lock = np.zeros(result.original.frame_count, dtype=bool)
     near_lock[list(result.joints[index].near_lock_frames)] = True
+    before = result.original.values[:, columns]
+    name = printable(joint.name)
+    old = result.joints[index].reordered_from
+    if old is not None and result.source is not None:
+        # --reorder: each axis's channel as in the file, against the same axis after.
+        source = list(result.source.joints[index].rotation_columns)
+        before = result.source.values[:, [source[old.index(axis)] for axis in joint.seq]]
+        name = f"{name} (was {old})"
     return JointCurves(
-        name=printable(joint.name),
+        name=name,
         order=joint.seq or rotation_axes(joint.channels),
-        before=result.original.values[:, columns],
+        before=before,
         after=result.motion.values[:, columns],
         labels=tuple(joint.channels[joint.columns.index(c)] for c in columns),
         near_lock=near_lock,

@@ -733,6 +733,7 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
     >>> print(check_text(summarize(repair(motion), "a.bvh")))
     a.bvh: NEEDS FIX: 1 joint-frame (1 360-degree wrap, 0 180-degree flips) in 1 joint
       wraps      Hips (ZYX): frames 1
+      wobble     Hips (ZYX): up to 180.0 deg between keys as in the file, 0.0 after fix
     """
     item, holder, frame, step = _WORDS[summary.format]
     head = f"{printable(summary.file)}: "
@@ -830,7 +831,7 @@ def order_lines(joint: JointSummary, name: str) -> list[str]:
     >>> for line in order_lines(joint, "UpperArm_R (ZXY)"):
     ...     print(line)
       wobble     UpperArm_R (ZXY): up to 12.5 deg between keys as in the file, 7.2 after fix
-      order      UpperArm_R: ZXY comes within 8 deg of lock; XZY stays 79 deg away
+      order      UpperArm_R: ZXY comes within 8.0 deg of lock; XZY stays 79 deg away
     """
     lines = []
     if joint.reordered_from:
