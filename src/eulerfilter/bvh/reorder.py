@@ -16,6 +16,7 @@ import re
 import numpy as np
 
 from ..conversions import euler_to_quat, reorder
+from ..unroll import unroll
 from .errors import BvhError
 from .model import Motion
 from .numbers import MAX_EXTRA_DECIMALS, format_tokens
@@ -65,11 +66,12 @@ def reorder_joints(motion: Motion, orders) -> tuple[Motion, tuple[tuple[str, str
     Returns
     -------
     motion : Motion
-        The rewritten motion: each reordered joint's values are the canonical triplets of
-        the new order (first and third angle in [-180, 180], middle in [-90, 90]; run
-        :func:`repair` for continuous curves), written in the style of the tokens they
-        replace with as many more decimals as keep each rotation within
-        ``REORDER_TOL_DEG``. Every other byte is the input's.
+        The rewritten motion: each reordered joint's values are the triplets of the new
+        order, frame 0 canonical (first and third angle in [-180, 180], middle in
+        [-90, 90]) and every later frame the one nearest the frame before
+        (:func:`eulerfilter.unroll`), written in the style of the tokens they replace with
+        as many more decimals as keep each rotation within ``REORDER_TOL_DEG``. Every other
+        byte is the input's.
     reordered : tuple of (str, str, str)
         ``(joint, old order, new order)`` per joint rewritten, file order.
 
@@ -162,7 +164,9 @@ def _rewrite_values(motion: Motion, wanted: dict[int, str]) -> bytes:
         joint = motion.joints[index]
         cols = list(joint.rotation_columns)
         old = motion.values[:, cols]
-        new = reorder(old, joint.seq, order, degrees=True)
+        # Continuous from the first frame: canonical triplets would wrap, and a wrap beside a
+        # real jump stays through the repair's jump rule.
+        new = unroll(reorder(old, joint.seq, order, degrees=True), order, degrees=True)
         where = (np.arange(motion.frame_count)[:, None] * channel_count + np.array(cols))
         tokens = [motion.data[s:e] for s, e in zip(starts[where].ravel(), ends[where].ravel(),
                                                       strict=True)]

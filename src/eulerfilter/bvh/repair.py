@@ -38,7 +38,8 @@ ROTATION_TOL_DEG = 1e-6
 REAL_JUMP_DEG = 30.0
 #: Default distance (degrees) of the middle angle from gimbal lock that counts as near lock.
 LOCK_MARGIN_DEG = 10.0
-#: A repaired outer angle spanning more than this (degrees, 1.5 turns) winds.
+#: Repaired outer angles both spanning more than this (degrees, 1.5 turns) wind: near lock
+#: they turn against each other (a spin about one axis winds one angle, as it should).
 WIND_DEG = 540.0
 #: A step whose wobble exceeds this (degrees) shows between the keys in a DCC.
 WOBBLE_DEG = 5.0
@@ -94,7 +95,9 @@ class JointReport:
         Three channels: the smallest distance (degrees) of the input's middle angle from
         gimbal lock over the take.
     winds : bool
-        An outer angle of the repaired curve spans more than ``WIND_DEG`` (1.5 turns).
+        Both outer angles of the repaired curve span more than ``WIND_DEG`` (1.5 turns):
+        near lock they wind against each other. (A spin about one axis winds one angle,
+        which is how it should read.)
     advice : tuple of (str, float) or None
         For a joint near lock or winding: the order whose middle angle stays farthest from
         lock (:func:`eulerfilter.recommend_order`, six Tait-Bryan orders) and how far,
@@ -855,7 +858,7 @@ def _order_reports(motion: Motion, fixed: np.ndarray, lock_margin: float):
         columns = list(joint.rotation_columns)
         clearance[joint.index] = float(_lock_distance(motion.values[:, columns[1]]).min())
         spans = np.ptp(fixed[:, [columns[0], columns[2]]], axis=0)
-        winds[joint.index] = bool((spans > WIND_DEG).any())
+        winds[joint.index] = bool((spans > WIND_DEG).all())
         if clearance[joint.index] <= lock_margin or winds[joint.index]:
             advice[joint.index] = order_advice(motion.values[:, columns], joint.seq)
     return clearance, winds, advice

@@ -62,7 +62,7 @@ class JointSummary:
     worst_wobble_after: float | None = None
     #: Smallest distance (degrees) of the middle angle from gimbal lock (three channels).
     lock_clearance: float | None = None
-    #: The repaired curve winds (an outer angle spans more than 1.5 turns).
+    #: The repaired curve winds (both outer angles span more than 1.5 turns).
     winds: bool = False
     #: ``(order, clearance)``: the order farthest from lock, for a joint near lock or winding.
     advice: tuple[str, float] | None = None
@@ -842,7 +842,7 @@ def order_lines(joint: JointSummary, name: str) -> list[str]:
         lines.append(f"  wobble     {name}: up to {before:.1f} deg between keys as in the "
                      f"file, {after:.1f} after fix")
     if joint.advice is not None and joint.lock_clearance is not None:
-        winds = " and winds past 1.5 turns" if joint.winds else ""
+        winds = " and its outer angles wind past 1.5 turns" if joint.winds else ""
         near = joint.lock_clearance
         head = (f"  order      {joint.name}: {joint.seq} comes within "
                 f"{near:.{0 if near >= 10 else 1}f} deg of lock{winds}; ")

@@ -1,0 +1,219 @@
+"""Other rotation orders for BVH joints (issue 19, item 3): reorder_joints, repair(orders=),
+``fix/check/plot --reorder``, the advice ``check`` prints, and wobble in the reports."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from conftest import EXCERPT_DIR, REAL_NAMES
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from strategies import matrix_from_euler
+
+from eulerfilter import unroll, wobble
+from eulerfilter.bvh import (
+    JointSpec,
+    format_bvh,
+    parse_bvh,
+    read_bvh,
+    reorder_joints,
+    repair,
+)
+from eulerfilter.bvh.repair import WOBBLE_DEG
+from eulerfilter.cli import main
+
+ORDERS = ["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"]
+ZXY = ("Zrotation", "Xrotation", "Yrotation")
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def matrices(motion, joint_index):
+    """The joint's rotation matrices from the file's values (independent reference)."""
+    joint = motion.joints[joint_index]
+    return matrix_from_euler(motion.values[:, list(joint.rotation_columns)],
+                             joint.seq, degrees=True)
+
+
+def upper_arm(frames=200):
+    """An arm raised past 80 degrees in ZXY (a chain Hips -> UpperArm_R), with a twist."""
+    t = np.linspace(0, 1, frames)
+    hips = np.stack([10 * np.sin(3 * t), 5 * t, np.zeros(frames)], -1)
+    arm = np.stack([40 * np.sin(5 * t), 88 * np.sin(np.pi * t), 60 * np.cos(4 * t)], -1)
+    return hips, arm
+
+
+def write_arm(path, hips, arm, decimals=6):
+    spec = [JointSpec("Hips", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition") + ZXY),
+            JointSpec("UpperArm_R", 0, (0, 1, 0), ZXY, end_site=(0, 1, 0))]
+    table = np.hstack([np.zeros((len(hips), 3)), hips, arm])
+    path.write_text(format_bvh(spec, table, 1 / 30, decimals=decimals))
+    return path
+
+
+@pytest.mark.parametrize("order", ORDERS)
+@pytest.mark.parametrize("name", REAL_NAMES)
+def test_reorder_keeps_every_rotation_and_every_other_byte(name, order):
+    motion = read_bvh(EXCERPT_DIR / name)
+    chosen = [j for j in motion.joints if j.seq is not None][1::7]  # a spread of joints
+    moved, done = reorder_joints(motion, {j.name: order for j in chosen})
+    assert {d[0] for d in done} == {j.name for j in chosen if j.seq != order}
+    assert all(new == order for _, _, new in done)
+    for joint in motion.joints:
+        after = moved.joints[joint.index]
+        if joint.seq is None:
+            continue
+        error = np.abs(matrices(motion, joint.index) - matrices(moved, joint.index)).max()
+        assert error < 1e-9
+        assert after.seq == (order if joint in chosen else joint.seq)
+    reordered = [c for j in chosen if j.seq != order for c in j.rotation_columns]
+    others = [c for c in range(motion.channel_count) if c not in reordered]
+    np.testing.assert_array_equal(moved.values[:, others], motion.values[:, others])
+    # Every line but the reordered joints' CHANNELS lines and the frames is the same.
+    old_lines, new_lines = motion.data.splitlines(), moved.data.splitlines()
+    assert len(old_lines) == len(new_lines)
+    header = len(old_lines) - motion.frame_count
+    differ = [i for i in range(header) if old_lines[i] != new_lines[i]]
+    assert len(differ) == len({j.name for j in chosen if j.seq != order})
+    assert all(b"CHANNELS" in old_lines[i] for i in differ)
+    if b"\r\n" in motion.data:
+        assert moved.data.count(b"\r\n") == motion.data.count(b"\r\n")
+
+
+@settings(max_examples=30, deadline=None)
+@given(angles=arrays(np.float64, (6, 3), elements=st.floats(-720, 720, allow_nan=False,
+                                                          width=32)),
+       old=st.sampled_from(ORDERS), new=st.sampled_from(ORDERS),
+       decimals=st.integers(0, 6))
+def test_reorder_any_values_and_style(angles, old, new, decimals):
+    spec = [JointSpec("J", None, (0, 0, 0), tuple(f"{a}rotation" for a in old))]
+    text = format_bvh(spec, angles, 0.1, decimals=decimals)
+    motion = parse_bvh(text)
+    moved, done = reorder_joints(motion, {"J": new})
+    assert moved.joints[0].seq == new
+    assert done == ((("J", old, new),) if old != new else ())
+    np.testing.assert_allclose(matrices(moved, 0), matrices(motion, 0), atol=1e-9, rtol=0)
+    if old != new:  # frame 0 canonical, then each frame nearest the one before
+        assert abs(moved.values[0]).max() <= 180 + 1e-9
+        np.testing.assert_allclose(moved.values, unroll(moved.values, new, degrees=True),
+                                   atol=1e-9)
+
+
+def test_reorder_errors():
+    motion = parse_bvh("HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 2 Zrotation Xrotation\n"
+                       "}\nMOTION\nFrames: 1\nFrame Time: 1\n0 0\n")
+    with pytest.raises(ValueError, match="fewer than three"):
+        reorder_joints(motion, {"A": "XYZ"})
+    with pytest.raises(ValueError, match="no joint named 'B'"):
+        reorder_joints(motion, {"B": "XYZ"})
+    with pytest.raises(ValueError, match="three different axes"):
+        reorder_joints(motion, {"A": "XYX"})
+
+
+def test_repair_with_orders_advice_and_idempotence(tmp_path):
+    hips, arm = upper_arm()
+    motion = read_bvh(write_arm(tmp_path / "arm.bvh", hips, arm))
+    plain = repair(motion)
+    report = plain.joints[1]
+    assert report.lock_clearance == pytest.approx(2.0, abs=0.05)
+    assert report.advised and report.advice[0] != "ZXY" and report.advice[1] > 30
+    assert not plain.joints[0].advised and plain.joints[0].advice is None  # far from lock
+    result = repair(motion, orders={"UpperArm_R": report.advice[0]})
+    assert result.needs_fix and result.reordered == (("UpperArm_R", "ZXY", report.advice[0]),)
+    assert result.joints[1].reordered_from == "ZXY" and result.source is motion
+    assert result.changed[1:, list(motion.joints[1].rotation_columns)].any(axis=1).all()
+    assert not result.changed[:, list(motion.joints[0].columns)].any()
+    written = parse_bvh(result.data)
+    assert written.joints[1].seq == report.advice[0]
+    np.testing.assert_allclose(matrices(written, 1), matrices(motion, 1), atol=1e-8, rtol=0)
+    again = repair(written, orders={"UpperArm_R": report.advice[0]})
+    assert not again.needs_fix and again.reordered == ()
+    assert not again.joints[1].advised
+
+
+def test_reports_measure_wobble_before_and_after():
+    text = ("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Yrotation Xrotation\n"
+            "}\nMOTION\nFrames: 4\nFrame Time: 0.01\n170 10 0\n-175 10 0\n-170 10 0\n"
+            "-165 10 0\n")
+    result = repair(parse_bvh(text))
+    joint = result.joints[0]
+    expected = wobble(result.original.values, "ZYX", degrees=True).max()
+    assert joint.worst_wobble_before == pytest.approx(expected) == pytest.approx(180.0)
+    assert joint.worst_wobble_after < 1e-9
+
+
+def test_check_prints_advice_and_fix_reorder_auto_passes_check(tmp_path, capsys):
+    hips, arm = upper_arm()
+    source = write_arm(tmp_path / "arm.bvh", hips, arm)
+    code, out, _ = run(capsys, "check", source)
+    assert code == 0  # a clean curve: the advice is information
+    line = next(l for l in out.splitlines() if l.strip().startswith("order"))
+    assert "UpperArm_R: ZXY comes within 2.0 deg of lock;" in line
+    assert "stays" in line
+    code, out, _ = run(capsys, "check", source, "--json")
+    data = json.loads(out)[0]
+    arm_json = next(j for j in data["joint_details"] if j["name"] == "UpperArm_R")
+    assert arm_json["advice"]["advised"] is True and data["advised_joints"] == ["UpperArm_R"]
+    assert "worst_wobble_before" in data and "worst_wobble_after" in arm_json
+    fixed = tmp_path / "fixed.bvh"
+    code, out, _ = run(capsys, "fix", source, "-o", fixed, "--reorder", "auto")
+    assert code == 0
+    assert run(capsys, "check", fixed, "--reorder", "auto")[0] == 0
+    assert run(capsys, "check", fixed)[0] == 0
+    written = read_bvh(fixed)
+    assert written.joints[1].seq == arm_json["advice"]["seq"]
+    assert written.joints[0].seq == "ZXY"
+    np.testing.assert_allclose(matrices(written, 1), matrices(read_bvh(source), 1), atol=1e-8,
+                               rtol=0)
+    assert run(capsys, "check", source, "--reorder", "auto")[0] == 1  # it needs the fix
+
+
+def test_reorder_by_glob_and_unmatched_pattern(tmp_path, capsys):
+    hips, arm = upper_arm(60)
+    source = write_arm(tmp_path / "arm.bvh", hips, arm)
+    fixed = tmp_path / "fixed.bvh"
+    code, _, err = run(capsys, "fix", source, "-o", fixed, "--reorder", "*Arm*=yzx",
+                       "--reorder", "*leg=XYZ", "--json")
+    assert code == 0
+    assert "--reorder '*leg' matches no joint" in err
+    assert read_bvh(fixed).joints[1].seq == "YZX"
+    code, out, _ = run(capsys, "check", fixed, "--reorder", "*Arm*=YZX", "--json")
+    assert code == 0 and json.loads(out)[0]["reordered"] == []
+    code, _, err = run(capsys, "fix", source, "-o", fixed, "--reorder", "Hips")
+    assert code == 2 and "JOINT=ORDER" in err
+
+
+def test_plot_reorder_draws_the_new_order(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    hips, arm = upper_arm(60)
+    source = write_arm(tmp_path / "arm.bvh", hips, arm)
+    code, out, _ = run(capsys, "plot", source, "--joint", "UpperArm_R", "--reorder",
+                       "UpperArm_R=XZY", "-o", tmp_path / "arm.png")
+    assert code == 0
+    assert "UpperArm_R (was ZXY) (XZY)" in out
+    assert (tmp_path / "arm.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("name", REAL_NAMES)
+def test_reorder_auto_on_real_mocap(name):
+    """Advised joints reordered: no worse wobble, fewer winding joints, every rotation kept."""
+    motion = read_bvh(EXCERPT_DIR / name)
+    plain = repair(motion)
+    orders = {r.name: r.advice[0] for r in plain.joints if r.advised}
+    result = repair(motion, orders=orders)
+    assert sum(r.winds for r in result.joints) <= sum(r.winds for r in plain.joints)
+    for before, after in zip(plain.joints, result.joints, strict=True):
+        assert after.worst_wobble_after <= max(before.worst_wobble_after, WOBBLE_DEG) + 1e-6
+        if after.seq is not None:
+            error = np.abs(matrices(motion, before_index := motion.joints.index(
+                next(j for j in motion.joints if j.name == before.name))) -
+                matrices(result.motion, before_index)).max()
+            assert error < 1e-8
+    assert not any(r.advised for r in repair(result.motion).joints)  # nothing left to advise
