@@ -275,9 +275,8 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
     if reordered:
         changed = changed | (fixed != source.values)
         changed.flags.writeable = False
-        old = {name: seq for name, seq, _ in reordered}
-        reports = tuple(dataclasses.replace(r, reordered_from=old[r.name]) if r.name in old
-                        else r for r in reports)
+        reports = _as_in_source(source, reports, {name: seq for name, seq, _ in reordered},
+                                threshold)
         return RepairResult(motion, repaired, changed, reports, threshold, lock_margin,
                             reordered, source)
     return RepairResult(motion, repaired, changed, reports, threshold, lock_margin)
@@ -824,6 +823,25 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
         )
         for joint in motion.joints
     )
+
+
+def _as_in_source(source: Motion, reports, old: dict, threshold: float):
+    """Reports of reordered joints: their ``before`` measures as the file has them."""
+    done = []
+    for joint, report in zip(source.joints, reports, strict=True):
+        if joint.name not in old:
+            done.append(report)
+            continue
+        angles = source.values[:, list(joint.rotation_columns)]
+        before = {"worst_step_before": 0.0, "worst_wobble_before": 0.0}
+        if source.frame_count >= 2:
+            steps = wobble(angles, joint.seq, degrees=True)
+            jumps = real_jump_angles(angles[:, None], parse_seq(joint.seq), True,
+                                     threshold)[1:, 0]
+            before = {"worst_step_before": float(np.abs(np.diff(angles, axis=0)).max()),
+                      "worst_wobble_before": float(np.where(jumps > 0, 0.0, steps).max())}
+        done.append(dataclasses.replace(report, reordered_from=joint.seq, **before))
+    return tuple(done)
 
 
 def _worst_wobbles(motion: Motion, layout: _Layout, values: np.ndarray, threshold: float):

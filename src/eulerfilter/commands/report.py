@@ -892,6 +892,9 @@ def fix_table(summaries) -> str:
     """
     headers = ["file", "channels changed", "frames changed", "wraps", "flips", "worst step (deg)",
                "near-lock joints", "real jumps", "output"]
+    reordering = any(not s.failed and getattr(s, "reordered", ()) for s in summaries)
+    if reordering:  # --reorder: the joints given another order
+        headers.insert(-1, "reordered")
     rows = []
     for s in summaries:
         if s.failed:
@@ -910,6 +913,8 @@ def fix_table(summaries) -> str:
                 _output_cell(s),
             ]
         )
+        if reordering:
+            rows[-1].insert(-1, str(len(getattr(s, "reordered", ()))))
     widths = [len(h) for h in headers]
     for row in rows:
         if len(row) == len(headers):
