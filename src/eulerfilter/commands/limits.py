@@ -345,8 +345,9 @@ def add_limit_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--range", type=limit_range, metavar="LOW:HIGH",
-        help="limit every rotation channel to [LOW, HIGH] degrees (e.g. -180:180 stops the "
-        "winding near gimbal lock); --limits wins where it names a channel",
+        help="limit every rotation channel to [LOW, HIGH] degrees (-180:180 stops a joint "
+        "hovering near gimbal lock from winding, but brings back the wraps of a spinning "
+        "root: name such joints in --limits instead); --limits wins where it names a channel",
     )
     if hasattr(parser, "_negative_number_matcher"):
         parser._negative_number_matcher = _NEGATIVE
