@@ -217,3 +217,26 @@ def test_reorder_auto_on_real_mocap(name):
                 matrices(result.motion, before_index)).max()
             assert error < 1e-8
     assert not any(r.advised for r in repair(result.motion).joints)  # nothing left to advise
+
+
+def test_usd_check_reports_wobble_and_advice_and_keeps_the_order(tmp_path, capsys):
+    pytest.importorskip("pxr")
+    from pxr import Usd, UsdGeom
+
+    path = tmp_path / "arm.usda"
+    stage = Usd.Stage.CreateNew(str(path))
+    op = UsdGeom.Xform.Define(stage, "/Rig/Arm").AddRotateZXYOp()
+    t = np.linspace(0, 1, 60)
+    for i in range(60):  # Vec3 (x, y, z); rotateZXY reads (z, x, y): x is the middle angle
+        op.Set((float(88 * np.sin(np.pi * t[i])), float(60 * np.cos(4 * t[i])),
+                float(40 * np.sin(5 * t[i]))), i)
+    stage.Save()
+    code, out, err = run(capsys, "check", path, "--reorder", "auto")
+    assert code == 0
+    assert "/Rig/Arm.xformOp:rotateZXY: zxy comes within 2.0 deg of lock; xzy stays" in out
+    assert "fix keeps each op's order in a USD file" in out
+    assert "--reorder applies to BVH joints" in err
+    code, out, _ = run(capsys, "check", path, "--json")
+    detail = json.loads(out)[0]["joint_details"][0]
+    assert detail["advice"]["seq"] == "xzy" and detail["advice"]["advised"] is True
+    assert detail["worst_wobble_before"] < 1 and detail["lock_clearance"] == pytest.approx(2.03, abs=0.01)

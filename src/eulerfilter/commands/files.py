@@ -204,8 +204,9 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
     try:
         kind = file_format(task.source)
         if kind == "gltf":
-            return summarize_gltf(gltf.check_file(task.source, threshold=task.threshold),
-                                  task.source)
+            summary = summarize_gltf(gltf.check_file(task.source, threshold=task.threshold),
+                                     task.source)
+            return _with_warnings(summary, _gltf_reorder_warning(task))
         if kind != "bvh":
             return _check_usd(task, kind)
         motion, result, notes = read_and_repair(task)
@@ -242,7 +243,24 @@ def _check_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
                                 encoding=usd_encoding(kind))
     except usd.UsdRepairError as error:
         return _usd_failure(task, error)
-    return summarize_usd(report, task.source, strict_quaternions=task.strict_quaternions)
+    summary = summarize_usd(report, task.source, strict_quaternions=task.strict_quaternions)
+    return _with_warnings(summary, _usd_reorder_warning(task))
+
+
+def _gltf_reorder_warning(task: FileTask) -> tuple[str, ...]:
+    """``--reorder`` names BVH joints: glTF rotations are quaternions, without an order."""
+    if task.reorder is None:
+        return ()
+    return (f"{task.source}: --reorder applies to BVH joints; glTF rotations are quaternions "
+            "and have no rotation order",)
+
+
+def _usd_reorder_warning(task: FileTask) -> tuple[str, ...]:
+    """``--reorder`` names BVH joints: a USD file's ops keep their order (said once per file)."""
+    if task.reorder is None:
+        return ()
+    return (f"{task.source}: --reorder applies to BVH joints; the rotate ops of a USD file "
+            "keep their order (check gives the advice)",)
 
 
 def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
@@ -261,7 +279,7 @@ def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
             return FileFailure(task.source, write_error_message(task.target, error))
         raise
     summary = summarize_usd(report, task.source, task.target)
-    return _with_warnings(summary, kept)
+    return _with_warnings(summary, tuple(kept) + _usd_reorder_warning(task))
 
 
 @contextlib.contextmanager
@@ -309,7 +327,8 @@ def _fix_gltf(task: FileTask) -> FileSummary | FileFailure:
         if readable and name is not None and (_on_the_way(name, target) or beside):
             return FileFailure(task.source, write_error_message(task.target, error))
         raise
-    return summarize_gltf(report, task.source, task.target)
+    return _with_warnings(summarize_gltf(report, task.source, task.target),
+                          _gltf_reorder_warning(task))
 
 
 def _on_the_way(name, target: str) -> bool:

@@ -538,6 +538,13 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
             value_type=d["value_type"],
             max_rotation_change=d["max_rotation_change"],
             time_step=d["time_step"],
+            worst_wobble_before=d.get("worst_wobble_before"),
+            worst_wobble_after=d.get("worst_wobble_after"),
+            lock_clearance=d.get("lock_clearance"),
+            winds=d.get("winds", False),
+            advice=(None if d.get("advice") is None
+                    else (d["advice"]["seq"], d["advice"]["clearance"])),
+            advised=bool(d.get("advice") and d["advice"]["advised"]),
         )
         for d in data["joint_details"]
     )
@@ -811,7 +818,8 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
                      "channels: " + ", ".join(map(printable, summary.unmatched_reorder)))
     if any(j.advised for j in summary.joint_details):
         lines.append("  (fix --reorder auto gives each joint the order advised; every rotation "
-                     "is kept)")
+                     "is kept)" if summary.format == "bvh" else
+                     "  (order advice only: fix keeps each op's order in a USD file)")
     if len(getattr(summary, "layers", ())) > 1:
         changed = summary.layers_changed
         lines.append(f"  layers: {len(summary.layers)} examined, "

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 from pxr import Gf, Sdf, Tf, Usd, Vt
 
-from .. import euler_to_quat, unflip_quat, unroll, unwrap_angles
+from .. import euler_to_quat, recommend_order, unflip_quat, unroll, unwrap_angles, wobble
 from .._atomic import OutputGroup, atomic_output, private_folder
 from .._inputs import check_regular, open_regular
 from .errors import UsdRepairError
@@ -44,6 +44,8 @@ from .report import OpReport, RotationCurve, UsdReport
 REAL_JUMP_DEG = 30.0
 #: Default distance (degrees) of the middle angle from gimbal lock that counts as near lock.
 LOCK_MARGIN_DEG = 10.0
+#: Both outer angles of a repaired curve spanning more than this (degrees) wind.
+WIND_DEG = 540.0
 #: File extensions USD reads and writes here (``.usd`` may hold either encoding).
 USD_EXTENSIONS = (".usd", ".usda", ".usdc")
 
@@ -231,6 +233,7 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
     middle = before[:, 1]
     near_mask = np.abs(np.mod(middle, 180.0) - 90.0) <= lock_margin
     near = np.flatnonzero(near_mask)
+    order_report = _order_report(before, after, op.seq, moves, threshold, lock_margin)
     plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type, op.seq,
                                      np.array(times, dtype=np.float64), before, after,
                                      near_mask))
@@ -253,8 +256,28 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
             max_rotation_change=float(change.max(initial=0.0)),
             warnings=warnings,
             time_step=_time_step(times),
+            **order_report,
         )
     )
+
+
+def _order_report(before, after, seq: str, moves, threshold: float, lock_margin: float):
+    """Worst wobble before and after (real jumps aside), lock clearance, winding, advice."""
+    if len(before) == 0:
+        return {}
+    wobbles = {"worst_wobble_before": 0.0, "worst_wobble_after": 0.0}
+    if len(before) >= 2:
+        jump = moves > threshold
+        for key, angles in (("worst_wobble_before", before), ("worst_wobble_after", after)):
+            wobbles[key] = float(np.where(jump, 0.0, wobble(angles, seq, degrees=True)).max())
+    clearance = float(np.min(np.abs(np.abs(np.mod(before[:, 1] + 90.0, 180.0) - 90.0)
+                                    - 90.0)))
+    winds = bool((np.ptp(after[:, [0, 2]], axis=0) > WIND_DEG).all())
+    advice = None
+    if clearance <= lock_margin or winds:
+        best = recommend_order(before, seq, degrees=True)
+        advice = (best.seq, round(best.clearance, 6))
+    return {**wobbles, "lock_clearance": clearance, "winds": winds, "advice": advice}
 
 
 def _branch_state(before: np.ndarray, after: np.ndarray, tol: np.ndarray) -> np.ndarray:

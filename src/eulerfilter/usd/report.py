@@ -105,6 +105,17 @@ class OpReport:
     time_step : float
         The attribute's own spacing of time codes: the median step between consecutive
         samples (1.0 with fewer than two). Reports group samples one step apart as ranges.
+    worst_wobble_before, worst_wobble_after : float or None
+        Three-axis ops: the largest wobble (:func:`eulerfilter.wobble`, degrees) of a step
+        that is not a real jump, before and after.
+    lock_clearance : float or None
+        Three-axis ops: the smallest distance (degrees) of the middle angle from lock.
+    winds : bool
+        Both outer angles of the repaired curve span more than 1.5 turns.
+    advice : tuple of (str, float) or None
+        For an op near lock or winding: the order (:func:`eulerfilter.recommend_order`,
+        lowercase like the op's) whose middle angle stays farthest from lock, and how far.
+        Reported only: the op keeps its order.
     """
 
     layer: str
@@ -124,6 +135,17 @@ class OpReport:
     max_rotation_change: float
     warnings: tuple[str, ...] = ()
     time_step: float = 1.0
+    worst_wobble_before: float | None = None
+    worst_wobble_after: float | None = None
+    lock_clearance: float | None = None
+    winds: bool = False
+    advice: tuple[str, float] | None = None
+
+    @property
+    def advised(self) -> bool:
+        """Another order keeps the middle angle at least 5 degrees farther from lock."""
+        return (self.advice is not None and self.lock_clearance is not None
+                and self.advice[0] != self.seq and self.advice[1] >= self.lock_clearance + 5.0)
 
     @property
     def changed_samples(self) -> tuple[float, ...]:
@@ -217,7 +239,8 @@ class UsdReport:
                      for t, d in op.real_jumps]
             real_jumps += jumps
             times.update(op.changed_samples)
-            if op.changed_samples or jumps or op.near_lock_samples:
+            wobbly = max(op.worst_wobble_before or 0.0, op.worst_wobble_after or 0.0) > 5.0
+            if op.changed_samples or jumps or op.near_lock_samples or wobbly or op.winds:
                 details.append(
                     {
                         "name": op.attribute,
@@ -236,6 +259,14 @@ class UsdReport:
                         "time_step": _time(op.time_step),
                     }
                 )
+                if op.worst_wobble_before is not None:
+                    details[-1].update(
+                        worst_wobble_before=round(op.worst_wobble_before, 3),
+                        worst_wobble_after=round(op.worst_wobble_after, 3),
+                        lock_clearance=round(op.lock_clearance, 3), winds=op.winds,
+                        advice=None if op.advice is None else {
+                            "seq": op.advice[0], "clearance": round(op.advice[1], 3),
+                            "advised": op.advised})
         warnings = [warning for op in self.ops for warning in op.warnings]
         summary = {
             "file": self.file,
