@@ -209,12 +209,10 @@ def test_reorder_auto_on_real_mocap(name):
     orders = {r.name: r.advice[0] for r in plain.joints if r.advised}
     result = repair(motion, orders=orders)
     assert sum(r.winds for r in result.joints) <= sum(r.winds for r in plain.joints)
-    for before, after in zip(plain.joints, result.joints, strict=True):
+    for index, (before, after) in enumerate(zip(plain.joints, result.joints, strict=True)):
         assert after.worst_wobble_after <= max(before.worst_wobble_after, WOBBLE_DEG) + 1e-6
         if after.seq is not None:
-            error = np.abs(matrices(motion, before_index := motion.joints.index(
-                next(j for j in motion.joints if j.name == before.name))) -
-                matrices(result.motion, before_index)).max()
+            error = np.abs(matrices(motion, index) - matrices(result.motion, index)).max()
             assert error < 1e-8
     assert not any(r.advised for r in repair(result.motion).joints)  # nothing left to advise
 
@@ -239,4 +237,5 @@ def test_usd_check_reports_wobble_and_advice_and_keeps_the_order(tmp_path, capsy
     code, out, _ = run(capsys, "check", path, "--json")
     detail = json.loads(out)[0]["joint_details"][0]
     assert detail["advice"]["seq"] == "xzy" and detail["advice"]["advised"] is True
-    assert detail["worst_wobble_before"] < 1 and detail["lock_clearance"] == pytest.approx(2.03, abs=0.01)
+    assert detail["worst_wobble_before"] < 1
+    assert detail["lock_clearance"] == pytest.approx(2.03, abs=0.01)

@@ -371,8 +371,9 @@ def _bvh_rows(args, limits):
     try:
         motion, result, notes = read_and_repair(task)
         for kind, pattern in notes:
-            print_warning(COMMAND, f"{args.input}: {'limits entry' if kind == 'limits' else '--reorder'} "
-                          f"{printable(pattern)!r} matches no joint")
+            what = "limits entry" if kind == "limits" else "--reorder"
+            print_warning(COMMAND, f"{args.input}: {what} {printable(pattern)!r} matches no "
+                          "joint")
         joints = None if not args.joint else select_joints(motion, args.joint)
     except KeyError as exc:
         return fail(COMMAND, f"{args.input}: {exc.args[0]}")
