@@ -108,14 +108,17 @@ class Limits:
         ('*knee',)
         """
         names = [joint.name for joint in joints]
+        present = set(names)
+        _, globs = self._lookup()  # compiled once, in file order, one per glob table
+        matchers = iter(globs)
         missing = []
         for pattern, _ in self.tables:
-            if pattern in names:
-                continue
             if any(c in pattern for c in "*?["):
-                match = glob_matcher(pattern)
-                if any(match(name) for name in names):
+                match = next(matchers)[0]
+                if pattern in present or any(match(name) for name in names):
                     continue
+            elif pattern in present:
+                continue
             missing.append(pattern)
         return tuple(missing)
 
