@@ -162,6 +162,8 @@ def test_check_prints_advice_and_fix_reorder_auto_passes_check(tmp_path, capsys)
     arm_json = next(j for j in data["joint_details"] if j["name"] == "UpperArm_R")
     assert arm_json["advice"]["advised"] is True and data["advised_joints"] == ["UpperArm_R"]
     assert "worst_wobble_before" in data and "worst_wobble_after" in arm_json
+    assert set(data["worst_wobble_per_joint"]) == {"Hips", "UpperArm_R"}
+    assert data["worst_wobble_per_joint"]["UpperArm_R"][1] == arm_json["worst_wobble_after"]
     fixed = tmp_path / "fixed.bvh"
     code, out, _ = run(capsys, "fix", source, "-o", fixed, "--reorder", "auto")
     assert code == 0

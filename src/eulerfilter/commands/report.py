@@ -166,6 +166,8 @@ class FileSummary:
     unmatched_limits: tuple[str, ...] = ()
     #: ``--reorder JOINT=ORDER`` patterns that match no three-channel joint of the file.
     unmatched_reorder: tuple[str, ...] = ()
+    #: ``(joint, worst wobble before, after)`` for every joint with rotation channels.
+    joint_wobbles: tuple[tuple[str, float, float], ...] = ()
 
     failed = False
     #: ``"bvh"``, or ``"usd"`` for a :class:`UsdFileSummary`.
@@ -199,6 +201,8 @@ class FileSummary:
         if self.worst_wobble_before is not None:
             data.update(worst_wobble_before=self.worst_wobble_before,
                         worst_wobble_after=self.worst_wobble_after,
+                        worst_wobble_per_joint={name: [before, after] for name, before, after
+                                                in self.joint_wobbles},
                         advised_joints=[j.name for j in self.joint_details if j.advised],
                         reordered=[list(r) for r in self.reordered],
                         unmatched_reorder=[printable(p) for p in self.unmatched_reorder])
@@ -485,6 +489,10 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
         reordered=tuple((printable(name), old, new) for name, old, new in result.reordered),
         unmatched_limits=unmatched_limits,
         unmatched_reorder=unmatched_reorder,
+        joint_wobbles=tuple((printable(r.name), round(r.worst_wobble_before, 3),
+                             round(r.worst_wobble_after, 3))
+                            for r, joint in zip(result.joints, result.original.joints,
+                                                strict=True) if joint.rotation_columns),
     )
 
 
