@@ -88,8 +88,8 @@ def wobble(angles, seq, *, axis=0, degrees=False):
     if array.shape[0] < 2:
         return np.moveaxis(np.zeros((0,) + array.shape[1:-1]), 0, axis)
     first, second = array[:-1], array[1:]
-    p = euler_to_quat(first, seq, degrees=degrees)
-    q = euler_to_quat(second, seq, degrees=degrees)
+    keys = euler_to_quat(array, seq, degrees=degrees)  # each key converted once
+    p, q = keys[:-1], keys[1:]
     shown = euler_to_quat(0.5 * first + 0.5 * second, seq, degrees=degrees)
     q = np.where((np.einsum("...i,...i->...", p, q) < 0)[..., None], -q, q)
     middle = p + q

@@ -793,7 +793,10 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
         near[:, three] = _lock_distance(before[:, three, 1]) <= lock_margin
     outside, unreachable = _limit_frames(motion, layout, before)
     wobble_before = _worst_wobbles(motion, layout, values, threshold)
-    wobble_after = _worst_wobbles(motion, layout, fixed, threshold)
+    wobble_after = wobble_before.copy()  # the same where a joint keeps its values
+    moved = np.flatnonzero(changed_rows.any(axis=0))
+    if moved.size:
+        wobble_after[moved] = _worst_wobbles(motion, layout, fixed, threshold, moved)[moved]
     clearance, winds, advice = _order_reports(motion, fixed, lock_margin)
     changed_columns = np.concatenate([changed.any(axis=0), [False]])[padded].sum(axis=1)
     wrap_frames = _per_joint(wraps)
@@ -844,16 +847,23 @@ def _as_in_source(source: Motion, reports, old: dict, threshold: float):
     return tuple(done)
 
 
-def _worst_wobbles(motion: Motion, layout: _Layout, values: np.ndarray, threshold: float):
+def _worst_wobbles(motion: Motion, layout: _Layout, values: np.ndarray, threshold: float,
+                   only=None):
     """Per joint, the largest wobble (degrees) of a step that is not a real jump.
 
-    Joints with fewer than three rotation channels are read through their padded sequence.
+    Joints with fewer than three rotation channels are read through their padded sequence;
+    ``only``: the joint indices to measure (the others are 0).
     """
     worst = np.zeros(layout.count)
     if motion.frame_count < 2:
         return worst
     padded = layout.padded_values(values)
+    wanted = None if only is None else set(only.tolist())
     for seq, members in layout.by_padded_seq.items():
+        if wanted is not None:
+            members = [m for m in members if m in wanted]
+            if not members:
+                continue
         angles = padded[:, layout.padded[members]]  # (frames, joints, 3)
         steps = wobble(angles, seq, degrees=True)
         jumps = real_jump_angles(angles, parse_seq(seq), True, threshold)[1:]
