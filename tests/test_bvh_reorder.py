@@ -241,3 +241,12 @@ def test_usd_check_reports_wobble_and_advice_and_keeps_the_order(tmp_path, capsy
     assert detail["advice"]["seq"] == "xzy" and detail["advice"]["advised"] is True
     assert detail["worst_wobble_before"] < 1
     assert detail["lock_clearance"] == pytest.approx(2.03, abs=0.01)
+
+
+def test_check_reorder_says_which_joints_it_would_reorder(tmp_path, capsys):
+    hips, arm = upper_arm(60)
+    source = write_arm(tmp_path / "arm.bvh", hips, arm)
+    code, out, _ = run(capsys, "check", source, "--reorder", "UpperArm_R=XZY")
+    assert code == 1
+    assert out.splitlines()[0] == f"{source}: NEEDS FIX: 1 joint to reorder"
+    assert "  reorder    UpperArm_R: ZXY -> XZY (every rotation kept)" in out

@@ -760,11 +760,17 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
                      f"({plural(steps, 'quaternion sign flip')}) in "
                      f"{plural(len(fixing), holder)}")
         else:
-            head += (
-                f"NEEDS FIX: {plural(summary.joint_frames_changed, item)} "
-                f"({plural(summary.wraps, '360-degree wrap')}, "
-                f"{plural(summary.flips, '180-degree flip')}) in {plural(len(fixing), holder)}"
-            )
+            reorder = getattr(summary, "reordered", ())
+            parts = []
+            if summary.joint_frames_changed or not reorder:
+                parts.append(
+                    f"{plural(summary.joint_frames_changed, item)} "
+                    f"({plural(summary.wraps, '360-degree wrap')}, "
+                    f"{plural(summary.flips, '180-degree flip')}) in "
+                    f"{plural(len(fixing), holder)}")
+            if reorder:
+                parts.append(f"{plural(len(reorder), holder)} to reorder")
+            head += "NEEDS FIX: " + "; ".join(parts)
     else:
         head += "ok"
     lines = [head]
@@ -851,7 +857,7 @@ def order_lines(joint: JointSummary, name: str) -> list[str]:
     """
     lines = []
     if joint.reordered_from:
-        lines.append(f"  reordered  {joint.name}: {joint.reordered_from} -> {joint.seq} "
+        lines.append(f"  reorder    {joint.name}: {joint.reordered_from} -> {joint.seq} "
                      "(every rotation kept)")
     before, after = joint.worst_wobble_before, joint.worst_wobble_after
     if before is not None and max(before, after) > WOBBLE_DEG:
