@@ -13,6 +13,7 @@ token's style would change which triplet is nearest, the value gets more decimal
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,10 +25,12 @@ from .._jumps import real_jump_angles, rotation_angle
 from .._seq import parse_seq
 from ..closest import closest_euler
 from ..conversions import euler_to_quat
+from ..measures import recommend_order, wobble
 from ..unroll import unroll, unwrap_angles
 from .channels import padded_seq
 from .model import Motion
 from .numbers import MAX_EXTRA_DECIMALS, format_tokens
+from .reorder import reorder_joints
 
 #: Largest rotation change (degrees) a rewritten joint-frame may show against the input.
 ROTATION_TOL_DEG = 1e-6
@@ -35,6 +38,13 @@ ROTATION_TOL_DEG = 1e-6
 REAL_JUMP_DEG = 30.0
 #: Default distance (degrees) of the middle angle from gimbal lock that counts as near lock.
 LOCK_MARGIN_DEG = 10.0
+#: Repaired outer angles both spanning more than this (degrees, 1.5 turns) wind: near lock
+#: they turn against each other (a spin about one axis winds one angle, as it should).
+WIND_DEG = 540.0
+#: A step whose wobble exceeds this (degrees) shows between the keys in a DCC.
+WOBBLE_DEG = 5.0
+#: Another order is advised only if its middle angle stays this much farther from lock.
+ADVICE_GAIN_DEG = 5.0
 
 _TURN_TOL = 1e-6  # degrees: a difference this close to whole turns is a wrap, not a flip
 _FIXED_STEP_DEG = 60.0  # below this per-channel step (and off lock) a curve is already unrolled
@@ -77,6 +87,24 @@ class JointReport:
     unreachable_frames : tuple of int
         Frames where no equivalent triplet (no whole turn, for one or two channels) is inside
         the limits: the repair leaves them as close to the limits as it can, and only there.
+    worst_wobble_before, worst_wobble_after : float
+        Largest wobble (:func:`eulerfilter.wobble`, degrees) of a step that is not a real
+        jump, before and after: how far a DCC's component-wise interpolation strays from the
+        rotation halfway between the keys.
+    lock_clearance : float or None
+        Three channels: the smallest distance (degrees) of the input's middle angle from
+        gimbal lock over the take.
+    winds : bool
+        Both outer angles of the repaired curve span more than ``WIND_DEG`` (1.5 turns):
+        near lock they wind against each other. (A spin about one axis winds one angle,
+        which is how it should read.)
+    advice : tuple of (str, float) or None
+        For a joint near lock or winding: the order whose middle angle stays farthest from
+        lock (:func:`eulerfilter.recommend_order`, six Tait-Bryan orders) and how far,
+        degrees. It may be the joint's own order.
+    reordered_from : str or None
+        The joint's order in the file, where the repair was given another one
+        (:func:`eulerfilter.bvh.reorder_joints`).
     """
 
     name: str
@@ -92,6 +120,19 @@ class JointReport:
     limited: bool = False
     outside_frames: tuple[int, ...] = ()
     unreachable_frames: tuple[int, ...] = ()
+    worst_wobble_before: float = 0.0
+    worst_wobble_after: float = 0.0
+    lock_clearance: float | None = None
+    winds: bool = False
+    advice: tuple[str, float] | None = None
+    reordered_from: str | None = None
+
+    @property
+    def advised(self) -> bool:
+        """Near lock or winding, with an order at least ``ADVICE_GAIN_DEG`` farther from it."""
+        return (self.advice is not None and self.lock_clearance is not None
+                and self.advice[0] != self.seq
+                and self.advice[1] >= self.lock_clearance + ADVICE_GAIN_DEG)
 
     @property
     def changed_frames(self) -> tuple[int, ...]:
@@ -116,6 +157,13 @@ class RepairResult:
         One report per joint, in file order.
     threshold, lock_margin : float
         Degrees used for real jumps and near-lock frames.
+    reordered : tuple of (str, str, str)
+        ``(joint, old order, new order)`` for each joint given another rotation order
+        (``repair(..., orders=)``). Then ``original`` is the motion with those joints
+        rewritten in their new order (the repair's input) and ``source`` the file as read;
+        ``changed`` marks every value of a reordered joint whose text changed.
+    source : Motion or None
+        The motion as given, before any reordering (None: same as ``original``).
     """
 
     original: Motion
@@ -124,11 +172,13 @@ class RepairResult:
     joints: tuple[JointReport, ...]
     threshold: float
     lock_margin: float
+    reordered: tuple[tuple[str, str, str], ...] = ()
+    source: Motion | None = None
 
     @property
     def needs_fix(self) -> bool:
         """True if any value changes (what ``eulerfilter check`` exits 1 for)."""
-        return bool(self.changed.any())
+        return bool(self.changed.any()) or bool(self.reordered)
 
     @property
     def data(self) -> bytes:
@@ -136,7 +186,8 @@ class RepairResult:
         return self.motion.data
 
 
-def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG, limits=None):
+def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG, limits=None,
+           orders=None):
     r"""Remove 360-degree wraps and 180-degree flips from every joint of a motion.
 
     Parameters
@@ -157,7 +208,13 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
         length, frame 0 the triplet inside them closest to its own; ``threshold`` does not
         steer it); one with fewer channels is unwrapped and
         each value moved by whole turns into its range where one fits (the turn nearest the
-        unwrapped curve, anchored at frame 0). Rotations stay as they are.
+        unwrapped curve, anchored at frame 0). Rotations stay as they are. With ``orders``,
+        the channel order is each joint's new one.
+    orders : mapping of str to str, optional
+        Joint name -> another rotation order (``"XZY"``), applied first by
+        :func:`reorder_joints`: the joint's CHANNELS line and values are rewritten in that
+        order (every rotation kept), then repaired like any joint. :func:`order_advice`
+        tells which order keeps a joint farthest from gimbal lock.
 
     Returns
     -------
@@ -200,6 +257,10 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
         )
     threshold = check_positive_finite(threshold, "threshold", "number of degrees")
     lock_margin = check_positive_finite(lock_margin, "lock_margin", "number of degrees")
+    source = motion
+    reordered: tuple = ()
+    if orders:
+        motion, reordered = reorder_joints(motion, orders)
     layout = _Layout(motion, _check_limits(motion, limits))
     target = _targets(motion, layout, threshold)
     for _ in range(_SETTLE_ROUNDS):
@@ -211,6 +272,13 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
     changed.flags.writeable = False
     repaired = _with_values(motion, fixed, data, spans)
     reports = _reports(motion, layout, fixed, changed, threshold, lock_margin)
+    if reordered:
+        changed = changed | (fixed != source.values)
+        changed.flags.writeable = False
+        reports = _as_in_source(source, reports, {name: seq for name, seq, _ in reordered},
+                                threshold)
+        return RepairResult(motion, repaired, changed, reports, threshold, lock_margin,
+                            reordered, source)
     return RepairResult(motion, repaired, changed, reports, threshold, lock_margin)
 
 
@@ -724,6 +792,12 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
     if three.size and frame_count:
         near[:, three] = _lock_distance(before[:, three, 1]) <= lock_margin
     outside, unreachable = _limit_frames(motion, layout, before)
+    wobble_before = _worst_wobbles(motion, layout, values, threshold)
+    wobble_after = wobble_before.copy()  # the same where a joint keeps its values
+    moved = np.flatnonzero(changed_rows.any(axis=0))
+    if moved.size:
+        wobble_after[moved] = _worst_wobbles(motion, layout, fixed, threshold, moved)[moved]
+    clearance, winds, advice = _order_reports(motion, fixed, lock_margin)
     changed_columns = np.concatenate([changed.any(axis=0), [False]])[padded].sum(axis=1)
     wrap_frames = _per_joint(wraps)
     flip_frames = _per_joint(changed_rows & ~wraps)
@@ -744,9 +818,96 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
             limited=bool(layout.limited[joint.index]),
             outside_frames=outside[joint.index],
             unreachable_frames=unreachable[joint.index],
+            worst_wobble_before=float(wobble_before[joint.index]),
+            worst_wobble_after=float(wobble_after[joint.index]),
+            lock_clearance=clearance[joint.index],
+            winds=winds[joint.index],
+            advice=advice[joint.index],
         )
         for joint in motion.joints
     )
+
+
+def _as_in_source(source: Motion, reports, old: dict, threshold: float):
+    """Reports of reordered joints: their ``before`` measures as the file has them."""
+    done = []
+    for joint, report in zip(source.joints, reports, strict=True):
+        if joint.name not in old:
+            done.append(report)
+            continue
+        angles = source.values[:, list(joint.rotation_columns)]
+        before = {"worst_step_before": 0.0, "worst_wobble_before": 0.0}
+        if source.frame_count >= 2:
+            steps = wobble(angles, joint.seq, degrees=True)
+            jumps = real_jump_angles(angles[:, None], parse_seq(joint.seq), True,
+                                     threshold)[1:, 0]
+            before = {"worst_step_before": float(np.abs(np.diff(angles, axis=0)).max()),
+                      "worst_wobble_before": float(np.where(jumps > 0, 0.0, steps).max())}
+        done.append(dataclasses.replace(report, reordered_from=joint.seq, **before))
+    return tuple(done)
+
+
+def _worst_wobbles(motion: Motion, layout: _Layout, values: np.ndarray, threshold: float,
+                   only=None):
+    """Per joint, the largest wobble (degrees) of a step that is not a real jump.
+
+    Joints with fewer than three rotation channels are read through their padded sequence;
+    ``only``: the joint indices to measure (the others are 0).
+    """
+    worst = np.zeros(layout.count)
+    if motion.frame_count < 2:
+        return worst
+    padded = layout.padded_values(values)
+    wanted = None if only is None else set(only.tolist())
+    for seq, members in layout.by_padded_seq.items():
+        if wanted is not None:
+            members = [m for m in members if m in wanted]
+            if not members:
+                continue
+        angles = padded[:, layout.padded[members]]  # (frames, joints, 3)
+        steps = wobble(angles, seq, degrees=True)
+        jumps = real_jump_angles(angles, parse_seq(seq), True, threshold)[1:]
+        worst[members] = np.where(jumps > 0, 0.0, steps).max(axis=0)
+    return worst
+
+
+def _order_reports(motion: Motion, fixed: np.ndarray, lock_margin: float):
+    """Per joint: lock clearance of the input, whether the repair winds, and order advice.
+
+    Advice (:func:`order_advice`) is given for three-channel joints near lock (within
+    ``lock_margin``) or winding.
+    """
+    clearance: list = [None] * len(motion.joints)
+    winds = [False] * len(motion.joints)
+    advice: list = [None] * len(motion.joints)
+    for joint in motion.joints:
+        if joint.seq is None or motion.frame_count == 0:
+            continue
+        columns = list(joint.rotation_columns)
+        clearance[joint.index] = float(_lock_distance(motion.values[:, columns[1]]).min())
+        spans = np.ptp(fixed[:, [columns[0], columns[2]]], axis=0)
+        winds[joint.index] = bool((spans > WIND_DEG).all())
+        if clearance[joint.index] <= lock_margin or winds[joint.index]:
+            advice[joint.index] = order_advice(motion.values[:, columns], joint.seq)
+    return clearance, winds, advice
+
+
+def order_advice(angles: np.ndarray, seq: str) -> tuple[str, float]:
+    """The Tait-Bryan order whose middle angle stays farthest from lock, and how far (degrees).
+
+    ``angles``: one joint's (frames, 3) rotation values in degrees, channel order ``seq``
+    (:func:`eulerfilter.recommend_order`; ties go to ``seq``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> arm = np.stack([np.zeros(20), np.linspace(0, 85, 20), np.linspace(-20, 20, 20)], -1)
+    >>> seq, clearance = order_advice(arm, "ZXY")
+    >>> seq, round(clearance, 1)
+    ('XZY', 90.0)
+    """
+    best = recommend_order(angles, seq, degrees=True)
+    return best.seq, round(best.clearance, 6)
 
 
 def _limit_frames(motion: Motion, layout: _Layout, before: np.ndarray):

@@ -97,6 +97,31 @@ class Limits:
                 return entries
         return ()
 
+    def unmatched(self, joints) -> tuple[str, ...]:
+        """The joint names and globs of the file that match no joint (typos, a glob's case).
+
+        Examples
+        --------
+        >>> from types import SimpleNamespace as Joint
+        >>> limits = Limits((("*knee", (("X", 0.0, 1.0),)), ("*Knee", (("X", 0.0, 1.0),))))
+        >>> limits.unmatched([Joint(name="LeftKnee"), Joint(name="Hips")])
+        ('*knee',)
+        """
+        names = [joint.name for joint in joints]
+        present = set(names)
+        _, globs = self._lookup()  # compiled once, in file order, one per glob table
+        matchers = iter(globs)
+        missing = []
+        for pattern, _ in self.tables:
+            if any(c in pattern for c in "*?["):
+                match = next(matchers)[0]
+                if pattern in present or any(match(name) for name in names):
+                    continue
+            elif pattern in present:
+                continue
+            missing.append(pattern)
+        return tuple(missing)
+
     def for_joints(self, joints) -> dict[str, list]:
         r"""Map joint name to ``[low, high]`` per rotation channel, channel order.
 
@@ -323,8 +348,9 @@ def add_limit_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--range", type=limit_range, metavar="LOW:HIGH",
-        help="limit every rotation channel to [LOW, HIGH] degrees (e.g. -180:180 stops the "
-        "winding near gimbal lock); --limits wins where it names a channel",
+        help="limit every rotation channel to [LOW, HIGH] degrees (-180:180 stops a joint "
+        "hovering near gimbal lock from winding, but brings back the wraps of a spinning "
+        "root: name such joints in --limits instead); --limits wins where it names a channel",
     )
     if hasattr(parser, "_negative_number_matcher"):
         parser._negative_number_matcher = _NEGATIVE

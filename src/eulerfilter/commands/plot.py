@@ -51,6 +51,7 @@ from ._common import (
 )
 from .files import FileTask, failure, file_format, read_and_repair, same_file, usd_encoding
 from .limits import LimitsFileError, add_limit_options, limits_from_args
+from .orders import add_reorder_option, reorder_from_args
 
 COMMAND = "plot"
 #: Rows drawn when no ``--joint`` is named: the curves the repair changes most.
@@ -94,6 +95,7 @@ def add_parser(subparsers) -> None:
         help="USD files: also the curves of the sublayers, references and payloads they bring in",
     )
     add_limit_options(parser)  # --limits FILE, --range LOW:HIGH, as fix takes them
+    add_reorder_option(parser)  # --reorder auto|JOINT=ORDER, as fix takes it
     parser.set_defaults(run=run, parser=parser)
 
 
@@ -365,9 +367,13 @@ def run(args) -> int:
 def _bvh_rows(args, limits):
     """``(rows, curves in the file)`` of a BVH file, or an exit code (the error printed)."""
     task = FileTask(args.input, threshold=args.threshold, lock_margin=args.lock_margin,
-                    limits=limits)
+                    limits=limits, reorder=reorder_from_args(args))
     try:
-        motion, result = read_and_repair(task)
+        motion, result, notes = read_and_repair(task)
+        for kind, pattern in notes:
+            what = "limits entry" if kind == "limits" else "--reorder"
+            print_warning(COMMAND, f"{args.input}: {what} {printable(pattern)!r} matches no "
+                          "joint")
         joints = None if not args.joint else select_joints(motion, args.joint)
     except KeyError as exc:
         return fail(COMMAND, f"{args.input}: {exc.args[0]}")
@@ -453,10 +459,18 @@ def joint_curves(result, index: int):
     columns = list(joint.rotation_columns)
     near_lock = np.zeros(result.original.frame_count, dtype=bool)
     near_lock[list(result.joints[index].near_lock_frames)] = True
+    before = result.original.values[:, columns]
+    name = printable(joint.name)
+    old = result.joints[index].reordered_from
+    if old is not None and result.source is not None:
+        # --reorder: each axis's channel as in the file, against the same axis after.
+        source = list(result.source.joints[index].rotation_columns)
+        before = result.source.values[:, [source[old.index(axis)] for axis in joint.seq]]
+        name = f"{name} (was {old})"
     return JointCurves(
-        name=printable(joint.name),
+        name=name,
         order=joint.seq or rotation_axes(joint.channels),
-        before=result.original.values[:, columns],
+        before=before,
         after=result.motion.values[:, columns],
         labels=tuple(joint.channels[joint.columns.index(c)] for c in columns),
         near_lock=near_lock,
