@@ -102,7 +102,11 @@ def test_reorder_any_values_and_style(angles, old, new, decimals):
     np.testing.assert_allclose(matrices(moved, 0), matrices(motion, 0), atol=1e-9, rtol=0)
     if old != new:  # frame 0 canonical, then each frame nearest the one before
         assert abs(moved.values[0]).max() <= 180 + 1e-9
-        np.testing.assert_allclose(moved.values, unroll(moved.values, new, degrees=True),
+        # (At exact gimbal lock a - s*c is free: values rounded to the text's decimals may
+        # bump it, and unroll evens it out; the rotations are compared above.)
+        off_lock = np.abs(np.abs(moved.values[:, 1]) - 90.0) > 1e-7
+        np.testing.assert_allclose(moved.values[off_lock],
+                                   unroll(moved.values, new, degrees=True)[off_lock],
                                    atol=1e-9)
 
 
@@ -154,7 +158,7 @@ def test_check_prints_advice_and_fix_reorder_auto_passes_check(tmp_path, capsys)
     source = write_arm(tmp_path / "arm.bvh", hips, arm)
     code, out, _ = run(capsys, "check", source)
     assert code == 0  # a clean curve: the advice is information
-    line = next(l for l in out.splitlines() if l.strip().startswith("order"))
+    line = next(row for row in out.splitlines() if row.strip().startswith("order"))
     assert "UpperArm_R: ZXY comes within 2.0 deg of lock;" in line
     assert "stays" in line
     code, out, _ = run(capsys, "check", source, "--json")

@@ -12,11 +12,11 @@ import re
 
 import numpy as np
 import pytest
+from strategies import LOCK_SIGNS, lock_distance
 
 from eulerfilter import closest_euler, euler_to_quat, quat_to_euler, unroll
 from eulerfilter.bvh import JointSpec, bvh_bytes, format_bvh, parse_bvh, read_bvh, repair
 from eulerfilter.bvh.repair import ROTATION_TOL_DEG, rotation_distance
-from strategies import LOCK_SIGNS, lock_distance
 
 CLEAN = "cmu_crlf_02_01.bvh"
 # Only a real jump (the T-pose spliced onto frame 0): nothing to fix, the jump is reported.

@@ -390,7 +390,7 @@ def test_value_clips_are_checked_and_repaired_without_usds_generated_manifest(tm
 
 # -- 4. float and half ops keep their rotation ---------------------------------------------------
 
-def _layer(type_name: str, op: str, samples) -> "object":
+def _layer(type_name: str, op: str, samples) -> object:
     from pxr import Sdf
 
     values = ", ".join(f"{t}: {v}" for t, v in enumerate(samples))
@@ -481,7 +481,6 @@ def test_the_precision_warning_reaches_the_command_line(tmp_path, capsys):
 
 @pytest.mark.parametrize("type_name", ["float", "half"])
 def test_any_float_or_half_samples_keep_their_rotation(type_name):
-    import numpy as np
     from hypothesis import given, settings
     from hypothesis import strategies as st
 

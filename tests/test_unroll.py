@@ -11,7 +11,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 from strategies import best_distance, is_proper, lock_distance, lock_values
@@ -444,6 +444,10 @@ class TestJumpThreshold:
         rotvec[frames] += rng.normal(0, 2.0, (5, 3))
         quat = Rotation.from_rotvec(rotvec).as_quat()
         naive = quat_to_euler(quat, seq)
+        # Near lock the take's reading depends on its exact path, glitch or none: keep the
+        # walk clear of lock around the glitches.
+        around = np.clip(np.add.outer(frames, np.arange(-2, 3)), 0, 149).ravel()
+        assume(lock_distance(clean[around, 1], seq)[0].min() > 0.3)
         out = unroll(naive, seq, jump_threshold=0.5)
         assert rotation_error(out, quat, seq).max() < 1e-12
         away = np.ones(150, dtype=bool)

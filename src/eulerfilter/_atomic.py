@@ -97,7 +97,7 @@ def remove_stale_temporaries(folder: str | os.PathLike) -> list[str]:
 
 
 def private_folder():
-    """A private folder in the system's temporary folder, removed on exit (a context manager).
+    """Make a private folder in the system's temporary folder, removed on exit (a context manager).
 
     Its name holds the process id, so that :func:`remove_private_folders` can remove what a
     killed process left.
@@ -230,8 +230,10 @@ def _keep_owner(fd: int, old: os.stat_result, shown: str) -> None:
 
 
 def _resolve(path: str | os.PathLike, follow_links: bool) -> Path:
-    """The destination's absolute name: its folder resolved, the last name resolved only
-    when ``follow_links``."""
+    """Return the destination's absolute name.
+
+    Its folder is resolved, and the last name too only when ``follow_links``.
+    """
     if follow_links:
         return Path(os.path.realpath(path))
     folder, name = os.path.split(os.path.abspath(path))
@@ -291,7 +293,7 @@ class _Pending:
             self.temp = None
 
     def named(self, exc: OSError) -> OSError:
-        """The error naming the destination as given (never the temporary name)."""
+        """Return the error naming the destination as given (never the temporary name)."""
         if exc.filename is None or os.fspath(exc.filename) != self.shown:
             # (ENOSPC and EIO from a write carry no name at all: the destination is meant)
             return type(exc)(exc.errno, exc.strerror or str(exc), self.shown)

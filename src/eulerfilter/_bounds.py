@@ -311,7 +311,7 @@ def _continuum_in_box(a0, c0, ra, rc, sign, low, high, period):
 
 
 def _locked_middle(b, mid, mid_over, ref_b, low_b, high_b, seq, period, tol):
-    """The middle angle of a triplet within ``tol`` of lock, inside limits where possible.
+    """Return the middle angle of a triplet within ``tol`` of lock, inside limits where possible.
 
     ``mid`` and ``mid_over`` (n, 2) are the given and the mirrored middle angle at their
     best whole turns (formed from the reduced triplet, exact for huge inputs) and their

@@ -36,7 +36,7 @@ def _kind(mode: int) -> str:
 
 
 def not_regular(path: str | os.PathLike, mode: int) -> OSError:
-    """The error for an input that is not a regular file (its kind named).
+    """Return the error for an input that is not a regular file (its kind named).
 
     Examples
     --------

@@ -91,7 +91,7 @@ TYPICAL_WINDOW = 10
 
 
 def quat_power(quat: np.ndarray, power: float) -> np.ndarray:
-    """The rotation ``quat`` (x, y, z, w) turned ``power`` times as far about its own axis."""
+    """Return ``quat`` (x, y, z, w) turned ``power`` times as far about its own axis."""
     quat = np.where(quat[..., 3:] < 0, -quat, quat)  # the short way
     sine = np.linalg.norm(quat[..., :3], axis=-1)
     half = np.arctan2(sine, quat[..., 3])
@@ -104,7 +104,7 @@ def quat_power(quat: np.ndarray, power: float) -> np.ndarray:
 
 
 def inverse(quat: np.ndarray) -> np.ndarray:
-    """The inverse of unit quaternions (x, y, z, w)."""
+    """Return the inverse of unit quaternions (x, y, z, w)."""
     return quat * np.array([-1.0, -1.0, -1.0, 1.0])
 
 
@@ -140,19 +140,19 @@ def classify_jumps(
     - a candidate whose deviation is no more than ``threshold`` above the typical one is
       **fast motion** (a spin at 150 degrees a frame keeps its heading): nothing special;
     - any other candidate is a **jump**, and so is every candidate whose heading would come
-      from a jump frame (the two frames after a jump): the frame keeps its own reading (``unroll``'s
-      ``jump_step``; a jump within ``MAX_GLITCH`` frames of the start ends a pose spliced
-      there and keeps its reading as given). Frame 1 has no step before it: it takes frame 2's deviation from the
-      heading that frame 1 sets (a spin from frame 0 is motion, a pose spliced at frame 0
-      is a jump). The first jump after clean motion (two clean frames before it, to give
-      a heading; within the first ``MAX_GLITCH`` frames, only after motion with no jump
-      before) opens a watch of ``MAX_GLITCH`` frames;
+      from a jump frame (the two frames after a jump): the frame keeps its own branch
+      (``unroll``'s ``jump_step``; a jump within ``MAX_GLITCH`` frames of the start ends a
+      pose spliced there and keeps its reading as given). Frame 1 has no step before it: it
+      takes frame 2's deviation from the heading that frame 1 sets (a spin from frame 0 is
+      motion, a pose spliced at frame 0 is a jump). The first jump after clean motion (two
+      clean frames before it, to give a heading; within the first ``MAX_GLITCH`` frames,
+      only after motion with no jump before) opens a watch of ``MAX_GLITCH`` frames;
     - a frame in the watch that lies within ``threshold`` (plus the typical deviation for
-      each frame of the gap, up to another ``threshold``) of where the motion before the jump was heading, and whose next
-      frame lies as near one such step on, at the motion's pace (the one look ahead), is a
-      **return**, if the glitch is shorter than the motion before it:
-      the frames from the jump to it were a glitch, and it connects to the clean frames
-      before the glitch as if the glitch were absent. The watch closes.
+      each frame of the gap, up to another ``threshold``) of where the motion before the
+      jump was heading, and whose next frame lies as near one such step on, at the motion's
+      pace (the one look ahead), is a **return**, if the glitch is shorter than the motion
+      before it: the frames from the jump to it were a glitch, and it connects to the clean
+      frames before the glitch as if the glitch were absent. The watch closes.
 
     Returns
     -------
@@ -220,8 +220,11 @@ def classify_jumps(
         return float(miss) / scale
 
     def mean_step(last: int, clean: int) -> np.ndarray:
-        """The mean step into frame ``last`` over up to ``HEADING_STEPS`` clean steps (world
-        and body frame): one step alone carries the motion's noise into a long gap."""
+        """Return the mean step into frame ``last`` over up to ``HEADING_STEPS`` clean steps.
+
+        In the world and the body frame: one step alone carries the motion's noise into a
+        long gap.
+        """
         span = max(1, min(HEADING_STEPS, last - max(clean, 0)))
         # The steps together must stay under half a turn to be taken the short way.
         while span > 1 and moved[last - span + 1 : last + 1].sum() * scale > 0.8 * np.pi:

@@ -214,14 +214,16 @@ def unroll_curve(
 def carried_over(
     out: np.ndarray, first: int, resume: int, heading: np.ndarray, period: float
 ) -> tuple[np.ndarray, bool]:
-    """The output the clean motion before a glitch (frames ``first .. resume-1``) reaches,
-    and whether it was carried on by the motion (True) or is the output before it.
+    """Return the output the clean motion before a glitch (frames ``first .. resume-1``) reaches.
+
+    Also whether it was carried on by the motion (True) or is the output before it.
 
     Where the motion (``heading``, the step before the glitch as a quaternion) turns by more
     than 0.4 of a turn over the gap, the output before the glitch moves on by its last step
     for every frame of the gap (a fast spin goes on spinning). Slower motion: the output
     before the glitch itself, from which the frame after the gap is less than half a turn
-    away (an extrapolated reading swings far on a small error, near gimbal lock above all). The first clean frame after the glitch takes the triplet closest to this.
+    away (an extrapolated reading swings far on a small error, near gimbal lock above all).
+    The first clean frame after the glitch takes the triplet closest to this.
     """
     last = out[first - 1]
     gap = resume - first + 1

@@ -27,8 +27,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._equivalents import (apply_turns, closest, continuum_keeps, nearest_turns, shift_nearest,
-                             tie_band)
+from .._equivalents import (
+    apply_turns,
+    closest,
+    continuum_keeps,
+    nearest_turns,
+    shift_nearest,
+    tie_band,
+)
 from .._seq import Sequence
 
 #: Rounds of the keep-or-split fixed point before a frame-by-frame loop takes over.
@@ -114,7 +120,7 @@ class Run:
         return out
 
     def own_path(self, previous: np.ndarray | None) -> np.ndarray:
-        """The run's input moved by whole turns only: its own path, next to ``previous``.
+        """Return the run's input moved by whole turns only: its own path, next to ``previous``.
 
         The first frame's angles each take the whole turns nearest ``previous`` (then ``w``'s
         step from it is wrapped too, by a turn of ``a``); later frames follow the own path.
@@ -253,7 +259,8 @@ def own_is_continuous(
 
     - between an output before (``previous``) and an exit (``target``, the exit frame's
       closest triplet to the run's own end), ``d`` goes monotonically from one to the other
-      (a keyed ramp or ease through a key at exactly 90 degrees);
+      (a keyed ramp or ease through a key at exactly 90 degrees), to a thousandth of what
+      ``b`` and ``w`` move over the run (keys rounded to a file's text precision);
     - at one end of the curve (nothing before, or nothing to look ahead to), ``d`` continues
       the motion beside it: every step of ``d`` between the run and its one neighbour goes
       the way of ``trend`` (the change of ``d`` over the step beyond that neighbour) and is at
@@ -268,7 +275,12 @@ def own_is_continuous(
     if previous is not None and target is not None:
         path = np.concatenate([[free_part(previous, sign)], d, [free_part(target, sign)]])
         steps = np.diff(path)
-        return bool(np.abs(steps).sum() <= abs(path[-1] - path[0]) + slack)
+        # A detour of d a thousandth of what the rotation does over the run (keys rounded to
+        # a file's text precision) is still monotone.
+        frames = np.vstack([previous, own, target])
+        moved = np.abs(np.diff(frames[:, 1])).sum() + np.abs(np.diff(
+            fixed_part(frames, sign))).sum()
+        return bool(np.abs(steps).sum() <= abs(path[-1] - path[0]) + slack + 1e-3 * moved)
     if previous is not None:
         path = np.concatenate([[free_part(previous, sign)], d])
     elif target is not None:

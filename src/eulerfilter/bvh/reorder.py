@@ -125,7 +125,7 @@ def reorder_joints(motion: Motion, orders) -> tuple[Motion, tuple[tuple[str, str
 
 
 def _rewrite_header(motion: Motion, wanted: dict[int, str]) -> bytes:
-    """The hierarchy bytes with the rotation axes of the joints in ``wanted`` replaced."""
+    """Return the hierarchy bytes with the rotation axes of the joints in ``wanted`` replaced."""
     header = motion.data[: motion.data_start]
     pieces = []
     cursor = 0
@@ -151,7 +151,7 @@ def _rewrite_header(motion: Motion, wanted: dict[int, str]) -> bytes:
 
 
 def _rewrite_values(motion: Motion, wanted: dict[int, str]) -> bytes:
-    """The frame bytes with the reordered joints' values replaced (every frame)."""
+    """Return the frame bytes with the reordered joints' values replaced (every frame)."""
     from .repair import _splice, _token_spans
 
     body_start = motion.data_start

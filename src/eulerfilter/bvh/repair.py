@@ -829,7 +829,7 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
 
 
 def _as_in_source(source: Motion, reports, old: dict, threshold: float):
-    """Reports of reordered joints: their ``before`` measures as the file has them."""
+    """Return the reports of reordered joints: their ``before`` measures as the file has them."""
     done = []
     for joint, report in zip(source.joints, reports, strict=True):
         if joint.name not in old:
@@ -893,7 +893,7 @@ def _order_reports(motion: Motion, fixed: np.ndarray, lock_margin: float):
 
 
 def order_advice(angles: np.ndarray, seq: str) -> tuple[str, float]:
-    """The Tait-Bryan order whose middle angle stays farthest from lock, and how far (degrees).
+    """Return the Tait-Bryan order whose middle angle stays farthest from lock, and how far.
 
     ``angles``: one joint's (frames, 3) rotation values in degrees, channel order ``seq``
     (:func:`eulerfilter.recommend_order`; ties go to ``seq``).

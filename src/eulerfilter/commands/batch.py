@@ -73,7 +73,7 @@ def collect_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
 
 
 def empty_folders(paths, found) -> list[str]:
-    """The folder arguments in which :func:`collect_files` found nothing (to say so).
+    """Return the folder arguments in which :func:`collect_files` found nothing (to say so).
 
     Examples
     --------
@@ -198,7 +198,7 @@ def _how_it_ended(exitcode: int | None) -> str:
 
 
 def _worker_main(function, connection) -> None:
-    """A worker: run ``function`` on each ``(index, task)`` received, send back the outcome."""
+    """Run ``function`` on each ``(index, task)`` received and send back the outcome."""
     signal.signal(signal.SIGTERM, raise_terminated)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C: the parent stops the workers
     try:
@@ -246,7 +246,7 @@ class _Worker:
         return True
 
     def results(self):
-        """The outcomes waiting in the pipe, without blocking."""
+        """Return the outcomes waiting in the pipe, without blocking."""
         found = []
         try:
             while self.connection.poll():

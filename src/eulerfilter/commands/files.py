@@ -23,12 +23,12 @@ import warnings
 from dataclasses import dataclass
 
 from .. import gltf
+from .._atomic import OutputWarning, folders_for, remove_stale_temporaries
+from .._inputs import open_regular
 from ..bvh import BvhError, read_bvh, reorder_joints, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ..gltf import GltfError
 from ._common import os_error_message, print_error, print_warning, write_error_message
-from .._atomic import OutputWarning, folders_for, remove_stale_temporaries
-from .._inputs import open_regular
 from .batch import GLTF_SUFFIXES, USD_SUFFIXES, Progress, WorkerDied, run_batch, sigterm_deferred
 from .limits import Limits
 from .orders import Reorder

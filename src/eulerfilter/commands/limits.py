@@ -98,7 +98,7 @@ class Limits:
         return ()
 
     def unmatched(self, joints) -> tuple[str, ...]:
-        """The joint names and globs of the file that match no joint (typos, a glob's case).
+        """Return the joint names and globs of the file that match no joint (typos, a glob's case).
 
         Examples
         --------

@@ -94,7 +94,7 @@ class Reorder:
         return found
 
     def unmatched(self, joints) -> tuple[str, ...]:
-        """The ``JOINT=ORDER`` patterns that match no joint with three rotation channels.
+        """Return the ``JOINT=ORDER`` patterns that match no joint with three rotation channels.
 
         Examples
         --------

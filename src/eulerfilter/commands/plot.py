@@ -34,9 +34,9 @@ import os
 import re
 from pathlib import Path
 
-from .._atomic import folders_for
 import numpy as np
 
+from .._atomic import folders_for
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ._common import (
     ExitCode,

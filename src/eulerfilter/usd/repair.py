@@ -807,8 +807,10 @@ def write_layer(layer, path, *, encoding=None, follow_links=False, group=None) -
 
 
 def _usd_errors(function):
-    """Turn what USD raises reading a bad file (a Tf error, bytes that are not UTF-8) into a
-    :class:`UsdRepairError` naming the file: a bad input is never an internal error."""
+    """Turn what USD raises reading a bad file into a :class:`UsdRepairError` naming it.
+
+    A Tf error or bytes that are not UTF-8: a bad input is never an internal error.
+    """
 
     @functools.wraps(function)
     def guarded(path, *args, **kwargs):
@@ -1032,7 +1034,7 @@ def _stage_extension(source: Path) -> None:
 
 
 def _clip_assets(layer) -> list[str]:
-    """The asset paths of the value clips authored in ``layer`` (clips and manifests)."""
+    """Return the asset paths of the value clips authored in ``layer`` (clips and manifests)."""
     found: list[str] = []
 
     def visit(path) -> None:
