@@ -34,7 +34,9 @@ __all__ = [
     "print_error",
     "print_warning",
     "printable",
+    "report_path",
     "rotation_format",
+    "scheduler",
     "usage_error",
     "write_error_message",
 ]
@@ -252,6 +254,44 @@ def jobs(text: str) -> int:
     return value
 
 
+def report_path(text: str) -> str:
+    """Argument type of ``--report``: a file name ending in ``.html``, ``.csv`` or ``.json``.
+
+    Examples
+    --------
+    >>> report_path("library.html")
+    'library.html'
+    >>> report_path("library.pdf")
+    Traceback (most recent call last):
+    argparse.ArgumentTypeError: expected a report name ending in .html, .csv or .json, got 'library.pdf'
+    """
+    from .library import report_format
+
+    try:
+        report_format(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+    return text
+
+
+def scheduler(text: str) -> str:
+    """Argument type of ``--scheduler``: ``local`` or a scheduler address ``tcp://HOST:PORT``.
+
+    Examples
+    --------
+    >>> scheduler("local"), scheduler("tcp://10.0.0.5:8786")
+    ('local', 'tcp://10.0.0.5:8786')
+    >>> scheduler("10.0.0.5")
+    Traceback (most recent call last):
+    argparse.ArgumentTypeError: expected 'local' or tcp://HOST:PORT, got '10.0.0.5'
+    """
+    import re
+
+    if text == "local" or re.fullmatch(r"(tcp|tls|inproc|ucx)://[^\s/]+(:\d+)?/?", text):
+        return text
+    raise argparse.ArgumentTypeError(f"expected 'local' or tcp://HOST:PORT, got {text!r}")
+
+
 def _degrees(text: str) -> float:
     try:
         return float(text)
@@ -342,6 +382,18 @@ def add_bvh_options(parser: argparse.ArgumentParser, verb: str) -> None:
     )
     parser.add_argument("--jobs", type=jobs, default=1, metavar="N",
                         help=f"{verb} N files in parallel (default 1)")
+    parser.add_argument(
+        "--report", type=report_path, metavar="R",
+        help="also write a report of the whole batch: R.html (a page that opens from disk: "
+        "summary, sortable tables, the worst joints before and after), R.csv (one row per "
+        "file and joint) or R.json" + (", with what was changed" if verb == "process" else ""),
+    )
+    parser.add_argument(
+        "--scheduler", type=scheduler, metavar="S",
+        help=f"{verb} the files as tasks of a Dask cluster: 'local' (a LocalCluster here, "
+        "--jobs workers) or tcp://HOST:PORT (a running scheduler; the workers must see the "
+        "same paths); needs pip install 'eulerfilter[dask]'",
+    )
     parser.add_argument(
         "--strict", action="store_true",
         help="refuse BVH files that readers usually accept with a warning (a Frames: count "

@@ -362,7 +362,7 @@ def _stop(running, tasks, cleanup) -> None:
 
 
 def run_batch(function, tasks, *, failure, jobs: int = 1, progress: Progress | None = None,
-              cleanup=None):
+              cleanup=None, scheduler=None):
     """``[function(task) for task in tasks]``, in parallel processes when ``jobs > 1``.
 
     ``function`` must be importable at module level. Whatever it raises for one task (an
@@ -388,6 +388,10 @@ def run_batch(function, tasks, *, failure, jobs: int = 1, progress: Progress | N
         ``cleanup(task)`` after the worker running ``task`` died or was stopped: removes
         what it may have left (the temporary files of its output). The private temporary
         folders of a dead worker are always removed.
+    scheduler : str or distributed.Client, optional
+        Run the tasks on a Dask cluster instead (:func:`run_dask`): ``"local"`` (a
+        ``LocalCluster`` of ``jobs`` worker processes), a scheduler address
+        (``"tcp://HOST:PORT"``) or a connected ``Client``.
 
     Examples
     --------
@@ -397,7 +401,10 @@ def run_batch(function, tasks, *, failure, jobs: int = 1, progress: Progress | N
     tasks = list(tasks)
     results: list = [None] * len(tasks)
     workers = min(jobs, len(tasks))
-    if workers <= 1:
+    if scheduler is not None:
+        run_dask(function, tasks, results, failure=failure, scheduler=scheduler,
+                 workers=max(jobs, 1), progress=progress, cleanup=cleanup)
+    elif workers <= 1:
         for index, task in enumerate(tasks):
             try:
                 results[index] = function(task)
@@ -416,3 +423,110 @@ def run_batch(function, tasks, *, failure, jobs: int = 1, progress: Progress | N
 def _name(task) -> str:
     first = getattr(task, "source", task[0] if isinstance(task, tuple) else task)
     return os.path.basename(str(first))
+
+
+#: How to install what ``--scheduler`` needs.
+DASK_HINT = "pip install 'eulerfilter[dask]'"
+
+
+@contextlib.contextmanager
+def dask_client(scheduler, workers: int = 1):
+    """A ``distributed.Client`` for ``scheduler`` (a context manager).
+
+    ``"local"`` starts a ``LocalCluster`` of ``workers`` processes with one thread each
+    (closed at the end); a string is the address of a running scheduler; a ``Client`` is
+    used as it is (and left open).
+
+    Raises
+    ------
+    ImportError
+        ``dask.distributed`` is not installed; the message says how to install it.
+    """
+    if not isinstance(scheduler, str):
+        yield scheduler
+        return
+    try:
+        import logging
+
+        from distributed import Client, LocalCluster
+    except ImportError as error:
+        raise ImportError(f"--scheduler needs dask.distributed: {DASK_HINT}") from error
+    if scheduler == "local":
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                          dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+                Client(cluster) as client:
+            yield client
+    else:
+        with Client(scheduler) as client:
+            yield client
+
+
+def run_dask(function, tasks, results, *, failure, scheduler, workers: int = 1,
+             progress: Progress | None = None, cleanup=None) -> None:
+    """Run the tasks on a Dask cluster: one task per file, results stream back as they end.
+
+    The workers receive the tasks (paths and settings, never file contents) and run
+    ``function`` as :func:`run_batch` does in its own workers, so they read and write with
+    the same atomic writer and the outputs are the same bytes. A worker that dies is
+    replaced by its nanny and the scheduler runs its task again on another worker; a task
+    that kills the workers that run it too many times (``distributed.scheduler``
+    ``allowed-failures``) fails with :class:`WorkerDied`. At the end ``cleanup(task)`` runs
+    once per output folder, removing the temporary files of the workers that died (on a
+    cluster, where this machine sees the folder).
+
+    Parameters
+    ----------
+    function, tasks, failure, progress, cleanup
+        As for :func:`run_batch`; ``results`` (a list as long as ``tasks``) is filled in
+        place, in the order of ``tasks``.
+    scheduler : str or distributed.Client
+        See :func:`dask_client`.
+    workers : int, optional
+        Worker processes of a ``"local"`` cluster.
+
+    Examples
+    --------
+    >>> from distributed import Client
+    >>> with Client(processes=False, n_workers=2, threads_per_worker=1,
+    ...             dashboard_address=None) as client:
+    ...     results = [None] * 3
+    ...     run_dask(abs, [-2, "x", -4], results, scheduler=client,
+    ...              failure=lambda task, error: type(error).__name__)
+    >>> results
+    [2, 'TypeError', 4]
+    """
+    from distributed import as_completed
+
+    try:
+        from distributed.scheduler import KilledWorker
+    except ImportError:  # pragma: no cover - older distributed
+        KilledWorker = ()  # noqa: N806
+    with dask_client(scheduler, workers) as client:
+        futures = client.map(function, tasks, pure=False, key=[
+            f"eulerfilter-{index}-{_name(task)}-{os.getpid()}-{id(tasks)}"
+            for index, task in enumerate(tasks)])
+        index_of = {future.key: index for index, future in enumerate(futures)}
+        try:
+            for future in as_completed(futures):
+                index = index_of[future.key]
+                try:
+                    value = future.result()
+                except KilledWorker:
+                    value = failure(tasks[index], WorkerDied(
+                        "the Dask workers running this file died each time it was tried"))
+                except Exception as error:  # noqa: BLE001 - one task's failure, reported
+                    value = failure(tasks[index], error)
+                results[index] = value
+                future.release()
+                if progress:
+                    progress.update(_name(tasks[index]))
+        finally:
+            client.cancel([future for future in futures if not future.done()])
+    if cleanup is not None:
+        seen = set()
+        for task in tasks:
+            folder = os.path.dirname(os.path.abspath(str(getattr(task, "target", None) or ".")))
+            if folder not in seen:
+                seen.add(folder)
+                with contextlib.suppress(Exception):
+                    cleanup(task)

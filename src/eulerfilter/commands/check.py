@@ -19,9 +19,9 @@ from __future__ import annotations
 
 import os
 
-from ._common import ExitCode, add_bvh_options, plain, print_warning, usage_error
+from ._common import ExitCode, add_bvh_options, fail, plain, print_warning, usage_error
 from .batch import collect_files, empty_folders
-from .files import FileTask, check_file, run_files
+from .files import BatchError, FileTask, check_file, report_sketches, run_files
 from .limits import LimitsFileError, limits_from_args
 from .report import check_text
 
@@ -65,9 +65,13 @@ def run(args) -> int:
         print_warning(COMMAND, f"{folder}: no .bvh or .usd/.usda/.usdc files in this folder")
     tasks = [FileTask(str(file), None, args.threshold, args.lock_margin, args.strict,
                       follow_references=args.follow_references, limits=limits,
-                      strict_quaternions=args.strict_quaternions)
+                      strict_quaternions=args.strict_quaternions,
+                      sketches=report_sketches(args))
              for file, _ in files]
-    summaries = run_files(COMMAND, check_file, tasks, args)
+    try:
+        summaries = run_files(COMMAND, check_file, tasks, args)
+    except BatchError as error:
+        return fail(COMMAND, str(error))
     if not args.json:
         for summary in summaries:
             if not summary.failed:

@@ -30,8 +30,16 @@ from ._common import os_error_message, print_error, print_warning, write_error_m
 from .._atomic import OutputWarning, folders_for, remove_stale_temporaries
 from .._inputs import open_regular
 from .batch import GLTF_SUFFIXES, USD_SUFFIXES, Progress, WorkerDied, run_batch, sigterm_deferred
+from .library import report_format, write_report
 from .limits import Limits
-from .report import FileFailure, FileSummary, summarize, summarize_gltf, summarize_usd
+from .report import (
+    FileFailure,
+    FileSummary,
+    sketch_joints,
+    summarize,
+    summarize_gltf,
+    summarize_usd,
+)
 
 #: First bytes of a USD crate file and of a USD text layer.
 USDC_MAGIC, USDA_MAGIC = b"PXR-USDC", b"#usda"
@@ -60,6 +68,9 @@ class FileTask:
         Joint limits (``--limits``, ``--range``), resolved per file by joint name (BVH).
     strict_quaternions : bool
         USD: quaternion sign flips fail ``check`` (by default they are a note).
+    sketches : int
+        BVH: keep the before/after curves of this many of the worst joints of a file that
+        needs a fix, in the summary's ``sketches`` (for ``--report R.html``).
     """
 
     source: str
@@ -70,6 +81,7 @@ class FileTask:
     follow_references: bool = False
     limits: Limits | None = None
     strict_quaternions: bool = False
+    sketches: int = 0
 
 
 def file_format(path: str | os.PathLike) -> str:
@@ -186,9 +198,17 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
         if kind != "bvh":
             return _check_usd(task, kind)
         motion, result = read_and_repair(task)
-        return summarize(result, task.source, warnings=getattr(motion, "warnings", ()))
+        return _sketched(task, result, summarize(result, task.source,
+                                                 warnings=getattr(motion, "warnings", ())))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
+
+
+def _sketched(task: FileTask, result, summary: FileSummary) -> FileSummary:
+    """Add the worst joints' curves to a BVH summary when the task asks and a fix changes it."""
+    if not task.sketches or not result.needs_fix:
+        return summary
+    return dataclasses.replace(summary, sketches=sketch_joints(result, task.sketches))
 
 
 def _usd_failure(task: FileTask, error: BaseException) -> FileFailure:
@@ -336,8 +356,8 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
         if kind != "bvh":
             return _fix_usd(task, kind)
         motion, result = read_and_repair(task)
-        summary = summarize(result, task.source, task.target,
-                            warnings=getattr(motion, "warnings", ()))
+        summary = _sketched(task, result, summarize(result, task.source, task.target,
+                                                    warnings=getattr(motion, "warnings", ())))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
     in_place = same_file(task.source, task.target)
@@ -364,7 +384,13 @@ def run_files(command: str, job, tasks: list[FileTask], args) -> list:
 
     Progress goes to stderr (a bar on a terminal unless ``--no-progress``), then each failed
     file's one line and each warning, in input order; with ``--json`` the summaries are
-    printed. Returns the summaries (FileSummary or FileFailure, input order).
+    printed. With ``--scheduler`` the tasks run on a Dask cluster (:func:`.batch.run_dask`).
+    Returns the summaries (FileSummary or FileFailure, input order).
+
+    Raises
+    ------
+    BatchError
+        ``--scheduler`` without dask installed, or a scheduler that cannot be reached.
 
     Examples
     --------
@@ -376,8 +402,21 @@ def run_files(command: str, job, tasks: list[FileTask], args) -> list:
     (True, 'eulerfilter check: error: gone.bvh: No such file or directory\n')
     """
     progress = Progress(len(tasks), sys.stderr, enabled=False if args.no_progress else None)
+    scheduler = getattr(args, "scheduler", None)
+    if scheduler is not None:
+        try:
+            return _finish(command, args, run_batch(
+                job, tasks, failure=failure, jobs=args.jobs, progress=progress,
+                cleanup=_remove_leftovers, scheduler=scheduler))
+        except (ImportError, OSError) as error:
+            raise BatchError(f"--scheduler {scheduler}: {error}") from error
     summaries = run_batch(job, tasks, failure=failure, jobs=args.jobs, progress=progress,
-                          cleanup=_remove_leftovers)
+                          cleanup=_remove_leftovers, scheduler=getattr(args, "scheduler", None))
+    return _finish(command, args, summaries)
+
+
+def _finish(command: str, args, summaries: list) -> list:
+    """Print each failure and warning, the JSON with ``--json``, and write ``--report``."""
     for summary in summaries:
         if summary.failed:
             print_error(command, summary.message)
@@ -386,4 +425,27 @@ def run_files(command: str, job, tasks: list[FileTask], args) -> list:
                 print_warning(command, warning)
     if args.json:
         print(json.dumps([s.to_json() for s in summaries], indent=2))
+    report = getattr(args, "report", None)
+    if report:
+        try:
+            write_report(report, summaries, command)
+        except OSError as error:
+            raise BatchError(f"--report: {write_error_message(report, error)}") from error
     return summaries
+
+
+class BatchError(Exception):
+    """The batch could not run or be reported as asked (a scheduler, the report's file)."""
+
+
+def report_sketches(args) -> int:
+    """How many joints per flagged file a ``--report`` draws: 3 for a page, else 0.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> report_sketches(argparse.Namespace(report="r.html")), report_sketches(argparse.Namespace())
+    (3, 0)
+    """
+    report = getattr(args, "report", None)
+    return 3 if report and report_format(report) == "html" else 0

@@ -21,9 +21,9 @@ import os
 import shlex
 from pathlib import Path
 
-from ._common import ExitCode, add_bvh_options, plain, print_warning, usage_error
+from ._common import ExitCode, add_bvh_options, fail, plain, print_warning, usage_error
 from .batch import USD_SUFFIXES, collect_files
-from .files import FileTask, fix_file, run_files, same_file
+from .files import BatchError, FileTask, fix_file, report_sketches, run_files, same_file
 from .limits import LimitsFileError, limits_from_args
 from .report import fix_table
 
@@ -204,9 +204,13 @@ def run(args) -> int:
         if os.path.isdir(folder) and not any(source.is_relative_to(folder) for source in sources):
             print_warning(COMMAND, f"{folder}: no .bvh or .usd/.usda/.usdc files in this folder")
     tasks = [FileTask(source, target, args.threshold, args.lock_margin, args.strict,
-                      follow_references=args.follow_references, limits=limits)
+                      follow_references=args.follow_references, limits=limits,
+                      sketches=report_sketches(args))
              for source, target in pairs]
-    summaries = run_files(COMMAND, fix_file, tasks, args)
+    try:
+        summaries = run_files(COMMAND, fix_file, tasks, args)
+    except BatchError as error:
+        return fail(COMMAND, str(error))
     if not args.json:
         print(fix_table(summaries))
     return ExitCode.FAILURE if any(s.failed for s in summaries) else ExitCode.OK

@@ -38,6 +38,74 @@ class RealJump:
 
 
 @dataclass(frozen=True)
+class Sketch:
+    """A joint's rotation curves before and after the repair, thinned for a small picture.
+
+    Attributes
+    ----------
+    joint, seq : str, str or None
+        The joint and its rotation sequence.
+    frames : tuple of int
+        The frames kept (at most a few hundred, evenly spread, first and last included).
+    before, after : tuple of tuple of float
+        Per rotation channel (channel order), the degrees at ``frames``.
+    """
+
+    joint: str
+    seq: str | None
+    frames: tuple[int, ...]
+    before: tuple[tuple[float, ...], ...]
+    after: tuple[tuple[float, ...], ...]
+
+
+def sketch_joints(result: RepairResult, count: int = 3, points: int = 200) -> tuple[Sketch, ...]:
+    r"""Return the curves of the ``count`` joints whose repair removes the largest step.
+
+    Parameters
+    ----------
+    result : RepairResult
+        From :func:`eulerfilter.bvh.repair`.
+    count : int, optional
+        Joints to keep: those with changed frames, by how much their worst one-frame step
+        shrinks (largest first).
+    points : int, optional
+        Frames kept per curve, evenly spread.
+
+    Returns
+    -------
+    tuple of Sketch
+
+    Examples
+    --------
+    >>> from eulerfilter.bvh import parse_bvh, repair
+    >>> motion = parse_bvh("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
+    ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\n}\n"
+    ...                    "MOTION\nFrames: 2\nFrame Time: 0.01\n170 10 0\n-175 10 0\n")
+    >>> [sketch] = sketch_joints(repair(motion))
+    >>> sketch.joint, sketch.frames, sketch.before[0], sketch.after[0]
+    ('Hips', (0, 1), (170.0, -175.0), (170.0, 185.0))
+    """
+    import numpy as np
+
+    reports = {report.name: report for report in result.joints}
+    joints = [j for j in result.motion.joints
+              if j.rotation_columns and reports[j.name].changed_frames]
+    joints.sort(key=lambda j: -(reports[j.name].worst_step_before
+                                - reports[j.name].worst_step_after))
+    frames = result.motion.values.shape[0]
+    kept = np.unique(np.linspace(0, frames - 1, min(points, frames)).round().astype(int))
+    sketches = []
+    for joint in joints[:count]:
+        columns = list(joint.rotation_columns)
+        before = result.original.values[np.ix_(kept, columns)].T.round(3)
+        after = result.motion.values[np.ix_(kept, columns)].T.round(3)
+        sketches.append(Sketch(printable(joint.name), joint.seq, tuple(int(f) for f in kept),
+                               tuple(tuple(map(float, row)) for row in before),
+                               tuple(tuple(map(float, row)) for row in after)))
+    return tuple(sketches)
+
+
+@dataclass(frozen=True)
 class JointSummary:
     """What the repair does to one joint with something to report (see :class:`FileSummary`)."""
 
@@ -127,6 +195,8 @@ class FileSummary:
     limited: bool = False  # joint limits were given for some joint of the file
     outside_limits: int = 0  # joint-frames of the input outside the joint limits
     unreachable: int = 0  # of those, joint-frames no equivalent triplet brings inside
+    #: Before/after curves of the worst joints, for ``--report R.html`` (not in ``to_json``).
+    sketches: tuple[Sketch, ...] = ()
 
     failed = False
     #: ``"bvh"``, or ``"usd"`` for a :class:`UsdFileSummary`.

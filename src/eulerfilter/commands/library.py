@@ -1,0 +1,398 @@
+r"""The report of a whole batch (``check``/``fix --report R``): one HTML page, CSV or JSON.
+
+The three forms hold the same facts, built once by :func:`report_facts` from the summaries of
+:mod:`.report`:
+
+- ``summary``: files, files checked, files flagged (``fix`` would change them; ``fix``:
+  changed), joints, wraps, flips, real jumps, near-lock joint-frames, and the files not
+  checked with the reason (the error line ``check`` prints);
+- ``rows``: one per file and joint with something to report (a file with nothing to report,
+  or not checked, has one row with an empty joint); ``fix`` adds the output, the channels and
+  frames it changed and the steps it repaired.
+
+The page (``.html``) is self-contained: its style, its few lines of script (click a column
+head to sort) and its pictures (inline SVG: a flagged BVH file's worst joints before and
+after) are inside it; it loads nothing from the network and opens from disk. The CSV
+(``.csv``) is the rows; the JSON (``.json``) is ``{"command", "summary", "files", "rows"}``
+(``files``: one entry per file, the totals of its rows). Every
+form is written with the atomic writer: a reader never sees half a report.
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import io
+import json
+import os
+
+from .._atomic import atomic_output
+from ._common import printable
+
+#: The report forms, by the extension of the name given to ``--report``.
+REPORT_FORMATS = {".html": "html", ".htm": "html", ".csv": "csv", ".json": "json"}
+
+#: The columns of a row, in order (``fix`` adds :data:`FIX_COLUMNS` after ``status``).
+COLUMNS = ("file", "format", "status", "reason", "frames", "joints", "joint", "seq", "wraps",
+           "flips", "real_jumps", "near_lock_frames", "worst_step_before", "worst_step_after")
+#: What ``fix`` adds: where it wrote, what it changed.
+FIX_COLUMNS = ("output", "channels_changed", "frames_changed", "repaired_steps")
+
+
+def report_format(path: str | os.PathLike) -> str:
+    """Return ``"html"``, ``"csv"`` or ``"json"`` for a report's file name.
+
+    Raises
+    ------
+    ValueError
+        Another extension; the message says which are accepted.
+
+    Examples
+    --------
+    >>> report_format("library.HTML"), report_format("out/r.csv")
+    ('html', 'csv')
+    >>> report_format("r.txt")
+    Traceback (most recent call last):
+    ValueError: expected a report name ending in .html, .csv or .json, got 'r.txt'
+    """
+    suffix = os.path.splitext(os.fspath(path))[1].lower()
+    if suffix not in REPORT_FORMATS:
+        raise ValueError(f"expected a report name ending in .html, .csv or .json, got "
+                         f"{os.fspath(path)!r}")
+    return REPORT_FORMATS[suffix]
+
+
+def _status(summary) -> str:
+    if summary.failed:
+        return "not checked"
+    if not summary.needs_fix:
+        return "ok"
+    return "fixed" if summary.output is not None else "needs fix"
+
+
+def report_facts(summaries, command: str = "check") -> dict:
+    r"""Return the facts of a batch: ``{"command", "summary", "files", "rows"}`` (JSON-ready).
+
+    Parameters
+    ----------
+    summaries : sequence of FileSummary or FileFailure
+        What ``check_file`` or ``fix_file`` returned, input order.
+    command : str, optional
+        ``"check"`` or ``"fix"`` (``fix`` adds the columns of :data:`FIX_COLUMNS`).
+
+    Returns
+    -------
+    dict
+        See the module docstring.
+
+    Examples
+    --------
+    >>> from eulerfilter.bvh import parse_bvh, repair
+    >>> from eulerfilter.commands.report import FileFailure, summarize
+    >>> motion = parse_bvh("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
+    ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\n}\n"
+    ...                    "MOTION\nFrames: 2\nFrame Time: 0.01\n170 10 0\n-175 10 0\n")
+    >>> facts = report_facts([summarize(repair(motion), "a.bvh"),
+    ...                       FileFailure("b.bvh", "b.bvh:1: expected HIERARCHY", 1)])
+    >>> summary = facts["summary"]
+    >>> summary["files"], summary["flagged"], summary["wraps"], summary["not_checked"]
+    (2, 1, 1, [{'file': 'b.bvh', 'reason': 'b.bvh:1: expected HIERARCHY'}])
+    >>> [(row["file"], row["joint"], row["wraps"]) for row in facts["rows"]]
+    [('a.bvh', 'Hips', 1), ('b.bvh', '', '')]
+    """
+    fix = command == "fix"
+    rows, files = [], []
+    checked = [s for s in summaries if not s.failed]
+    for summary in summaries:
+        base = {"file": printable(summary.file), "format": getattr(summary, "format", ""),
+                "status": _status(summary), "reason": ""}
+        if fix:
+            base["output"] = ""
+        if summary.failed:
+            base["reason"] = printable(summary.message)
+            rows.append(_fill(base, fix))
+            files.append(_fill_file(base, fix))
+            continue
+        base.update(frames=summary.frames, joints=summary.joints)
+        if fix:
+            base.update(output=printable(summary.output or ""),
+                        channels_changed=summary.channels_changed,
+                        frames_changed=summary.frames_changed)
+        files.append(_fill_file({
+            **base, "wraps": summary.wraps, "flips": summary.flips,
+            "real_jumps": len(summary.real_jumps),
+            "near_lock_frames": sum(j.near_lock_frames for j in summary.joint_details),
+            "worst_step_before": summary.worst_step_before,
+            "worst_step_after": summary.worst_step_after}, fix))
+        details = summary.joint_details or (None,)
+        for joint in details:
+            row = dict(base)
+            if joint is not None:
+                row.update(joint=joint.name, seq=joint.seq or "", wraps=len(joint.wrap_frames),
+                           flips=len(joint.flip_frames), real_jumps=len(joint.real_jumps),
+                           near_lock_frames=joint.near_lock_frames,
+                           worst_step_before=joint.worst_step_before,
+                           worst_step_after=joint.worst_step_after)
+                if fix:
+                    row["repaired_steps"] = len(joint.repaired_steps)
+            rows.append(_fill(row, fix))
+    facts_summary = {
+        "files": len(summaries),
+        "checked": len(checked),
+        "flagged": sum(bool(s.needs_fix) for s in checked),
+        "joints": sum(s.joints for s in checked),
+        "wraps": sum(s.wraps for s in checked),
+        "flips": sum(s.flips for s in checked),
+        "real_jumps": sum(len(s.real_jumps) for s in checked),
+        "near_lock_frames": sum(j.near_lock_frames for s in checked for j in s.joint_details),
+        "near_lock_joints": sum(len(s.near_lock_joints) for s in checked),
+        "not_checked": [{"file": printable(s.file), "reason": printable(s.message)}
+                        for s in summaries if s.failed],
+    }
+    if fix:
+        facts_summary["changed"] = sum(bool(s.needs_fix) for s in checked)
+        facts_summary["channels_changed"] = sum(s.channels_changed for s in checked)
+    return {"command": command, "summary": facts_summary, "files": files, "rows": rows}
+
+
+def _columns(fix: bool) -> tuple[str, ...]:
+    at = COLUMNS.index("status") + 1
+    return COLUMNS[:at] + (("reason", "output") if fix else ("reason",)) + COLUMNS[at + 1:] + (
+        FIX_COLUMNS[1:] if fix else ())
+
+
+#: The keys of a file's facts (``fix`` adds the output and what it changed).
+FILE_COLUMNS = ("file", "format", "status", "reason", "frames", "joints", "wraps", "flips",
+                "real_jumps", "near_lock_frames", "worst_step_before", "worst_step_after")
+
+
+def _fill_file(row: dict, fix: bool) -> dict:
+    columns = FILE_COLUMNS + (("output", "channels_changed", "frames_changed") if fix else ())
+    return {column: row.get(column, "") for column in columns}
+
+
+def _fill(row: dict, fix: bool) -> dict:
+    return {column: row.get(column, "") for column in _columns(fix)}
+
+
+def report_csv(facts: dict) -> str:
+    r"""Return the rows of :func:`report_facts` as CSV text (a header line first).
+
+    Examples
+    --------
+    >>> from eulerfilter.commands.report import FileFailure
+    >>> print(report_csv(report_facts([FileFailure("b.bvh", "b.bvh: gone")])), end="")
+    file,format,status,reason,frames,joints,joint,seq,wraps,flips,real_jumps,near_lock_frames,worst_step_before,worst_step_after
+    b.bvh,,not checked,b.bvh: gone,,,,,,,,,,
+    """
+    out = io.StringIO()
+    writer = csv.DictWriter(out, fieldnames=_columns(facts["command"] == "fix"),
+                            lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(facts["rows"])
+    return out.getvalue()
+
+
+def report_json(facts: dict) -> str:
+    """Return :func:`report_facts` as JSON text.
+
+    Examples
+    --------
+    >>> json.loads(report_json(report_facts([])))["summary"]["files"]
+    0
+    """
+    return json.dumps(facts, indent=2) + "\n"
+
+
+_STYLE = """
+body{font:14px/1.4 system-ui,sans-serif;margin:1.5em;color:#222}
+h1{font-size:1.4em}h2{font-size:1.15em;margin-top:1.6em}
+.cards{display:flex;flex-wrap:wrap;gap:.6em}
+.card{border:1px solid #ccc;border-radius:6px;padding:.4em .8em;min-width:7em}
+.card b{display:block;font-size:1.5em}
+table{border-collapse:collapse;font-size:13px}
+th,td{border:1px solid #ddd;padding:2px 6px;text-align:left;white-space:nowrap}
+th{background:#f3f3f3;cursor:pointer;user-select:none}
+td.n{text-align:right;font-variant-numeric:tabular-nums}
+tr.flagged td:first-child{border-left:4px solid #d33}
+tr.failed td{color:#a00}
+.sketch{display:inline-block;margin:0 1em 1em 0;vertical-align:top}
+.sketch svg{border:1px solid #ddd;background:#fff}
+.legend span{display:inline-block;width:1em;height:3px;margin:0 .3em .2em .6em}
+"""
+
+_SCRIPT = """
+document.querySelectorAll('table.sortable').forEach(function(table){
+  table.querySelectorAll('th').forEach(function(th, column){
+    th.addEventListener('click', function(){
+      var body = table.tBodies[0], rows = Array.from(body.rows);
+      var up = th.dataset.order !== 'up'; th.dataset.order = up ? 'up' : 'down';
+      rows.sort(function(a, b){
+        var x = a.cells[column].dataset.v ?? a.cells[column].textContent;
+        var y = b.cells[column].dataset.v ?? b.cells[column].textContent;
+        var nx = parseFloat(x), ny = parseFloat(y);
+        var c = (!isNaN(nx) && !isNaN(ny)) ? nx - ny : String(x).localeCompare(String(y));
+        return up ? c : -c;
+      });
+      rows.forEach(function(row){ body.appendChild(row); });
+    });
+  });
+});
+"""
+
+#: Colours of the rotation channels in the pictures (first, second, third).
+_COLOURS = ("#d62728", "#2ca02c", "#1f77b4")
+_LABELS = {"summary": "Summary", "files": "files", "checked": "checked", "flagged": "flagged",
+           "joints": "joints", "wraps": "360-degree wraps", "flips": "180-degree flips",
+           "real_jumps": "real jumps", "near_lock_frames": "near-lock joint-frames",
+           "changed": "files changed", "channels_changed": "channels changed"}
+
+
+def _svg(sketch, width: int = 260, height: int = 120) -> str:
+    """Two small panels, before and after, of one joint's rotation channels (degrees)."""
+    values = [v for rows in (sketch.before, sketch.after) for row in rows for v in row]
+    low, high = min(values), max(values)
+    span = (high - low) or 1.0
+    frames = sketch.frames
+    first, last = frames[0], frames[-1] if frames[-1] != frames[0] else frames[0] + 1
+    panel = width // 2
+    parts = []
+    for index, (title, rows) in enumerate((("before", sketch.before), ("after", sketch.after))):
+        left = index * panel
+        parts.append(f'<text x="{left + 4}" y="12" font-size="10">{title}</text>')
+        for colour, row in zip(_COLOURS, rows, strict=False):
+            points = " ".join(
+                f"{left + 4 + (panel - 8) * (f - first) / (last - first):.1f},"
+                f"{height - 4 - (height - 20) * (v - low) / span:.1f}"
+                for f, v in zip(frames, row, strict=True))
+            parts.append(f'<polyline fill="none" stroke="{colour}" stroke-width="1" '
+                         f'points="{points}"/>')
+    parts.append(f'<line x1="{panel}" y1="0" x2="{panel}" y2="{height}" stroke="#ccc"/>')
+    name = html.escape(f"{sketch.joint} ({sketch.seq or 'partial'})")
+    return (f'<div class="sketch"><div>{name}: {low:.0f} to {high:.0f} deg, frames '
+            f'{frames[0]}-{frames[-1]}</div><svg xmlns="http://www.w3.org/2000/svg" '
+            f'width="{width}" height="{height}" role="img" aria-label="{name} before and after">'
+            + "".join(parts) + "</svg></div>")
+
+
+def _cell(value) -> str:
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        text = f"{value:.1f}" if isinstance(value, float) else str(value)
+        return f'<td class="n" data-v="{value}">{text}</td>'
+    return f"<td>{html.escape(str(value))}</td>"
+
+
+def _table(rows, columns, cls: str = "sortable") -> str:
+    head = "".join(f"<th>{html.escape(c.replace('_', ' '))}</th>" for c in columns)
+    body = []
+    for row in rows:
+        kind = {"not checked": "failed", "needs fix": "flagged", "fixed": "flagged"}.get(
+            row.get("status"), "")
+        body.append(f'<tr class="{kind}">' + "".join(_cell(row[c]) for c in columns) + "</tr>")
+    return (f'<table class="{cls}"><thead><tr>{head}</tr></thead><tbody>'
+            + "".join(body) + "</tbody></table>")
+
+
+def report_html(facts: dict, summaries=(), title: str | None = None) -> str:
+    """Return the self-contained page of a batch: summary, sortable tables, pictures.
+
+    Parameters
+    ----------
+    facts : dict
+        From :func:`report_facts`.
+    summaries : sequence, optional
+        The summaries the facts came from: the pictures come from their ``sketches``.
+    title : str, optional
+        The page's title.
+
+    Examples
+    --------
+    >>> page = report_html(report_facts([]))
+    >>> page.startswith("<!DOCTYPE html>"), "http" in page.replace("http://www.w3.org", "")
+    (True, False)
+    """
+    command = facts["command"]
+    summary = facts["summary"]
+    title = title or f"eulerfilter {command}: {summary['files']} files"
+    cards = "".join(
+        f'<div class="card" id="count-{key}"><b>{summary[key]}</b>{_LABELS[key]}</div>'
+        for key in ("files", "checked", "flagged", "joints", "wraps", "flips", "real_jumps",
+                    "near_lock_frames", "changed", "channels_changed") if key in summary)
+    parts = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+             f"<title>{html.escape(title)}</title><style>{_STYLE}</style></head><body>",
+             f"<h1>{html.escape(title)}</h1>", f'<div class="cards">{cards}</div>']
+    failed = summary["not_checked"]
+    parts.append(f'<h2 id="not-checked">Files not checked ({len(failed)})</h2>')
+    if failed:
+        parts.append("<ul>" + "".join(f"<li><code>{html.escape(item['file'])}</code>: "
+                                      f"{html.escape(item['reason'])}</li>" for item in failed)
+                     + "</ul>")
+    else:
+        parts.append("<p>Every file was checked.</p>")
+    files = facts["files"]
+    file_columns = ["file", "format", "status", "frames", "joints", "wraps", "flips",
+                    "real_jumps", "near_lock_frames", "worst_step_before", "worst_step_after"]
+    if command == "fix":
+        file_columns += ["channels_changed", "frames_changed", "output"]
+    parts.append(f'<h2 id="files">Files ({len(files)})</h2>'
+                 '<p>Click a column head to sort.</p>'
+                 + _table(files, file_columns))
+    joint_rows = [row for row in facts["rows"] if row["joint"]]
+    columns = [c for c in _columns(command == "fix") if c not in ("reason", "frames", "joints",
+                                                                  "output")]
+    parts.append(f'<h2 id="joints">Joints ({len(joint_rows)})</h2>'
+                 + _table(joint_rows, columns))
+    flagged = [s for s in summaries if not s.failed and s.needs_fix]
+    parts.append(f'<h2 id="flagged">Flagged files ({len(flagged)})</h2>')
+    legend = "".join(f'<span style="background:{c}"></span>channel {i + 1}'
+                     for i, c in enumerate(_COLOURS))
+    if flagged:
+        parts.append(f'<p class="legend">Worst joints, before and after: {legend}</p>')
+    for item in flagged:
+        parts.append(f'<h3 class="flagged-file">{html.escape(printable(item.file))}</h3>'
+                     f"<p>worst one-frame step {item.worst_step_before:.1f} deg, after the "
+                     f"repair {item.worst_step_after:.1f} deg; {item.wraps} wraps, "
+                     f"{item.flips} flips, {len(item.real_jumps)} real jumps</p>")
+        parts += [_svg(sketch) for sketch in getattr(item, "sketches", ())]
+    parts.append(f"<script>{_SCRIPT}</script></body></html>")
+    return "\n".join(parts) + "\n"
+
+
+def write_report(path: str | os.PathLike, summaries, command: str = "check") -> dict:
+    """Write the report of a batch to ``path``, in the form its extension names.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        ``*.html``, ``*.csv`` or ``*.json`` (:func:`report_format`).
+    summaries : sequence of FileSummary or FileFailure
+        The batch's summaries, input order.
+    command : str, optional
+        ``"check"`` or ``"fix"``.
+
+    Returns
+    -------
+    dict
+        The facts written (:func:`report_facts`).
+
+    Raises
+    ------
+    ValueError
+        An extension that names no report form.
+    OSError
+        The report cannot be written (nothing is left half-written).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "r.json"
+    >>> write_report(path, [])["summary"]["files"], json.loads(path.read_text())["rows"]
+    (0, [])
+    """
+    kind = report_format(path)
+    facts = report_facts(summaries, command)
+    text = {"html": lambda: report_html(facts, summaries), "csv": lambda: report_csv(facts),
+            "json": lambda: report_json(facts)}[kind]()
+    with atomic_output(path, "w", encoding="utf-8", newline="") as file:
+        file.write(text)
+    return facts
