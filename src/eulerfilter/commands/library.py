@@ -27,7 +27,7 @@ import json
 import os
 
 from .._atomic import atomic_output
-from ._common import printable
+from ._common import plural, printable
 
 #: The report forms, by the extension of the name given to ``--report``.
 REPORT_FORMATS = {".html": "html", ".htm": "html", ".csv": "csv", ".json": "json"}
@@ -337,11 +337,6 @@ def report_html(facts: dict, summaries=(), title: str | None = None) -> str:
     parts.append(f'<h2 id="files">Files ({len(files)})</h2>'
                  '<p>Click a column head to sort.</p>'
                  + _table(files, file_columns))
-    joint_rows = [row for row in facts["rows"] if row["joint"]]
-    columns = [c for c in _columns(command == "fix") if c not in ("reason", "frames", "joints",
-                                                                  "output")]
-    parts.append(f'<h2 id="joints">Joints ({len(joint_rows)})</h2>'
-                 + _table(joint_rows, columns))
     flagged = [s for s in summaries if not s.failed and s.needs_fix]
     parts.append(f'<h2 id="flagged">Flagged files ({len(flagged)})</h2>')
     legend = "".join(f'<span style="background:{c}"></span>channel {i + 1}'
@@ -351,9 +346,15 @@ def report_html(facts: dict, summaries=(), title: str | None = None) -> str:
     for item in flagged:
         parts.append(f'<h3 class="flagged-file">{html.escape(printable(item.file))}</h3>'
                      f"<p>worst one-frame step {item.worst_step_before:.1f} deg, after the "
-                     f"repair {item.worst_step_after:.1f} deg; {item.wraps} wraps, "
-                     f"{item.flips} flips, {len(item.real_jumps)} real jumps</p>")
+                     f"repair {item.worst_step_after:.1f} deg; {plural(item.wraps, 'wrap')}, "
+                     f"{plural(item.flips, 'flip')}, {plural(len(item.real_jumps), 'real jump')}"
+                     "</p>")
         parts += [_svg(sketch) for sketch in getattr(item, "sketches", ())]
+    joint_rows = [row for row in facts["rows"] if row["joint"]]
+    columns = [c for c in _columns(command == "fix") if c not in ("reason", "frames", "joints",
+                                                                  "output")]
+    parts.append(f'<h2 id="joints">Joints ({len(joint_rows)})</h2>'
+                 + _table(joint_rows, columns))
     parts.append(f"<script>{_SCRIPT}</script></body></html>")
     return "\n".join(parts) + "\n"
 

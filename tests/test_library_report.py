@@ -1,0 +1,167 @@
+"""``check``/``fix --report R.html|.csv|.json``: one report of a batch, the same facts in each."""
+
+from __future__ import annotations
+
+import csv
+import html.parser
+import io
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from eulerfilter.bvh import JointSpec, format_bvh
+from eulerfilter.cli import main
+
+SPEC = [JointSpec("Hips", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition",
+                                            "Zrotation", "Yrotation", "Xrotation"))]
+WRAPPED = format_bvh(SPEC, [[0, 0, 0, 170, 10, 0], [0, 0, 0, -175, 10, 0],
+                            [0, 0, 0, -20, 170, -170]], 0.01, decimals=4)
+CLEAN = format_bvh(SPEC, [[0, 0, 0, 10, 10, 0], [1, 2, 3, 12, 11, 1]], 0.01, decimals=4)
+BROKEN = "HIERARCHY\nROOT Hips\n{\n"
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def run(capsys, *argv):
+    code = main(list(map(str, argv)))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture
+def library(tmp_path):
+    folder = tmp_path / "lib"
+    (folder / "sub").mkdir(parents=True)
+    (folder / "wrapped.bvh").write_text(WRAPPED)
+    (folder / "sub" / "clean.bvh").write_text(CLEAN)
+    (folder / "broken.bvh").write_text(BROKEN)
+    return folder
+
+
+def json_report(capsys, library, tmp_path, command="check", *extra):
+    path = tmp_path / "r.json"
+    code, out, err = run(capsys, command, library, *extra, "--report", path, "--json")
+    return code, json.loads(out), json.loads(path.read_text()), err
+
+
+def test_json_report_summary_matches_the_per_file_summaries(capsys, library, tmp_path):
+    code, printed, report, err = json_report(capsys, library, tmp_path)
+    assert code == 3  # one file not checked
+    checked = [s for s in printed if "error" not in s]
+    summary = report["summary"]
+    assert report["command"] == "check"
+    assert summary["files"] == 3 and summary["checked"] == 2 and summary["flagged"] == 1
+    assert summary["wraps"] == sum(s["wraps"] for s in checked) == 1
+    assert summary["flips"] == sum(s["flips"] for s in checked) == 1
+    assert summary["joints"] == sum(s["joints"] for s in checked)
+    assert summary["real_jumps"] == sum(len(s["real_jumps"]) for s in checked)
+    [missing] = summary["not_checked"]
+    assert missing["file"].endswith("broken.bvh") and missing["reason"] in err
+    statuses = {Path(f["file"]).name: f["status"] for f in report["files"]}
+    assert statuses == {"wrapped.bvh": "needs fix", "clean.bvh": "ok",
+                        "broken.bvh": "not checked"}
+
+
+def test_csv_rows_are_the_json_rows(capsys, library, tmp_path):
+    _, _, report, _ = json_report(capsys, library, tmp_path)
+    path = tmp_path / "r.csv"
+    run(capsys, "check", library, "--report", path)
+    rows = list(csv.DictReader(io.StringIO(path.read_text())))
+    assert rows == [{k: str(v) for k, v in row.items()} for row in report["rows"]]
+    hips = [r for r in rows if r["file"].endswith("wrapped.bvh")]
+    assert [(r["joint"], r["seq"], r["wraps"], r["flips"]) for r in hips] == [
+        ("Hips", "ZYX", "1", "1")]
+
+
+def test_fix_report_adds_what_changed(capsys, library, tmp_path):
+    out_dir = tmp_path / "out"
+    code, printed, report, _ = json_report(capsys, library, tmp_path, "fix",
+                                           "--out-dir", out_dir)
+    assert code == 1  # the broken file
+    assert report["command"] == "fix" and report["summary"]["changed"] == 1
+    [wrapped] = [f for f in report["files"] if f["file"].endswith("wrapped.bvh")]
+    assert wrapped["status"] == "fixed" and Path(wrapped["output"]) == out_dir / "wrapped.bvh"
+    assert wrapped["channels_changed"] == [s for s in printed if "error" not in s
+                                           and s["needs_fix"]][0]["channels_changed"] > 0
+    [row] = [r for r in report["rows"] if r["file"].endswith("wrapped.bvh")]
+    assert row["repaired_steps"] == 2 and Path(row["output"]).is_file()
+
+
+class Page(html.parser.HTMLParser):
+    """What the tests look for in the page: tags, resource attributes, text by section."""
+
+    def __init__(self):
+        super().__init__()
+        self.tags, self.resources, self.ids, self.text = [], [], [], []
+        self.cells_by_table, self.flagged = [], []
+        self._in_flagged = False
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        self.tags.append(tag)
+        self.resources += [attrs[a] for a in ("src", "href") if a in attrs]
+        if "id" in attrs:
+            self.ids.append(attrs["id"])
+        if tag == "table":
+            self.cells_by_table.append(0)
+        if tag == "tr" and self.cells_by_table:
+            self.cells_by_table[-1] += 1
+        self._in_flagged = tag == "h3" and attrs.get("class") == "flagged-file"
+
+    def handle_data(self, data):
+        self.text.append(data)
+        if self._in_flagged:
+            self.flagged.append(data)
+            self._in_flagged = False
+
+
+def test_html_report_is_self_contained_and_shows_the_flagged_file(capsys, library, tmp_path):
+    path = tmp_path / "r.html"
+    _, _, report, _ = json_report(capsys, library, tmp_path)
+    code, _, _ = run(capsys, "check", library, "--report", path)
+    assert code == 3
+    page = Page()
+    page.feed(path.read_text())
+    assert page.resources == [] and "link" not in page.tags and "iframe" not in page.tags
+    assert "http" not in path.read_text().replace("http://www.w3.org/2000/svg", "")
+    assert [Path(name).name for name in page.flagged] == ["wrapped.bvh"]
+    assert page.tags.count("svg") == 1 and "polyline" in page.tags  # the worst joint, drawn
+    assert page.tags.count("script") == 1
+    # files table: head + 3 files; joints table: head + one row per file and joint
+    assert page.cells_by_table == [1 + 3, 1 + sum(1 for r in report["rows"] if r["joint"])]
+    text = "".join(page.text)
+    assert "broken.bvh" in text and report["summary"]["not_checked"][0]["reason"] in text
+
+
+def test_report_with_another_extension_is_a_usage_error(capsys, library, tmp_path):
+    code, _, err = run(capsys, "check", library, "--report", tmp_path / "r.txt")
+    assert code == 2 and ".html, .csv or .json" in err
+    assert not (tmp_path / "r.txt").exists()
+
+
+def test_report_that_cannot_be_written_fails_with_its_name(capsys, library, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    code, _, err = run(capsys, "check", library / "wrapped.bvh", "--report", blocker / "r.json")
+    assert code == 1 and "--report" in err and "r.json" in err
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium absent (Debian: apt-get "
+                    "install chromium): the rendering of the HTML report is not tested")
+def test_html_report_renders_in_headless_chromium(capsys, library, tmp_path):
+    path = tmp_path / "r.html"
+    run(capsys, "check", library, "--report", path)
+    command = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+               f"--user-data-dir={tmp_path / 'profile'}"]
+    dom = subprocess.run([*command, "--dump-dom", path.as_uri()], capture_output=True,
+                         text=True, timeout=120, check=True).stdout
+    page = Page()
+    page.feed(dom)
+    assert [Path(name).name for name in page.flagged] == ["wrapped.bvh"]
+    assert "svg" in page.tags and "polyline" in page.tags
+    shot = tmp_path / "shot.png"
+    subprocess.run([*command, "--window-size=900,700", f"--screenshot={shot}", path.as_uri()],
+                   capture_output=True, timeout=120, check=True)
+    assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 5000
