@@ -287,7 +287,7 @@ def scheduler(text: str) -> str:
     """
     import re
 
-    if text == "local" or re.fullmatch(r"(tcp|tls|inproc|ucx)://[^\s/]+(:\d+)?/?", text):
+    if text == "local" or re.fullmatch(r"(tcp|tls|ucx)://[^\s/]+(:\d+)?/?|inproc://\S+", text):
         return text
     raise argparse.ArgumentTypeError(f"expected 'local' or tcp://HOST:PORT, got {text!r}")
 

@@ -433,8 +433,8 @@ DASK_HINT = "pip install 'eulerfilter[dask]'"
 def dask_client(scheduler, workers: int = 1):
     """A ``distributed.Client`` for ``scheduler`` (a context manager).
 
-    ``"local"`` starts a ``LocalCluster`` of ``workers`` processes with one thread each
-    (closed at the end); a string is the address of a running scheduler; a ``Client`` is
+    ``"local"`` starts a ``LocalCluster`` of ``workers`` processes with one thread each and
+    one task at a time (closed at the end); a string is the address of a running scheduler; a ``Client`` is
     used as it is (and left open).
 
     Raises
@@ -452,8 +452,14 @@ def dask_client(scheduler, workers: int = 1):
     except ImportError as error:
         raise ImportError(f"--scheduler needs dask.distributed: {DASK_HINT}") from error
     if scheduler == "local":
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                          dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+        import dask
+
+        # One file per worker at a time: a worker that dies (a file too big for memory)
+        # takes only its own file down with it, not files queued behind it.
+        saturation = {"distributed.scheduler.worker-saturation": 1.0}
+        with dask.config.set(saturation), LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True,
+                dashboard_address=":0", silence_logs=logging.ERROR) as cluster, \
                 Client(cluster) as client:
             yield client
     else:
@@ -488,7 +494,7 @@ def run_dask(function, tasks, results, *, failure, scheduler, workers: int = 1,
     --------
     >>> from distributed import Client
     >>> with Client(processes=False, n_workers=2, threads_per_worker=1,
-    ...             dashboard_address=None) as client:
+    ...             dashboard_address=":0") as client:
     ...     results = [None] * 3
     ...     run_dask(abs, [-2, "x", -4], results, scheduler=client,
     ...              failure=lambda task, error: type(error).__name__)
