@@ -455,9 +455,11 @@ def dask_client(scheduler, workers: int = 1):
         import dask
 
         # One file per worker at a time: a worker that dies (a file too big for memory)
-        # takes only its own file down with it, not files queued behind it.
-        saturation = {"distributed.scheduler.worker-saturation": 1.0}
-        with dask.config.set(saturation), LocalCluster(
+        # takes only its own file down with it, not files queued behind it. No sampling
+        # profiler (it interrupts the running task every 10 ms for a dashboard not shown).
+        settings = {"distributed.scheduler.worker-saturation": 1.0,
+                    "distributed.worker.profile.enabled": False}
+        with dask.config.set(settings), LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True,
                 dashboard_address=":0", silence_logs=logging.ERROR) as cluster, \
                 Client(cluster) as client:
