@@ -120,7 +120,8 @@ def test_a_killed_worker_does_not_stop_the_batch(processes, library, tmp_path):
         # temporary output behind, as a writer killed mid-file does, and kill the worker.
         if task.source == doomed or (task.source == victim and not marker.exists()):
             marker.touch()
-            temporary = Path(task.target).parent / f".{Path(task.target).name}.{os.getpid()}.0123abcd.eftmp"
+            target = Path(task.target)
+            temporary = target.parent / f".{target.name}.{os.getpid()}.0123abcd.eftmp"
             temporary.write_text("half a file")
             os._exit(9)
         return fix_file(task)

@@ -261,9 +261,9 @@ def report_path(text: str) -> str:
     --------
     >>> report_path("library.html")
     'library.html'
-    >>> report_path("library.pdf")
+    >>> report_path("r.pdf")
     Traceback (most recent call last):
-    argparse.ArgumentTypeError: expected a report name ending in .html, .csv or .json, got 'library.pdf'
+    argparse.ArgumentTypeError: expected a report name ending in .html, .csv or .json, got 'r.pdf'
     """
     from .library import report_format
 

@@ -434,8 +434,8 @@ def dask_client(scheduler, workers: int = 1):
     """A ``distributed.Client`` for ``scheduler`` (a context manager).
 
     ``"local"`` starts a ``LocalCluster`` of ``workers`` processes with one thread each and
-    one task at a time (closed at the end); a string is the address of a running scheduler; a ``Client`` is
-    used as it is (and left open).
+    one task at a time (closed at the end); a string is the address of a running scheduler;
+    a ``Client`` is used as it is (and left open).
 
     Raises
     ------

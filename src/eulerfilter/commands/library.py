@@ -181,9 +181,11 @@ def report_csv(facts: dict) -> str:
     Examples
     --------
     >>> from eulerfilter.commands.report import FileFailure
-    >>> print(report_csv(report_facts([FileFailure("b.bvh", "b.bvh: gone")])), end="")
-    file,format,status,reason,frames,joints,joint,seq,wraps,flips,real_jumps,near_lock_frames,worst_step_before,worst_step_after
-    b.bvh,,not checked,b.bvh: gone,,,,,,,,,,
+    >>> header, row = report_csv(report_facts([FileFailure("b.bvh", "b.bvh: gone")])).splitlines()
+    >>> header.split(",")[:8]
+    ['file', 'format', 'status', 'reason', 'frames', 'joints', 'joint', 'seq']
+    >>> row
+    'b.bvh,,not checked,b.bvh: gone,,,,,,,,,,'
     """
     out = io.StringIO()
     writer = csv.DictWriter(out, fieldnames=_columns(facts["command"] == "fix"),
