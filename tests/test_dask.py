@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 from pathlib import Path
 
 import dask
@@ -144,3 +145,21 @@ def test_run_batch_takes_a_client_and_keeps_input_order(client):
     results = run_batch(abs, [-3, "x", -1, -2], failure=lambda task, error: "bad",
                         scheduler=client)
     assert results == [3, "bad", 1, 2]
+
+
+def test_a_local_cluster_from_the_command_line(capsys, library, tmp_path):
+    code1, _, err1 = run(capsys, "fix", library, "--out-dir", tmp_path / "one")
+    code2, _, err2 = run(capsys, "fix", library, "--out-dir", tmp_path / "local",
+                         "--scheduler", "local", "--jobs", "2")
+    assert code1 == code2 == 1 and err1 == err2
+    assert tree(tmp_path / "one") == tree(tmp_path / "local")
+
+
+def test_without_dask_the_scheduler_is_one_line_with_the_install_command(capsys, library,
+                                                                          monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed fails
+    code, out, err = run(capsys, "check", library, "--scheduler", "local")
+    assert code == 1 and out == ""
+    assert err.strip().splitlines() == [
+        "eulerfilter check: error: --scheduler local: --scheduler needs dask.distributed: "
+        "pip install 'eulerfilter[dask]'"]

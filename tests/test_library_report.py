@@ -165,3 +165,21 @@ def test_html_report_renders_in_headless_chromium(capsys, library, tmp_path):
     subprocess.run([*command, "--window-size=900,700", f"--screenshot={shot}", path.as_uri()],
                    capture_output=True, timeout=120, check=True)
     assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 5000
+
+
+def test_gltf_files_are_in_the_report_too(capsys, library, tmp_path):
+    from gltf_synth import shepperd, simple, spin
+
+    simple(library / "spin.glb", shepperd(spin(30, 25.0)).astype("<f4"))
+    code, printed, report, _ = json_report(capsys, library, tmp_path)
+    [gltf] = [s for s in printed if s.get("format") == "gltf"]
+    assert gltf["flips"] > 0
+    [entry] = [f for f in report["files"] if f["format"] == "gltf"]
+    assert entry["status"] == "needs fix" and entry["flips"] == gltf["flips"]
+    assert report["summary"]["flagged"] == 2
+    assert report["summary"]["flips"] == sum(s["flips"] for s in printed if "error" not in s)
+    path = tmp_path / "r.html"
+    run(capsys, "check", library, "--report", path)
+    page = Page()
+    page.feed(path.read_text())
+    assert sorted(Path(name).name for name in page.flagged) == ["spin.glb", "wrapped.bvh"]

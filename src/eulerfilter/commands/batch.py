@@ -503,13 +503,10 @@ def run_dask(function, tasks, results, *, failure, scheduler, workers: int = 1,
     >>> results
     [2, 'TypeError', 4]
     """
-    from distributed import as_completed
-
-    try:
+    with dask_client(scheduler, workers) as client:  # says how to install dask if missing
+        from distributed import as_completed
         from distributed.scheduler import KilledWorker
-    except ImportError:  # pragma: no cover - older distributed
-        KilledWorker = ()  # noqa: N806
-    with dask_client(scheduler, workers) as client:
+
         futures = client.map(function, tasks, pure=False, key=[
             f"eulerfilter-{index}-{_name(task)}-{os.getpid()}-{id(tasks)}"
             for index, task in enumerate(tasks)])
