@@ -183,3 +183,30 @@ def test_gltf_files_are_in_the_report_too(capsys, library, tmp_path):
     page = Page()
     page.feed(path.read_text())
     assert sorted(Path(name).name for name in page.flagged) == ["spin.glb", "wrapped.bvh"]
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium absent (Debian: apt-get "
+                    "install chromium): the sorting script of the HTML report is not tested")
+def test_clicking_a_column_head_sorts_the_table_in_chromium(capsys, library, tmp_path):
+    for index in range(3):  # files with 0, 1, 2, 3 wraps, written out of order
+        (library / f"w{index}.bvh").write_text(format_bvh(SPEC, [
+            [0, 0, 0, 170, 10, 0], *([[0, 0, 0, -175, 10, 0], [0, 0, 0, 170, 10, 0]]
+                                     * (2 - index))][:1 + 2 * (2 - index)], 0.01, decimals=4))
+    path = tmp_path / "r.html"
+    _, _, report, _ = json_report(capsys, library, tmp_path)
+    run(capsys, "check", library, "--report", path)
+    column = ["file", "format", "status", "frames", "joints", "wraps"].index("wraps") + 1
+    click = (f"<script>var th = document.querySelector('table th:nth-child({column})');"
+             "th.click(); th.click();</script></body>")  # twice: largest first
+    clicked = tmp_path / "clicked.html"
+    clicked.write_text(path.read_text().replace("</body>", click))
+    dom = subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
+                          f"--user-data-dir={tmp_path / 'profile'}", "--dump-dom",
+                          clicked.as_uri()], capture_output=True, text=True, timeout=120,
+                         check=True).stdout
+    table = dom.split("<table", 1)[1].split("</table>", 1)[0]
+    names = [row.split("<td>", 1)[1].split("<", 1)[0] for row in table.split("<tr")[2:]]
+    wraps = {f["file"]: -1 if f["wraps"] == "" else f["wraps"] for f in report["files"]}
+    assert len(names) == len(wraps) == 6
+    assert [wraps[n] for n in names] == sorted(wraps.values(), reverse=True)
+    assert names != [f["file"] for f in report["files"]]  # the order did change
