@@ -163,3 +163,16 @@ def test_without_dask_the_scheduler_is_one_line_with_the_install_command(capsys,
     assert err.strip().splitlines() == [
         "eulerfilter check: error: --scheduler local: --scheduler needs dask.distributed: "
         "pip install 'eulerfilter[dask]'"]
+
+
+def test_results_stream_to_the_progress_bar(client):
+    import io
+
+    from eulerfilter.commands.batch import Progress
+
+    stream = io.StringIO()
+    bar = Progress(4, stream, enabled=True)
+    run_batch(abs, [-1, -2, -3, -4], failure=lambda task, error: None, scheduler=client,
+              progress=bar)
+    assert bar.done == 4
+    assert stream.getvalue().count("\r") == 4 and "4/4" in stream.getvalue()
