@@ -183,6 +183,8 @@ def test_gltf_files_are_in_the_report_too(capsys, library, tmp_path):
     page = Page()
     page.feed(path.read_text())
     assert sorted(Path(name).name for name in page.flagged) == ["spin.glb", "wrapped.bvh"]
+    assert page.tags.count("svg") == 2  # the glTF channel's keys, before and after, too
+    assert "Hips (xyzw)" in "".join(page.text)
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium absent (Debian: apt-get "

@@ -36,6 +36,7 @@ from .report import (
     FileFailure,
     FileSummary,
     sketch_joints,
+    sketch_quaternion_keys,
     summarize,
     summarize_gltf,
     summarize_usd,
@@ -69,8 +70,9 @@ class FileTask:
     strict_quaternions : bool
         USD: quaternion sign flips fail ``check`` (by default they are a note).
     sketches : int
-        BVH: keep the before/after curves of this many of the worst joints of a file that
-        needs a fix, in the summary's ``sketches`` (for ``--report R.html``).
+        BVH and glTF: keep the before/after curves of this many of the worst joints
+        (channels) of a file that needs a fix, in the summary's ``sketches`` (for
+        ``--report R.html``).
     """
 
     source: str
@@ -193,8 +195,8 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
     try:
         kind = file_format(task.source)
         if kind == "gltf":
-            return summarize_gltf(gltf.check_file(task.source, threshold=task.threshold),
-                                  task.source)
+            return _gltf_sketched(task, summarize_gltf(
+                gltf.check_file(task.source, threshold=task.threshold), task.source))
         if kind != "bvh":
             return _check_usd(task, kind)
         motion, result = read_and_repair(task)
@@ -305,7 +307,39 @@ def _fix_gltf(task: FileTask) -> FileSummary | FileFailure:
         if readable and name is not None and (_on_the_way(name, target) or beside):
             return FileFailure(task.source, write_error_message(task.target, error))
         raise
-    return summarize_gltf(report, task.source, task.target)
+    return _gltf_sketched(task, summarize_gltf(report, task.source, task.target))
+
+
+def _gltf_sketched(task: FileTask, summary):
+    """Add the curves of the channels with most keys negated, as :func:`_sketched` does.
+
+    The file was read and checked already: reading it again for a picture cannot fail it
+    (a file changed meanwhile is simply drawn without its picture).
+    """
+    if not task.sketches or not summary.needs_fix:
+        return summary
+    try:
+        return dataclasses.replace(summary, sketches=_gltf_sketches(task, summary))
+    except (OSError, GltfError):
+        return summary
+
+
+def _gltf_sketches(task: FileTask, summary) -> tuple:
+    from ..gltf.accessors import decode, read_accessor, stored_values
+    from ..gltf.container import read_gltf
+
+    asset = read_gltf(task.source)
+    channels = sorted((c for c in summary.joint_details if c.flip_frames),
+                      key=lambda c: -len(c.flip_frames))
+    sketches = []
+    for channel in channels[:task.sketches]:
+        accessor = read_accessor(asset.document, asset.buffers, channel.accessor, asset.path)
+        values = decode(stored_values(asset.buffers, accessor), accessor.component_type,
+                        accessor.normalized)
+        if channel.interpolation == "CUBICSPLINE":
+            values = values[1::3]  # in-tangent, value, out-tangent per key
+        sketches.append(sketch_quaternion_keys(channel.name, values, channel.flip_frames))
+    return tuple(sketches)
 
 
 def _on_the_way(name, target: str) -> bool:

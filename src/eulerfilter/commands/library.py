@@ -242,8 +242,8 @@ document.querySelectorAll('table.sortable').forEach(function(table){
 });
 """
 
-#: Colours of the rotation channels in the pictures (first, second, third).
-_COLOURS = ("#d62728", "#2ca02c", "#1f77b4")
+#: Colours of the rotation channels in the pictures (first, second, third; a quaternion's w).
+_COLOURS = ("#d62728", "#2ca02c", "#1f77b4", "#7f7f7f")
 _LABELS = {"summary": "Summary", "files": "files", "checked": "checked", "flagged": "flagged",
            "joints": "joints", "wraps": "360-degree wraps", "flips": "180-degree flips",
            "real_jumps": "real jumps", "near_lock_frames": "near-lock joint-frames",
@@ -271,7 +271,10 @@ def _svg(sketch, width: int = 260, height: int = 120) -> str:
                          f'points="{points}"/>')
     parts.append(f'<line x1="{panel}" y1="0" x2="{panel}" y2="{height}" stroke="#ccc"/>')
     name = html.escape(f"{sketch.joint} ({sketch.seq or 'partial'})")
-    return (f'<div class="sketch"><div>{name}: {low:.0f} to {high:.0f} deg, frames '
+    quaternion = sketch.seq == "xyzw"  # glTF keys: components, not degrees
+    span_text = (f"{low:.2f} to {high:.2f}, keys" if quaternion
+                 else f"{low:.0f} to {high:.0f} deg, frames")
+    return (f'<div class="sketch"><div>{name}: {span_text} '
             f'{frames[0]}-{frames[-1]}</div><svg xmlns="http://www.w3.org/2000/svg" '
             f'width="{width}" height="{height}" role="img" aria-label="{name} before and after">'
             + "".join(parts) + "</svg></div>")
@@ -342,7 +345,8 @@ def report_html(facts: dict, summaries=(), title: str | None = None) -> str:
     flagged = [s for s in summaries if not s.failed and s.needs_fix]
     parts.append(f'<h2 id="flagged">Flagged files ({len(flagged)})</h2>')
     legend = "".join(f'<span style="background:{c}"></span>channel {i + 1}'
-                     for i, c in enumerate(_COLOURS))
+                     for i, c in enumerate(_COLOURS[:3])) + (
+        f'<span style="background:{_COLOURS[3]}"></span>(glTF: x, y, z, w)')
     if flagged:
         parts.append(f'<p class="legend">Worst joints, before and after: {legend}</p>')
     for item in flagged:

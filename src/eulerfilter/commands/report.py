@@ -92,8 +92,7 @@ def sketch_joints(result: RepairResult, count: int = 3, points: int = 200) -> tu
               if j.rotation_columns and reports[j.name].changed_frames]
     joints.sort(key=lambda j: -(reports[j.name].worst_step_before
                                 - reports[j.name].worst_step_after))
-    frames = result.motion.values.shape[0]
-    kept = np.unique(np.linspace(0, frames - 1, min(points, frames)).round().astype(int))
+    kept = thinned(result.motion.values.shape[0], points)
     sketches = []
     for joint in joints[:count]:
         columns = list(joint.rotation_columns)
@@ -103,6 +102,50 @@ def sketch_joints(result: RepairResult, count: int = 3, points: int = 200) -> tu
                                tuple(tuple(map(float, row)) for row in before),
                                tuple(tuple(map(float, row)) for row in after)))
     return tuple(sketches)
+
+
+def thinned(frames: int, points: int = 200):
+    """Return at most ``points`` frame indices of ``range(frames)``, evenly spread, ends kept.
+
+    Examples
+    --------
+    >>> thinned(10, 4).tolist(), thinned(3).tolist()
+    ([0, 3, 6, 9], [0, 1, 2])
+    """
+    import numpy as np
+
+    return np.unique(np.linspace(0, frames - 1, min(points, frames)).round().astype(int))
+
+
+def sketch_quaternion_keys(name: str, values, negated, points: int = 200) -> Sketch:
+    """Return the sketch of a quaternion curve (glTF keys) before and after keys are negated.
+
+    Parameters
+    ----------
+    name : str
+        The channel.
+    values : array_like, shape (keys, 4)
+        The decoded ``x, y, z, w`` of each key.
+    negated : sequence of int
+        The keys the repair negates.
+    points : int, optional
+        Keys kept, evenly spread.
+
+    Examples
+    --------
+    >>> sketch = sketch_quaternion_keys("Hips", [[0, 0, 0, 1], [0, 0, 0, -1]], [1])
+    >>> sketch.seq, sketch.before[3], sketch.after[3]
+    ('xyzw', (1.0, -1.0), (1.0, 1.0))
+    """
+    import numpy as np
+
+    before = np.asarray(values, dtype=float)
+    after = before.copy()
+    after[list(negated)] *= -1
+    kept = thinned(len(before), points)
+    return Sketch(name, "xyzw", tuple(int(k) for k in kept),
+                  tuple(tuple(map(float, row)) for row in before[kept].T.round(5)),
+                  tuple(tuple(map(float, row)) for row in after[kept].T.round(5)))
 
 
 @dataclass(frozen=True)
