@@ -176,3 +176,12 @@ def test_results_stream_to_the_progress_bar(client):
               progress=bar)
     assert bar.done == 4
     assert stream.getvalue().count("\r") == 4 and "4/4" in stream.getvalue()
+
+
+def test_relative_paths_on_a_cluster_get_a_warning(capsys, client, library, monkeypatch):
+    monkeypatch.chdir(library.parent)
+    code, _, err = run(capsys, "check", "lib/take0.bvh", "lib/take2.bvh", "--scheduler",
+                       client.scheduler.address)
+    assert code == 1  # the takes need a fix; checked all the same (the same folder here)
+    [line] = [line for line in err.splitlines() if "warning" in line]
+    assert "lib/take0.bvh and 1 more: a relative path is found by each worker" in line

@@ -14,6 +14,7 @@ import contextlib
 import os
 import signal
 import sys
+import uuid
 from pathlib import Path
 
 from ._common import printable
@@ -507,9 +508,9 @@ def run_dask(function, tasks, results, *, failure, scheduler, workers: int = 1,
         from distributed import as_completed
         from distributed.scheduler import KilledWorker
 
+        run = uuid.uuid4().hex[:12]  # keys unique on a cluster that other runs share
         futures = client.map(function, tasks, pure=False, key=[
-            f"eulerfilter-{index}-{_name(task)}-{os.getpid()}-{id(tasks)}"
-            for index, task in enumerate(tasks)])
+            f"eulerfilter-{run}-{index}-{_name(task)}" for index, task in enumerate(tasks)])
         index_of = {future.key: index for index, future in enumerate(futures)}
         try:
             for future in as_completed(futures):

@@ -437,6 +437,13 @@ def run_files(command: str, job, tasks: list[FileTask], args) -> list:
     """
     progress = Progress(len(tasks), sys.stderr, enabled=False if args.no_progress else None)
     scheduler = getattr(args, "scheduler", None)
+    relative = [t.source for t in tasks if not os.path.isabs(t.source)
+                or (t.target is not None and not os.path.isabs(t.target))]
+    if scheduler not in (None, "local") and relative:
+        print_warning(command, f"--scheduler {scheduler}: {relative[0]}"
+                      f"{f' and {len(relative) - 1} more' if len(relative) > 1 else ''}: "
+                      "a relative path is found by each worker from its own folder; give "
+                      "absolute paths that every worker sees")
     if scheduler is not None:
         try:
             return _finish(command, args, run_batch(
