@@ -470,6 +470,25 @@ def dask_client(scheduler, workers: int = 1):
             yield client
 
 
+def _workers_here(client) -> bool:
+    """Tell whether every worker of the client's cluster runs on this machine."""
+    import socket
+
+    local = {"127.0.0.1", "::1", "localhost", socket.gethostname()}
+    with contextlib.suppress(OSError):
+        local.update(socket.gethostbyname_ex(socket.gethostname())[2])
+    try:
+        addresses = list(client.scheduler_info()["workers"])
+    except Exception:  # noqa: BLE001 - the scheduler went away: nothing is known
+        return False
+    for address in addresses:
+        scheme, _, rest = address.partition("://")
+        host = rest.rsplit(":", 1)[0].strip("[]") if scheme != "inproc" else "localhost"
+        if host not in local:
+            return False
+    return True
+
+
 def run_dask(function, tasks, results, *, failure, scheduler, workers: int = 1,
              progress: Progress | None = None, cleanup=None) -> None:
     """Run the tasks on a Dask cluster: one task per file, results stream back as they end.
@@ -480,8 +499,9 @@ def run_dask(function, tasks, results, *, failure, scheduler, workers: int = 1,
     replaced by its nanny and the scheduler runs its task again on another worker; a task
     that kills the workers that run it too many times (``distributed.scheduler``
     ``allowed-failures``) fails with :class:`WorkerDied`. At the end ``cleanup(task)`` runs
-    once per output folder, removing the temporary files of the workers that died (on a
-    cluster, where this machine sees the folder).
+    once per output folder, removing the temporary files of the workers that died, when
+    every worker runs on this machine (:func:`_workers_here`: a process id names a writer
+    only on its own machine, so on a cluster of several the files are left alone).
 
     Parameters
     ----------
@@ -528,7 +548,8 @@ def run_dask(function, tasks, results, *, failure, scheduler, workers: int = 1,
                     progress.update(_name(tasks[index]))
         finally:
             client.cancel([future for future in futures if not future.done()])
-    if cleanup is not None:
+        here = _workers_here(client)
+    if cleanup is not None and here:
         seen = set()
         for task in tasks:
             folder = os.path.dirname(os.path.abspath(str(getattr(task, "target", None) or ".")))
