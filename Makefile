@@ -9,6 +9,7 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
+# The test extra holds dask[distributed]: the Dask tests run, never skip, under make test.
 $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e '.[test,plot]'
 	touch $@
@@ -18,7 +19,7 @@ $(VENV)/.installed-plot: pyproject.toml | $(BIN)/python
 	touch $@
 
 $(VENV)/.installed-bench: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[bench,usd]'
+	$(BIN)/python -m pip install --quiet -e '.[bench,usd,dask]'
 	touch $@
 
 # The Khronos glTF validator (npm gltf-validator, run by node) judges every glTF file the tests
@@ -75,6 +76,7 @@ bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/bench_usd.py
 	$(BIN)/python benchmarks/bench_single.py
 	$(BIN)/python benchmarks/bench_bounds.py
+	$(BIN)/python benchmarks/bench_batch.py
 	$(BIN)/python benchmarks/accuracy.py
 
 lint: $(VENV)/.installed-test
