@@ -444,15 +444,13 @@ def run_files(command: str, job, tasks: list[FileTask], args) -> list:
                       f"{f' and {len(relative) - 1} more' if len(relative) > 1 else ''}: "
                       "a relative path is found by each worker from its own folder; give "
                       "absolute paths that every worker sees")
-    if scheduler is not None:
-        try:
-            return _finish(command, args, run_batch(
-                job, tasks, failure=failure, jobs=args.jobs, progress=progress,
-                cleanup=_remove_leftovers, scheduler=scheduler))
-        except (ImportError, OSError) as error:
-            raise BatchError(f"--scheduler {scheduler}: {error}") from error
-    summaries = run_batch(job, tasks, failure=failure, jobs=args.jobs, progress=progress,
-                          cleanup=_remove_leftovers, scheduler=getattr(args, "scheduler", None))
+    try:
+        summaries = run_batch(job, tasks, failure=failure, jobs=args.jobs, progress=progress,
+                              cleanup=_remove_leftovers, scheduler=scheduler)
+    except (ImportError, OSError) as error:
+        if scheduler is None:
+            raise
+        raise BatchError(f"--scheduler {scheduler}: {error}") from error
     return _finish(command, args, summaries)
 
 
