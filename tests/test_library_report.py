@@ -212,3 +212,19 @@ def test_clicking_a_column_head_sorts_the_table_in_chromium(capsys, library, tmp
     assert len(names) == len(wraps) == 6
     assert [wraps[n] for n in names] == sorted(wraps.values(), reverse=True)
     assert names != [f["file"] for f in report["files"]]  # the order did change
+
+
+def test_names_from_files_are_text_in_the_page(capsys, tmp_path):
+    spec = [JointSpec("<b>Hips&amp;", None, (0, 0, 0), ("Zrotation", "Yrotation", "Xrotation"))]
+    folder = tmp_path / "lib"
+    folder.mkdir()
+    (folder / "<i>take.bvh").write_text(format_bvh(spec, [[170, 10, 0], [-175, 10, 0]], 0.01))
+    path = tmp_path / "r.html"
+    code, _, _ = run(capsys, "check", folder, "--report", path)
+    assert code == 1
+    page = Page()
+    page.feed(path.read_text())
+    cards = [name for name in page.ids if name.startswith("count-")]
+    assert "i" not in page.tags and page.tags.count("b") == len(cards) == 8  # the cards' own
+    text = "".join(page.text)
+    assert "<b>Hips&amp;" in text and "<i>take.bvh" in text
