@@ -46,6 +46,8 @@ def collect_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
     list of (Path, Path or None)
         Each file with the folder argument it was found in (None for a file argument).
         A path that does not exist is returned with root None; reading it reports the error.
+        An fsspec URL (``memory://lib``, see :mod:`.urls`) gives ``(str, str or None)``
+        pairs: its ``.bvh`` files.
 
     Examples
     --------
@@ -58,7 +60,13 @@ def collect_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
     """
     found = []
     skipped = None if skip_folder is None else Path(skip_folder).resolve()
-    for path in map(Path, paths):
+    from .urls import collect_urls, is_url
+
+    for given in paths:
+        if is_url(given):  # fsspec: BVH files only so far
+            found += collect_urls(str(given), (".bvh",))
+            continue
+        path = Path(given)
         if path.is_dir():
             for file in sorted(path.rglob("*")):
                 if file.suffix.lower() not in FOLDER_SUFFIXES or not file.is_file():

@@ -18,12 +18,13 @@ import contextlib
 import dataclasses
 import json
 import os
+import posixpath
 import sys
 import warnings
 from dataclasses import dataclass
 
 from .. import gltf
-from ..bvh import BvhError, read_bvh, repair, write_bvh
+from ..bvh import BvhError, parse_bvh, read_bvh, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ..gltf import GltfError
 from ._common import os_error_message, print_error, print_warning, write_error_message
@@ -41,6 +42,7 @@ from .report import (
     summarize_gltf,
     summarize_usd,
 )
+from .urls import is_url, read_bytes, write_bytes
 
 #: First bytes of a USD crate file and of a USD text layer.
 USDC_MAGIC, USDA_MAGIC = b"PXR-USDC", b"#usda"
@@ -153,6 +155,8 @@ def failure(task: FileTask, error: BaseException) -> FileFailure:
     "a.bvh: internal error: KeyError: 'x' (please report it)"
     """
     source = task.source
+    if isinstance(error, NotBvhUrl):
+        return FileFailure(source, str(error))
     if isinstance(error, (BvhError, GltfError)):
         message = str(error)
         if not message.startswith(source):
@@ -177,7 +181,12 @@ def read_and_repair(task: FileTask):
 
     The limits are resolved for the file's joints. Returns ``(motion, result)``.
     """
-    motion = read_bvh(task.source, strict=task.strict)
+    if is_url(task.source):
+        if posixpath.splitext(task.source)[1].lower() != ".bvh":
+            raise NotBvhUrl(f"{task.source}: only BVH files are read from fsspec URLs so far")
+        motion = parse_bvh(read_bytes(task.source), source=task.source, strict=task.strict)
+    else:
+        motion = read_bvh(task.source, strict=task.strict)
     limits = None if task.limits is None else task.limits.for_joints(motion.joints)
     result = repair(motion, threshold=task.threshold, lock_margin=task.lock_margin,
                     limits=limits)
@@ -193,7 +202,7 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
     'missing.bvh: No such file or directory'
     """
     try:
-        kind = file_format(task.source)
+        kind = "bvh" if is_url(task.source) else file_format(task.source)
         if kind == "gltf":
             return _gltf_sketched(task, summarize_gltf(
                 gltf.check_file(task.source, threshold=task.threshold), task.source))
@@ -383,6 +392,8 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
     >>> summary.wraps, (folder / "b.bvh").read_text().splitlines()[-1]
     (1, '190 0 0')
     """
+    if is_url(task.source) or is_url(task.target):
+        return _fix_url(task)
     try:
         kind = file_format(task.source)
         if kind == "gltf":
@@ -407,9 +418,38 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
     return summary
 
 
+class NotBvhUrl(ValueError):
+    """A URL input that is not a BVH file (only BVH is read through fsspec so far)."""
+
+
+def _fix_url(task: FileTask) -> FileSummary | FileFailure:
+    """:func:`fix_file` where the input or the output is an fsspec URL (BVH files)."""
+    try:
+        if not is_url(task.source) and file_format(task.source) != "bvh":
+            raise NotBvhUrl(f"{task.source}: only BVH files are written to fsspec URLs so far")
+        motion, result = read_and_repair(task)
+        summary = _sketched(task, result, summarize(result, task.source, task.target,
+                                                    warnings=getattr(motion, "warnings", ())))
+    except Exception as error:  # noqa: BLE001 - reported as this file's failure
+        return failure(task, error)
+    try:
+        if is_url(task.target):
+            if result.needs_fix or task.target != task.source:
+                write_bytes(task.target, result.data)
+        else:
+            with _output_warnings() as kept, folders_for(task.target):
+                write_bvh(result, task.target)
+            summary = _with_warnings(summary, kept)
+    except OSError as error:
+        return FileFailure(task.source, write_error_message(task.target, error))
+    except Exception as error:  # noqa: BLE001
+        return failure(task, error)
+    return summary
+
+
 def _remove_leftovers(task: FileTask) -> None:
     """After the worker repairing ``task`` died: remove its temporary output files, if any."""
-    if task.target is not None:
+    if task.target is not None and not is_url(task.target):
         remove_stale_temporaries(os.path.dirname(os.path.abspath(task.target)))
 
 
@@ -437,8 +477,8 @@ def run_files(command: str, job, tasks: list[FileTask], args) -> list:
     """
     progress = Progress(len(tasks), sys.stderr, enabled=False if args.no_progress else None)
     scheduler = getattr(args, "scheduler", None)
-    relative = [t.source for t in tasks if not os.path.isabs(t.source)
-                or (t.target is not None and not os.path.isabs(t.target))]
+    relative = [name for t in tasks for name in (t.source, t.target)
+                if name is not None and not is_url(name) and not os.path.isabs(name)]
     if scheduler not in (None, "local") and relative:
         print_warning(command, f"--scheduler {scheduler}: {relative[0]}"
                       f"{f' and {len(relative) - 1} more' if len(relative) > 1 else ''}: "

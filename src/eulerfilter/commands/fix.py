@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import posixpath
 import shlex
 from pathlib import Path
 
@@ -26,6 +27,8 @@ from .batch import USD_SUFFIXES, collect_files
 from .files import BatchError, FileTask, fix_file, report_sketches, run_files, same_file
 from .limits import LimitsFileError, limits_from_args
 from .report import fix_table
+from .urls import is_url
+from .urls import relative as url_relative
 
 COMMAND = "fix"
 DESCRIPTION = plain(__doc__.split("\n\n", 1)[1])
@@ -149,9 +152,13 @@ def plan_outputs(args) -> list[tuple[str, str]] | str:
     problem = _check_destination(args)
     if problem:
         return problem
-    files = collect_files(args.inputs, skip_suffix=args.suffix, skip_folder=args.out_dir)
+    urls = [is_url(name) for name in (*args.inputs, args.out_dir or "", args.output or "")]
+    skip = None if any(urls) else args.out_dir
+    files = collect_files(args.inputs, skip_suffix=args.suffix, skip_folder=skip)
     if not files:
         return "no .bvh, .usd/.usda/.usdc or .gltf/.glb files found in " + ", ".join(args.inputs)
+    if any(urls):
+        return _plan_url_outputs(args, files)
     if args.output:
         if len(files) != 1 or files[0][1] is not None:
             return "-o/--output takes exactly one input file; use --out-dir for several"
@@ -188,6 +195,40 @@ def plan_outputs(args) -> list[tuple[str, str]] | str:
                      f"--suffix {shlex.quote(args.suffix)}")
             return f"{source}: the output is the input; {_alternatives(args, given)}"
     return [(str(source), str(target)) for source, target in pairs]
+
+
+def _plan_url_outputs(args, files) -> list[tuple[str, str]] | str:
+    """:func:`plan_outputs` where an input or the destination is an fsspec URL."""
+    if args.output:
+        if len(files) != 1 or files[0][1] is not None:
+            return "-o/--output takes exactly one input file; use --out-dir for several"
+        pairs = [(str(files[0][0]), args.output)]
+    elif args.out_dir:
+        out = args.out_dir.rstrip("/")
+        pairs = []
+        for file, root in files:
+            if root is None:
+                name = posixpath.basename(str(file))
+            elif is_url(file):
+                name = url_relative(str(file), str(root))
+            else:
+                name = Path(file).relative_to(root).as_posix()
+            pairs.append((str(file), f"{out}/{name}" if is_url(out) else str(Path(out, name))))
+    elif args.suffix:
+        pairs = []
+        for file, _ in files:
+            stem, extension = posixpath.splitext(str(file))
+            pairs.append((str(file), stem + args.suffix + extension))
+    else:
+        pairs = [(str(file), str(file)) for file, _ in files]
+    seen: dict[str, str] = {}
+    for source, target in pairs:
+        if target in seen:
+            return f"{seen[target]} and {source} would both be written to {target}"
+        seen[target] = source
+        if not args.in_place and source == target:
+            return f"{source}: the output is the input; name another or use --in-place"
+    return pairs
 
 
 def run(args) -> int:
