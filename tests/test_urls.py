@@ -120,3 +120,17 @@ def test_workers_read_and_write_memory_urls(capsys, memory, local, tmp_path):
     for source in SOURCES:
         assert fs.cat(f"{root}/dask/sub/{source.name}") == (
             tmp_path / "out" / "sub" / source.name).read_bytes()
+
+
+def test_earlier_outputs_in_a_url_folder_are_not_inputs_again(capsys, memory):
+    fs, root = memory
+    lib = f"memory://{root}/lib"
+    run(capsys, "fix", lib, "--suffix", "_fixed")
+    run(capsys, "fix", lib, "--out-dir", f"{lib}/out")
+    before = sorted(fs.find(f"{root}/lib"))
+    code, _, _ = run(capsys, "fix", lib, "--suffix", "_fixed")
+    code2, _, _ = run(capsys, "fix", lib, "--out-dir", f"{lib}/out")
+    assert code == code2 == 1  # the broken file only
+    assert sorted(fs.find(f"{root}/lib")) == before
+    assert not [name for name in before if "_fixed_fixed" in name or "/out/out/" in name]
+    assert [name for name in before if name.endswith("_fixed.bvh")]

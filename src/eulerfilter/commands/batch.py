@@ -58,13 +58,15 @@ def collect_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
     >>> [p.name for p, _ in collect_files([folder], skip_suffix=".fixed")]
     ['a.BVH', 'b.bvh', 'c.usda', 'e.glb']
     """
-    found = []
-    skipped = None if skip_folder is None else Path(skip_folder).resolve()
     from .urls import collect_urls, is_url
 
+    found = []
+    skipped = None if skip_folder is None or is_url(skip_folder) else Path(
+        skip_folder).resolve()
     for given in paths:
         if is_url(given):  # fsspec: BVH files only so far
-            found += collect_urls(str(given), (".bvh",))
+            found += collect_urls(str(given), (".bvh",), skip_suffix=skip_suffix,
+                                  skip_folder=None if skip_folder is None else str(skip_folder))
             continue
         path = Path(given)
         if path.is_dir():

@@ -153,8 +153,7 @@ def plan_outputs(args) -> list[tuple[str, str]] | str:
     if problem:
         return problem
     urls = [is_url(name) for name in (*args.inputs, args.out_dir or "", args.output or "")]
-    skip = None if any(urls) else args.out_dir
-    files = collect_files(args.inputs, skip_suffix=args.suffix, skip_folder=skip)
+    files = collect_files(args.inputs, skip_suffix=args.suffix, skip_folder=args.out_dir)
     if not files:
         return "no .bvh, .usd/.usda/.usdc or .gltf/.glb files found in " + ", ".join(args.inputs)
     if any(urls):

@@ -53,10 +53,13 @@ def _url(fs, path: str) -> str:
     return fs.unstrip_protocol(path)
 
 
-def collect_urls(url: str, suffixes) -> list[tuple[str, str | None]]:
+def collect_urls(url: str, suffixes, *, skip_suffix: str | None = None,
+                 skip_folder: str | None = None) -> list[tuple[str, str | None]]:
     """Expand a folder URL into its files with ``suffixes`` (any case), sorted; a file as is.
 
-    Returns ``(file URL, folder URL or None)`` pairs, as ``batch.collect_files`` does.
+    Returns ``(file URL, folder URL or None)`` pairs, as ``batch.collect_files`` does, which
+    also skips, inside folders, stems ending with ``skip_suffix`` and what lies below the
+    folder URL ``skip_folder`` (earlier outputs).
 
     Examples
     --------
@@ -66,13 +69,24 @@ def collect_urls(url: str, suffixes) -> list[tuple[str, str | None]]:
     ...     fs.pipe(name, b"")
     >>> [file for file, _ in collect_urls("memory://lib", (".bvh",))]
     ['memory:///lib/b.bvh', 'memory:///lib/sub/a.BVH']
+    >>> [file for file, _ in collect_urls("memory://lib", (".bvh",), skip_folder="memory://lib/sub")]
+    ['memory:///lib/b.bvh']
     """
     fs, path = file_system(url)
     if not fs.isdir(path):
         return [(url, None)]
-    found = sorted(name for name in fs.find(path)
-                   if posixpath.splitext(name)[1].lower() in suffixes)
-    return [(_url(fs, name), url) for name in found]
+    skipped = None
+    if skip_folder is not None and is_url(skip_folder):
+        skipped = file_system(skip_folder)[1].rstrip("/") + "/"
+    found = []
+    for name in sorted(fs.find(path)):
+        stem, extension = posixpath.splitext(name)
+        if extension.lower() not in suffixes or (skip_suffix and stem.endswith(skip_suffix)):
+            continue
+        if skipped is not None and name.startswith(skipped):
+            continue
+        found.append((_url(fs, name), url))
+    return found
 
 
 def relative(url: str, root: str) -> str:
