@@ -69,7 +69,7 @@ def collect_urls(url: str, suffixes, *, skip_suffix: str | None = None,
     ...     fs.pipe(name, b"")
     >>> [file for file, _ in collect_urls("memory://lib", (".bvh",))]
     ['memory:///lib/b.bvh', 'memory:///lib/sub/a.BVH']
-    >>> [file for file, _ in collect_urls("memory://lib", (".bvh",), skip_folder="memory://lib/sub")]
+    >>> [f for f, _ in collect_urls("memory://lib", (".bvh",), skip_folder="memory://lib/sub")]
     ['memory:///lib/b.bvh']
     """
     fs, path = file_system(url)
