@@ -334,17 +334,15 @@ def _gltf_sketched(task: FileTask, summary):
 
 
 def _gltf_sketches(task: FileTask, summary) -> tuple:
-    from ..gltf.accessors import decode, read_accessor, stored_values
-    from ..gltf.container import read_gltf
-
-    asset = read_gltf(task.source)
+    asset = gltf.read_gltf(task.source)
     channels = sorted((c for c in summary.joint_details if c.flip_frames),
                       key=lambda c: -len(c.flip_frames))
     sketches = []
     for channel in channels[:task.sketches]:
-        accessor = read_accessor(asset.document, asset.buffers, channel.accessor, asset.path)
-        values = decode(stored_values(asset.buffers, accessor), accessor.component_type,
-                        accessor.normalized)
+        accessor = gltf.read_accessor(asset.document, asset.buffers, channel.accessor,
+                                      asset.path)
+        values = gltf.decode(gltf.stored_values(asset.buffers, accessor),
+                             accessor.component_type, accessor.normalized)
         if channel.interpolation == "CUBICSPLINE":
             values = values[1::3]  # in-tangent, value, out-tangent per key
         sketches.append(sketch_quaternion_keys(channel.name, values, channel.flip_frames))
