@@ -18,6 +18,7 @@ import contextlib
 import dataclasses
 import json
 import os
+import posixpath
 import sys
 import warnings
 from dataclasses import dataclass
@@ -25,14 +26,24 @@ from dataclasses import dataclass
 from .. import gltf
 from .._atomic import OutputWarning, folders_for, remove_stale_temporaries
 from .._inputs import open_regular
-from ..bvh import BvhError, read_bvh, reorder_joints, repair, write_bvh
+from ..bvh import BvhError, parse_bvh, read_bvh, reorder_joints, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ..gltf import GltfError
 from ._common import os_error_message, print_error, print_warning, write_error_message
 from .batch import GLTF_SUFFIXES, USD_SUFFIXES, Progress, WorkerDied, run_batch, sigterm_deferred
+from .library import report_format, write_report
 from .limits import Limits
 from .orders import Reorder
-from .report import FileFailure, FileSummary, summarize, summarize_gltf, summarize_usd
+from .report import (
+    FileFailure,
+    FileSummary,
+    sketch_joints,
+    sketch_quaternion_keys,
+    summarize,
+    summarize_gltf,
+    summarize_usd,
+)
+from .urls import is_url, read_bytes, write_bytes
 
 #: First bytes of a USD crate file and of a USD text layer.
 USDC_MAGIC, USDA_MAGIC = b"PXR-USDC", b"#usda"
@@ -63,6 +74,10 @@ class FileTask:
         USD: quaternion sign flips fail ``check`` (by default they are a note).
     reorder : Reorder or None
         ``--reorder``: other rotation orders for BVH joints, resolved per file.
+    sketches : int
+        BVH and glTF: keep the before/after curves of this many of the worst joints
+        (channels) of a file that needs a fix, in the summary's ``sketches`` (for
+        ``--report R.html``).
     """
 
     source: str
@@ -74,6 +89,7 @@ class FileTask:
     limits: Limits | None = None
     strict_quaternions: bool = False
     reorder: Reorder | None = None
+    sketches: int = 0
 
 
 def file_format(path: str | os.PathLike) -> str:
@@ -143,6 +159,8 @@ def failure(task: FileTask, error: BaseException) -> FileFailure:
     "a.bvh: internal error: KeyError: 'x' (please report it)"
     """
     source = task.source
+    if isinstance(error, NotBvhUrl):
+        return FileFailure(source, str(error))
     if isinstance(error, (BvhError, GltfError)):
         message = str(error)
         if not message.startswith(source):
@@ -171,7 +189,12 @@ def read_and_repair(task: FileTask):
     warnings about the file's options: limits entries and ``--reorder`` patterns that match
     no joint, as ``(kind, pattern)`` pairs.
     """
-    motion = read_bvh(task.source, strict=task.strict)
+    if is_url(task.source):
+        if posixpath.splitext(task.source)[1].lower() != ".bvh":
+            raise NotBvhUrl(f"{task.source}: only BVH files are read from fsspec URLs so far")
+        motion = parse_bvh(read_bytes(task.source), source=task.source, strict=task.strict)
+    else:
+        motion = read_bvh(task.source, strict=task.strict)
     notes = []
     limits = None
     if task.limits is not None:
@@ -202,18 +225,26 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
     'missing.bvh: No such file or directory'
     """
     try:
-        kind = file_format(task.source)
+        kind = "bvh" if is_url(task.source) else file_format(task.source)
         if kind == "gltf":
-            summary = summarize_gltf(gltf.check_file(task.source, threshold=task.threshold),
-                                     task.source)
+            summary = _gltf_sketched(task, summarize_gltf(
+                gltf.check_file(task.source, threshold=task.threshold), task.source))
             return _with_warnings(summary, _gltf_reorder_warning(task))
         if kind != "bvh":
             return _check_usd(task, kind)
         motion, result, notes = read_and_repair(task)
-        return summarize(result, task.source, warnings=getattr(motion, "warnings", ()),
-                         notes=notes)
+        return _sketched(task, result, summarize(result, task.source,
+                                                 warnings=getattr(motion, "warnings", ()),
+                                                 notes=notes))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
+
+
+def _sketched(task: FileTask, result, summary: FileSummary) -> FileSummary:
+    """Add the worst joints' curves to a BVH summary when the task asks and a fix changes it."""
+    if not task.sketches or not result.needs_fix:
+        return summary
+    return dataclasses.replace(summary, sketches=sketch_joints(result, task.sketches))
 
 
 def _usd_failure(task: FileTask, error: BaseException) -> FileFailure:
@@ -327,8 +358,40 @@ def _fix_gltf(task: FileTask) -> FileSummary | FileFailure:
         if readable and name is not None and (_on_the_way(name, target) or beside):
             return FileFailure(task.source, write_error_message(task.target, error))
         raise
-    return _with_warnings(summarize_gltf(report, task.source, task.target),
+    return _with_warnings(_gltf_sketched(task, summarize_gltf(report, task.source,
+                                                              task.target)),
                           _gltf_reorder_warning(task))
+
+
+
+def _gltf_sketched(task: FileTask, summary):
+    """Add the curves of the channels with most keys negated, as :func:`_sketched` does.
+
+    The file was read and checked already: reading it again for a picture cannot fail it
+    (a file changed meanwhile is simply drawn without its picture).
+    """
+    if not task.sketches or not summary.needs_fix:
+        return summary
+    try:
+        return dataclasses.replace(summary, sketches=_gltf_sketches(task, summary))
+    except (OSError, GltfError):
+        return summary
+
+
+def _gltf_sketches(task: FileTask, summary) -> tuple:
+    asset = gltf.read_gltf(task.source)
+    channels = sorted((c for c in summary.joint_details if c.flip_frames),
+                      key=lambda c: -len(c.flip_frames))
+    sketches = []
+    for channel in channels[:task.sketches]:
+        accessor = gltf.read_accessor(asset.document, asset.buffers, channel.accessor,
+                                      asset.path)
+        values = gltf.decode(gltf.stored_values(asset.buffers, accessor),
+                             accessor.component_type, accessor.normalized)
+        if channel.interpolation == "CUBICSPLINE":
+            values = values[1::3]  # in-tangent, value, out-tangent per key
+        sketches.append(sketch_quaternion_keys(channel.name, values, channel.flip_frames))
+    return tuple(sketches)
 
 
 def _on_the_way(name, target: str) -> bool:
@@ -372,6 +435,8 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
     >>> summary.wraps, (folder / "b.bvh").read_text().splitlines()[-1]
     (1, '190 0 0')
     """
+    if is_url(task.source) or is_url(task.target):
+        return _fix_url(task)
     try:
         kind = file_format(task.source)
         if kind == "gltf":
@@ -379,8 +444,9 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
         if kind != "bvh":
             return _fix_usd(task, kind)
         motion, result, notes = read_and_repair(task)
-        summary = summarize(result, task.source, task.target,
-                            warnings=getattr(motion, "warnings", ()), notes=notes)
+        summary = _sketched(task, result, summarize(result, task.source, task.target,
+                                                    warnings=getattr(motion, "warnings", ()),
+                                                    notes=notes))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
     in_place = same_file(task.source, task.target)
@@ -396,9 +462,38 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
     return summary
 
 
+class NotBvhUrl(ValueError):
+    """A URL input that is not a BVH file (only BVH is read through fsspec so far)."""
+
+
+def _fix_url(task: FileTask) -> FileSummary | FileFailure:
+    """:func:`fix_file` where the input or the output is an fsspec URL (BVH files)."""
+    try:
+        if not is_url(task.source) and file_format(task.source) != "bvh":
+            raise NotBvhUrl(f"{task.source}: only BVH files are written to fsspec URLs so far")
+        motion, result = read_and_repair(task)
+        summary = _sketched(task, result, summarize(result, task.source, task.target,
+                                                    warnings=getattr(motion, "warnings", ())))
+    except Exception as error:  # noqa: BLE001 - reported as this file's failure
+        return failure(task, error)
+    try:
+        if is_url(task.target):
+            if result.needs_fix or task.target != task.source:
+                write_bytes(task.target, result.data)
+        else:
+            with _output_warnings() as kept, folders_for(task.target):
+                write_bvh(result, task.target)
+            summary = _with_warnings(summary, kept)
+    except OSError as error:
+        return FileFailure(task.source, write_error_message(task.target, error))
+    except Exception as error:  # noqa: BLE001
+        return failure(task, error)
+    return summary
+
+
 def _remove_leftovers(task: FileTask) -> None:
     """After the worker repairing ``task`` died: remove its temporary output files, if any."""
-    if task.target is not None:
+    if task.target is not None and not is_url(task.target):
         remove_stale_temporaries(os.path.dirname(os.path.abspath(task.target)))
 
 
@@ -407,7 +502,13 @@ def run_files(command: str, job, tasks: list[FileTask], args) -> list:
 
     Progress goes to stderr (a bar on a terminal unless ``--no-progress``), then each failed
     file's one line and each warning, in input order; with ``--json`` the summaries are
-    printed. Returns the summaries (FileSummary or FileFailure, input order).
+    printed. With ``--scheduler`` the tasks run on a Dask cluster (:func:`.batch.run_dask`).
+    Returns the summaries (FileSummary or FileFailure, input order).
+
+    Raises
+    ------
+    BatchError
+        ``--scheduler`` without dask installed, or a scheduler that cannot be reached.
 
     Examples
     --------
@@ -419,8 +520,26 @@ def run_files(command: str, job, tasks: list[FileTask], args) -> list:
     (True, 'eulerfilter check: error: gone.bvh: No such file or directory\n')
     """
     progress = Progress(len(tasks), sys.stderr, enabled=False if args.no_progress else None)
-    summaries = run_batch(job, tasks, failure=failure, jobs=args.jobs, progress=progress,
-                          cleanup=_remove_leftovers)
+    scheduler = getattr(args, "scheduler", None)
+    relative = [name for t in tasks for name in (t.source, t.target)
+                if name is not None and not is_url(name) and not os.path.isabs(name)]
+    if scheduler not in (None, "local") and relative:
+        print_warning(command, f"--scheduler {scheduler}: {relative[0]}"
+                      f"{f' and {len(relative) - 1} more' if len(relative) > 1 else ''}: "
+                      "a relative path is found by each worker from its own folder; give "
+                      "absolute paths that every worker sees")
+    try:
+        summaries = run_batch(job, tasks, failure=failure, jobs=args.jobs, progress=progress,
+                              cleanup=_remove_leftovers, scheduler=scheduler)
+    except (ImportError, OSError) as error:
+        if scheduler is None:
+            raise
+        raise BatchError(f"--scheduler {scheduler}: {error}") from error
+    return _finish(command, args, summaries)
+
+
+def _finish(command: str, args, summaries: list) -> list:
+    """Print each failure and warning, the JSON with ``--json``, and write ``--report``."""
     for summary in summaries:
         if summary.failed:
             print_error(command, summary.message)
@@ -429,4 +548,27 @@ def run_files(command: str, job, tasks: list[FileTask], args) -> list:
                 print_warning(command, warning)
     if args.json:
         print(json.dumps([s.to_json() for s in summaries], indent=2))
+    report = getattr(args, "report", None)
+    if report:
+        try:
+            write_report(report, summaries, command)
+        except OSError as error:
+            raise BatchError(f"--report: {write_error_message(report, error)}") from error
     return summaries
+
+
+class BatchError(Exception):
+    """The batch could not run or be reported as asked (a scheduler, the report's file)."""
+
+
+def report_sketches(args) -> int:
+    """How many joints per flagged file a ``--report`` draws: 3 for a page, else 0.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> report_sketches(argparse.Namespace(report="r.html")), report_sketches(argparse.Namespace())
+    (3, 0)
+    """
+    report = getattr(args, "report", None)
+    return 3 if report and report_format(report) == "html" else 0

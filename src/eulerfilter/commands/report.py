@@ -39,6 +39,117 @@ class RealJump:
 
 
 @dataclass(frozen=True)
+class Sketch:
+    """A joint's rotation curves before and after the repair, thinned for a small picture.
+
+    Attributes
+    ----------
+    joint, seq : str, str or None
+        The joint and its rotation sequence.
+    frames : tuple of int
+        The frames kept (at most a few hundred, evenly spread, first and last included).
+    before, after : tuple of tuple of float
+        Per rotation channel (channel order), the degrees at ``frames``.
+    """
+
+    joint: str
+    seq: str | None
+    frames: tuple[int, ...]
+    before: tuple[tuple[float, ...], ...]
+    after: tuple[tuple[float, ...], ...]
+
+
+def sketch_joints(result: RepairResult, count: int = 3, points: int = 200) -> tuple[Sketch, ...]:
+    r"""Return the curves of the ``count`` joints whose repair removes the largest step.
+
+    Parameters
+    ----------
+    result : RepairResult
+        From :func:`eulerfilter.bvh.repair`.
+    count : int, optional
+        Joints to keep: those with changed frames, by how much their worst one-frame step
+        shrinks (largest first).
+    points : int, optional
+        Frames kept per curve, evenly spread.
+
+    Returns
+    -------
+    tuple of Sketch
+
+    Examples
+    --------
+    >>> from eulerfilter.bvh import parse_bvh, repair
+    >>> motion = parse_bvh("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
+    ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\n}\n"
+    ...                    "MOTION\nFrames: 2\nFrame Time: 0.01\n170 10 0\n-175 10 0\n")
+    >>> [sketch] = sketch_joints(repair(motion))
+    >>> sketch.joint, sketch.frames, sketch.before[0], sketch.after[0]
+    ('Hips', (0, 1), (170.0, -175.0), (170.0, 185.0))
+    """
+    import numpy as np
+
+    reports = {report.name: report for report in result.joints}
+    joints = [j for j in result.motion.joints
+              if j.rotation_columns and reports[j.name].changed_frames]
+    joints.sort(key=lambda j: -(reports[j.name].worst_step_before
+                                - reports[j.name].worst_step_after))
+    kept = thinned(result.motion.values.shape[0], points)
+    sketches = []
+    for joint in joints[:count]:
+        columns = list(joint.rotation_columns)
+        before = result.original.values[np.ix_(kept, columns)].T.round(3)
+        after = result.motion.values[np.ix_(kept, columns)].T.round(3)
+        sketches.append(Sketch(printable(joint.name), joint.seq, tuple(int(f) for f in kept),
+                               tuple(tuple(map(float, row)) for row in before),
+                               tuple(tuple(map(float, row)) for row in after)))
+    return tuple(sketches)
+
+
+def thinned(frames: int, points: int = 200):
+    """Return at most ``points`` frame indices of ``range(frames)``, evenly spread, ends kept.
+
+    Examples
+    --------
+    >>> thinned(10, 4).tolist(), thinned(3).tolist()
+    ([0, 3, 6, 9], [0, 1, 2])
+    """
+    import numpy as np
+
+    return np.unique(np.linspace(0, frames - 1, min(points, frames)).round().astype(int))
+
+
+def sketch_quaternion_keys(name: str, values, negated, points: int = 200) -> Sketch:
+    """Return the sketch of a quaternion curve (glTF keys) before and after keys are negated.
+
+    Parameters
+    ----------
+    name : str
+        The channel.
+    values : array_like, shape (keys, 4)
+        The decoded ``x, y, z, w`` of each key.
+    negated : sequence of int
+        The keys the repair negates.
+    points : int, optional
+        Keys kept, evenly spread.
+
+    Examples
+    --------
+    >>> sketch = sketch_quaternion_keys("Hips", [[0, 0, 0, 1], [0, 0, 0, -1]], [1])
+    >>> sketch.seq, sketch.before[3], sketch.after[3]
+    ('xyzw', (1.0, -1.0), (1.0, 1.0))
+    """
+    import numpy as np
+
+    before = np.asarray(values, dtype=float)
+    after = before.copy()
+    after[list(negated)] *= -1
+    kept = thinned(len(before), points)
+    return Sketch(name, "xyzw", tuple(int(k) for k in kept),
+                  tuple(tuple(map(float, row)) for row in before[kept].T.round(5)),
+                  tuple(tuple(map(float, row)) for row in after[kept].T.round(5)))
+
+
+@dataclass(frozen=True)
 class JointSummary:
     """What the repair does to one joint with something to report (see :class:`FileSummary`)."""
 
@@ -168,6 +279,8 @@ class FileSummary:
     unmatched_reorder: tuple[str, ...] = ()
     #: ``(joint, worst wobble before, after)`` for every joint with rotation channels.
     joint_wobbles: tuple[tuple[str, float, float], ...] = ()
+    #: Before/after curves of the worst joints, for ``--report R.html`` (not in ``to_json``).
+    sketches: tuple[Sketch, ...] = ()
 
     failed = False
     #: ``"bvh"``, or ``"usd"`` for a :class:`UsdFileSummary`.
