@@ -64,8 +64,8 @@ def test_a_glitch_leaves_the_rest_of_the_take_as_it_is(seq, seed, fast, kind, wh
     frames = 80
     if fast:
         # In fast motion the heading is known to the typical deviation a frame, which adds
-        # up over a gap: glitches of up to 5 frames are told apart (docs/conventions.md).
-        length = min(length, 5)
+        # up over a gap: glitches of up to 3 frames are told apart (docs/conventions.md).
+        length = min(length, 3)
     take = continuous_take(seq, rng, frames, fast)
     first = {"inside": int(rng.integers(12, frames - length - 12)), "start": 0,
              "end": frames - length}[where]

@@ -471,9 +471,10 @@ def _fix_url(task: FileTask) -> FileSummary | FileFailure:
     try:
         if not is_url(task.source) and file_format(task.source) != "bvh":
             raise NotBvhUrl(f"{task.source}: only BVH files are written to fsspec URLs so far")
-        motion, result = read_and_repair(task)
+        motion, result, notes = read_and_repair(task)
         summary = _sketched(task, result, summarize(result, task.source, task.target,
-                                                    warnings=getattr(motion, "warnings", ())))
+                                                    warnings=getattr(motion, "warnings", ()),
+                                                    notes=notes))
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
     try:
