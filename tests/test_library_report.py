@@ -228,3 +228,29 @@ def test_names_from_files_are_text_in_the_page(capsys, tmp_path):
     assert "i" not in page.tags and page.tags.count("b") == len(cards) == 8  # the cards' own
     text = "".join(page.text)
     assert "<b>Hips&amp;" in text and "<i>take.bvh" in text
+
+
+def test_report_carries_wobble_and_order_advice(capsys, tmp_path):
+    # An arm raised to within 2 degrees of lock in ZXY (an order check advises against):
+    # the report's joint rows and the page say how much a step wobbles and which order
+    # stays clear of lock, as check's own text does.
+    import numpy as np
+
+    t = np.linspace(0, 1, 120)
+    arm = np.stack([40 * np.sin(5 * t), 88 * np.sin(np.pi * t), 60 * np.cos(4 * t)], -1)
+    arm[60, 0] += 180.0  # one flipped frame, so the file is flagged
+    arm[60, 1] = 180.0 - arm[60, 1]
+    arm[60, 2] += 180.0
+    channels = ("Zrotation", "Xrotation", "Yrotation")
+    spec = [JointSpec("UpperArm_R", None, (0, 0, 0), channels)]
+    (tmp_path / "arm.bvh").write_text(format_bvh(spec, arm, 1 / 30, decimals=6))
+    code, out, _ = run(capsys, "check", tmp_path / "arm.bvh", "--report", tmp_path / "r.json")
+    assert code == 1
+    facts = json.loads((tmp_path / "r.json").read_text())
+    [row] = [r for r in facts["rows"] if r["joint"] == "UpperArm_R"]
+    assert row["worst_wobble_before"] > 90 > 5 > row["worst_wobble_after"]
+    assert row["lock_clearance"] == pytest.approx(2.0, abs=0.1)
+    assert row["advice"].endswith("deg from lock") and not row["advice"].startswith("ZXY")
+    code, _, _ = run(capsys, "check", tmp_path / "arm.bvh", "--report", tmp_path / "r.html")
+    page = (tmp_path / "r.html").read_text()
+    assert 'class="wobble"' in page and row["advice"] in page

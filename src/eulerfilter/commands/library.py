@@ -34,7 +34,8 @@ REPORT_FORMATS = {".html": "html", ".htm": "html", ".csv": "csv", ".json": "json
 
 #: The columns of a row, in order (``fix`` adds :data:`FIX_COLUMNS` after ``status``).
 COLUMNS = ("file", "format", "status", "reason", "frames", "joints", "joint", "seq", "wraps",
-           "flips", "real_jumps", "near_lock_frames", "worst_step_before", "worst_step_after")
+           "flips", "real_jumps", "near_lock_frames", "worst_step_before", "worst_step_after",
+           "worst_wobble_before", "worst_wobble_after", "lock_clearance", "advice")
 #: What ``fix`` adds: where it wrote, what it changed.
 FIX_COLUMNS = ("output", "channels_changed", "frames_changed", "repaired_steps")
 
@@ -123,7 +124,9 @@ def report_facts(summaries, command: str = "check") -> dict:
             "real_jumps": len(summary.real_jumps),
             "near_lock_frames": sum(j.near_lock_frames for j in summary.joint_details),
             "worst_step_before": summary.worst_step_before,
-            "worst_step_after": summary.worst_step_after}, fix))
+            "worst_step_after": summary.worst_step_after,
+            "worst_wobble_before": _measured(getattr(summary, "worst_wobble_before", None)),
+            "worst_wobble_after": _measured(getattr(summary, "worst_wobble_after", None))}, fix))
         details = summary.joint_details or (None,)
         for joint in details:
             row = dict(base)
@@ -132,7 +135,13 @@ def report_facts(summaries, command: str = "check") -> dict:
                            flips=len(joint.flip_frames), real_jumps=len(joint.real_jumps),
                            near_lock_frames=joint.near_lock_frames,
                            worst_step_before=joint.worst_step_before,
-                           worst_step_after=joint.worst_step_after)
+                           worst_step_after=joint.worst_step_after,
+                           worst_wobble_before=_measured(getattr(joint, "worst_wobble_before",
+                                                                 None)),
+                           worst_wobble_after=_measured(getattr(joint, "worst_wobble_after",
+                                                                None)),
+                           lock_clearance=_measured(getattr(joint, "lock_clearance", None)),
+                           advice=advice_text(joint))
                 if fix:
                     row["repaired_steps"] = len(joint.repaired_steps)
             rows.append(_fill(row, fix))
@@ -155,6 +164,28 @@ def report_facts(summaries, command: str = "check") -> dict:
     return {"command": command, "summary": facts_summary, "files": files, "rows": rows}
 
 
+def _measured(value):
+    """A measure for a cell: the number, or empty where it was not measured (USD, glTF)."""
+    return "" if value is None else value
+
+
+def advice_text(joint) -> str:
+    """Return ``check``'s rotation-order advice for a joint, or "" where none is advised.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> advice_text(SimpleNamespace(seq="ZXY", advice=("XZY", 79.2), advised=True))
+    'XZY stays 79.2 deg from lock'
+    >>> advice_text(SimpleNamespace(seq="ZXY", advice=("XZY", 79.2), advised=False))
+    ''
+    """
+    advice = getattr(joint, "advice", None)
+    if advice is None or not getattr(joint, "advised", False):
+        return ""
+    return f"{advice[0]} stays {advice[1]:.1f} deg from lock"
+
+
 def _columns(fix: bool) -> tuple[str, ...]:
     at = COLUMNS.index("status") + 1
     return COLUMNS[:at] + (("reason", "output") if fix else ("reason",)) + COLUMNS[at + 1:] + (
@@ -163,7 +194,8 @@ def _columns(fix: bool) -> tuple[str, ...]:
 
 #: The keys of a file's facts (``fix`` adds the output and what it changed).
 FILE_COLUMNS = ("file", "format", "status", "reason", "frames", "joints", "wraps", "flips",
-                "real_jumps", "near_lock_frames", "worst_step_before", "worst_step_after")
+                "real_jumps", "near_lock_frames", "worst_step_before", "worst_step_after",
+                "worst_wobble_before", "worst_wobble_after")
 
 
 def _fill_file(row: dict, fix: bool) -> dict:
@@ -185,7 +217,7 @@ def report_csv(facts: dict) -> str:
     >>> header.split(",")[:8]
     ['file', 'format', 'status', 'reason', 'frames', 'joints', 'joint', 'seq']
     >>> row
-    'b.bvh,,not checked,b.bvh: gone,,,,,,,,,,'
+    'b.bvh,,not checked,b.bvh: gone,,,,,,,,,,,,,,'
     """
     out = io.StringIO()
     writer = csv.DictWriter(out, fieldnames=_columns(facts["command"] == "fix"),
@@ -336,7 +368,8 @@ def report_html(facts: dict, summaries=(), title: str | None = None) -> str:
         parts.append("<p>Every file was checked.</p>")
     files = facts["files"]
     file_columns = ["file", "format", "status", "frames", "joints", "wraps", "flips",
-                    "real_jumps", "near_lock_frames", "worst_step_before", "worst_step_after"]
+                    "real_jumps", "near_lock_frames", "worst_step_before", "worst_step_after",
+                    "worst_wobble_before", "worst_wobble_after"]
     if command == "fix":
         file_columns += ["channels_changed", "frames_changed", "output"]
     parts.append(f'<h2 id="files">Files ({len(files)})</h2>'
@@ -355,6 +388,16 @@ def report_html(facts: dict, summaries=(), title: str | None = None) -> str:
                      f"repair {item.worst_step_after:.1f} deg; {plural(item.wraps, 'wrap')}, "
                      f"{plural(item.flips, 'flip')}, {plural(len(item.real_jumps), 'real jump')}"
                      "</p>")
+        wobble = getattr(item, "worst_wobble_before", None)
+        if wobble is not None:
+            parts.append(f'<p class="wobble">worst wobble {wobble:.1f} deg, after the repair '
+                         f"{item.worst_wobble_after:.1f} deg</p>")
+        advised = [(joint.name, joint.seq, advice_text(joint))
+                   for joint in item.joint_details if advice_text(joint)]
+        if advised:
+            parts.append('<ul class="advice">' + "".join(
+                f"<li>{html.escape(printable(name))}: {html.escape(seq or '')} comes near "
+                f"lock; {html.escape(text)}</li>" for name, seq, text in advised) + "</ul>")
         parts += [_svg(sketch) for sketch in getattr(item, "sketches", ())]
     joint_rows = [row for row in facts["rows"] if row["joint"]]
     columns = [c for c in _columns(command == "fix") if c not in ("reason", "frames", "joints",
