@@ -165,7 +165,7 @@ def report_facts(summaries, command: str = "check") -> dict:
 
 
 def _measured(value):
-    """A measure for a cell: the number, or empty where it was not measured (USD, glTF)."""
+    """Return a measure for a cell: the number, or "" where not measured (USD, glTF)."""
     return "" if value is None else value
 
 
