@@ -7,12 +7,21 @@ The sequence list comes from ``strategies.ALL_SEQS`` (built independently of the
 from __future__ import annotations
 
 import importlib.util
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
 from strategies import ALL_SEQS, PROPER, TAIT_BRYAN
+
+# The suite is deterministic: every run (and CI) tries the same examples, chosen from each
+# test's name. HYPOTHESIS_PROFILE=explore draws new ones, to hunt for cases not yet seen.
+settings.register_profile("deterministic", derandomize=True, print_blob=True)
+settings.register_profile("explore", derandomize=False, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "deterministic"))
+
 
 SEQS = ALL_SEQS
 TAIT_BRYAN_SEQS = TAIT_BRYAN + [s.upper() for s in TAIT_BRYAN]

@@ -9,10 +9,18 @@ from pathlib import Path
 
 import bpy
 import pytest
+from hypothesis import settings
 
 HERE = Path(__file__).resolve().parent
 EXCERPT = HERE / "data" / "cmu_iclone_005_06_first130.bvh"
 SHARED_BVH = HERE.parent.parent / "shared" / "data" / "bvh"
+
+# The suite is deterministic: every run (and CI) tries the same examples, chosen from each
+# test's name. HYPOTHESIS_PROFILE=explore draws new ones, to hunt for cases not yet seen.
+settings.register_profile("deterministic", derandomize=True, print_blob=True)
+settings.register_profile("explore", derandomize=False, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "deterministic"))
+
 
 
 def shared_bvh_files():
