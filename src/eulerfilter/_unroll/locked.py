@@ -178,9 +178,10 @@ def locked_run(
     if previous is not None and not at_reference:
         aim = with_free_part(held[-1], free_part(previous, sign), sign)
     target = None if exit_frame is None else closest(x[exit_frame], aim, seq, period, tol)
-    if keeps_own_reading(x, run, previous, before, target, exit_frame, exit_next, entry,
+    own = run.own_path(previous)
+    if keeps_own_reading(x, run, own, previous, before, target, exit_frame, exit_next, entry,
                          aim, first == 0, seq, period, tol):
-        return run.own_path(previous)
+        return own
     if exit_frame is None:
         return run.snapped(closest_chain(run, entry, seq, period, tol))
     gap = free_part(target - held[-1], sign)  # the change of d that the exit needs
@@ -200,6 +201,7 @@ def locked_run(
 def keeps_own_reading(
     x: np.ndarray,
     run: Run,
+    own: np.ndarray,
     previous: np.ndarray | None,
     before: np.ndarray | None,
     target: np.ndarray | None,
@@ -212,8 +214,7 @@ def keeps_own_reading(
     period: float,
     tol: float,
 ) -> bool:
-    """Whether the locked run keeps its own reading (input moved by whole turns only)."""
-    own = run.own_path(previous)
+    """Whether the locked run keeps its own reading ``own`` (``run.own_path(previous)``)."""
     sign = run.sign
     if at_start and previous is not None and not np.array_equal(own[0], entry):
         return False  # frame 0 with a reference is the closest triplet to it
