@@ -232,10 +232,7 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
             return _with_warnings(summary, _gltf_reorder_warning(task))
         if kind != "bvh":
             return _check_usd(task, kind)
-        motion, result, notes = read_and_repair(task)
-        return _sketched(task, result, summarize(result, task.source,
-                                                 warnings=getattr(motion, "warnings", ()),
-                                                 notes=notes))
+        return _bvh_summary(task)[1]
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
 
@@ -443,10 +440,7 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
             return _fix_gltf(task)
         if kind != "bvh":
             return _fix_usd(task, kind)
-        motion, result, notes = read_and_repair(task)
-        summary = _sketched(task, result, summarize(result, task.source, task.target,
-                                                    warnings=getattr(motion, "warnings", ()),
-                                                    notes=notes))
+        result, summary = _bvh_summary(task, task.target)
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
     in_place = same_file(task.source, task.target)
@@ -462,6 +456,14 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
     return summary
 
 
+def _bvh_summary(task: FileTask, output: str | None = None):
+    """Read and repair a BVH task: ``(result, summary)``, the summary with its pictures."""
+    motion, result, notes = read_and_repair(task)
+    summary = summarize(result, task.source, output, warnings=getattr(motion, "warnings", ()),
+                        notes=notes)
+    return result, _sketched(task, result, summary)
+
+
 class NotBvhUrl(ValueError):
     """A URL input that is not a BVH file (only BVH is read through fsspec so far)."""
 
@@ -471,10 +473,7 @@ def _fix_url(task: FileTask) -> FileSummary | FileFailure:
     try:
         if not is_url(task.source) and file_format(task.source) != "bvh":
             raise NotBvhUrl(f"{task.source}: only BVH files are written to fsspec URLs so far")
-        motion, result, notes = read_and_repair(task)
-        summary = _sketched(task, result, summarize(result, task.source, task.target,
-                                                    warnings=getattr(motion, "warnings", ()),
-                                                    notes=notes))
+        result, summary = _bvh_summary(task, task.target)
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
     try:
