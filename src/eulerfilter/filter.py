@@ -67,10 +67,12 @@ class EulerFilter:
     scalar_first : bool, optional
         Quaternions given to :meth:`update` are ``(w, x, y, z)``.
     jump_threshold : float, optional
-        As in :func:`~eulerfilter.unroll`: an off-lock frame whose input rotation moves by an
-        angle ``j`` above this from the previous input is a real jump; it keeps its input as
-        given (its own branch and turns) unless a triplet nearer to the previous output by
-        more than ``j`` exists, which it then takes.
+        An off-lock frame whose input rotation moves by an angle ``j`` above this from the
+        previous input is a real jump; it keeps its input as given (its own branch and
+        turns) unless a triplet nearer to the previous output by more than ``j`` exists,
+        which it then takes. This per-frame rule agrees with :func:`~eulerfilter.unroll` up
+        to the first real jump; unroll also looks at the motion around it
+        (docs/per-frame.md).
 
     Examples
     --------

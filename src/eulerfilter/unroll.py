@@ -164,11 +164,13 @@ def unroll(
     jump_threshold : float, optional
         Rotation angle (in the unit of ``angles``) above which a frame-to-frame change is a
         real jump of the motion (a marker swap, a spliced T-pose) rather than a conversion
-        artefact. Across a jump of angle ``j`` nearness cannot tell a flip from motion (the
-        branch nearest a spliced T-pose would carry the rest of the take onto the other
-        branch, a glitch could shift it by whole turns), so such a frame keeps its input as
-        given (its own branch and its own turns) unless a triplet nearer by more than ``j``
-        exists, which it then takes; the rotation jump itself stays, and a locked run does
+        artefact. The motion around each such frame tells what it is (docs/conventions.md,
+        real jumps): a step that keeps the motion's heading is fast motion and nothing
+        special; after a glitch that comes back (a marker swap, a spliced pose) the clean
+        take connects to the clean take before it as if the glitch were absent; a jump
+        within the first frames ends a pose spliced there and the take keeps its reading;
+        any other jump keeps the branch the frame before had relative to its input, with the
+        whole turns nearest the take. The rotation jump itself stays, and a locked run does
         not look ahead across it. None (default): no frame is treated as a jump.
     bounds : array_like, shape (3, 2) or (..., 3, 2), optional
         Joint limits: per angle ``[low, high]`` or None, in the unit of ``angles``; an array

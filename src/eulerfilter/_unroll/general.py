@@ -127,8 +127,8 @@ def unroll_curve(
     in_glitch = np.zeros(count, dtype=bool)
     for after, (first, _) in resume.items():
         in_glitch[first:after] = True
-    # Jumps keep their own reading; with hindsight a glitch's frames take the closest triplet
-    # to the frame before them (nearest their own neighbours) instead.
+    # Jumps keep their branch (jump_step); with hindsight a glitch's frames take the closest
+    # triplet to the frame before them (nearest their own neighbours) instead.
     jump = (cuts > 0) & ~locked & ~in_glitch
     # Jumps of more than an eighth of a turn within MAX_GLITCH frames of the start, before
     # any glitch, end a spliced pose (a smaller one is a step of the take, to be repaired).
