@@ -2,31 +2,62 @@
 
 Each subcommand lives in its own module under :mod:`eulerfilter.commands` and offers
 ``add_parser(subparsers)`` and ``run(args) -> int``; what they share (exit codes, the error
-format, argument types) is in ``eulerfilter.commands._common``. :func:`main` is the one place
-that turns what escapes a command into an exit code: Ctrl-C and SIGTERM unwind (temporary
-files are removed) and exit 130 and 143, a closed output pipe (``| head``) ends quietly with
-141, and an unexpected exception prints one "internal error" line instead of a traceback.
+format, argument types) is in ``eulerfilter.commands._common``. Only the module of the
+command named on the line is imported, and each imports its heavy parts when it runs, so
+``eulerfilter --help`` and ``eulerfilter check --help`` start fast; the other commands are
+listed with their one-line help from ``eulerfilter.commands.SUMMARIES``. :func:`main` is the
+one place that turns what escapes a command into an exit code: Ctrl-C and SIGTERM unwind
+(temporary files are removed) and exit 130 and 143, a closed output pipe (``| head``) ends
+quietly with 141, and an unexpected exception prints one "internal error" line instead of a
+traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib
 import os
+import re
 import signal
 import sys
+from collections.abc import Collection, Iterator, Sequence
 
 from . import __version__
-from .commands import check, convert, demo, fix, plot
+from .commands import SUMMARIES
 from .commands._common import ExitCode, print_error
 from .commands.batch import Terminated, raise_terminated
 
-#: Subcommand modules, in the order ``--help`` lists them.
-COMMANDS = (fix, check, plot, convert, demo)
+#: Subcommand names, in the order ``--help`` lists them.
+COMMANDS = tuple(SUMMARIES)
+
+# What argparse takes for a positional word although it starts with "-" (the top-level parser
+# has no option that looks like a negative number).
+_POSITIONAL_DASH = re.compile(r"-|-\d+|-\d*\.\d+")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Return the argument parser with every subcommand registered."""
+def build_parser(commands: Collection[str] | None = None) -> argparse.ArgumentParser:
+    """Return the argument parser with every subcommand registered.
+
+    Parameters
+    ----------
+    commands : collection of str, optional
+        The subcommands to build in full (their modules are imported); the others are
+        listed with their one-line help only and take no arguments. All of them when omitted.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser of ``eulerfilter``; a full subcommand's namespace holds ``run`` and
+        ``parser``.
+
+    Examples
+    --------
+    >>> parser = build_parser(["check"])
+    >>> args = parser.parse_args(["check", "walk.bvh", "--threshold", "45"])
+    >>> args.command, args.inputs, args.threshold
+    ('check', ['walk.bvh'], 45.0)
+    """
     parser = argparse.ArgumentParser(
         prog="eulerfilter",
         description="Repair Euler-angle curves: no 360-degree sawtooths, no 180-degree flips.",
@@ -34,12 +65,31 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"eulerfilter {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     subparsers.required = True
-    for module in COMMANDS:
-        module.add_parser(subparsers)
+    for name in COMMANDS:
+        if commands is None or name in commands:
+            importlib.import_module(f".commands.{name}", __package__).add_parser(subparsers)
+        else:
+            subparsers.add_parser(name, help=SUMMARIES[name])
     return parser
 
 
-def _parse(parser: argparse.ArgumentParser, argv) -> argparse.Namespace:
+def _named_command(argv: Sequence[str]) -> list[str]:
+    """Return the subcommand ``argv`` names, as argparse reads it: ``[]`` when it names none.
+
+    The top-level parser has only ``-h`` and ``--version``, so the first positional word
+    is the command; an unknown option before it is reported later, with the command's usage.
+    """
+    words = iter(argv)
+    for word in words:
+        if word == "--":
+            word = next(words, "")
+        elif word.startswith("-") and not _POSITIONAL_DASH.fullmatch(word):
+            continue
+        return [word] if word in COMMANDS else []
+    return []
+
+
+def _parse(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argparse.Namespace:
     """Parse; an extra argument is reported with the subcommand's usage, not the top level's."""
     args, extra = parser.parse_known_args(argv)
     if extra:
@@ -76,7 +126,7 @@ def _silence_stdout() -> None:
 
 
 @contextlib.contextmanager
-def _sigterm_unwinds():
+def _sigterm_unwinds() -> Iterator[None]:
     """While running, SIGTERM raises :class:`Terminated` (so ``finally`` blocks run)."""
     try:
         previous = signal.signal(signal.SIGTERM, raise_terminated)
@@ -111,7 +161,9 @@ def main(argv: list[str] | None = None) -> int:
     """
     closed = _open_closed_streams()
     _safe_streams()
-    parser = build_parser()
+    if argv is None:
+        argv = sys.argv[1:]
+    parser = build_parser(_named_command(argv))
     try:
         args = _parse(parser, argv)
     except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help/--version

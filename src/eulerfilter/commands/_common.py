@@ -15,11 +15,13 @@ import errno
 import math
 import os
 import sys
+from typing import TYPE_CHECKING
 
-from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from .limits import add_limit_options
 from .orders import add_reorder_option
-from .tables import RotationFormat, parse_format
+
+if TYPE_CHECKING:
+    from .tables import RotationFormat
 
 __all__ = [
     "ExitCode",
@@ -344,6 +346,8 @@ def rotation_format(text: str) -> RotationFormat:
     >>> rotation_format("euler:ZXY")
     RotationFormat(kind='euler', order='ZXY')
     """
+    from .tables import parse_format  # here, not above: only convert's parser needs it
+
     try:
         return parse_format(text)
     except ValueError as exc:
@@ -371,6 +375,8 @@ def add_bvh_options(parser: argparse.ArgumentParser, verb: str) -> None:
     >>> args.threshold, args.lock_margin, args.jobs, args.strict, args.follow_references
     (30.0, 10.0, 1, False, False)
     """
+    from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG  # (the defaults): bvh, when used
+
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument(
         "--threshold", type=positive_degrees, default=REAL_JUMP_DEG, metavar="DEG",

@@ -19,12 +19,11 @@ from __future__ import annotations
 
 import os
 
+from . import SUMMARIES
 from ._common import ExitCode, add_bvh_options, fail, plain, print_warning, usage_error
 from .batch import collect_files, empty_folders
-from .files import BatchError, FileTask, check_file, report_sketches, run_files
 from .limits import LimitsFileError, limits_from_args
 from .orders import reorder_from_args
-from .report import check_text
 
 COMMAND = "check"
 DESCRIPTION = plain(__doc__.split("\n\n", 1)[1])
@@ -33,8 +32,8 @@ DESCRIPTION = plain(__doc__.split("\n\n", 1)[1])
 def add_parser(subparsers) -> None:
     """Register ``check`` and its options."""
     parser = subparsers.add_parser(
-        "check",
-        help="report wraps, flips, real jumps and near-lock joints; exit 1 if fix would change",
+        COMMAND,
+        help=SUMMARIES[COMMAND],
         description="Check BVH, USD and glTF files or folders of them (recursive *.bvh, "
         "*.usd, *.usda, *.usdc, *.gltf, *.glb). " + DESCRIPTION,
     )
@@ -51,6 +50,10 @@ def add_parser(subparsers) -> None:
 
 def run(args) -> int:
     """Check the files; 3 if any could not be checked, else 1 if any would change, else 0."""
+    # The formats and the report load here, not with the parser: --help starts fast.
+    from .files import BatchError, FileTask, check_file, report_sketches, run_files
+    from .report import check_text
+
     if "-" in args.inputs and not os.path.exists("-"):
         return usage_error(COMMAND, "'-' (standard input) is not supported: name the files "
                            "to check")

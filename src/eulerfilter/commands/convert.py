@@ -27,7 +27,7 @@ import numpy as np
 
 from .. import euler_to_quat, quat_to_euler, unflip_quat, unroll
 from .._checks import MAX_ANGLE
-from . import tables
+from . import SUMMARIES, tables
 from ._common import ExitCode, describe_error, fail, plural, rotation_format, usage_error
 from .tables import RotationFormat
 
@@ -84,8 +84,8 @@ def convert_rotations(values, source: RotationFormat, target: RotationFormat, *,
 def add_parser(subparsers) -> None:
     """Register the subcommand."""
     parser = subparsers.add_parser(
-        "convert",
-        help="convert CSV/NPY tables of rotations to continuous Euler curves or quaternions",
+        COMMAND,
+        help=SUMMARIES[COMMAND],
         description=(
             "Convert a table of rotations (CSV with a header row, or NPY frames x columns) to "
             "continuous Euler curves in any sequence (no 360-degree sawtooth, no 180-degree "

@@ -20,7 +20,7 @@ import shutil
 import sys
 
 from ..bvh import format_bvh, parse_bvh, read_bvh, repair, write_bvh
-from . import demo_motion
+from . import SUMMARIES, demo_motion
 from ._common import ExitCode, describe_error, fail
 from .files import FileTask, check_file, fix_file
 from .plot import joint_curves
@@ -33,8 +33,8 @@ DEFAULT_OUT = "eulerfilter-demo"
 def add_parser(subparsers) -> None:
     """Register the subcommand."""
     parser = subparsers.add_parser(
-        "demo",
-        help="make a synthetic motion full of flips, repair it and draw before/after",
+        COMMAND,
+        help=SUMMARIES[COMMAND],
         description=(
             "Make a short synthetic BVH motion (four joints in four rotation orders: a spin, "
             "a bend past 180 degrees, an arm raised through gimbal lock, a head looking back) "

@@ -22,12 +22,11 @@ import posixpath
 import shlex
 from pathlib import Path
 
+from . import SUMMARIES
 from ._common import ExitCode, add_bvh_options, fail, plain, print_warning, usage_error
 from .batch import USD_SUFFIXES, collect_files
-from .files import BatchError, FileTask, fix_file, report_sketches, run_files, same_file
 from .limits import LimitsFileError, limits_from_args
 from .orders import reorder_from_args
-from .report import fix_table
 from .urls import is_url
 from .urls import relative as url_relative
 
@@ -38,8 +37,8 @@ DESCRIPTION = plain(__doc__.split("\n\n", 1)[1])
 def add_parser(subparsers) -> None:
     """Register ``fix`` and its options."""
     parser = subparsers.add_parser(
-        "fix",
-        help="repair BVH, USD and glTF files: no 360-degree wraps, no 180-degree flips",
+        COMMAND,
+        help=SUMMARIES[COMMAND],
         description="Repair BVH, USD and glTF files or folders of them (recursive *.bvh, "
         "*.usd, *.usda, *.usdc, *.gltf, *.glb). " + DESCRIPTION,
     )
@@ -150,6 +149,8 @@ def _output_kind(source: Path, target: Path) -> str | None:
 
 def plan_outputs(args) -> list[tuple[str, str]] | str:
     """``(input, output)`` pairs, or a usage-error message."""
+    from .files import same_file  # (the formats load when the command runs, not for --help)
+
     problem = _check_destination(args)
     if problem:
         return problem
@@ -233,6 +234,10 @@ def _plan_url_outputs(args, files) -> list[tuple[str, str]] | str:
 
 def run(args) -> int:
     """Repair the files; 0 if all were written, 1 if any failed, 2 for a usage error."""
+    # The formats and the report load here, not with the parser: --help starts fast.
+    from .files import BatchError, FileTask, fix_file, report_sketches, run_files
+    from .report import fix_table
+
     pairs = plan_outputs(args)
     if isinstance(pairs, str):
         return usage_error(COMMAND, pairs)

@@ -28,7 +28,6 @@ import sys
 from dataclasses import dataclass
 
 from .._inputs import MAX_LIMITS_BYTES, read_regular
-from .tables import _NUMBER
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -307,6 +306,8 @@ def limit_range(text: str) -> tuple[float, float]:
     ...
     argparse.ArgumentTypeError: expected LOW:HIGH in degrees with LOW <= HIGH, got '180'
     """
+    from .tables import _NUMBER  # here, not above: building the parser must not load tables
+
     parts = text.split(":")
     problem = argparse.ArgumentTypeError(
         f"expected LOW:HIGH in degrees with LOW <= HIGH, got {text!r}"

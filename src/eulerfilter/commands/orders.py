@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass
 
-from ..bvh import bvh_order
 from .limits import glob_matcher
 
 __all__ = ["Reorder", "add_reorder_option", "reorder_entry", "reorder_from_args"]
@@ -32,6 +31,8 @@ def reorder_entry(text: str) -> tuple[str, str]:
     argparse.ArgumentTypeError: expected auto or JOINT=ORDER (ORDER one of XYZ, XZY, YXZ, \
 YZX, ZXY, ZYX), got 'Hips'
     """
+    from ..bvh import bvh_order  # here, not above: building the parser must not load bvh
+
     if text.strip().lower() == "auto":
         return ("*", "auto")
     name, sep, order = text.rpartition("=")

@@ -38,6 +38,7 @@ import numpy as np
 
 from .._atomic import folders_for
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
+from . import SUMMARIES
 from ._common import (
     ExitCode,
     describe_error,
@@ -63,8 +64,8 @@ MAX_ROWS = 12
 def add_parser(subparsers) -> None:
     """Register the subcommand."""
     parser = subparsers.add_parser(
-        "plot",
-        help="draw rotation curves before and after repair (BVH, USD; PNG, SVG, PDF...)",
+        COMMAND,
+        help=SUMMARIES[COMMAND],
         description=plain(__doc__.split("\n\n", 2)[2]),
         epilog="examples: eulerfilter plot walk.bvh --joint LeftArm -o leftarm.png; "
         "eulerfilter plot shot.usda -o shot.png",
