@@ -9,6 +9,7 @@ what was expected, what was received and, for a batch, the index of the first ba
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
@@ -32,7 +33,10 @@ def as_float_array(value: object, name: str) -> np.ndarray:
 
     Masked arrays are refused: reading through the mask would use the hidden values.
     """
-    if isinstance(value, np.ma.MaskedArray):
+    # Not np.ma.MaskedArray: that attribute imports numpy.ma (tens of milliseconds) on
+    # first use; a masked array cannot exist before numpy.ma has been imported.
+    masked = sys.modules.get("numpy.ma")
+    if masked is not None and isinstance(value, masked.MaskedArray):
         raise TypeError(
             f"{name}: expected a plain array of numbers, got a masked array (its hidden values "
             f"would be used): pass .filled(...) or only the valid rows"
