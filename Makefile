@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: test test-blender test-blender-all blender demo bench lint clean
+.PHONY: test test-all test-fast test-blender test-blender-all blender demo bench lint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -33,9 +33,24 @@ $(GLTF_VALIDATOR)/.installed:
 		touch $@; \
 	else echo "npm not found: the glTF validator tests will be skipped"; fi
 
+# make test: the core suite, then the add-on against the current Blender LTS when Python 3.11 is
+# there to run bpy (else one line says the Blender tests were skipped). make test-all (CI,
+# .ci/run): the core suite and every Blender series, and Python 3.11 is required.
+# make test-fast: the core suite without the tests marked slow, for the inner loop.
 test: $(VENV)/.installed-test $(GLTF_VALIDATOR)/.installed
 	$(BIN)/python -m pytest
-	$(MAKE) test-blender
+	@if command -v $(PYTHON_BLENDER) >/dev/null 2>&1; then \
+		$(MAKE) --no-print-directory test-blender-$(BLENDER_LTS); \
+	else echo "$(PYTHON_BLENDER) not found: Blender tests skipped (bpy needs Python 3.11; make test-all runs them all)"; fi
+
+test-all: $(VENV)/.installed-test $(GLTF_VALIDATOR)/.installed
+	@command -v $(PYTHON_BLENDER) >/dev/null 2>&1 || \
+		{ echo "$(PYTHON_BLENDER) not found: make test-all runs the Blender tests, which need Python 3.11"; exit 1; }
+	$(BIN)/python -m pytest
+	$(MAKE) --no-print-directory test-blender-all
+
+test-fast: $(VENV)/.installed-test
+	$(BIN)/python -m pytest -m "not slow"
 
 # eulerfilter.blender runs against real Blender: bpy from PyPI (Python 3.11 only, ~370 MB a wheel),
 # one venv per Blender series: .venv-blender-4.2, -4.5, -5.0. NumPy as Blender 4.2 to 5.0 ship it
@@ -43,6 +58,8 @@ test: $(VENV)/.installed-test $(GLTF_VALIDATOR)/.installed
 # `make test-blender BLENDER_VERSIONS=4.2` runs one series; `make test-blender-all` runs all three.
 PYTHON_BLENDER ?= python3.11
 BLENDER_ALL := 4.2 4.5 5.0
+# The current long-term-support series, the one make test runs.
+BLENDER_LTS := 4.5
 BLENDER_VERSIONS ?= $(BLENDER_ALL)
 VENV_BLENDER := .venv-blender-
 
