@@ -18,12 +18,16 @@ not fail the file (USD interpolates them along the shortest path) unless
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 
 from . import SUMMARIES
 from ._common import ExitCode, add_bvh_options, fail, plain, print_warning, usage_error
 from .batch import collect_files, empty_folders
 from .limits import LimitsFileError, limits_from_args
 from .orders import reorder_from_args
+
+if TYPE_CHECKING:
+    from .files import FileFailure, FileSummary, FileTask
 
 COMMAND = "check"
 DESCRIPTION = plain(__doc__.split("\n\n", 1)[1])
@@ -48,10 +52,26 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(run=run, parser=parser)
 
 
+def check_file(task: FileTask) -> FileSummary | FileFailure:
+    """Check one file: :func:`eulerfilter.commands.files.check_file`, loaded on first use.
+
+    :func:`run` calls the work through this name, so that it can be replaced here.
+
+    Examples
+    --------
+    >>> from eulerfilter.commands.files import FileTask
+    >>> check_file(FileTask("missing.bvh")).message
+    'missing.bvh: No such file or directory'
+    """
+    from . import files
+
+    return files.check_file(task)
+
+
 def run(args) -> int:
     """Check the files; 3 if any could not be checked, else 1 if any would change, else 0."""
     # The formats and the report load here, not with the parser: --help starts fast.
-    from .files import BatchError, FileTask, check_file, report_sketches, run_files
+    from .files import BatchError, FileTask, report_sketches, run_files
     from .report import check_text
 
     if "-" in args.inputs and not os.path.exists("-"):

@@ -21,6 +21,7 @@ import os
 import posixpath
 import shlex
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from . import SUMMARIES
 from ._common import ExitCode, add_bvh_options, fail, plain, print_warning, usage_error
@@ -29,6 +30,9 @@ from .limits import LimitsFileError, limits_from_args
 from .orders import reorder_from_args
 from .urls import is_url
 from .urls import relative as url_relative
+
+if TYPE_CHECKING:
+    from .files import FileFailure, FileSummary, FileTask
 
 COMMAND = "fix"
 DESCRIPTION = plain(__doc__.split("\n\n", 1)[1])
@@ -50,6 +54,22 @@ def add_parser(subparsers) -> None:
     where.add_argument("--in-place", action="store_true", help="overwrite the inputs")
     add_bvh_options(parser, "process")
     parser.set_defaults(run=run, parser=parser)
+
+
+def fix_file(task: FileTask) -> FileSummary | FileFailure:
+    """Repair one file: :func:`eulerfilter.commands.files.fix_file`, loaded on first use.
+
+    :func:`run` calls the work through this name, so that it can be replaced here.
+
+    Examples
+    --------
+    >>> from eulerfilter.commands.files import FileTask
+    >>> fix_file(FileTask("missing.bvh", "out.bvh")).message
+    'missing.bvh: No such file or directory'
+    """
+    from . import files
+
+    return files.fix_file(task)
 
 
 def _key(path: Path) -> str:
@@ -235,7 +255,7 @@ def _plan_url_outputs(args, files) -> list[tuple[str, str]] | str:
 def run(args) -> int:
     """Repair the files; 0 if all were written, 1 if any failed, 2 for a usage error."""
     # The formats and the report load here, not with the parser: --help starts fast.
-    from .files import BatchError, FileTask, fix_file, report_sketches, run_files
+    from .files import BatchError, FileTask, report_sketches, run_files
     from .report import fix_table
 
     pairs = plan_outputs(args)
