@@ -39,7 +39,10 @@ import shutil
 import stat
 import tempfile
 import warnings
+from collections.abc import Iterable, Iterator
 from pathlib import Path
+from types import TracebackType
+from typing import IO, Any, Literal
 
 _SUFFIX = ".eftmp"
 _STALE = re.compile(r"\A\..*\.([0-9]+)\.[0-9a-f]{8}" + re.escape(_SUFFIX) + r"\Z")
@@ -69,7 +72,7 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def remove_stale_temporaries(folder: str | os.PathLike) -> list[str]:
+def remove_stale_temporaries(folder: str | os.PathLike[str]) -> list[str]:
     """Remove the temporary files of writes in ``folder`` whose process no longer runs.
 
     Returns
@@ -96,7 +99,7 @@ def remove_stale_temporaries(folder: str | os.PathLike) -> list[str]:
     return sorted(removed)
 
 
-def private_folder():
+def private_folder() -> tempfile.TemporaryDirectory[str]:
     """Make a private folder in the system's temporary folder, removed on exit (a context manager).
 
     Its name holds the process id, so that :func:`remove_private_folders` can remove what a
@@ -115,7 +118,7 @@ def remove_private_folders(pid: int) -> None:
 
 
 @contextlib.contextmanager
-def folders_for(path: str | os.PathLike):
+def folders_for(path: str | os.PathLike[str]) -> Iterator[None]:
     """Create the missing folders ``path`` is written in; remove them again if the block fails.
 
     A failed write into a new deep path so leaves no empty folders behind (a folder that
@@ -152,7 +155,7 @@ def folders_for(path: str | os.PathLike):
         raise
 
 
-def _remove_empty(folders) -> None:
+def _remove_empty(folders: Iterable[str]) -> None:
     for name in folders:  # deepest first
         with contextlib.suppress(OSError):
             os.rmdir(name)
@@ -229,7 +232,7 @@ def _keep_owner(fd: int, old: os.stat_result, shown: str) -> None:
         f"user {os.geteuid()}, was {old.st_uid}:{old.st_gid}"), stacklevel=4)
 
 
-def _resolve(path: str | os.PathLike, follow_links: bool) -> Path:
+def _resolve(path: str | os.PathLike[str], follow_links: bool) -> Path:
     """Return the destination's absolute name.
 
     Its folder is resolved, and the last name too only when ``follow_links``.
@@ -243,12 +246,12 @@ def _resolve(path: str | os.PathLike, follow_links: bool) -> Path:
 class _Pending:
     """One output being written aside: open, write, :meth:`finish`, then :meth:`commit`."""
 
-    def __init__(self, path, follow_links: bool):
+    def __init__(self, path: str | os.PathLike[str], follow_links: bool) -> None:
         self.shown = os.fspath(path)
         self.target = _resolve(path, follow_links)
         self.temp: Path | None = None
 
-    def open(self, mode: str, kwargs: dict):
+    def open(self, mode: str, kwargs: dict[str, Any]) -> IO[Any]:
         target, shown = self.target, self.shown
         old = _check_destination(target, shown)
         if str(target.parent) not in _cleaned:
@@ -274,7 +277,7 @@ class _Pending:
             os.close(fd)
             raise
 
-    def finish(self, file) -> None:
+    def finish(self, file: IO[Any]) -> None:
         """Put the data on disk and give the file its temporary name (not yet the target's)."""
         file.flush()
         os.fsync(file.fileno())  # the data is on disk before the name points to it
@@ -283,6 +286,7 @@ class _Pending:
             _link_unnamed(file.fileno(), self.temp)
 
     def commit(self) -> None:
+        assert self.temp is not None  # (finish gave the file its temporary name)
         os.replace(self.temp, self.target)
         self.temp = None
 
@@ -321,13 +325,14 @@ class OutputGroup:
     ['a.txt', 'b.txt']
     """
 
-    def __init__(self):
+    def __init__(self) -> None:
         self._ready: list[_Pending] = []
 
-    def __enter__(self):
+    def __enter__(self) -> OutputGroup:
         return self
 
-    def __exit__(self, kind, value, traceback):
+    def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
+                 traceback: TracebackType | None) -> Literal[False]:
         try:
             if kind is None:
                 for pending in self._ready:
@@ -342,8 +347,8 @@ class OutputGroup:
         return False
 
     @contextlib.contextmanager
-    def open(self, path: str | os.PathLike, mode: str = "w", *, follow_links: bool = False,
-             **kwargs):
+    def open(self, path: str | os.PathLike[str], mode: str = "w", *, follow_links: bool = False,
+             **kwargs: Any) -> Iterator[IO[Any]]:
         """Open a file to write ``path`` with; it is renamed into place when the group ends."""
         pending = _Pending(path, follow_links)
         try:
@@ -360,8 +365,8 @@ class OutputGroup:
 
 
 @contextlib.contextmanager
-def atomic_output(path: str | os.PathLike, mode: str = "w", *, follow_links: bool = False,
-                  **kwargs):
+def atomic_output(path: str | os.PathLike[str], mode: str = "w", *, follow_links: bool = False,
+                  **kwargs: Any) -> Iterator[IO[Any]]:
     """Open a file to write ``path`` with; on success it replaces ``path`` in one rename.
 
     If the block raises, nothing is left behind and ``path`` is untouched, so a reader never

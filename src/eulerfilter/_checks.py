@@ -108,7 +108,8 @@ def check_angles(value: object, name: str = "angles") -> np.ndarray:
     return array
 
 
-def check_positive_finite(value: object, name: str, what: str, *, optional: bool = False):
+def check_positive_finite(value: object, name: str, what: str, *,
+                          optional: bool = False) -> float | None:
     """Validate a positive finite number (``what`` says what it is, e.g. "an angle").
 
     With ``optional=True`` None is accepted and returned. Returns a float.
@@ -126,7 +127,8 @@ def check_positive_finite(value: object, name: str, what: str, *, optional: bool
     return number
 
 
-def check_reference(value: object, angles_shape: tuple[int, ...], *, frame: bool = False):
+def check_reference(value: object, angles_shape: tuple[int, ...], *,
+                    frame: bool = False) -> np.ndarray:
     """Validate a reference triplet array that must broadcast against the angles.
 
     With ``frame=True`` (unroll) ``angles_shape`` is one frame's shape, and the reference must

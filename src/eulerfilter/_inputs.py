@@ -15,6 +15,7 @@ from __future__ import annotations
 import errno
 import os
 import stat
+from typing import BinaryIO
 
 #: Bytes a motion file (BVH, CSV, NPY) may hold: 1 GiB.
 MAX_MOTION_BYTES = 1 << 30
@@ -35,7 +36,7 @@ def _kind(mode: int) -> str:
     return "not a regular file"
 
 
-def not_regular(path: str | os.PathLike, mode: int) -> OSError:
+def not_regular(path: str | os.PathLike[str], mode: int) -> OSError:
     """Return the error for an input that is not a regular file (its kind named).
 
     Examples
@@ -50,7 +51,7 @@ def not_regular(path: str | os.PathLike, mode: int) -> OSError:
     return OSError(code, what, os.fspath(path))
 
 
-def check_regular(path: str | os.PathLike, limit: int | None = None) -> os.stat_result:
+def check_regular(path: str | os.PathLike[str], limit: int | None = None) -> os.stat_result:
     """Raise OSError unless ``path`` is a regular file (of at most ``limit`` bytes).
 
     Examples
@@ -67,13 +68,13 @@ def check_regular(path: str | os.PathLike, limit: int | None = None) -> os.stat_
     return status
 
 
-def _check_size(path, size: int, limit: int | None) -> None:
+def _check_size(path: str | os.PathLike[str], size: int, limit: int | None) -> None:
     if limit is not None and size > limit:
         raise OSError(errno.EFBIG, f"too large ({size:,} bytes; at most {limit:,} are read)",
                       os.fspath(path))
 
 
-def open_regular(path: str | os.PathLike, limit: int | None = None):
+def open_regular(path: str | os.PathLike[str], limit: int | None = None) -> BinaryIO:
     """Open a regular file for reading in binary mode, never blocking on a FIFO.
 
     Raises
@@ -104,7 +105,7 @@ def open_regular(path: str | os.PathLike, limit: int | None = None):
         raise
 
 
-def read_regular(path: str | os.PathLike, limit: int | None = None) -> bytes:
+def read_regular(path: str | os.PathLike[str], limit: int | None = None) -> bytes:
     """Read a whole regular file of at most ``limit`` bytes, in chunks (interruptible).
 
     Examples

@@ -15,12 +15,20 @@ are not text).
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ._atomic import atomic_output
+
+if TYPE_CHECKING:  # matplotlib is optional: imported when a picture is drawn
+    from matplotlib.axes import Axes
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
 
 #: The message shown when matplotlib is missing.
 INSTALL_HINT = "plotting needs matplotlib: pip install 'eulerfilter[plot]'"
@@ -102,7 +110,7 @@ class JointCurves:
         return np.arange(len(self.after), dtype=np.float64)
 
 
-def load_matplotlib():
+def load_matplotlib() -> tuple[type[Figure], type[FigureCanvasAgg]]:
     """Import matplotlib's Figure and Agg canvas, or raise :class:`MissingMatplotlibError`.
 
     Examples
@@ -119,7 +127,7 @@ def load_matplotlib():
     return Figure, FigureCanvasAgg
 
 
-def frame_runs(mask) -> list[tuple[int, int]]:
+def frame_runs(mask: ArrayLike) -> list[tuple[int, int]]:
     """Find the runs of consecutive True frames, as ``(first, last)`` pairs.
 
     Examples
@@ -159,7 +167,7 @@ def curve_style(order: str, k: int) -> tuple[str, str]:
     return AXIS_COLORS[axis], ("--" if repeated else "-")
 
 
-def frame_edges(positions) -> np.ndarray:
+def frame_edges(positions: ArrayLike) -> np.ndarray:
     """Return the edges of the cells around each frame: midpoints, half a step at both ends.
 
     Examples
@@ -178,14 +186,15 @@ def frame_edges(positions) -> np.ndarray:
     return np.concatenate([[x[0] - (x[1] - x[0]) / 2], middle, [x[-1] + (x[-1] - x[-2]) / 2]])
 
 
-def _mark_frames(ax, edges, mask, color, height, label) -> None:
+def _mark_frames(ax: Axes, edges: np.ndarray, mask: ArrayLike, color: str, height: float,
+                 label: str) -> None:
     """Mark runs of frames: a band across the bottom ``height`` of the panel (axes fraction)."""
     spans = [(edges[first], edges[last + 1] - edges[first]) for first, last in frame_runs(mask)]
     ax.broken_barh(spans, (0.0, height), transform=ax.get_xaxis_transform(), color=color,
                    linewidth=0, label=label)
 
 
-def _angle_ticks(ax) -> None:
+def _angle_ticks(ax: Axes) -> None:
     """Ticks at multiples of 90 degrees, where wraps and flips land, unless the range is huge."""
     from matplotlib.ticker import MultipleLocator
 
@@ -205,7 +214,8 @@ def _y_range(curves: JointCurves) -> tuple[float, float]:
     return low - pad, high + pad
 
 
-def _draw_panel(ax, curves: JointCurves, values: np.ndarray, title: str, ylim) -> None:
+def _draw_panel(ax: Axes, curves: JointCurves, values: np.ndarray, title: str,
+                ylim: tuple[float, float]) -> None:
     frames = curves.positions()
     edges = frame_edges(frames)
     if curves.near_lock is not None and np.any(curves.near_lock):
@@ -228,8 +238,8 @@ def _draw_panel(ax, curves: JointCurves, values: np.ndarray, title: str, ylim) -
     ax.set_axisbelow(True)
 
 
-def plot_joints(joints, path, *, title: str, before_title: str = "before",
-                after_title: str = "after repair"):
+def plot_joints(joints: Iterable[JointCurves], path: str | os.PathLike[str], *, title: str,
+                before_title: str = "before", after_title: str = "after repair") -> Figure:
     """Draw one row of before/after panels per joint and write the picture atomically.
 
     Parameters
