@@ -19,15 +19,18 @@ array([-127,  127,  127,    0], dtype=int8)
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .container import items
+from .container import Buffer, items
 from .errors import GltfError
 
 #: componentType -> (NumPy dtype, name)
-COMPONENT_TYPES = {
+COMPONENT_TYPES: dict[int, tuple[np.dtype, str]] = {
     5120: (np.dtype("<i1"), "BYTE"),
     5121: (np.dtype("<u1"), "UNSIGNED_BYTE"),
     5122: (np.dtype("<i2"), "SHORT"),
@@ -102,7 +105,7 @@ class Layout:
     size: int
     count: int
 
-    def byte_indices(self, elements=None) -> np.ndarray:
+    def byte_indices(self, elements: ArrayLike | None = None) -> np.ndarray:
         """Buffer byte offsets of the elements (all, or those listed), one row each."""
         rows = np.arange(self.count) if elements is None else np.asarray(elements)
         return (self.start + rows[:, None] * self.stride + np.arange(self.size)[None, :])
@@ -142,15 +145,17 @@ class Accessor:
         return [x for x in (self.base, self.sparse_index_layout, self.sparse_values) if x]
 
 
-def _int(spec: dict, key: str, default=None, minimum: int = 0):
+def _int(spec: dict[str, Any], key: str, default: int | None = None,
+         minimum: int = 0) -> int | None:
     value = spec.get(key, default)
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         return None
     return value
 
 
-def _view_layout(document: dict, buffers, view_index, offset: int, size: int, count: int,
-                 where: str, path, *, strided: bool = True) -> Layout:
+def _view_layout(document: dict[str, Any], buffers: Sequence[Buffer], view_index: object,
+                 offset: int, size: int, count: int, where: str, path: str, *,
+                 strided: bool = True) -> Layout:
     views = items(document, "bufferViews", path)
     if (isinstance(view_index, bool) or not isinstance(view_index, int)
             or not 0 <= view_index < len(views) or not isinstance(views[view_index], dict)):
@@ -169,10 +174,11 @@ def _view_layout(document: dict, buffers, view_index, offset: int, size: int, co
                         where=vwhere)
     stride = size
     if strided and "byteStride" in view:
-        stride = _int(view, "byteStride", minimum=4)
-        if stride is None or stride < size or stride > 252:
+        given = _int(view, "byteStride", minimum=4)
+        if given is None or given < size or given > 252:
             raise GltfError(f"byteStride {view.get('byteStride')!r} is not a stride for "
                             f"elements of {size} bytes", path=path, where=vwhere)
+        stride = given
     layout = Layout(buffer, view_offset + offset, stride, size, count)
     if count and layout.end > view_offset + length:
         raise GltfError(f"{count} elements from byte {offset} need {layout.end - view_offset} "
@@ -181,7 +187,8 @@ def _view_layout(document: dict, buffers, view_index, offset: int, size: int, co
     return layout
 
 
-def read_accessor(document: dict, buffers, index: int, path) -> Accessor:
+def read_accessor(document: dict[str, Any], buffers: Sequence[Buffer], index: int,
+                  path: str) -> Accessor:
     """Read accessor ``index`` of the document, checking it against the buffers.
 
     Raises
@@ -222,8 +229,8 @@ def read_accessor(document: dict, buffers, index: int, path) -> Accessor:
     ispec, vspec = sparse["indices"], sparse["values"]
     itype = _int(ispec, "componentType")
     ioffset, voffset = _int(ispec, "byteOffset", 0), _int(vspec, "byteOffset", 0)
-    if scount is None or scount > count or itype not in _SPARSE_INDEX_TYPES or None in (
-            ioffset, voffset):
+    if scount is None or scount > count or itype not in _SPARSE_INDEX_TYPES or (
+            ioffset is None or voffset is None):
         raise GltfError("expected a count up to the accessor's, an index componentType of "
                         "UNSIGNED_BYTE/SHORT/INT and byteOffsets >= 0", path=path, where=swhere)
     idtype = COMPONENT_TYPES[itype][0]
@@ -241,13 +248,14 @@ def read_accessor(document: dict, buffers, index: int, path) -> Accessor:
                     ilayout)
 
 
-def element_view(buffers, layout: Layout, dtype: np.dtype, components: int) -> np.ndarray:
+def element_view(buffers: Sequence[Buffer], layout: Layout, dtype: np.dtype,
+                 components: int) -> np.ndarray:
     """Return a writable ``(count, components)`` view of the elements inside the buffer's bytes."""
     return np.ndarray((layout.count, components), dtype=dtype, buffer=buffers[layout.buffer].data,
                       offset=layout.start, strides=(layout.stride, dtype.itemsize))
 
 
-def stored_values(buffers, accessor: Accessor) -> np.ndarray:
+def stored_values(buffers: Sequence[Buffer], accessor: Accessor) -> np.ndarray:
     """Return the accessor's elements as stored (sparse substitution applied), a copy."""
     values = np.zeros((accessor.count, accessor.components), dtype=accessor.dtype)
     if accessor.base is not None:
@@ -258,7 +266,8 @@ def stored_values(buffers, accessor: Accessor) -> np.ndarray:
     return values
 
 
-def negate_elements(buffers, accessor: Accessor, elements: np.ndarray) -> dict[int, np.ndarray]:
+def negate_elements(buffers: Sequence[Buffer], accessor: Accessor,
+                    elements: np.ndarray) -> dict[int, np.ndarray]:
     """Negate the listed elements where they are stored (sparse values or the base view).
 
     Elements of an accessor without ``bufferView`` that no sparse value replaces are zeros,
@@ -266,13 +275,14 @@ def negate_elements(buffers, accessor: Accessor, elements: np.ndarray) -> dict[i
 
     Returns, per buffer index, the byte offsets written.
     """
-    written: dict[int, list] = {}
+    written: dict[int, list[np.ndarray]] = {}
     elements = np.asarray(elements, dtype=np.int64)
     targets = []
-    if accessor.sparse_values is not None:
-        position = np.searchsorted(accessor.sparse_indices, elements)
-        position = np.minimum(position, len(accessor.sparse_indices) - 1)
-        in_sparse = accessor.sparse_indices[position] == elements
+    sparse = accessor.sparse_indices  # (set together with sparse_values)
+    if accessor.sparse_values is not None and sparse is not None:
+        position = np.searchsorted(sparse, elements)
+        position = np.minimum(position, len(sparse) - 1)
+        in_sparse = sparse[position] == elements
         targets.append((accessor.sparse_values, position[in_sparse]))
         elements = elements[~in_sparse]
     if elements.size and accessor.base is not None:

@@ -38,6 +38,7 @@ import struct
 import urllib.parse
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, cast
 
 from .._atomic import atomic_output
 from .errors import GltfError
@@ -101,7 +102,7 @@ class GltfAsset:
 
     path: Path
     container: str
-    document: dict
+    document: dict[str, Any]
     buffers: list[Buffer]
     raw: bytes = b""
     json_bytes: bytes = b""
@@ -109,14 +110,14 @@ class GltfAsset:
     chunks: list[tuple[int, int, int]] = field(default_factory=list)
     document_changed: bool = False
 
-    def set_json_value(self, where: list, key, value) -> None:
+    def set_json_value(self, where: list[Any] | dict[str, Any], key: Any, value: Any) -> None:
         """Set ``where[key] = value`` in the document and remember that the JSON changed."""
         if where[key] != value:
             where[key] = value
             self.document_changed = True
 
 
-def _error(path, message: str, where: str | None = None) -> GltfError:
+def _error(path: str | os.PathLike[str], message: str, where: str | None = None) -> GltfError:
     return GltfError(message, path=os.fspath(path), where=where)
 
 
@@ -131,7 +132,7 @@ def is_glb(head: bytes) -> bool:
     return head[:4] == GLB_MAGIC
 
 
-def read_gltf(path) -> GltfAsset:
+def read_gltf(path: str | os.PathLike[str]) -> GltfAsset:
     r"""Read a ``.gltf`` or ``.glb`` file and its buffers (decided by content: ``glTF`` is GLB).
 
     Parameters
@@ -174,7 +175,8 @@ def read_gltf(path) -> GltfAsset:
     return GltfAsset(path, container, document, buffers, raw, json_bytes, chunks)
 
 
-def _read_glb(path: Path, raw: bytes):
+def _read_glb(path: Path, raw: bytes,
+              ) -> tuple[bytes, bytearray | None, list[tuple[int, int, int]]]:
     if len(raw) < 12:
         raise _error(path, f"not a GLB file: the 12-byte header is cut off ({len(raw)} bytes)")
     _, version, length = struct.unpack_from("<4sII", raw, 0)
@@ -210,7 +212,7 @@ def _read_glb(path: Path, raw: bytes):
     return json_bytes, binary, chunks
 
 
-def _parse_json(path: Path, json_bytes: bytes) -> dict:
+def _parse_json(path: Path, json_bytes: bytes) -> dict[str, Any]:
     try:
         text = json_bytes.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -230,7 +232,8 @@ def _parse_json(path: Path, json_bytes: bytes) -> dict:
     return document
 
 
-def items(document: dict, name: str, path) -> list:
+def items(document: dict[str, Any], name: str,
+          path: str | os.PathLike[str]) -> list[dict[str, Any]]:
     """Return the document's array ``name`` (``[]`` when absent); an error if it is not an array."""
     value = document.get(name, [])
     if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
@@ -250,7 +253,8 @@ def buffer_file(base: Path, uri: str) -> Path:
     return base.parent / urllib.parse.unquote(uri)
 
 
-def _read_buffers(path: Path, document: dict, binary: bytearray | None) -> list[Buffer]:
+def _read_buffers(path: Path, document: dict[str, Any],
+                  binary: bytearray | None) -> list[Buffer]:
     buffers = []
     for index, spec in enumerate(items(document, "buffers", path)):
         where = f"/buffers/{index}"
@@ -296,6 +300,7 @@ def _read_buffers(path: Path, document: dict, binary: bytearray | None) -> list[
 
 def data_uri(buffer: Buffer) -> str:
     """Return the buffer's ``data:`` URI with its current bytes (same media type as read)."""
+    assert buffer.uri is not None  # (a "data" buffer has its URI)
     prefix = buffer.uri[:buffer.uri.index(",") + 1]
     return prefix + base64.b64encode(bytes(buffer.data)).decode("ascii")
 
@@ -313,7 +318,7 @@ def json_text(asset: GltfAsset) -> bytes:
         for buffer in asset.buffers:
             if buffer.kind != "data" or not buffer.changed:
                 continue
-            old, new = buffer.uri.encode(), data_uri(buffer).encode()
+            old, new = cast(str, buffer.uri).encode(), data_uri(buffer).encode()
             if text.count(old) != 1:
                 replaced = False
                 break
@@ -349,7 +354,8 @@ def glb_bytes(asset: GltfAsset) -> bytes:
     return struct.pack("<4sII", GLB_MAGIC, 2, 12 + len(body)) + body
 
 
-def write_gltf(asset: GltfAsset, path, *, buffer_files: dict[int, Path] | None = None,
+def write_gltf(asset: GltfAsset, path: str | os.PathLike[str], *,
+               buffer_files: dict[int, Path] | None = None,
                write_document: bool = True) -> None:
     """Write ``asset`` to ``path`` atomically (the container it was read as).
 

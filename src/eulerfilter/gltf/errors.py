@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 
 class GltfError(ValueError):
     """A glTF file that cannot be read, or a rotation that cannot be repaired where it lives.
@@ -22,14 +24,15 @@ class GltfError(ValueError):
     ('a.glb: /accessors/3: key 2 is a zero quaternion', 'key 2 is a zero quaternion')
     """
 
-    def __init__(self, message: str, *, path: str | None = None, where: str | None = None):
+    def __init__(self, message: str, *, path: str | None = None,
+                 where: str | None = None) -> None:
         self.reason = message
         self.path = path
         self.where = where
         prefix = ": ".join(part for part in (path, where) if part)
         super().__init__(f"{prefix}: {message}" if prefix else message)
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Callable[..., GltfError], tuple[str, str | None, str | None]]:
         # Keyword-only arguments need an explicit recipe to cross a process pool.
         return (_rebuild, (self.reason, self.path, self.where))
 
