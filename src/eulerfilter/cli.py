@@ -17,11 +17,13 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import io
 import os
 import re
 import signal
 import sys
 from collections.abc import Collection, Iterator, Sequence
+from typing import cast
 
 from . import __version__
 from .commands import SUMMARIES
@@ -101,7 +103,7 @@ def _safe_streams() -> None:
     """Let any text reach the terminal: characters it cannot encode come out escaped."""
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(AttributeError, ValueError):
-            stream.reconfigure(errors="backslashreplace")
+            cast(io.TextIOWrapper, stream).reconfigure(errors="backslashreplace")
 
 
 def _open_closed_streams() -> set[str]:

@@ -21,7 +21,12 @@ from .limits import add_limit_options
 from .orders import add_reorder_option
 
 if TYPE_CHECKING:
+    from typing import TypeAlias
+
     from .tables import RotationFormat
+
+    #: What each command's ``add_parser`` registers its parser with.
+    Subparsers: TypeAlias = argparse._SubParsersAction[argparse.ArgumentParser]
 
 __all__ = [
     "ExitCode",

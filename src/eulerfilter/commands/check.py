@@ -17,6 +17,7 @@ not fail the file (USD interpolates them along the shortest path) unless
 
 from __future__ import annotations
 
+import argparse
 import os
 from typing import TYPE_CHECKING
 
@@ -27,13 +28,14 @@ from .limits import LimitsFileError, limits_from_args
 from .orders import reorder_from_args
 
 if TYPE_CHECKING:
+    from ._common import Subparsers
     from .files import FileFailure, FileSummary, FileTask
 
 COMMAND = "check"
 DESCRIPTION = plain(__doc__.split("\n\n", 1)[1])
 
 
-def add_parser(subparsers) -> None:
+def add_parser(subparsers: Subparsers) -> None:
     """Register ``check`` and its options."""
     parser = subparsers.add_parser(
         COMMAND,
@@ -68,7 +70,7 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
     return files.check_file(task)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Check the files; 3 if any could not be checked, else 1 if any would change, else 0."""
     # The formats and the report load here, not with the parser: --help starts fast.
     from .files import BatchError, FileTask, report_sketches, run_files

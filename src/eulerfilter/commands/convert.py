@@ -21,7 +21,9 @@ a folder).
 
 from __future__ import annotations
 
+import argparse
 import os
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,10 +33,16 @@ from . import SUMMARIES, tables
 from ._common import ExitCode, describe_error, fail, plural, rotation_format, usage_error
 from .tables import RotationFormat
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ._common import Subparsers
+
 COMMAND = "convert"
 
 
-def convert_rotations(values, source: RotationFormat, target: RotationFormat, *, degrees=False):
+def convert_rotations(values: ArrayLike, source: RotationFormat, target: RotationFormat, *,
+                      degrees: bool = False) -> np.ndarray:
     """Convert a curve of rotations (time on axis 0) between formats, continuously.
 
     Parameters
@@ -81,7 +89,7 @@ def convert_rotations(values, source: RotationFormat, target: RotationFormat, *,
     return quat if target.order == "xyzw" else np.roll(quat, 1, axis=-1)
 
 
-def add_parser(subparsers) -> None:
+def add_parser(subparsers: Subparsers) -> None:
     """Register the subcommand."""
     parser = subparsers.add_parser(
         COMMAND,
@@ -119,7 +127,7 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(run=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Convert one table; return the exit code (0, 1 processing failure, 2 usage error)."""
     source, target = args.source, args.target
     try:

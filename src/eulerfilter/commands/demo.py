@@ -14,10 +14,12 @@ and reports are still made; the message gives the install command); 2 usage erro
 
 from __future__ import annotations
 
+import argparse
 import os
 import shlex
 import shutil
 import sys
+from typing import TYPE_CHECKING
 
 from ..bvh import format_bvh, parse_bvh, read_bvh, repair, write_bvh
 from . import SUMMARIES, demo_motion
@@ -26,11 +28,15 @@ from .files import FileTask, check_file, fix_file
 from .plot import joint_curves
 from .report import check_text, fix_table
 
+if TYPE_CHECKING:
+    from ..bvh import RepairResult
+    from ._common import Subparsers
+
 COMMAND = "demo"
 DEFAULT_OUT = "eulerfilter-demo"
 
 
-def add_parser(subparsers) -> None:
+def add_parser(subparsers: Subparsers) -> None:
     """Register the subcommand."""
     parser = subparsers.add_parser(
         COMMAND,
@@ -71,7 +77,7 @@ def command_name() -> str:
     return f"{shlex.quote(sys.executable)} -m eulerfilter"
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Make, repair, report and draw; return the exit code."""
     out = args.out
     naive_path = os.path.join(out, "naive.bvh")
@@ -113,7 +119,7 @@ def run(args) -> int:
     return code
 
 
-def _draw(result, png_path: str) -> int:
+def _draw(result: RepairResult, png_path: str) -> int:
     """Write the before/after picture of every joint; 1 (with the reason) if it cannot."""
     from .. import plot
 

@@ -28,7 +28,9 @@ FRAMES = 240
 FRAME_TIME = 1.0 / 60.0
 
 
-def _joint(name, parent, offset, seq, *, positions=False, end_site=None) -> JointSpec:
+def _joint(name: str, parent: int | None, offset: tuple[float, float, float], seq: str, *,
+           positions: bool = False,
+           end_site: tuple[float, float, float] | None = None) -> JointSpec:
     position = ("Xposition", "Yposition", "Zposition") if positions else ()
     rotation = tuple(f"{axis}rotation" for axis in seq)
     return JointSpec(name, parent, offset, position + rotation, end_site)

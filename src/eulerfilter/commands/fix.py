@@ -32,13 +32,14 @@ from .urls import is_url
 from .urls import relative as url_relative
 
 if TYPE_CHECKING:
+    from ._common import Subparsers
     from .files import FileFailure, FileSummary, FileTask
 
 COMMAND = "fix"
 DESCRIPTION = plain(__doc__.split("\n\n", 1)[1])
 
 
-def add_parser(subparsers) -> None:
+def add_parser(subparsers: Subparsers) -> None:
     """Register ``fix`` and its options."""
     parser = subparsers.add_parser(
         COMMAND,
@@ -76,7 +77,7 @@ def _key(path: Path) -> str:
     return os.path.normcase(os.path.realpath(path))
 
 
-def _check_destination(args) -> str | None:
+def _check_destination(args: argparse.Namespace) -> str | None:
     """Return a usage-error message for a destination the user cannot mean, else None."""
     if not (args.output or args.out_dir or args.suffix is not None or args.in_place):
         return (
@@ -114,13 +115,13 @@ def _check_destination(args) -> str | None:
 SUGGESTED_SUFFIX = "_fixed"
 
 
-def _accepted(args, **change) -> bool:
+def _accepted(args: argparse.Namespace, **change: object) -> bool:
     """Tell whether the command line with ``change`` made would plan its outputs."""
     trial = {**vars(args), "output": None, "out_dir": None, "suffix": None, "in_place": False}
     return not isinstance(plan_outputs(argparse.Namespace(**{**trial, **change})), str)
 
 
-def _alternatives(args, instead: str, *first: str) -> str:
+def _alternatives(args: argparse.Namespace, instead: str, *first: str) -> str:
     """Say what to write instead of ``instead`` (an option that would write over the input).
 
     After the ways in ``first``, each suggestion is one the command accepts: a new file name
@@ -140,7 +141,7 @@ def _alternatives(args, instead: str, *first: str) -> str:
     return f"instead of {instead}, {listed}"
 
 
-def _output_is_a_folder(args) -> str:
+def _output_is_a_folder(args: argparse.Namespace) -> str:
     """Word the refusal of ``-o`` naming a folder: ``--out-dir`` if accepted, else what is."""
     folder = args.output
     if _accepted(args, out_dir=folder):
@@ -167,7 +168,7 @@ def _output_kind(source: Path, target: Path) -> str | None:
     return None
 
 
-def plan_outputs(args) -> list[tuple[str, str]] | str:
+def plan_outputs(args: argparse.Namespace) -> list[tuple[str, str]] | str:
     """``(input, output)`` pairs, or a usage-error message."""
     from .files import same_file  # (the formats load when the command runs, not for --help)
 
@@ -218,7 +219,8 @@ def plan_outputs(args) -> list[tuple[str, str]] | str:
     return [(str(source), str(target)) for source, target in pairs]
 
 
-def _plan_url_outputs(args, files) -> list[tuple[str, str]] | str:
+def _plan_url_outputs(args: argparse.Namespace, files: list[tuple[Path | str, Path | str | None]],
+                      ) -> list[tuple[str, str]] | str:
     """:func:`plan_outputs` where an input or the destination is an fsspec URL."""
     if args.output:
         if len(files) != 1 or files[0][1] is not None:
@@ -252,7 +254,7 @@ def _plan_url_outputs(args, files) -> list[tuple[str, str]] | str:
     return pairs
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Repair the files; 0 if all were written, 1 if any failed, 2 for a usage error."""
     # The formats and the report load here, not with the parser: --help starts fast.
     from .files import BatchError, FileTask, report_sketches, run_files

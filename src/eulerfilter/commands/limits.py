@@ -25,9 +25,14 @@ import fnmatch
 import math
 import re
 import sys
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 from .._inputs import MAX_LIMITS_BYTES, read_regular
+
+if TYPE_CHECKING:
+    from ..bvh import Joint
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -39,6 +44,11 @@ __all__ = ["Limits", "LimitsFileError", "add_limit_options", "limit_range", "rea
 _MAX_DEGREES = 1e8  # the library's bound on angles and limits
 _AXES = ("X", "Y", "Z")
 
+
+#: One joint's limits: ``(axis, low, high)`` per limited channel, in degrees.
+_Entries = tuple[tuple[str, float, float], ...]
+#: What Limits looks names up in: exact names, and the globs compiled, in file order.
+_Lookup = tuple[dict[str, _Entries], tuple[tuple[Callable[[str], bool], _Entries], ...]]
 
 class LimitsFileError(ValueError):
     """A limits file that cannot be used: the message names the file and the key."""
@@ -59,15 +69,15 @@ class Limits:
     tables: tuple[tuple[str, tuple[tuple[str, float, float], ...]], ...] = ()
     default: tuple[float, float] | None = None
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[type[Limits], tuple[Any, ...]]:
         # Only the tables cross to a worker process; the compiled globs are made there.
         return (Limits, (self.tables, self.default))
 
-    def _lookup(self):
+    def _lookup(self) -> _Lookup:
         """Exact names (first wins) and the globs compiled once, in file order (cached)."""
         cached = self.__dict__.get("_compiled")
         if cached is None:
-            exact: dict[str, tuple] = {}
+            exact: dict[str, _Entries] = {}
             globs = []
             for pattern, entries in self.tables:
                 exact.setdefault(pattern, entries)
@@ -79,7 +89,7 @@ class Limits:
             object.__setattr__(self, "_compiled", cached)
         return cached
 
-    def table_for(self, name: str):
+    def table_for(self, name: str) -> _Entries:
         """Return the ``(axis, low, high)`` entries of joint ``name`` (exact, else first glob).
 
         Examples
@@ -96,7 +106,7 @@ class Limits:
                 return entries
         return ()
 
-    def unmatched(self, joints) -> tuple[str, ...]:
+    def unmatched(self, joints: Iterable[Joint]) -> tuple[str, ...]:
         """Return the joint names and globs of the file that match no joint (typos, a glob's case).
 
         Examples
@@ -121,7 +131,7 @@ class Limits:
             missing.append(pattern)
         return tuple(missing)
 
-    def for_joints(self, joints) -> dict[str, list]:
+    def for_joints(self, joints: Iterable[Joint]) -> dict[str, list[list[float] | None]]:
         r"""Map joint name to ``[low, high]`` per rotation channel, channel order.
 
         Parameters
@@ -159,7 +169,7 @@ class Limits:
         return found
 
 
-def glob_matcher(pattern: str):
+def glob_matcher(pattern: str) -> Callable[[str], bool]:
     """Return ``match(name) -> bool``, :func:`fnmatch.fnmatchcase` for one glob, made once.
 
     A glob of text and ``*`` only (the usual kind) needs no regular expression: its pieces
@@ -193,7 +203,7 @@ def glob_matcher(pattern: str):
     return match
 
 
-def _number(value, where: str) -> float:
+def _number(value: object, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise LimitsFileError(f"{where}: expected a number of degrees, got {value!r}")
     number = float(value)
@@ -204,7 +214,7 @@ def _number(value, where: str) -> float:
     return number
 
 
-def _pair(value, where: str) -> tuple[float, float]:
+def _pair(value: object, where: str) -> tuple[float, float]:
     if not isinstance(value, list) or len(value) != 2:
         raise LimitsFileError(f"{where}: expected [low, high] in degrees, got {value!r}")
     low = _number(value[0], where)
@@ -357,7 +367,7 @@ def add_limit_options(parser: argparse.ArgumentParser) -> None:
         parser._negative_number_matcher = _NEGATIVE
 
 
-def limits_from_args(args) -> Limits | None:
+def limits_from_args(args: argparse.Namespace) -> Limits | None:
     """Return the :class:`Limits` of ``--limits`` and ``--range`` (None if neither given).
 
     Raises :class:`LimitsFileError` for a bad file (the caller's usage error).

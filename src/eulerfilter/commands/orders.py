@@ -11,9 +11,14 @@ that order instead. Every rotation is kept; the CHANNELS line and the values cha
 from __future__ import annotations
 
 import argparse
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from .limits import glob_matcher
+
+if TYPE_CHECKING:
+    from ..bvh import Joint, JointReport
 
 __all__ = ["Reorder", "add_reorder_option", "reorder_entry", "reorder_from_args"]
 
@@ -62,7 +67,7 @@ class Reorder:
     entries: tuple[tuple[str, str], ...] = ()
     auto: bool = False
 
-    def named(self, joints) -> dict[str, str]:
+    def named(self, joints: Iterable[Joint]) -> dict[str, str]:
         """Joint name -> order of the ``JOINT=ORDER`` entries (exact name, else first glob).
 
         Only joints with three rotation channels take an order.
@@ -75,7 +80,7 @@ class Reorder:
         >>> Reorder((("*Arm", "XZY"), ("RightArm", "YZX"))).named(joints)
         {'LeftArm': 'XZY', 'RightArm': 'YZX'}
         """
-        exact = {}
+        exact: dict[str, str] = {}
         globs = []
         for pattern, order in self.entries:
             exact.setdefault(pattern, order)
@@ -94,7 +99,7 @@ class Reorder:
                     break
         return found
 
-    def unmatched(self, joints) -> tuple[str, ...]:
+    def unmatched(self, joints: Iterable[Joint]) -> tuple[str, ...]:
         """Return the ``JOINT=ORDER`` patterns that match no joint with three rotation channels.
 
         Examples
@@ -106,7 +111,8 @@ class Reorder:
         return tuple(pattern for pattern, order in self.entries
                      if not Reorder(((pattern, order),)).named(joints))
 
-    def orders_for(self, joints, reports=None) -> dict[str, str]:
+    def orders_for(self, joints: Iterable[Joint],
+                   reports: Iterable[JointReport] | None = None) -> dict[str, str]:
         """Joint name -> new order: ``auto`` from ``reports`` (advised joints), then the entries.
 
         ``reports``: the :class:`~eulerfilter.bvh.JointReport` of a repair without
@@ -137,7 +143,7 @@ def add_reorder_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def reorder_from_args(args) -> Reorder | None:
+def reorder_from_args(args: argparse.Namespace) -> Reorder | None:
     """Return the :class:`Reorder` of ``--reorder`` (None if not given)."""
     given = getattr(args, "reorder", None)
     if not given:

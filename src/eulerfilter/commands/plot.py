@@ -28,11 +28,14 @@ be read or has no such joint (the message suggests the nearest names) or nothing
 
 from __future__ import annotations
 
+import argparse
 import difflib
 import fnmatch
 import os
 import re
+from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -54,6 +57,13 @@ from .files import FileTask, failure, file_format, read_and_repair, same_file, u
 from .limits import LimitsFileError, add_limit_options, limits_from_args
 from .orders import add_reorder_option, reorder_from_args
 
+if TYPE_CHECKING:
+    from ..bvh import Joint, Motion, RepairResult
+    from ..plot import JointCurves
+    from ..usd import RotationCurve
+    from ._common import Subparsers
+    from .limits import Limits
+
 COMMAND = "plot"
 #: Rows drawn when no ``--joint`` is named: the curves the repair changes most.
 DEFAULT_ROWS = 4
@@ -61,7 +71,7 @@ DEFAULT_ROWS = 4
 MAX_ROWS = 12
 
 
-def add_parser(subparsers) -> None:
+def add_parser(subparsers: Subparsers) -> None:
     """Register the subcommand."""
     parser = subparsers.add_parser(
         COMMAND,
@@ -100,7 +110,7 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(run=run, parser=parser)
 
 
-def default_output(input_path: str, joints=None) -> str:
+def default_output(input_path: str, joints: Sequence[str] | None = None) -> str:
     """``<IN stem>-<joint>.png`` for one ``--joint``, else ``<IN stem>-rotations.png``.
 
     The joint name (or pattern, or attribute path) is made file-safe.
@@ -129,7 +139,7 @@ def _nearest_hint(name: str, shown: list[str], kind: str) -> str:
     return f"{kind}: " + ", ".join(shown[:40]) + (" ..." if len(shown) > 40 else "")
 
 
-def find_joint(motion, name: str):
+def find_joint(motion: Motion, name: str) -> Joint:
     r"""Return the joint called ``name`` (raw or as :func:`printable` shows it).
 
     Raises
@@ -158,7 +168,7 @@ def find_joint(motion, name: str):
     raise KeyError(f"no joint named {printable(name)!r}; {_nearest_hint(name, shown, 'joints')}")
 
 
-def select_joints(motion, patterns):
+def select_joints(motion: Motion, patterns: Iterable[str]) -> list[Joint]:
     r"""Return the joints ``patterns`` name (each a name or an fnmatch glob), in file order.
 
     A pattern that is a joint's name (raw or as :func:`printable` shows it) names that joint;
@@ -183,7 +193,7 @@ def select_joints(motion, patterns):
     ...
     KeyError: "no joint named 'Leftarm'; did you mean 'LeftArm'?"
     """
-    chosen: dict[int, object] = {}
+    chosen: dict[int, Joint] = {}
     for pattern in patterns:
         exact = [j for j in motion.joints if pattern in (j.name, printable(j.name))]
         found = exact or [j for j in motion.joints
@@ -194,13 +204,14 @@ def select_joints(motion, patterns):
     return [chosen[index] for index in sorted(chosen)]
 
 
-def _usd_names(curve) -> tuple[str, ...]:
+def _usd_names(curve: RotationCurve) -> tuple[str, ...]:
     """Return what ``--joint`` may call a USD curve: attribute path, prim path, prim name."""
     prim = curve.attribute.rsplit(".", 1)[0]
     return curve.attribute, prim, prim.rsplit("/", 1)[-1]
 
 
-def select_usd_curves(curves, patterns):
+def select_usd_curves(curves: Sequence[RotationCurve],
+                      patterns: Iterable[str]) -> list[RotationCurve]:
     r"""Return the USD curves ``patterns`` name, in file order.
 
     Each pattern is an attribute path (``/Rig/Arm.xformOp:rotateZXY``), a prim path
@@ -244,7 +255,7 @@ def select_usd_curves(curves, patterns):
     return [curves[i] for i in sorted(chosen)]
 
 
-def most_changed(rows, count: int = DEFAULT_ROWS):
+def most_changed(rows: Iterable[JointCurves], count: int = DEFAULT_ROWS) -> list[JointCurves]:
     """Return the ``count`` curves the repair changes most, in file order.
 
     Most changed frames first, then the largest change of a value; ties keep file order
@@ -263,7 +274,7 @@ def most_changed(rows, count: int = DEFAULT_ROWS):
     >>> [c.name for c in most_changed([calm, wrap], 1)], len(most_changed([calm, wrap]))
     (['Wrap'], 2)
     """
-    def weight(item):
+    def weight(item: tuple[int, JointCurves]) -> tuple[int, float, int]:
         index, curves = item
         change = np.abs(np.asarray(curves.after) - np.asarray(curves.before))
         return (-int(curves.changed.sum()), -float(change.max(initial=0.0)), index)
@@ -272,7 +283,7 @@ def most_changed(rows, count: int = DEFAULT_ROWS):
     return [curves for _, curves in sorted(best, key=lambda item: item[0])]
 
 
-def usd_joint_curves(curve, name: str | None = None):
+def usd_joint_curves(curve: RotationCurve, name: str | None = None) -> JointCurves:
     """Turn a USD rotate op's curve into the row that draws it, against its time codes.
 
     ``curve`` is a :class:`eulerfilter.usd.RotationCurve` (angles in sequence order); the row
@@ -295,7 +306,7 @@ def usd_joint_curves(curve, name: str | None = None):
                        time_label="time code")
 
 
-def _check_output(output: str):
+def _check_output(output: str) -> str | None:
     """Return a usage-error message for ``-o``, or None (MissingMatplotlibError: no matplotlib)."""
     from .. import plot
 
@@ -308,7 +319,7 @@ def _check_output(output: str):
     return None
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Draw the picture; return the exit code (0, 1 processing failure, 2 usage error)."""
     from .. import plot  # matplotlib itself is imported by load_matplotlib, on demand
 
@@ -365,7 +376,8 @@ def run(args) -> int:
     return ExitCode.OK
 
 
-def _bvh_rows(args, limits):
+def _bvh_rows(args: argparse.Namespace,
+              limits: Limits | None) -> tuple[list[JointCurves], int] | int:
     """``(rows, curves in the file)`` of a BVH file, or an exit code (the error printed)."""
     task = FileTask(args.input, threshold=args.threshold, lock_margin=args.lock_margin,
                     limits=limits, reorder=reorder_from_args(args))
@@ -394,7 +406,7 @@ def _bvh_rows(args, limits):
     return (rows if args.joint else most_changed(rows)), len(rows)
 
 
-def _usd_rows(args, kind: str):
+def _usd_rows(args: argparse.Namespace, kind: str) -> tuple[list[JointCurves], int] | int:
     """``(rows, curves in the file)`` of a USD file, or an exit code (the error printed)."""
     try:
         from .. import usd
@@ -433,7 +445,7 @@ def _usd_rows(args, kind: str):
     return (rows if args.joint else most_changed(rows)), len(curves)
 
 
-def joint_curves(result, index: int):
+def joint_curves(result: RepairResult, index: int) -> JointCurves:
     r"""Collect the :class:`~eulerfilter.plot.JointCurves` of one joint of a repair result.
 
     Parameters

@@ -31,6 +31,7 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 
@@ -352,7 +353,7 @@ def _read_npy(path: str | os.PathLike) -> Table:
     return Table("npy", names, [array[:, i] for i in range(array.shape[1])], source)
 
 
-def _npy_header(file, source: str, size: int):
+def _npy_header(file: BinaryIO, source: str, size: int) -> tuple[tuple[int, ...], bool, np.dtype]:
     """Read and check an NPY header: 2-D, real numbers; return ``(shape, fortran, dtype)``."""
     if size == 0:
         raise TableError(f"{source}: expected an NPY array, got an empty file")

@@ -14,12 +14,14 @@ from __future__ import annotations
 import contextlib
 import posixpath
 import uuid
+from collections.abc import Iterable
+from typing import Any
 
 #: How to install what URLs need.
 FSSPEC_HINT = "pip install fsspec (or 'eulerfilter[dask]')"
 
 
-def is_url(path) -> bool:
+def is_url(path: object) -> bool:
     """Tell whether ``path`` is an fsspec URL (a scheme other than ``file``).
 
     Examples
@@ -34,7 +36,7 @@ def is_url(path) -> bool:
     return bool(sep) and len(scheme) > 1 and scheme.isidentifier() and scheme != "file"
 
 
-def file_system(url: str):
+def file_system(url: str) -> tuple[Any, str]:
     """Return ``(fs, path)`` for a URL.
 
     Raises
@@ -49,11 +51,11 @@ def file_system(url: str):
     return fsspec.core.url_to_fs(url)
 
 
-def _url(fs, path: str) -> str:
+def _url(fs: Any, path: str) -> str:
     return fs.unstrip_protocol(path)
 
 
-def collect_urls(url: str, suffixes, *, skip_suffix: str | None = None,
+def collect_urls(url: str, suffixes: Iterable[str], *, skip_suffix: str | None = None,
                  skip_folder: str | None = None) -> list[tuple[str, str | None]]:
     """Expand a folder URL into its files with ``suffixes`` (any case), sorted; a file as is.
 
@@ -78,7 +80,7 @@ def collect_urls(url: str, suffixes, *, skip_suffix: str | None = None,
     skipped = None
     if skip_folder is not None and is_url(skip_folder):
         skipped = file_system(skip_folder)[1].rstrip("/") + "/"
-    found = []
+    found: list[tuple[str, str | None]] = []
     for name in sorted(fs.find(path)):
         stem, extension = posixpath.splitext(name)
         if extension.lower() not in suffixes or (skip_suffix and stem.endswith(skip_suffix)):
