@@ -8,6 +8,7 @@ no test here times anything.
 
 from __future__ import annotations
 
+import importlib
 import json
 import subprocess
 import sys
@@ -28,11 +29,11 @@ except SystemExit as exc:
 print(json.dumps({"code": code, "modules": sorted(sys.modules)}), file=sys.stderr)
 """
 
-#: What no ``--help`` needs: the formats' repair, the report, the per-file work, the
-#: executors, and ``numpy.ma`` (which NumPy imports on first use, in tens of milliseconds).
-HEAVY = ("eulerfilter.commands.report", "eulerfilter.commands.files",
-         "eulerfilter.commands.library", "eulerfilter.usd", "eulerfilter.gltf",
-         "eulerfilter.plot", "multiprocessing", "numpy.ma", "matplotlib")
+#: What no ``--help`` needs: the formats, the report, the per-file work, the executors, the
+#: TOML parser, and ``numpy.ma`` (which NumPy imports on first use, in tens of milliseconds).
+HEAVY = ("eulerfilter.bvh", "eulerfilter.usd", "eulerfilter.gltf", "eulerfilter.commands.report",
+         "eulerfilter.commands.files", "eulerfilter.commands.library", "eulerfilter.plot",
+         "multiprocessing", "numpy.ma", "matplotlib", "tomllib")
 
 
 def imported(*argv: str) -> tuple[int, set[str], str]:
@@ -50,7 +51,7 @@ def loaded(modules: set[str], packages) -> list[str]:
 def test_top_level_help_imports_no_command():
     code, modules, out = imported("--help")
     assert code == 0 and "usage: eulerfilter" in out
-    assert loaded(modules, ("eulerfilter.bvh", *HEAVY)) == []
+    assert loaded(modules, HEAVY) == []
     assert loaded(modules, [f"eulerfilter.commands.{name}" for name in COMMANDS]) == []
 
 
@@ -106,3 +107,16 @@ def test_the_library_does_not_load_numpy_ma_to_refuse_masked_arrays():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=True)
     assert done.stdout == "False\n"
+
+
+def test_the_command_line_defaults_are_the_librarys():
+    """``_common`` names the defaults so that no parser loads a format; they must agree."""
+    from eulerfilter import gltf
+    from eulerfilter.commands import _common
+
+    bvh_repair = importlib.import_module("eulerfilter.bvh.repair")  # (not the function)
+
+    usd = pytest.importorskip("eulerfilter.usd", exc_type=ImportError)
+    assert _common.REAL_JUMP_DEG == bvh_repair.REAL_JUMP_DEG == usd.REAL_JUMP_DEG \
+        == gltf.REAL_JUMP_DEG
+    assert _common.LOCK_MARGIN_DEG == bvh_repair.LOCK_MARGIN_DEG == usd.LOCK_MARGIN_DEG

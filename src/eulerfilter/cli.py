@@ -28,7 +28,6 @@ from typing import cast
 from . import __version__
 from .commands import SUMMARIES
 from .commands._common import ExitCode, print_error
-from .commands.batch import Terminated, raise_terminated
 
 #: Subcommand names, in the order ``--help`` lists them.
 COMMANDS = tuple(SUMMARIES)
@@ -130,6 +129,8 @@ def _silence_stdout() -> None:
 @contextlib.contextmanager
 def _sigterm_unwinds() -> Iterator[None]:
     """While running, SIGTERM raises :class:`Terminated` (so ``finally`` blocks run)."""
+    from .commands.batch import raise_terminated
+
     try:
         previous = signal.signal(signal.SIGTERM, raise_terminated)
     except ValueError:  # not the main thread: leave signals alone
@@ -170,6 +171,8 @@ def main(argv: list[str] | None = None) -> int:
         args = _parse(parser, argv)
     except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help/--version
         return int(exc.code or 0)
+    from .commands.batch import Terminated  # (a command runs: --help never gets here)
+
     try:
         with _sigterm_unwinds():
             code = int(args.run(args))

@@ -17,9 +17,6 @@ import os
 import sys
 from typing import TYPE_CHECKING
 
-from .limits import add_limit_options
-from .orders import add_reorder_option
-
 if TYPE_CHECKING:
     from typing import TypeAlias
 
@@ -239,6 +236,13 @@ def describe_error(error: BaseException, path: str | os.PathLike | None = None) 
     return str(error)
 
 
+#: The command line's defaults of ``--threshold`` and ``--lock-margin``, in degrees: those of
+#: the library's repairs (``eulerfilter.bvh.repair``, ``.usd``, ``.gltf``; tests/test_start.py
+#: checks that they agree). Named here, not imported: building a parser must not load a format.
+REAL_JUMP_DEG = 30.0
+LOCK_MARGIN_DEG = 10.0
+
+
 # -- argument types ---------------------------------------------------------------------------
 
 def jobs(text: str) -> int:
@@ -380,7 +384,8 @@ def add_bvh_options(parser: argparse.ArgumentParser, verb: str) -> None:
     >>> args.threshold, args.lock_margin, args.jobs, args.strict, args.follow_references
     (30.0, 10.0, 1, False, False)
     """
-    from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG  # (the defaults): bvh, when used
+    from .limits import add_limit_options
+    from .orders import add_reorder_option
 
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument(

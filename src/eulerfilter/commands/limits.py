@@ -34,11 +34,6 @@ from .._inputs import MAX_LIMITS_BYTES, read_regular
 if TYPE_CHECKING:
     from ..bvh import Joint
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
-
 __all__ = ["Limits", "LimitsFileError", "add_limit_options", "limit_range", "read_limits"]
 
 _MAX_DEGREES = 1e8  # the library's bound on angles and limits
@@ -249,6 +244,12 @@ def parse_limits(text: str, source: str) -> Limits:
     ...
     eulerfilter.commands.limits.LimitsFileError: limits.toml: Knee.X: expected low <= high, ...
     """
+    # Here, not above: the TOML parser loads when a limits file is read, not for --help.
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover - Python 3.10
+        import tomli as tomllib
+
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:

@@ -40,9 +40,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._atomic import folders_for
-from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from . import SUMMARIES
 from ._common import (
+    LOCK_MARGIN_DEG,
+    REAL_JUMP_DEG,
     ExitCode,
     describe_error,
     fail,
