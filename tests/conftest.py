@@ -125,6 +125,9 @@ def real_bvh(request) -> RealBVH:
 
 
 def pytest_terminal_summary(terminalreporter):
+    if "not slow" in (terminalreporter.config.getoption("markexpr") or ""):
+        terminalreporter.write_line("the tests marked slow were left out (make test-fast): "
+                                    "make test runs them all", yellow=True)
     if shared_bvh_present():
         terminalreporter.write_line(f"extended run: real-file tests also ran on {SHARED_BVH_DIR}")
     else:

@@ -92,6 +92,7 @@ def assert_same_rotation(out, angles, seq, degrees, tol=None):
 # --------------------------------------------------------------------------- closest_euler
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("degrees", [True, False], ids=["deg", "rad"])
 @pytest.mark.parametrize("seq", ALL_SEQS)
 @settings(max_examples=4, deadline=None)
@@ -145,6 +146,7 @@ def brute_continuum(angles, reference, bounds, seq, upper, degrees):
     return np.array(best).T
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("degrees", [True, False], ids=["deg", "rad"])
 @pytest.mark.parametrize("seq", ALL_SEQS)
 @settings(max_examples=3, deadline=None)
@@ -296,6 +298,7 @@ def brute_path(x, bounds, seq, degrees):
     return best
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", ["ZXY", "xyz", "ZXZ", "yxy"])
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), frames=st.integers(2, 7))

@@ -82,6 +82,7 @@ def trap_bounds(seq, upper, period, rng):
     return np.array([outer[0], middle, outer[1]]), lock, edge
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("degrees", [True, False], ids=["deg", "rad"])
 @pytest.mark.parametrize("seq", ALL_SEQS)
 @settings(max_examples=12, deadline=None)
@@ -158,6 +159,7 @@ def near_lock_curve(rng, seq, period, upper, side, frames=30):
     return x, limits, touch, lock
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("degrees", [True, False], ids=["deg", "rad"])
 @pytest.mark.parametrize("seq", ["ZXZ", "xyx", "ZXY", "zyx"])
 @settings(max_examples=25, deadline=None)

@@ -30,6 +30,7 @@ fuzz_bvh = _load()
 SEEDS = fuzz_bvh.synthetic_seeds() + fuzz_bvh.excerpt_seeds()
 
 
+@pytest.mark.slow
 def test_bounded_fuzz_run_finds_no_failure_and_reaches_every_outcome():
     # A fixed number of inputs (a few seconds; the same inputs on every machine);
     # `python fuzz/fuzz_bvh.py --seconds N` runs it longer.
@@ -38,11 +39,13 @@ def test_bounded_fuzz_run_finds_no_failure_and_reaches_every_outcome():
     assert sum(counts.values()) == 150 + len(SEEDS)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("index", range(len(SEEDS)))
 def test_every_seed_is_a_valid_file_that_repairs_to_a_fixed_point(index):
     assert fuzz_bvh.check_one(SEEDS[index]) in {"clean", "repaired"}
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.integers(0, len(SEEDS) - 1), st.randoms(use_true_random=False))
 def test_mutated_real_files_only_raise_bvh_error_and_repair_idempotently(index, rnd):

@@ -40,6 +40,7 @@ def nested(depth: int, close: bool = True) -> str:
             + " ".join(["0"] * (3 + depth)) + "\n")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("depth", [1_000, 100_000])
 def test_deep_hierarchies_parse_without_recursion(depth):
     motion = parse_bvh(nested(depth))
@@ -50,6 +51,7 @@ def test_deep_hierarchies_parse_without_recursion(depth):
     assert motion.joints[-1].line == 6 + 4 * (depth - 1)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("depth", [1_000, 100_000])
 def test_an_unclosed_deep_hierarchy_is_a_clean_error(depth):
     text = nested(depth, close=False)

@@ -87,6 +87,7 @@ def lock_motions(draw):
     return one_joint(rows, order), order
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(lock_motions())
 def test_repair_is_idempotent_at_locks_with_coarse_tokens(case):

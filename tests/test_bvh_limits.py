@@ -88,6 +88,7 @@ def joint_angles(values, joint):
     return values[:, list(joint.rotation_columns)]
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(limited_motions())
 def test_limits_keep_rotations_and_are_idempotent(case):
@@ -111,6 +112,7 @@ def test_limits_keep_rotations_and_are_idempotent(case):
     assert not again.needs_fix
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(limited_motions())
 def test_frames_left_outside_are_exactly_the_unreachable_ones(case):

@@ -58,6 +58,7 @@ def write_arm(path, hips, arm, decimals=6):
     return path
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("order", ORDERS)
 @pytest.mark.parametrize("name", REAL_NAMES)
 def test_reorder_keeps_every_rotation_and_every_other_byte(name, order):
@@ -196,6 +197,7 @@ def test_reorder_by_glob_and_unmatched_pattern(tmp_path, capsys):
     assert code == 2 and "JOINT=ORDER" in err
 
 
+@pytest.mark.slow
 def test_plot_reorder_draws_the_new_order(tmp_path, capsys):
     pytest.importorskip("matplotlib")
     hips, arm = upper_arm(60)
@@ -207,6 +209,7 @@ def test_plot_reorder_draws_the_new_order(tmp_path, capsys):
     assert (tmp_path / "arm.png").stat().st_size > 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", REAL_NAMES)
 def test_reorder_auto_on_real_mocap(name):
     """Advised joints reordered: no worse wobble, fewer winding joints, every rotation kept."""

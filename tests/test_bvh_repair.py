@@ -91,6 +91,7 @@ def test_real_jump_frame_keeps_its_own_branch(repaired, real_bvh):
     np.testing.assert_allclose(turns, np.round(turns), atol=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", FLAWED)
 def test_every_joint_frame_keeps_its_rotation(repaired, name):
     motion, result, output = repaired(name)

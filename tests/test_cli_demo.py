@@ -81,6 +81,7 @@ def test_demo_motion_has_every_problem():
     assert len(set(demo_motion.ORDERS)) == len(demo_motion.SKELETON)
 
 
+@pytest.mark.slow
 def test_default_out_folder_and_same_bytes_every_run(demo, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     assert main(["demo"]) == 0
@@ -110,6 +111,7 @@ def test_demo_out_is_a_file(tmp_path, capsys):
     assert target.read_text() == "not a folder"
 
 
+@pytest.mark.slow
 def test_every_command_the_demo_prints_runs_as_printed(tmp_path):
     """After ``make demo`` the venv is not on PATH: the printed commands must still work."""
     import os

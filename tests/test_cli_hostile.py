@@ -210,6 +210,7 @@ def test_output_that_is_the_input_by_another_name_is_refused(tmp_path, capsys, h
 
 # -- closed pipes -----------------------------------------------------------------------------
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv", [["check", "-v"], ["fix", "--json", "--suffix", ".fixed"]],
                          ids=["check -v", "fix --json"])
 def test_a_closed_pipe_ends_quietly(tmp_path, argv):
@@ -369,6 +370,7 @@ def mutated(draw) -> bytes:
     return bytes(data)
 
 
+@pytest.mark.slow
 @settings(max_examples=int(os.environ.get("EULERFILTER_FUZZ_EXAMPLES", "40")), deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=mutated())

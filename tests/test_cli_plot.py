@@ -88,6 +88,7 @@ def test_malformed_bvh_names_file_and_line(tmp_path, bvh, capsys):
     assert not (tmp_path / "p.png").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("name", "signature"), [("c.png", b"\x89PNG"), ("c.svg", b"<?xml"),
                                                ("c.pdf", b"%PDF-")])
 def test_any_matplotlib_format_into_new_folders(tmp_path, bvh, capsys, name, signature):
@@ -163,6 +164,7 @@ def test_most_changed_keeps_the_few_that_change_most_in_file_order():
     assert [r.name for r in most_changed(rows[:2], 4)] == ["A", "B"]
 
 
+@pytest.mark.slow
 def test_joint_globs_and_repeats(tmp_path, bvh, capsys, drawn):
     out = tmp_path / "p.png"
     assert main(["plot", str(bvh), "--joint", "E*", "--joint", "Hips", "-o", str(out)]) == 0
@@ -171,6 +173,7 @@ def test_joint_globs_and_repeats(tmp_path, bvh, capsys, drawn):
     assert [row.name for row in drawn[1]] == ["Hips", "Spine", "Elbow"]
 
 
+@pytest.mark.slow
 def test_plot_shows_what_fix_writes_with_limits(tmp_path, capsys, drawn):
     from test_limits_cli import KNEE_LIMITS, knee_beside_lock, write_motion
 

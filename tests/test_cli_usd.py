@@ -559,6 +559,7 @@ def drawn(monkeypatch):
     return calls
 
 
+@pytest.mark.slow
 def test_plot_usd_without_a_joint_draws_what_fix_changes(tmp_path, capsys, drawn, monkeypatch):
     scene = write_scene(tmp_path / "scene.usda")
     monkeypatch.chdir(tmp_path)
@@ -580,6 +581,7 @@ def test_plot_usd_without_a_joint_draws_what_fix_changes(tmp_path, capsys, drawn
     assert rows[ZXY].time_label == "time code"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("joint,expected", [
     ("Arm", [X, ZXY]), ("/Rig/Arm", [X, ZXY]), (ZXY, [ZXY]), ("*rotateX", [X]),
     ("*:rotate[XYZ]", [X]), ("/Rig/*", [X, ZXY])])
@@ -619,6 +621,7 @@ def test_plot_usd_wrong_name_suggests(tmp_path, capsys):
     assert not (tmp_path / "p.png").exists()
 
 
+@pytest.mark.slow
 def test_plot_usd_limits_are_ignored_as_fix_ignores_them(tmp_path, capsys, drawn):
     scene = write_scene(tmp_path / "scene.usda")
     code, _, err = run(capsys, "plot", scene, "--range", "0:10", "-o", tmp_path / "p.png")
@@ -642,6 +645,7 @@ def test_plot_usd_without_rotate_ops(tmp_path, capsys):
                    "the layers it brings in\n")
 
 
+@pytest.mark.slow
 def test_plot_usd_follow_references(tmp_path, capsys, drawn):
     shot, asset = write_shot(tmp_path / "shot")
     code, out, _ = run(capsys, "plot", shot, "--follow-references", "-o", tmp_path / "p.png")

@@ -83,6 +83,7 @@ def _worst(excess, angles, reference, out):
 # --------------------------------------------------------------------------- brute force
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
 @pytest.mark.parametrize("seq", SEQS)
 @settings(max_examples=BATCH_EXAMPLES, deadline=None)
@@ -94,6 +95,7 @@ def test_matches_brute_force(seq, degrees, data):
     assert_optimal(out, angles, reference, seq, degrees)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("lock_tol", [0.0, 1e-6])
 @pytest.mark.parametrize("seq", SEQS)
 @settings(max_examples=TOL_EXAMPLES, deadline=None)
@@ -104,6 +106,7 @@ def test_brute_force_other_lock_tol(seq, lock_tol, data):
     assert_optimal(out, angles, reference, seq, lock_tol=lock_tol)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", SEQS)
 @settings(max_examples=SCALAR_EXAMPLES, deadline=None)
 @given(data=st.data())
@@ -114,6 +117,7 @@ def test_matches_brute_force_single(seq, data):
     assert_optimal(out, angles, reference, seq)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", SEQS)
 @settings(max_examples=QUAT_EXAMPLES, deadline=None)
 @given(data=st.data())

@@ -125,6 +125,7 @@ def test_canonical_agrees_with_scipy_off_lock(seq, rng):
     assert diff[far].max() < 1e-12
 
 
+@pytest.mark.slow
 @settings(max_examples=30, deadline=None)
 @given(quat=unit_quats())
 @pytest.mark.parametrize("seq", SEQS)

@@ -71,6 +71,7 @@ def test_fix_on_a_cluster_writes_the_bytes_of_jobs_1(capsys, client, library, tm
     assert strip == [{k: v for k, v in s.items() if k != "output"} for s in json.loads(out2)]
 
 
+@pytest.mark.slow
 def test_check_on_a_cluster_reports_as_jobs_2(capsys, client, library, tmp_path):
     code1, out1, err1 = run(capsys, "check", library, "--jobs", "2",
                             "--report", tmp_path / "a.json")
@@ -108,6 +109,7 @@ def processes():
         yield client
 
 
+@pytest.mark.slow
 def test_a_killed_worker_does_not_stop_the_batch(processes, library, tmp_path):
     out = tmp_path / "out"
     out.mkdir()
@@ -147,6 +149,7 @@ def test_run_batch_takes_a_client_and_keeps_input_order(client):
     assert results == [3, "bad", 1, 2]
 
 
+@pytest.mark.slow
 def test_a_local_cluster_from_the_command_line(capsys, library, tmp_path):
     code1, _, err1 = run(capsys, "fix", library, "--out-dir", tmp_path / "one")
     code2, _, err2 = run(capsys, "fix", library, "--out-dir", tmp_path / "local",
@@ -178,6 +181,7 @@ def test_results_stream_to_the_progress_bar(client):
     assert stream.getvalue().count("\r") == 4 and "4/4" in stream.getvalue()
 
 
+@pytest.mark.slow
 def test_relative_paths_on_a_cluster_get_a_warning(capsys, client, library, monkeypatch):
     monkeypatch.chdir(library.parent)
     code, _, err = run(capsys, "check", "lib/take0.bvh", "lib/take2.bvh", "--scheduler",

@@ -28,6 +28,7 @@ def run_example(tmp_path, name, *args, prelude=""):
                           capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.slow
 def test_live_without_a_display_says_so_and_writes_its_picture(tmp_path):
     done = run_example(tmp_path, "live.py")
     assert done.returncode == 0, done.stderr
@@ -36,6 +37,7 @@ def test_live_without_a_display_says_so_and_writes_its_picture(tmp_path):
     assert png_size(tmp_path / "live.png") == (900, 650)
 
 
+@pytest.mark.slow
 def test_near_lock_picture_needs_no_scipy(tmp_path):
     block = "import sys\nfor name in ('scipy', 'scipy.spatial', 'scipy.spatial.transform'):\n" \
             "    sys.modules[name] = None  # import scipy now fails, as after make demo\n"
@@ -45,6 +47,7 @@ def test_near_lock_picture_needs_no_scipy(tmp_path):
     assert png_size(tmp_path / "near-lock.png")[0] > 0
 
 
+@pytest.mark.slow
 def test_spin_writes_its_picture(tmp_path):
     done = run_example(tmp_path, "spin.py", "--output", "spin.png")
     assert done.returncode == 0, done.stderr

@@ -118,6 +118,7 @@ sys.exit(main(sys.argv[1:]))
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("signum", "expected"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_a_signal_to_the_parent_stops_the_batch_and_its_workers(tmp_path, signum, expected):
     folder, out, marker = five_files(tmp_path), tmp_path / "out", tmp_path / "hung"
@@ -172,6 +173,7 @@ def test_a_planted_link_at_the_destination_is_replaced_not_written_through(tmp_p
     assert ("Lid" if kind == "usda" else "HIERARCHY") in link.read_text()
 
 
+@pytest.mark.slow
 def test_demo_out_replaces_planted_links(tmp_path, capsys):
     out = tmp_path / "demo"
     out.mkdir()
@@ -479,6 +481,7 @@ def test_the_precision_warning_reaches_the_command_line(tmp_path, capsys):
     assert code == 0 and "left unchanged" in err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("type_name", ["float", "half"])
 def test_any_float_or_half_samples_keep_their_rotation(type_name):
     from hypothesis import given, settings
@@ -513,6 +516,7 @@ def _in_a_child(argv, tmp_path):
                           env=dict(os.environ, PYTHONPATH=SRC))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("where", ["input", "limits", "usd reference", "usd clip", "csv",
                                    "no extension"])
 def test_a_fifo_or_device_is_refused_before_it_is_opened(tmp_path, fifo, where):
@@ -548,6 +552,7 @@ def test_a_fifo_or_device_is_refused_before_it_is_opened(tmp_path, fifo, where):
     assert "Traceback" not in done.stderr and "internal error" not in done.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv", [["check", "/dev/zero"], ["check", "walk.bvh", "--limits",
                                                                      "/dev/zero"]])
 def test_dev_zero_is_refused_not_read(tmp_path, argv):
@@ -645,6 +650,7 @@ def test_a_limits_file_nested_too_deeply_is_a_usage_error(tmp_path, capsys, text
     assert err.startswith(f"eulerfilter check: error: {limits}: ") and "internal" not in err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", ["check", "fix"])
 def test_a_closed_stdout_is_said_not_an_internal_error(tmp_path, command):
     walk = tmp_path / "walk.bvh"
@@ -664,6 +670,7 @@ def test_a_closed_stdout_is_said_not_an_internal_error(tmp_path, command):
 
 # -- 10. a limits file with many globs --------------------------------------------------------
 
+@pytest.mark.slow
 def test_fifty_thousand_globs_are_each_compiled_once(tmp_path, capsys, monkeypatch):
     import fnmatch
     import re
@@ -785,6 +792,7 @@ sys.exit(main(sys.argv[1:]))
 """
 
 
+@pytest.mark.slow
 def test_sigterm_while_pxr_loads_stops_the_repair(tmp_path):
     source = tmp_path / "lid.usda"
     source.write_text(_usd_text())
@@ -834,6 +842,7 @@ TOML_SEED = (b'["*UpLeg"]\nXrotation = [-120, 45]\n\n[Knee]\nX = [-10, 170]\nZ =
              b'\n["Spine[12]"]\nY = [-30, 30.5]\n')
 
 
+@pytest.mark.slow
 def test_fuzz_usda_never_an_internal_error(tmp_path):
     from hypothesis import HealthCheck, given, settings
 
@@ -854,6 +863,7 @@ def test_fuzz_usda_never_an_internal_error(tmp_path):
     check()
 
 
+@pytest.mark.slow
 def test_fuzz_limits_toml_is_a_limits_file_error_or_limits(tmp_path):
     from hypothesis import HealthCheck, given, settings
 

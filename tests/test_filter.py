@@ -72,6 +72,7 @@ def assert_close_angles(got, expected, degrees):
     np.testing.assert_allclose(got, expected, rtol=0, atol=atol * (1 + np.abs(expected).max()))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
 @pytest.mark.parametrize("seq", SEQS)
 @settings(max_examples=CURVE_EXAMPLES, deadline=None)
@@ -88,6 +89,7 @@ def test_matches_unroll_on_smooth_curves(seq, degrees, seed, step, with_referenc
     assert_close_angles(got, expected, degrees)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
 @pytest.mark.parametrize("seq", SEQS)
 @settings(max_examples=CURVE_EXAMPLES, deadline=None)
@@ -138,6 +140,7 @@ def test_matches_unroll_with_exact_ties(seq, seed):
     np.testing.assert_array_equal(got, expected)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", SEQS)
 def test_jump_threshold_matches_unroll_with_exact_ties(seq):
     # Steps of many multiples of 45 degrees are real jumps above 60; nearness ties and the
@@ -261,6 +264,7 @@ def spliced_quats(seed: int, shape: tuple[int, ...]) -> np.ndarray:
     return quat
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
 @pytest.mark.parametrize("seq", ["xyz", "ZXY", "zyz", "XZX"])
 @settings(max_examples=CURVE_EXAMPLES, deadline=None)
@@ -447,6 +451,7 @@ def curve_with_locked_frames(seq, seed, locked_frames, offset=0.0):
     return angles
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", SEQS)
 @pytest.mark.parametrize("offset", [0.0, 4e-10], ids=["exact", "within-tol"])
 def test_single_locked_frames_match_unroll(seq, offset):
@@ -515,6 +520,7 @@ def limits(draw, degrees):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
 @pytest.mark.parametrize("seq", ["xyz", "ZXY", "zxz", "YZY"])
 @settings(max_examples=CURVE_EXAMPLES, deadline=None)
@@ -533,6 +539,7 @@ def test_bounds_is_a_loop_of_closest_euler_with_bounds(seq, degrees, seed, data,
     assert np.array_equal(from_euler, expected)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", SEQS)
 @pytest.mark.parametrize("seed", range(2))
 def test_bounds_with_exact_ties_is_a_loop_of_closest_euler(seq, seed):
@@ -550,6 +557,7 @@ def test_bounds_with_exact_ties_is_a_loop_of_closest_euler(seq, seed):
     assert np.array_equal(together, expected)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", SEQS)
 @pytest.mark.parametrize("bones", [None, 4])
 def test_bounds_that_every_rotation_meets_are_never_left(seq, bones):

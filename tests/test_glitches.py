@@ -8,6 +8,7 @@ turn), so every frame outside the glitch must come back exactly as given.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from strategies import ALL_SEQS, is_proper, rotation_error
@@ -53,6 +54,7 @@ def glitch_rotations(seq: str, rng: np.random.Generator, take: np.ndarray, kind:
     return ef.quat_to_euler(turned, seq, degrees=True)
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1), fast=st.booleans(),
        kind=st.sampled_from(["t-pose", "random", "swap"]),

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import struct
 
+import pytest
 from gltf_synth import SHORT, Asset, quantize, shepperd, spin
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -71,6 +72,7 @@ def outcome(tmp_path, raw: bytes):
     assert len(target.read_bytes()) == len(raw) or report.needs_fix
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None, suppress_health_check=[
     HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(st.lists(st.tuples(st.integers(0, 10_000), st.integers(0, 255)), min_size=1, max_size=6))
@@ -81,6 +83,7 @@ def test_mutated_bytes(tmp_path, edits):
     outcome(tmp_path, bytes(raw))
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None, suppress_health_check=[
     HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(st.sampled_from(PATHS), ODD_VALUES)

@@ -109,6 +109,7 @@ CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", CASES)
 def test_repaired_files_pass_the_khronos_validator(tmp_path, validator, case):
     source = CASES[case](tmp_path)

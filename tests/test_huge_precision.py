@@ -108,6 +108,7 @@ def all_paths(x, reference, seq, degrees):
     return out
 
 
+@pytest.mark.slow
 @settings(max_examples=400, deadline=None)
 @given(
     seq=st.sampled_from(ALL_SEQS),

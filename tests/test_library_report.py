@@ -148,6 +148,7 @@ def test_report_that_cannot_be_written_fails_with_its_name(capsys, library, tmp_
     assert code == 1 and "--report" in err and "r.json" in err
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium absent (Debian: apt-get "
                     "install chromium): the rendering of the HTML report is not tested")
 def test_html_report_renders_in_headless_chromium(capsys, library, tmp_path):
@@ -187,6 +188,7 @@ def test_gltf_files_are_in_the_report_too(capsys, library, tmp_path):
     assert "Hips (xyzw)" in "".join(page.text)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium absent (Debian: apt-get "
                     "install chromium): the sorting script of the HTML report is not tested")
 def test_clicking_a_column_head_sorts_the_table_in_chromium(capsys, library, tmp_path):

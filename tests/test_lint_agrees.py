@@ -31,6 +31,7 @@ def run(capsys, *argv):
     return code, out, err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("options", sorted(OPTIONS))
 @pytest.mark.parametrize("name", FILES)
 def test_a_file_written_by_fix_opts_passes_check_opts(tmp_path, capsys, name, options):

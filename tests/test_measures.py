@@ -28,6 +28,7 @@ def scipy_wobble(angles, seq):
     return np.array(out)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", ALL_SEQS)
 @settings(max_examples=25, deadline=None)
 @given(angles=ANGLES)

@@ -65,6 +65,7 @@ def references(draw, degrees):
     return np.rad2deg(ref) if degrees and kind != "huge" else ref
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", SEQS)
 @settings(max_examples=EXAMPLES, deadline=None)
 @given(data=st.data())
@@ -83,6 +84,7 @@ def test_quat_to_euler_bits(seq, data):
     assert_same_bits(single, batch)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", SEQS)
 @settings(max_examples=EXAMPLES, deadline=None)
 @given(data=st.data())
@@ -98,6 +100,7 @@ def test_matrix_to_euler_bits(seq, data):
     assert_same_bits(single, batch)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", SEQS)
 @settings(max_examples=EXAMPLES, deadline=None)
 @given(data=st.data())
@@ -120,6 +123,7 @@ def test_closest_euler_bits(seq, data):
     assert_same_bits(single, batch)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", SEQS)
 @settings(max_examples=EXAMPLES, deadline=None)
 @given(data=st.data())

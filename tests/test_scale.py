@@ -35,6 +35,7 @@ def sample_quats(seq: str, rng: np.random.Generator, n: int = 24) -> np.ndarray:
     return quat
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", ALL_SEQS)
 def test_every_decade_arrays(seq):
     """Arrays: 1e-12 rad at every decade, and the same angles as the unit quaternion."""
@@ -68,6 +69,7 @@ def test_mixed_scales_in_one_batch(seq):
     assert rotation_error(matrix_from_euler(out, seq), matrix_from_quat(unit)).max() < 1e-12
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", ALL_SEQS)
 def test_powers_of_two_are_bit_identical(seq):
     """``q * 2**k`` gives the angles of ``q`` bit for bit (the rescaling is exact)."""
@@ -78,6 +80,7 @@ def test_powers_of_two_are_bit_identical(seq):
         np.testing.assert_array_equal(ef.quat_to_euler(np.ldexp(unit, k), seq), base)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", ["xyz", "ZXZ", "zxy", "YXY"])
 @pytest.mark.parametrize("degrees", [False, True])
 def test_every_decade_scalar_path(seq, degrees):
@@ -140,6 +143,7 @@ def test_every_decade_unflip_quat():
         np.testing.assert_array_equal(out, expected * scale)
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(
     seq=st.sampled_from(ALL_SEQS),

@@ -261,6 +261,7 @@ class TestKeysAtExactLock:
         # Before: (67.5, 90, 67.5) in the middle, X and Z steps of 0 and 45 degrees.
         np.testing.assert_array_equal(out, curve)
 
+    @pytest.mark.slow
     @settings(max_examples=300, deadline=None)
     @given(seq=st.sampled_from(ALL_SEQS), upper=st.booleans(),
            frames=st.integers(3, 9), key=st.integers(0, 8),
@@ -330,6 +331,7 @@ class TestTiesWithoutRounding:
         np.testing.assert_array_equal(
             once[1], ef.closest_euler(curve[1], "xyz", reference=once[0]))
 
+    @pytest.mark.slow
     @settings(max_examples=300, deadline=None)
     @given(seq=st.sampled_from(ALL_SEQS), degrees=st.booleans(),
            grid=st.lists(st.lists(st.integers(-12, 12), min_size=3, max_size=3),

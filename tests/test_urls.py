@@ -122,6 +122,7 @@ def test_workers_read_and_write_memory_urls(capsys, memory, local, tmp_path):
             tmp_path / "out" / "sub" / source.name).read_bytes()
 
 
+@pytest.mark.slow
 def test_earlier_outputs_in_a_url_folder_are_not_inputs_again(capsys, memory):
     fs, root = memory
     lib = f"memory://{root}/lib"

@@ -303,6 +303,7 @@ def ext(request):
     return request.param
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("precision", ["float", "double", "half"])
 def test_hierarchy_repair(tmp_path, ext, precision, rng):
     source = tmp_path / f"rig.{ext}"
@@ -494,6 +495,7 @@ def synthetic_bvh(frames: int, rng) -> str:
     return "\n".join(lines) + "\n"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("naive", [False, True], ids=["as-file", "naive-export"])
 @pytest.mark.parametrize("source_kind", ["synthetic", "cmu-excerpt", "cmu-full"])
 def test_bvh_motion_as_usd(request, tmp_path, source_kind, naive, rng):
@@ -832,6 +834,7 @@ def test_dot_usd_keeps_its_encoding(tmp_path, encoding):
     assert Sdf.Layer.OpenAsAnonymous(str(target)).QueryTimeSample("/P.xformOp:rotateX", 1) == 185
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None)
 @given(op_type=st.sampled_from(THREE), precision=st.sampled_from(["float", "double"]),
        data=st.data())
