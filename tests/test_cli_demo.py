@@ -26,6 +26,7 @@ def demo(tmp_path_factory):
     return out, code, stdout.getvalue()
 
 
+@pytest.mark.slow
 def test_demo_writes_its_files(demo):
     out, code, printed = demo
     assert code == 0

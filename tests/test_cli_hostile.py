@@ -62,6 +62,7 @@ def error_lines(err: str, command: str) -> list[str]:
     return lines
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("jobs", [1, 2])
 @pytest.mark.parametrize("kind", sorted(HOSTILE))
 def test_fix_reports_a_hostile_file_once_and_goes_on(tmp_path, capsys, kind, jobs):
@@ -150,6 +151,7 @@ def test_fix_keeps_the_name_bytes_and_json_shows_them_escaped(tmp_path, capsys):
     assert fixed.replace(b"190", b"-170") == LATIN1  # only the value changed
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("asked", ["\\xc9paule", b"\xc9paule".decode("utf-8", "surrogateescape")],
                          ids=["escaped", "raw bytes"])
 def test_plot_finds_and_draws_an_undecodable_name(tmp_path, capsys, asked):

@@ -242,6 +242,7 @@ def test_frame_runs():
 RED, GREEN, BLUE = "#d62728", "#2ca02c", "#1f77b4"  # X, Y, Z as in every animation package
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("order", "colors"), [("ZXY", [BLUE, RED, GREEN]),
                                                ("XYZ", [RED, GREEN, BLUE]),
                                                ("YZX", [GREEN, BLUE, RED]),

@@ -520,6 +520,7 @@ def test_moved_relative_paths_warn_once_per_file(tmp_path, capsys):
 # Without usd-core: one line per USD file with the install command; BVH goes on
 # ----------------------------------------------------------------------------------------
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command,expected", [("check", 3), ("fix", 1)])
 def test_without_usd_core(tmp_path, command, expected):
     walk = tmp_path / "walk.bvh"

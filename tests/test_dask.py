@@ -59,6 +59,7 @@ def tree(folder: Path) -> dict[str, bytes]:
             if p.is_file()}
 
 
+@pytest.mark.slow
 def test_fix_on_a_cluster_writes_the_bytes_of_jobs_1(capsys, client, library, tmp_path):
     code1, out1, err1 = run(capsys, "fix", library, "--out-dir", tmp_path / "one", "--json")
     code2, out2, err2 = run(capsys, "fix", library, "--out-dir", tmp_path / "dask", "--json",

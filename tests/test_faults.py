@@ -690,6 +690,7 @@ def test_fifty_thousand_globs_are_each_compiled_once(tmp_path, capsys, monkeypat
     assert len(globs) == 50_000  # once each, not once per joint
 
 
+@pytest.mark.slow
 def test_the_glob_matcher_is_fnmatchcase():
     import fnmatch
 
@@ -918,6 +919,7 @@ def test_convert_and_plot_replace_a_planted_link(tmp_path, capsys, command):
     assert victim.read_text() == "victim" and not link.is_symlink()
 
 
+@pytest.mark.slow
 def test_a_failed_picture_into_a_new_deep_path_leaves_no_folders(tmp_path, capsys, monkeypatch):
     pytest.importorskip("matplotlib")
     from eulerfilter import _atomic

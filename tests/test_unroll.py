@@ -131,6 +131,7 @@ class TestSmoothMotion:
             expected[frame] = closest_euler(naive[frame], seq, reference=expected[frame - 1])
         np.testing.assert_allclose(unroll(naive, seq), expected, atol=1e-12)
 
+    @pytest.mark.slow
     @settings(max_examples=30, deadline=None)
     @given(seq=st.sampled_from(ALL_SEQUENCES), seed=st.integers(0, 2**32 - 1),
            lock_frames=st.booleans())

@@ -218,6 +218,7 @@ class TestRealJumpKeepsTheTail:
 
 
 class TestBatches:
+    @pytest.mark.slow
     @settings(max_examples=20, deadline=None)
     @given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1),
            jumps=st.sampled_from([None, 0.5]))

@@ -544,6 +544,7 @@ def test_synthetic_bvh_has_every_channel_order(rng):
 # Side by side with Gf.Rotation.DecomposeRotation(..., useHint=True)
 # ----------------------------------------------------------------------------------------
 
+@pytest.mark.slow
 @pytest.mark.parametrize("op_type", THREE)
 def test_never_farther_than_gf_decompose_with_hint(tmp_path, op_type, rng):
     seq, order = hand_seq(op_type)
