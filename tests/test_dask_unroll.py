@@ -39,6 +39,7 @@ def take(seq: str, seed: int, frames: int, kind: str, curves: int = 1) -> np.nda
     return wrap(x)
 
 
+@pytest.mark.slow
 @settings(max_examples=30, deadline=None)
 @given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1),
        kind=st.sampled_from(["smooth", "random", "locked", "ties"]),
@@ -91,6 +92,7 @@ def test_chunks_without_lock_or_ties_are_stitched_not_unrolled_again(monkeypatch
     assert len(calls) == chunks and not any(calls)  # each chunk once, none from a reference
 
 
+@pytest.mark.slow
 def test_on_a_local_cluster_with_two_workers():
     distributed = pytest.importorskip("distributed")
     x = take("XYZ", 2, 2000, "smooth", 3)
