@@ -48,18 +48,20 @@ def axis_quat(angle: np.ndarray, axis: int) -> np.ndarray:
 
 
 def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Hamilton product ``p * q`` of scalar-last quaternions."""
-    px, py, pz, pw = np.moveaxis(p, -1, 0)
-    qx, qy, qz, qw = np.moveaxis(q, -1, 0)
-    return np.stack(
-        [
-            pw * qx + px * qw + py * qz - pz * qy,
-            pw * qy - px * qz + py * qw + pz * qx,
-            pw * qz + px * qy - py * qx + pz * qw,
-            pw * qw - px * qx - py * qy - pz * qz,
-        ],
-        axis=-1,
-    )
+    """Hamilton product ``p * q`` of scalar-last quaternions.
+
+    Written into one preallocated array (no ``moveaxis`` or ``stack``): the per-call cost
+    matters where the product is taken of single quaternions.
+    """
+    px, py, pz, pw = p[..., 0], p[..., 1], p[..., 2], p[..., 3]
+    qx, qy, qz, qw = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    x = pw * qx + px * qw + py * qz - pz * qy
+    out = np.empty(np.shape(x) + (4,))
+    out[..., 0] = x
+    out[..., 1] = pw * qy - px * qz + py * qw + pz * qx
+    out[..., 2] = pw * qz + px * qy - py * qx + pz * qw
+    out[..., 3] = pw * qw - px * qx - py * qy - pz * qz
+    return out
 
 
 def intrinsic_angles(angles: np.ndarray, seq: Sequence) -> np.ndarray:

@@ -31,7 +31,10 @@ def rotation_angle(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """
     sign = np.where(np.einsum("...i,...i->...", p, q) < 0, -1.0, 1.0)[..., None]
     q = q * sign
-    return 4.0 * np.arctan2(np.linalg.norm(q - p, axis=-1), np.linalg.norm(q + p, axis=-1))
+    # The two norms as np.linalg.norm takes them (the same bits), without its per-call cost.
+    apart, together = q - p, q + p
+    return 4.0 * np.arctan2(np.sqrt(np.add.reduce(apart * apart, axis=-1)),
+                            np.sqrt(np.add.reduce(together * together, axis=-1)))
 
 
 def real_jump_angles(
@@ -90,14 +93,19 @@ HEADING_STEPS = 3
 TYPICAL_WINDOW = 10
 
 
-def quat_power(quat: np.ndarray, power: float) -> np.ndarray:
-    """Return ``quat`` (x, y, z, w) turned ``power`` times as far about its own axis."""
+def quat_power(quat: np.ndarray, power) -> np.ndarray:
+    """Return ``quat`` (x, y, z, w) turned ``power`` times as far about its own axis.
+
+    ``power`` is a number or an array that broadcasts against ``quat``'s leading axes (one
+    quaternion turned by several powers at once, row by row the same bits as one at a time).
+    """
     quat = np.where(quat[..., 3:] < 0, -quat, quat)  # the short way
-    sine = np.linalg.norm(quat[..., :3], axis=-1)
+    vector = quat[..., :3]
+    sine = np.sqrt(np.add.reduce(vector * vector, axis=-1))  # np.linalg.norm's bits
     half = np.arctan2(sine, quat[..., 3])
-    out = np.empty_like(quat)
     with np.errstate(invalid="ignore", divide="ignore"):
         scale = np.where(sine > 0, np.sin(power * half) / sine, power)
+    out = np.empty(np.broadcast_shapes(quat.shape, scale.shape + (4,)))
     out[..., :3] = quat[..., :3] * scale[..., None]
     out[..., 3] = np.cos(power * half)
     return out
@@ -113,22 +121,37 @@ def typical_deviations(deviation: np.ndarray, threshold: float) -> np.ndarray:
 
     Frames that deviate by more than ``threshold`` (jumps, glitches) are left out, so a
     glitch does not make the motion after it look rougher than it is; 0 where none is left.
+    The median of ``n`` values is the mean of the sorted values ``(n - 1) // 2`` and
+    ``n // 2`` (``(v + v) / 2 == v`` for odd ``n``): what ``np.nanmedian`` gives, bit for
+    bit, for a fraction of its time on many short windows.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from eulerfilter._jumps import typical_deviations
+    >>> typical_deviations(np.array([0.0, 1.0, 3.0, 50.0, 2.0]), 30.0)
+    array([0. , 0. , 0.5, 1. , 1. ])
     """
     count = deviation.shape[0]
     padded = np.concatenate([np.full(TYPICAL_WINDOW, np.nan),
                              np.where(deviation > threshold, np.nan, deviation)])
     windows = np.lib.stride_tricks.sliding_window_view(padded[:-1], TYPICAL_WINDOW)
-    out = np.zeros(count)
-    usable = ~np.isnan(windows).all(axis=1)
-    if usable.any():
-        out[usable] = np.nanmedian(windows[usable], axis=1)
-    return out
+    ordered = np.sort(windows, axis=1)  # NaN sorts last
+    valid = TYPICAL_WINDOW - np.isnan(windows).sum(axis=1)
+    rows = np.arange(count)
+    low = ordered[rows, np.maximum(valid - 1, 0) // 2]
+    high = ordered[rows, valid // 2]
+    return np.where(valid > 0, (low + high) / 2, 0.0)
 
 
 def classify_jumps(
     angles: np.ndarray, candidates: np.ndarray, seq: Sequence, degrees: bool, threshold: float
 ) -> tuple[np.ndarray, dict[int, tuple[int, np.ndarray]]]:
-    """Tell the real jumps of one curve (T, 3) apart, frame by frame: motion, jumps, returns.
+    """Tell the real jumps of one curve (T, 3) apart: motion, jumps, returns.
+
+    The rules below are stated frame by frame; the work is not: only candidates and returns
+    are visited, and each watch asks all of its frames in one vectorised call (the decisions
+    are those of a loop over frames, bit for bit: ``tests/jumps_reference.py``).
 
     ``candidates`` (T,) holds each frame's rotation change from the frame before where it
     exceeds ``threshold`` (0 elsewhere), as :func:`real_jump_angles` gives. A frame's
@@ -206,18 +229,21 @@ def classify_jumps(
     identity = np.zeros((2, 4))
     identity[:, 3] = 1.0
 
-    def missed(start: int, step: np.ndarray, frames_on: int, frame: int) -> float:
+    def missed(start, step: np.ndarray, frames_on, frame) -> np.ndarray:
         """How far ``frame`` is from frame ``start`` turned on ``frames_on`` times by ``step``.
 
         Slow motion (steps under ``threshold``) may also have stood still: a random walk's
-        last step says little about the next ones.
+        last step says little about the next ones. ``start``, ``frames_on`` and ``frame``
+        are integers or equal-length arrays of them: one row per frame asked about.
         """
         world = quat_multiply(quat_power(step[0], frames_on), quats[start])
         body = quat_multiply(quats[start], quat_power(step[1], frames_on))
-        miss = min(rotation_angle(world, quats[frame]), rotation_angle(body, quats[frame]))
-        if speed[start] < threshold:
-            miss = min(miss, rotation_angle(quats[start], quats[frame]))
-        return float(miss) / scale
+        miss = np.minimum(rotation_angle(world, quats[frame]), rotation_angle(body, quats[frame]))
+        still = speed[start] < threshold
+        if np.any(still):
+            miss = np.where(still, np.minimum(miss, rotation_angle(quats[start], quats[frame])),
+                            miss)
+        return miss / scale
 
     def mean_step(last: int, clean: int) -> np.ndarray:
         """Return the mean step into frame ``last`` over up to ``HEADING_STEPS`` clean steps.
@@ -233,44 +259,78 @@ def classify_jumps(
         body = quat_multiply(inverse(quats[last - span]), quats[last])
         return np.stack([quat_power(world, 1.0 / span), quat_power(body, 1.0 / span)])
 
-    watch = None  # (first frame of the jump, the step before it) while watching
+    def return_of(first: int, step: np.ndarray) -> int | None:
+        """Return the return frame of the glitch that starts with the jump at ``first``, or None.
+
+        The first frame of the watch (``MAX_GLITCH`` frames after the jump) that lies within
+        ``threshold`` (plus the typical deviation for each frame of the gap, up to another
+        ``threshold``) of where the motion before the jump was heading, and whose next frame
+        lies as near one such step on, at the motion's own pace (a glitch pose that a fast
+        spin passes by chance is not followed by the motion); near the start, only while the
+        glitch is shorter than the motion before it (else what came before was a spliced
+        pose). The decisions depend on the jump and its heading alone, so every frame of the
+        watch is asked at once.
+        """
+        frames = np.arange(first + 1, min(first + MAX_GLITCH, count - 1, 2 * first - 1) + 1)
+        if not frames.size:
+            return None
+        gap = frames - first + 1
+        pace = rotation_angle(step[0], identity[0]) / scale  # the motion's speed before
+        # (At most twice the threshold: a rough motion does not make anything a return.)
+        bound = threshold + np.minimum(gap * typical[first], threshold)
+        # The frame after: one step on from the frame, as the motion would go (the last
+        # frame of the take has none, and passes). Both asked in one call.
+        after = np.minimum(frames + 1, count - 1)
+        starts = np.concatenate([np.full(frames.size, first - 1), frames])
+        misses = missed(starts, step, np.concatenate([gap, np.ones_like(gap)]),
+                        np.concatenate([frames, after]))
+        near = misses[: frames.size] <= bound
+        ahead = misses[frames.size :] <= bound
+        ahead &= np.abs(moved[after] - pace) <= threshold + typical[first]
+        ahead |= frames + 1 == count
+        found = np.flatnonzero(near & ahead)
+        return int(frames[found[0]]) if found.size else None
+
+    watch = None  # (first frame of the jump, the step before it, its return) while watching
     clean_since = 0  # first frame whose step into it is clean motion
     carried = None  # (the frame after a return, the heading carried over the glitch)
+    # Only candidates and returns decide anything: the frames between them are skipped.
+    pending = np.flatnonzero(candidates[1:] > 0).tolist()
+    pending = [frame + 1 for frame in pending]
+    next_pending = 0
     t = 1
-    while t < count:
+    while True:
+        while next_pending < len(pending) and pending[next_pending] < t:
+            next_pending += 1
+        t = pending[next_pending] if next_pending < len(pending) else count
+        if watch is not None and watch[2] is not None:
+            t = min(t, watch[2])
+        if t >= count:
+            break
         if watch is not None:
-            first, step = watch
-            gap = t - first + 1
-            pace = rotation_angle(step[0], identity[0]) / scale  # the motion's speed before
-            # (At most twice the threshold: a rough motion does not make anything a return.)
-            bound = threshold + min(gap * typical[first], threshold)
-            # On the heading, and the frame after one such step on, at the motion's own pace
-            # (a glitch pose that a fast spin passes by chance is not followed by the motion);
-            # the motion's own step drifts by the typical deviation a frame.
-            # (Near the start, a glitch no shorter than the motion before it is the motion:
-            # what came before was a spliced pose.)
-            if t - first < first and missed(first - 1, step, gap, t) <= bound and (
-                    t + 1 == count or (
-                    missed(t, step, 1, t + 1) <= bound
-                    and abs(moved[t + 1] - pace) <= threshold + typical[first])):
+            first, step, back = watch
+            if t == back:
                 returns[t] = (first, step[0])
                 watch = None
                 clean_since = t + 1
                 carried = (t + 1, step)
                 # The steps into t and t + 1 may come from the glitch: the two frames after it
                 # head on as the motion before it did.
-                for later in range(t + 1, min(t + 3, count)):
-                    deviation[later] = min(missed(later - 1, step, 1, later),
-                                           missed(first - 1, step, later - first + 1, later))
+                later = np.arange(t + 1, min(t + 3, count))
+                if later.size:
+                    misses = missed(np.concatenate([later - 1, np.full(later.size, first - 1)]),
+                                    step, np.concatenate([np.ones_like(later), later - first + 1]),
+                                    np.concatenate([later, later]))
+                    deviation[later] = np.minimum(misses[: later.size], misses[later.size :])
                 t += 1
                 continue
-            if gap > MAX_GLITCH:
+            if t - first + 1 > MAX_GLITCH:
                 watch = None
         # The heading into t comes from a jump frame (and is none) right after a jump; after
         # a return the heading carried over the glitch stands in for the next two frames.
         carried_on = carried is not None and carried[0] <= t <= carried[0] + 1
         no_heading = t >= 2 and t - 2 < clean_since and not carried_on
-        if candidates[t] > 0 and (no_heading or deviation[t] > typical[t] + threshold):
+        if no_heading or deviation[t] > typical[t] + threshold:
             jumps[t] = candidates[t]
             # Near the start the frames before may be a spliced pose, whose heading is none:
             # there only motion with no jump before (and not one pose held) gives one.
@@ -279,9 +339,11 @@ def classify_jumps(
                 # The step before, if it is no faster than the motion before it (else it was
                 # itself a glitch too small to be told, and gives no heading).
                 fair = moved[t - 1] <= max(threshold, 2 * speed[t - 1])
-                watch = (t, mean_step(t - 1, clean_since) if fair else identity)
+                step = mean_step(t - 1, clean_since) if fair else identity
+                watch = (t, step, return_of(t, step))
             elif watch is None and carried is not None and carried[0] == t:
-                watch = (t, carried[1])  # right after a return: the heading carried over
+                step = carried[1]  # right after a return: the heading carried over
+                watch = (t, step, return_of(t, step))
             if not no_heading:  # a frame that only lacks a heading is motion to head on by
                 clean_since = t + 1
         t += 1
