@@ -69,11 +69,70 @@ def intrinsic_angles(angles: np.ndarray, seq: Sequence) -> np.ndarray:
     return angles[..., ::-1] if seq.extrinsic else angles
 
 
+#: The Hamilton product term by term, as :func:`quat_multiply` sums it (left to right): for
+#: each component of ``p * q``, the (sign, component of p, component of q) of its four terms.
+PRODUCT_TERMS = (
+    ((1, 3, 0), (1, 0, 3), (1, 1, 2), (-1, 2, 1)),
+    ((1, 3, 1), (-1, 0, 2), (1, 1, 3), (1, 2, 0)),
+    ((1, 3, 2), (1, 0, 1), (-1, 1, 0), (1, 2, 3)),
+    ((1, 3, 3), (-1, 0, 0), (-1, 1, 1), (-1, 2, 2)),
+)
+
+
+def sparse_multiply(p: list, q: list) -> list:
+    """:func:`quat_multiply` of quaternions given as lists of 4 components, None for zero.
+
+    Terms with a zero factor are left out and the others summed in the same order. Adding a
+    zero leaves a non-zero sum as it is and only the sign of a zero sum can change, so each
+    component equals :func:`quat_multiply`'s wherever it is not zero (checked by the caller).
+    """
+    out = []
+    for terms in PRODUCT_TERMS:
+        total = None
+        for sign, left, right in terms:
+            if p[left] is None or q[right] is None:
+                continue
+            term = p[left] * q[right]
+            if total is None:
+                total = term if sign > 0 else np.negative(term)
+            elif sign > 0:
+                total = total + term
+            else:
+                total = total - term
+        out.append(total)
+    return out
+
+
 def euler_to_quat(angles: np.ndarray, seq: Sequence) -> np.ndarray:
-    """Return unit quaternions (scalar-last) of radian angles; no validation."""
-    a, b, c = np.moveaxis(intrinsic_angles(angles, seq), -1, 0)
+    """Return unit quaternions (scalar-last) of radian angles; no validation.
+
+    The product of the three axis quaternions skips the terms that are zero by construction
+    (12 products instead of 32, in blocks that stay in cache); rows with a zero component,
+    whose sign the skipped terms could set, are redone with the full product, so every bit
+    is :func:`quat_multiply`'s.
+    """
+    angles = intrinsic_angles(angles, seq)
+    rows = angles.reshape(-1, 3)
+    out = np.empty((rows.shape[0], 4))
     i, j, k = seq.axes
-    return quat_multiply(quat_multiply(axis_quat(a, i), axis_quat(b, j)), axis_quat(c, k))
+    for start in range(0, rows.shape[0], BLOCK):
+        block = rows[start : start + BLOCK]
+        factors = []
+        for column, axis in zip(range(3), (i, j, k), strict=True):
+            half = 0.5 * block[:, column]
+            factor: list = [None] * 4
+            factor[axis], factor[3] = np.sin(half), np.cos(half)
+            factors.append(factor)
+        quat = sparse_multiply(sparse_multiply(factors[0], factors[1]), factors[2])
+        target = out[start : start + BLOCK]
+        for component in range(4):
+            target[:, component] = quat[component]
+        zero = np.flatnonzero((target == 0.0).any(axis=1))
+        if zero.size:
+            a, b, c = block[zero].T
+            target[zero] = quat_multiply(quat_multiply(axis_quat(a, i), axis_quat(b, j)),
+                                         axis_quat(c, k))
+    return out.reshape(angles.shape[:-1] + (4,))
 
 
 def quat_to_matrix(quat: np.ndarray) -> np.ndarray:
