@@ -11,6 +11,7 @@ import itertools
 
 import jumps_reference
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import ALL_SEQS
@@ -81,3 +82,109 @@ def test_quat_power_of_the_identity_and_a_half_turn():
     quarter = quat_power(half_turn, 0.25)
     np.testing.assert_allclose(quarter, [0, 0, np.sin(np.pi / 8), np.cos(np.pi / 8)],
                                atol=1e-15)
+
+
+# -- matrix_to_euler: validated while converting, in blocks ------------------------------------
+
+
+def old_matrix_to_euler(matrix, seq: str, **options):
+    """matrix_to_euler as it was: the full check, then matrix_to_quat and quat_to_euler."""
+    from eulerfilter import _checks, conversions
+    from eulerfilter import _convert as kernels
+
+    parsed = parse_seq(seq)
+    checked = _checks.check_matrix(matrix)
+    angles = kernels.quat_to_euler(kernels.matrix_to_quat(checked), parsed)
+    return conversions._finish(angles, parsed, options.get("reference"),
+                               options.get("degrees", False), 1e-9)
+
+
+def rotations(rng: np.random.Generator, count: int) -> np.ndarray:
+    """Random rotation matrices with a share of half turns and exact locks (entries 0, +-1)."""
+    from scipy.spatial.transform import Rotation
+
+    quat = rng.normal(size=(count, 4))
+    special = rng.random(count) < 0.2
+    quat[special] = rng.choice([0.0, 1.0, -1.0, np.sqrt(0.5)], size=(special.sum(), 4))
+    quat[~quat.any(axis=1)] = [0.0, 0.0, 0.0, 1.0]
+    return Rotation.from_quat(quat).as_matrix()
+
+
+@settings(max_examples=40, deadline=None)
+@given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1),
+       count=st.sampled_from([2, 17, 5000, 40_000]), degrees=st.booleans())
+def test_matrix_to_euler_keeps_every_bit(seq, seed, count, degrees):
+    import eulerfilter as ef
+
+    matrix = rotations(np.random.default_rng(seed), count)
+    got = ef.matrix_to_euler(matrix, seq, degrees=degrees)
+    assert got.tobytes() == old_matrix_to_euler(matrix, seq, degrees=degrees).tobytes()
+    shaped = matrix[: 2 * (count // 2)].reshape(2, -1, 3, 3)
+    assert ef.matrix_to_euler(shaped, seq).tobytes() == old_matrix_to_euler(shaped,
+                                                                             seq).tobytes()
+
+
+def bad_batch(kind: str, where: int, count: int = 40_000) -> np.ndarray:
+    matrix = rotations(np.random.default_rng(7), count)
+    if kind == "nan":
+        matrix[where, 1, 2] = np.nan
+    elif kind == "inf":
+        matrix[where, 0, 0] = -np.inf
+    elif kind == "reflection":
+        matrix[where] = -matrix[where]
+    elif kind == "skewed":
+        matrix[where, 0, 1] += 1e-3
+    elif kind == "zero":
+        matrix[where] = 0.0
+    return matrix
+
+
+@pytest.mark.parametrize("kind", ["nan", "inf", "reflection", "skewed", "zero"])
+@pytest.mark.parametrize("where", [0, 16_383, 16_384, 39_999])
+def test_matrix_to_euler_raises_as_the_full_check_does(kind, where):
+    import eulerfilter as ef
+    from eulerfilter import _checks
+
+    matrix = bad_batch(kind, where)
+    with pytest.raises(ValueError) as expected:
+        _checks.check_matrix(matrix)
+    with pytest.raises(ValueError) as got:
+        ef.matrix_to_euler(matrix, "ZXY")
+    assert str(got.value) == str(expected.value)
+    assert f"at index {where}" in str(got.value)
+
+
+@pytest.mark.parametrize("value", [[[1.0, 0, 0], [0, 1, 0]], np.zeros((4, 3)), 5.0, "xyz",
+                                   [[True, False, False]] * 3])
+def test_matrix_to_euler_refuses_shapes_and_types_as_before(value):
+    import eulerfilter as ef
+    from eulerfilter import _checks
+
+    with pytest.raises((ValueError, TypeError)) as expected:
+        _checks.check_matrix(value)
+    with pytest.raises(expected.type) as got:
+        ef.matrix_to_euler(value, "xyz")
+    assert str(got.value) == str(expected.value)
+
+
+def test_a_borderline_matrix_is_accepted_past_the_screen():
+    # Orthonormal to 9.5e-7: beyond the screen's margin, within the check's tolerance.
+    import eulerfilter as ef
+
+    matrix = rotations(np.random.default_rng(3), 20_000)
+    matrix[12_345] = np.diag([1.0, 1.0, np.sqrt(1 + 9.5e-7)])
+    got = ef.matrix_to_euler(matrix, "xyz")
+    assert got.tobytes() == old_matrix_to_euler(matrix, "xyz").tobytes()
+    np.testing.assert_allclose(got[12_345], [0.0, 0.0, 0.0], atol=1e-12)
+
+
+def test_matrix_to_euler_of_no_matrices_and_of_a_rotation_object():
+    from scipy.spatial.transform import Rotation
+
+    import eulerfilter as ef
+
+    assert ef.matrix_to_euler(np.zeros((0, 3, 3)), "xyz").shape == (0, 3)
+    assert ef.matrix_to_euler(np.zeros((2, 0, 3, 3)), "xyz").shape == (2, 0, 3)
+    turns = Rotation.from_euler("ZXY", [[10, 20, 30], [40, 50, 60]], degrees=True)
+    np.testing.assert_allclose(ef.matrix_to_euler(turns, "ZXY", degrees=True),
+                               [[10, 20, 30], [40, 50, 60]], atol=1e-12)

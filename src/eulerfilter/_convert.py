@@ -190,6 +190,81 @@ def matrix_to_quat(matrix: np.ndarray) -> np.ndarray:
     return quat / np.linalg.norm(quat, axis=-1, keepdims=True)
 
 
+def matrix_rows_to_quat(m: np.ndarray) -> np.ndarray:
+    """:func:`matrix_to_quat`, bit for bit, of matrices given component-major, shape (9, n).
+
+    ``m[3 * r + c]`` is entry ``(r, c)`` of every matrix: contiguous rows for every
+    operation, and each component picked from its four candidates by the chosen row (no
+    (n, 4, 4) stack of candidates).
+    """
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = m
+    trace = m00 + m11 + m22
+    squares = np.empty((4, m.shape[1]))
+    np.subtract(2 * m00, trace, out=squares[0])
+    np.subtract(2 * m11, trace, out=squares[1])
+    np.subtract(2 * m22, trace, out=squares[2])
+    squares[3] = trace
+    choice = np.argmax(squares, axis=0)
+    first, second, third = choice == 0, choice == 1, choice == 2
+    wx, wy, wz = m21 - m12, m02 - m20, m10 - m01
+    xy, xz, yz = m10 + m01, m02 + m20, m21 + m12
+    ones = np.add(1, squares, out=squares)
+    quat = np.empty((m.shape[1], 4))
+    for component, candidates in enumerate(((ones[0], xy, xz, wx), (xy, ones[1], yz, wy),
+                                            (xz, yz, ones[2], wz), (wx, wy, wz, ones[3]))):
+        quat[:, component] = np.where(first, candidates[0], np.where(
+            second, candidates[1], np.where(third, candidates[2], candidates[3])))
+    return quat / np.linalg.norm(quat, axis=-1, keepdims=True)
+
+
+#: Screening margin: a matrix whose ``R.T @ R`` is within this of the identity, computed term
+#: by term, is certainly within ``_checks.ORTHONORMAL_TOL`` as ``check_matrix`` computes it
+#: (the two differ by rounding, ~1e-16, for entries of about 1).
+SCREEN_TOL = 0.9e-6
+
+
+def clearly_rotations(m: np.ndarray) -> bool:
+    """Whether every matrix (component-major, (9, n)) is well within tolerance a rotation.
+
+    True means ``_checks.check_matrix`` would accept them all (orthonormal, det > 0; NaN and
+    infinity fail here); False says nothing: the caller runs the full check, which raises its
+    usual error or accepts a borderline matrix. A fraction of the full check's time.
+    """
+    columns = (m[0::3], m[1::3], m[2::3])  # R.T @ R holds the dot products of the columns
+    worst = np.zeros(m.shape[1])
+    for left, right in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)):
+        p, q = columns[left], columns[right]
+        dot = p[0] * q[0] + p[1] * q[1] + p[2] * q[2]
+        if left == right:
+            dot -= 1.0
+        np.fmax(worst, np.abs(dot, out=dot), out=worst)
+    if not worst.max(initial=0.0) < SCREEN_TOL:  # NaN compares False
+        return False
+    # Orthonormal to 1e-6: det is +-1 to 3e-6, so its sign is that of any formula for it.
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = m
+    det = (m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20)
+           + m02 * (m10 * m21 - m11 * m20))
+    return bool(det.min(initial=1.0) > 0.5)
+
+
+def matrix_to_euler(matrix: np.ndarray, seq: Sequence, screen: bool) -> np.ndarray | None:
+    """Canonical radian angles of (..., 3, 3) rotation matrices, in blocks that stay in cache.
+
+    ``quat_to_euler(matrix_to_quat(matrix))``, bit for bit. With ``screen``, each block is
+    first screened (:func:`clearly_rotations`) and None comes back at the first that fails,
+    for the caller to validate the whole input as usual.
+    """
+    rows = matrix.reshape(-1, 9)
+    angles = np.empty((rows.shape[0], 3))
+    for start in range(0, rows.shape[0], BLOCK):
+        block = np.ascontiguousarray(rows[start : start + BLOCK].T)
+        if screen and not clearly_rotations(block):
+            return None
+        quat_rows_to_euler(matrix_rows_to_quat(block), seq, angles[start : start + BLOCK],
+                           matrix.shape[:-2], start)
+    return angles.reshape(matrix.shape[:-2] + (3,))
+
+
 def quat_to_euler(quat: np.ndarray, seq: Sequence) -> np.ndarray:
     """Canonical radian angles (sequence order) of non-zero scalar-last quaternions.
 

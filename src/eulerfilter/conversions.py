@@ -215,9 +215,17 @@ def matrix_to_euler(matrix, seq, *, reference=None, degrees=False, lock_tol=1e-9
     seq_info = parse_seq(seq)
     degrees = _checks.check_flag(degrees, "degrees")
     lock_tol = _checks.check_lock_tol(lock_tol)
-    matrix = _checks.check_matrix(matrix)
-    quat = kernels.matrix_to_quat(matrix)
-    return _finish(kernels.quat_to_euler(quat, seq_info), seq_info, reference, degrees, lock_tol)
+    # The happy path validates as it converts: a cheap screen per block (orthonormal well
+    # within tolerance, det > 0). Anything it does not pass gets the full check, whose error
+    # names the first bad matrix, and is converted only if that accepts it.
+    array = matrix.as_matrix() if callable(getattr(matrix, "as_matrix", None)) else matrix
+    array = _checks.as_float_array(array, "matrix")
+    angles = None
+    if array.ndim >= 2 and array.shape[-2:] == (3, 3):
+        angles = kernels.matrix_to_euler(array, seq_info, screen=True)
+    if angles is None:
+        angles = kernels.matrix_to_euler(_checks.check_matrix(array), seq_info, screen=False)
+    return _finish(angles, seq_info, reference, degrees, lock_tol)
 
 
 def reorder(angles, seq, new_seq, *, reference=None, degrees=False):
