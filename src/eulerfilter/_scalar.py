@@ -62,6 +62,11 @@ TIE_ULPS = 32
 EPS = sys.float_info.epsilon
 #: Below and above these squared norms the array kernel rescales the quaternion first.
 TINY, HUGE = 1e-140, 1e140
+#: Quotients (turns to the target) below this round to no turn, ties or not.
+NO_TURN = 0.49
+#: An L1 distance below this many turns rules the second branch out (it is then at least a
+#: turn minus twice the distance away, far beyond any tie band).
+FIRST_BRANCH_SURE = 0.24
 #: Largest integer every reader converts to float exactly.
 _EXACT_INT = 2**53
 
@@ -263,7 +268,13 @@ def matrix_to_quat4(m: list[float]):
 
 
 def _shift(angle: float, target: float, period: float, high: float, low: float) -> float:
-    """``_equivalents.shift_nearest`` for one angle (``apply_turns`` of ``nearest_turns``)."""
+    """``_equivalents.shift_nearest`` for one angle (``apply_turns`` of ``nearest_turns``).
+
+    Within 0.49 turns of the target no turn is taken, whatever the tie band (at most 1e-7
+    turns for angles up to ``MAX_ANGLE``): the angle itself, without the rest of the test.
+    """
+    if -NO_TURN < (target - angle) / period < NO_TURN:
+        return angle
     return _apply(angle, _turns(angle, target, period), high, low)
 
 
@@ -346,6 +357,10 @@ def closest_angles(a: float, b: float, c: float, ra: float, rb: float, rc: float
             else:
                 f0, f2 = ra + half_residual, rc + sign * half_residual
         result = (f0, f1, f2)
+    elif abs(f0 - ra) + abs(f1 - rb) + abs(f2 - rc) < FIRST_BRANCH_SURE * period:
+        # Near the reference (a stream's usual case): the outer angles of the second branch
+        # are each at least half a turn minus this distance away, so it cannot be nearer.
+        result = (f0, f1, f2)
     else:
         s0 = _shift(f0 + half, ra, period, high, low)
         s1 = _shift(-f1 if seq.proper else half - f1, rb, period, high, low)
@@ -389,15 +404,29 @@ def jump_candidate(x, prev_x, degrees: bool, threshold: float) -> bool:
 # --------------------------------------------------------------------------- fronts
 
 
+def _flag(value: object, name: str) -> bool:
+    """``_checks.check_flag``, with the usual ``True`` / ``False`` let through at once."""
+    if value is False or value is True:
+        return value
+    return _checks.check_flag(value, name)
+
+
+def _lock_tol(value: object) -> float:
+    """``_checks.check_lock_tol``, with a plain float in range let through at once."""
+    if type(value) is float and 0.0 <= value <= 1e-3:  # NaN fails, and gets the message
+        return value
+    return _checks.check_lock_tol(value)
+
+
 def quat_to_euler(quat, seq, reference, degrees, scalar_first, lock_tol):
     """``conversions.quat_to_euler`` for one plain quaternion, or None for the array path."""
     q = read_vector(quat, 4)
     if q is None:
         return None
     seq_info = parse_seq(seq)
-    degrees = _checks.check_flag(degrees, "degrees")
-    scalar_first = _checks.check_flag(scalar_first, "scalar_first")
-    lock_tol = _checks.check_lock_tol(lock_tol)
+    degrees = _flag(degrees, "degrees")
+    scalar_first = _flag(scalar_first, "scalar_first")
+    lock_tol = _lock_tol(lock_tol)
     if scalar_first:
         angles = quat_to_angles(q[1], q[2], q[3], q[0], seq_info)
     else:
@@ -411,8 +440,8 @@ def matrix_to_euler(matrix, seq, reference, degrees, lock_tol):
     if m is None:
         return None
     seq_info = parse_seq(seq)
-    degrees = _checks.check_flag(degrees, "degrees")
-    lock_tol = _checks.check_lock_tol(lock_tol)
+    degrees = _flag(degrees, "degrees")
+    lock_tol = _lock_tol(lock_tol)
     q = matrix_to_quat4(m)
     if q is None:
         return None
@@ -441,8 +470,8 @@ def closest_euler(angles, seq, reference, degrees, lock_tol):
     if x is None:
         return None
     seq_info = parse_seq(seq)
-    degrees = _checks.check_flag(degrees, "degrees")
-    lock_tol = _checks.check_lock_tol(lock_tol)
+    degrees = _flag(degrees, "degrees")
+    lock_tol = _lock_tol(lock_tol)
     ref = read_vector(reference, 3)
     if ref is None or not finite_angles(x) or not finite_angles(ref):
         return None
@@ -457,8 +486,8 @@ def euler_to_quat(angles, seq, degrees, scalar_first):
     if x is None:
         return None
     seq_info = parse_seq(seq)
-    degrees = _checks.check_flag(degrees, "degrees")
-    scalar_first = _checks.check_flag(scalar_first, "scalar_first")
+    degrees = _flag(degrees, "degrees")
+    scalar_first = _flag(scalar_first, "scalar_first")
     if not finite_angles(x):
         return None
     qx, qy, qz, qw = euler_to_quat4(x[0], x[1], x[2], seq_info, degrees)
