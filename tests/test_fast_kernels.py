@@ -188,3 +188,32 @@ def test_matrix_to_euler_of_no_matrices_and_of_a_rotation_object():
     turns = Rotation.from_euler("ZXY", [[10, 20, 30], [40, 50, 60]], degrees=True)
     np.testing.assert_allclose(ef.matrix_to_euler(turns, "ZXY", degrees=True),
                                [[10, 20, 30], [40, 50, 60]], atol=1e-12)
+
+
+# -- the scalar path's shortcuts ---------------------------------------------------------------
+
+
+@settings(max_examples=500, deadline=None)
+@given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1), degrees=st.booleans(),
+       reach=st.sampled_from([1e-9, 0.1, 0.2, 0.239, 0.24, 0.241, 0.3, 0.49, 0.5, 0.51]),
+       offset=st.sampled_from([0.0, 1.0, 1e4, 2e5]))
+def test_scalar_closest_keeps_the_bits_of_the_kernel_near_the_reference(seq, seed, degrees,
+                                                                      reach, offset):
+    # References within a fraction ``reach`` of a turn (summed over the angles), around the
+    # 0.24 and 0.49 turn shortcuts, and whole turns away, also at huge angles.
+    from eulerfilter import _scalar
+    from eulerfilter._equivalents import closest, working_units
+
+    rng = np.random.default_rng(seed)
+    period = 360.0 if degrees else 2 * np.pi
+    x = rng.uniform(-0.5, 0.5, 3) * period + offset * period
+    step = rng.normal(size=3)
+    step *= reach * period / np.abs(step).sum()
+    turns = rng.integers(-2, 3, 3) * period * rng.integers(0, 2)
+    ref = x + step + turns
+    parsed = parse_seq(seq)
+    got = _scalar.closest_angles(*x.tolist(), *ref.tolist(), parsed, degrees, 1e-9)
+    _, tol = working_units(degrees, 1e-9)
+    want = closest(x, ref, parsed, period, tol)
+    assert got is not None
+    assert np.array(got).tobytes() == want.tobytes()
