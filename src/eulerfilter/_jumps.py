@@ -91,6 +91,9 @@ MAX_GLITCH = 10
 HEADING_STEPS = 3
 #: Frames before a frame whose median deviation is the typical deviation of the motion there.
 TYPICAL_WINDOW = 10
+#: Frames on either side of a candidate that its decisions read (at most 12 before it: the
+#: typical windows; 12 after: its watch, the look-ahead and the two frames after a return).
+REACH = TYPICAL_WINDOW + MAX_GLITCH + HEADING_STEPS
 
 
 def quat_power(quat: np.ndarray, power) -> np.ndarray:
@@ -206,25 +209,38 @@ def classify_jumps(
     if not (candidates > 0).any():
         return jumps, returns
     scale = np.pi / 180.0 if degrees else 1.0
-    quats = euler_to_quat(angles * scale, seq)
+    # Only the frames near a candidate are worked out (the rest stay NaN, so a read of one
+    # would change a decision, which the tests would see): each decision reads frames
+    # within REACH of a candidate, its typical windows before it and its watch after it.
+    marks = np.zeros(count + 1, dtype=np.intp)
+    found = np.flatnonzero(candidates > 0)
+    np.add.at(marks, np.maximum(found - REACH, 0), 1)
+    np.add.at(marks, np.minimum(found + REACH + 1, count), -1)
+    near = np.flatnonzero(np.cumsum(marks[:-1]) > 0)
+    quats = np.full((count, 4), np.nan)
+    quats[near] = euler_to_quat(angles[near] * scale, seq)
     # steps[t]: the step into frame t - 1, in the world frame and in the body frame (a spin
     # about a moving axis keeps one of them); identity for t < 2.
     steps = np.zeros((count, 2, 4))
     steps[..., 3] = 1.0
-    steps[2:, 0] = quat_multiply(quats[1:-1], inverse(quats[:-2]))
-    steps[2:, 1] = quat_multiply(inverse(quats[:-2]), quats[1:-1])
-    deviation = np.zeros(count)
-    deviation[1:] = np.minimum(
-        rotation_angle(quat_multiply(steps[1:, 0], quats[:-1]), quats[1:]),
-        rotation_angle(quat_multiply(quats[:-1], steps[1:, 1]), quats[1:])) / scale
+    later = near[near >= 2]
+    steps[later, 0] = quat_multiply(quats[later - 1], inverse(quats[later - 2]))
+    steps[later, 1] = quat_multiply(inverse(quats[later - 2]), quats[later - 1])
+    later = near[near >= 1]
+    deviation = np.full(count, np.nan)
+    deviation[0] = 0.0
+    deviation[later] = np.minimum(
+        rotation_angle(quat_multiply(steps[later, 0], quats[later - 1]), quats[later]),
+        rotation_angle(quat_multiply(quats[later - 1], steps[later, 1]), quats[later])) / scale
     if count > 2:
         # Frame 1 has no step before it to give a heading: it deviates as frame 2 does from
         # the heading frame 1 sets (a spin from frame 0 is motion; a pose spliced at frame 0
         # sets a heading that frame 2 does not follow).
         deviation[1] = deviation[2]
     typical = typical_deviations(deviation, threshold)
-    moved = np.zeros(count)
-    moved[1:] = rotation_angle(quats[:-1], quats[1:]) / scale
+    moved = np.full(count, np.nan)
+    moved[0] = 0.0
+    moved[later] = rotation_angle(quats[later - 1], quats[later]) / scale
     speed = typical_deviations(moved, np.inf)  # the median step of the frames before
     identity = np.zeros((2, 4))
     identity[:, 3] = 1.0
