@@ -217,3 +217,39 @@ def test_scalar_closest_keeps_the_bits_of_the_kernel_near_the_reference(seq, see
     want = closest(x, ref, parsed, period, tol)
     assert got is not None
     assert np.array(got).tobytes() == want.tobytes()
+
+
+# -- wobble: in blocks of frames ---------------------------------------------------------------
+
+
+def whole_array_wobble(angles: np.ndarray, seq: str, degrees: bool) -> np.ndarray:
+    """wobble as first written: every step of the (frames, ...) array at once."""
+    import eulerfilter as ef
+
+    first, second = angles[:-1], angles[1:]
+    keys = ef.euler_to_quat(angles, seq, degrees=degrees)
+    p, q = keys[:-1], keys[1:]
+    shown = ef.euler_to_quat(0.5 * first + 0.5 * second, seq, degrees=degrees)
+    q = np.where((np.einsum("...i,...i->...", p, q) < 0)[..., None], -q, q)
+    middle = p + q
+    middle /= np.linalg.norm(middle, axis=-1, keepdims=True)
+    result = jumps_reference.rotation_angle(shown, middle)
+    return np.rad2deg(result) if degrees else result
+
+
+@settings(max_examples=30, deadline=None)
+@given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1), degrees=st.booleans(),
+       shape=st.sampled_from([(2,), (5, 1), (1200, 31), (40, 3, 2), (20_000,), (3, 0)]))
+def test_wobble_in_blocks_keeps_every_bit(seq, seed, degrees, shape):
+    import eulerfilter as ef
+
+    rng = np.random.default_rng(seed)
+    angles = np.cumsum(rng.normal(0, 40 if degrees else 0.7, shape + (3,)), axis=0)
+    angles[rng.random(shape) < 0.05] = 0.0
+    got = ef.wobble(angles, seq, degrees=degrees)
+    want = whole_array_wobble(angles, seq, degrees)
+    assert got.shape == want.shape
+    assert got.tobytes() == want.tobytes()
+    if len(shape) > 1:  # another time axis: the same steps, moved
+        moved = ef.wobble(np.moveaxis(angles, 0, 1), seq, degrees=degrees, axis=1)
+        assert moved.tobytes() == np.moveaxis(want, 0, 1).copy().tobytes() or moved.size == 0

@@ -17,10 +17,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import _checks
+from . import _checks, _convert
 from ._jumps import rotation_angle
 from ._seq import parse_seq
-from .conversions import euler_to_quat, quat_to_euler
+from .conversions import _to_radians, euler_to_quat, quat_to_euler
 
 __all__ = ["OrderAdvice", "recommend_order", "wobble"]
 
@@ -87,17 +87,26 @@ def wobble(angles, seq, *, axis=0, degrees=False):
     array = np.moveaxis(array, axis, 0)
     if array.shape[0] < 2:
         return np.moveaxis(np.zeros((0,) + array.shape[1:-1]), 0, axis)
-    first, second = array[:-1], array[1:]
-    keys = euler_to_quat(array, seq, degrees=degrees)  # each key converted once
-    p, q = keys[:-1], keys[1:]
-    shown = euler_to_quat(0.5 * first + 0.5 * second, seq, degrees=degrees)
-    q = np.where((np.einsum("...i,...i->...", p, q) < 0)[..., None], -q, q)
-    middle = p + q
-    middle /= np.linalg.norm(middle, axis=-1, keepdims=True)
-    result = rotation_angle(shown, middle)
+    seq_info = parse_seq(seq)
+    curves = array.reshape(array.shape[0], -1, 3)  # (frames, curves, 3)
+    result = np.empty((curves.shape[0] - 1, curves.shape[1]))
+    # Blocks of frames, all curves at once: the temporaries stay in cache and no fresh pages
+    # are taken per call; every value is computed as on the whole array (row by row).
+    frames = max(1, _convert.BLOCK // max(curves.shape[1], 1))
+    for start in range(0, result.shape[0] if curves.shape[1] else 0, frames):
+        block = curves[start : start + frames + 1]  # one frame more: the last step's key
+        first, second = block[:-1], block[1:]
+        keys = _convert.euler_to_quat(_to_radians(block, degrees), seq_info)  # each key once
+        p, q = keys[:-1], keys[1:]
+        shown = _convert.euler_to_quat(_to_radians(0.5 * first + 0.5 * second, degrees),
+                                       seq_info)
+        q = np.where((np.einsum("...i,...i->...", p, q) < 0)[..., None], -q, q)
+        middle = p + q
+        middle /= np.linalg.norm(middle, axis=-1, keepdims=True)
+        result[start : start + frames] = rotation_angle(shown, middle)
     if degrees:
         result = np.rad2deg(result)
-    return np.moveaxis(result, 0, axis)
+    return np.moveaxis(result.reshape((array.shape[0] - 1,) + array.shape[1:-1]), 0, axis)
 
 
 class OrderAdvice(NamedTuple):
