@@ -253,3 +253,24 @@ def test_wobble_in_blocks_keeps_every_bit(seq, seed, degrees, shape):
     if len(shape) > 1:  # another time axis: the same steps, moved
         moved = ef.wobble(np.moveaxis(angles, 0, 1), seq, degrees=degrees, axis=1)
         assert moved.tobytes() == np.moveaxis(want, 0, 1).copy().tobytes() or moved.size == 0
+
+
+@settings(max_examples=200, deadline=None)
+@given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1),
+       kind=st.sampled_from(["random", "lock", "tiny", "huge"]))
+def test_quat_to_angles_with_a_scratch_gives_the_same_angles(seq, seed, kind):
+    from eulerfilter import _scalar
+
+    rng = np.random.default_rng(seed)
+    quat = rng.normal(size=4)
+    if kind == "lock":  # a quarter turn about the middle axis (Tait-Bryan lock), or none
+        quat = np.zeros(4)
+        quat[parse_seq(seq).axes[1]], quat[3] = np.sqrt(0.5), np.sqrt(0.5) * rng.choice([1, -1])
+    quat *= {"random": 1.0, "lock": 1.0, "tiny": 1e-170, "huge": 1e170}[kind]
+    parsed = parse_seq(seq)
+    buffers = _scalar.scratch()
+    for _ in range(2):  # a used scratch too
+        got = _scalar.quat_to_angles(*quat.tolist(), parsed, buffers)
+        assert got == _scalar.quat_to_angles(*quat.tolist(), parsed)
+        assert np.array(got).tobytes() == np.array(
+            _scalar.quat_to_angles(*quat.tolist(), parsed)).tobytes()

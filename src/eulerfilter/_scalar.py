@@ -141,10 +141,21 @@ def finite_angles(values: list[float]) -> bool:
 # --------------------------------------------------------------------------- kernels
 
 
-def quat_to_angles(x: float, y: float, z: float, w: float, seq: Sequence):
+def scratch() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Three float arrays of 3 for :func:`quat_to_angles`'s ``np.arctan2``, owned by one caller.
+
+    Filling them item by item costs less than building arrays from tuples on every call. A
+    caller that keeps one (an :class:`~eulerfilter.EulerFilter`) must not share it between
+    threads; the module-level fronts pass none.
+    """
+    return np.empty(3), np.empty(3), np.empty(3)
+
+
+def quat_to_angles(x: float, y: float, z: float, w: float, seq: Sequence, buffers=None):
     """Canonical radian angles of one scalar-last quaternion; None for NaN/inf or zero.
 
     Mirrors ``_convert.quat_rows_to_euler`` (and ``canonical_at_lock``) step by step.
+    ``buffers``: a :func:`scratch` of the caller's for the three ``atan2``s (same values).
     """
     comps = (x, y, z, w)
     i, j, k = seq.axes
@@ -167,13 +178,19 @@ def quat_to_angles(x: float, y: float, z: float, w: float, seq: Sequence):
         # [0.5, 1) (exact, as np.frexp / np.ldexp are).
         shift = -_frexp(max(abs(x), abs(y), abs(z), abs(w)))[1]
         return quat_to_angles(_ldexp(x, shift), _ldexp(y, shift), _ldexp(z, shift),
-                              _ldexp(w, shift), seq)
+                              _ldexp(w, shift), seq, buffers)
 
     ij, wk = p_i * p_j, p_w * p_k
     wj, ik = p_w * p_j, p_i * p_k
-    middle, first, third = _atan2(
-        (math.sqrt(outer * inner) * 2.0, ij + wk, ij - wk), (outer - inner, wj - ik, wj + ik)
-    ).tolist()
+    if buffers is None:
+        middle, first, third = _atan2(
+            (math.sqrt(outer * inner) * 2.0, ij + wk, ij - wk), (outer - inner, wj - ik, wj + ik)
+        ).tolist()
+    else:
+        top, bottom, out = buffers
+        top[0], top[1], top[2] = math.sqrt(outer * inner) * 2.0, ij + wk, ij - wk
+        bottom[0], bottom[1], bottom[2] = outer - inner, wj - ik, wj + ik
+        middle, first, third = _atan2(top, bottom, out=out).tolist()
     if inner <= outer * LOCK_NOISE:
         twice = _atan2(2.0 * p_w * p_i, p_w * p_w - p_i * p_i).item()
         first, third = (0.0, twice) if seq.extrinsic else (twice, 0.0)

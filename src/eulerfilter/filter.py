@@ -116,6 +116,7 @@ class EulerFilter:
                                                    optional=True)
         self._initial = None if reference is None else _checks.check_angles(reference,
                                                                             "reference")
+        self._scratch = _scalar.scratch()  # this filter's own, for the one-rotation path
         self._reset_history(self._initial)
 
     # ----------------------------------------------------------------- state
@@ -249,7 +250,7 @@ class EulerFilter:
             if q is not None:
                 if self._scalar_first:
                     q = (q[1], q[2], q[3], q[0])
-                x = _scalar.quat_to_angles(q[0], q[1], q[2], q[3], self._seq)
+                x = _scalar.quat_to_angles(q[0], q[1], q[2], q[3], self._seq, self._scratch)
                 if x is not None:
                     if self._degrees:
                         scale = _scalar.RAD_TO_DEG
@@ -288,7 +289,7 @@ class EulerFilter:
             m = _scalar.read_matrix(matrix)
             q = None if m is None else _scalar.matrix_to_quat4(m)
             if q is not None:
-                x = _scalar.quat_to_angles(q[0], q[1], q[2], q[3], self._seq)
+                x = _scalar.quat_to_angles(q[0], q[1], q[2], q[3], self._seq, self._scratch)
                 if self._degrees:
                     scale = _scalar.RAD_TO_DEG
                     x = (x[0] * scale, x[1] * scale, x[2] * scale)
