@@ -148,8 +148,8 @@ def main() -> None:
         ("`closest_euler(x, seq, reference=r)`",
          lambda p: closest_euler(p[0], seq, reference=p[1]),
          list(zip(canonical, reference, strict=True)), None),
-        ("`EulerFilter.update(q)`", stream.update, singles, 0.5),
-        (f"`EulerFilter.update` of ({BONES}, 4), per bone-frame", rig.update, list(bones), None),
+        ("`EulerFilter.update(q)`", stream.update, singles, 0.1),  # issue 21's goals
+        (f"`EulerFilter.update` of ({BONES}, 4), per bone-frame", rig.update, list(bones), 0.05),
         ("`EulerFilter.update(q)` with `bounds`", limited.update, singles, None),
     ]
     if blender is not None:
@@ -167,12 +167,9 @@ def main() -> None:
     print("|---|---:|---:|---|")
     for name, seconds, goal in rows:
         ratio = seconds / scipy_time
+        verdict = ""
         if goal is not None:
             verdict = f"<= {goal:g}x: {'met' if ratio <= goal else 'missed'}"
-        elif name.startswith("`EulerFilter.update` of"):
-            verdict = f"<= 10 us: {'met' if seconds <= 10e-6 else 'missed'}"
-        else:
-            verdict = ""
         print(f"| {name} | {seconds * 1e6:.2f} | {ratio:.2f}x | {verdict} |")
     if blender is None:
         print()
