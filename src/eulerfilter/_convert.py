@@ -237,7 +237,7 @@ def clearly_rotations(m: np.ndarray) -> bool:
         dot = p[0] * q[0] + p[1] * q[1] + p[2] * q[2]
         if left == right:
             dot -= 1.0
-        np.fmax(worst, np.abs(dot, out=dot), out=worst)
+        np.maximum(worst, np.abs(dot, out=dot), out=worst)  # NaN propagates
     if not worst.max(initial=0.0) < SCREEN_TOL:  # NaN compares False
         return False
     # Orthonormal to 1e-6: det is +-1 to 3e-6, so its sign is that of any formula for it.
