@@ -48,18 +48,20 @@ def axis_quat(angle: np.ndarray, axis: int) -> np.ndarray:
 
 
 def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Hamilton product ``p * q`` of scalar-last quaternions."""
-    px, py, pz, pw = np.moveaxis(p, -1, 0)
-    qx, qy, qz, qw = np.moveaxis(q, -1, 0)
-    return np.stack(
-        [
-            pw * qx + px * qw + py * qz - pz * qy,
-            pw * qy - px * qz + py * qw + pz * qx,
-            pw * qz + px * qy - py * qx + pz * qw,
-            pw * qw - px * qx - py * qy - pz * qz,
-        ],
-        axis=-1,
-    )
+    """Hamilton product ``p * q`` of scalar-last quaternions.
+
+    Written into one preallocated array (no ``moveaxis`` or ``stack``): the per-call cost
+    matters where the product is taken of single quaternions.
+    """
+    px, py, pz, pw = p[..., 0], p[..., 1], p[..., 2], p[..., 3]
+    qx, qy, qz, qw = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    x = pw * qx + px * qw + py * qz - pz * qy
+    out = np.empty(np.shape(x) + (4,))
+    out[..., 0] = x
+    out[..., 1] = pw * qy - px * qz + py * qw + pz * qx
+    out[..., 2] = pw * qz + px * qy - py * qx + pz * qw
+    out[..., 3] = pw * qw - px * qx - py * qy - pz * qz
+    return out
 
 
 def intrinsic_angles(angles: np.ndarray, seq: Sequence) -> np.ndarray:
@@ -67,11 +69,70 @@ def intrinsic_angles(angles: np.ndarray, seq: Sequence) -> np.ndarray:
     return angles[..., ::-1] if seq.extrinsic else angles
 
 
+#: The Hamilton product term by term, as :func:`quat_multiply` sums it (left to right): for
+#: each component of ``p * q``, the (sign, component of p, component of q) of its four terms.
+PRODUCT_TERMS = (
+    ((1, 3, 0), (1, 0, 3), (1, 1, 2), (-1, 2, 1)),
+    ((1, 3, 1), (-1, 0, 2), (1, 1, 3), (1, 2, 0)),
+    ((1, 3, 2), (1, 0, 1), (-1, 1, 0), (1, 2, 3)),
+    ((1, 3, 3), (-1, 0, 0), (-1, 1, 1), (-1, 2, 2)),
+)
+
+
+def sparse_multiply(p: list, q: list) -> list:
+    """:func:`quat_multiply` of quaternions given as lists of 4 components, None for zero.
+
+    Terms with a zero factor are left out and the others summed in the same order. Adding a
+    zero leaves a non-zero sum as it is and only the sign of a zero sum can change, so each
+    component equals :func:`quat_multiply`'s wherever it is not zero (checked by the caller).
+    """
+    out = []
+    for terms in PRODUCT_TERMS:
+        total = None
+        for sign, left, right in terms:
+            if p[left] is None or q[right] is None:
+                continue
+            term = p[left] * q[right]
+            if total is None:
+                total = term if sign > 0 else np.negative(term)
+            elif sign > 0:
+                total = total + term
+            else:
+                total = total - term
+        out.append(total)
+    return out
+
+
 def euler_to_quat(angles: np.ndarray, seq: Sequence) -> np.ndarray:
-    """Return unit quaternions (scalar-last) of radian angles; no validation."""
-    a, b, c = np.moveaxis(intrinsic_angles(angles, seq), -1, 0)
+    """Return unit quaternions (scalar-last) of radian angles; no validation.
+
+    The product of the three axis quaternions skips the terms that are zero by construction
+    (12 products instead of 32, in blocks that stay in cache); rows with a zero component,
+    whose sign the skipped terms could set, are redone with the full product, so every bit
+    is :func:`quat_multiply`'s.
+    """
+    angles = intrinsic_angles(angles, seq)
+    rows = angles.reshape(-1, 3)
+    out = np.empty((rows.shape[0], 4))
     i, j, k = seq.axes
-    return quat_multiply(quat_multiply(axis_quat(a, i), axis_quat(b, j)), axis_quat(c, k))
+    for start in range(0, rows.shape[0], BLOCK):
+        block = rows[start : start + BLOCK]
+        factors = []
+        for column, axis in zip(range(3), (i, j, k), strict=True):
+            half = 0.5 * block[:, column]
+            factor: list = [None] * 4
+            factor[axis], factor[3] = np.sin(half), np.cos(half)
+            factors.append(factor)
+        quat = sparse_multiply(sparse_multiply(factors[0], factors[1]), factors[2])
+        target = out[start : start + BLOCK]
+        for component in range(4):
+            target[:, component] = quat[component]
+        zero = np.flatnonzero((target == 0.0).any(axis=1))
+        if zero.size:
+            a, b, c = block[zero].T
+            target[zero] = quat_multiply(quat_multiply(axis_quat(a, i), axis_quat(b, j)),
+                                         axis_quat(c, k))
+    return out.reshape(angles.shape[:-1] + (4,))
 
 
 def quat_to_matrix(quat: np.ndarray) -> np.ndarray:
@@ -127,6 +188,81 @@ def matrix_to_quat(matrix: np.ndarray) -> np.ndarray:
     )
     quat = np.take_along_axis(candidates, choice[..., None, None], axis=-2)[..., 0, :]
     return quat / np.linalg.norm(quat, axis=-1, keepdims=True)
+
+
+def matrix_rows_to_quat(m: np.ndarray) -> np.ndarray:
+    """:func:`matrix_to_quat`, bit for bit, of matrices given component-major, shape (9, n).
+
+    ``m[3 * r + c]`` is entry ``(r, c)`` of every matrix: contiguous rows for every
+    operation, and each component picked from its four candidates by the chosen row (no
+    (n, 4, 4) stack of candidates).
+    """
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = m
+    trace = m00 + m11 + m22
+    squares = np.empty((4, m.shape[1]))
+    np.subtract(2 * m00, trace, out=squares[0])
+    np.subtract(2 * m11, trace, out=squares[1])
+    np.subtract(2 * m22, trace, out=squares[2])
+    squares[3] = trace
+    choice = np.argmax(squares, axis=0)
+    first, second, third = choice == 0, choice == 1, choice == 2
+    wx, wy, wz = m21 - m12, m02 - m20, m10 - m01
+    xy, xz, yz = m10 + m01, m02 + m20, m21 + m12
+    ones = np.add(1, squares, out=squares)
+    quat = np.empty((m.shape[1], 4))
+    for component, candidates in enumerate(((ones[0], xy, xz, wx), (xy, ones[1], yz, wy),
+                                            (xz, yz, ones[2], wz), (wx, wy, wz, ones[3]))):
+        quat[:, component] = np.where(first, candidates[0], np.where(
+            second, candidates[1], np.where(third, candidates[2], candidates[3])))
+    return quat / np.linalg.norm(quat, axis=-1, keepdims=True)
+
+
+#: Screening margin: a matrix whose ``R.T @ R`` is within this of the identity, computed term
+#: by term, is certainly within ``_checks.ORTHONORMAL_TOL`` as ``check_matrix`` computes it
+#: (the two differ by rounding, ~1e-16, for entries of about 1).
+SCREEN_TOL = 0.9e-6
+
+
+def clearly_rotations(m: np.ndarray) -> bool:
+    """Whether every matrix (component-major, (9, n)) is well within tolerance a rotation.
+
+    True means ``_checks.check_matrix`` would accept them all (orthonormal, det > 0; NaN and
+    infinity fail here); False says nothing: the caller runs the full check, which raises its
+    usual error or accepts a borderline matrix. A fraction of the full check's time.
+    """
+    columns = (m[0::3], m[1::3], m[2::3])  # R.T @ R holds the dot products of the columns
+    worst = np.zeros(m.shape[1])
+    for left, right in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)):
+        p, q = columns[left], columns[right]
+        dot = p[0] * q[0] + p[1] * q[1] + p[2] * q[2]
+        if left == right:
+            dot -= 1.0
+        np.maximum(worst, np.abs(dot, out=dot), out=worst)  # NaN propagates
+    if not worst.max(initial=0.0) < SCREEN_TOL:  # NaN compares False
+        return False
+    # Orthonormal to 1e-6: det is +-1 to 3e-6, so its sign is that of any formula for it.
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = m
+    det = (m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20)
+           + m02 * (m10 * m21 - m11 * m20))
+    return bool(det.min(initial=1.0) > 0.5)
+
+
+def matrix_to_euler(matrix: np.ndarray, seq: Sequence, screen: bool) -> np.ndarray | None:
+    """Canonical radian angles of (..., 3, 3) rotation matrices, in blocks that stay in cache.
+
+    ``quat_to_euler(matrix_to_quat(matrix))``, bit for bit. With ``screen``, each block is
+    first screened (:func:`clearly_rotations`) and None comes back at the first that fails,
+    for the caller to validate the whole input as usual.
+    """
+    rows = matrix.reshape(-1, 9)
+    angles = np.empty((rows.shape[0], 3))
+    for start in range(0, rows.shape[0], BLOCK):
+        block = np.ascontiguousarray(rows[start : start + BLOCK].T)
+        if screen and not clearly_rotations(block):
+            return None
+        quat_rows_to_euler(matrix_rows_to_quat(block), seq, angles[start : start + BLOCK],
+                           matrix.shape[:-2], start)
+    return angles.reshape(matrix.shape[:-2] + (3,))
 
 
 def quat_to_euler(quat: np.ndarray, seq: Sequence) -> np.ndarray:
