@@ -1,0 +1,482 @@
+"""Repair rotation curves and say what changed: the one engine behind every file format.
+
+A format (BVH, USD, glTF, a Blender action) reads its rotation curves, maps its channels to
+triplets of one sequence ``seq`` (see Conventions in :mod:`eulerfilter`: lowercase =
+extrinsic, ``"xyz"`` is ``R = Rz(c) @ Ry(b) @ Rx(a)``; uppercase = intrinsic, ``"ZXY"`` is
+``R = Rz(a) @ Rx(b) @ Ry(c)``; angles in sequence order) and hands them here as an array of
+shape ``(frames, 3)`` or ``(frames, curves, 3)``, time along axis 0. It gets back the repaired
+values and the classified events, and keeps only its own reading, writing and channel mapping.
+
+The words, the same for every format:
+
+- **wrap**: a frame whose values change by whole turns only (a 360-degree sawtooth removed);
+- **flip**: any other changed frame, the second branch ``(a + pi, pi - b, c + pi)``
+  (Tait-Bryan; proper Euler ``(a + pi, -b, c + pi)``) or a move along the gimbal-lock
+  continuum, shifted by whole turns;
+- **repaired step**: a frame ``f`` whose step from ``f - 1`` changes;
+- **real jump**: a frame where the *rotation itself* moves more than ``threshold`` from the
+  frame before (a marker swap, a spliced T-pose): the repair keeps it;
+- **near lock**: a frame whose middle angle is within ``lock_margin`` of gimbal lock
+  (Tait-Bryan ``b = +-pi/2``, proper ``b = 0`` or ``pi``);
+- **wobble**: :func:`eulerfilter.wobble`, the worst of a curve's steps that are not real jumps;
+- **advice**: for a curve near lock or winding, :func:`eulerfilter.recommend_order`.
+
+Examples
+--------
+>>> import numpy as np
+>>> from eulerfilter.repair import repair_curves
+>>> take = np.array([[170.0, 10, 0], [-175, 10, 0], [-20, 170, -170]])
+>>> result = repair_curves(take, "ZYX", degrees=True)
+>>> result.values
+array([[170.,  10.,   0.],
+       [185.,  10.,   0.],
+       [160.,  10.,  10.]])
+>>> result.wraps.nonzero()[0], result.flips.nonzero()[0]
+(array([1]), array([2]))
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _classify
+from ._bounds import bounds_violation, check_bounds
+from ._checks import MAX_ANGLE, check_angles, check_positive_finite
+from ._seq import parse_seq
+from .closest import closest_euler
+from .measures import OrderAdvice, recommend_order
+from .unroll import unroll, unwrap_angles
+
+__all__ = [
+    "ADVICE_GAIN_DEG",
+    "LOCK_MARGIN_DEG",
+    "MAX_ANGLE",
+    "REAL_JUMP_DEG",
+    "TURN_TOL_DEG",
+    "WIND_DEG",
+    "WOBBLE_DEG",
+    "CurveRepair",
+    "classify_repair",
+    "lock_distance",
+    "repair_curves",
+    "repair_values",
+    "rotation_change",
+    "worst_wobble",
+]
+
+#: Default size (degrees) of a one-frame rotation change reported as a real jump.
+REAL_JUMP_DEG = 30.0
+#: Default distance (degrees) of the middle angle from gimbal lock that counts as near lock.
+LOCK_MARGIN_DEG = 10.0
+#: Repaired outer angles both spanning more than this (degrees, 1.5 turns) wind: near lock
+#: they turn against each other (a spin about one axis winds one angle, as it should).
+WIND_DEG = 540.0
+#: A step whose wobble exceeds this (degrees) shows between the keys in a DCC.
+WOBBLE_DEG = 5.0
+#: Another order is advised only if its middle angle stays this much farther from lock.
+ADVICE_GAIN_DEG = 5.0
+#: Degrees: a difference this close to whole turns is a wrap, not a flip.
+TURN_TOL_DEG = 1e-6
+
+_FIXED_STEP_DEG = 60.0  # below this per-angle step (and off lock) a curve is already unrolled
+_LOCK_GUARD_DEG = 1e-6  # wider than unroll's lock_tol (1e-9 rad = 5.7e-8 degrees)
+_HALF_TURN_SAFE_DEG = 179.0  # unwrap_angles leaves every step of at most half a turn as it is
+
+
+@dataclass(frozen=True, eq=False)
+class CurveRepair:
+    """Repaired curves and the classified events, per frame and per curve.
+
+    Shapes are for ``(frames, curves, 3)`` input; for ``(frames, 3)`` input the ``curves``
+    axis is dropped (per-curve values are then 0-d). Angles in the unit of the input.
+
+    Attributes
+    ----------
+    seq : str
+        The sequence of the triplets.
+    before, values : ndarray, shape (frames, curves, 3)
+        The input and the repaired curves.
+    wraps, flips, repaired_steps, near_lock : ndarray of bool, shape (frames, curves)
+        See the module docstring. ``near_lock`` is False everywhere for ``turns_only``.
+    jumps : ndarray, shape (frames, curves)
+        The rotation change of every real jump (from the frame before), 0 elsewhere.
+    outside, unreachable : ndarray of bool, shape (frames, curves)
+        With ``bounds``: frames of the input outside them, and frames that no equivalent
+        triplet (no whole turn, for ``turns_only``) brings inside.
+    worst_step_before, worst_step_after : ndarray, shape (curves,)
+        Largest one-frame change of any angle.
+    worst_wobble_before, worst_wobble_after : ndarray, shape (curves,)
+        Largest wobble of a step that is not a real jump.
+    lock_clearance : ndarray, shape (curves,)
+        Smallest distance of the input's middle angle from lock (NaN for ``turns_only`` or
+        no frame).
+    winds : ndarray of bool, shape (curves,)
+        Both outer angles of the repaired curve span more than 1.5 turns.
+    advice : tuple of OrderAdvice or None
+        Per curve near lock or winding, :func:`eulerfilter.recommend_order` of its input.
+    threshold, lock_margin : float
+        The real-jump size and the lock margin used, in the unit of the angles.
+    """
+
+    seq: str
+    before: np.ndarray
+    values: np.ndarray
+    wraps: np.ndarray
+    flips: np.ndarray
+    repaired_steps: np.ndarray
+    jumps: np.ndarray
+    near_lock: np.ndarray
+    outside: np.ndarray
+    unreachable: np.ndarray
+    worst_step_before: np.ndarray
+    worst_step_after: np.ndarray
+    worst_wobble_before: np.ndarray
+    worst_wobble_after: np.ndarray
+    lock_clearance: np.ndarray
+    winds: np.ndarray
+    advice: tuple[OrderAdvice | None, ...]
+    threshold: float
+    lock_margin: float
+
+    @property
+    def changed(self) -> np.ndarray:
+        """(frames, curves) bool: frames whose values change (wraps and flips)."""
+        return self.wraps | self.flips
+
+
+def _unit(degrees: bool) -> tuple[float, float]:
+    """(period, degrees-to-unit scale)."""
+    return (360.0, 1.0) if degrees else (2.0 * np.pi, np.pi / 180.0)
+
+
+def _as_curves(angles, name: str) -> tuple[np.ndarray, bool]:
+    array = check_angles(angles, name)
+    if array.ndim not in (2, 3):
+        raise ValueError(
+            f"{name}: expected shape (frames, 3) or (frames, curves, 3), got shape {array.shape}"
+        )
+    single = array.ndim == 2
+    return (array[:, None] if single else array), single
+
+
+def _options(degrees, threshold, lock_margin) -> tuple[float, float]:
+    scale = _unit(bool(degrees))[1]
+    threshold = REAL_JUMP_DEG * scale if threshold is None else threshold
+    lock_margin = LOCK_MARGIN_DEG * scale if lock_margin is None else lock_margin
+    return (check_positive_finite(threshold, "threshold", "angle"),
+            check_positive_finite(lock_margin, "lock_margin", "angle"))
+
+
+def _bounds(bounds, curves: int) -> np.ndarray | None:
+    if bounds is None:
+        return None
+    return check_bounds(bounds, (curves,))
+
+
+def repair_values(angles, seq, *, degrees=False, threshold=None, bounds=None, turns_only=False):
+    """Return repaired curves only: what :func:`repair_curves` returns as ``values``.
+
+    The fast path for a format that repairs again what it wrote (to make its rounded output
+    its own repair); the parameters are those of :func:`repair_curves`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from eulerfilter.repair import repair_values
+    >>> repair_values(np.array([[170.0, 0, 0], [-170, 0, 0]]), "xyz", degrees=True)
+    array([[170.,   0.,   0.],
+           [190.,   0.,   0.]])
+    """
+    curves, single = _as_curves(angles, "angles")
+    sequence = parse_seq(seq)
+    threshold, _ = _options(degrees, threshold, None)
+    limits = _bounds(bounds, curves.shape[1])
+    values = _values(curves, sequence, bool(degrees), threshold, limits, bool(turns_only))
+    return values[:, 0] if single else values
+
+
+def _values(angles, seq, degrees, threshold, bounds, turns_only) -> np.ndarray:
+    """The repair of (frames, curves, 3) ``angles``; curves that need nothing are skipped."""
+    period, scale = _unit(degrees)
+    target = angles.copy()
+    frames, count = angles.shape[:2]
+    limited = (np.zeros(count, dtype=bool) if bounds is None
+               else np.isfinite(bounds).any(axis=(1, 2)))
+    if frames == 0:
+        return target
+    if limited.any():
+        members = np.flatnonzero(limited)
+        sub = angles[:, members]
+        if turns_only:
+            turns, _ = _classify.turns_within(sub, bounds[members, :, 0], bounds[members, :, 1],
+                                              period)
+            target[:, members] = _classify.shift_turns(sub, turns, period)
+        else:
+            # A curve inside its limits at every frame that the closest-step rule leaves as
+            # it is has no violation and only shortest steps: no other path is as good.
+            moving = (bounds_violation(sub, bounds[members]) > 0).any(axis=(0, 2))
+            moving |= _needs_unroll(sub, seq, period, scale)
+            members = members[moving]
+            if members.size:
+                # Frame 0 anchored to itself (its closest triplet inside the limits), so a
+                # take that starts inside them starts as given.
+                sub = angles[:, members]
+                target[:, members] = unroll(sub, seq.text, axis=0, degrees=degrees,
+                                            bounds=bounds[members], reference=sub[0],
+                                            jump_threshold=threshold)
+    if frames < 2:
+        return target
+    free = np.flatnonzero(~limited)
+    if turns_only:
+        # unwrap_angles only moves a curve with a step over half a turn.
+        steps = np.abs(np.diff(angles[:, free], axis=0)).max(axis=0)  # (free, 3)
+        cells = steps > _HALF_TURN_SAFE_DEG * scale
+        if cells.any():
+            curve, column = np.nonzero(cells)
+            curve = free[curve]
+            target[:, curve, column] = unwrap_angles(angles[:, curve, column], axis=0,
+                                                     degrees=degrees)
+        return target
+    members = free[_needs_unroll(angles[:, free], seq, period, scale)]
+    if members.size:
+        # Across a real jump nearness cannot tell a flip from motion, hence the jump rule.
+        target[:, members] = unroll(angles[:, members], seq.text, axis=0, degrees=degrees,
+                                    jump_threshold=threshold)
+    return target
+
+
+def _needs_unroll(angles, seq, period, scale) -> np.ndarray:
+    """Per curve: False where ``unroll`` would return the curve bit-identical.
+
+    Every angle step under 60 degrees and no middle angle near lock: then any other triplet
+    of the same rotation is farther from the previous frame (the other branch moves both
+    outer angles by half a turn, at least ``2 * (180 - 60) = 240`` degrees more than the
+    step's ``3 * 60``; a whole turn adds at least ``360 - 60``; off lock there is no
+    continuum).
+    """
+    moving = np.zeros(angles.shape[1], dtype=bool)
+    if angles.shape[0] >= 2:
+        moving = np.abs(np.diff(angles, axis=0)).max(axis=(0, 2)) >= _FIXED_STEP_DEG * scale
+    near = _classify.lock_distance(angles[:, :, 1], seq, period) <= _LOCK_GUARD_DEG * scale
+    return moving | near.any(axis=0)
+
+
+def classify_repair(before, after, seq, *, degrees=False, threshold=None, lock_margin=None,
+                    bounds=None, turns_only=False, changed=None, turn_tol=None):
+    """Classify how ``after`` re-writes ``before``: the events of :func:`repair_curves`.
+
+    For a format whose written values are not exactly the repair (rounded to a file's
+    precision, stored as float32): it classifies what it wrote.
+
+    Parameters
+    ----------
+    before, after : array_like, shape (frames, 3) or (frames, curves, 3)
+        The input and its repair, same shape.
+    seq, degrees, threshold, lock_margin, bounds, turns_only
+        As for :func:`repair_curves`.
+    changed : array_like of bool, shape (frames, curves), optional
+        The frames that changed (default: where any value differs). A format that keeps a
+        value whose text would not change passes its own.
+    turn_tol : float or array_like, optional
+        How close to whole turns a difference is a wrap (default ``TURN_TOL_DEG`` degrees);
+        broadcasts against the angles (a float32 format's tolerance grows with magnitude).
+
+    Returns
+    -------
+    CurveRepair
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from eulerfilter.repair import classify_repair
+    >>> before = np.array([[0.0, 0, 0], [350, 0, 0], [5, 0, 0]])
+    >>> after = np.array([[0.0, 0, 0], [-10, 0, 0], [5, 0, 0]])
+    >>> found = classify_repair(before, after, "xyz", degrees=True)
+    >>> found.wraps.tolist(), found.repaired_steps.tolist()
+    ([False, True, False], [False, True, True])
+    """
+    old, single = _as_curves(before, "before")
+    new, _ = _as_curves(after, "after")
+    if new.shape != old.shape:
+        raise ValueError(f"after: expected the shape of before {old.shape}, got {new.shape}")
+    sequence = parse_seq(seq)
+    threshold, lock_margin = _options(degrees, threshold, lock_margin)
+    limits = _bounds(bounds, old.shape[1])
+    if changed is None:
+        changed = (new != old).any(axis=-1)
+    else:
+        changed = np.asarray(changed, dtype=bool).reshape(old.shape[:2])
+    period, scale = _unit(bool(degrees))
+    tol = TURN_TOL_DEG * scale if turn_tol is None else turn_tol
+    found = _classified(old, new, sequence, bool(degrees), threshold, lock_margin, limits,
+                        bool(turns_only), changed, tol, period)
+    if single:
+        found = CurveRepair(**{
+            name: (value[:, 0] if isinstance(value, np.ndarray) and value.ndim >= 2
+                   else value[0] if isinstance(value, np.ndarray) else value)
+            for name, value in vars(found).items()
+        })
+    return found
+
+
+def _classified(before, after, seq, degrees, threshold, lock_margin, bounds, turns_only,
+                changed, tol, period) -> CurveRepair:
+    frames, count = before.shape[:2]
+    wraps = changed & _classify.is_turns(after - before, period, tol).all(axis=2)
+    repaired = np.zeros((frames, count), dtype=bool)
+    jumps = _classify.real_jumps(before, seq, degrees, threshold)
+    moved = np.flatnonzero(changed.any(axis=0))
+    if frames >= 2 and moved.size:
+        turns_tol = tol if np.ndim(tol) == 0 else np.broadcast_to(tol, before.shape)[:, moved]
+        state = _classify.representation_state(before[:, moved], after[:, moved],
+                                               None if turns_only else seq, period, turns_tol)
+        repaired[1:, moved] = (state[1:] != state[:-1]).any(axis=2)
+    wobble_before = _classify.worst_wobbles(before, seq, degrees, threshold, jumps)
+    wobble_after = wobble_before.copy()  # the same where a curve keeps its values
+    if moved.size:
+        wobble_after[moved] = _classify.worst_wobbles(after[:, moved], seq, degrees, threshold)
+    near = np.zeros((frames, count), dtype=bool)
+    clearance = np.full(count, np.nan)
+    winds = np.zeros(count, dtype=bool)
+    advice: list[OrderAdvice | None] = [None] * count
+    if not turns_only and frames:
+        distance = _classify.lock_distance(before[:, :, 1], seq, period)
+        near = distance <= lock_margin
+        clearance = distance.min(axis=0)
+        spans = np.ptp(after[:, :, [0, 2]], axis=0)
+        winds = (spans > 1.5 * period).all(axis=1)
+        for curve in np.flatnonzero((clearance <= lock_margin) | winds).tolist():
+            advice[curve] = recommend_order(before[:, curve], seq.text, degrees=degrees)
+    outside = np.zeros((frames, count), dtype=bool)
+    unreachable = np.zeros((frames, count), dtype=bool)
+    if bounds is not None and frames:
+        members = np.flatnonzero(np.isfinite(bounds).any(axis=(1, 2)))
+        sub, limits = before[:, members], bounds[members]
+        outside[:, members] = (bounds_violation(sub, limits) > 0).any(axis=2)
+        if turns_only:
+            _, left = _classify.turns_within(sub, limits[:, :, 0], limits[:, :, 1], period)
+        else:
+            best = closest_euler(sub, seq.text, reference=sub, degrees=degrees, bounds=limits)
+            left = bounds_violation(best, limits)
+        unreachable[:, members] = (left > 0).any(axis=2)
+    return CurveRepair(
+        seq=seq.text, before=before, values=after, wraps=wraps, flips=changed & ~wraps,
+        repaired_steps=repaired, jumps=jumps, near_lock=near, outside=outside,
+        unreachable=unreachable, worst_step_before=_classify.worst_steps(before),
+        worst_step_after=_classify.worst_steps(after), worst_wobble_before=wobble_before,
+        worst_wobble_after=wobble_after, lock_clearance=clearance, winds=winds,
+        advice=tuple(advice), threshold=threshold, lock_margin=lock_margin,
+    )
+
+
+def repair_curves(angles, seq, *, degrees=False, threshold=None, lock_margin=None, bounds=None,
+                  turns_only=False) -> CurveRepair:
+    r"""Remove wraps and flips from Euler curves; classify what changed and what must stay.
+
+    Every curve becomes :func:`eulerfilter.unroll` of itself with ``jump_threshold=threshold``
+    (each frame the equivalent triplet nearest the frame before, a real jump kept), or with
+    ``bounds`` the best curve inside them (``unroll(..., bounds=, reference=angles[0])``).
+    Rotations never change. A curve that is already continuous comes back bit-identical.
+
+    Parameters
+    ----------
+    angles : array_like, shape (frames, 3) or (frames, curves, 3)
+        Triplets of ``seq`` in sequence order, time along axis 0; radians unless ``degrees``.
+    seq : str
+        Three letters, scipy's rule: lowercase = extrinsic (``"xyz"``:
+        ``R = Rz(c) @ Ry(b) @ Rx(a)``), uppercase = intrinsic (``"ZXY"``:
+        ``R = Rz(a) @ Rx(b) @ Ry(c)``). With ``turns_only`` it is how the padded triplets
+        are read (for real jumps and wobble).
+    degrees : bool, optional
+        Angles, ``threshold``, ``lock_margin``, ``bounds`` and the results in degrees.
+    threshold : float, optional
+        A one-frame rotation change above it is a real jump (default 30 degrees).
+    lock_margin : float, optional
+        A middle angle this close to lock is near lock (default 10 degrees).
+    bounds : array_like, shape (3, 2) or (curves, 3, 2), optional
+        Per angle ``[low, high]`` (``-inf``/``inf`` or None: unlimited); curves with no
+        finite limit are repaired as without.
+    turns_only : bool, optional
+        The curves are one or two angles padded with zeros to triplets (a joint with fewer
+        than three rotation channels): whole-turn unwrapping only, no flips, no lock.
+
+    Returns
+    -------
+    CurveRepair
+        The repaired ``values`` and the events (see the module docstring).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from eulerfilter.repair import repair_curves
+    >>> spin = np.array([[0.0, 0, 0], [170, 0, 0], [-20, 0, 0], [120, 0, 0]])
+    >>> result = repair_curves(spin, "xyz", degrees=True, threshold=100.0)
+    >>> result.values[:, 0]
+    array([  0., 170., 340., 480.])
+    >>> result.jumps.round(6)
+    array([  0., 170., 170., 140.])
+    """
+    curves, single = _as_curves(angles, "angles")
+    sequence = parse_seq(seq)
+    threshold, lock_margin = _options(degrees, threshold, lock_margin)
+    limits = _bounds(bounds, curves.shape[1])
+    values = _values(curves, sequence, bool(degrees), threshold, limits, bool(turns_only))
+    return classify_repair(curves[:, 0] if single else curves, values[:, 0] if single else values,
+                           seq, degrees=degrees, threshold=threshold, lock_margin=lock_margin,
+                           bounds=limits, turns_only=turns_only)
+
+
+def rotation_change(before, after, seq, *, degrees=False) -> np.ndarray:
+    """Return the angle of the rotation from each triplet of ``before`` to ``after``'s.
+
+    ``4 * atan2(|q - p|, |q + p|)`` of their quaternions on one hemisphere: accurate for
+    tiny angles too. ``before`` and ``after`` broadcast, shape (..., 3), sequence ``seq``
+    (see Conventions); radians unless ``degrees``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from eulerfilter.repair import rotation_change
+    >>> float(rotation_change([0.0, 0, 0], [0.0, 0, 60], "xyz", degrees=True).round(9))
+    60.0
+    """
+    sequence = parse_seq(seq)
+    old = check_angles(before, "before")
+    new = check_angles(after, "after")
+    return _classify.rotation_change(old, new, sequence.text, bool(degrees))
+
+
+def lock_distance(middle, seq, *, degrees=False) -> np.ndarray:
+    """Return how far each middle angle is from the nearer gimbal lock, modulo a turn.
+
+    Locks: Tait-Bryan ``b = +-pi/2``, proper Euler ``b = 0`` or ``pi``.
+
+    Examples
+    --------
+    >>> from eulerfilter.repair import lock_distance
+    >>> lock_distance([85.0, -100.0, 450.0], "ZXY", degrees=True)
+    array([ 5., 10.,  0.])
+    """
+    sequence = parse_seq(seq)
+    period = _unit(bool(degrees))[0]
+    return _classify.lock_distance(np.asarray(middle, dtype=np.float64), sequence, period)
+
+
+def worst_wobble(angles, seq, *, degrees=False, threshold=None) -> np.ndarray:
+    """Return per curve the largest wobble of a step that is not a real jump.
+
+    ``angles`` (frames, curves, 3) in sequence order; see :func:`eulerfilter.wobble`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from eulerfilter.repair import worst_wobble
+    >>> wrap = np.array([[[170.0, 0, 0]], [[-170, 0, 0]]])
+    >>> worst_wobble(wrap, "xyz", degrees=True, threshold=90.0).round(6)
+    array([180.])
+    """
+    curves, _ = _as_curves(angles, "angles")
+    threshold, _ = _options(degrees, threshold, None)
+    return _classify.worst_wobbles(curves, parse_seq(seq), bool(degrees), threshold)
