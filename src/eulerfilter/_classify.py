@@ -23,6 +23,7 @@ from .unroll import unwrap_angles
 __all__ = [
     "is_turns",
     "lock_distance",
+    "quat_angle",
     "real_jumps",
     "representation_state",
     "rotation_change",
@@ -33,7 +34,7 @@ __all__ = [
 
 
 def is_turns(delta: np.ndarray, period: float, tol) -> np.ndarray:
-    """True where ``delta`` is whole turns, within ``tol`` (same unit)."""
+    """Return True where ``delta`` is whole turns, within ``tol`` (same unit)."""
     return np.abs(delta - period * np.round(delta / period)) <= tol
 
 
@@ -72,6 +73,11 @@ def rotation_change(before: np.ndarray, after: np.ndarray, seq: str, degrees: bo
     q = euler_to_quat(after, seq, degrees=degrees)
     angle = rotation_angle(p, q)
     return np.rad2deg(angle) if degrees else angle
+
+
+def quat_angle(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Radians of the rotation taking unit quaternion ``p`` to ``q``."""
+    return rotation_angle(p, q)
 
 
 def real_jumps(angles: np.ndarray, seq: Sequence, degrees: bool, threshold: float) -> np.ndarray:

@@ -60,6 +60,7 @@ __all__ = [
     "CurveRepair",
     "classify_repair",
     "lock_distance",
+    "quat_angle",
     "repair_curves",
     "repair_values",
     "rotation_change",
@@ -198,7 +199,7 @@ def repair_values(angles, seq, *, degrees=False, threshold=None, bounds=None, tu
 
 
 def _values(angles, seq, degrees, threshold, bounds, turns_only) -> np.ndarray:
-    """The repair of (frames, curves, 3) ``angles``; curves that need nothing are skipped."""
+    """Repair (frames, curves, 3) ``angles``, skipping the curves that need nothing."""
     period, scale = _unit(degrees)
     target = angles.copy()
     frames, count = angles.shape[:2]
@@ -446,6 +447,26 @@ def rotation_change(before, after, seq, *, degrees=False) -> np.ndarray:
     old = check_angles(before, "before")
     new = check_angles(after, "after")
     return _classify.rotation_change(old, new, sequence.text, bool(degrees))
+
+
+def quat_angle(p, q, *, degrees=False) -> np.ndarray:
+    """Return the angle of the rotation taking unit quaternion ``p`` to ``q`` (either sign).
+
+    The one rotation-angle formula of the engine: ``4 * atan2(|q - p|, |q + p|)`` after
+    putting ``q`` on ``p``'s hemisphere, accurate for tiny angles too (``arccos`` of a dot
+    product loses half the digits there). Quaternions scalar-last, shape (..., 4).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from eulerfilter.repair import quat_angle
+    >>> half = np.deg2rad(60.0) / 2
+    >>> p, q = [0, 0, 0, 1.0], [np.sin(half), 0, 0, -np.cos(half)]
+    >>> round(float(quat_angle(p, q, degrees=True)), 9)
+    60.0
+    """
+    angle = _classify.quat_angle(np.asarray(p, dtype=np.float64), np.asarray(q, dtype=np.float64))
+    return np.rad2deg(angle) if degrees else angle
 
 
 def lock_distance(middle, seq, *, degrees=False) -> np.ndarray:

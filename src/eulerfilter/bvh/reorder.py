@@ -152,12 +152,12 @@ def _rewrite_header(motion: Motion, wanted: dict[int, str]) -> bytes:
 
 def _rewrite_values(motion: Motion, wanted: dict[int, str]) -> bytes:
     """Return the frame bytes with the reordered joints' values replaced (every frame)."""
-    from .repair import _splice, _token_spans
+    from .render import splice, token_spans
 
     body_start = motion.data_start
     if motion.frame_count == 0:
         return motion.data[body_start:]
-    starts, ends = _token_spans(motion, 0, motion.frame_count - 1)
+    starts, ends = token_spans(motion, 0, motion.frame_count - 1)
     channel_count = motion.channel_count
     frames, columns, texts = [], [], []
     for index, order in wanted.items():
@@ -178,7 +178,7 @@ def _rewrite_values(motion: Motion, wanted: dict[int, str]) -> bytes:
     columns = np.concatenate(columns)
     index = frames * channel_count + columns
     same = np.zeros(index.size, dtype=bool)
-    data, _ = _splice(motion.data, motion.frame_spans, frames, starts[index].tolist(),
+    data, _ = splice(motion.data, motion.frame_spans, frames, starts[index].tolist(),
                       ends[index].tolist(), texts, same)
     return data[body_start:]
 

@@ -18,39 +18,42 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._bounds import _allowed_turns, bounds_violation, check_bounds
-from .._checks import check_positive_finite
-from .._equivalents import apply_turns, lock_distances, other_branch
-from .._jumps import real_jump_angles, rotation_angle
-from .._seq import parse_seq
-from ..closest import closest_euler
-from ..conversions import euler_to_quat
-from ..measures import recommend_order, wobble
-from ..unroll import unroll, unwrap_angles
+from ..checks import check_bounds, check_positive_finite
+from ..measures import recommend_order
+from ..repair import (
+    ADVICE_GAIN_DEG,
+    LOCK_MARGIN_DEG,
+    REAL_JUMP_DEG,
+    WIND_DEG,
+    WOBBLE_DEG,
+    classify_repair,
+    lock_distance,
+    quat_angle,
+    repair_values,
+    worst_wobble,
+)
 from .channels import padded_seq
 from .model import Motion
-from .numbers import MAX_EXTRA_DECIMALS, format_tokens
+from .render import ROTATION_TOL_DEG, render, with_values
 from .reorder import reorder_joints
 
-#: Largest rotation change (degrees) a rewritten joint-frame may show against the input.
-ROTATION_TOL_DEG = 1e-6
-#: Default size (degrees) of a one-frame rotation change reported as a real jump.
-REAL_JUMP_DEG = 30.0
-#: Default distance (degrees) of the middle angle from gimbal lock that counts as near lock.
-LOCK_MARGIN_DEG = 10.0
-#: Repaired outer angles both spanning more than this (degrees, 1.5 turns) wind: near lock
-#: they turn against each other (a spin about one axis winds one angle, as it should).
-WIND_DEG = 540.0
-#: A step whose wobble exceeds this (degrees) shows between the keys in a DCC.
-WOBBLE_DEG = 5.0
-#: Another order is advised only if its middle angle stays this much farther from lock.
-ADVICE_GAIN_DEG = 5.0
+__all__ = [
+    "ADVICE_GAIN_DEG",
+    "LOCK_MARGIN_DEG",
+    "REAL_JUMP_DEG",
+    "ROTATION_TOL_DEG",
+    "WIND_DEG",
+    "WOBBLE_DEG",
+    "JointReport",
+    "RepairResult",
+    "order_advice",
+    "repair",
+    "rotation_distance",
+]
 
-_TURN_TOL = 1e-6  # degrees: a difference this close to whole turns is a wrap, not a flip
-_FIXED_STEP_DEG = 60.0  # below this per-channel step (and off lock) a curve is already unrolled
+_FIXED_STEP_DEG = 60.0  # see eulerfilter.repair: a curve stepping less, off lock, is unrolled
 _LOCK_GUARD_DEG = 1e-6  # wider than unroll's lock_tol (1e-9 rad = 5.7e-8 degrees)
-_HALF_TURN_SAFE = 179.0  # unwrap_angles leaves every step of at most half a turn as it is
-_SETTLE_ROUNDS = 4  # renders tried until the output is its own repair (ties: see _render)
+_SETTLE_ROUNDS = 4  # renders tried until the output is its own repair (ties: see render.render)
 
 
 @dataclass(frozen=True)
@@ -263,14 +266,18 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
         motion, reordered = reorder_joints(motion, orders)
     layout = _Layout(motion, _check_limits(motion, limits))
     target = _targets(motion, layout, threshold)
+
+    def again(written: Motion, joints) -> np.ndarray:
+        return _targets(written, layout, threshold, only=joints)
+
     for _ in range(_SETTLE_ROUNDS):
-        fixed, changed, data, spans, proposal = _render(motion, layout, target, threshold)
+        fixed, changed, data, spans, proposal = render(motion, layout, target, again)
         if proposal is None:
             break
         target = proposal
     fixed.flags.writeable = False
     changed.flags.writeable = False
-    repaired = _with_values(motion, fixed, data, spans)
+    repaired = with_values(motion, fixed, data, spans)
     reports = _reports(motion, layout, fixed, changed, threshold, lock_margin)
     if reordered:
         changed = changed | (fixed != source.values)
@@ -282,27 +289,15 @@ def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_D
     return RepairResult(motion, repaired, changed, reports, threshold, lock_margin)
 
 
-def _with_values(motion: Motion, values: np.ndarray, data: bytes, spans: np.ndarray) -> Motion:
-    """Return the motion with new frame values, bytes and frame spans (same hierarchy)."""
-    return Motion(
-        joints=motion.joints,
-        values=values,
-        frame_time=motion.frame_time,
-        source=motion.source,
-        data=data,
-        data_start=motion.data_start,
-        frame_spans=spans,
-        frame_lines=motion.frame_lines,
-        warnings=motion.warnings,
-    )
-
-
 class _Layout:
     """Where each joint's rotation sits in the frame table, grouped for whole-table work.
 
     ``padded`` holds, per joint, its rotation columns padded to three with the index of an
     all-zero column appended to the table (:meth:`padded_values`), so that joints with one or
     two rotation channels read as three-angle triplets of their :func:`padded_seq`.
+    ``groups`` maps ``(seq, turns_only)`` to the joints repaired together by
+    :mod:`eulerfilter.repair`: three-channel joints by their ``seq``, the others (whole
+    turns only) by their padded one.
     """
 
     def __init__(self, motion: Motion, bounds: np.ndarray | None = None):
@@ -324,69 +319,184 @@ class _Layout:
         )
         self.owner[columns] = np.repeat(np.arange(self.count), [len(j.columns) for j in joints])
         self.by_padded_seq: dict[str, list[int]] = {}
+        self.groups: dict[tuple[str, bool], list[int]] = {}
         seqs: dict[tuple[str, ...], str] = {}
         for joint in joints:
             if joint.rotation_columns:
                 if joint.channels not in seqs:
                     seqs[joint.channels] = padded_seq(joint.channels)
                 self.by_padded_seq.setdefault(seqs[joint.channels], []).append(joint.index)
+                key = (seqs[joint.channels], True) if joint.seq is None else (joint.seq, False)
+                self.groups.setdefault(key, []).append(joint.index)
 
     def padded_values(self, values: np.ndarray) -> np.ndarray:
         """``values`` with the zero column appended."""
         return np.concatenate([values, np.zeros((values.shape[0], 1))], axis=1)
 
+    def group_bounds(self, members) -> np.ndarray | None:
+        """Return the joints' limits, or None where none of them has any."""
+        return self.bounds[members] if self.limited[members].any() else None
+
 
 def _targets(motion: Motion, layout: _Layout, threshold: float, only=None) -> np.ndarray:
-    """Return the repaired values before rendering: ``unroll`` or ``unwrap_angles``.
+    """Return the repaired values before rendering (:func:`eulerfilter.repair.repair_values`).
 
-    Joints with limits go first (a single frame too is moved inside them); ``only``: indices
-    of the joints to compute (the others keep their values).
+    ``only``: indices of the joints to compute (the others keep their values).
     """
-    values = motion.values
-    target = values.copy()
-    for seq, (columns, bounds) in _limited_groups(motion, layout, only, True).items():
-        # Frame 0 is anchored to itself (its closest triplet inside the limits), so that a
-        # take that starts inside them starts as the file has it; with the jump rule, a joint
-        # the ordinary repair keeps inside its limits is repaired as without limits.
-        angles = values[:, columns]
-        target[:, columns] = unroll(angles, seq, axis=0, degrees=True, bounds=bounds,
-                                    reference=angles[0] if len(angles) else None,
-                                    jump_threshold=threshold)
-    limited_partial = [
-        j for j in motion.joints
-        if j.seq is None and j.rotation_columns and layout.limited[j.index]
-        and (only is None or j.index in only)
-    ]
-    if limited_partial:
-        columns = [c for j in limited_partial for c in j.rotation_columns]
-        bounds = np.concatenate(
-            [layout.bounds[j.index, : len(j.rotation_columns)] for j in limited_partial]
+    padded = layout.padded_values(motion.values)
+    target = padded.copy()
+    for (seq, turns_only), members in layout.groups.items():
+        if only is not None:
+            members = [m for m in members if m in only]
+            if not members:
+                continue
+        columns = layout.padded[members]  # (joints, 3)
+        target[:, columns] = repair_values(
+            padded[:, columns], seq, degrees=True, threshold=threshold,
+            bounds=layout.group_bounds(members), turns_only=turns_only,
         )
-        target[:, columns] = _partial_within(values[:, columns], bounds)
-    if motion.frame_count < 2:
-        return target
-    free = np.flatnonzero(~layout.limited).tolist()
-    only = set(free) if only is None else set(only) & set(free)
-    for seq, columns in _three_channel_groups(motion, only).items():
-        # Across a real jump nearness cannot tell a flip from motion: the branch nearest
-        # the pose before a spliced T-pose or a marker swap would carry the rest of the
-        # take onto the other branch, so jumps get unroll's jump rule.
-        target[:, columns] = unroll(
-            values[:, columns], seq, axis=0, degrees=True, jump_threshold=threshold
+    return target[:, : layout.zero]
+
+
+def _three_channel_groups(motion: Motion, only=None) -> dict[str, np.ndarray]:
+    """Rotation columns, shape (joints, 3), of the three-channel joints ``unroll`` would move.
+
+    A joint whose curve is already a fixed point of ``unroll`` is left out (unroll would
+    return it bit-identical): every channel step is under ``_FIXED_STEP_DEG`` and no middle
+    angle is near lock (see :mod:`eulerfilter.repair`, which skips them the same way).
+    ``only``: joint indices to consider (all if None).
+    """
+    joints = [j for j in motion.joints if j.seq is not None and (only is None or j.index in only)]
+    if not joints or motion.frame_count < 2:
+        return {}
+    columns = np.array([j.rotation_columns for j in joints], dtype=np.intp)
+    angles = motion.values[:, columns]  # (frames, joints, 3)
+    big_step = np.abs(np.diff(angles, axis=0)).max(axis=(0, 2)) >= _FIXED_STEP_DEG
+    near_lock = (_lock_distance(angles[:, :, 1]) <= _LOCK_GUARD_DEG).any(axis=0)
+    groups: dict[str, list[tuple[int, ...]]] = {}
+    for joint, active in zip(joints, big_step | near_lock, strict=True):
+        if active:
+            groups.setdefault(joint.seq, []).append(joint.rotation_columns)
+    return {seq: np.array(cols, dtype=np.intp) for seq, cols in groups.items()}
+
+
+def rotation_distance(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Return the angle in degrees of the rotation taking unit quaternion ``p`` to ``q``.
+
+    (:func:`eulerfilter.repair.quat_angle`, the engine's one formula.)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> half = np.deg2rad(60.0) / 2
+    >>> round(float(rotation_distance(np.array([0, 0, 0, 1.0]),
+    ...                               np.array([np.sin(half), 0, 0, -np.cos(half)]))), 9)
+    60.0
+    """
+    return quat_angle(p, q, degrees=True)
+
+
+def _lock_distance(middle: np.ndarray) -> np.ndarray:
+    """Degrees from the middle angle to the nearer gimbal lock, +-90 (modulo a turn).
+
+    Only Tait-Bryan orders: a BVH joint's three rotation channels name three different axes.
+    """
+    return lock_distance(middle, "XYZ", degrees=True)
+
+
+def _per_joint(mask: np.ndarray) -> list[tuple[int, ...]]:
+    """For a (frames, joints) mask, each joint's True frames as a tuple."""
+    joints, frames = np.nonzero(mask.T)
+    bounds = np.searchsorted(joints, np.arange(mask.shape[1] + 1)).tolist()
+    frames = frames.tolist()
+    return [tuple(frames[a:b]) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+
+
+def _jumps_per_joint(jumps: np.ndarray) -> list[tuple[tuple[int, float], ...]]:
+    """For (frames, joints) real-jump angles, each joint's ``(frame, degrees)`` pairs."""
+    joints, frames = np.nonzero(jumps.T)
+    degrees = jumps[frames, joints].tolist()
+    bounds = np.searchsorted(joints, np.arange(jumps.shape[1] + 1)).tolist()
+    pairs = list(zip(frames.tolist(), degrees, strict=True))
+    return [tuple(pairs[a:b]) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+
+
+def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[JointReport, ...]:
+    """One report per joint: :func:`eulerfilter.repair.classify_repair` per joint group."""
+    frame_count, count = motion.frame_count, layout.count
+    before = layout.padded_values(motion.values)
+    after = layout.padded_values(fixed)
+    changed_cells = np.concatenate([changed, np.zeros((frame_count, 1), dtype=bool)], axis=1)
+    masks = {name: np.zeros((frame_count, count), dtype=bool) for name in (
+        "wraps", "flips", "repaired_steps", "near_lock", "outside", "unreachable")}
+    jumps = np.zeros((frame_count, count))
+    measures = {name: np.zeros(count) for name in (
+        "worst_step_before", "worst_step_after", "worst_wobble_before", "worst_wobble_after")}
+    clearance: list = [None] * count
+    winds = [False] * count
+    advice: list = [None] * count
+    for (seq, turns_only), members in layout.groups.items():
+        columns = layout.padded[members]
+        found = classify_repair(
+            before[:, columns], after[:, columns], seq, degrees=True, threshold=threshold,
+            lock_margin=lock_margin, bounds=layout.group_bounds(members), turns_only=turns_only,
+            changed=changed_cells[:, columns].any(axis=2),
         )
-    partial = [
-        c
-        for j in motion.joints
-        if j.seq is None and (only is None or j.index in only)
-        for c in j.rotation_columns
-    ]
-    if partial:
-        # unwrap_angles only moves a curve with a step over half a turn.
-        steps = np.abs(np.diff(values[:, partial], axis=0)).max(axis=0)
-        partial = [c for c, step in zip(partial, steps, strict=True) if step > _HALF_TURN_SAFE]
-    if partial:
-        target[:, partial] = unwrap_angles(values[:, partial], axis=0, degrees=True)
-    return target
+        for name, mask in masks.items():
+            mask[:, members] = getattr(found, name)
+        jumps[:, members] = found.jumps
+        for name, measure in measures.items():
+            measure[members] = getattr(found, name)
+        if turns_only or not frame_count:
+            continue
+        for i, joint in enumerate(members):
+            clearance[joint] = float(found.lock_clearance[i])
+            winds[joint] = bool(found.winds[i])
+            best = found.advice[i]
+            advice[joint] = None if best is None else (best.seq, round(best.clearance, 6))
+    changed_columns = np.concatenate([changed.any(axis=0), [False]])[layout.padded].sum(axis=1)
+    frames = {name: _per_joint(mask) for name, mask in masks.items()}
+    real = _jumps_per_joint(jumps)
+    return tuple(
+        JointReport(
+            name=joint.name,
+            seq=joint.seq,
+            wrap_frames=frames["wraps"][i],
+            flip_frames=frames["flips"][i],
+            repaired_steps=frames["repaired_steps"][i],
+            changed_channels=int(changed_columns[i]),
+            real_jumps=real[i],
+            near_lock_frames=frames["near_lock"][i],
+            worst_step_before=float(measures["worst_step_before"][i]),
+            worst_step_after=float(measures["worst_step_after"][i]),
+            limited=bool(layout.limited[i]),
+            outside_frames=frames["outside"][i],
+            unreachable_frames=frames["unreachable"][i],
+            worst_wobble_before=float(measures["worst_wobble_before"][i]),
+            worst_wobble_after=float(measures["worst_wobble_after"][i]),
+            lock_clearance=clearance[i],
+            winds=winds[i],
+            advice=advice[i],
+        )
+        for i, joint in enumerate(motion.joints)
+    )
+
+
+def _as_in_source(source: Motion, reports, old: dict, threshold: float):
+    """Return the reports of reordered joints: their ``before`` measures as the file has them."""
+    done = []
+    for joint, report in zip(source.joints, reports, strict=True):
+        if joint.name not in old:
+            done.append(report)
+            continue
+        angles = source.values[:, list(joint.rotation_columns)]
+        before = {"worst_step_before": 0.0, "worst_wobble_before": 0.0}
+        if source.frame_count >= 2:
+            worst = worst_wobble(angles[:, None], joint.seq, degrees=True, threshold=threshold)
+            before = {"worst_step_before": float(np.abs(np.diff(angles, axis=0)).max()),
+                      "worst_wobble_before": float(worst[0])}
+        done.append(dataclasses.replace(report, reordered_from=joint.seq, **before))
+    return tuple(done)
 
 
 def _check_limits(motion: Motion, limits) -> np.ndarray | None:
@@ -430,468 +540,6 @@ def _set_limits(bounds: np.ndarray, joint, name: str, value) -> None:
         raise type(error)(f"limits[{name!r}]: {error}") from None
 
 
-def _limited_groups(motion: Motion, layout: _Layout, only=None, skip_fixed=False):
-    """Per seq, rotation columns (joints, 3) and bounds (joints, 3, 2) of limited joints.
-
-    ``skip_fixed``: leave out the joints the bounded ``unroll`` would return as they are:
-    inside their limits at every frame and a fixed point of the closest-step rule (see
-    :func:`_three_channel_groups`: every step under ``_FIXED_STEP_DEG``, off lock). Their
-    path has no violation and each step is the shortest, so no other path is as good.
-    """
-    joints = [
-        joint for joint in motion.joints
-        if joint.seq is not None and layout.limited[joint.index]
-        and (only is None or joint.index in only)
-    ]
-    if skip_fixed and joints and motion.frame_count >= 1:
-        columns = np.array([j.rotation_columns for j in joints], dtype=np.intp)
-        angles = motion.values[:, columns]  # (frames, joints, 3)
-        bounds = layout.bounds[[j.index for j in joints]]
-        moving = (bounds_violation(angles, bounds) > 0).any(axis=(0, 2))
-        if motion.frame_count >= 2:
-            moving |= np.abs(np.diff(angles, axis=0)).max(axis=(0, 2)) >= _FIXED_STEP_DEG
-        moving |= (_lock_distance(angles[:, :, 1]) <= _LOCK_GUARD_DEG).any(axis=0)
-        joints = [j for j, keep in zip(joints, moving.tolist(), strict=True) if keep]
-    groups: dict[str, list] = {}
-    for joint in joints:
-        groups.setdefault(joint.seq, []).append(joint)
-    return {
-        seq: (np.array([j.rotation_columns for j in members], dtype=np.intp),
-              layout.bounds[[j.index for j in members]])
-        for seq, members in groups.items()
-    }
-
-
-def _partial_turns(values: np.ndarray, bounds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Whole turns putting one- or two-channel curves inside ``bounds``, and what is left.
-
-    ``values`` (frames, n) degrees, ``bounds`` (n, 2). The curves are unwrapped, then each
-    value takes, among the turns of least violation, the one nearest the unwrapped curve
-    shifted as its frame 0 needs (so a repaired curve is its own repair). Returns the turns
-    relative to ``values`` and the violation no turn removes.
-    """
-    unwrapped = unwrap_angles(values, axis=0, degrees=True)
-    turns = np.round((unwrapped - values) / 360.0)
-    low, high = bounds[:, 0], bounds[:, 1]
-    klo, khi, violation = _allowed_turns(unwrapped, low, high, 360.0)
-    anchor = np.clip(0.0, klo[0], khi[0])
-    extra = np.clip(anchor, klo, khi)
-    return turns + extra, violation
-
-
-def _partial_within(values: np.ndarray, bounds: np.ndarray) -> np.ndarray:
-    """One- and two-channel curves unwrapped and moved by whole turns into ``bounds``."""
-    if values.shape[0] == 0:
-        return values.copy()
-    turns, _ = _partial_turns(values, bounds)
-    return apply_turns(values, turns, 360.0)
-
-
-def _three_channel_groups(motion: Motion, only=None) -> dict[str, np.ndarray]:
-    """Rotation columns, shape (joints, 3), of the three-channel joints sharing each seq.
-
-    A joint whose curve is already a fixed point of ``unroll`` is left out (unroll would
-    return it bit-identical): every channel step is under ``_FIXED_STEP_DEG`` and no middle
-    angle is near lock. Then any other triplet of the same rotation is farther from the
-    previous frame: the other branch moves both outer angles by 180 (at least
-    ``2 * (180 - 60) = 240`` more than the step's ``3 * 60 = 180``), a whole turn adds at
-    least ``360 - 60``, and away from lock there is no continuum. ``only``: joint indices to
-    consider (all if None).
-    """
-    joints = [j for j in motion.joints if j.seq is not None and (only is None or j.index in only)]
-    if not joints or motion.frame_count < 2:
-        return {}
-    columns = np.array([j.rotation_columns for j in joints], dtype=np.intp)
-    angles = motion.values[:, columns]  # (frames, joints, 3)
-    big_step = np.abs(np.diff(angles, axis=0)).max(axis=(0, 2)) >= _FIXED_STEP_DEG
-    near_lock = (_lock_distance(angles[:, :, 1]) <= _LOCK_GUARD_DEG).any(axis=0)
-    groups: dict[str, list[tuple[int, ...]]] = {}
-    for joint, active in zip(joints, big_step | near_lock, strict=True):
-        if active:
-            groups.setdefault(joint.seq, []).append(joint.rotation_columns)
-    return {seq: np.array(cols, dtype=np.intp) for seq, cols in groups.items()}
-
-
-def rotation_distance(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Return the angle in degrees of the rotation taking unit quaternion ``p`` to ``q``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> half = np.deg2rad(60.0) / 2
-    >>> round(float(rotation_distance(np.array([0, 0, 0, 1.0]),
-    ...                               np.array([np.sin(half), 0, 0, -np.cos(half)]))), 9)
-    60.0
-    """
-    return np.rad2deg(rotation_angle(p, q))
-
-
-def _render(motion: Motion, layout: _Layout, target: np.ndarray, threshold: float):
-    """Write the changed values as text; return values, changed mask, bytes and frame spans.
-
-    Each changed value is written in its token's style, with more decimals where the
-    joint-frame's rotation would otherwise move by more than ``ROTATION_TOL_DEG``, and where
-    the rounded text would not be a fixed point of the repair: rounding moves a value, and
-    near a lock or a tie the moved value may have another nearest triplet (a second repair
-    would change it again). So the written output is repaired once more, and the values of
-    every joint-frame that would change (with the frame before it) get one more decimal,
-    until the output is its own repair. Where every value is exact already and the second
-    repair still differs, it broke a tie (a step of exactly half a turn) the other way; its
-    values are returned as ``proposal`` (None once settled) for the caller to render instead.
-    """
-    values = motion.values
-    frames, columns = np.nonzero(target != values)
-    if frames.size == 0:
-        unchanged = np.zeros(values.shape, dtype=bool)
-        return values.copy(), unchanged, motion.data, motion.frame_spans, None
-    token_starts, token_ends = _token_spans(motion, int(frames.min()), int(frames.max()))
-    first = int(frames.min()) * motion.channel_count
-    where = frames * motion.channel_count + columns - first
-    starts, ends = token_starts[where].tolist(), token_ends[where].tolist()
-    originals = [motion.data[s:e] for s, e in zip(starts, ends, strict=True)]
-    wanted = target[frames, columns]
-    owner = layout.owner[columns]
-    keys = frames * layout.count + owner  # joint-frame of every changed value
-    extra = np.zeros(frames.size, dtype=np.intp)
-    changed_joints = set(np.unique(owner).tolist())
-    proposal = None
-    while True:
-        texts, fixed = _write(motion, layout, frames, columns, originals, wanted, extra, keys)
-        same = np.array([new == old for new, old in zip(texts, originals, strict=True)])
-        fixed[frames[same], columns[same]] = values[frames[same], columns[same]]
-        data, spans = _splice(motion.data, motion.frame_spans, frames, starts, ends, texts, same)
-        written = _with_values(motion, fixed, data, spans)
-        again = _targets(written, layout, threshold, only=changed_joints)
-        moved_frames, moved_columns = np.nonzero(again != fixed)
-        if moved_frames.size == 0:
-            break
-        # Text the second repair would write for them: unchanged text is no change.
-        moved = _moved_keys(written, layout, again, moved_frames, moved_columns)
-        if moved.size == 0:
-            break
-        # The culprit is a rounded value of that joint-frame or of the frame before; values
-        # whose text reads back exactly as wanted cannot be it.
-        open_ = (fixed[frames, columns] != wanted) & (extra <= MAX_EXTRA_DECIMALS)
-        retry = open_ & np.isin(keys, moved)
-        if not retry.any():
-            retry = open_ & np.isin(keys, moved - layout.count)
-        if not retry.any():
-            # Widen to the joints' other changed values (an earlier frame's rounding).
-            retry = open_ & np.isin(owner, np.unique(moved % layout.count))
-            if not retry.any():
-                # Every value is exact: the second repair breaks a tie (a step of exactly
-                # half a turn) the other way. Its choice is as near; the caller adopts it.
-                proposal = again
-                break
-        extra[retry] += 1
-    changed = np.zeros(values.shape, dtype=bool)
-    changed[frames[~same], columns[~same]] = True
-    return fixed, changed, data, spans, proposal
-
-
-def _write(motion, layout, frames, columns, originals, wanted, extra, keys):
-    """Texts and read-back values of the changed tokens; raises ``extra`` where rotations drift.
-
-    A joint-frame whose rotation moves by more than ``ROTATION_TOL_DEG`` gets one more decimal
-    on each of its changed values whose text does not read back exactly.
-    """
-    values = motion.values
-    fixed = values.copy()
-    texts = list(originals)
-    pending = np.arange(frames.size)
-    while pending.size:
-        chosen = pending.tolist()
-        written = format_tokens(
-            wanted[pending].tolist(), [originals[i] for i in chosen], extra[pending].tolist()
-        )
-        for i, text in zip(chosen, written, strict=True):
-            texts[i] = text
-        fixed[frames[pending], columns[pending]] = np.array(written, dtype="S").astype(float)
-        bad = _drifted(layout, values, fixed, keys[pending])
-        inexact = fixed[frames, columns] != wanted
-        retry = np.isin(keys, bad) & inexact & (extra <= MAX_EXTRA_DECIMALS)
-        extra[retry] += 1
-        pending = np.flatnonzero(retry)
-    return texts, fixed
-
-
-def _moved_keys(written: Motion, layout: _Layout, again, moved_frames, moved_columns):
-    """Joint-frames whose text a repair of ``written`` would change."""
-    token_starts, token_ends = _token_spans(
-        written, int(moved_frames.min()), int(moved_frames.max())
-    )
-    first = int(moved_frames.min()) * written.channel_count
-    where = moved_frames * written.channel_count + moved_columns - first
-    tokens = [written.data[s:e] for s, e in zip(token_starts[where], token_ends[where],
-                                                 strict=True)]
-    texts = format_tokens(again[moved_frames, moved_columns].tolist(), tokens,
-                          [0] * len(tokens))
-    differs = np.array([new != old for new, old in zip(texts, tokens, strict=True)])
-    keys = moved_frames * layout.count + layout.owner[moved_columns]
-    return np.unique(keys[differs])
-
-
-def _token_spans(motion: Motion, first: int, last: int) -> tuple[np.ndarray, np.ndarray]:
-    """Byte offsets of every token in frames ``first..last``, in frame-major order.
-
-    The parser guarantees exactly ``channel_count`` tokens per frame line and nothing else
-    between them, so token ``c`` of frame ``f`` is item ``(f - first) * channel_count + c``.
-    """
-    begin, end = int(motion.frame_spans[first, 0]), int(motion.frame_spans[last, 1])
-    # Validated frame lines hold only number bytes (all >= b"+") and ASCII whitespace (<= b" ").
-    space = np.frombuffer(motion.data, dtype=np.uint8, count=end - begin, offset=begin) <= 32
-    # Positions where space and text alternate; they come in (start, end) pairs once the
-    # region is padded with space on both sides.
-    edges = np.flatnonzero(space[1:] != space[:-1]) + 1
-    if not space[0]:
-        edges = np.concatenate([[0], edges])
-    if not space[-1]:
-        edges = np.concatenate([edges, [space.size]])
-    return edges[0::2] + begin, edges[1::2] + begin
-
-
-def _drifted(layout: _Layout, values, fixed, keys) -> np.ndarray:
-    """Keys ``frame * joints + joint`` (of ``keys``) whose rotation moved too far."""
-    keys = np.unique(keys)
-    frames, joints = np.divmod(keys, layout.count)
-    before = layout.padded_values(values)
-    after = layout.padded_values(fixed)
-    bad = []
-    for seq, members in layout.by_padded_seq.items():
-        mine = np.isin(joints, members)
-        if not mine.any():
-            continue
-        rows, cols = frames[mine][:, None], layout.padded[joints[mine]]
-        distance = rotation_distance(
-            euler_to_quat(before[rows, cols], seq, degrees=True),
-            euler_to_quat(after[rows, cols], seq, degrees=True),
-        )
-        bad.append(keys[mine][distance > ROTATION_TOL_DEG])
-    return np.concatenate(bad) if bad else np.zeros(0, dtype=np.intp)
-
-
-def _splice(data, spans, frames, starts, ends, texts, same):
-    """Return new file bytes with the changed tokens replaced, and the new frame spans."""
-    keep = np.asarray(same, dtype=bool)
-    if keep.all():
-        return data, spans
-    order = np.argsort(np.asarray(starts)[~keep], kind="stable")
-    chosen = np.flatnonzero(~keep)[order].tolist()
-    pieces = []
-    cursor = 0
-    for i in chosen:
-        pieces.append(data[cursor : starts[i]])
-        pieces.append(texts[i])
-        cursor = ends[i]
-    pieces.append(data[cursor:])
-    growth = np.zeros(len(spans), dtype=np.int64)
-    sizes = np.array([len(texts[i]) - (ends[i] - starts[i]) for i in chosen], dtype=np.int64)
-    np.add.at(growth, frames[chosen], sizes)
-    total = np.cumsum(growth)
-    new_spans = spans + np.stack([total - growth, total], axis=1)
-    return b"".join(pieces), new_spans
-
-
-def _lock_distance(middle: np.ndarray) -> np.ndarray:
-    """Degrees from the middle angle to the nearer gimbal lock, +-90 (modulo a turn).
-
-    Only Tait-Bryan orders: a BVH joint's three rotation channels name three different axes.
-    """
-    return np.minimum(*lock_distances(middle, False, 360.0))
-
-
-def _is_turns(delta: np.ndarray) -> np.ndarray:
-    return np.abs(delta - 360.0 * np.round(delta / 360.0)) <= _TURN_TOL
-
-
-def _real_jumps(motion: Motion, layout: _Layout, threshold: float):
-    """``(joint, frame, degrees)`` for every one-frame rotation change above ``threshold``.
-
-    The same definition :func:`eulerfilter.unroll` acts on (``jump_threshold``), computed for
-    all joints of one (padded) sequence at once; joints with fewer than three rotation
-    channels are read through their padded sequence.
-    """
-    padded = layout.padded_values(motion.values)
-    found = []
-    for seq, members in layout.by_padded_seq.items():
-        angles = padded[:, layout.padded[members]]  # (frames, joints, 3)
-        jumps = real_jump_angles(angles, parse_seq(seq), True, threshold)
-        frames, slots = np.nonzero(jumps)
-        found += [
-            (members[slot], frame, degrees)
-            for frame, slot, degrees in zip(
-                frames.tolist(), slots.tolist(), jumps[frames, slots].tolist(), strict=True
-            )
-        ]
-    found.sort()
-    return found
-
-
-def _representation_state(before: np.ndarray, after: np.ndarray, seq: str | None) -> np.ndarray:
-    """Per frame, how ``after`` re-writes ``before``: (branch, turns of each angle).
-
-    ``before`` and ``after`` are (..., width) angles; the result is (..., width + 1).
-
-    Branch 0 is ``before`` shifted by whole turns, branch 1 the other branch
-    (:func:`eulerfilter.closest.other_branch`) shifted by whole turns; anything else (a move
-    along the gimbal-lock continuum) gets a code unique to its frame. A step is repaired
-    where the state changes from one frame to the next.
-    """
-    delta = after - before
-    same = _is_turns(delta).all(axis=-1)
-    state = np.zeros(before.shape[:-1] + (before.shape[-1] + 1,))
-    state[..., 1:] = np.round(delta / 360.0)
-    if seq is not None:
-        other = other_branch(before, parse_seq(seq), 180.0)
-        flipped = ~same & _is_turns(after - other).all(axis=-1)
-        state[flipped, 0] = 1
-        state[flipped, 1:] = np.round((after - other)[flipped] / 360.0)
-        loose = ~same & ~flipped
-        state[loose, 0] = 2 + np.flatnonzero(loose)  # unique per joint-frame
-    return state
-
-
-def _per_joint(mask: np.ndarray) -> list[tuple[int, ...]]:
-    """For a (frames, joints) mask, each joint's True frames as a tuple."""
-    joints, frames = np.nonzero(mask.T)
-    bounds = np.searchsorted(joints, np.arange(mask.shape[1] + 1)).tolist()
-    frames = frames.tolist()
-    return [tuple(frames[a:b]) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
-
-
-def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[JointReport, ...]:
-    """One report per joint, computed for all joints at once (padded to three angles)."""
-    values = motion.values
-    frame_count = motion.frame_count
-    padded = layout.padded  # (joints, 3), the zero column where a joint has fewer angles
-    before = layout.padded_values(values)[:, padded]  # (frames, joints, 3)
-    after = layout.padded_values(fixed)[:, padded]
-    changed_cells = np.concatenate([changed, np.zeros((frame_count, 1), dtype=bool)], axis=1)
-    changed_rows = changed_cells[:, padded].any(axis=2)  # (frames, joints)
-    wraps = changed_rows & _is_turns(after - before).all(axis=2)
-    repaired = np.zeros((frame_count, layout.count), dtype=bool)
-    near = np.zeros((frame_count, layout.count), dtype=bool)
-    real_by_joint: dict[int, list] = {}
-    worst_before = worst_after = np.zeros(layout.count)
-    if frame_count >= 2:
-        for joint_index, frame, degrees in _real_jumps(motion, layout, threshold):
-            real_by_joint.setdefault(joint_index, []).append((frame, degrees))
-        zero = np.zeros(1)
-        worst_before = np.concatenate([np.abs(np.diff(values, axis=0)).max(axis=0), zero])
-        worst_after = np.concatenate([np.abs(np.diff(fixed, axis=0)).max(axis=0), zero])
-        worst_before, worst_after = worst_before[padded].max(1), worst_after[padded].max(1)
-        active = np.flatnonzero(changed_rows.any(axis=0))
-        seqs = [motion.joints[j].seq for j in active.tolist()]
-        for seq in set(seqs):
-            members = active[[s == seq for s in seqs]]
-            width = 3 if seq is not None else None
-            state = _representation_state(before[:, members, :width], after[:, members, :width],
-                                          seq)
-            repaired[1:, members] = (state[1:] != state[:-1]).any(axis=2)
-    three = np.array([j.index for j in motion.joints if j.seq is not None], dtype=np.intp)
-    if three.size and frame_count:
-        near[:, three] = _lock_distance(before[:, three, 1]) <= lock_margin
-    outside, unreachable = _limit_frames(motion, layout, before)
-    wobble_before = _worst_wobbles(motion, layout, values, threshold)
-    wobble_after = wobble_before.copy()  # the same where a joint keeps its values
-    moved = np.flatnonzero(changed_rows.any(axis=0))
-    if moved.size:
-        wobble_after[moved] = _worst_wobbles(motion, layout, fixed, threshold, moved)[moved]
-    clearance, winds, advice = _order_reports(motion, fixed, lock_margin)
-    changed_columns = np.concatenate([changed.any(axis=0), [False]])[padded].sum(axis=1)
-    wrap_frames = _per_joint(wraps)
-    flip_frames = _per_joint(changed_rows & ~wraps)
-    repaired_steps = _per_joint(repaired)
-    near_frames = _per_joint(near)
-    return tuple(
-        JointReport(
-            name=joint.name,
-            seq=joint.seq,
-            wrap_frames=wrap_frames[joint.index],
-            flip_frames=flip_frames[joint.index],
-            repaired_steps=repaired_steps[joint.index],
-            changed_channels=int(changed_columns[joint.index]),
-            real_jumps=tuple(real_by_joint.get(joint.index, ())),
-            near_lock_frames=near_frames[joint.index],
-            worst_step_before=float(worst_before[joint.index]),
-            worst_step_after=float(worst_after[joint.index]),
-            limited=bool(layout.limited[joint.index]),
-            outside_frames=outside[joint.index],
-            unreachable_frames=unreachable[joint.index],
-            worst_wobble_before=float(wobble_before[joint.index]),
-            worst_wobble_after=float(wobble_after[joint.index]),
-            lock_clearance=clearance[joint.index],
-            winds=winds[joint.index],
-            advice=advice[joint.index],
-        )
-        for joint in motion.joints
-    )
-
-
-def _as_in_source(source: Motion, reports, old: dict, threshold: float):
-    """Return the reports of reordered joints: their ``before`` measures as the file has them."""
-    done = []
-    for joint, report in zip(source.joints, reports, strict=True):
-        if joint.name not in old:
-            done.append(report)
-            continue
-        angles = source.values[:, list(joint.rotation_columns)]
-        before = {"worst_step_before": 0.0, "worst_wobble_before": 0.0}
-        if source.frame_count >= 2:
-            steps = wobble(angles, joint.seq, degrees=True)
-            jumps = real_jump_angles(angles[:, None], parse_seq(joint.seq), True,
-                                     threshold)[1:, 0]
-            before = {"worst_step_before": float(np.abs(np.diff(angles, axis=0)).max()),
-                      "worst_wobble_before": float(np.where(jumps > 0, 0.0, steps).max())}
-        done.append(dataclasses.replace(report, reordered_from=joint.seq, **before))
-    return tuple(done)
-
-
-def _worst_wobbles(motion: Motion, layout: _Layout, values: np.ndarray, threshold: float,
-                   only=None):
-    """Per joint, the largest wobble (degrees) of a step that is not a real jump.
-
-    Joints with fewer than three rotation channels are read through their padded sequence;
-    ``only``: the joint indices to measure (the others are 0).
-    """
-    worst = np.zeros(layout.count)
-    if motion.frame_count < 2:
-        return worst
-    padded = layout.padded_values(values)
-    wanted = None if only is None else set(only.tolist())
-    for seq, members in layout.by_padded_seq.items():
-        if wanted is not None:
-            members = [m for m in members if m in wanted]
-            if not members:
-                continue
-        angles = padded[:, layout.padded[members]]  # (frames, joints, 3)
-        steps = wobble(angles, seq, degrees=True)
-        jumps = real_jump_angles(angles, parse_seq(seq), True, threshold)[1:]
-        worst[members] = np.where(jumps > 0, 0.0, steps).max(axis=0)
-    return worst
-
-
-def _order_reports(motion: Motion, fixed: np.ndarray, lock_margin: float):
-    """Per joint: lock clearance of the input, whether the repair winds, and order advice.
-
-    Advice (:func:`order_advice`) is given for three-channel joints near lock (within
-    ``lock_margin``) or winding.
-    """
-    clearance: list = [None] * len(motion.joints)
-    winds = [False] * len(motion.joints)
-    advice: list = [None] * len(motion.joints)
-    for joint in motion.joints:
-        if joint.seq is None or motion.frame_count == 0:
-            continue
-        columns = list(joint.rotation_columns)
-        clearance[joint.index] = float(_lock_distance(motion.values[:, columns[1]]).min())
-        spans = np.ptp(fixed[:, [columns[0], columns[2]]], axis=0)
-        winds[joint.index] = bool((spans > WIND_DEG).all())
-        if clearance[joint.index] <= lock_margin or winds[joint.index]:
-            advice[joint.index] = order_advice(motion.values[:, columns], joint.seq)
-    return clearance, winds, advice
-
-
 def order_advice(angles: np.ndarray, seq: str) -> tuple[str, float]:
     """Return the Tait-Bryan order whose middle angle stays farthest from lock, and how far.
 
@@ -908,32 +556,3 @@ def order_advice(angles: np.ndarray, seq: str) -> tuple[str, float]:
     """
     best = recommend_order(angles, seq, degrees=True)
     return best.seq, round(best.clearance, 6)
-
-
-def _limit_frames(motion: Motion, layout: _Layout, before: np.ndarray):
-    """Per joint, the frames outside its limits and those no equivalent brings inside.
-
-    ``before``: the input's padded angles, (frames, joints, 3). Three-channel joints are
-    compared with the closest triplet inside their limits (``closest_euler(..., bounds=)``,
-    which leaves them least where none is inside); the others with their best whole turns.
-    """
-    shape = before.shape[:2]
-    outside = np.zeros(shape, dtype=bool)
-    unreachable = np.zeros(shape, dtype=bool)
-    if layout.limited.any() and shape[0]:
-        members = np.flatnonzero(layout.limited)
-        outside[:, members] = (
-            bounds_violation(before[:, members], layout.bounds[members]) > 0
-        ).any(axis=2)
-        for seq, (columns, bounds) in _limited_groups(motion, layout).items():
-            angles = motion.values[:, columns]
-            best = closest_euler(angles, seq, reference=angles, degrees=True, bounds=bounds)
-            index = [layout.owner[c[0]] for c in columns.tolist()]
-            unreachable[:, index] = (bounds_violation(best, bounds) > 0).any(axis=2)
-        for joint in motion.joints:
-            if joint.seq is None and joint.rotation_columns and layout.limited[joint.index]:
-                count = len(joint.rotation_columns)
-                _, left = _partial_turns(motion.values[:, list(joint.rotation_columns)],
-                                         layout.bounds[joint.index, :count])
-                unreachable[:, joint.index] = (left > 0).any(axis=1)
-    return _per_joint(outside), _per_joint(unreachable)
