@@ -26,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import MAX_ANGLE
-from .._inputs import MAX_MOTION_BYTES, read_regular
+from ..checks import MAX_ANGLE
+from ..fileio import MAX_MOTION_BYTES, read_regular
 from .channels import CHANNEL_NAMES, channels_to_seq
 from .errors import BvhError
 from .model import Joint, Motion

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._atomic import atomic_output
-from .._checks import MAX_ANGLE, as_float_array
+from ..checks import MAX_ANGLE, as_float_array
+from ..fileio import atomic_output
 from .channels import canonical_channel
 from .errors import BvhError
 from .model import Motion

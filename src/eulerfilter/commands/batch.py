@@ -272,7 +272,7 @@ def _run_pool(function, tasks, results, *, failure, workers, progress, cleanup) 
     import multiprocessing
     from multiprocessing.connection import wait
 
-    from .._atomic import remove_private_folders
+    from ..fileio import remove_private_folders
 
     context = multiprocessing.get_context()
     waiting = list(range(len(tasks)))
@@ -351,7 +351,7 @@ def _run_pool(function, tasks, results, *, failure, workers, progress, cleanup) 
 
 def _stop(running, tasks, cleanup) -> None:
     """End every worker still running (SIGTERM unwinds them), then clean what they left."""
-    from .._atomic import remove_private_folders
+    from ..fileio import remove_private_folders
 
     for worker in running:
         with contextlib.suppress(OSError, EOFError):

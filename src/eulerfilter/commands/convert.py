@@ -26,7 +26,7 @@ import os
 import numpy as np
 
 from .. import euler_to_quat, quat_to_euler, unflip_quat, unroll
-from .._checks import MAX_ANGLE
+from ..checks import MAX_ANGLE
 from . import tables
 from ._common import ExitCode, describe_error, fail, plural, rotation_format, usage_error
 from .tables import RotationFormat

@@ -24,10 +24,9 @@ import warnings
 from dataclasses import dataclass
 
 from .. import gltf
-from .._atomic import OutputWarning, folders_for, remove_stale_temporaries
-from .._inputs import open_regular
 from ..bvh import BvhError, parse_bvh, read_bvh, reorder_joints, repair, write_bvh
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
+from ..fileio import OutputWarning, folders_for, open_regular, remove_stale_temporaries
 from ..gltf import GltfError
 from ._common import os_error_message, print_error, print_warning, write_error_message
 from .batch import GLTF_SUFFIXES, USD_SUFFIXES, Progress, WorkerDied, run_batch, sigterm_deferred
@@ -312,7 +311,7 @@ def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
 
 @contextlib.contextmanager
 def _output_warnings():
-    """Collect the writer's :class:`~eulerfilter._atomic.OutputWarning` lines (owner, links)."""
+    """Collect the writer's :class:`~eulerfilter.fileio.OutputWarning` lines (owner, links)."""
     kept: list[str] = []
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", OutputWarning)

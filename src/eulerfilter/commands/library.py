@@ -26,7 +26,7 @@ import io
 import json
 import os
 
-from .._atomic import atomic_output
+from ..fileio import atomic_output
 from ._common import plural, printable
 
 #: The report forms, by the extension of the name given to ``--report``.

@@ -27,7 +27,7 @@ import re
 import sys
 from dataclasses import dataclass
 
-from .._inputs import MAX_LIMITS_BYTES, read_regular
+from ..fileio import MAX_LIMITS_BYTES, read_regular
 from .tables import _NUMBER
 
 if sys.version_info >= (3, 11):

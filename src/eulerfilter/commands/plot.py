@@ -36,8 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .._atomic import folders_for
 from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
+from ..fileio import folders_for
 from ._common import (
     ExitCode,
     describe_error,

@@ -34,9 +34,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .._atomic import atomic_output
-from .._inputs import MAX_MOTION_BYTES, open_regular, read_regular
-from .._seq import parse_seq
+from ..checks import parse_seq
+from ..fileio import MAX_MOTION_BYTES, atomic_output, open_regular, read_regular
 
 #: File extensions understood as tables, and their format names.
 FORMATS = {".csv": "csv", ".npy": "npy"}

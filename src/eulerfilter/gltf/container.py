@@ -39,7 +39,7 @@ import urllib.parse
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .._atomic import atomic_output
+from ..fileio import atomic_output
 from .errors import GltfError
 
 GLB_MAGIC = b"glTF"

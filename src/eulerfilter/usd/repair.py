@@ -34,8 +34,7 @@ import numpy as np
 from pxr import Gf, Sdf, Tf, Usd, Vt
 
 from .. import euler_to_quat, recommend_order, unflip_quat, unroll, unwrap_angles, wobble
-from .._atomic import OutputGroup, atomic_output, private_folder
-from .._inputs import check_regular, open_regular
+from ..fileio import OutputGroup, atomic_output, check_regular, open_regular, private_folder
 from .errors import UsdRepairError
 from .ops import RotateOp, rotate_op
 from .report import OpReport, RotationCurve, UsdReport
@@ -765,7 +764,7 @@ def write_layer(layer, path, *, encoding=None, follow_links=False, group=None) -
     follow_links : bool, optional
         Write through a symbolic link at ``path`` onto the file it names (an in-place
         repair); otherwise the link itself is replaced.
-    group : eulerfilter._atomic.OutputGroup, optional
+    group : eulerfilter.fileio.OutputGroup, optional
         Write aside only: the file is renamed into place when the group ends (all or
         nothing for several layers).
 
