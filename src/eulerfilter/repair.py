@@ -91,7 +91,8 @@ class CurveRepair:
     """Repaired curves and the classified events, per frame and per curve.
 
     Shapes are for ``(frames, curves, 3)`` input; for ``(frames, 3)`` input the ``curves``
-    axis is dropped (per-curve values are then 0-d). Angles in the unit of the input.
+    axis is dropped (per-curve values are then 0-d, ``advice`` one OrderAdvice or None).
+    Angles in the unit of the input.
 
     Attributes
     ----------
@@ -310,13 +311,16 @@ def classify_repair(before, after, seq, *, degrees=False, threshold=None, lock_m
     else:
         changed = np.asarray(changed, dtype=bool).reshape(old.shape[:2])
     period, scale = _unit(bool(degrees))
-    tol = TURN_TOL_DEG * scale if turn_tol is None else turn_tol
+    tol = TURN_TOL_DEG * scale if turn_tol is None else np.asarray(turn_tol, dtype=np.float64)
+    if single and np.ndim(tol) >= 2:
+        tol = tol[:, None]  # per frame and angle, like the angles
     found = _classified(old, new, sequence, bool(degrees), threshold, lock_margin, limits,
                         bool(turns_only), changed, tol, period)
     if single:
         found = CurveRepair(**{
             name: (value[:, 0] if isinstance(value, np.ndarray) and value.ndim >= 2
-                   else value[0] if isinstance(value, np.ndarray) else value)
+                   else value[0] if isinstance(value, np.ndarray) or name == "advice"
+                   else value)
             for name, value in vars(found).items()
         })
     return found

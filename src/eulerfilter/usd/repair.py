@@ -33,22 +33,25 @@ from pathlib import Path
 import numpy as np
 from pxr import Gf, Sdf, Tf, Usd, Vt
 
-from .. import euler_to_quat, recommend_order, unflip_quat, unroll, unwrap_angles, wobble
+from .. import unflip_quat
+from ..checks import MAX_ANGLE
 from ..fileio import OutputGroup, atomic_output, check_regular, open_regular, private_folder
+from ..repair import (
+    LOCK_MARGIN_DEG,
+    REAL_JUMP_DEG,
+    WIND_DEG,  # noqa: F401 (part of eulerfilter.usd.repair, as before)
+    classify_repair,
+    quat_angle,
+    repair_values,
+    rotation_change,
+)
 from .errors import UsdRepairError
 from .ops import RotateOp, rotate_op
 from .report import OpReport, RotationCurve, UsdReport
 
-#: Default size (degrees) of a one-sample rotation change reported as a real jump.
-REAL_JUMP_DEG = 30.0
-#: Default distance (degrees) of the middle angle from gimbal lock that counts as near lock.
-LOCK_MARGIN_DEG = 10.0
-#: Both outer angles of a repaired curve spanning more than this (degrees) wind.
-WIND_DEG = 540.0
 #: File extensions USD reads and writes here (``.usd`` may hold either encoding).
 USD_EXTENSIONS = (".usd", ".usda", ".usdc")
 
-_MAX_ANGLE = 1e8  # degrees: eulerfilter's bound for exact whole-turn arithmetic
 _HOLD_DEG = 1e-3  # degrees a repaired float or half sample may round off, at least
 # cppTypeName -> (Gf class, NumPy dtype)
 _VEC3 = {"GfVec3f": (Gf.Vec3f, np.float32, Vt.Vec3fArray),
@@ -113,10 +116,10 @@ def _finite(plan: _Plan, spec, times, array: np.ndarray) -> None:
     if bad.any():
         raise plan.error(f"time code {_fmt(times[int(np.argmax(bad))])}: the sample is not "
                          "finite (NaN or infinity)", spec.path)
-    big = np.abs(array).reshape(len(times), -1).max(axis=1, initial=0.0) > _MAX_ANGLE
+    big = np.abs(array).reshape(len(times), -1).max(axis=1, initial=0.0) > MAX_ANGLE
     if big.any():
         raise plan.error(f"time code {_fmt(times[int(np.argmax(big))])}: expected angles within "
-                         f"+-{_MAX_ANGLE:g} degrees, got {float(np.abs(array).max())!r}",
+                         f"+-{MAX_ANGLE:g} degrees, got {float(np.abs(array).max())!r}",
                          spec.path)
 
 
@@ -178,24 +181,20 @@ def _stored(plan: _Plan, spec, times, before: np.ndarray, target: np.ndarray, dt
     return before.copy(), (warning,)
 
 
-def _whole_turns(delta: np.ndarray, tol: np.ndarray) -> np.ndarray:
-    return np.abs(delta - 360.0 * np.round(delta / 360.0)) <= tol
+def _real_jumps(times, jumps: np.ndarray):
+    """``(time, degrees)`` of every real jump: ``jumps`` per sample, 0 where none."""
+    frames = np.flatnonzero(jumps > 0)
+    return tuple((float(times[f]), float(jumps[f])) for f in frames)
 
 
-def _rotation_change(before: np.ndarray, after: np.ndarray, seq: str) -> np.ndarray:
-    """Degrees between the rotations of two triplet arrays (same seq)."""
-    p = euler_to_quat(before, seq, degrees=True)
-    q = euler_to_quat(after, seq, degrees=True)
-    # The angle from the chord between q and the nearer of +-p: accurate for tiny angles.
-    dot = np.sum(p * q, axis=-1, keepdims=True)
-    p = np.where(dot < 0, -p, p)
-    chord = np.linalg.norm(q - p, axis=-1)
-    return np.rad2deg(4.0 * np.arcsin(np.clip(chord / 2.0, 0.0, 1.0)))
+def _at(times, mask: np.ndarray) -> tuple:
+    """Return the time codes where ``mask`` is True."""
+    return tuple(times[r] for r in np.flatnonzero(mask).tolist())
 
 
-def _real_jumps(times, step_degrees: np.ndarray, threshold: float):
-    frames = np.flatnonzero(step_degrees > threshold) + 1
-    return tuple((float(times[f]), float(step_degrees[f - 1])) for f in frames)
+def _turn_tol(before: np.ndarray, after: np.ndarray, dtype) -> np.ndarray:
+    """How close to whole turns a stored difference is a wrap: the type's rounding, and 1e-6."""
+    return 1e-6 + 4.0 * np.finfo(dtype).eps * np.maximum(np.abs(before), np.abs(after))
 
 
 def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin: float):
@@ -207,9 +206,7 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
     _finite(plan, spec, times, stored)
     order = list(op.order)
     before = stored[:, order]
-    target = before
-    if len(times) >= 2:
-        target = unroll(before, op.seq, degrees=True, jump_threshold=threshold)
+    target = repair_values(before, op.seq, degrees=True, threshold=threshold)
     after, warnings = _stored(plan, spec, times, before, target, dtype)  # the value as stored
     rows = np.flatnonzero((after != before).any(axis=1))
     if rows.size:
@@ -217,25 +214,13 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
         back[:, order] = after[rows]
         written = array_type.FromNumpy(back)  # one conversion; items are `cls` values
         plan.writes += [(spec.path, times[r], written[i]) for i, r in enumerate(rows.tolist())]
-    delta = after - before
-    tol = 1e-6 + 4.0 * np.finfo(dtype).eps * np.maximum(np.abs(before), np.abs(after))
-    wraps = _whole_turns(delta[rows], tol[rows]).all(axis=1)
-    change = _rotation_change(before[rows], after[rows], op.seq) if rows.size else np.zeros(0)
-    steps_before = np.abs(np.diff(before, axis=0))
-    steps_after = np.abs(np.diff(after, axis=0))
-    state = _branch_state(before, after, tol)
-    repaired = np.flatnonzero((state[1:] != state[:-1]).any(axis=1)) + 1
-    if len(times) >= 2:
-        moves = _rotation_change(before[:-1], before[1:], op.seq)
-    else:
-        moves = np.zeros(0)
-    middle = before[:, 1]
-    near_mask = np.abs(np.mod(middle, 180.0) - 90.0) <= lock_margin
-    near = np.flatnonzero(near_mask)
-    order_report = _order_report(before, after, op.seq, moves, threshold, lock_margin)
+    found = classify_repair(before, after, op.seq, degrees=True, threshold=threshold,
+                            lock_margin=lock_margin, turn_tol=_turn_tol(before, after, dtype))
+    change = (rotation_change(before[rows], after[rows], op.seq, degrees=True) if rows.size
+              else np.zeros(0))
     plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type, op.seq,
                                      np.array(times, dtype=np.float64), before, after,
-                                     near_mask))
+                                     found.near_lock))
     plan.reports.append(
         OpReport(
             layer=plan.name,
@@ -244,60 +229,34 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
             seq=op.seq,
             value_type=str(spec.typeName),
             samples=len(times),
-            wrap_samples=tuple(times[r] for r in rows[wraps].tolist()),
-            flip_samples=tuple(times[r] for r in rows[~wraps].tolist()),
-            repaired_steps=tuple(times[r] for r in repaired.tolist()),
+            wrap_samples=_at(times, found.wraps),
+            flip_samples=_at(times, found.flips),
+            repaired_steps=_at(times, found.repaired_steps),
             channels_changed=int((after != before).any(axis=0).sum()),
-            real_jumps=_real_jumps(times, moves, threshold),
-            near_lock_samples=tuple(times[r] for r in near.tolist()),
-            worst_step_before=float(steps_before.max(initial=0.0)),
-            worst_step_after=float(steps_after.max(initial=0.0)),
+            real_jumps=_real_jumps(times, found.jumps),
+            near_lock_samples=_at(times, found.near_lock),
+            worst_step_before=float(found.worst_step_before),
+            worst_step_after=float(found.worst_step_after),
             max_rotation_change=float(change.max(initial=0.0)),
             warnings=warnings,
             time_step=_time_step(times),
-            **order_report,
+            **_order_report(found),
         )
     )
 
 
-def _order_report(before, after, seq: str, moves, threshold: float, lock_margin: float):
+def _order_report(found) -> dict:
     """Worst wobble before and after (real jumps aside), lock clearance, winding, advice."""
-    if len(before) == 0:
+    if len(found.before) == 0:
         return {}
-    wobbles = {"worst_wobble_before": 0.0, "worst_wobble_after": 0.0}
-    if len(before) >= 2:
-        jump = moves > threshold
-        for key, angles in (("worst_wobble_before", before), ("worst_wobble_after", after)):
-            wobbles[key] = float(np.where(jump, 0.0, wobble(angles, seq, degrees=True)).max())
-    clearance = float(np.min(np.abs(np.abs(np.mod(before[:, 1] + 90.0, 180.0) - 90.0)
-                                    - 90.0)))
-    winds = bool((np.ptp(after[:, [0, 2]], axis=0) > WIND_DEG).all())
-    advice = None
-    if clearance <= lock_margin or winds:
-        best = recommend_order(before, seq, degrees=True)
-        advice = (best.seq, round(best.clearance, 6))
-    return {**wobbles, "lock_clearance": clearance, "winds": winds, "advice": advice}
-
-
-def _branch_state(before: np.ndarray, after: np.ndarray, tol: np.ndarray) -> np.ndarray:
-    """Per sample, how ``after`` re-writes ``before``: (branch, whole turns of each angle).
-
-    Branch 0: whole turns; branch 1: the other branch ``(a + 180, 180 - b, c + 180)`` plus
-    whole turns; anything else (a move along the lock continuum) gets a code of its own. A
-    step is repaired where the state changes between consecutive samples.
-    """
-    delta = after - before
-    same = _whole_turns(delta, tol).all(axis=1)
-    state = np.zeros((before.shape[0], 4))
-    state[:, 1:] = np.round(delta / 360.0)
-    other = before + np.array([180.0, 0.0, 180.0])
-    other[:, 1] = 180.0 - before[:, 1]
-    flipped = ~same & _whole_turns(after - other, tol).all(axis=1)
-    state[flipped, 0] = 1
-    state[flipped, 1:] = np.round((after - other)[flipped] / 360.0)
-    loose = ~same & ~flipped
-    state[loose, 0] = 2 + np.flatnonzero(loose)
-    return state
+    advice = found.advice
+    return {
+        "worst_wobble_before": float(found.worst_wobble_before),
+        "worst_wobble_after": float(found.worst_wobble_after),
+        "lock_clearance": float(found.lock_clearance),
+        "winds": bool(found.winds),
+        "advice": None if advice is None else (advice.seq, round(advice.clearance, 6)),
+    }
 
 
 def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
@@ -309,14 +268,22 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
                              f"{type(value).__name__}", spec.path)
     before = np.array(values, dtype=np.float64)
     _finite(plan, spec, times, before)
-    target = unwrap_angles(before, degrees=True) if len(times) >= 2 else before
-    after, warnings = _stored(plan, spec, times, before, target, dtype)
+    # One angle, read as a triplet of its axis first (the others 0): whole turns only.
+    axis = op.op_type[-1]
+    seq = axis + {"X": "YZ", "Y": "ZX", "Z": "XY"}[axis]
+    padded = np.zeros((len(times), 3))
+    padded[:, 0] = before
+    target = repair_values(padded, seq, degrees=True, threshold=threshold, turns_only=True)
+    after, warnings = _stored(plan, spec, times, before, target[:, 0], dtype)
     rows = np.flatnonzero(after != before)
     for row in rows.tolist():
         plan.writes.append((spec.path, times[row], wrap(float(after[row]))))
-    moves = np.abs(np.mod(np.diff(before) + 180.0, 360.0) - 180.0)
-    repaired = np.flatnonzero(np.diff(np.round((after - before) / 360.0)) != 0) + 1
-    change = np.abs(np.mod(after[rows] - before[rows] + 180.0, 360.0) - 180.0)
+    repaired = padded.copy()
+    repaired[:, 0] = after
+    found = classify_repair(padded, repaired, seq, degrees=True, threshold=threshold,
+                            turns_only=True, turn_tol=_turn_tol(padded, repaired, dtype))
+    change = (rotation_change(padded[rows], repaired[rows], seq, degrees=True) if rows.size
+              else np.zeros(0))
     plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type,
                                      op.op_type[-1].lower(), np.array(times, dtype=np.float64),
                                      before[:, None], after[:, None],
@@ -329,14 +296,14 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
             seq=None,
             value_type=str(spec.typeName),
             samples=len(times),
-            wrap_samples=tuple(times[r] for r in rows.tolist()),
-            flip_samples=(),
-            repaired_steps=tuple(times[r] for r in repaired.tolist()),
+            wrap_samples=_at(times, found.wraps),
+            flip_samples=_at(times, found.flips),
+            repaired_steps=_at(times, found.repaired_steps),
             channels_changed=int(rows.size > 0),
-            real_jumps=_real_jumps(times, moves, threshold),
+            real_jumps=_real_jumps(times, found.jumps),
             near_lock_samples=(),
-            worst_step_before=float(np.abs(np.diff(before)).max(initial=0.0)),
-            worst_step_after=float(np.abs(np.diff(after)).max(initial=0.0)),
+            worst_step_before=float(found.worst_step_before),
+            worst_step_after=float(found.worst_step_after),
             max_rotation_change=float(change.max(initial=0.0)),
             warnings=warnings,
             time_step=_time_step(times),
@@ -344,11 +311,9 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
     )
 
 
-def _sweep(p: np.ndarray, q: np.ndarray, signed: bool) -> np.ndarray:
-    """Degrees interpolation sweeps from quaternion p to q (``signed``) or the rotation angle."""
+def _sweep(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Degrees interpolation sweeps from quaternion p to q (as stored: the sign counts)."""
     dot = np.sum(p * q, axis=-1) / (np.linalg.norm(p, axis=-1) * np.linalg.norm(q, axis=-1))
-    if not signed:
-        dot = np.abs(dot)
     return np.rad2deg(2.0 * np.arccos(np.clip(dot, -1.0, 1.0)))
 
 
@@ -398,10 +363,13 @@ def _quat_plan(plan: _Plan, spec, times, before: np.ndarray, op_type: str, thres
     rows = np.flatnonzero(flipped.any(axis=1))
     for row in rows.tolist():
         plan.writes.append((spec.path, times[row], value(after[row])))
-    sweep_before = _sweep(before[:-1], before[1:], True) if len(times) >= 2 else np.zeros((0,))
-    sweep_after = _sweep(after[:-1], after[1:], True) if len(times) >= 2 else np.zeros((0,))
-    moves = (_sweep(before[:-1], before[1:], False).max(axis=1, initial=0.0)
-             if len(times) >= 2 else np.zeros(0))
+    sweep_before = _sweep(before[:-1], before[1:]) if len(times) >= 2 else np.zeros((0,))
+    sweep_after = _sweep(after[:-1], after[1:]) if len(times) >= 2 else np.zeros((0,))
+    # The rotation angle of each step (the engine's one formula), the largest over joints.
+    unit = before / np.linalg.norm(before, axis=-1, keepdims=True)
+    moves = np.zeros(len(times))
+    if len(times) >= 2:
+        moves[1:] = quat_angle(unit[:-1], unit[1:], degrees=True).max(axis=1, initial=0.0)
     sign = np.where(flipped, 1, 0)
     repaired = np.flatnonzero((sign[1:] != sign[:-1]).any(axis=1)) + 1
     plan.reports.append(
@@ -416,7 +384,7 @@ def _quat_plan(plan: _Plan, spec, times, before: np.ndarray, op_type: str, thres
             flip_samples=tuple(times[r] for r in rows.tolist()),
             repaired_steps=tuple(times[r] for r in repaired.tolist()),
             channels_changed=int(flipped.any(axis=0).sum()),
-            real_jumps=_real_jumps(times, moves, threshold),
+            real_jumps=_real_jumps(times, np.where(moves > threshold, moves, 0.0)),
             near_lock_samples=(),
             worst_step_before=float(sweep_before.max(initial=0.0)),
             worst_step_after=float(sweep_after.max(initial=0.0)),
