@@ -282,8 +282,8 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
     repaired[:, 0] = after
     found = classify_repair(padded, repaired, seq, degrees=True, threshold=threshold,
                             turns_only=True, turn_tol=_turn_tol(padded, repaired, dtype))
-    change = (rotation_change(padded[rows], repaired[rows], seq, degrees=True) if rows.size
-              else np.zeros(0))
+    # About one axis the rotation change is the residual off whole turns, exactly.
+    change = np.abs(np.mod(after[rows] - before[rows] + 180.0, 360.0) - 180.0)
     plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type,
                                      op.op_type[-1].lower(), np.array(times, dtype=np.float64),
                                      before[:, None], after[:, None],
