@@ -46,6 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import unflip_quat
+from ..repair import REAL_JUMP_DEG, quat_angle
 from .accessors import (
     COMPONENT_TYPES,
     Accessor,
@@ -58,8 +59,6 @@ from .accessors import (
 from .container import GltfAsset, buffer_file, items, json_text, read_gltf, write_gltf
 from .errors import GltfError
 
-#: Default size (degrees) of a one-key rotation change reported as a real jump.
-REAL_JUMP_DEG = 30.0
 #: Consecutive keys whose shortest rotation is at least this many degrees are reported as
 #: *wide*: the motion between them may be a spin past 180 degrees, which no pair of
 #: quaternions can hold (both signs then read as a turn of at most 180): resample densely.
@@ -276,12 +275,16 @@ def key_signs(values: np.ndarray, interpolation: str) -> tuple[np.ndarray, np.nd
     return (unflipped != quat).any(axis=1), quat
 
 
-def _angles(p: np.ndarray, q: np.ndarray, signed: bool) -> np.ndarray:
-    """Degrees from each p to q: swept by component interpolation, or the rotation angle."""
+def _sweeps(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Degrees swept from each p to q by component interpolation (the sign counts)."""
     dot = np.sum(p * q, axis=-1) / (np.linalg.norm(p, axis=-1) * np.linalg.norm(q, axis=-1))
-    if not signed:
-        dot = np.abs(dot)
     return np.rad2deg(2.0 * np.arccos(np.clip(dot, -1.0, 1.0)))
+
+
+def _moves(quat: np.ndarray) -> np.ndarray:
+    """Degrees of the rotation of each key step (:func:`eulerfilter.repair.quat_angle`)."""
+    unit = quat / np.linalg.norm(quat, axis=-1, keepdims=True)
+    return quat_angle(unit[:-1], unit[1:], degrees=True)
 
 
 @dataclass
@@ -545,9 +548,9 @@ def _plan(asset: GltfAsset, threshold: float, *, write: bool) -> list[ChannelRep
             elements = _elements(flips, interpolation)
             pending.append((accessor, elements))
         after = np.where(flips[:, None], -quat, quat)
-        before_sweep = _angles(quat[:-1], quat[1:], True)
-        after_sweep = _angles(after[:-1], after[1:], True)
-        moves = _angles(quat[:-1], quat[1:], False)
+        before_sweep = _sweeps(quat[:-1], quat[1:])
+        after_sweep = _sweeps(after[:-1], after[1:])
+        moves = _moves(quat)
         repaired = np.flatnonzero(np.sum(quat[:-1] * quat[1:], axis=1) < 0) + 1
         jumps = tuple((int(k) + 1, float(moves[k])) for k in np.flatnonzero(moves > threshold))
         wide = tuple((int(k) + 1, float(moves[k]))
