@@ -105,6 +105,8 @@ def test_wraps_flips_and_repaired_steps_match_the_brute_force(seq, degrees, seed
     branch, turns = states[..., 0], states[..., 1:]
     np.testing.assert_array_equal(found.wraps, (branch == 0) & turns.any(axis=-1))
     np.testing.assert_array_equal(found.flips, branch == 1)
+    # Off lock the other branch reflects the middle angle; whole turns never do.
+    np.testing.assert_array_equal(found.reflected, branch == 1)
     np.testing.assert_array_equal(found.flips | found.wraps, events > 0)
     step_changes = np.zeros(found.wraps.shape, dtype=bool)
     step_changes[1:] = (states[1:] != states[:-1]).any(axis=-1)
@@ -167,6 +169,7 @@ def test_hand_checked_wrap_and_flip():
     np.testing.assert_array_equal(found.values, [[170, 10, 0], [185, 10, 0], [160, 10, 10]])
     assert found.wraps.tolist() == [False, True, False]
     assert found.flips.tolist() == [False, False, True]
+    assert found.reflected.tolist() == [False, False, True]  # 170 = 180 - 10: reflected
     assert found.repaired_steps.tolist() == [False, True, True]
     assert found.worst_step_before == 345.0  # -175 -> -20 is 155, 170 -> -175 is 345
     assert found.worst_step_after == 25.0

@@ -102,6 +102,9 @@ class CurveRepair:
         The input and the repaired curves.
     wraps, flips, repaired_steps, near_lock : ndarray of bool, shape (frames, curves)
         See the module docstring. ``near_lock`` is False everywhere for ``turns_only``.
+    reflected : ndarray of bool, shape (frames, curves)
+        Flips whose middle angle is not its input's shifted by whole turns: there the middle
+        angle's slope changes sign (a format that stores tangents negates them).
     jumps : ndarray, shape (frames, curves)
         The rotation change of every real jump (from the frame before), 0 elsewhere.
     outside, unreachable : ndarray of bool, shape (frames, curves)
@@ -127,6 +130,7 @@ class CurveRepair:
     values: np.ndarray
     wraps: np.ndarray
     flips: np.ndarray
+    reflected: np.ndarray
     repaired_steps: np.ndarray
     jumps: np.ndarray
     near_lock: np.ndarray
@@ -368,6 +372,8 @@ def _classified(before, after, seq, degrees, threshold, lock_margin, bounds, tur
         unreachable[:, members] = (left > 0).any(axis=2)
     return CurveRepair(
         seq=seq.text, before=before, values=after, wraps=wraps, flips=changed & ~wraps,
+        reflected=changed & ~_classify.is_turns(after[..., 1] - before[..., 1], period,
+                                                tol if np.ndim(tol) == 0 else tol[..., 1]),
         repaired_steps=repaired, jumps=jumps, near_lock=near, outside=outside,
         unreachable=unreachable, worst_step_before=_classify.worst_steps(before),
         worst_step_after=_classify.worst_steps(after), worst_wobble_before=wobble_before,

@@ -11,13 +11,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from eulerfilter import euler_to_quat, quat_to_euler, unflip_quat, unroll
+from eulerfilter.repair import classify_repair
 
 from . import channels, modes
 
 FRAME_TOL = 1e-3
 """Keys closer than this (in frames) are on the same frame."""
 
-_TWO_PI = 2.0 * math.pi
+_TURN_TOL = 1e-6  # radians: a middle-angle change this close to whole turns is a shift
 
 
 @dataclass
@@ -347,13 +348,14 @@ def _filtered(old, mode):
         flipped = np.einsum("ij,ij->i", new, old) < 0
         return new, np.where(flipped[:, None], -1.0, 1.0) * np.ones((1, 4))
     seq = modes.mode_to_seq(mode)
-    new = modes.seq_to_axis_order(unroll(modes.axis_to_seq_order(old, mode), seq), mode)
+    angles = modes.axis_to_seq_order(old, mode)
+    new = unroll(angles, seq)
+    # Which keys the repair reflects (the middle angle's slope changes sign) is the engine's
+    # classification; Blender's tolerance for a whole turn is 1e-6 radians.
+    found = classify_repair(angles, new, seq, turn_tol=_TURN_TOL)
     signs = np.ones_like(new)
-    middle = modes.middle_axis(mode)
-    step = new[:, middle] - old[:, middle]
-    shifted = np.abs(step - _TWO_PI * np.round(step / _TWO_PI)) < 1e-6
-    signs[~shifted, middle] = -1.0
-    return new, signs
+    signs[found.reflected, modes.middle_axis(mode)] = -1.0
+    return modes.seq_to_axis_order(new, mode), signs
 
 
 def _rotations(obj, targets, sources, report):
