@@ -30,21 +30,10 @@ except ImportError as exc:  # pragma: no cover - exercised in a subprocess by th
     ) from exc
 
 from .errors import UsdRepairError
+from .files import check_file, repair_file, rotation_curves
+from .layers import USD_EXTENSIONS, is_usd_path, read_layer, write_layer
 from .ops import RotateOp, rotate_op
-from .repair import (
-    LOCK_MARGIN_DEG,
-    REAL_JUMP_DEG,
-    USD_EXTENSIONS,
-    check_file,
-    is_usd_path,
-    read_layer,
-    repair_file,
-    repair_layer,
-    repair_stage,
-    rotation_curves,
-    stage_layers,
-    write_layer,
-)
+from .repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG, repair_layer, repair_stage, stage_layers
 from .report import QUATERNION_OPS, OpReport, RotationCurve, UsdReport
 
 __all__ = [
