@@ -611,7 +611,7 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
 
 def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
                   strict_quaternions: bool = False) -> UsdFileSummary:
-    """Return the summary of one USD file's repair or check (from its ``to_json()``).
+    """Return the summary of one USD file's repair or check, read from its Python report.
 
     Parameters
     ----------
@@ -642,36 +642,43 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
     >>> summary.wraps, summary.joint_details[0].name, summary.joint_details[0].wrap_frames
     (1, '/Lid.xformOp:rotateX', (1,))
     """
-    data = report.to_json()
-    details = tuple(
-        UsdOpSummary(
-            name=printable(d["name"]),
-            seq=d["seq"],
-            wrap_frames=tuple(d["wrap_frames"]),
-            flip_frames=tuple(d["flip_frames"]),
-            repaired_steps=tuple(d["repaired_steps"]),
-            real_jumps=tuple(tuple(jump) for jump in d["real_jumps"]),
-            near_lock_frames=d["near_lock_frames"],
-            worst_step_before=d["worst_step_before"],
-            worst_step_after=d["worst_step_after"],
-            layer=d["layer"],
-            op=d["op"],
-            value_type=d["value_type"],
-            max_rotation_change=d["max_rotation_change"],
-            time_step=d["time_step"],
-            worst_wobble_before=d.get("worst_wobble_before"),
-            worst_wobble_after=d.get("worst_wobble_after"),
-            lock_clearance=d.get("lock_clearance"),
-            winds=d.get("winds", False),
-            advice=(None if d.get("advice") is None
-                    else (d["advice"]["seq"], d["advice"]["clearance"])),
-            advised=bool(d.get("advice") and d["advice"]["advised"]),
-        )
-        for d in data["joint_details"]
-    )
-    moved = tuple(data["moved_relative_paths"])
-    skipped = tuple(data.get("skipped_assets", ()))
-    warnings = tuple(data.get("warnings", ()))
+    details = []
+    real_jumps: list[RealJump] = []
+    for op in report.ops:
+        name = printable(op.attribute)
+        jumps = [RealJump(name, _time_code(t), round(d, 3)) for t, d in op.real_jumps]
+        real_jumps += jumps
+        measured = op.worst_wobble_before is not None
+        wobbly = max(op.worst_wobble_before or 0.0, op.worst_wobble_after or 0.0) > WOBBLE_DEG
+        if not (op.changed_samples or jumps or op.near_lock_samples or wobbly or op.winds):
+            continue
+        details.append(UsdOpSummary(
+            name=name,
+            seq=op.seq,
+            wrap_frames=tuple(_time_code(t) for t in op.wrap_samples),
+            flip_frames=tuple(_time_code(t) for t in op.flip_samples),
+            repaired_steps=tuple(_time_code(t) for t in op.repaired_steps),
+            real_jumps=tuple((j.frame, j.degrees) for j in jumps),
+            near_lock_frames=len(op.near_lock_samples),
+            worst_step_before=round(op.worst_step_before, 6),
+            worst_step_after=round(op.worst_step_after, 6),
+            layer=op.layer,
+            op=op.op_type,
+            value_type=op.value_type,
+            max_rotation_change=op.max_rotation_change,
+            time_step=_time_code(op.time_step),
+            worst_wobble_before=round(op.worst_wobble_before, 3) if measured else None,
+            worst_wobble_after=round(op.worst_wobble_after, 3) if measured else None,
+            lock_clearance=round(op.lock_clearance, 3) if measured else None,
+            winds=op.winds if measured else False,
+            advice=(None if not measured or op.advice is None
+                    else (op.advice[0], round(op.advice[1], 3))),
+            advised=bool(measured and op.advice is not None and op.advised),
+        ))
+    times = {t for op in report.ops for t in op.changed_samples}
+    moved = tuple(report.moved_relative_paths)
+    skipped = tuple(report.skipped_assets)
+    warnings = tuple(warning for op in report.ops for warning in op.warnings)
     if moved:
         verb = "resolves" if len(moved) == 1 else "resolve"
         warnings += (f"{output}: {plural(len(moved), 'relative asset path')} kept as authored "
@@ -683,39 +690,44 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
                      f"{'is not a USD layer' if one else 'are not USD layers'} here (no layer "
                      f"format for {', '.join(kinds)}), so {'it was' if one else 'they were'} "
                      f"not checked: {', '.join(skipped)}",)
+    ops = report.ops
     return UsdFileSummary(
         file=file,
         output=output,
-        frames=data["frames"],
-        joints=data["joints"],
-        needs_fix=data["needs_fix"] if strict_quaternions else data["needs_euler_fix"],
-        joint_frames_changed=data["joint_frames_changed"],
-        wraps=data["wraps"],
-        flips=data["flips"],
-        channels_changed=data["channels_changed"],
-        frames_changed=data["frames_changed"],
-        worst_step_before=data["worst_step_before"],
-        worst_step_after=data["worst_step_after"],
-        near_lock_joints=tuple(printable(name) for name in data["near_lock_joints"]),
-        real_jumps=tuple(RealJump(printable(j["joint"]), j["frame"], j["degrees"])
-                         for j in data["real_jumps"]),
-        threshold=data["threshold"],
-        lock_margin=data["lock_margin"],
-        joint_details=details,
+        frames=report.sample_count,
+        joints=len(ops),
+        needs_fix=report.needs_fix if strict_quaternions else report.needs_euler_fix,
+        joint_frames_changed=sum(len(op.changed_samples) for op in ops),
+        wraps=sum(len(op.wrap_samples) for op in ops),
+        flips=sum(len(op.flip_samples) for op in ops),
+        channels_changed=sum(op.channels_changed for op in ops),
+        frames_changed=len(times),
+        worst_step_before=round(max((op.worst_step_before for op in ops), default=0), 6),
+        worst_step_after=round(max((op.worst_step_after for op in ops), default=0), 6),
+        near_lock_joints=tuple(printable(op.attribute) for op in ops if op.near_lock_samples),
+        real_jumps=tuple(real_jumps),
+        threshold=report.threshold,
+        lock_margin=report.lock_margin,
+        joint_details=tuple(details),
         warnings=warnings,
-        layers=tuple(data["layers"]),
-        layers_changed=tuple(data["layers_changed"]),
-        ops_changed=data["ops_changed"],
+        layers=tuple(report.layers),
+        layers_changed=tuple(report.changed_layers),
+        ops_changed=sum(1 for op in ops if op.changed_samples),
         moved_relative_paths=moved,
         skipped_assets=skipped,
-        needs_euler_fix=data["needs_euler_fix"],
-        quaternion_flips=data["quaternion_flips"],
+        needs_euler_fix=report.needs_euler_fix,
+        quaternion_flips=report.quaternion_flips,
         strict_quaternions=strict_quaternions,
     )
 
 
+def _time_code(t: float) -> float | int:
+    """Return a time code as a report shows it: an int where it is a whole number."""
+    return int(t) if float(t).is_integer() else float(t)
+
+
 def summarize_gltf(report: GltfReport, file: str, output: str | None = None) -> GltfFileSummary:
-    """Return the summary of one glTF file's repair or check (from its ``to_json()``).
+    """Return the summary of one glTF file's repair or check, read from its Python report.
 
     Parameters
     ----------
@@ -738,54 +750,58 @@ def summarize_gltf(report: GltfReport, file: str, output: str | None = None) -> 
     >>> summary.needs_fix, summary.format, summary.container
     (False, 'gltf', 'glb')
     """
-    data = report.to_json()
-    details = tuple(
-        GltfChannelSummary(
-            name=printable(d["name"]),
+    details = []
+    real_jumps: list[RealJump] = []
+    for c in report.channels:
+        name = printable(c.name)
+        jumps = [RealJump(name, k, round(d, 3)) for k, d in c.real_jumps]
+        real_jumps += jumps
+        if not (c.flip_keys or c.real_jumps or c.wide_steps):
+            continue
+        details.append(GltfChannelSummary(
+            name=name,
             seq=None,
             wrap_frames=(),
-            flip_frames=tuple(d["flip_frames"]),
-            repaired_steps=tuple(d["repaired_steps"]),
-            real_jumps=tuple(tuple(jump) for jump in d["real_jumps"]),
+            flip_frames=tuple(c.flip_keys),
+            repaired_steps=tuple(c.repaired_steps),
+            real_jumps=tuple((j.frame, j.degrees) for j in jumps),
             near_lock_frames=0,
-            worst_step_before=d["worst_step_before"],
-            worst_step_after=d["worst_step_after"],
-            interpolation=d["interpolation"],
-            accessor=d["accessor"],
-            component_type=d["component_type"],
-            wide_steps=tuple(tuple(step) for step in d["wide_steps"]),
-        )
-        for d in data["joint_details"]
-    )
-    moved = tuple(data["moved_relative_paths"])
+            worst_step_before=round(c.worst_step_before, 6),
+            worst_step_after=round(c.worst_step_after, 6),
+            interpolation=c.interpolation,
+            accessor=c.accessor,
+            component_type=c.component_type,
+            wide_steps=tuple((k, round(d, 3)) for k, d in c.wide_steps),
+        ))
+    moved = tuple(report.moved_relative_paths)
     warnings = ()
     if moved:
         verb = "resolves" if len(moved) == 1 else "resolve"
         warnings = (f"{output}: {plural(len(moved), 'relative image path')} kept as authored "
                     f"now {verb} from the output's folder: {', '.join(moved)}",)
+    channels = report.channels
     return GltfFileSummary(
         file=file,
         output=output,
-        frames=data["frames"],
-        joints=data["joints"],
-        needs_fix=data["needs_fix"],
-        joint_frames_changed=data["joint_frames_changed"],
+        frames=max((c.keys for c in channels), default=0),
+        joints=len(channels),
+        needs_fix=report.needs_fix,
+        joint_frames_changed=report.flips,
         wraps=0,
-        flips=data["flips"],
-        channels_changed=data["channels_changed"],
-        frames_changed=data["frames_changed"],
-        worst_step_before=data["worst_step_before"],
-        worst_step_after=data["worst_step_after"],
+        flips=report.flips,
+        channels_changed=sum(1 for c in channels if c.flip_keys),
+        frames_changed=len({(c.accessor, k) for c in channels for k in c.flip_keys}),
+        worst_step_before=round(max((c.worst_step_before for c in channels), default=0), 6),
+        worst_step_after=round(max((c.worst_step_after for c in channels), default=0), 6),
         near_lock_joints=(),
-        real_jumps=tuple(RealJump(printable(j["joint"]), j["frame"], j["degrees"])
-                         for j in data["real_jumps"]),
-        threshold=data["threshold"],
+        real_jumps=tuple(real_jumps),
+        threshold=report.threshold,
         lock_margin=0.0,
-        joint_details=details,
+        joint_details=tuple(details),
         warnings=warnings,
-        container=data["container"],
-        wide_steps=data["wide_steps"],
-        buffer_files=tuple(data["buffer_files"]),
+        container=report.container,
+        wide_steps=sum(len(c.wide_steps) for c in channels),
+        buffer_files=tuple(report.buffer_files),
     )
 
 
