@@ -9,6 +9,12 @@ values are written in their token's own style with as many decimals as needed to
 joint-frame's rotation within ``ROTATION_TOL_DEG``; a value whose text would not change is not
 a change. The written file is its own repair (``fix`` is idempotent): where rounding to the
 token's style would change which triplet is nearest, the value gets more decimals.
+
+This module is the BVH adapter: it maps each joint's channels to triplets (padded to three
+for one or two channels), hands them to :mod:`eulerfilter.repair` grouped by sequence (the
+new values, and the wraps, flips, real jumps, near-lock frames and wobble of what was
+written), and turns its events into per-joint reports. The byte-preserving rendering (the
+tokens and the fixed-point loop) is :mod:`eulerfilter.bvh.render`.
 """
 
 from __future__ import annotations
