@@ -268,3 +268,17 @@ def test_bvh_reports_are_the_engines_events():
     assert report.flip_frames == tuple(np.flatnonzero(found.flips))
     assert report.repaired_steps == tuple(np.flatnonzero(found.repaired_steps))
     assert report.worst_wobble_before == found.worst_wobble_before
+
+
+def test_a_move_along_the_lock_continuum_is_a_flip_of_its_own():
+    # At b = 90 (xyz) only a - c is fixed: (40, 90, 10) and (25, 90, -5) are one rotation,
+    # neither whole turns nor the other branch (220, 90, 190) shifted by whole turns of it.
+    before = np.array([[0.0, 0, 0], [40, 90, 10], [41, 90, 11]])
+    after = np.array([[0.0, 0, 0], [25, 90, -5], [26, 90, -4]])
+    error = rotation_error(matrix_from_euler(before, "xyz", True),
+                           matrix_from_euler(after, "xyz", True))
+    assert error.max() < 1e-12
+    found = classify_repair(before, after, "xyz", degrees=True)
+    assert found.flips.tolist() == [False, True, True] and not found.wraps.any()
+    # Each such frame is its own state: both steps are repaired ones.
+    assert found.repaired_steps.tolist() == [False, True, True]
