@@ -22,6 +22,7 @@ from eulerfilter import euler_to_quat, quat_to_euler
 from eulerfilter.bvh import JointSpec, format_bvh
 from eulerfilter.cli import main
 from eulerfilter.commands.batch import USD_SUFFIXES
+from eulerfilter.commands.report import summarize_usd
 from eulerfilter.usd import USD_EXTENSIONS
 from eulerfilter.usd import check_file as usd_check_file
 
@@ -172,7 +173,8 @@ def test_json_report(tmp_path, capsys):
     assert details[ZXY]["flip_frames"] == list(FLIPS)
     assert details[X]["wrap_frames"] == list(X_WRAPS) and details[X]["op"] == "rotateX"
     assert details[ZXY]["value_type"] == "float3" and details[X]["value_type"] == "double"
-    assert summary == json.loads(json.dumps(usd_check_file(source).to_json()))
+    report = usd_check_file(source)
+    assert summary == json.loads(json.dumps(summarize_usd(report, str(source)).to_json()))
 
     target = tmp_path / "fixed.usdc"
     code, out, _ = run(capsys, "fix", source, "-o", target, "--json")

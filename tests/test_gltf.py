@@ -28,6 +28,7 @@ from gltf_synth import (
     spin,
 )
 
+from eulerfilter.commands.report import summarize_gltf
 from eulerfilter.gltf import GltfError, check_file, key_signs, read_gltf, repair_file
 
 CONTAINERS = ["glb", "gltf", "data"]
@@ -413,7 +414,7 @@ def test_check_reports_flips_per_animation_and_node_and_wide_steps(tmp_path):
     assert hips.name == "Walk/Hips" and hips.flip_keys and hips.node == 0
     assert head.name == "Walk/Head" and [k for k, _ in head.wide_steps] == [4]
     assert [k for k, _ in head.real_jumps] == [4]
-    summary = report.to_json()
+    summary = summarize_gltf(report, report.file).to_json()
     assert summary["format"] == "gltf" and summary["flips"] == len(hips.flip_keys)
 
 

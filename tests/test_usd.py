@@ -22,6 +22,7 @@ from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt  # usd-core: the test extra i
 
 from eulerfilter import euler_to_matrix, euler_to_quat, quat_to_euler
 from eulerfilter.bvh import parse_bvh, read_bvh
+from eulerfilter.commands.report import summarize_usd
 from eulerfilter.usd import (
     UsdRepairError,
     check_file,
@@ -43,6 +44,11 @@ DTYPE = {"float": np.float32, "double": np.float64, "half": np.float16}
 MATRIX_TOL = {"float": 2e-6, "double": 1e-11, "half": 1e-2}
 REAL_BVH = "cmu_iclone_005_07.bvh"  # real flips and many near-lock frames, no real jumps
 TURNS = np.arange(-4, 5) * 360.0
+
+
+def usd_json(report):
+    """The command line's JSON summary of a report (every quaternion flip counted)."""
+    return summarize_usd(report, report.file, report.output, strict_quaternions=True).to_json()
 
 
 # ----------------------------------------------------------------------------------------
@@ -360,7 +366,7 @@ def test_report_contents(tmp_path, rng):
     assert zxy.flip_samples and zxy.wrap_samples
     assert zxy.worst_step_before > 100 and zxy.worst_step_after < 40
     assert zxy.real_jumps == ()
-    summary = report.to_json()
+    summary = usd_json(report)
     assert summary["needs_fix"] and summary["format"] == "usd"
     assert summary["wraps"] == sum(len(op.wrap_samples) for op in report.ops)
     assert summary["frames_changed"] <= FRAMES
@@ -394,7 +400,7 @@ def test_unchanged_file_reports_nothing(tmp_path, rng):
     repair_file(source, once)
     again = tmp_path / "again.usdc"
     report = repair_file(once, again)
-    assert not report.needs_fix and report.to_json()["joint_frames_changed"] == 0
+    assert not report.needs_fix and usd_json(report)["joint_frames_changed"] == 0
     assert layer_fields(Sdf.Layer.OpenAsAnonymous(str(once))) == layer_fields(
         Sdf.Layer.OpenAsAnonymous(str(again)))
 
@@ -530,7 +536,7 @@ def test_bvh_motion_as_usd(request, tmp_path, source_kind, naive, rng):
     assert not check_file(target).needs_fix
     if naive or source_kind == "cmu":  # the naive export and the real file both have flips
         assert check_file(source).needs_fix
-        assert report.to_json()["flips"] > 0
+        assert usd_json(report)["flips"] > 0
 
 
 def test_synthetic_bvh_has_every_channel_order(rng):
@@ -604,7 +610,7 @@ def test_follow_references_files(tmp_path):
     (tmp_path / "out").mkdir()
     away = repair_file(root, tmp_path / "out" / "shot.usda")
     assert away.moved_relative_paths == ("./asset.usda",)
-    assert away.to_json()["moved_relative_paths"] == ["./asset.usda"]
+    assert usd_json(away)["moved_relative_paths"] == ["./asset.usda"]
     with pytest.raises(UsdRepairError, match="in-place"):
         repair_file(root, tmp_path / "elsewhere.usda", follow_references=True)
     assert child.read_bytes() == child_bytes
@@ -633,7 +639,7 @@ def test_follow_references_skips_assets_that_are_no_layers(tmp_path):
     del shot
     report = check_file(root, follow_references=True)
     assert report.skipped_assets == (str(material),)
-    assert report.to_json()["skipped_assets"] == [str(material)]
+    assert usd_json(report)["skipped_assets"] == [str(material)]
     assert report.changed_layers == (str(child),)
     assert check_file(root).skipped_assets == ()  # without following, nothing is opened
     fixed = repair_file(root, root, follow_references=True)
@@ -802,7 +808,7 @@ def test_real_jump_reported_and_kept():
     assert not report.needs_fix
     [(time, degrees)] = report.ops[0].real_jumps
     assert time == 2.0 and degrees == pytest.approx(95.0, abs=1e-9)
-    assert report.to_json()["real_jumps"] == [{"joint": "/P.xformOp:rotateXYZ", "frame": 2,
+    assert usd_json(report)["real_jumps"] == [{"joint": "/P.xformOp:rotateXYZ", "frame": 2,
                                                "degrees": 95.0}]
     assert repair_stage(stage, threshold=120).ops[0].real_jumps == ()
 
@@ -814,7 +820,7 @@ def test_near_lock_reported():
         op.Set(Gf.Vec3d(x, 0, 0), t)
     report = repair_stage(stage, dry_run=True)
     assert report.ops[0].near_lock_samples == (1.0, 2.0)
-    assert report.to_json()["near_lock_joints"] == ["/P.xformOp:rotateYXZ"]
+    assert usd_json(report)["near_lock_joints"] == ["/P.xformOp:rotateYXZ"]
 
 
 @pytest.mark.parametrize("encoding", ["usda", "usdc"])

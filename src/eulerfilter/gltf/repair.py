@@ -165,68 +165,6 @@ class GltfReport:
         """Keys that change sign, over all channels."""
         return sum(len(c.flip_keys) for c in self.channels)
 
-    def to_json(self) -> dict:
-        """Return a JSON-ready summary with the keys of the BVH and USD summaries.
-
-        ``joints`` counts rotation channels, ``frames`` the most keys of one channel, and
-        each ``joint_details`` entry names a channel (``"animation/node"``) with its
-        ``interpolation``, ``accessor`` and ``component_type``.
-
-        Examples
-        --------
-        >>> summary = GltfReport("a.glb", "glb", (), 30.0).to_json()
-        >>> summary["format"], summary["needs_fix"], summary["joints"]
-        ('gltf', False, 0)
-        """
-        details, jumps = [], []
-        for c in self.channels:
-            jumps += [{"joint": c.name, "frame": k, "degrees": round(d, 3)}
-                      for k, d in c.real_jumps]
-            if c.flip_keys or c.real_jumps or c.wide_steps:
-                details.append({
-                    "name": c.name,
-                    "seq": None,
-                    "animation": c.animation,
-                    "channel": c.channel,
-                    "node": c.node,
-                    "interpolation": c.interpolation,
-                    "accessor": c.accessor,
-                    "component_type": c.component_type,
-                    "wrap_frames": [],
-                    "flip_frames": list(c.flip_keys),
-                    "repaired_steps": list(c.repaired_steps),
-                    "real_jumps": [(k, round(d, 3)) for k, d in c.real_jumps],
-                    "wide_steps": [(k, round(d, 3)) for k, d in c.wide_steps],
-                    "near_lock_frames": 0,
-                    "worst_step_before": round(c.worst_step_before, 6),
-                    "worst_step_after": round(c.worst_step_after, 6),
-                })
-        return {
-            "file": self.file,
-            "output": self.output,
-            "format": "gltf",
-            "container": self.container,
-            "frames": max((c.keys for c in self.channels), default=0),
-            "joints": len(self.channels),
-            "needs_fix": self.needs_fix,
-            "joint_frames_changed": self.flips,
-            "wraps": 0,
-            "flips": self.flips,
-            "channels_changed": sum(1 for c in self.channels if c.flip_keys),
-            "frames_changed": len({(c.accessor, k) for c in self.channels for k in c.flip_keys}),
-            "worst_step_before": round(max((c.worst_step_before for c in self.channels),
-                                           default=0), 6),
-            "worst_step_after": round(max((c.worst_step_after for c in self.channels),
-                                          default=0), 6),
-            "near_lock_joints": [],
-            "real_jumps": jumps,
-            "wide_steps": sum(len(c.wide_steps) for c in self.channels),
-            "threshold": self.threshold,
-            "buffer_files": list(self.buffer_files),
-            "moved_relative_paths": list(self.moved_relative_paths),
-            "joint_details": details,
-        }
-
 
 def key_signs(values: np.ndarray, interpolation: str) -> tuple[np.ndarray, np.ndarray]:
     """Which keys of a rotation sampler to negate, and the values' quaternions per key.

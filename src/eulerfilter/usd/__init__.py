@@ -16,8 +16,8 @@ the previous one, keeping every rotation. Needs ``pip install 'eulerfilter[usd]'
 >>> _ = op.Set(Gf.Vec3f(0, 0, 170), 0)
 >>> _ = op.Set(Gf.Vec3f(0, 0, -175), 1)
 >>> report = repair_stage(stage)
->>> op.Get(1), report.to_json()["wraps"]
-(Gf.Vec3f(0.0, 0.0, 185.0), 1)
+>>> op.Get(1), report.ops[0].wrap_samples
+(Gf.Vec3f(0.0, 0.0, 185.0), (1.0,))
 """
 
 try:
