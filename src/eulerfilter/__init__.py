@@ -26,6 +26,10 @@ Stated here once (docs/conventions.md has the details); every docstring refers t
 - Curves (``unroll``): every frame off lock is the closest triplet to the output before it;
   locked frames look ahead so that the curve leaves the lock without a jump.
 - Angles up to +-1e8 are accepted, and no function returns a larger one.
+
+Files and curves: :mod:`eulerfilter.repair` repairs rotation curves of any format and says
+what changed (wraps, flips, real jumps, near-lock frames, wobble, order advice); the
+formats (:mod:`eulerfilter.bvh`, ``.usd``, ``.gltf``, ``.blender``) are built on it.
 """
 
 from ._bounds import bounds_violation

@@ -7,13 +7,14 @@ files all or nothing). Every reader and writer of eulerfilter goes through these
 
 Examples
 --------
->>> import tempfile, pathlib
+>>> import pathlib, shutil, tempfile
 >>> from eulerfilter.fileio import atomic_output, read_regular
 >>> folder = pathlib.Path(tempfile.mkdtemp())
 >>> with atomic_output(folder / "out.txt") as stream:
 ...     _ = stream.write("done\n")
 >>> read_regular(folder / "out.txt")
 b'done\n'
+>>> shutil.rmtree(folder)
 """
 
 from ._atomic import (
