@@ -62,6 +62,7 @@ def error_lines(err: str, command: str) -> list[str]:
     return lines
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("jobs", [1, 2])
 @pytest.mark.parametrize("kind", sorted(HOSTILE))
 def test_fix_reports_a_hostile_file_once_and_goes_on(tmp_path, capsys, kind, jobs):
@@ -150,6 +151,7 @@ def test_fix_keeps_the_name_bytes_and_json_shows_them_escaped(tmp_path, capsys):
     assert fixed.replace(b"190", b"-170") == LATIN1  # only the value changed
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("asked", ["\\xc9paule", b"\xc9paule".decode("utf-8", "surrogateescape")],
                          ids=["escaped", "raw bytes"])
 def test_plot_finds_and_draws_an_undecodable_name(tmp_path, capsys, asked):
@@ -210,6 +212,7 @@ def test_output_that_is_the_input_by_another_name_is_refused(tmp_path, capsys, h
 
 # -- closed pipes -----------------------------------------------------------------------------
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv", [["check", "-v"], ["fix", "--json", "--suffix", ".fixed"]],
                          ids=["check -v", "fix --json"])
 def test_a_closed_pipe_ends_quietly(tmp_path, argv):
@@ -369,6 +372,7 @@ def mutated(draw) -> bytes:
     return bytes(data)
 
 
+@pytest.mark.slow
 @settings(max_examples=int(os.environ.get("EULERFILTER_FUZZ_EXAMPLES", "40")), deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=mutated())

@@ -522,6 +522,7 @@ def test_moved_relative_paths_warn_once_per_file(tmp_path, capsys):
 # Without usd-core: one line per USD file with the install command; BVH goes on
 # ----------------------------------------------------------------------------------------
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command,expected", [("check", 3), ("fix", 1)])
 def test_without_usd_core(tmp_path, command, expected):
     walk = tmp_path / "walk.bvh"
@@ -561,6 +562,7 @@ def drawn(monkeypatch):
     return calls
 
 
+@pytest.mark.slow
 def test_plot_usd_without_a_joint_draws_what_fix_changes(tmp_path, capsys, drawn, monkeypatch):
     scene = write_scene(tmp_path / "scene.usda")
     monkeypatch.chdir(tmp_path)
@@ -582,6 +584,7 @@ def test_plot_usd_without_a_joint_draws_what_fix_changes(tmp_path, capsys, drawn
     assert rows[ZXY].time_label == "time code"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("joint,expected", [
     ("Arm", [X, ZXY]), ("/Rig/Arm", [X, ZXY]), (ZXY, [ZXY]), ("*rotateX", [X]),
     ("*:rotate[XYZ]", [X]), ("/Rig/*", [X, ZXY])])
@@ -621,6 +624,7 @@ def test_plot_usd_wrong_name_suggests(tmp_path, capsys):
     assert not (tmp_path / "p.png").exists()
 
 
+@pytest.mark.slow
 def test_plot_usd_limits_are_ignored_as_fix_ignores_them(tmp_path, capsys, drawn):
     scene = write_scene(tmp_path / "scene.usda")
     code, _, err = run(capsys, "plot", scene, "--range", "0:10", "-o", tmp_path / "p.png")
@@ -644,6 +648,7 @@ def test_plot_usd_without_rotate_ops(tmp_path, capsys):
                    "the layers it brings in\n")
 
 
+@pytest.mark.slow
 def test_plot_usd_follow_references(tmp_path, capsys, drawn):
     shot, asset = write_shot(tmp_path / "shot")
     code, out, _ = run(capsys, "plot", shot, "--follow-references", "-o", tmp_path / "p.png")

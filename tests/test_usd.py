@@ -309,6 +309,7 @@ def ext(request):
     return request.param
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("precision", ["float", "double", "half"])
 def test_hierarchy_repair(tmp_path, ext, precision, rng):
     source = tmp_path / f"rig.{ext}"
@@ -500,6 +501,7 @@ def synthetic_bvh(frames: int, rng) -> str:
     return "\n".join(lines) + "\n"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("naive", [False, True], ids=["as-file", "naive-export"])
 @pytest.mark.parametrize("source_kind", ["synthetic", "cmu-excerpt", "cmu-full"])
 def test_bvh_motion_as_usd(request, tmp_path, source_kind, naive, rng):
@@ -548,6 +550,7 @@ def test_synthetic_bvh_has_every_channel_order(rng):
 # Side by side with Gf.Rotation.DecomposeRotation(..., useHint=True)
 # ----------------------------------------------------------------------------------------
 
+@pytest.mark.slow
 @pytest.mark.parametrize("op_type", THREE)
 def test_never_farther_than_gf_decompose_with_hint(tmp_path, op_type, rng):
     seq, order = hand_seq(op_type)
@@ -838,6 +841,7 @@ def test_dot_usd_keeps_its_encoding(tmp_path, encoding):
     assert Sdf.Layer.OpenAsAnonymous(str(target)).QueryTimeSample("/P.xformOp:rotateX", 1) == 185
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None)
 @given(op_type=st.sampled_from(THREE), precision=st.sampled_from(["float", "double"]),
        data=st.data())

@@ -9,6 +9,7 @@ what was expected, what was received and, for a batch, the index of the first ba
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
@@ -32,7 +33,10 @@ def as_float_array(value: object, name: str) -> np.ndarray:
 
     Masked arrays are refused: reading through the mask would use the hidden values.
     """
-    if isinstance(value, np.ma.MaskedArray):
+    # Not np.ma.MaskedArray: that attribute imports numpy.ma (tens of milliseconds) on
+    # first use; a masked array cannot exist before numpy.ma has been imported.
+    masked = sys.modules.get("numpy.ma")
+    if masked is not None and isinstance(value, masked.MaskedArray):
         raise TypeError(
             f"{name}: expected a plain array of numbers, got a masked array (its hidden values "
             f"would be used): pass .filled(...) or only the valid rows"
@@ -104,7 +108,8 @@ def check_angles(value: object, name: str = "angles") -> np.ndarray:
     return array
 
 
-def check_positive_finite(value: object, name: str, what: str, *, optional: bool = False):
+def check_positive_finite(value: object, name: str, what: str, *,
+                          optional: bool = False) -> float | None:
     """Validate a positive finite number (``what`` says what it is, e.g. "an angle").
 
     With ``optional=True`` None is accepted and returned. Returns a float.
@@ -122,7 +127,8 @@ def check_positive_finite(value: object, name: str, what: str, *, optional: bool
     return number
 
 
-def check_reference(value: object, angles_shape: tuple[int, ...], *, frame: bool = False):
+def check_reference(value: object, angles_shape: tuple[int, ...], *,
+                    frame: bool = False) -> np.ndarray:
     """Validate a reference triplet array that must broadcast against the angles.
 
     With ``frame=True`` (unroll) ``angles_shape`` is one frame's shape, and the reference must

@@ -15,11 +15,15 @@ import errno
 import math
 import os
 import sys
+from typing import TYPE_CHECKING
 
-from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
-from .limits import add_limit_options
-from .orders import add_reorder_option
-from .tables import RotationFormat, parse_format
+if TYPE_CHECKING:
+    from typing import TypeAlias
+
+    from .tables import RotationFormat
+
+    #: What each command's ``add_parser`` registers its parser with.
+    Subparsers: TypeAlias = argparse._SubParsersAction[argparse.ArgumentParser]
 
 __all__ = [
     "ExitCode",
@@ -232,6 +236,13 @@ def describe_error(error: BaseException, path: str | os.PathLike | None = None) 
     return str(error)
 
 
+#: The command line's defaults of ``--threshold`` and ``--lock-margin``, in degrees: those of
+#: the library's repairs (``eulerfilter.bvh.repair``, ``.usd``, ``.gltf``; tests/test_start.py
+#: checks that they agree). Named here, not imported: building a parser must not load a format.
+REAL_JUMP_DEG = 30.0
+LOCK_MARGIN_DEG = 10.0
+
+
 # -- argument types ---------------------------------------------------------------------------
 
 def jobs(text: str) -> int:
@@ -344,6 +355,8 @@ def rotation_format(text: str) -> RotationFormat:
     >>> rotation_format("euler:ZXY")
     RotationFormat(kind='euler', order='ZXY')
     """
+    from .tables import parse_format  # here, not above: only convert's parser needs it
+
     try:
         return parse_format(text)
     except ValueError as exc:
@@ -371,6 +384,9 @@ def add_bvh_options(parser: argparse.ArgumentParser, verb: str) -> None:
     >>> args.threshold, args.lock_margin, args.jobs, args.strict, args.follow_references
     (30.0, 10.0, 1, False, False)
     """
+    from .limits import add_limit_options
+    from .orders import add_reorder_option
+
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument(
         "--threshold", type=positive_degrees, default=REAL_JUMP_DEG, metavar="DEG",

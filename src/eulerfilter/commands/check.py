@@ -17,24 +17,29 @@ not fail the file (USD interpolates them along the shortest path) unless
 
 from __future__ import annotations
 
+import argparse
 import os
+from typing import TYPE_CHECKING
 
+from . import SUMMARIES
 from ._common import ExitCode, add_bvh_options, fail, plain, print_warning, usage_error
 from .batch import collect_files, empty_folders
-from .files import BatchError, FileTask, check_file, report_sketches, run_files
 from .limits import LimitsFileError, limits_from_args
 from .orders import reorder_from_args
-from .report import check_text
+
+if TYPE_CHECKING:
+    from ._common import Subparsers
+    from .files import FileFailure, FileSummary, FileTask
 
 COMMAND = "check"
 DESCRIPTION = plain(__doc__.split("\n\n", 1)[1])
 
 
-def add_parser(subparsers) -> None:
+def add_parser(subparsers: Subparsers) -> None:
     """Register ``check`` and its options."""
     parser = subparsers.add_parser(
-        "check",
-        help="report wraps, flips, real jumps and near-lock joints; exit 1 if fix would change",
+        COMMAND,
+        help=SUMMARIES[COMMAND],
         description="Check BVH, USD and glTF files or folders of them (recursive *.bvh, "
         "*.usd, *.usda, *.usdc, *.gltf, *.glb). " + DESCRIPTION,
     )
@@ -49,8 +54,28 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(run=run, parser=parser)
 
 
-def run(args) -> int:
+def check_file(task: FileTask) -> FileSummary | FileFailure:
+    """Check one file: :func:`eulerfilter.commands.files.check_file`, loaded on first use.
+
+    :func:`run` calls the work through this name, so that it can be replaced here.
+
+    Examples
+    --------
+    >>> from eulerfilter.commands.files import FileTask
+    >>> check_file(FileTask("missing.bvh")).message
+    'missing.bvh: No such file or directory'
+    """
+    from . import files
+
+    return files.check_file(task)
+
+
+def run(args: argparse.Namespace) -> int:
     """Check the files; 3 if any could not be checked, else 1 if any would change, else 0."""
+    # The formats and the report load here, not with the parser: --help starts fast.
+    from .files import BatchError, FileTask, report_sketches, run_files
+    from .report import check_text
+
     if "-" in args.inputs and not os.path.exists("-"):
         return usage_error(COMMAND, "'-' (standard input) is not supported: name the files "
                            "to check")

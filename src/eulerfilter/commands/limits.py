@@ -25,21 +25,25 @@ import fnmatch
 import math
 import re
 import sys
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 from ..fileio import MAX_LIMITS_BYTES, read_regular
-from .tables import _NUMBER
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
+if TYPE_CHECKING:
+    from ..bvh import Joint
 
 __all__ = ["Limits", "LimitsFileError", "add_limit_options", "limit_range", "read_limits"]
 
 _MAX_DEGREES = 1e8  # the library's bound on angles and limits
 _AXES = ("X", "Y", "Z")
 
+
+#: One joint's limits: ``(axis, low, high)`` per limited channel, in degrees.
+_Entries = tuple[tuple[str, float, float], ...]
+#: What Limits looks names up in: exact names, and the globs compiled, in file order.
+_Lookup = tuple[dict[str, _Entries], tuple[tuple[Callable[[str], bool], _Entries], ...]]
 
 class LimitsFileError(ValueError):
     """A limits file that cannot be used: the message names the file and the key."""
@@ -60,15 +64,15 @@ class Limits:
     tables: tuple[tuple[str, tuple[tuple[str, float, float], ...]], ...] = ()
     default: tuple[float, float] | None = None
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[type[Limits], tuple[Any, ...]]:
         # Only the tables cross to a worker process; the compiled globs are made there.
         return (Limits, (self.tables, self.default))
 
-    def _lookup(self):
+    def _lookup(self) -> _Lookup:
         """Exact names (first wins) and the globs compiled once, in file order (cached)."""
         cached = self.__dict__.get("_compiled")
         if cached is None:
-            exact: dict[str, tuple] = {}
+            exact: dict[str, _Entries] = {}
             globs = []
             for pattern, entries in self.tables:
                 exact.setdefault(pattern, entries)
@@ -80,7 +84,7 @@ class Limits:
             object.__setattr__(self, "_compiled", cached)
         return cached
 
-    def table_for(self, name: str):
+    def table_for(self, name: str) -> _Entries:
         """Return the ``(axis, low, high)`` entries of joint ``name`` (exact, else first glob).
 
         Examples
@@ -97,7 +101,7 @@ class Limits:
                 return entries
         return ()
 
-    def unmatched(self, joints) -> tuple[str, ...]:
+    def unmatched(self, joints: Iterable[Joint]) -> tuple[str, ...]:
         """Return the joint names and globs of the file that match no joint (typos, a glob's case).
 
         Examples
@@ -122,7 +126,7 @@ class Limits:
             missing.append(pattern)
         return tuple(missing)
 
-    def for_joints(self, joints) -> dict[str, list]:
+    def for_joints(self, joints: Iterable[Joint]) -> dict[str, list[list[float] | None]]:
         r"""Map joint name to ``[low, high]`` per rotation channel, channel order.
 
         Parameters
@@ -160,7 +164,7 @@ class Limits:
         return found
 
 
-def glob_matcher(pattern: str):
+def glob_matcher(pattern: str) -> Callable[[str], bool]:
     """Return ``match(name) -> bool``, :func:`fnmatch.fnmatchcase` for one glob, made once.
 
     A glob of text and ``*`` only (the usual kind) needs no regular expression: its pieces
@@ -194,7 +198,7 @@ def glob_matcher(pattern: str):
     return match
 
 
-def _number(value, where: str) -> float:
+def _number(value: object, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise LimitsFileError(f"{where}: expected a number of degrees, got {value!r}")
     number = float(value)
@@ -205,7 +209,7 @@ def _number(value, where: str) -> float:
     return number
 
 
-def _pair(value, where: str) -> tuple[float, float]:
+def _pair(value: object, where: str) -> tuple[float, float]:
     if not isinstance(value, list) or len(value) != 2:
         raise LimitsFileError(f"{where}: expected [low, high] in degrees, got {value!r}")
     low = _number(value[0], where)
@@ -240,6 +244,12 @@ def parse_limits(text: str, source: str) -> Limits:
     ...
     eulerfilter.commands.limits.LimitsFileError: limits.toml: Knee.X: expected low <= high, ...
     """
+    # Here, not above: the TOML parser loads when a limits file is read, not for --help.
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover - Python 3.10
+        import tomli as tomllib
+
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
@@ -307,6 +317,8 @@ def limit_range(text: str) -> tuple[float, float]:
     ...
     argparse.ArgumentTypeError: expected LOW:HIGH in degrees with LOW <= HIGH, got '180'
     """
+    from .tables import _NUMBER  # here, not above: building the parser must not load tables
+
     parts = text.split(":")
     problem = argparse.ArgumentTypeError(
         f"expected LOW:HIGH in degrees with LOW <= HIGH, got {text!r}"
@@ -356,7 +368,7 @@ def add_limit_options(parser: argparse.ArgumentParser) -> None:
         parser._negative_number_matcher = _NEGATIVE
 
 
-def limits_from_args(args) -> Limits | None:
+def limits_from_args(args: argparse.Namespace) -> Limits | None:
     """Return the :class:`Limits` of ``--limits`` and ``--range`` (None if neither given).
 
     Raises :class:`LimitsFileError` for a bad file (the caller's usage error).
