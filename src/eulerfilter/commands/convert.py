@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .. import euler_to_quat, quat_to_euler, unflip_quat, unroll
-from .._checks import MAX_ANGLE
+from ..checks import MAX_ANGLE
 from . import SUMMARIES, tables
 from ._common import ExitCode, describe_error, fail, plural, rotation_format, usage_error
 from .tables import RotationFormat

@@ -29,7 +29,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from .._inputs import MAX_LIMITS_BYTES, read_regular
+from ..fileio import MAX_LIMITS_BYTES, read_regular
 
 if TYPE_CHECKING:
     from ..bvh import Joint

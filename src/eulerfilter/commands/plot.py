@@ -39,7 +39,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._atomic import folders_for
+from ..fileio import folders_for
 from . import SUMMARIES
 from ._common import (
     LOCK_MARGIN_DEG,

@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, cast
 
-from .._atomic import atomic_output
+from ..fileio import atomic_output
 from .errors import GltfError
 
 GLB_MAGIC = b"glTF"

@@ -46,6 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import unflip_quat
+from ..repair import REAL_JUMP_DEG, quat_angle
 from .accessors import (
     COMPONENT_TYPES,
     Accessor,
@@ -58,8 +59,6 @@ from .accessors import (
 from .container import GltfAsset, buffer_file, items, json_text, read_gltf, write_gltf
 from .errors import GltfError
 
-#: Default size (degrees) of a one-key rotation change reported as a real jump.
-REAL_JUMP_DEG = 30.0
 #: Consecutive keys whose shortest rotation is at least this many degrees are reported as
 #: *wide*: the motion between them may be a spin past 180 degrees, which no pair of
 #: quaternions can hold (both signs then read as a turn of at most 180): resample densely.
@@ -166,68 +165,6 @@ class GltfReport:
         """Keys that change sign, over all channels."""
         return sum(len(c.flip_keys) for c in self.channels)
 
-    def to_json(self) -> dict:
-        """Return a JSON-ready summary with the keys of the BVH and USD summaries.
-
-        ``joints`` counts rotation channels, ``frames`` the most keys of one channel, and
-        each ``joint_details`` entry names a channel (``"animation/node"``) with its
-        ``interpolation``, ``accessor`` and ``component_type``.
-
-        Examples
-        --------
-        >>> summary = GltfReport("a.glb", "glb", (), 30.0).to_json()
-        >>> summary["format"], summary["needs_fix"], summary["joints"]
-        ('gltf', False, 0)
-        """
-        details, jumps = [], []
-        for c in self.channels:
-            jumps += [{"joint": c.name, "frame": k, "degrees": round(d, 3)}
-                      for k, d in c.real_jumps]
-            if c.flip_keys or c.real_jumps or c.wide_steps:
-                details.append({
-                    "name": c.name,
-                    "seq": None,
-                    "animation": c.animation,
-                    "channel": c.channel,
-                    "node": c.node,
-                    "interpolation": c.interpolation,
-                    "accessor": c.accessor,
-                    "component_type": c.component_type,
-                    "wrap_frames": [],
-                    "flip_frames": list(c.flip_keys),
-                    "repaired_steps": list(c.repaired_steps),
-                    "real_jumps": [(k, round(d, 3)) for k, d in c.real_jumps],
-                    "wide_steps": [(k, round(d, 3)) for k, d in c.wide_steps],
-                    "near_lock_frames": 0,
-                    "worst_step_before": round(c.worst_step_before, 6),
-                    "worst_step_after": round(c.worst_step_after, 6),
-                })
-        return {
-            "file": self.file,
-            "output": self.output,
-            "format": "gltf",
-            "container": self.container,
-            "frames": max((c.keys for c in self.channels), default=0),
-            "joints": len(self.channels),
-            "needs_fix": self.needs_fix,
-            "joint_frames_changed": self.flips,
-            "wraps": 0,
-            "flips": self.flips,
-            "channels_changed": sum(1 for c in self.channels if c.flip_keys),
-            "frames_changed": len({(c.accessor, k) for c in self.channels for k in c.flip_keys}),
-            "worst_step_before": round(max((c.worst_step_before for c in self.channels),
-                                           default=0), 6),
-            "worst_step_after": round(max((c.worst_step_after for c in self.channels),
-                                          default=0), 6),
-            "near_lock_joints": [],
-            "real_jumps": jumps,
-            "wide_steps": sum(len(c.wide_steps) for c in self.channels),
-            "threshold": self.threshold,
-            "buffer_files": list(self.buffer_files),
-            "moved_relative_paths": list(self.moved_relative_paths),
-            "joint_details": details,
-        }
-
 
 def key_signs(values: np.ndarray, interpolation: str) -> tuple[np.ndarray, np.ndarray]:
     """Which keys of a rotation sampler to negate, and the values' quaternions per key.
@@ -276,12 +213,16 @@ def key_signs(values: np.ndarray, interpolation: str) -> tuple[np.ndarray, np.nd
     return (unflipped != quat).any(axis=1), quat
 
 
-def _angles(p: np.ndarray, q: np.ndarray, signed: bool) -> np.ndarray:
-    """Degrees from each p to q: swept by component interpolation, or the rotation angle."""
+def _sweeps(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Degrees swept from each p to q by component interpolation (the sign counts)."""
     dot = np.sum(p * q, axis=-1) / (np.linalg.norm(p, axis=-1) * np.linalg.norm(q, axis=-1))
-    if not signed:
-        dot = np.abs(dot)
     return np.rad2deg(2.0 * np.arccos(np.clip(dot, -1.0, 1.0)))
+
+
+def _moves(quat: np.ndarray) -> np.ndarray:
+    """Degrees of the rotation of each key step (:func:`eulerfilter.repair.quat_angle`)."""
+    unit = quat / np.linalg.norm(quat, axis=-1, keepdims=True)
+    return quat_angle(unit[:-1], unit[1:], degrees=True)
 
 
 @dataclass
@@ -545,9 +486,9 @@ def _plan(asset: GltfAsset, threshold: float, *, write: bool) -> list[ChannelRep
             elements = _elements(flips, interpolation)
             pending.append((accessor, elements))
         after = np.where(flips[:, None], -quat, quat)
-        before_sweep = _angles(quat[:-1], quat[1:], True)
-        after_sweep = _angles(after[:-1], after[1:], True)
-        moves = _angles(quat[:-1], quat[1:], False)
+        before_sweep = _sweeps(quat[:-1], quat[1:])
+        after_sweep = _sweeps(after[:-1], after[1:])
+        moves = _moves(quat)
         repaired = np.flatnonzero(np.sum(quat[:-1] * quat[1:], axis=1) < 0) + 1
         jumps = tuple((int(k) + 1, float(moves[k])) for k in np.flatnonzero(moves > threshold))
         wide = tuple((int(k) + 1, float(moves[k]))
