@@ -191,3 +191,50 @@ def test_naming_bones_touches_only_those_bones(scene, function):
     else:
         report = euler_filter(ob, **kwargs)
     assert report.rotations == 2
+
+
+def _arm_near_lock(frames=40):
+    """Keys (ZXY mode, radians, by axis X, Y, Z) of an arm raised to 85 degrees about X: ZXY's
+    middle angle (X) comes within 5 degrees of lock; in XZY it stays far from it."""
+    t = np.linspace(0.0, 1.0, frames)
+    x = np.deg2rad(85.0) * np.sin(0.5 * np.pi * t)
+    y = np.deg2rad(20.0) * np.sin(2 * np.pi * t)
+    z = np.deg2rad(-15.0) * t
+    return np.column_stack([x, y, z])
+
+
+def test_auto_gives_a_rotation_near_lock_the_order_farthest_from_it(scene):
+    ob = new_object(scene, "ZXY")
+    values = _arm_near_lock()
+    frames = np.arange(1, len(values) + 1)
+    for frame, value in zip(frames, values, strict=True):
+        ob.rotation_euler = value
+        ob.keyframe_insert("rotation_euler", frame=int(frame))
+    before = owner_matrices(ob, scene, frames)
+    report = convert_rotation_mode(ob, "AUTO")
+    assert ob.rotation_mode != "ZXY" and report.rotations == 1
+    assert any("ZXY ->" in note for note in report.notes)
+    _assert_same_pose(before, owner_matrices(ob, scene, frames))
+    # Independently: the new mode's middle axis stays farther from lock than ZXY's did.
+    matrices = owner_matrices(ob, scene, frames)
+
+    def clearance(mode):
+        middle = mode[1]
+        rows = {"X": 0, "Y": 1, "Z": 2}
+        first, last = rows[mode[0]], rows[mode[2]]
+        # extrinsic mode "ABC" is R = RC @ RB @ RA: sin(middle) = +-R[last, first]
+        sine = np.abs([m[last][first] for m in matrices])
+        del middle
+        return 90.0 - np.rad2deg(np.arcsin(np.clip(sine, 0, 1))).max()
+
+    assert clearance(ob.rotation_mode) >= clearance("ZXY") + 5.0
+
+
+def test_auto_keeps_a_mode_that_no_order_beats_by_5_degrees(scene):
+    ob = new_object(scene, "XYZ")
+    for frame, value in enumerate([(0.1, 0.2, 0.3), (0.2, 0.1, 0.0)], start=1):
+        ob.rotation_euler = value
+        ob.keyframe_insert("rotation_euler", frame=frame)
+    report = convert_rotation_mode(ob, "AUTO")
+    assert ob.rotation_mode == "XYZ" and report.rotations == 0
+    assert any("XYZ kept" in note for note in report.notes)

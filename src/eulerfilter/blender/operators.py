@@ -13,7 +13,9 @@ from .rotations import RotationReport, convert_rotation_mode, euler_filter
 
 _ROTATION_PATHS = ("rotation_euler", "rotation_quaternion", "rotation_axis_angle")
 _MODE_ITEMS = [(mode, mode, f"Euler {mode}") for mode in modes.EULER_MODES] + [
-    (modes.QUATERNION, "Quaternion", "Quaternion (w, x, y, z)")
+    (modes.QUATERNION, "Quaternion", "Quaternion (w, x, y, z)"),
+    ("AUTO", "Auto (farthest from gimbal lock)",
+     "Each rotation the Euler order whose middle angle stays farthest from gimbal lock"),
 ]
 
 

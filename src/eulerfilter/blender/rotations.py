@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from eulerfilter import euler_to_quat, quat_to_euler, unflip_quat, unroll
+from eulerfilter import euler_to_quat, quat_to_euler, recommend_order, unflip_quat, unroll
 
 from . import channels, modes
 
@@ -491,6 +491,31 @@ def _from_quat(quat, mode):
     return modes.seq_to_axis_order(unroll(quat_to_euler(quat, seq, scalar_first=True), seq), mode)
 
 
+def _advised_mode(target, rotation):
+    """Return (the advised Euler mode of one rotation, a note saying why)."""
+    mode = target.owner.rotation_mode
+    if rotation is not None:
+        frames = _union_frames(rotation.curves, None)
+        static = _static_value(target.owner, rotation.mode)
+        values, _ = _sample(rotation.curves, static, frames)
+        quats = _to_quat(values, rotation.mode)
+    else:
+        quats = _to_quat(np.array([_static_value(target.owner, mode)], dtype=float), mode)
+    current = modes.mode_to_seq(mode) if mode in modes.EULER_MODES else None
+    # recommend_order's candidates follow the case of the order given: lowercase here,
+    # extrinsic, which is how Blender's modes read (mode "XYZ" is seq "xyz").
+    advice = recommend_order(quats, current or "xyz", degrees=True, scalar_first=True)
+    best = advice.seq.upper()
+    if current is not None and advice.clearance < advice.current + ADVICE_GAIN_DEG:
+        return mode, (f"{target.label}: {mode} kept: it comes within {advice.current:.1f} deg "
+                      f"of lock, and no order stays {ADVICE_GAIN_DEG:g} deg farther")
+    if current is None:
+        return best, (f"{target.label}: {mode} -> {best}, which stays {advice.clearance:.1f} "
+                      "deg from lock")
+    return best, (f"{target.label}: {mode} -> {best}: {mode} comes within "
+                  f"{advice.current:.1f} deg of lock, {best} stays {advice.clearance:.1f} deg away")
+
+
 def _converted(rotation, new_mode):
     """Return (frames, interpolations, values in ``new_mode``) of one rotation.
 
@@ -528,6 +553,13 @@ def _write_converted(rotation, new_mode, converted, report):
     report.keys_changed += frames.size * count
 
 
+#: ``"AUTO"`` changes an Euler rotation's mode only where another order stays at least this
+#: much (degrees) farther from gimbal lock over its keys, as ``fix --reorder auto`` does.
+ADVICE_GAIN_DEG = 5.0
+#: The pseudo-mode of :func:`convert_rotation_mode` that picks each rotation's best order.
+AUTO = "AUTO"
+
+
 def convert_rotation_mode(obj, new_mode, *, bones=None, include_object=None):
     """Rewrite the rotation animation of an object and its pose bones in another mode.
 
@@ -546,7 +578,11 @@ def convert_rotation_mode(obj, new_mode, *, bones=None, include_object=None):
     obj : bpy.types.Object
         The object.
     new_mode : str
-        ``"XYZ"`` ... ``"ZYX"`` or ``"QUATERNION"``.
+        ``"XYZ"`` ... ``"ZYX"``, ``"QUATERNION"``, or ``"AUTO"``: each rotation gets the
+        Euler mode whose middle angle stays farthest from gimbal lock over its keys (or its
+        value, unkeyed), :func:`eulerfilter.recommend_order` over the six orders. An Euler
+        rotation keeps its mode unless another is at least ``ADVICE_GAIN_DEG`` (5 degrees)
+        farther from lock; each change, and each mode kept, is named in ``notes``.
     bones : list of str, optional
         Names of the pose bones to convert; None (default) converts all of them.
     include_object : bool, optional
@@ -579,9 +615,11 @@ def convert_rotation_mode(obj, new_mode, *, bones=None, include_object=None):
     ...     mathutils.Euler((0.4, 0.5, 0.6), "ZXY").to_quaternion()).angle < 1e-6
     ('QUATERNION', True)
     """
-    new_mode = modes.check_mode(new_mode, "new_mode", (*modes.EULER_MODES, modes.QUATERNION))
+    requested = modes.check_mode(new_mode, "new_mode",
+                                 (*modes.EULER_MODES, modes.QUATERNION, AUTO))
     targets = _targets(obj, bones, include_object)
-    report = RotationReport(f"converted to {new_mode}")
+    report = RotationReport("converted to the advised Euler modes" if requested == AUTO
+                            else f"converted to {requested}")
     sources = channels.curve_sources(obj)
     if channels.nla_strip_count(obj):
         report.notes.append(f"{obj.name}: NLA strips left alone (their curves keep the old mode)")
@@ -590,10 +628,16 @@ def convert_rotation_mode(obj, new_mode, *, bones=None, include_object=None):
         return report
     found, blocked = _rotations(obj, targets, sources[:1], report) if sources else ([], set())
     animated = {rotation.target: rotation for rotation in found}
-    new_path, count = _rotation_path(new_mode)
     for target in targets:
         if target in blocked:
             continue
+        new_mode = requested
+        if requested == AUTO:
+            new_mode, note = _advised_mode(target, animated.get(target))
+            report.notes.append(note)
+            if new_mode == target.owner.rotation_mode:
+                continue
+        new_path, count = _rotation_path(new_mode)
         if target.owner.rotation_mode == new_mode:
             report.notes.append(f"{target.label}: already {new_mode}")
             continue
