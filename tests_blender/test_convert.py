@@ -219,12 +219,10 @@ def test_auto_gives_a_rotation_near_lock_the_order_farthest_from_it(scene):
     matrices = owner_matrices(ob, scene, frames)
 
     def clearance(mode):
-        middle = mode[1]
         rows = {"X": 0, "Y": 1, "Z": 2}
         first, last = rows[mode[0]], rows[mode[2]]
-        # extrinsic mode "ABC" is R = RC @ RB @ RA: sin(middle) = +-R[last, first]
+        # mode "ABC" is R = RC @ RB @ RA (extrinsic): sin(middle angle) = +-R[last, first]
         sine = np.abs([m[last][first] for m in matrices])
-        del middle
         return 90.0 - np.rad2deg(np.arcsin(np.clip(sine, 0, 1))).max()
 
     assert clearance(ob.rotation_mode) >= clearance("ZXY") + 5.0
