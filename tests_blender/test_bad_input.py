@@ -168,7 +168,7 @@ def test_bones_must_be_a_list(scene):
 
 @pytest.mark.parametrize("mode", ["AXIS_ANGLE", "xyz", "Quaternion"])
 def test_bad_new_mode(scene, mode):
-    with pytest.raises(ValueError, match=f"new_mode: expected one of XYZ, .*QUATERNION; "
+    with pytest.raises(ValueError, match=f"new_mode: expected one of XYZ, .*QUATERNION, AUTO; "
                                          f"got {mode!r}"):
         convert_rotation_mode(new_object(scene, "XYZ"), mode)
 
