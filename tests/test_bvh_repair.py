@@ -14,16 +14,18 @@ import numpy as np
 import pytest
 from strategies import LOCK_SIGNS, lock_distance
 
-from eulerfilter import closest_euler, euler_to_quat, quat_to_euler, unroll
+from eulerfilter import closest_euler, euler_to_quat, quat_to_euler, unroll, wobble
 from eulerfilter.bvh import JointSpec, bvh_bytes, format_bvh, parse_bvh, read_bvh, repair
 from eulerfilter.bvh.repair import ROTATION_TOL_DEG, rotation_distance
 
 CLEAN = "cmu_crlf_02_01.bvh"
 # Only a real jump (the T-pose spliced onto frame 0): nothing to fix, the jump is reported.
 SPLICED = "cmu_cgspeed_01_01.bvh"
+# Only near-lock swings of the outer angles that show nothing between keys (the README calls
+# them branch flips): the file's own reading, kept as it is.
+SWINGS = "cmu_iclone_002_05.bvh"
 FLAWED = [
     "cmu_crlf_05_06.bvh",
-    "cmu_iclone_002_05.bvh",
     "cmu_iclone_005_06.bvh",
     "cmu_iclone_005_07.bvh",
     "cmu_iclone_005_19.bvh",
@@ -135,6 +137,13 @@ def test_no_step_is_left_that_an_equivalent_triplet_would_shorten(repaired, name
         # evenly to the exit. The step may exceed the shortest by no more than the whole
         # change of a - s*c across its run (from the output before to the one after).
         optimal |= lock_step_is_within_its_run(angles, joint.seq, taken - shortest)
+        # Near lock (both keys within the lock margin, not a real jump) the two branches
+        # meet, and the repair may take the file's own reading there instead of the shortest
+        # step, as long as the step shows no more between keys than the shortest one would.
+        near = np.rad2deg(lock_distance(np.deg2rad(angles[:, 1]), joint.seq)[0]) <= 10.0
+        shown = wobble(np.stack([previous, current]), joint.seq, degrees=True)[0]
+        shortest_shown = wobble(np.stack([previous, best]), joint.seq, degrees=True)[0]
+        optimal |= near[:-1] & near[1:] & (shown <= np.maximum(5.0, shortest_shown) + 1e-6)
         assert optimal.all(), joint.name
     # ...whereas the input had such steps (otherwise the test above proves nothing).
     steps_in = max(
@@ -221,11 +230,12 @@ def test_real_jumps_stay_and_are_reported(repaired, real_bvh, name, joint_name, 
 REPAIRS = [
     ("cmu_crlf_05_06.bvh", "Hips", [231, 266, 310, 311, 312, 411], "wrap"),
     ("cmu_crlf_05_06.bvh", "LeftFoot", [273, 279, 301, 312], None),  # 270: real jump
-    ("cmu_iclone_002_05.bvh", "CC_Base_Hip", [328, 586, 679], None),
     ("cmu_iclone_005_06.bvh", "CC_Base_R_Hand", [110, 121, 176, 177, 252], None),
-    ("cmu_iclone_005_07.bvh", "CC_Base_R_Hand", [205, 249, 250], None),
-    ("cmu_iclone_005_07.bvh", "CC_Base_R_Upperarm", [249, 250], "flip"),
-    ("cmu_iclone_005_19.bvh", "CC_Base_R_Upperarm", [199], "flip"),
+    ("cmu_iclone_005_07.bvh", "CC_Base_R_Hand", [249, 250], None),
+    # The file's step into 199 shows a flip (wobble 7.4); the repair takes the other branch
+    # earlier, at 178, where the branches meet near lock and nothing shows, so that from 199
+    # on the take is on the file's own branch (the plain filter stays on the other one).
+    ("cmu_iclone_005_19.bvh", "CC_Base_R_Upperarm", [199], None),
     ("cmu_iclone_005_19.bvh", "CC_Base_R_Hand", [297], None),
 ]
 
@@ -248,11 +258,50 @@ def test_readme_wraps_and_flips_are_repaired(repaired, real_bvh, name, joint_nam
         assert frames[0] in report.flip_frames
 
 
+# (file, joint, frames) the README lists as branch flips that are near-lock swings: the middle
+# angle within 10 degrees of lock at both keys, the outer angles swinging together by 90-150
+# degrees, and nothing shown between the keys (wobble under 5 degrees). Either reading swings
+# as far; the file's own is kept (issue 19: the file's reading wherever continuity allows).
+SWINGS_KEPT = [
+    ("cmu_iclone_002_05.bvh", "CC_Base_Hip", [328, 586, 679]),
+    ("cmu_iclone_005_07.bvh", "CC_Base_R_Hand", [205]),
+    ("cmu_iclone_005_07.bvh", "CC_Base_R_Upperarm", [249, 250]),
+]
+
+
+@pytest.mark.parametrize(("name", "joint_name", "frames"), SWINGS_KEPT)
+def test_readme_near_lock_swings_keep_the_file_reading(repaired, real_bvh, name, joint_name,
+                                                       frames):
+    frames = real_bvh.frames(name, frames)
+    motion, result, output = repaired(name)
+    joint = motion.joint(joint_name)
+    columns = list(joint.rotation_columns)
+    x = motion.values[:, columns]
+    shortest = unroll(x, joint.seq, degrees=True)  # the plain L1 filter
+    for frame in frames:
+        steps = x[frame - 1 : frame + 1]
+        assert np.abs(np.diff(steps, axis=0)).max() > 90  # a big swing in the file...
+        assert wobble(steps, joint.seq, degrees=True)[0] < 5.0  # ...that shows nothing
+        assert (lock_distance(np.deg2rad(steps[:, 1]), joint.seq)[0] < np.deg2rad(10)).all()
+        # the plain filter steps otherwise here; the repair keeps the file's keys
+        assert np.abs(np.diff(shortest[frame - 1 : frame + 1], axis=0) - np.diff(steps, axis=0)
+                      ).max() > 90
+        np.testing.assert_array_equal(output.values[frame - 1 : frame + 1, columns], steps)
+
+
+def test_a_file_of_near_lock_swings_only_comes_back_byte_identical(repaired, real_bvh):
+    motion, result, _ = repaired(SWINGS)
+    assert result.data == real_bvh.path(SWINGS).read_bytes()
+    assert not result.needs_fix and not result.changed.any()
+
+
 def test_clean_frames_before_the_first_flip_are_untouched(repaired, real_bvh):
     name = "cmu_iclone_005_07.bvh"
     motion, result, _ = repaired(name)
     hand = result.joints[motion.joint("CC_Base_R_Hand").index]
-    [first_flip] = real_bvh.frames(name, [205])
+    # 249 -> 250 is the first step whose file reading shows between keys (wobble 6.3); the
+    # repair may start at 249, where either reading shows nothing.
+    first_flip = real_bvh.frames(name, [249])[0]
     assert min(hand.changed_frames) == first_flip
     assert not result.changed[:first_flip].any()
 
@@ -473,3 +522,19 @@ def test_lock_distance_is_to_the_nearer_of_plus_and_minus_90(middle, distance):
     from eulerfilter.bvh.repair import _lock_distance
 
     assert _lock_distance(np.array([middle]))[0] == pytest.approx(distance)
+
+
+def test_a_needed_flip_is_taken_where_it_shows_nothing_and_the_take_ends_on_its_own_branch(
+        shared_bvh_dir):
+    # The full file only: the excerpt starts after frame 178, where the branches meet.
+    motion = read_bvh(shared_bvh_dir / "cmu_iclone_005_19.bvh")
+    output = parse_bvh(repair(motion).data)
+    flip = 199
+    joint = motion.joint("CC_Base_R_Upperarm")
+    columns = list(joint.rotation_columns)
+    x, out = motion.values[:, columns], output.values[:, columns]
+    np.testing.assert_array_equal(out[flip:], x[flip:])  # the file's own reading from 199
+    plain = unroll(x, joint.seq, degrees=True, jump_threshold=30.0)
+    assert np.abs(plain[flip:] - x[flip:]).max() > 90  # which the plain filter does not keep
+    shown = wobble(out, joint.seq, degrees=True)
+    assert shown.max() <= max(5.0, wobble(plain, joint.seq, degrees=True).max())

@@ -43,8 +43,11 @@ def test_a_file_written_by_fix_opts_passes_check_opts(tmp_path, capsys, name, op
     code, out, err = run(capsys, "check", fixed, *opts)
     assert code == 0, out + err
     assert out.startswith(f"{fixed}: ok")
-    # The original fails the same lint (every excerpt holds a flip or a wrap).
-    assert run(capsys, "check", EXCERPT_DIR / name, *opts)[0] == 1
+    # The original fails the same lint exactly when fix changed it (with a threshold of 12
+    # the one flip of 005_07 is a real jump, which keeps the file's reading: nothing to do).
+    changed = fixed.read_bytes() != (EXCERPT_DIR / name).read_bytes()
+    assert run(capsys, "check", EXCERPT_DIR / name, *opts)[0] == int(changed)
+    assert changed or options == "threshold"  # the other cases do repair something
 
 
 def test_unmatched_limits_entries_are_named_and_counted(tmp_path, capsys):

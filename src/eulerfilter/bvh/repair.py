@@ -27,6 +27,7 @@ from ..closest import closest_euler
 from ..conversions import euler_to_quat
 from ..measures import recommend_order, wobble
 from ..unroll import unroll, unwrap_angles
+from .._natural import keep_own_reading
 from .channels import padded_seq
 from .model import Motion
 from .numbers import MAX_EXTRA_DECIMALS, format_tokens
@@ -374,6 +375,10 @@ def _targets(motion: Motion, layout: _Layout, threshold: float, only=None) -> np
         target[:, columns] = unroll(
             values[:, columns], seq, axis=0, degrees=True, jump_threshold=threshold
         )
+        for index in range(columns.shape[0]):
+            target[:, columns[index]] = keep_own_reading(
+                values[:, columns[index]], target[:, columns[index]], seq, degrees=True,
+                margin=LOCK_MARGIN_DEG, threshold=threshold, bar=WOBBLE_DEG)
     partial = [
         c
         for j in motion.joints

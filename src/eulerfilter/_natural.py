@@ -1,0 +1,224 @@
+"""The file's own reading where continuity allows: a pass after the repair, near lock only.
+
+Off gimbal lock the repair's steps are the smallest there are, and each one is kept. Near
+lock the two branches of a rotation meet: the triplets ``(a, b, c)`` and
+``(a + pi, pi - b, c + pi)`` (``-b`` for proper sequences) are a short move along the lock's
+continuum apart, and the repair may cross from one to the other where the file did not, or
+stay on the other branch where the file came back. Both look the same between keys; only the
+file's own values tell them apart, and the person who edits the curves wants those.
+
+So the curve is cut at its *free* steps: steps whose two keys both have their middle angle
+within the lock margin (in the file's own reading) and whose rotation moves no more than the
+real-jump threshold. Every piece between free steps keeps the repair's steps exactly, up to
+one symmetry of the whole piece: the branch map and whole turns per angle. A dynamic
+programme over the pieces picks those symmetries. It minimises the L1 distance of the values
+to the file's own values, allowing at a free step no wobble over ``max(bar, the repair's own
+wobble there)``, and among equal distances it prefers smaller free steps. The repair's own
+curve is always a candidate, so the pass never does worse than the repair by that measure;
+where the file's own reading is continuous as a user sees it, that reading comes back.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._jumps import rotation_angle
+from .conversions import euler_to_quat
+
+#: Per-piece candidates kept in the dynamic programme (the cheapest ones).
+MAX_STATES = 12
+#: Weight of the free steps' length against the distance to the file's values: small, so it
+#: only breaks ties between readings equally near the file.
+_STEP_WEIGHT = 1e-3
+#: What the other branch costs, in turns, against the file's own branch.
+_BRANCH_TURNS = 2.5
+#: Values this close (in units of a turn) to the file's value plus whole turns are written as
+#: exactly that, so that a reading brought back to the file's comes back bit for bit.
+_SNAP_TURNS = 1e-9
+
+
+def _lock_offset(proper: bool, half: float) -> float:
+    return 0.0 if proper else 0.5 * half
+
+
+def _near_lock(middle: np.ndarray, proper: bool, half: float, margin: float) -> np.ndarray:
+    """Whether the middle angle is within ``margin`` of a lock (``+-half/2`` or ``0, half``)."""
+    offset = _lock_offset(proper, half)
+    distance = np.abs(np.remainder(middle - offset + 0.5 * half, half) - 0.5 * half)
+    return distance <= margin
+
+
+def _branch(values: np.ndarray, proper: bool, half: float) -> np.ndarray:
+    """The other branch of every triplet: ``(a + half, half - b, c + half)`` (``-b`` proper)."""
+    other = values.copy()
+    other[..., 0] += half
+    other[..., 1] = -values[..., 1] if proper else half - values[..., 1]
+    other[..., 2] += half
+    return other
+
+
+def _step_wobble(first: np.ndarray, second: np.ndarray, seq: str, degrees: bool) -> np.ndarray:
+    """Wobble of the steps ``first[i] -> second[i]`` (both (n, 3)), as :func:`wobble` defines."""
+    p = euler_to_quat(first, seq, degrees=degrees)
+    q = euler_to_quat(second, seq, degrees=degrees)
+    shown = euler_to_quat(0.5 * first + 0.5 * second, seq, degrees=degrees)
+    q = np.where((np.einsum("...i,...i->...", p, q) < 0)[..., None], -q, q)
+    middle = p + q
+    middle /= np.linalg.norm(middle, axis=-1, keepdims=True)
+    result = rotation_angle(shown, middle)
+    return np.rad2deg(result) if degrees else result
+
+
+def free_steps(own: np.ndarray, seq: str, *, degrees: bool, margin: float,
+               threshold: float) -> np.ndarray:
+    """Which steps of one curve (T, 3) are free: near lock at both keys, not a real jump."""
+    proper = seq[0].lower() == seq[2].lower()
+    half = 180.0 if degrees else np.pi
+    near = _near_lock(own[:, 1], proper, half, margin)
+    free = near[:-1] & near[1:]
+    if free.any():
+        quats = euler_to_quat(own, seq, degrees=degrees)
+        moved = rotation_angle(quats[:-1], quats[1:])
+        if degrees:
+            moved = np.rad2deg(moved)
+        free &= moved <= threshold
+    return free
+
+
+def keep_own_reading(own, repaired, seq: str, *, degrees: bool, margin: float,
+                     threshold: float, bar: float) -> np.ndarray:
+    """Return ``repaired`` (T, 3) moved, piece by piece, toward the file's ``own`` values.
+
+    ``margin``, ``threshold`` and ``bar`` are in the units of the angles. The result keeps
+    every rotation of ``repaired`` and every step that is not free; it is ``repaired``
+    itself (bit for bit) where the programme keeps a piece as the repair had it.
+    """
+    own = np.asarray(own, dtype=float)
+    repaired = np.asarray(repaired, dtype=float)
+    if own.shape[0] < 3:
+        return repaired
+    free = free_steps(own, seq, degrees=degrees, margin=margin, threshold=threshold)
+    if not free.any():
+        return repaired
+    proper = seq[0].lower() == seq[2].lower()
+    half = 180.0 if degrees else np.pi
+    period = 2.0 * half
+    cuts = np.flatnonzero(free) + 1
+    starts = np.concatenate([[0], cuts])
+    ends = np.concatenate([cuts, [own.shape[0]]])
+    branches = (repaired, _branch(repaired, proper, half))
+    unrolled_wobble = _step_wobble(repaired[cuts - 1], repaired[cuts], seq, degrees)
+
+    # Each state: (total cost, branch, turns (3,), back pointer); per piece a list.
+    history: list[list[tuple[float, int, np.ndarray, int]]] = []
+    previous: list[tuple[float, int, np.ndarray, int]] = []
+    for piece, (start, end) in enumerate(zip(starts, ends, strict=True)):
+        span = slice(start, end)
+        candidates: dict[tuple, tuple[int, np.ndarray]] = {}
+
+        def offer(branch: int, turns: np.ndarray) -> None:
+            candidates.setdefault((branch, *turns.tolist()), (branch, turns))
+
+        offer(0, np.zeros(3))
+        for branch in (0, 1):
+            gap = own[span] - branches[branch][span]
+            offer(branch, np.round(np.median(gap, axis=0) / period))
+            for _, prev_branch, prev_turns, _ in previous:
+                before = branches[prev_branch][start - 1] + period * prev_turns
+                offer(branch, np.round((before - branches[branch][start]) / period))
+        scored = []
+        for branch, turns in candidates.values():
+            values = branches[branch][span] + period * turns
+            scored.append((_distance(values, own[span], proper, half), branch, turns))
+        if piece == 0:
+            states = [(distance, branch, turns, -1) for distance, branch, turns in scored]
+        else:
+            states = _link(previous, scored, branches, start, period, seq, degrees,
+                           max(bar, float(unrolled_wobble[piece - 1])))
+        states.sort(key=lambda state: state[0])
+        previous = states[:MAX_STATES]
+        # The repair's own reading stays a candidate: it is admissible at every free step
+        # (its wobble is the bound), so the programme always has a way through.
+        if not any(b == 0 and not t.any() for _, b, t, _ in previous):
+            previous.append(next(s for s in states if s[1] == 0 and not s[2].any()))
+        history.append(previous)
+
+    return _trace(history, starts, ends, branches, own, repaired, period)
+
+
+def _distance(values, own, proper, half) -> float:
+    """How far values are from the file's, counted in whole and half turns per angle.
+
+    On the file's branch a value costs its L1 distance to the file's (its whole turns). On
+    the other branch, ``(a +- half, half - b, c +- half)`` (``-b`` for proper sequences) is
+    the file's key read the other way, so each angle costs its distance to the nearest of
+    those, plus ``_BRANCH_TURNS`` turns for the branch: a key a turn away reads as the
+    file's shape with one channel offset; one on the other branch reads as another pose (a
+    knee at (-182, 164, 179) for the file's (-2, 16, -1)). A value on neither (a point of
+    the lock's continuum) costs the lesser of the two.
+    """
+    period = 2.0 * half
+    same_gap = values - own
+    other_gap = values.copy()
+    other_gap[..., 1] = values[..., 1] + own[..., 1] - (0.0 if proper else half)
+    other_gap[..., 0] -= own[..., 0] + half
+    other_gap[..., 2] -= own[..., 2] + half
+
+    def residue(gap):
+        return np.abs(np.remainder(gap + half, period) - half).max(axis=-1)
+
+    same = np.abs(same_gap).sum(axis=-1)
+    # Each outer angle of the other reading may be a half turn either way of the file's.
+    other = (np.abs(np.abs(values[..., [0, 2]] - own[..., [0, 2]]) - half).sum(axis=-1)
+             + _middle_other(values[..., 1], own[..., 1], proper, half)
+             + _BRANCH_TURNS * period)
+    tol = _SNAP_TURNS * period * 1e3
+    on_same = residue(same_gap) <= tol
+    on_other = residue(other_gap) <= tol
+    cost = np.where(on_same, same, np.where(on_other, other, np.minimum(same, other)))
+    return float(cost.sum())
+
+
+def _middle_other(values, own, proper, half):
+    """Distance of middle angles to the file's middle read on the other branch."""
+    if proper:
+        return np.abs(values + own)  # the other branch's middle is -b (+ whole turns)
+    return np.abs(np.abs(values + own) - half)  # half - b or -half - b
+
+
+def _link(previous, scored, branches, start, period, seq, degrees, allowed):
+    """The cheapest admissible way into each candidate of a piece from the previous piece."""
+    before = np.array([branches[b][start - 1] + period * t for _, b, t, _ in previous])
+    after = np.array([branches[b][start] + period * t for _, b, t in scored])
+    first = np.repeat(before, len(after), axis=0)
+    second = np.tile(after, (len(before), 1))
+    admissible = (_step_wobble(first, second, seq, degrees) <= allowed * (1 + 1e-9) + 1e-12)
+    admissible = admissible.reshape(len(before), len(after))
+    lengths = np.abs(first - second).sum(axis=-1).reshape(len(before), len(after))
+    totals = np.array([state[0] for state in previous])[:, None] + _STEP_WEIGHT * lengths
+    states = []
+    for index, (distance, branch, turns) in enumerate(scored):
+        options = np.where(admissible[:, index], totals[:, index], np.inf)
+        best = int(np.argmin(options))
+        if np.isfinite(options[best]):
+            states.append((options[best] + distance, branch, turns, best))
+    if not states:  # cannot happen while the repair's own state survives; kept as a guard
+        raise AssertionError("no admissible reading at a free step")
+    return states
+
+
+def _trace(history, starts, ends, branches, own, repaired, period) -> np.ndarray:
+    result = repaired.copy()
+    state = 0  # the cheapest final state (history's lists are sorted)
+    for piece in range(len(history) - 1, -1, -1):
+        _, branch, turns, back = history[piece][state]
+        if branch or turns.any():
+            span = slice(starts[piece], ends[piece])
+            values = branches[branch][span] + period * turns
+            # Where the value is the file's own plus whole turns, write exactly that.
+            near = np.round((values - own[span]) / period)
+            exact = own[span] + period * near
+            snap = np.abs(values - exact) <= _SNAP_TURNS * period
+            result[span] = np.where(snap, exact, values)
+        state = back
+    return result
