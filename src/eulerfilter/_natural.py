@@ -22,11 +22,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._convert import euler_to_quat as _quats
 from ._jumps import rotation_angle
+from ._seq import parse_seq
 from .conversions import euler_to_quat
 
 #: Per-piece candidates kept in the dynamic programme (the cheapest ones).
-MAX_STATES = 12
+MAX_STATES = 8
 #: Weight of the free steps' length against the distance to the file's values: small, so it
 #: only breaks ties between readings equally near the file.
 _STEP_WEIGHT = 1e-3
@@ -49,7 +51,10 @@ def _near_lock(middle: np.ndarray, proper: bool, half: float, margin: float) -> 
 
 
 def _branch(values: np.ndarray, proper: bool, half: float) -> np.ndarray:
-    """The other branch of every triplet: ``(a + half, half - b, c + half)`` (``-b`` proper)."""
+    """Return the other branch of every triplet: ``(a + half, half - b, c + half)``.
+
+    For proper sequences the middle is ``-b``.
+    """
     other = values.copy()
     other[..., 0] += half
     other[..., 1] = -values[..., 1] if proper else half - values[..., 1]
@@ -57,16 +62,10 @@ def _branch(values: np.ndarray, proper: bool, half: float) -> np.ndarray:
     return other
 
 
-def _step_wobble(first: np.ndarray, second: np.ndarray, seq: str, degrees: bool) -> np.ndarray:
-    """Wobble of the steps ``first[i] -> second[i]`` (both (n, 3)), as :func:`wobble` defines."""
-    p = euler_to_quat(first, seq, degrees=degrees)
-    q = euler_to_quat(second, seq, degrees=degrees)
-    shown = euler_to_quat(0.5 * first + 0.5 * second, seq, degrees=degrees)
-    q = np.where((np.einsum("...i,...i->...", p, q) < 0)[..., None], -q, q)
-    middle = p + q
-    middle /= np.linalg.norm(middle, axis=-1, keepdims=True)
-    result = rotation_angle(shown, middle)
-    return np.rad2deg(result) if degrees else result
+def _angle(p: np.ndarray, q: np.ndarray, degrees: bool) -> np.ndarray:
+    """Rotation angle between unit quaternions, as :func:`~eulerfilter.wobble` measures it."""
+    angle = rotation_angle(p, q)
+    return np.rad2deg(angle) if degrees else angle
 
 
 def free_steps(own: np.ndarray, seq: str, *, degrees: bool, margin: float,
@@ -95,7 +94,7 @@ def keep_own_reading(own, repaired, seq: str, *, degrees: bool, margin: float,
     """
     own = np.asarray(own, dtype=float)
     repaired = np.asarray(repaired, dtype=float)
-    if own.shape[0] < 3:
+    if own.shape[0] < 3 or np.array_equal(own, repaired):
         return repaired
     free = free_steps(own, seq, degrees=degrees, margin=margin, threshold=threshold)
     if not free.any():
@@ -103,38 +102,34 @@ def keep_own_reading(own, repaired, seq: str, *, degrees: bool, margin: float,
     proper = seq[0].lower() == seq[2].lower()
     half = 180.0 if degrees else np.pi
     period = 2.0 * half
-    cuts = np.flatnonzero(free) + 1
+    cuts = _cuts(own, repaired, free, proper, half) + 1
     starts = np.concatenate([[0], cuts])
     ends = np.concatenate([cuts, [own.shape[0]]])
     branches = (repaired, _branch(repaired, proper, half))
-    unrolled_wobble = _step_wobble(repaired[cuts - 1], repaired[cuts], seq, degrees)
+    # Every symmetry keeps the rotation, so the slerp midpoint of a free step is the same
+    # whichever readings its two keys take: one per cut, computed once.
+    keys = euler_to_quat(repaired, seq, degrees=degrees)
+    p, q = keys[cuts - 1], keys[cuts]
+    q = np.where((np.einsum("...i,...i->...", p, q) < 0)[..., None], -q, q)
+    midpoints = (p + q) / np.linalg.norm(p + q, axis=-1, keepdims=True)
+    shown = euler_to_quat(0.5 * repaired[cuts - 1] + 0.5 * repaired[cuts], seq, degrees=degrees)
+    allowed = np.maximum(bar, _angle(shown, midpoints, degrees))
 
     # Each state: (total cost, branch, turns (3,), back pointer); per piece a list.
     history: list[list[tuple[float, int, np.ndarray, int]]] = []
     previous: list[tuple[float, int, np.ndarray, int]] = []
     for piece, (start, end) in enumerate(zip(starts, ends, strict=True)):
         span = slice(start, end)
-        candidates: dict[tuple, tuple[int, np.ndarray]] = {}
-
-        def offer(branch: int, turns: np.ndarray) -> None:
-            candidates.setdefault((branch, *turns.tolist()), (branch, turns))
-
-        offer(0, np.zeros(3))
-        for branch in (0, 1):
-            gap = own[span] - branches[branch][span]
-            offer(branch, np.round(np.median(gap, axis=0) / period))
-            for _, prev_branch, prev_turns, _ in previous:
-                before = branches[prev_branch][start - 1] + period * prev_turns
-                offer(branch, np.round((before - branches[branch][start]) / period))
-        scored = []
-        for branch, turns in candidates.values():
-            values = branches[branch][span] + period * turns
-            scored.append((_distance(values, own[span], proper, half), branch, turns))
+        which, turns = _candidates(own, branches, span, previous, period)
+        values = np.where(which[:, None, None] == 1, branches[1][span], branches[0][span])
+        values = values + period * turns[:, None, :]
+        distances = _distance(values, own[span], proper, half)
+        scored = list(zip(distances.tolist(), which.tolist(), turns, strict=True))
         if piece == 0:
-            states = [(distance, branch, turns, -1) for distance, branch, turns in scored]
+            states = [(distance, branch, t, -1) for distance, branch, t in scored]
         else:
             states = _link(previous, scored, branches, start, period, seq, degrees,
-                           max(bar, float(unrolled_wobble[piece - 1])))
+                           midpoints[piece - 1], float(allowed[piece - 1]))
         states.sort(key=lambda state: state[0])
         previous = states[:MAX_STATES]
         # The repair's own reading stays a candidate: it is admissible at every free step
@@ -146,8 +141,50 @@ def keep_own_reading(own, repaired, seq: str, *, degrees: bool, margin: float,
     return _trace(history, starts, ends, branches, own, repaired, period)
 
 
-def _distance(values, own, proper, half) -> float:
-    """How far values are from the file's, counted in whole and half turns per angle.
+def _cuts(own, repaired, free, proper, half) -> np.ndarray:
+    """Return the free steps where a piece may end.
+
+    Those where the repair leaves or changes its relation to the file (it can be undone
+    there), and in each run of consecutive free steps the one nearest lock, where the two
+    branches are nearest and a change shows least. Other free steps could only offer a
+    change that shows more.
+    """
+    scale = np.abs(own).max() + np.abs(repaired).max() + half
+    differs = (np.abs(np.diff(repaired, axis=0) - np.diff(own, axis=0)).max(axis=-1)
+               > 1e-12 * scale)
+    offset = 0.0 if proper else 0.5 * half
+    distance = np.abs(np.remainder(own[:, 1] - offset + 0.5 * half, half) - 0.5 * half)
+    step_distance = np.maximum(distance[:-1], distance[1:])
+    chosen = free & differs
+    edges = np.diff(np.concatenate([[0], free.astype(np.int8), [0]]))
+    for first, stop in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True):
+        chosen[first + int(np.argmin(step_distance[first:stop]))] = True
+    return np.flatnonzero(chosen)
+
+
+def _candidates(own, branches, span, previous, period):
+    """Return the symmetries tried for one piece: (branch, turns per angle), each once.
+
+    The repair's own (no change); per branch, the whole turns nearest the file's values over
+    the piece, and those that join the piece best to each state kept for the piece before.
+    """
+    firsts = np.stack([branches[0][span.start], branches[1][span.start]])  # (2, 3)
+    gaps = own[span] - np.stack([branches[0][span], branches[1][span]])
+    nearest = (np.median(gaps, axis=1) if gaps.shape[1] > 1 else gaps[:, 0]) / period
+    rows = [np.zeros((1, 4)), np.column_stack([[0.0, 1.0], np.round(nearest)])]
+    if previous:
+        befores = np.array([branches[b][span.start - 1] + period * t for _, b, t, _ in previous])
+        joins = np.round((befores[None, :, :] - firsts[:, None, :]) / period)  # (2, S, 3)
+        which = np.repeat([[0.0], [1.0]], len(previous), axis=0)
+        rows.append(np.column_stack([which, joins.reshape(-1, 3)]))
+    table = np.concatenate(rows) + 0.0  # + 0.0: -0.0 and 0.0 are one candidate
+    _, first = np.unique(table, axis=0, return_index=True)
+    table = table[np.sort(first)]
+    return table[:, 0].astype(int), table[:, 1:]
+
+
+def _distance(values, own, proper, half) -> np.ndarray:
+    """How far readings (K, L, 3) are from the file's (L, 3), per reading (K,).
 
     On the file's branch a value costs its L1 distance to the file's (its whole turns). On
     the other branch, ``(a +- half, half - b, c +- half)`` (``-b`` for proper sequences) is
@@ -176,7 +213,7 @@ def _distance(values, own, proper, half) -> float:
     on_same = residue(same_gap) <= tol
     on_other = residue(other_gap) <= tol
     cost = np.where(on_same, same, np.where(on_other, other, np.minimum(same, other)))
-    return float(cost.sum())
+    return cost.sum(axis=-1)
 
 
 def _middle_other(values, own, proper, half):
@@ -186,13 +223,15 @@ def _middle_other(values, own, proper, half):
     return np.abs(np.abs(values + own) - half)  # half - b or -half - b
 
 
-def _link(previous, scored, branches, start, period, seq, degrees, allowed):
-    """The cheapest admissible way into each candidate of a piece from the previous piece."""
+def _link(previous, scored, branches, start, period, seq, degrees, midpoint, allowed):
+    """Return the cheapest admissible way into each candidate of a piece from the last one."""
     before = np.array([branches[b][start - 1] + period * t for _, b, t, _ in previous])
     after = np.array([branches[b][start] + period * t for _, b, t in scored])
     first = np.repeat(before, len(after), axis=0)
     second = np.tile(after, (len(before), 1))
-    admissible = (_step_wobble(first, second, seq, degrees) <= allowed * (1 + 1e-9) + 1e-12)
+    middle = 0.5 * first + 0.5 * second
+    shown = _quats(np.deg2rad(middle) if degrees else middle, parse_seq(seq))
+    admissible = _angle(shown, midpoint, degrees) <= allowed * (1 + 1e-9) + 1e-12
     admissible = admissible.reshape(len(before), len(after))
     lengths = np.abs(first - second).sum(axis=-1).reshape(len(before), len(after))
     totals = np.array([state[0] for state in previous])[:, None] + _STEP_WEIGHT * lengths
