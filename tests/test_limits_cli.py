@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from conftest import EXCERPT_DIR
 
-from eulerfilter import euler_to_matrix, euler_to_quat, matrix_to_euler
+from eulerfilter import euler_to_matrix, euler_to_quat, matrix_to_euler, unroll, wobble
 from eulerfilter.bvh import JointSpec, format_bvh, read_bvh
 from eulerfilter.bvh.repair import ROTATION_TOL_DEG, rotation_distance
 from eulerfilter.cli import main
@@ -68,9 +68,15 @@ def test_knee_beside_lock_ends_as_the_file_had_it(tmp_path, capsys):
     code, _, err = run(capsys, "fix", source, "-o", tmp_path / "free.bvh")
     assert code == 0, err
     free = read_bvh(tmp_path / "free.bvh").values
-    # Without limits the second swing leaves the straight knee on the other branch
-    # (docs/near-lock.md): X reads 164 where the file has 16.
-    assert abs(free[-1, 1] - 164.0) < 0.01 and abs(read_bvh(source).values[-1, 1] - 16) < 0.01
+    # The shortest steps would leave the straight knee on the other branch after the second
+    # swing: X 164 where the file has 16. Default fix takes the file's own reading back
+    # where the branches meet beside the lock, with nothing shown between keys.
+    given_values = read_bvh(source).values
+    shortest = unroll(given_values, "ZXY", degrees=True)
+    assert abs(shortest[-1, 1] - 164.0) < 0.01 and abs(given_values[-1, 1] - 16) < 0.01
+    np.testing.assert_array_equal(free[-20:], given_values[-20:])
+    assert wobble(free, "ZXY", degrees=True).max() < 5.0
+    assert wobble(given_values, "ZXY", degrees=True).max() > 90  # the file itself wraps
     code, _, err = run(capsys, "fix", source, "-o", tmp_path / "out.bvh",
                        "--limits", tmp_path / "limits.toml")
     assert code == 0, err

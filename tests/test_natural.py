@@ -127,6 +127,14 @@ def test_the_pass_keeps_rotations_and_far_steps_and_never_ends_farther_from_the_
     # at a free step, nothing shows that the repair's step did not show
     allowed = np.maximum(BAR_DEG, step_wobble(repaired, seq))
     assert (step_wobble(result, seq)[free] <= allowed[free] + 1e-6).all()
+    # ...no angle steps by more than half a turn (a sawtooth) unless the repair's did, and
+    # no step is longer than both the file's (the short way) and the repair's by over 180
+    steps, repaired_steps = np.abs(np.diff(result, axis=0)), np.abs(np.diff(repaired, axis=0))
+    assert (steps.max(axis=1)[free] <= np.maximum(180.0, repaired_steps.max(axis=1))[free]
+            + 1e-9).all()
+    file_steps = (np.diff(own, axis=0) + 180.0) % 360.0 - 180.0
+    longest = np.maximum(np.abs(file_steps).sum(axis=1), repaired_steps.sum(axis=1)) + 180.0
+    assert (steps.sum(axis=1)[free] <= longest[free] + 1e-6).all()
     # never farther from the file than the repair, in branches and turns
     rel_result, rel_repaired = relation(result, own, seq), relation(repaired, own, seq)
     if None not in rel_result and None not in rel_repaired:
@@ -157,7 +165,10 @@ def reachable_and_admissible(own, repaired, seq) -> bool:
         same = rel[t][0] == rel[t + 1][0] and (rel[t][1] == rel[t + 1][1]).all()
         if not (same or free[t]):
             return False
-    return bool((step_wobble(own, seq)[free] <= allowed[free]).all())
+    own_steps = np.abs(np.diff(own, axis=0))
+    short = np.maximum(180.0, np.abs(np.diff(repaired, axis=0)).max(axis=1))
+    return bool((step_wobble(own, seq)[free] <= allowed[free]).all()
+                and (own_steps.max(axis=1)[free] <= short[free]).all())
 
 
 def test_the_generated_takes_exercise_the_pass():

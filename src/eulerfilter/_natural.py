@@ -11,9 +11,14 @@ So the curve is cut at its *free* steps: steps whose two keys both have their mi
 within the lock margin (in the file's own reading) and whose rotation moves no more than the
 real-jump threshold. Every piece between free steps keeps the repair's steps exactly, up to
 one symmetry of the whole piece: the branch map and whole turns per angle. A dynamic
-programme over the pieces picks those symmetries. It minimises the L1 distance of the values
-to the file's own values, allowing at a free step no wobble over ``max(bar, the repair's own
-wobble there)``, and among equal distances it prefers smaller free steps. The repair's own
+programme over the pieces picks those symmetries. It minimises the distance of the values to
+the file's own values (in turns, a branch change counting more than two), allowing at a free
+step no wobble over ``max(bar, the repair's own wobble there)``, no angle stepping by more
+than half a turn (that would be a 360-degree sawtooth in a curve editor, however little the
+rotation shows), and no step longer (L1) than both the file's and the repair's by more than
+half a turn (a change of branch beside lock swings the outer angles by up to about that;
+unwinding whole turns there would add a spike neither had). Among equal distances it
+prefers smaller free steps. The repair's own
 curve is always a candidate, so the pass never does worse than the repair by that measure;
 where the file's own reading is continuous as a user sees it, that reading comes back.
 """
@@ -114,6 +119,11 @@ def keep_own_reading(own, repaired, seq: str, *, degrees: bool, margin: float,
     midpoints = (p + q) / np.linalg.norm(p + q, axis=-1, keepdims=True)
     shown = euler_to_quat(0.5 * repaired[cuts - 1] + 0.5 * repaired[cuts], seq, degrees=degrees)
     allowed = np.maximum(bar, _angle(shown, midpoints, degrees))
+    repaired_steps = np.abs(repaired[cuts] - repaired[cuts - 1])
+    longest = np.maximum(half, repaired_steps.max(axis=-1))
+    own_steps = own[cuts] - own[cuts - 1]
+    own_steps -= period * np.round(own_steps / period)
+    length = np.maximum(np.abs(own_steps).sum(axis=-1), repaired_steps.sum(axis=-1))
 
     # Each state: (total cost, branch, turns (3,), back pointer); per piece a list.
     history: list[list[tuple[float, int, np.ndarray, int]]] = []
@@ -129,7 +139,8 @@ def keep_own_reading(own, repaired, seq: str, *, degrees: bool, margin: float,
             states = [(distance, branch, t, -1) for distance, branch, t in scored]
         else:
             states = _link(previous, scored, branches, start, period, seq, degrees,
-                           midpoints[piece - 1], float(allowed[piece - 1]))
+                           midpoints[piece - 1], float(allowed[piece - 1]),
+                           float(longest[piece - 1]), float(length[piece - 1]))
         states.sort(key=lambda state: state[0])
         previous = states[:MAX_STATES]
         # The repair's own reading stays a candidate: it is admissible at every free step
@@ -223,7 +234,8 @@ def _middle_other(values, own, proper, half):
     return np.abs(np.abs(values + own) - half)  # half - b or -half - b
 
 
-def _link(previous, scored, branches, start, period, seq, degrees, midpoint, allowed):
+def _link(previous, scored, branches, start, period, seq, degrees, midpoint, allowed, longest,
+          length):
     """Return the cheapest admissible way into each candidate of a piece from the last one."""
     before = np.array([branches[b][start - 1] + period * t for _, b, t, _ in previous])
     after = np.array([branches[b][start] + period * t for _, b, t in scored])
@@ -232,6 +244,14 @@ def _link(previous, scored, branches, start, period, seq, degrees, midpoint, all
     middle = 0.5 * first + 0.5 * second
     shown = _quats(np.deg2rad(middle) if degrees else middle, parse_seq(seq))
     admissible = _angle(shown, midpoint, degrees) <= allowed * (1 + 1e-9) + 1e-12
+    # No angle may step by more than half a turn: whole turns fewer would shorten it, and in
+    # a curve editor it is a 360-degree sawtooth, however little the rotation shows.
+    admissible &= (np.abs(first - second) <= longest * (1 + 1e-12)).all(axis=-1)
+    # Nor may the step be longer by more than half a turn than both the file's own (each
+    # angle the short way) and the repair's: beside lock a change of branch swings the outer
+    # angles by up to about that much, but unwinding whole turns there (a swing of a turn
+    # and more that neither the file nor the repair has) is a new spike in the curves.
+    admissible &= np.abs(first - second).sum(axis=-1) <= length * (1 + 1e-9) + 0.5 * period
     admissible = admissible.reshape(len(before), len(after))
     lengths = np.abs(first - second).sum(axis=-1).reshape(len(before), len(after))
     totals = np.array([state[0] for state in previous])[:, None] + _STEP_WEIGHT * lengths
