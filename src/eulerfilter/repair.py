@@ -44,6 +44,7 @@ import numpy as np
 from . import _classify
 from ._bounds import bounds_violation, check_bounds
 from ._checks import MAX_ANGLE, check_angles, check_positive_finite
+from ._natural import keep_own_reading
 from ._seq import parse_seq
 from .closest import closest_euler
 from .measures import OrderAdvice, recommend_order
@@ -250,6 +251,12 @@ def _values(angles, seq, degrees, threshold, bounds, turns_only) -> np.ndarray:
         # Across a real jump nearness cannot tell a flip from motion, hence the jump rule.
         target[:, members] = unroll(angles[:, members], seq.text, axis=0, degrees=degrees,
                                     jump_threshold=threshold)
+        # Near lock, the file's own reading where continuity allows (docs/near-lock.md).
+        steps = REAL_JUMP_DEG * scale if threshold is None else threshold
+        for member in members.tolist():
+            target[:, member] = keep_own_reading(
+                angles[:, member], target[:, member], seq.text, degrees=degrees,
+                margin=LOCK_MARGIN_DEG * scale, threshold=steps, bar=WOBBLE_DEG * scale)
     return target
 
 
