@@ -7,6 +7,10 @@ extrinsic, ``"xyz"`` is ``R = Rz(c) @ Ry(b) @ Rx(a)``; uppercase = intrinsic, ``
 shape ``(frames, 3)`` or ``(frames, curves, 3)``, time along axis 0. It gets back the repaired
 values and the classified events, and keeps only its own reading, writing and channel mapping.
 
+The values are ``unroll``'s (with its real-jump rule), then, for curves without limits, one
+pass near gimbal lock: where the two branches meet, the file's own reading is taken back
+wherever it shows nothing between keys (docs/near-lock.md: wobble, sawtooth and spike rules).
+
 The words, the same for every format:
 
 - **wrap**: a frame whose values change by whole turns only (a 360-degree sawtooth removed);
