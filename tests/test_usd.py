@@ -20,7 +20,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt  # usd-core: the test extra installs it
 
-from eulerfilter import euler_to_matrix, euler_to_quat, quat_to_euler
+from eulerfilter import closest_euler, euler_to_matrix, euler_to_quat, quat_to_euler, wobble
 from eulerfilter.bvh import parse_bvh, read_bvh
 from eulerfilter.commands.report import summarize_usd
 from eulerfilter.usd import (
@@ -117,6 +117,17 @@ def smallest_steps(before: np.ndarray, after: np.ndarray) -> np.ndarray:
         cost = np.abs(branch[:, :, None] + TURNS - after[:-1, :, None]).min(axis=2).sum(axis=1)
         best = np.minimum(best, cost)
     return best
+
+
+def quiet_near_lock(before: np.ndarray, after: np.ndarray, seq: str, slack: float) -> np.ndarray:
+    """Per step t >= 1: both keys within 10 degrees of lock in the file's reading, and the
+    step shows no more between keys than the shortest step would (wobble at most 5 degrees or
+    the shortest's). There the repair may keep the file's own reading (docs/near-lock.md)."""
+    near = np.abs(90.0 - np.abs((before[:, 1] + 180.0) % 360.0 - 180.0)) <= 10.0
+    best = closest_euler(before[1:], seq, reference=after[:-1], degrees=True)
+    shown = wobble(np.stack([after[:-1], after[1:]]), seq, degrees=True)[0]
+    best_shown = wobble(np.stack([after[:-1], best]), seq, degrees=True)[0]
+    return near[:-1] & near[1:] & (shown <= np.maximum(5.0, best_shown) + slack)
 
 
 def layer_fields(layer: Sdf.Layer) -> dict:
@@ -340,7 +351,9 @@ def test_hierarchy_repair(tmp_path, ext, precision, rng):
                                                                            order)
         steps = np.abs(np.diff(after, axis=0)).sum(axis=1)
         slack = 1e-6 if precision == "double" else 1e-3 if precision == "float" else 1.0
-        assert (steps <= smallest_steps(before, after) + slack).all(), attribute
+        shortest = steps <= smallest_steps(before, after) + slack
+        # ...or, near lock, the file's own reading where it shows nothing more.
+        assert (shortest | quiet_near_lock(before, after, seq, slack)).all(), attribute
         np.testing.assert_array_equal(after.astype(DTYPE[precision]), after)  # stored type
     # Single-axis ops: whole turns only, every step at most half a turn.
     for op_report in report.ops:
@@ -531,14 +544,16 @@ def test_bvh_motion_as_usd(request, tmp_path, source_kind, naive, rng):
         after = op_curve(after_layer, attribute, order)
         steps = np.abs(np.diff(after, axis=0)).sum(axis=1)
         ok = steps <= smallest_steps(before, after) + 1e-7
+        ok |= quiet_near_lock(before, after, seq, 1e-7)
         # A real jump of the motion is the one place nearness is not the rule (unroll's
-        # jump_threshold): every other step is the smallest possible.
+        # jump_threshold): every other step is the smallest possible, or near lock one that
+        # keeps the file's reading and shows nothing more between keys.
         bad = {int(t) + 1 for t in np.flatnonzero(~ok)}
         assert bad <= jumps[attribute], attribute
     assert not check_file(target).needs_fix
-    if naive or source_kind == "cmu":  # the naive export and the real file both have flips
+    if naive:  # the naive export wraps at +-180 (its swings beside lock show nothing: kept)
         assert check_file(source).needs_fix
-        assert usd_json(report)["flips"] > 0
+        assert usd_json(report)["wraps"] > 0
 
 
 def test_synthetic_bvh_has_every_channel_order(rng):
@@ -570,6 +585,7 @@ def test_never_farther_than_gf_decompose_with_hint(tmp_path, op_type, rng):
     ours = np.array([[list(op.Get(t))[i] for i in order] for t in range(200)])
     axes = [Gf.Vec3d.XAxis(), Gf.Vec3d.YAxis(), Gf.Vec3d.ZAxis()]
     a, b, c = (axes[i] for i in order)
+    quiet = quiet_near_lock(angles, ours, seq, 1e-6)
     for t in range(1, 200):
         hint = np.deg2rad(ours[t - 1])
         gf = Gf.Rotation.DecomposeRotation(matrices[t], a, b, c, 1.0, *hint.tolist(), None,
@@ -578,7 +594,9 @@ def test_never_farther_than_gf_decompose_with_hint(tmp_path, op_type, rng):
         # Both encode the sample (Gf's decomposition loses digits close to lock).
         np.testing.assert_allclose(euler_to_matrix(gf, seq, degrees=True),
                                    euler_to_matrix(ours[t], seq, degrees=True), atol=1e-5)
-        assert np.abs(ours[t] - ours[t - 1]).sum() <= np.abs(gf - ours[t - 1]).sum() + 1e-6
+        # Near lock the file's own reading may be kept where it shows nothing more.
+        assert (np.abs(ours[t] - ours[t - 1]).sum() <= np.abs(gf - ours[t - 1]).sum() + 1e-6
+                or quiet[t - 1])
 
 
 # ----------------------------------------------------------------------------------------
