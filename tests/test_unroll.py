@@ -26,7 +26,7 @@ from eulerfilter import (
     unwrap_angles,
 )
 from eulerfilter._seq import ALL_SEQUENCES
-from eulerfilter._unroll.fast import BLOCK
+from eulerfilter._unroll.fast import block_frames
 
 LOCK_TOL = 1e-9
 
@@ -477,7 +477,7 @@ class TestLongCurves:
 
     @pytest.mark.parametrize("seq", ["xyz", "ZXZ", "YXZ"])
     def test_blocks_agree_with_the_general_path(self, seq, rng):
-        frames = 2 * BLOCK + 123
+        frames = 2 * block_frames(1) + 123
         quat = Rotation.from_rotvec(np.cumsum(rng.normal(0, 0.2, (frames, 3)), axis=0)).as_quat()
         naive = quat_to_euler(quat, seq)
         fast = unroll(naive, seq, reference=[7.0, 0.3, -7.0])

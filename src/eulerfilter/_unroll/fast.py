@@ -15,19 +15,30 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _compiled
 from .._equivalents import lock_distances, nearest_branch, tie_band, turn_parts
 from .._seq import Sequence
 from .branches import branch_costs, branch_offsets
 
-#: Frames per block: large enough to amortise NumPy's per-call cost, small enough that the
-#: temporaries stay in cache and are reused from block to block.
-BLOCK = 1 << 14
+#: Bytes of one block of frames (all curves, three angles, float64): large enough to amortise
+#: NumPy's per-call cost, small enough that the block's temporaries (about a dozen of this
+#: size) stay in cache and are reused from block to block, however many curves there are.
+BLOCK_BYTES = 3 << 17
+
+
+def block_frames(series: int) -> int:
+    """Frames per block for ``series`` curves (16384 for one curve; at least 2)."""
+    return max(2, BLOCK_BYTES // (24 * max(series, 1)))
 
 
 def any_locked(x: np.ndarray, seq: Sequence, period: float, tol: float) -> bool:
     """Whether any frame of ``x`` (T, N, 3) has its middle angle within ``tol`` of a lock."""
-    for start in range(0, x.shape[0], BLOCK):
-        upper, lower = lock_distances(x[start : start + BLOCK, ..., 1], seq.proper, period)
+    compiled = _compiled.unroll_kernels()
+    if compiled is not None:
+        return bool(compiled.any_locked(x, seq.proper, period, *turn_parts(period), tol))
+    block = block_frames(x.shape[1])
+    for start in range(0, x.shape[0], block):
+        upper, lower = lock_distances(x[start : start + block, ..., 1], seq.proper, period)
         if (upper <= tol).any() or (lower <= tol).any():
             return True
     return False
@@ -105,15 +116,20 @@ def follow(
 
     ``second`` (N,) and ``turns`` (N, 3) are frame 0's branch and whole turns. ``k`` is the
     number of frames written: all of them, or up to (not including) the first exact tie
-    between branches.
+    between branches. The compiled loop, when available, does the same per frame.
     """
     half = 0.5 * period
     branch = second.astype(np.int8)
     turns = turns.astype(np.int64)
+    block = block_frames(x.shape[1])
+    compiled = _compiled.unroll_kernels()
+    if compiled is not None:
+        return compiled.follow(x, branch, turns, seq.proper, period, *turn_parts(period), block,
+                               out)
     write_frames(x[:1], out[:1], turns[None].copy(), branch[None].astype(bool), period, seq)
     count = x.shape[0]
-    for start in range(1, count, BLOCK):
-        stop = min(count, start + BLOCK)
+    for start in range(1, count, block):
+        stop = min(count, start + block)
         span = x[start - 1 : stop]
         steps = span[1:] - span[:-1]
         same, cross = branch_costs(span, steps, seq, period)

@@ -1,0 +1,144 @@
+"""Compiled loops of unroll's blocked path (:mod:`eulerfilter._unroll.fast`).
+
+Each function is the NumPy kernel of the same name written as a loop over frames and
+curves, with every floating-point operation of the NumPy version in the same order (no
+fastmath), so branches, whole turns and ties come out the same and the values bit for bit.
+The tie band of a block is computed from the same block as NumPy's (``block`` frames), for
+the same reason. Imported only by :func:`eulerfilter._compiled.unroll_kernels`.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from .._equivalents import EPS, TIE_ULPS
+
+_jit = numba.njit(cache=True, nogil=True)
+
+
+@_jit
+def any_locked(x, proper, period, high, low, tol):
+    """Whether a middle angle of ``x`` (T, N, 3) is within ``tol`` of a lock (lock_distances)."""
+    quarter = 0.25 * period
+    half = 0.5 * period
+    for t in range(x.shape[0]):
+        for n in range(x.shape[1]):
+            middle = x[t, n, 1]
+            turns = np.rint(middle / period)
+            wrapped = middle - turns * high
+            if low != 0.0:
+                wrapped -= turns * low
+            if proper:
+                lower = abs(wrapped)
+                upper = half - lower
+            else:
+                upper = abs(wrapped - quarter)
+                lower = abs(wrapped + quarter)
+            if upper <= tol or lower <= tol:
+                return True
+    return False
+
+
+@_jit
+def _write(x, t, n, t0, t1, t2, second, proper, half, high, low, out):
+    """One frame of ``write_frames``: the branch of ``x[t, n]`` plus whole turns, exactly."""
+    if second:
+        t1 = -t1
+    n0, n1, n2 = np.float64(-t0), np.float64(-t1), np.float64(-t2)
+    v0 = x[t, n, 0] - n0 * high
+    v1 = x[t, n, 1] - n1 * high
+    v2 = x[t, n, 2] - n2 * high
+    if low != 0.0:
+        v0 -= n0 * low
+        v1 -= n1 * low
+        v2 -= n2 * low
+    if second:
+        v0 += half
+        v2 += half
+        v1 = (0.0 if proper else half) - v1
+    out[t, n, 0] = v0
+    out[t, n, 1] = v1
+    out[t, n, 2] = v2
+
+
+@_jit
+def _floor_near(quotient, inverse, near):
+    """Whole turns of a step quotient (rounded half up) and whether it is near a half turn."""
+    quotient = quotient * inverse + 0.5
+    whole = np.floor(quotient)
+    quotient -= whole
+    return np.int64(whole), quotient <= near or quotient >= 1 - near
+
+
+@_jit
+def follow(x, branch, turns, proper, period, high, low, block, out):
+    """Loop version of ``fast.follow``: fill ``out[:k]``, return ``k`` (the first tie or T).
+
+    ``branch`` (N,) int8 and ``turns`` (N, 3) int64 are frame 0's state; both are updated
+    in place as frames are written (and left partly updated at a tie: the caller restarts).
+    """
+    half = 0.5 * period
+    offset = 0.0 if proper else half
+    # Multiplying by the reciprocal rounds differently from dividing, by an ulp at most: that
+    # moves the costs and quotients by far less than the tie band, and the values not at all.
+    inverse = 1.0 / period
+    count, series = x.shape[0], x.shape[1]
+    for n in range(series):
+        _write(x, 0, n, turns[n, 0], turns[n, 1], turns[n, 2], branch[n] != 0, proper, half,
+               high, low, out)
+    for start in range(1, count, block):
+        stop = min(count, start + block)
+        # The band of NumPy's block: the largest magnitude over its frames and turns.
+        biggest = 0.0
+        for t in range(start - 1, stop):
+            for n in range(series):
+                for k in range(3):
+                    biggest = max(biggest, abs(x[t, n, k]))
+        most = 0
+        for n in range(series):
+            for k in range(3):
+                most = max(most, abs(turns[n, k]))
+        scale = biggest + period * np.float64(most + (stop - start) + 1)
+        band = 2 * (TIE_ULPS * EPS * (scale + period))
+        near = band / period
+        # Curve by curve; a tie ends every curve's block there (the caller restarts all of
+        # them at the first tie frame of any curve, as NumPy does).
+        limit = stop
+        for n in range(series):
+            before = branch[n]
+            t0, t1, t2 = turns[n, 0], turns[n, 1], turns[n, 2]
+            b_before = x[start - 1, n, 1]
+            m_before = (b_before * -2.0 + offset) * np.float64(before) + b_before
+            for t in range(start, limit):
+                b_now = x[t, n, 1]
+                s0 = x[t, n, 0] - x[t - 1, n, 0]
+                s1 = b_now - b_before
+                s2 = x[t, n, 2] - x[t - 1, n, 2]
+                w0 = abs(s0 - np.rint(s0 * inverse) * period)
+                w1 = abs(s1 - np.rint(s1 * inverse) * period)
+                w2 = abs(s2 - np.rint(s2 * inverse) * period)
+                same = w0 + w1 + w2
+                cross = (b_now + b_before) - offset
+                cross = abs(cross - np.rint(cross * inverse) * period) + period
+                cross -= w0
+                cross -= w2
+                now = before ^ np.int8(cross < same)
+                change = np.float64(before) * half - np.float64(now) * half
+                m_now = (b_now * -2.0 + offset) * np.float64(now) + b_now
+                k0, tie0 = _floor_near(change - s0, inverse, near)
+                k1, tie1 = _floor_near(m_before - m_now, inverse, near)
+                k2, tie2 = _floor_near(change - s2, inverse, near)
+                if abs(cross - same) <= band or tie0 or tie1 or tie2:
+                    limit = t
+                    break
+                t0 += k0
+                t1 += k1
+                t2 += k2
+                _write(x, t, n, t0, t1, t2, now != 0, proper, half, high, low, out)
+                before, b_before, m_before = now, b_now, m_now
+            branch[n] = before
+            turns[n, 0], turns[n, 1], turns[n, 2] = t0, t1, t2
+        if limit < stop:
+            return limit
+    return count
