@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _checks
+from . import _checks, _compiled
 from ._equivalents import (
     apply_turns,
     branch_with_turns,
@@ -32,6 +32,7 @@ from ._equivalents import (
     other_branch,
     period_of,
     shift_nearest,
+    turn_parts,
 )
 
 _ANGLE_NAMES = ("a (first)", "b (middle)", "c (third)")
@@ -478,8 +479,7 @@ def unroll_within(
     state_violation = over.sum(axis=-1)  # (T, N, 2)
     locked, _ = lock_sign_and_mask(x[..., 1], seq, period, tol)
 
-    values = np.empty((count, series, 2, 3))
-    pointer = np.zeros((count, series, 2), dtype=np.int8)
+    values = np.empty((1, series, 2, 3))  # frame 0's hypotheses
     # Each hypothesis's totals: violation, L1 length, branch changes (ranked in that order).
     score = np.zeros((series, 2, 3))
 
@@ -510,6 +510,51 @@ def unroll_within(
             score[lock0, 1, 0] = np.inf
 
     eps_scale = 16 * np.finfo(float).eps * period
+    out = np.empty_like(x)
+    branch = np.empty((count, series), dtype=bool)
+    rest = np.arange(series)
+    compiled = _compiled.bounds_kernels()
+    if compiled is not None:
+        # The compiled programme takes the curves with no locked frame after frame 0 (the
+        # lock continuum inside the box stays NumPy's, closest_within); NumPy the others.
+        plain = ~locked[1:].any(axis=0)
+        done = np.flatnonzero(plain)
+        if done.size:
+            high_part, low_part = turn_parts(period)
+            out[:, done], branch[:, done] = compiled.programme(
+                np.ascontiguousarray(bases[:, done]), np.ascontiguousarray(klo[:, done]),
+                np.ascontiguousarray(khi[:, done]),
+                np.ascontiguousarray(state_violation[:, done]),
+                np.ascontiguousarray(values[0, done]), np.ascontiguousarray(score[done]),
+                period, high_part, low_part, eps_scale)
+        rest = np.flatnonzero(~plain)
+    if rest.size:
+        part = _programme(x[:, rest], bounds[rest], bases[:, rest], klo[:, rest],
+                          khi[:, rest], state_violation[:, rest], locked[:, rest],
+                          values[0, rest], score[rest], seq, degrees, lock_tol, eps_scale)
+        out[:, rest], branch[:, rest] = part
+    # Off lock each output is a branch of its input plus whole turns: rebuild it from the
+    # input with the turns taken off first (exact for huge inputs, bit-identical for none).
+    raw = np.where(branch[..., None], other_branch(x, seq, half), x)
+    turns = np.round((out - raw) / period)
+    exact = branch_with_turns(x, branch, turns, seq, period)
+    return np.where(locked[..., None], out, exact)
+
+
+def _programme(x, bounds, bases, klo, khi, state_violation, locked, start, score, seq,
+               degrees, lock_tol, eps_scale):
+    """Run :func:`unroll_within`'s programme after frame 0 and read the best path back.
+
+    ``start`` (N, 2, 3) and ``score`` (N, 2, 3) are frame 0's hypotheses and totals. Returns
+    the best path's outputs (T, N, 3) and its branches (T, N) (True: the second).
+    """
+    count, series = x.shape[:2]
+    low, high = bounds[..., 0], bounds[..., 1]
+    period = period_of(degrees)
+    values = np.empty((count, series, 2, 3))
+    values[0] = start
+    pointer = np.zeros((count, series, 2), dtype=np.int8)
+    rows = np.arange(series)
     change = 1.0 - np.eye(2)  # [from, to]
     same, other = [0, 1], [1, 0]  # stay on each branch / come from the other one
     any_locked = locked.any(axis=1)
@@ -553,9 +598,4 @@ def unroll_within(
         out[t] = values[t, rows, state]
         branch[t] = state == 1
         state = pointer[t, rows, state]
-    # Off lock each output is a branch of its input plus whole turns: rebuild it from the
-    # input with the turns taken off first (exact for huge inputs, bit-identical for none).
-    raw = np.where(branch[..., None], other_branch(x, seq, half), x)
-    turns = np.round((out - raw) / period)
-    exact = branch_with_turns(x, branch, turns, seq, period)
-    return np.where(locked[..., None], out, exact)
+    return out, branch
