@@ -34,6 +34,7 @@ from ._equivalents import (
     shift_nearest,
     turn_parts,
 )
+from ._unroll.fast import block_frames
 
 _ANGLE_NAMES = ("a (first)", "b (middle)", "c (third)")
 
@@ -467,22 +468,90 @@ def unroll_within(
     curves (O(T * N) work, O(T * N) memory for the back pointers and outputs).
     """
     period = period_of(degrees)
-    half = 0.5 * period
     tol = np.rad2deg(lock_tol) if degrees else lock_tol
     count, series = x.shape[:2]
     low, high = bounds[..., 0], bounds[..., 1]
     limited = np.isfinite(low) | np.isfinite(high)
     centre = np.minimum(np.maximum(0.0, low), high)
-    reduced = np.where(limited, shift_nearest(x, np.broadcast_to(centre, x.shape), period), x)
-    bases = np.stack([reduced, other_branch(reduced, seq, half)], axis=2)  # (T, N, 2, 3)
-    klo, khi, over = _allowed_turns(bases, low[:, None, :], high[:, None, :], period)
-    state_violation = over.sum(axis=-1)  # (T, N, 2)
-    locked, _ = lock_sign_and_mask(x[..., 1], seq, period, tol)
+    eps_scale = 16 * np.finfo(float).eps * period
+    start, score = _first_frame(x, reference, bounds, limited, centre, seq, degrees, lock_tol)
+    out = np.empty_like(x)
+    rest = np.arange(series)
+    compiled = _compiled.bounds_kernels()
+    if compiled is not None:
+        # The compiled programme takes the curves with no locked frame after frame 0 (the
+        # lock continuum inside the box stays NumPy's, closest_within); NumPy the others.
+        turn_high, turn_low = turn_parts(period)
+        after = compiled.locked_after_first(x, seq.proper, period, turn_high, turn_low, tol)
+        done = np.flatnonzero(~after)
+        if done.size:
+            first_locked = lock_sign_and_mask(x[0, done, 1], seq, period, tol)[0]
+            out[:, done] = compiled.programme(
+                np.ascontiguousarray(x[:, done]), low[done], high[done], limited[done],
+                centre[done], start[done], score[done], first_locked, seq.proper, period,
+                turn_high, turn_low, eps_scale)
+        rest = np.flatnonzero(after)
+    if rest.size:
+        part = x[:, rest]
+        bases, klo, khi, state_violation, locked = _candidates(
+            part, bounds[rest], limited[rest], centre[rest], seq, period, tol)
+        path, branch = _programme(part, bounds[rest], bases, klo, khi, state_violation, locked,
+                                  start[rest], score[rest], seq, degrees, lock_tol, eps_scale)
+        # Off lock each output is a branch of its input plus whole turns: rebuild it from
+        # the input with the turns taken off first (exact for huge inputs, bit-identical for
+        # none).
+        raw = np.where(branch[..., None], other_branch(part, seq, 0.5 * period), part)
+        turns = np.round((path - raw) / period)
+        exact = branch_with_turns(part, branch, turns, seq, period)
+        out[:, rest] = np.where(locked[..., None], path, exact)
+    return out
 
-    values = np.empty((1, series, 2, 3))  # frame 0's hypotheses
+
+def _candidates(x, bounds, limited, centre, seq, period, tol):
+    """Each frame's two branch triplets (T, N, 2, 3), their turn ranges, violations, locks.
+
+    Returns ``(bases, klo, khi, violation, locked)``: ``klo`` and ``khi`` are the whole turns
+    of least violation of each branch angle (:func:`_allowed_turns`), ``violation`` (T, N, 2)
+    that violation summed over the angles, ``locked`` (T, N) the frames within ``tol`` of
+    lock. Computed block by block (sized in bytes, so the temporaries stay in cache).
+    """
+    count, series = x.shape[:2]
+    half = 0.5 * period
+    low, high = bounds[..., 0], bounds[..., 1]
+    bases = np.empty((count, series, 2, 3))
+    klo, khi = np.empty_like(bases), np.empty_like(bases)
+    violation = np.empty((count, series, 2))
+    locked = np.empty((count, series), dtype=bool)
+    step = block_frames(4 * series)
+    for first in range(0, count, step):
+        part = slice(first, first + step)
+        frames = x[part]
+        reduced = np.where(limited, shift_nearest(frames, np.broadcast_to(centre, frames.shape),
+                                                  period), frames)
+        bases[part, :, 0], bases[part, :, 1] = reduced, other_branch(reduced, seq, half)
+        klo[part], khi[part], over = _allowed_turns(bases[part], low[:, None, :],
+                                                    high[:, None, :], period)
+        violation[part] = over.sum(axis=-1)
+        locked[part] = lock_sign_and_mask(frames[..., 1], seq, period, tol)[0]
+    return bases, klo, khi, violation, locked
+
+
+def _first_frame(x, reference, bounds, limited, centre, seq, degrees, lock_tol):
+    """Frame 0's two hypotheses (N, 2, 3) and their totals (N, 2, 3) for the programme.
+
+    Totals: violation, L1 length, branch changes. With a reference, one hypothesis (the
+    other closed); without, both branches of the frame (the given one preferred on ties).
+    """
+    period = period_of(degrees)
+    half = 0.5 * period
+    tol = np.rad2deg(lock_tol) if degrees else lock_tol
+    series = x.shape[1]
+    low, high = bounds[..., 0], bounds[..., 1]
+    bases, klo, khi, state_violation, locked = _candidates(x[:1], bounds, limited, centre, seq,
+                                                           period, tol)
+    values = np.empty((series, 2, 3))
     # Each hypothesis's totals: violation, L1 length, branch changes (ranked in that order).
     score = np.zeros((series, 2, 3))
-
     rows = np.arange(series)
     if reference is not None:
         start = closest_within(x[0], reference, bounds, seq, degrees, lock_tol)
@@ -493,52 +562,23 @@ def unroll_within(
         mirrored = start[:, 1] - other_branch(x[0], seq, half)[:, 1]
         on_second = np.abs(mirrored - period * np.round(mirrored / period)) < np.abs(
             given - period * np.round(given / period))
-        values[0] = start[:, None, :]
+        values[:] = start[:, None, :]
         score[:, :, 0] = np.inf  # one start only
         score[rows, on_second.astype(int), 0] = _violation(start, low, high).sum(axis=-1)
     else:
         own = np.stack([x[0], other_branch(x[0], seq, half)], axis=1)
-        values[0] = _shift_within(bases[0], own, klo[0], khi[0], period)
+        values[:] = _shift_within(bases[0], own, klo[0], khi[0], period)
         score[:, :, 0] = state_violation[0]
         score[:, 1, 2] = 1.0  # leaving the given branch counts as a change
         lock0 = np.flatnonzero(locked[0])
         if len(lock0):
             start = closest_within(x[0, lock0], x[0, lock0], bounds[lock0], seq, degrees,
                                    lock_tol)
-            values[0, lock0] = start[:, None, :]
+            values[lock0] = start[:, None, :]
             score[lock0, 0, 0] = _violation(start, low[lock0], high[lock0]).sum(axis=-1)
             score[lock0, 1, 0] = np.inf
 
-    eps_scale = 16 * np.finfo(float).eps * period
-    out = np.empty_like(x)
-    branch = np.empty((count, series), dtype=bool)
-    rest = np.arange(series)
-    compiled = _compiled.bounds_kernels()
-    if compiled is not None:
-        # The compiled programme takes the curves with no locked frame after frame 0 (the
-        # lock continuum inside the box stays NumPy's, closest_within); NumPy the others.
-        plain = ~locked[1:].any(axis=0)
-        done = np.flatnonzero(plain)
-        if done.size:
-            high_part, low_part = turn_parts(period)
-            out[:, done], branch[:, done] = compiled.programme(
-                np.ascontiguousarray(bases[:, done]), np.ascontiguousarray(klo[:, done]),
-                np.ascontiguousarray(khi[:, done]),
-                np.ascontiguousarray(state_violation[:, done]),
-                np.ascontiguousarray(values[0, done]), np.ascontiguousarray(score[done]),
-                period, high_part, low_part, eps_scale)
-        rest = np.flatnonzero(~plain)
-    if rest.size:
-        part = _programme(x[:, rest], bounds[rest], bases[:, rest], klo[:, rest],
-                          khi[:, rest], state_violation[:, rest], locked[:, rest],
-                          values[0, rest], score[rest], seq, degrees, lock_tol, eps_scale)
-        out[:, rest], branch[:, rest] = part
-    # Off lock each output is a branch of its input plus whole turns: rebuild it from the
-    # input with the turns taken off first (exact for huge inputs, bit-identical for none).
-    raw = np.where(branch[..., None], other_branch(x, seq, half), x)
-    turns = np.round((out - raw) / period)
-    exact = branch_with_turns(x, branch, turns, seq, period)
-    return np.where(locked[..., None], out, exact)
+    return values, score
 
 
 def _programme(x, bounds, bases, klo, khi, state_violation, locked, start, score, seq,

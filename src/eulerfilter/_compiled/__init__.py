@@ -39,10 +39,10 @@ def _module(name: str):
 
 
 def unroll_kernels():
-    """The compiled unroll loops (:mod:`._unroll_loops`), or None for the NumPy path."""
+    """Return the compiled unroll loops (:mod:`._unroll_loops`), or None for NumPy."""
     return _module("._unroll_loops") if enabled() else None
 
 
 def bounds_kernels():
-    """The compiled bounds programme (:mod:`._bounds_loops`), or None for the NumPy path."""
+    """Return the compiled bounds programme (:mod:`._bounds_loops`), or None for NumPy."""
     return _module("._bounds_loops") if enabled() else None

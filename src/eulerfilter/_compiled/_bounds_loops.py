@@ -1,9 +1,12 @@
-"""Compiled dynamic programme of ``unroll(bounds=)`` (:func:`eulerfilter._bounds._programme`).
+"""Compiled dynamic programme of ``unroll(bounds=)`` (:func:`eulerfilter._bounds.unroll_within`).
 
-The NumPy programme's frames after the first, written as a loop over frames and curves with
-the same operations in the same order (no fastmath), so both choose the same path and give
-the same values, for curves with no frame at gimbal lock after frame 0 (the caller sends the
-others to NumPy). Imported only by :func:`eulerfilter._compiled.bounds_kernels`.
+The NumPy programme written as one loop over frames and curves, with the same operations in
+the same order (no fastmath), so both choose the same path and give the same values. Each
+frame's candidates (branches, whole turns of least violation) are formed where they are
+used instead of in arrays over the whole take, which keeps memory at the programme's own
+(the hypotheses and back pointers). It serves curves with no frame at gimbal lock after
+frame 0 (the lock continuum inside the box stays NumPy's); frame 0 comes from the caller.
+Imported only by :func:`eulerfilter._compiled.bounds_kernels`.
 """
 
 from __future__ import annotations
@@ -11,7 +14,60 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from .._equivalents import EPS, TIE_ULPS
+
 _jit = numba.njit(cache=True, nogil=True)
+
+
+@_jit
+def _apply(value, turns, high, low):
+    """``apply_turns`` of one value: unchanged without turns, the exact part first."""
+    if turns == 0.0:
+        return value
+    shifted = value + turns * high
+    if low != 0.0:
+        shifted += turns * low
+    return shifted
+
+
+@_jit
+def _nearest_turns(angle, target, period):
+    """``nearest_turns`` of one value: at a half turn (within the tie band) the fewer."""
+    quotient = (target - angle) / period
+    toward = np.trunc(quotient)
+    band = TIE_ULPS * EPS * (max(abs(target), abs(angle)) + period) / period
+    if abs(abs(quotient - toward) - 0.5) <= band:
+        return toward
+    return np.rint(quotient)
+
+
+@_jit
+def _allowed(value, low, high, period, turn_high, turn_low):
+    """``_allowed_turns`` of one value: ``(klo, khi, violation)``."""
+    has_low, has_high = np.isfinite(low), np.isfinite(high)
+    kmin, kmax = -np.inf, np.inf
+    if has_low:
+        k = np.ceil((low - value) / period)
+        if _apply(value, k, turn_high, turn_low) < low:
+            k += 1
+        if _apply(value, k - 1, turn_high, turn_low) >= low:
+            k -= 1
+        kmin = k
+    if has_high:
+        k = np.floor((high - value) / period)
+        if _apply(value, k, turn_high, turn_low) > high:
+            k -= 1
+        if _apply(value, k + 1, turn_high, turn_low) <= high:
+            k += 1
+        kmax = k
+    if kmin <= kmax:
+        return kmin, kmax, 0.0
+    # Both sides finite and no shift between them: kmax just below low, kmin just above high.
+    over_low = low - _apply(value, kmax, turn_high, turn_low)
+    over_high = _apply(value, kmin, turn_high, turn_low) - high
+    klo = kmax if over_low <= over_high else kmin
+    khi = kmin if over_high <= over_low else kmax
+    return klo, khi, min(over_low, over_high)
 
 
 @_jit
@@ -22,17 +78,47 @@ def _better(va, da, sa, vb, db, sb, tol):
 
 
 @_jit
-def programme(bases, klo, khi, state_violation, start, score, period, high, low, eps_scale):
-    """Best paths of (T, N) frames: outputs (T, N, 3) and branches (T, N) (True: second).
+def _bases(x, t, n, low, high, limited, centre, proper, period, turn_high, turn_low, bases,
+           klo, khi, violation):
+    """Frame ``t`` of curve ``n``: both branch triplets, their turn ranges and violations."""
+    half = 0.5 * period
+    for k in range(3):
+        value = x[t, n, k]
+        if limited[n, k]:
+            value = _apply(value, _nearest_turns(value, centre[n, k], period), turn_high,
+                           turn_low)
+        bases[0, k] = value
+    bases[1, 0], bases[1, 1], bases[1, 2] = _other(bases[0, 0], bases[0, 1], bases[0, 2],
+                                                   proper, half)
+    for j in range(2):
+        total = 0.0
+        for k in range(3):
+            klo[j, k], khi[j, k], over = _allowed(bases[j, k], low[n, k], high[n, k], period,
+                                                  turn_high, turn_low)
+            total = over if k == 0 else total + over
+        violation[j] = total
 
-    ``bases`` (T, N, 2, 3) holds each frame's two branch triplets, ``klo`` and ``khi`` their
-    whole turns of least violation, ``state_violation`` (T, N, 2) that violation; ``start``
-    and ``score`` (N, 2, 3) are frame 0's hypotheses and totals (``score`` is overwritten).
+
+@_jit
+def programme(x, low, high, limited, centre, start, score, first_locked, proper, period,
+              turn_high, turn_low, eps_scale):
+    """Best paths inside the bounds of (T, N, 3) curves: outputs (T, N, 3), exact.
+
+    ``low``, ``high``, ``limited`` and ``centre`` (N, 3) are the bounds, where an angle has
+    one, and the value nearest 0 inside them; ``start`` and ``score`` (N, 2, 3) frame 0's
+    hypotheses and totals (``score`` is overwritten), ``first_locked`` (N,) whether frame 0
+    is within the lock tolerance. Returns the outputs rebuilt from the input (as
+    ``branch_with_turns`` does) but frame 0 where it is locked (the hypothesis as chosen).
     """
-    count, series = bases.shape[0], bases.shape[1]
+    count, series = x.shape[0], x.shape[1]
+    half = 0.5 * period
     values = np.empty((count, series, 2, 3))
     values[0] = start
     pointer = np.zeros((count, series, 2), dtype=np.int8)
+    bases = np.empty((2, 3))
+    klo = np.empty((2, 3))
+    khi = np.empty((2, 3))
+    violation = np.empty(2)
     cand = np.empty((2, 3))
     totals = np.empty((2, 3))
     new_score = np.empty((2, 3))
@@ -40,22 +126,20 @@ def programme(bases, klo, khi, state_violation, start, score, period, high, low,
     for t in range(1, count):
         tol = eps_scale * t
         for n in range(series):
+            _bases(x, t, n, low, high, limited, centre, proper, period, turn_high, turn_low,
+                   bases, klo, khi, violation)
             for to in range(2):
                 for origin in range(2):
                     distance = 0.0
                     for k in range(3):
-                        value = bases[t, n, to, k]
                         target = values[t - 1, n, origin, k]
-                        turns = np.rint((target - value) / period)
-                        turns = min(max(turns, klo[t, n, to, k]), khi[t, n, to, k])
-                        if turns != 0.0:
-                            shifted = value + turns * high
-                            if low != 0.0:
-                                shifted += turns * low
-                            value = shifted
+                        turns = np.rint((target - bases[to, k]) / period)
+                        turns = min(max(turns, klo[to, k]), khi[to, k])
+                        value = _apply(bases[to, k], turns, turn_high, turn_low)
                         cand[origin, k] = value
-                        distance += abs(value - target)
-                    totals[origin, 0] = score[n, origin, 0] + state_violation[t, n, to]
+                        distance = abs(value - target) if k == 0 else (
+                            distance + abs(value - target))
+                    totals[origin, 0] = score[n, origin, 0] + violation[to]
                     totals[origin, 1] = distance + score[n, origin, 1]
                     totals[origin, 2] = score[n, origin, 2] + (0.0 if origin == to else 1.0)
                 other = 1 - to
@@ -72,16 +156,61 @@ def programme(bases, klo, khi, state_violation, start, score, period, high, low,
                     score[n, j, k] = new_score[j, k]
                     values[t, n, j, k] = new_values[j, k]
     out = np.empty((count, series, 3))
-    branch = np.empty((count, series), dtype=np.bool_)
     tol = eps_scale * count
+    raw = np.empty(3)
     for n in range(series):
         state = 0
         if _better(score[n, 1, 0], score[n, 1, 1], score[n, 1, 2],
                    score[n, 0, 0], score[n, 0, 1], score[n, 0, 2], tol):
             state = 1
         for t in range(count - 1, -1, -1):
+            if t == 0 and first_locked[n]:
+                for k in range(3):
+                    out[t, n, k] = values[t, n, state, k]
+                continue
+            second = state == 1
+            # The output rebuilt from the input: its whole turns off the input first, then
+            # the branch (branch_with_turns), so huge inputs lose no digits.
+            raw[0], raw[1], raw[2] = x[t, n, 0], x[t, n, 1], x[t, n, 2]
+            if second:
+                raw[0], raw[1], raw[2] = _other(raw[0], raw[1], raw[2], proper, half)
             for k in range(3):
-                out[t, n, k] = values[t, n, state, k]
-            branch[t, n] = state == 1
+                turns = np.rint((values[t, n, state, k] - raw[k]) / period)
+                if k == 1 and second:
+                    turns = -turns
+                out[t, n, k] = _apply(x[t, n, k], turns, turn_high, turn_low)
+            if second:
+                out[t, n, 0], out[t, n, 1], out[t, n, 2] = _other(
+                    out[t, n, 0], out[t, n, 1], out[t, n, 2], proper, half)
             state = pointer[t, n, state]
-    return out, branch
+    return out
+
+
+@_jit
+def _other(a, b, c, proper, half):
+    """``other_branch`` of one triplet (the middle angle reflected)."""
+    return a + half, (-b if proper else half - b), c + half
+
+
+@_jit
+def locked_after_first(x, proper, period, turn_high, turn_low, tol):
+    """Per curve of ``x`` (T, N, 3): whether a frame after the first is within ``tol`` of lock."""
+    quarter = 0.25 * period
+    half = 0.5 * period
+    found = np.zeros(x.shape[1], dtype=np.bool_)
+    for t in range(1, x.shape[0]):
+        for n in range(x.shape[1]):
+            middle = x[t, n, 1]
+            turns = np.rint(middle / period)
+            wrapped = middle - turns * turn_high
+            if turn_low != 0.0:
+                wrapped -= turns * turn_low
+            if proper:
+                lower = abs(wrapped)
+                upper = half - lower
+            else:
+                upper = abs(wrapped - quarter)
+                lower = abs(wrapped + quarter)
+            if upper <= tol or lower <= tol:
+                found[n] = True
+    return found
