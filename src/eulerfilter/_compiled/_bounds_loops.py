@@ -158,31 +158,33 @@ def programme(x, low, high, limited, centre, start, score, first_locked, proper,
     out = np.empty((count, series, 3))
     tol = eps_scale * count
     raw = np.empty(3)
+    state = np.zeros(series, dtype=np.int8)
     for n in range(series):
-        state = 0
         if _better(score[n, 1, 0], score[n, 1, 1], score[n, 1, 2],
                    score[n, 0, 0], score[n, 0, 1], score[n, 0, 2], tol):
-            state = 1
-        for t in range(count - 1, -1, -1):
+            state[n] = 1
+    for t in range(count - 1, -1, -1):  # frame by frame: the curves of a frame are together
+        for n in range(series):
+            chosen = state[n]
             if t == 0 and first_locked[n]:
                 for k in range(3):
-                    out[t, n, k] = values[t, n, state, k]
+                    out[t, n, k] = values[t, n, chosen, k]
                 continue
-            second = state == 1
+            second = chosen == 1
             # The output rebuilt from the input: its whole turns off the input first, then
             # the branch (branch_with_turns), so huge inputs lose no digits.
             raw[0], raw[1], raw[2] = x[t, n, 0], x[t, n, 1], x[t, n, 2]
             if second:
                 raw[0], raw[1], raw[2] = _other(raw[0], raw[1], raw[2], proper, half)
             for k in range(3):
-                turns = np.rint((values[t, n, state, k] - raw[k]) / period)
+                turns = np.rint((values[t, n, chosen, k] - raw[k]) / period)
                 if k == 1 and second:
                     turns = -turns
                 out[t, n, k] = _apply(x[t, n, k], turns, turn_high, turn_low)
             if second:
                 out[t, n, 0], out[t, n, 1], out[t, n, 2] = _other(
                     out[t, n, 0], out[t, n, 1], out[t, n, 2], proper, half)
-            state = pointer[t, n, state]
+            state[n] = pointer[t, n, chosen]
     return out
 
 
