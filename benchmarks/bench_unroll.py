@@ -17,6 +17,12 @@ rotation (best of several repeats) and the ratio to scipy's plain ``as_euler``:
 It also reports eulerfilter's peak memory (tracemalloc, which sees NumPy's buffers) relative
 to the size of the input array, and a second table: ``unroll`` alone on the same curve with a
 few frames (``--locked``, default 10) put exactly at gimbal lock, against the lock-free curve.
+
+Last, issue 21's rows for unroll, each a ratio to its peer in the same run (median of
+``--repeats``), on the NumPy path and on the compiled one (extra ``[fast]``, when numba is
+installed): ``unroll(quat_to_euler(q))`` on 1M smooth and 1M random rotations against scipy's
+``as_euler``, and 1000 exactly locked frames in 1M and in 1e4 frames against none.
+``--rows-only`` prints just these.
 """
 
 from __future__ import annotations
@@ -25,6 +31,7 @@ import argparse
 import tracemalloc
 
 import numpy as np
+from kernel_paths import PATHS, kernel_path, median_time
 from scipy.spatial.transform import Rotation
 from timing import best_time
 
@@ -74,6 +81,39 @@ def peak_memory_ratio(quat: np.ndarray, seq: str) -> float:
     return peak / quat.nbytes
 
 
+def issue_rows(seq: str, repeats: int, frames: int = 1_000_000, locked: int = 1000) -> None:
+    """Print issue 21's unroll rows: ratios to the peer, per kernel path."""
+    smooth = smooth_motion(frames)
+    random = Rotation.random(frames, random_state=0).as_quat()
+    peers = {name: median_time(lambda q=q: Rotation.from_quat(q).as_euler(seq), repeats)
+             for name, q in (("smooth", smooth), ("random", random))}
+    free_long = quat_to_euler(smooth, seq)
+    locked_long = quat_to_euler(with_locked_frames(smooth, seq, locked), seq)
+    short = smooth_motion(10_000)
+    free_short = quat_to_euler(short, seq)
+    locked_short = quat_to_euler(with_locked_frames(short, seq, locked), seq)
+    print(f"issue 21 rows, sequence {seq!r}: time / peer's time, median of {repeats}")
+    print()
+    print("| operation | " + " | ".join(PATHS) + " |")
+    print("|---|" + "---:|" * len(PATHS))
+    rows: dict[str, list[str]] = {}
+    for path in PATHS:
+        with kernel_path(path):
+            for name, q in (("smooth", smooth), ("random", random)):
+                ours = median_time(lambda q=q: unroll(quat_to_euler(q, seq), seq), repeats)
+                rows.setdefault(f"`unroll(quat_to_euler(q))`, {frames:,} {name} rotations, "
+                                "vs scipy `as_euler`", []).append(f"{ours / peers[name]:.2f}x")
+            for label, free, with_lock in (
+                    (f"{locked} exactly locked frames in {frames:,}, vs none", free_long,
+                     locked_long),
+                    (f"{locked} locked frames in 10,000, vs none", free_short, locked_short)):
+                none = median_time(lambda a=free: unroll(a, seq), repeats)
+                some = median_time(lambda a=with_lock: unroll(a, seq), repeats)
+                rows.setdefault(label, []).append(f"{some / none:.2f}x")
+    for label, cells in rows.items():
+        print(f"| {label} | " + " | ".join(cells) + " |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[10_000, 100_000, 1_000_000])
@@ -83,8 +123,13 @@ def main() -> None:
                         help="a smooth random walk (default) or independent random rotations")
     parser.add_argument("--locked", type=int, default=10,
                         help="frames at gimbal lock for the second table (default 10)")
+    parser.add_argument("--rows-only", action="store_true",
+                        help="print only issue 21's rows (both kernel paths)")
     args = parser.parse_args()
     seq = args.seq
+    if args.rows_only:
+        issue_rows(seq, args.repeats)
+        return
 
     print(f"{args.data} motion, sequence {seq!r}; ns per rotation, best of {args.repeats}; "
           "ratio = time / scipy")
@@ -130,6 +175,8 @@ def main() -> None:
         per = 1e9 / count
         print(f"| {count:,} | {free_time * per:.0f} ns | {locked_time * per:.0f} ns "
               f"| {locked_time / free_time:.2f}x |")
+    print()
+    issue_rows(seq, args.repeats)
 
 
 if __name__ == "__main__":
