@@ -9,6 +9,7 @@ and is skipped where numba is not installed. A test module opts in with
 from __future__ import annotations
 
 import importlib.util
+import os
 
 import pytest
 
@@ -19,14 +20,20 @@ PATHS = ["numpy", pytest.param("compiled", marks=pytest.mark.skipif(
     not HAVE_NUMBA, reason="numba is not installed (pip install 'eulerfilter[fast]')"))]
 
 
-@pytest.fixture(params=PATHS)
-def both_paths(request, monkeypatch) -> str:
-    """Run the test on the NumPy path and on the compiled one."""
-    if request.param == "numpy":
-        monkeypatch.setenv(SWITCH, "1")
+@pytest.fixture(scope="module", params=PATHS)
+def both_paths(request):
+    """Run the tests of a module once on the NumPy path and once on the compiled one.
+
+    Module-scoped (hypothesis tests may use it): the variable is set for the module's tests
+    of one path and restored after them.
+    """
+    before = os.environ.get(SWITCH)
+    os.environ[SWITCH] = "1" if request.param == "numpy" else "0"
+    yield request.param
+    if before is None:
+        del os.environ[SWITCH]
     else:
-        monkeypatch.delenv(SWITCH, raising=False)
-    return request.param
+        os.environ[SWITCH] = before
 
 
 def on_path(path: str, function, *args, **kwargs):

@@ -10,9 +10,13 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from paths import both_paths  # noqa: F401 (the fixture)
 from strategies import ALL_SEQS, matrix_from_euler, rotation_error
 
 import eulerfilter as ef
+
+# Every test of the module runs on the NumPy and on the compiled kernel path.
+pytestmark = pytest.mark.usefixtures("both_paths")
 
 BOUND = 1e8
 

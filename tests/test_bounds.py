@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from paths import both_paths  # noqa: F401 (the fixture)
 from scipy.spatial.transform import Rotation
 from strategies import (
     ALL_SEQS,
@@ -33,6 +34,9 @@ from strategies import (
 )
 
 import eulerfilter as ef
+
+# Every test of the module runs on the NumPy and on the compiled kernel path.
+pytestmark = pytest.mark.usefixtures("both_paths")
 
 TURN_DEG = 360.0
 SHIFTS = np.array(list(itertools.product(range(-6, 7), repeat=3)), dtype=float)

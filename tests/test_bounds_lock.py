@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from paths import both_paths  # noqa: F401 (the fixture)
 from strategies import (
     ALL_SEQS,
     LOCK_SIGNS,
@@ -26,6 +27,9 @@ from strategies import (
 )
 
 import eulerfilter as ef
+
+# Every test of the module runs on the NumPy and on the compiled kernel path.
+pytestmark = pytest.mark.usefixtures("both_paths")
 
 LOCK_TOL = 1e-9  # the default, radians
 

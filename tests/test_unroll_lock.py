@@ -14,10 +14,14 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from paths import both_paths  # noqa: F401 (the fixture)
 from strategies import ALL_SEQS, LOCK_SIGNS, is_proper, lock_distance, lock_values, rotation_error
 from strategies import matrix_from_euler as matrix
 
 import eulerfilter as ef
+
+# Every test of the module runs on the NumPy and on the compiled kernel path.
+pytestmark = pytest.mark.usefixtures("both_paths")
 
 PI = Fraction("3.14159265358979323846264338327950288419716939937510582097494459")
 TOL = 1e-9
