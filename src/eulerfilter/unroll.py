@@ -204,6 +204,11 @@ def unroll(
     as ``input + whole turns + offset`` (no drift), so a few locked frames cost about what
     none do.
 
+    With numba installed (``pip install 'eulerfilter[fast]'``) the blocked recurrence and the
+    ``bounds`` programme run compiled, with the same arithmetic in the same order: the same
+    results bit for bit, faster. The environment variable ``EULERFILTER_NO_COMPILED=1``
+    forces the NumPy path; locked runs and real jumps are NumPy's on both paths.
+
     Examples
     --------
     A spin about z at 100 degrees per frame, sampled the naive way, wraps at 180; unrolled it

@@ -8,4 +8,6 @@
 - :mod:`.branches`: the per-frame costs of keeping or changing branch.
 
 :func:`eulerfilter.unroll.unroll` validates and chooses between the fast and general paths.
+The blocked recurrence's loop runs compiled where numba imports (:mod:`eulerfilter._compiled`),
+for the fast path and the general path's stretches alike.
 """

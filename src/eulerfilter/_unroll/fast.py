@@ -9,6 +9,10 @@ cumulative sum of integer step counts. A frame where the recurrence cannot decid
 :func:`~eulerfilter._equivalents.closest` does (a tie between the branches, or a step of
 half a turn, within the rounding of either computation: ``tie_band``) restarts the
 recurrence there with closest's own decision.
+
+Where numba imports, :func:`follow` and :func:`any_locked` hand their loops to
+:mod:`eulerfilter._compiled` (one pass per frame instead of about a hundred NumPy passes per
+block); the restarts at ties stay here, so both paths restart at the same frames.
 """
 
 from __future__ import annotations
