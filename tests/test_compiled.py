@@ -148,6 +148,16 @@ def test_switch_turns_the_compiled_path_off(monkeypatch):
     assert (_compiled.unroll_kernels() is not None) == HAVE_NUMBA
 
 
+def test_without_numba_the_numpy_path_serves(monkeypatch):
+    """A numba that does not import (or is absent) leaves the NumPy path, same results."""
+    x = make_curves("locked", "xyz", 40, 3, 2, False)
+    expected = on_path("numpy", unroll, x, "xyz", bounds=[[-3, 3]] * 3)
+    monkeypatch.delenv(_compiled.SWITCH, raising=False)
+    monkeypatch.setitem(_compiled._loaded, "numba", None)
+    assert not _compiled.enabled() and _compiled.unroll_kernels() is None
+    assert_same(expected, unroll(x, "xyz", bounds=[[-3, 3]] * 3))
+
+
 def test_import_does_not_import_numba():
     code = ("import sys, numpy as np, eulerfilter, eulerfilter.cli; "
             "eulerfilter.unroll(np.zeros((4, 3)), 'xyz'); print('numba' in sys.modules)")

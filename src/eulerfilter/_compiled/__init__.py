@@ -29,11 +29,15 @@ def enabled() -> bool:
 
 
 def _module(name: str):
-    """Import ``name`` once (relative names from this package); None if it cannot be."""
+    """Import ``name`` once (relative names from this package); None if it cannot be.
+
+    An optional accelerator must never break the library: a numba that does not import, or
+    whose cache cannot be placed (numba raises RuntimeError then), leaves the NumPy path.
+    """
     if name not in _loaded:
         try:
             _loaded[name] = importlib.import_module(name, __name__)
-        except ImportError:
+        except (ImportError, RuntimeError):
             _loaded[name] = None
     return _loaded[name]
 
