@@ -140,6 +140,34 @@ def test_bounds_mixed_locked_and_free_curves(seq):
     assert_same(*both(x, seq, degrees=True, bounds=[[-170, 170], [-200, 200], None]))
 
 
+@needs_numba
+@settings(max_examples=300, deadline=None)
+@given(seq=st.sampled_from(ALL_SEQUENCES), degrees=st.booleans(),
+       kind=st.sampled_from(["any", "lock", "grid", "huge"]), seed=st.integers(0, 2**32 - 1))
+def test_closest_of_one_triplet_agrees(seq, degrees, kind, seed):
+    """The compiled closest of the event loops is _equivalents.closest bit for bit."""
+    from eulerfilter._equivalents import closest, working_units
+    from eulerfilter._seq import parse_seq
+    from eulerfilter._unroll.locked import closest_one
+
+    rng = np.random.default_rng(seed)
+    angles, reference = rng.uniform(-7.0, 7.0, 3), rng.uniform(-7.0, 7.0, 3)
+    if kind == "lock":
+        angles[1] = rng.choice(lock_values(seq)) + rng.choice([0.0, 5e-10, -5e-10, 2 * np.pi])
+    elif kind == "grid":
+        angles, reference = (rng.integers(-6, 7, (2, 3)) * (np.pi / 2))
+    elif kind == "huge":
+        angles = angles + rng.uniform(-1e8, 1e8)
+        reference = angles + rng.uniform(-1e3, 1e3, 3)
+    if degrees:
+        angles, reference = np.rad2deg(angles), np.rad2deg(reference)
+        angles = np.clip(angles, -1e8, 1e8)
+    period, tol = working_units(degrees, 1e-9)
+    info = parse_seq(seq)
+    expected = on_path("numpy", closest, angles, reference, info, period, tol)
+    assert_same(expected, on_path("compiled", closest_one, angles, reference, info, period, tol))
+
+
 def test_switch_turns_the_compiled_path_off(monkeypatch):
     monkeypatch.setenv(_compiled.SWITCH, "1")
     assert _compiled.unroll_kernels() is None

@@ -142,3 +142,111 @@ def follow(x, branch, turns, proper, period, high, low, block, out):
         if limit < stop:
             return limit
     return count
+
+
+@_jit
+def _apply(value, turns, high, low):
+    """``apply_turns`` of one value: unchanged without turns, the exact part first."""
+    if turns == 0.0:
+        return value
+    shifted = value + turns * high
+    if low != 0.0:
+        shifted += turns * low
+    return shifted
+
+
+@_jit
+def _nearest_turns(angle, target, period):
+    """``nearest_turns`` of one value: at a half turn (within the tie band) the fewer."""
+    quotient = (target - angle) / period
+    toward = np.trunc(quotient)
+    band = TIE_ULPS * EPS * (max(abs(target), abs(angle)) + period) / period
+    if abs(abs(quotient - toward) - 0.5) <= band:
+        return toward
+    return np.rint(quotient)
+
+
+@_jit
+def closest(angles, reference, proper, upper_sign, lower_sign, period, high, low, tol,
+            bound):
+    """``_equivalents.closest`` of one triplet (3,) from one reference (3,), as a new (3,).
+
+    The same steps in the same order: the branch and whole turns (``nearest_branch``), the
+    result rebuilt from the input (``branch_with_turns``), the lock continuum where the
+    middle angle is within ``tol`` of lock (``continuum_point``), folded within ``bound``.
+    """
+    half = 0.5 * period
+    first_turns = np.empty(3)
+    first = np.empty(3)
+    second = np.empty(3)
+    second_turns = np.empty(3)
+    scale = 0.0
+    for k in range(3):
+        first_turns[k] = _nearest_turns(angles[k], reference[k], period)
+        first[k] = _apply(angles[k], first_turns[k], high, low)
+        scale = max(scale, max(abs(angles[k]), abs(reference[k])))
+    second[0] = first[0] + half
+    second[1] = -first[1] if proper else half - first[1]
+    second[2] = first[2] + half
+    far_first = 0.0
+    far_second = 0.0
+    for k in range(3):
+        second_turns[k] = _nearest_turns(second[k], reference[k], period)
+        second[k] = _apply(second[k], second_turns[k], high, low)
+        far_second = abs(second[k] - reference[k]) if k == 0 else (
+            far_second + abs(second[k] - reference[k]))
+        far_first = abs(first[k] - reference[k]) if k == 0 else (
+            far_first + abs(first[k] - reference[k]))
+    use_second = far_second < far_first - TIE_ULPS * EPS * (scale + period)
+    out = np.empty(3)
+    for k in range(3):
+        if use_second:
+            # other_branch(first) is other_branch(angles) moved by the first turns, the
+            # middle negated; its turns then come off the input with the middle's negated.
+            turns = second_turns[k] + (-first_turns[k] if k == 1 else first_turns[k])
+            if k == 1:
+                turns = -turns
+        else:
+            turns = first_turns[k]
+        out[k] = _apply(angles[k], turns, high, low)
+    if use_second:
+        out[0] += half
+        out[1] = -out[1] if proper else half - out[1]
+        out[2] += half
+    # The lock (lock_distances, lock_sign_and_mask).
+    quarter = 0.25 * period
+    middle = angles[1]
+    whole = np.rint(middle / period)
+    wrapped = middle - whole * high
+    if low != 0.0:
+        wrapped -= whole * low
+    if proper:
+        lower = abs(wrapped)
+        upper = half - lower
+    else:
+        upper = abs(wrapped - quarter)
+        lower = abs(wrapped + quarter)
+    if upper <= tol or lower <= tol:
+        sign = np.float64(upper_sign if upper <= tol else lower_sign)
+        u = first[0] - reference[0]
+        v = sign * (first[2] - reference[2])
+        total = u + v
+        slack = 8 * EPS * (abs(reference[0]) + abs(reference[2]) + period)
+        if abs(u) + abs(v) <= abs(total) + slack and abs(total) <= 0.5 * period:
+            out[0], out[2] = first[0], first[2]
+        else:
+            residual = total - period * np.rint(total / period)
+            half_residual = 0.5 * residual
+            out[0] = reference[0] if half_residual == 0 else reference[0] + half_residual
+            out[2] = reference[2] if half_residual == 0 else (
+                reference[2] + sign * half_residual)
+        out[1] = first[1]
+    for k in range(3):  # fold_into_range
+        value = out[k]
+        if abs(value) > bound:
+            turns = np.ceil((abs(value) - bound) / period)
+            value = _apply(value, -np.sign(value) * turns, high, low)
+            if abs(value) > bound:
+                value = _apply(value, -np.sign(value), high, low)
+            out[k] = value
+    return out

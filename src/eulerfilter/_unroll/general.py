@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._equivalents import closest, lock_sign_and_mask, other_branch, shift_nearest
+from .._equivalents import lock_sign_and_mask, other_branch, shift_nearest
 from .._jumps import MAX_GLITCH, classify_jumps, rotation_angle
 from .._seq import Sequence
 from .fast import follow_from
-from .locked import locked_run
+from .locked import closest_one, locked_run
 
 #: Off-lock stretches up to this many frames between events are done frame by frame.
 SHORT = 8
@@ -155,7 +155,7 @@ def unroll_curve(
             reach = 0.25 * period
             if first >= 2:
                 reach += (t - first + 1) * np.abs(out[first - 1] - out[first - 2]).max()
-            if moving or np.abs(closest(x[t], aim, seq, period, tol) - aim).max() <= reach:
+            if moving or np.abs(closest_one(x[t], aim, seq, period, tol) - aim).max() <= reach:
                 previous = aim
         if locked[t]:
             last = run_of[t]
@@ -191,7 +191,7 @@ def unroll_curve(
             stop = int(later[0]) if later.size else count
             if stop - t <= SHORT and previous is not None:  # cheaper frame by frame
                 for frame in range(t, stop):
-                    out[frame] = closest(x[frame], out[frame - 1] if frame > t else previous,
+                    out[frame] = closest_one(x[frame], out[frame - 1] if frame > t else previous,
                                          seq, period, tol)
             else:
                 follow_from(x[t:stop, None], None if previous is None else previous[None], seq,
@@ -207,7 +207,7 @@ def unroll_curve(
         for frame in range(last - 1, stop, -1):
             if locked[frame]:
                 break
-            out[frame] = closest(x[frame], out[frame + 1], seq, period, tol)
+            out[frame] = closest_one(x[frame], out[frame + 1], seq, period, tol)
     return out
 
 

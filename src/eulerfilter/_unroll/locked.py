@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _compiled
+from .._checks import MAX_ANGLE
 from .._equivalents import (
     apply_turns,
     closest,
@@ -34,11 +36,28 @@ from .._equivalents import (
     nearest_turns,
     shift_nearest,
     tie_band,
+    turn_parts,
 )
 from .._seq import Sequence
 
 #: Rounds of the keep-or-split fixed point before a frame-by-frame loop takes over.
 ROUNDS = 12
+
+
+def closest_one(
+    angles: np.ndarray, reference: np.ndarray, seq: Sequence, period: float, tol: float
+) -> np.ndarray:
+    """``closest`` of one triplet (3,) from one reference (3,): compiled where available.
+
+    The event loops call it a few times per event, where NumPy's per-call cost is most of
+    the time; the compiled version does the same operations in the same order.
+    """
+    compiled = _compiled.unroll_kernels()
+    if compiled is None or np.shape(angles) != (3,) or np.shape(reference) != (3,):
+        return closest(angles, reference, seq, period, tol)
+    return compiled.closest(np.asarray(angles, dtype=float), np.asarray(reference, dtype=float),
+                            seq.proper, seq.lock_sign(True), seq.lock_sign(False), period,
+                            *turn_parts(period), tol, MAX_ANGLE)
 
 
 def own_steps(frames: np.ndarray, sign: float, period: float) -> np.ndarray:
@@ -165,7 +184,7 @@ def locked_run(
     frames = x[first : last + 1]
     count = frames.shape[0]
     run = Run(frames, sign, period)
-    entry = frames[0] if previous is None else closest(frames[0], previous, seq, period, tol)
+    entry = frames[0] if previous is None else closest_one(frames[0], previous, seq, period, tol)
     at_entry = np.zeros(count, dtype=np.int64)
     anchors = np.broadcast_to(entry, frames.shape)
     held = run.from_anchor(anchors, at_entry)  # d held at the entry's, w as the input's
@@ -177,7 +196,7 @@ def locked_run(
     aim = held[-1]
     if previous is not None and not at_reference:
         aim = with_free_part(held[-1], free_part(previous, sign), sign)
-    target = None if exit_frame is None else closest(x[exit_frame], aim, seq, period, tol)
+    target = None if exit_frame is None else closest_one(x[exit_frame], aim, seq, period, tol)
     own = run.own_path(previous)
     if keeps_own_reading(x, run, own, previous, before, target, exit_frame, exit_next, entry,
                          aim, first == 0, seq, period, tol):
@@ -219,7 +238,7 @@ def keeps_own_reading(
     if at_start and previous is not None and not np.array_equal(own[0], entry):
         return False  # frame 0 with a reference is the closest triplet to it
     if target is not None:
-        exit_own = closest(x[exit_frame], own[-1], seq, period, tol)
+        exit_own = closest_one(x[exit_frame], own[-1], seq, period, tol)
         if not np.array_equal(exit_own, target):
             # The exit would read otherwise after the own run: only a tie may (a second pass
             # over a look-ahead's output); a converter's spike of d pulls it farther away.
@@ -232,7 +251,7 @@ def keeps_own_reading(
     if previous is not None and before is not None:
         trend = free_part(previous - before, sign)
     elif previous is None and target is not None and exit_next is not None:
-        after = closest(x[exit_next], target, seq, period, tol)
+        after = closest_one(x[exit_next], target, seq, period, tol)
         trend = free_part(after - target, sign)
     # The step between the run and its one neighbour, in what the rotation fixes (b and w):
     # the scale of the motion there when no trend beyond it can be seen.
@@ -331,7 +350,7 @@ def closest_chain(
         kept, shifted = new_kept, new_shifted
         out = chain_outputs(run, entry, kept, shifted)
     for t in range(1, count):  # rare: decisions that keep changing from round to round
-        out[t] = closest(frames[t], out[t - 1], seq, period, tol)
+        out[t] = closest_one(frames[t], out[t - 1], seq, period, tol)
     return out
 
 
