@@ -148,6 +148,7 @@ def test_closest_of_one_triplet_agrees(seq, degrees, kind, seed):
     """The compiled closest of the event loops is _equivalents.closest bit for bit."""
     from eulerfilter._equivalents import closest, working_units
     from eulerfilter._seq import parse_seq
+    from eulerfilter._unroll.fast import decide
     from eulerfilter._unroll.locked import closest_one
 
     rng = np.random.default_rng(seed)
@@ -166,6 +167,12 @@ def test_closest_of_one_triplet_agrees(seq, degrees, kind, seed):
     info = parse_seq(seq)
     expected = on_path("numpy", closest, angles, reference, info, period, tol)
     assert_same(expected, on_path("compiled", closest_one, angles, reference, info, period, tol))
+    # The restarts' decision (branch and whole turns) too.
+    numpy_second, numpy_turns = on_path("numpy", decide, angles[None], reference[None], info,
+                                        period)
+    second, turns = on_path("compiled", decide, angles[None], reference[None], info, period)
+    assert np.array_equal(numpy_second, second)
+    np.testing.assert_array_equal(numpy_turns, turns)
 
 
 def test_switch_turns_the_compiled_path_off(monkeypatch):

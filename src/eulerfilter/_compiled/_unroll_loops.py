@@ -250,3 +250,45 @@ def closest(angles, reference, proper, upper_sign, lower_sign, period, high, low
                 value = _apply(value, -np.sign(value), high, low)
             out[k] = value
     return out
+
+
+@_jit
+def nearest_branch(angles, reference, proper, period, high, low):
+    """``_equivalents.nearest_branch``'s decision for (N, 3) triplets: ``(second, turns)``.
+
+    ``second`` (N,) bool: the second branch is strictly closer (beyond the tie band);
+    ``turns`` (N, 3): the whole turns to add to the chosen branch of ``angles``.
+    """
+    half = 0.5 * period
+    series = angles.shape[0]
+    use = np.zeros(series, dtype=np.bool_)
+    turns = np.empty((series, 3))
+    first_turns = np.empty(3)
+    first = np.empty(3)
+    second = np.empty(3)
+    second_turns = np.empty(3)
+    for n in range(series):
+        scale = 0.0
+        for k in range(3):
+            first_turns[k] = _nearest_turns(angles[n, k], reference[n, k], period)
+            first[k] = _apply(angles[n, k], first_turns[k], high, low)
+            scale = max(scale, max(abs(angles[n, k]), abs(reference[n, k])))
+        second[0] = first[0] + half
+        second[1] = -first[1] if proper else half - first[1]
+        second[2] = first[2] + half
+        far_first = 0.0
+        far_second = 0.0
+        for k in range(3):
+            second_turns[k] = _nearest_turns(second[k], reference[n, k], period)
+            second[k] = _apply(second[k], second_turns[k], high, low)
+            far_second = abs(second[k] - reference[n, k]) if k == 0 else (
+                far_second + abs(second[k] - reference[n, k]))
+            far_first = abs(first[k] - reference[n, k]) if k == 0 else (
+                far_first + abs(first[k] - reference[n, k]))
+        use[n] = far_second < far_first - TIE_ULPS * EPS * (scale + period)
+        for k in range(3):
+            if use[n]:
+                turns[n, k] = second_turns[k] + (-first_turns[k] if k == 1 else first_turns[k])
+            else:
+                turns[n, k] = first_turns[k]
+    return use, turns

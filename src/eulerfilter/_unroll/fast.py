@@ -75,14 +75,26 @@ def follow_from(
         second = np.zeros(series, dtype=bool)
         turns = np.zeros((series, 3))
     else:
-        second, turns, _, _ = nearest_branch(x[0], previous, seq, period)
+        second, turns = decide(x[0], previous, seq, period)
     done = 0
     while True:
         done += follow(x[done:], second, turns, seq, period, out[done:])
         if done >= x.shape[0]:
             return
         # A tie: this frame takes closest's decision from the output before it.
-        second, turns, _, _ = nearest_branch(x[done], out[done - 1], seq, period)
+        second, turns = decide(x[done], out[done - 1], seq, period)
+
+
+def decide(
+    angles: np.ndarray, reference: np.ndarray, seq: Sequence, period: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`~eulerfilter._equivalents.nearest_branch`'s branch and turns, (N, 3) triplets."""
+    compiled = _compiled.unroll_kernels()
+    if compiled is not None:
+        return compiled.nearest_branch(angles, reference, seq.proper, period,
+                                       *turn_parts(period))
+    second, turns, _, _ = nearest_branch(angles, reference, seq, period)
+    return second, turns
 
 
 def write_frames(
