@@ -22,7 +22,7 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from kernel_paths import PATHS, kernel_path, median_time
+from kernel_paths import PATHS, kernel_path, median_ratio
 from scipy.spatial.transform import Rotation
 from timing import best_time
 
@@ -43,7 +43,8 @@ def curves(frames: int, count: int, seed: int = 0) -> np.ndarray:
 def issue_rows(repeats: int, frames: int = 2000) -> None:
     """Print issue 21's bounds rows: bounded unroll over plain unroll, per kernel path."""
     print()
-    print(f"issue 21 rows: unroll(bounds=) time / plain unroll time, median of {repeats}")
+    print(f"issue 21 rows: unroll(bounds=) time / plain unroll time, median of {repeats} "
+          "(each repeat times the two back to back)")
     print()
     print("| operation | " + " | ".join(PATHS) + " |")
     print("|---|" + "---:|" * len(PATHS))
@@ -53,10 +54,10 @@ def issue_rows(repeats: int, frames: int = 2000) -> None:
         cells = []
         for path in PATHS:
             with kernel_path(path):
-                bounded = median_time(
-                    lambda x=x: unroll(x, "ZXY", degrees=True, bounds=LIMITS), repeats)
-                plain = median_time(lambda x=x: unroll(x, "ZXY", degrees=True), repeats)
-            cells.append(f"{bounded / plain:.1f}x")
+                ratio = median_ratio(
+                    lambda x=x: unroll(x, "ZXY", degrees=True, bounds=LIMITS),
+                    lambda x=x: unroll(x, "ZXY", degrees=True), repeats)
+            cells.append(f"{ratio:.1f}x")
         print(f"| {label} | " + " | ".join(cells) + " |")
 
 

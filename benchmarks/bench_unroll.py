@@ -31,7 +31,7 @@ import argparse
 import tracemalloc
 
 import numpy as np
-from kernel_paths import PATHS, kernel_path, median_time
+from kernel_paths import PATHS, kernel_path, median_ratio
 from scipy.spatial.transform import Rotation
 from timing import best_time
 
@@ -85,14 +85,13 @@ def issue_rows(seq: str, repeats: int, frames: int = 1_000_000, locked: int = 10
     """Print issue 21's unroll rows: ratios to the peer, per kernel path."""
     smooth = smooth_motion(frames)
     random = Rotation.random(frames, random_state=0).as_quat()
-    peers = {name: median_time(lambda q=q: Rotation.from_quat(q).as_euler(seq), repeats)
-             for name, q in (("smooth", smooth), ("random", random))}
     free_long = quat_to_euler(smooth, seq)
     locked_long = quat_to_euler(with_locked_frames(smooth, seq, locked), seq)
     short = smooth_motion(10_000)
     free_short = quat_to_euler(short, seq)
     locked_short = quat_to_euler(with_locked_frames(short, seq, locked), seq)
-    print(f"issue 21 rows, sequence {seq!r}: time / peer's time, median of {repeats}")
+    print(f"issue 21 rows, sequence {seq!r}: time / peer's time, median of {repeats} "
+          "(each repeat times the two back to back)")
     print()
     print("| operation | " + " | ".join(PATHS) + " |")
     print("|---|" + "---:|" * len(PATHS))
@@ -100,16 +99,17 @@ def issue_rows(seq: str, repeats: int, frames: int = 1_000_000, locked: int = 10
     for path in PATHS:
         with kernel_path(path):
             for name, q in (("smooth", smooth), ("random", random)):
-                ours = median_time(lambda q=q: unroll(quat_to_euler(q, seq), seq), repeats)
+                ratio = median_ratio(lambda q=q: unroll(quat_to_euler(q, seq), seq),
+                                     lambda q=q: Rotation.from_quat(q).as_euler(seq), repeats)
                 rows.setdefault(f"`unroll(quat_to_euler(q))`, {frames:,} {name} rotations, "
-                                "vs scipy `as_euler`", []).append(f"{ours / peers[name]:.2f}x")
+                                "vs scipy `as_euler`", []).append(f"{ratio:.2f}x")
             for label, free, with_lock in (
                     (f"{locked} exactly locked frames in {frames:,}, vs none", free_long,
                      locked_long),
                     (f"{locked} locked frames in 10,000, vs none", free_short, locked_short)):
-                none = median_time(lambda a=free: unroll(a, seq), repeats)
-                some = median_time(lambda a=with_lock: unroll(a, seq), repeats)
-                rows.setdefault(label, []).append(f"{some / none:.2f}x")
+                ratio = median_ratio(lambda a=with_lock: unroll(a, seq),
+                                     lambda a=free: unroll(a, seq), repeats)
+                rows.setdefault(label, []).append(f"{ratio:.2f}x")
     for label, cells in rows.items():
         print(f"| {label} | " + " | ".join(cells) + " |")
 

@@ -32,16 +32,20 @@ def kernel_path(path: str):
             os.environ[SWITCH] = before
 
 
-def median_time(function, repeats: int) -> float:
-    """Median wall time of ``repeats`` calls of ``function()`` after one warm-up call, in s.
+def median_ratio(function, peer, repeats: int) -> float:
+    """Median over ``repeats`` of ``function()``'s time over ``peer()``'s, timed in turns.
 
-    The median (not the best) because the machines these run on are shared: one slow
-    repeat must not decide a ratio, and neither must one lucky one.
+    Each repeat times the two back to back (after one warm-up call of each), so a change of
+    the machine's load between repeats moves both: on a shared machine the ratio of one run
+    is steadier than two medians taken at different moments.
     """
     function()
-    times = []
+    peer()
+    ratios = []
     for _ in range(repeats):
         start = time.perf_counter()
         function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        middle = time.perf_counter()
+        peer()
+        ratios.append((middle - start) / (time.perf_counter() - middle))
+    return statistics.median(ratios)
