@@ -292,3 +292,24 @@ def nearest_branch(angles, reference, proper, period, high, low):
             else:
                 turns[n, k] = first_turns[k]
     return use, turns
+
+
+@_jit
+def from_anchor(w_change, frames, turns, anchor, anchor_frame, free, has_free, sign, period,
+                high, low):
+    """``locked.Run.from_anchor``: a locked run's outputs (L, 3) from anchor triplets (L, 3)."""
+    count = frames.shape[0]
+    out = np.empty((count, 3))
+    for i in range(count):
+        j = anchor_frame[i]
+        change = w_change[i] - w_change[j]
+        slack = 8 * EPS * (abs(frames[i, 0]) + abs(frames[i, 2]) + period)
+        half_w = 0.5 * (0.0 if abs(change) <= slack else change)
+        half_d = 0.5 * free[i] if has_free else 0.0
+        da, dc = half_w + half_d, sign * (half_w - half_d)
+        out[i, 0] = anchor[i, 0] if da == 0 else anchor[i, 0] + da
+        out[i, 2] = anchor[i, 2] if dc == 0 else anchor[i, 2] + dc
+        middle_turns = turns[i, 1] + _nearest_turns(
+            _apply(frames[j, 1], turns[j, 1], high, low), anchor[i, 1], period)
+        out[i, 1] = _apply(frames[i, 1], middle_turns, high, low)
+    return out

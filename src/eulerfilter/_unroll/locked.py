@@ -120,8 +120,14 @@ class Run:
         ``w`` follows the own path from the anchor's, ``d`` keeps the anchor's plus ``free``;
         a frame with nothing to add (changes of ``w`` within the inputs' rounding count as
         none) is the anchor's outer angles exactly. The middle angle is the input's, moved by
-        the whole turns that put it next to the anchor's.
+        the whole turns that put it next to the anchor's. (Compiled where available.)
         """
+        compiled = _compiled.unroll_kernels()
+        if compiled is not None:
+            return compiled.from_anchor(
+                self.w_change, self.frames, self.turns, anchor, anchor_frame,
+                np.empty(0) if free is None else np.asarray(free, dtype=float),
+                free is not None, float(self.sign), self.period, *turn_parts(self.period))
         change = self.w_change - self.w_change[anchor_frame]
         slack = 8 * np.finfo(float).eps * (
             np.abs(self.frames[:, 0]) + np.abs(self.frames[:, 2]) + self.period
