@@ -313,3 +313,34 @@ def from_anchor(w_change, frames, turns, anchor, anchor_frame, free, has_free, s
             _apply(frames[j, 1], turns[j, 1], high, low), anchor[i, 1], period)
         out[i, 1] = _apply(frames[i, 1], middle_turns, high, low)
     return out
+
+
+@_jit
+def own_steps(frames, sign, period, high, low):
+    """``locked.own_steps``: whole turns (L-1, 3) that make each step at most half a turn."""
+    turns = np.empty((frames.shape[0] - 1, 3))
+    wrapped = np.empty(3)
+    for i in range(frames.shape[0] - 1):
+        for k in range(3):
+            step = frames[i + 1, k] - frames[i, k]
+            turns[i, k] = _nearest_turns(step, 0.0, period)
+            wrapped[k] = _apply(step, turns[i, k], high, low)
+        turns[i, 0] += _nearest_turns(wrapped[0] + sign * wrapped[2], 0.0, period)
+    return turns
+
+
+@_jit
+def own_path(frames, turns, previous, has_previous, sign, period, high, low):
+    """``locked.Run.own_path``: the run's input moved by whole turns, next to ``previous``."""
+    entry = np.zeros(3)
+    if has_previous:
+        step = np.empty(3)
+        for k in range(3):
+            entry[k] = _nearest_turns(frames[0, k], previous[k], period)
+            step[k] = _apply(frames[0, k], entry[k], high, low) - previous[k]
+        entry[0] += _nearest_turns(step[0] + sign * step[2], 0.0, period)
+    out = np.empty_like(frames)
+    for i in range(frames.shape[0]):
+        for k in range(3):
+            out[i, k] = _apply(frames[i, k], turns[i, k] + entry[k], high, low)
+    return out

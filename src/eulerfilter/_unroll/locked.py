@@ -63,8 +63,11 @@ def closest_one(
 def own_steps(frames: np.ndarray, sign: float, period: float) -> np.ndarray:
     """Whole turns (L-1, 3) that make each step of ``frames`` (L, 3) at most half a turn.
 
-    The step of ``w = a + s*c`` is wrapped too, by a turn of ``a``.
+    The step of ``w = a + s*c`` is wrapped too, by a turn of ``a``. (Compiled where available.)
     """
+    compiled = _compiled.unroll_kernels()
+    if compiled is not None:
+        return compiled.own_steps(frames, float(sign), period, *turn_parts(period))
     steps = frames[1:] - frames[:-1]
     zero = np.zeros(())
     turns = nearest_turns(steps, zero, period)
@@ -149,8 +152,13 @@ class Run:
 
         The first frame's angles each take the whole turns nearest ``previous`` (then ``w``'s
         step from it is wrapped too, by a turn of ``a``); later frames follow the own path.
-        Without ``previous`` the first frame stays as given.
+        Without ``previous`` the first frame stays as given. (Compiled where available.)
         """
+        compiled = _compiled.unroll_kernels()
+        if compiled is not None:
+            return compiled.own_path(
+                self.frames, self.turns, np.zeros(3) if previous is None else previous,
+                previous is not None, float(self.sign), self.period, *turn_parts(self.period))
         entry_turns = np.zeros(3)
         if previous is not None:
             entry_turns = nearest_turns(self.frames[0], previous, self.period)
