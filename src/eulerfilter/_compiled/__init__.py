@@ -7,7 +7,14 @@ asked for (``import eulerfilter`` and ``eulerfilter --help`` stay fast), and set
 environment variable ``EULERFILTER_NO_COMPILED`` to anything but ``""`` or ``"0"`` forces
 the NumPy path (read at every call, so it can be switched in a running process).
 
-- :func:`unroll_kernels`: the module of compiled unroll loops, or None.
+- :func:`unroll_kernels`: the compiled loops of unroll (the blocked recurrence, its restarts,
+  and the per-event pieces of locked runs: closest of one triplet, own steps and path,
+  outputs from anchors), or None;
+- :func:`bounds_kernels`: the compiled programme of ``unroll(bounds=)``, or None.
+
+Still NumPy's on both paths: the event loop of the general path (which events, in what
+order, the look-ahead's decisions), the real-jump classifier, and the bounds programme of
+curves with a locked frame after the first (the lock continuum inside the box).
 """
 
 from __future__ import annotations

@@ -1,10 +1,14 @@
-"""Compiled loops of unroll's blocked path (:mod:`eulerfilter._unroll.fast`).
+"""Compiled loops of unroll: the blocked path and pieces of the locked runs.
 
-Each function is the NumPy kernel of the same name written as a loop over frames and
-curves, with every floating-point operation of the NumPy version in the same order (no
-fastmath), so branches, whole turns and ties come out the same and the values bit for bit.
-The tie band of a block is computed from the same block as NumPy's (``block`` frames), for
-the same reason. Imported only by :func:`eulerfilter._compiled.unroll_kernels`.
+Each function is the NumPy kernel of the same name (in :mod:`eulerfilter._unroll.fast`,
+:mod:`eulerfilter._unroll.locked` or :mod:`eulerfilter._equivalents`) written as a loop over
+frames and curves, with the floating-point operations of the NumPy version in the same order
+(no fastmath), so branches, whole turns and ties come out the same and the values bit for
+bit. One exception, in :func:`follow`'s decisions only: dividing by the period is multiplying
+by its reciprocal there, which moves the costs and quotients by an ulp, far inside the tie
+band that restarts the recurrence; the values written are formed as NumPy forms them. The
+tie band of a block comes from the same block as NumPy's (``block`` frames). Imported only
+by :func:`eulerfilter._compiled.unroll_kernels`.
 """
 
 from __future__ import annotations
