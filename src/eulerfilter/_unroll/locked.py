@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _compiled
+from .._checks import MAX_ANGLE
 from .._equivalents import (
     apply_turns,
     closest,
@@ -34,6 +36,7 @@ from .._equivalents import (
     nearest_turns,
     shift_nearest,
     tie_band,
+    turn_parts,
 )
 from .._seq import Sequence
 
@@ -41,11 +44,30 @@ from .._seq import Sequence
 ROUNDS = 12
 
 
+def closest_one(
+    angles: np.ndarray, reference: np.ndarray, seq: Sequence, period: float, tol: float
+) -> np.ndarray:
+    """``closest`` of one triplet (3,) from one reference (3,): compiled where available.
+
+    The event loops call it a few times per event, where NumPy's per-call cost is most of
+    the time; the compiled version does the same operations in the same order.
+    """
+    compiled = _compiled.unroll_kernels()
+    if compiled is None or np.shape(angles) != (3,) or np.shape(reference) != (3,):
+        return closest(angles, reference, seq, period, tol)
+    return compiled.closest(np.asarray(angles, dtype=float), np.asarray(reference, dtype=float),
+                            seq.proper, seq.lock_sign(True), seq.lock_sign(False), period,
+                            *turn_parts(period), tol, MAX_ANGLE)
+
+
 def own_steps(frames: np.ndarray, sign: float, period: float) -> np.ndarray:
     """Whole turns (L-1, 3) that make each step of ``frames`` (L, 3) at most half a turn.
 
-    The step of ``w = a + s*c`` is wrapped too, by a turn of ``a``.
+    The step of ``w = a + s*c`` is wrapped too, by a turn of ``a``. (Compiled where available.)
     """
+    compiled = _compiled.unroll_kernels()
+    if compiled is not None:
+        return compiled.own_steps(frames, float(sign), period, *turn_parts(period))
     steps = frames[1:] - frames[:-1]
     zero = np.zeros(())
     turns = nearest_turns(steps, zero, period)
@@ -101,8 +123,14 @@ class Run:
         ``w`` follows the own path from the anchor's, ``d`` keeps the anchor's plus ``free``;
         a frame with nothing to add (changes of ``w`` within the inputs' rounding count as
         none) is the anchor's outer angles exactly. The middle angle is the input's, moved by
-        the whole turns that put it next to the anchor's.
+        the whole turns that put it next to the anchor's. (Compiled where available.)
         """
+        compiled = _compiled.unroll_kernels()
+        if compiled is not None:
+            return compiled.from_anchor(
+                self.w_change, self.frames, self.turns, anchor, anchor_frame,
+                np.empty(0) if free is None else np.asarray(free, dtype=float),
+                free is not None, float(self.sign), self.period, *turn_parts(self.period))
         change = self.w_change - self.w_change[anchor_frame]
         slack = 8 * np.finfo(float).eps * (
             np.abs(self.frames[:, 0]) + np.abs(self.frames[:, 2]) + self.period
@@ -124,8 +152,13 @@ class Run:
 
         The first frame's angles each take the whole turns nearest ``previous`` (then ``w``'s
         step from it is wrapped too, by a turn of ``a``); later frames follow the own path.
-        Without ``previous`` the first frame stays as given.
+        Without ``previous`` the first frame stays as given. (Compiled where available.)
         """
+        compiled = _compiled.unroll_kernels()
+        if compiled is not None:
+            return compiled.own_path(
+                self.frames, self.turns, np.zeros(3) if previous is None else previous,
+                previous is not None, float(self.sign), self.period, *turn_parts(self.period))
         entry_turns = np.zeros(3)
         if previous is not None:
             entry_turns = nearest_turns(self.frames[0], previous, self.period)
@@ -165,7 +198,7 @@ def locked_run(
     frames = x[first : last + 1]
     count = frames.shape[0]
     run = Run(frames, sign, period)
-    entry = frames[0] if previous is None else closest(frames[0], previous, seq, period, tol)
+    entry = frames[0] if previous is None else closest_one(frames[0], previous, seq, period, tol)
     at_entry = np.zeros(count, dtype=np.int64)
     anchors = np.broadcast_to(entry, frames.shape)
     held = run.from_anchor(anchors, at_entry)  # d held at the entry's, w as the input's
@@ -177,7 +210,7 @@ def locked_run(
     aim = held[-1]
     if previous is not None and not at_reference:
         aim = with_free_part(held[-1], free_part(previous, sign), sign)
-    target = None if exit_frame is None else closest(x[exit_frame], aim, seq, period, tol)
+    target = None if exit_frame is None else closest_one(x[exit_frame], aim, seq, period, tol)
     own = run.own_path(previous)
     if keeps_own_reading(x, run, own, previous, before, target, exit_frame, exit_next, entry,
                          aim, first == 0, seq, period, tol):
@@ -219,7 +252,7 @@ def keeps_own_reading(
     if at_start and previous is not None and not np.array_equal(own[0], entry):
         return False  # frame 0 with a reference is the closest triplet to it
     if target is not None:
-        exit_own = closest(x[exit_frame], own[-1], seq, period, tol)
+        exit_own = closest_one(x[exit_frame], own[-1], seq, period, tol)
         if not np.array_equal(exit_own, target):
             # The exit would read otherwise after the own run: only a tie may (a second pass
             # over a look-ahead's output); a converter's spike of d pulls it farther away.
@@ -232,7 +265,7 @@ def keeps_own_reading(
     if previous is not None and before is not None:
         trend = free_part(previous - before, sign)
     elif previous is None and target is not None and exit_next is not None:
-        after = closest(x[exit_next], target, seq, period, tol)
+        after = closest_one(x[exit_next], target, seq, period, tol)
         trend = free_part(after - target, sign)
     # The step between the run and its one neighbour, in what the rotation fixes (b and w):
     # the scale of the motion there when no trend beyond it can be seen.
@@ -331,7 +364,7 @@ def closest_chain(
         kept, shifted = new_kept, new_shifted
         out = chain_outputs(run, entry, kept, shifted)
     for t in range(1, count):  # rare: decisions that keep changing from round to round
-        out[t] = closest(frames[t], out[t - 1], seq, period, tol)
+        out[t] = closest_one(frames[t], out[t - 1], seq, period, tol)
     return out
 
 
