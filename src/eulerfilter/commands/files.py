@@ -72,7 +72,8 @@ class FileTask:
     strict_quaternions : bool
         USD: quaternion sign flips fail ``check`` (by default they are a note).
     reorder : Reorder or None
-        ``--reorder``: other rotation orders for BVH joints, resolved per file.
+        ``--reorder``: other rotation orders for BVH joints and USD rotate ops (the file's
+        own layer), resolved per file.
     sketches : int
         BVH and glTF: keep the before/after curves of this many of the worst joints
         (channels) of a file that needs a fix, in the summary's ``sketches`` (for
@@ -265,13 +266,29 @@ def usd_encoding(kind: str) -> str | None:
 def _check_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
     usd = _usd()
     try:
+        orders, notes = _usd_orders(task, kind)
         report = usd.check_file(task.source, follow_references=task.follow_references,
                                 threshold=task.threshold, lock_margin=task.lock_margin,
-                                encoding=usd_encoding(kind))
+                                encoding=usd_encoding(kind), orders=orders)
     except usd.UsdRepairError as error:
         return _usd_failure(task, error)
-    summary = summarize_usd(report, task.source, strict_quaternions=task.strict_quaternions)
+    summary = summarize_usd(report, task.source, strict_quaternions=task.strict_quaternions,
+                            notes=notes)
     return _with_warnings(summary, _usd_reorder_warning(task))
+
+
+def _usd_orders(task: FileTask, kind: str) -> tuple[dict[str, str] | None, tuple]:
+    """``--reorder`` for a USD file: attribute path -> order, and the unmatched patterns.
+
+    ``auto`` and the patterns are resolved on a check of the file's own layer (the advice
+    of a repair without reordering), as for BVH joints.
+    """
+    if task.reorder is None or task.follow_references:
+        return None, ()
+    report = _usd().check_file(task.source, threshold=task.threshold,
+                               lock_margin=task.lock_margin, encoding=usd_encoding(kind))
+    orders, unmatched = task.reorder.for_ops(report.ops)
+    return orders, tuple(("reorder", pattern) for pattern in unmatched)
 
 
 def _gltf_reorder_warning(task: FileTask) -> tuple[str, ...]:
@@ -283,21 +300,22 @@ def _gltf_reorder_warning(task: FileTask) -> tuple[str, ...]:
 
 
 def _usd_reorder_warning(task: FileTask) -> tuple[str, ...]:
-    """``--reorder`` names BVH joints: a USD file's ops keep their order (said once per file)."""
-    if task.reorder is None:
+    """``--reorder`` with ``--follow-references``: the ops keep their order (said once)."""
+    if task.reorder is None or not task.follow_references:
         return ()
-    return (f"{task.source}: --reorder applies to BVH joints; the rotate ops of a USD file "
-            "keep their order (check gives the advice)",)
+    return (f"{task.source}: --reorder is not applied with --follow-references; the rotate "
+            "ops keep their order (check gives the advice)",)
 
 
 def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
     usd = _usd()
     try:
+        orders, notes = _usd_orders(task, kind)
         with _output_warnings() as kept, folders_for(task.target):
             report = usd.repair_file(task.source, task.target,
                                      follow_references=task.follow_references,
                                      threshold=task.threshold, lock_margin=task.lock_margin,
-                                     encoding=usd_encoding(kind))
+                                     encoding=usd_encoding(kind), orders=orders)
     except usd.UsdRepairError as error:
         return _usd_failure(task, error)
     except OSError as error:
@@ -305,7 +323,7 @@ def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
         if readable and error.filename is not None and _on_the_way(error.filename, task.target):
             return FileFailure(task.source, write_error_message(task.target, error))
         raise
-    summary = summarize_usd(report, task.source, task.target)
+    summary = summarize_usd(report, task.source, task.target, notes=notes)
     return _with_warnings(summary, tuple(kept) + _usd_reorder_warning(task))
 
 

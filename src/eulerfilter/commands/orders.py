@@ -6,6 +6,10 @@ Yrotation``, ``R = Rx(a) @ Rz(b) @ Ry(c)``). ``--reorder auto`` gives each joint
 near gimbal lock or winds the order ``check`` advises, where it keeps the middle angle at
 least ``ADVICE_GAIN_DEG`` farther from lock; a joint named by a ``JOINT=ORDER`` entry takes
 that order instead. Every rotation is kept; the CHANNELS line and the values change.
+
+For a USD file the same options name three-axis rotate ops by their prim (an exact prim path
+or name, else a glob over either): :meth:`Reorder.for_ops`; ``xformOp:rotateZXY`` becomes
+``xformOp:rotateXZY`` (see :func:`eulerfilter.usd.reorder_layer`).
 """
 
 from __future__ import annotations
@@ -111,6 +115,43 @@ class Reorder:
         return tuple(pattern for pattern, order in self.entries
                      if not Reorder(((pattern, order),)).named(joints))
 
+    def for_ops(self, ops) -> tuple[dict[str, str], tuple[str, ...]]:
+        """USD: attribute path -> new order, and the ``JOINT=ORDER`` patterns matching no op.
+
+        ``ops``: the :class:`~eulerfilter.usd.OpReport` of a check without reordering. Only
+        three-axis rotate ops take an order; ``auto`` gives each advised op its advice. A
+        pattern names a prim: its exact path or name, else a glob over either (the first
+        entry that matches wins).
+
+        Examples
+        --------
+        >>> from types import SimpleNamespace as Op
+        >>> ops = [Op(attribute="/Rig/Arm.xformOp:rotateZXY", seq="zxy", advised=True,
+        ...           advice=("xzy", 80.0)),
+        ...        Op(attribute="/Rig/Box.xformOp:rotateXYZ", seq="xyz", advised=False,
+        ...           advice=None)]
+        >>> Reorder(auto=True).for_ops(ops)
+        ({'/Rig/Arm.xformOp:rotateZXY': 'XZY'}, ())
+        >>> Reorder((("B*", "YZX"), ("Leg", "XZY"))).for_ops(ops)
+        ({'/Rig/Box.xformOp:rotateXYZ': 'YZX'}, ('Leg',))
+        """
+        ops = [op for op in ops if op.seq is not None]
+        found = {}
+        if self.auto:
+            found = {op.attribute: op.advice[0].upper() for op in ops if op.advised}
+        globs = [(pattern, glob_matcher(pattern), order) for pattern, order in self.entries
+                 if any(c in pattern for c in "*?[")]
+        used = set()
+        for op in ops:
+            prim = op.attribute.rpartition(".")[0]
+            names = (prim, prim.rpartition("/")[2])
+            exact = [(p, o) for p, o in self.entries if p in names]
+            matched = exact + [(p, o) for p, match, o in globs if any(map(match, names))]
+            used.update(p for p, _ in matched)
+            if matched:
+                found[op.attribute] = matched[0][1]
+        return found, tuple(p for p, _ in self.entries if p not in used)
+
     def orders_for(self, joints: Iterable[Joint],
                    reports: Iterable[JointReport] | None = None) -> dict[str, str]:
         """Joint name -> new order: ``auto`` from ``reports`` (advised joints), then the entries.
@@ -137,9 +178,10 @@ def add_reorder_option(parser: argparse.ArgumentParser) -> None:
     """
     parser.add_argument(
         "--reorder", action="append", type=reorder_entry, metavar="auto|JOINT=ORDER",
-        help="BVH: give joints another rotation order, keeping every rotation: auto (each "
-        "joint near gimbal lock or winding takes the order check advises) or JOINT=ORDER "
-        "(a name or glob, e.g. '*UpperArm*=XZY'; repeatable)",
+        help="give BVH joints (USD: three-axis rotate ops) another rotation order, keeping "
+        "every rotation: auto (each joint near gimbal lock or winding takes the order check "
+        "advises) or JOINT=ORDER (a name or glob, e.g. '*UpperArm*=XZY'; for USD a prim "
+        "path or name; repeatable)",
     )
 
 

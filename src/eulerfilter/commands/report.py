@@ -400,6 +400,9 @@ class UsdFileSummary(FileSummary):
             needs_euler_fix=self.needs_euler_fix,
             quaternion_flips=self.quaternion_flips,
         )
+        if self.reordered or self.unmatched_reorder:  # --reorder: as BVH says it
+            data.update(reordered=[list(r) for r in self.reordered],
+                        unmatched_reorder=[printable(p) for p in self.unmatched_reorder])
         return data
 
     @property
@@ -610,7 +613,7 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
 
 
 def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
-                  strict_quaternions: bool = False) -> UsdFileSummary:
+                  strict_quaternions: bool = False, notes=()) -> UsdFileSummary:
     """Return the summary of one USD file's repair or check, read from its Python report.
 
     Parameters
@@ -624,6 +627,9 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
     strict_quaternions : bool, optional
         Count quaternion sign flips in ``needs_fix``; by default only Euler changes do
         (USD interpolates quaternions along the shortest path: the flips are a note).
+    notes : sequence of (str, str), optional
+        ``("reorder", pattern)`` for each ``--reorder`` pattern that matches no rotate op;
+        each becomes a warning and is counted.
 
     Returns
     -------
@@ -650,7 +656,8 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
         real_jumps += jumps
         measured = op.worst_wobble_before is not None
         wobbly = max(op.worst_wobble_before or 0.0, op.worst_wobble_after or 0.0) > WOBBLE_DEG
-        if not (op.changed_samples or jumps or op.near_lock_samples or wobbly or op.winds):
+        if not (op.changed_samples or jumps or op.near_lock_samples or wobbly or op.winds
+                or op.reordered_from):
             continue
         details.append(UsdOpSummary(
             name=name,
@@ -674,6 +681,8 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
             advice=(None if not measured or op.advice is None
                     else (op.advice[0], round(op.advice[1], 3))),
             advised=bool(measured and op.advice is not None and op.advised),
+            reordered_from=(None if op.reordered_from is None
+                            else op.reordered_from[len("rotate"):].lower()),
         ))
     times = {t for op in report.ops for t in op.changed_samples}
     moved = tuple(report.moved_relative_paths)
@@ -690,8 +699,15 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
                      f"{'is not a USD layer' if one else 'are not USD layers'} here (no layer "
                      f"format for {', '.join(kinds)}), so {'it was' if one else 'they were'} "
                      f"not checked: {', '.join(skipped)}",)
+    warnings += tuple(getattr(report, "reorder_notes", ()))
+    unmatched_reorder = tuple(pattern for kind, pattern in notes if kind == "reorder")
+    warnings += tuple(f"{file}: --reorder {printable(p)!r} matches no prim with a three-axis "
+                      "rotate op" for p in unmatched_reorder)
     ops = report.ops
     return UsdFileSummary(
+        reordered=tuple((printable(a), old, new)
+                        for a, old, new in getattr(report, "reordered", ())),
+        unmatched_reorder=unmatched_reorder,
         file=file,
         output=output,
         frames=report.sample_count,
@@ -956,13 +972,16 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
                      + ", ".join(map(printable, summary.unmatched_limits)))
     if summary.unmatched_reorder:
         count = len(summary.unmatched_reorder)
+        what = ("no joint with three rotation channels" if summary.format != "usd" else
+                "no prim with a three-axis rotate op")
         lines.append(f"  reorder: {plural(count, 'pattern')} "
-                     f"{'matches' if count == 1 else 'match'} no joint with three rotation "
-                     "channels: " + ", ".join(map(printable, summary.unmatched_reorder)))
+                     f"{'matches' if count == 1 else 'match'} {what}: "
+                     + ", ".join(map(printable, summary.unmatched_reorder)))
     if any(j.advised for j in summary.joint_details):
         lines.append("  (fix --reorder auto gives each joint the order advised; every rotation "
                      "is kept)" if summary.format == "bvh" else
-                     "  (order advice only: fix keeps each op's order in a USD file)")
+                     "  (fix --reorder auto gives each op the order advised; every rotation "
+                     "is kept)")
     if len(getattr(summary, "layers", ())) > 1:
         changed = summary.layers_changed
         lines.append(f"  layers: {len(summary.layers)} examined, "

@@ -33,6 +33,7 @@ from .errors import UsdRepairError
 from .files import check_file, repair_file, rotation_curves
 from .layers import USD_EXTENSIONS, is_usd_path, read_layer, write_layer
 from .ops import RotateOp, rotate_op
+from .reorder import reorder_layer, usd_order
 from .repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG, repair_layer, repair_stage, stage_layers
 from .report import QUATERNION_OPS, OpReport, RotationCurve, UsdReport
 
@@ -51,9 +52,11 @@ __all__ = [
     "read_layer",
     "repair_file",
     "repair_layer",
+    "reorder_layer",
     "repair_stage",
     "rotate_op",
     "rotation_curves",
     "stage_layers",
+    "usd_order",
     "write_layer",
 ]

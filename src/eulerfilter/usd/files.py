@@ -7,6 +7,7 @@ traversal of a layer or a stage).
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import os
 import re
 from pathlib import Path
@@ -30,13 +31,14 @@ from .layers import (
     read_layer,
     write_layer,
 )
+from .reorder import reorder_layer
 from .repair import _check_degrees, _Plan, _plan_layer, stage_layers
 from .report import UsdReport
 
 
 @_usd_errors
 def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JUMP_DEG,
-                lock_margin=LOCK_MARGIN_DEG, encoding=None):
+                lock_margin=LOCK_MARGIN_DEG, encoding=None, orders=None):
     """Repair the rotation time samples of a USD file's own layer and write it to ``path_out``.
 
     References, payloads and sublayers are other files and are not changed, unless
@@ -60,6 +62,11 @@ def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JU
     encoding : {"usda", "usdc"}, optional
         What ``path_in`` holds when its extension is not USD's (see :func:`read_layer`);
         ``path_out`` may then have a foreign extension too, and is written the same way.
+    orders : mapping of str to str, optional
+        Attribute path -> new rotation order for three-axis rotate ops of the file's own
+        layer (``{"/Rig/Arm.xformOp:rotateZXY": "XZY"}``), given before the repair by
+        :func:`eulerfilter.usd.reorder_layer` (every rotation kept; ops it must keep in
+        their order are named in ``reorder_notes``). Not with ``follow_references``.
 
     Returns
     -------
@@ -103,21 +110,43 @@ def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JU
                              f"{target.suffix or 'no extension'}", path=str(target))
     if follow_references:
         _stage_extension(source)
+        _no_orders(orders, source)
         return _repair_in_place_with_references(source, target, threshold, lock_margin)
     layer = read_layer(source, encoding=encoding)
+    done, notes = reorder_layer(layer, orders or {}, threshold=threshold, name=str(source))
     plan = _plan_layer(layer, str(source), threshold, lock_margin)
     plan.apply()
+    reports = _mark_reordered(plan.reports, done)
     same = target.exists() and os.path.samefile(source, target)
-    if same and not plan.writes:
-        return UsdReport(str(source), (str(source),), tuple(plan.reports), threshold,
-                         lock_margin)
+    if same and not plan.writes and not done:
+        return UsdReport(str(source), (str(source),), reports, threshold, lock_margin,
+                         reorder_notes=notes)
     moved = ()
     if target.parent.resolve() != source.parent.resolve():
         moved = tuple(path for path in layer.GetCompositionAssetDependencies()
                       if _is_relative_asset(path))
     write_layer(layer, target, encoding=_encoding(source, encoding), follow_links=same)
-    return UsdReport(str(source), (str(source),), tuple(plan.reports), threshold, lock_margin,
-                     output=str(target), moved_relative_paths=moved)
+    return UsdReport(str(source), (str(source),), reports, threshold, lock_margin,
+                     output=str(target), moved_relative_paths=moved, reordered=done,
+                     reorder_notes=notes)
+
+
+def _no_orders(orders, source: Path) -> None:
+    if orders:
+        raise UsdRepairError("rotate ops are given other orders in the file's own layer only, "
+                             "not with follow_references", path=str(source))
+
+
+def _mark_reordered(reports, done) -> tuple:
+    """Return the op reports, with ``reordered_from`` on the ops given another order."""
+    if not done:
+        return tuple(reports)
+    new = {}
+    for attribute, old_type, new_type in done:
+        prim, _, name = attribute.rpartition(".")
+        new[f"{prim}.{name.replace(old_type, new_type, 1)}"] = old_type
+    return tuple(dataclasses.replace(r, reordered_from=new[r.attribute])
+                 if r.attribute in new else r for r in reports)
 
 
 def _is_relative_asset(path: str) -> bool:
@@ -131,7 +160,7 @@ def _is_relative_asset(path: str) -> bool:
 
 @_usd_errors
 def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
-               lock_margin=LOCK_MARGIN_DEG, encoding=None):
+               lock_margin=LOCK_MARGIN_DEG, encoding=None, orders=None):
     """Report what :func:`repair_file` would change in a USD file, changing nothing.
 
     Parameters
@@ -145,6 +174,9 @@ def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
         Degrees, as for :func:`repair_layer`.
     encoding : {"usda", "usdc"}, optional
         What ``path`` holds when its extension is not USD's (see :func:`read_layer`).
+    orders : mapping of str to str, optional
+        As for :func:`repair_file`: the check is of the file with those ops reordered (in
+        memory), and ``reordered`` names them.
 
     Returns
     -------
@@ -168,6 +200,14 @@ def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
     source = Path(path)
     threshold = _check_degrees(threshold, "threshold")
     lock_margin = _check_degrees(lock_margin, "lock_margin")
+    if follow_references:
+        _no_orders(orders, source)
+    if orders:
+        layer = read_layer(source, encoding=encoding)
+        done, notes = reorder_layer(layer, orders, threshold=threshold, name=str(source))
+        plan = _plan_layer(layer, str(source), threshold, lock_margin)
+        return UsdReport(str(source), (str(source),), _mark_reordered(plan.reports, done),
+                         threshold, lock_margin, reordered=done, reorder_notes=notes)
     plans, skipped = _plan_file(source, follow_references, threshold, lock_margin, encoding)
     return UsdReport(str(source), tuple(p.name for p in plans),
                      tuple(r for p in plans for r in p.reports), threshold, lock_margin,

@@ -185,6 +185,8 @@ def reorder_layer(layer, orders, *, threshold=REAL_JUMP_DEG, name=None):
     threshold = _check_degrees(threshold, "threshold")
     if not isinstance(layer, Sdf.Layer):
         raise TypeError(f"layer: expected a pxr.Sdf.Layer, got {type(layer).__name__}")
+    if not orders:
+        return (), ()
     name = layer.identifier if name is None else name
     plan = _Plan(layer, name)
     targets, connected = _shared(layer)

@@ -115,7 +115,10 @@ class OpReport:
     advice : tuple of (str, float) or None
         For an op near lock or winding: the order (:func:`eulerfilter.recommend_order`,
         lowercase like the op's) whose middle angle stays farthest from lock, and how far.
-        Reported only: the op keeps its order.
+        ``fix --reorder auto`` gives the op that order (:func:`eulerfilter.usd.reorder_layer`).
+    reordered_from : str or None
+        The op type in the file (``"rotateZXY"``) where the op was given another order
+        (``repair_file(..., orders=)``); ``attribute`` and ``op_type`` are then the new op's.
     """
 
     layer: str
@@ -140,6 +143,7 @@ class OpReport:
     lock_clearance: float | None = None
     winds: bool = False
     advice: tuple[str, float] | None = None
+    reordered_from: str | None = None
 
     @property
     def advised(self) -> bool:
@@ -179,6 +183,12 @@ class UsdReport:
         layers here (no file format for their extension, such as a MaterialX ``.mtlx``
         without the usdMtlx plugin). They hold no time samples USD composes, so they are
         noted (sorted), not checked, and not a reason to fail.
+    reordered : tuple of (str, str, str)
+        ``(old attribute path, old op type, new op type)`` per op given another order
+        (``orders=``); a reordered op counts as a change.
+    reorder_notes : tuple of str
+        The ops asked for that keep their order, and why (see
+        :func:`eulerfilter.usd.reorder_layer`).
     """
 
     file: str
@@ -189,11 +199,13 @@ class UsdReport:
     output: str | None = None
     moved_relative_paths: tuple[str, ...] = ()
     skipped_assets: tuple[str, ...] = ()
+    reordered: tuple[tuple[str, str, str], ...] = ()
+    reorder_notes: tuple[str, ...] = ()
 
     @property
     def needs_fix(self) -> bool:
-        """True if any stored value changes (what ``eulerfilter check`` exits 1 for)."""
-        return any(op.changed_samples for op in self.ops)
+        """True if any stored value changes or an op is reordered (``check`` exits 1 then)."""
+        return bool(self.reordered) or any(op.changed_samples for op in self.ops)
 
     @property
     def needs_euler_fix(self) -> bool:
@@ -204,7 +216,8 @@ class UsdReport:
         halfway), so quaternion sign flips do not change what USD shows; they matter to
         consumers that blend components. A check may treat them as a note.
         """
-        return any(op.changed_samples for op in self.ops if op.op_type not in QUATERNION_OPS)
+        return bool(self.reordered) or any(op.changed_samples for op in self.ops
+                                           if op.op_type not in QUATERNION_OPS)
 
     @property
     def quaternion_flips(self) -> int:
@@ -214,7 +227,7 @@ class UsdReport:
     @property
     def changed_layers(self) -> tuple[str, ...]:
         """Identifiers of the layers with at least one changed value, in ``layers`` order."""
-        changed = {op.layer for op in self.ops if op.changed_samples}
+        changed = {op.layer for op in self.ops if op.changed_samples or op.reordered_from}
         return tuple(layer for layer in self.layers if layer in changed)
 
     @property
