@@ -226,7 +226,7 @@ def test_reorder_auto_on_real_mocap(name):
     assert not any(r.advised for r in repair(result.motion).joints)  # nothing left to advise
 
 
-def test_usd_check_reports_wobble_and_advice_and_keeps_the_order(tmp_path, capsys):
+def test_usd_check_reports_wobble_and_advice(tmp_path, capsys):
     pytest.importorskip("pxr")
     from pxr import Usd, UsdGeom
 
@@ -238,11 +238,12 @@ def test_usd_check_reports_wobble_and_advice_and_keeps_the_order(tmp_path, capsy
         op.Set((float(88 * np.sin(np.pi * t[i])), float(60 * np.cos(4 * t[i])),
                 float(40 * np.sin(5 * t[i]))), i)
     stage.Save()
-    code, out, err = run(capsys, "check", path, "--reorder", "auto")
+    code, out, err = run(capsys, "check", path)
     assert code == 0
     assert "/Rig/Arm.xformOp:rotateZXY: zxy comes within 2.0 deg of lock; xzy stays" in out
-    assert "fix keeps each op's order in a USD file" in out
-    assert "--reorder applies to BVH joints" in err
+    assert "fix --reorder auto gives each op the order advised" in out
+    code, out, err = run(capsys, "check", path, "--reorder", "auto")  # tests/test_usd_reorder.py
+    assert code == 1 and "1 attribute to reorder" in out and err == ""
     code, out, _ = run(capsys, "check", path, "--json")
     detail = json.loads(out)[0]["joint_details"][0]
     assert detail["advice"]["seq"] == "xzy" and detail["advice"]["advised"] is True
