@@ -171,3 +171,26 @@ def test_check_file_reorders_in_memory_only(tmp_path):
     assert source.read_bytes() == data
     with pytest.raises(ValueError, match="not a three-axis rotate op"):
         check_file(source, orders={"/Rig/Arm.xformOp:translate": "XZY"})
+
+
+def test_in_place_reorder_then_nothing_more(tmp_path, capsys):
+    source = make_stage(tmp_path / "arm.usda", "double")
+    before = transforms(source)
+    assert run(capsys, "fix", source, "--in-place", "--reorder", "auto")[0] == 0
+    assert op_order(source, "/Rig/Arm") == ["xformOp:translate", "xformOp:rotateXZY"]
+    after = transforms(source)
+    assert max(np.abs(before[k] - after[k]).max() for k in before) <= 1e-12
+    data = source.read_bytes()
+    code, out, _ = run(capsys, "fix", source, "--in-place", "--reorder", "auto", "--json")
+    assert code == 0 and "reordered" not in json.loads(out)[0]
+    assert source.read_bytes() == data
+
+
+def test_follow_references_keeps_the_order_with_a_warning(tmp_path, capsys):
+    source = make_stage(tmp_path / "arm.usda")
+    code, _, err = run(capsys, "check", source, "--follow-references", "--reorder", "auto")
+    assert code == 0
+    assert "--reorder is not applied with --follow-references" in err
+    with pytest.raises(ValueError, match="not with follow_references"):
+        check_file(source, follow_references=True,
+                   orders={"/Rig/Arm.xformOp:rotateZXY": "XZY"})
