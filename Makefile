@@ -19,7 +19,7 @@ $(VENV)/.installed-plot: pyproject.toml | $(BIN)/python
 	touch $@
 
 $(VENV)/.installed-bench: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[bench,usd,dask]'
+	$(BIN)/python -m pip install --quiet -e '.[bench,usd,dask,fast]'
 	touch $@
 
 # The Khronos glTF validator (npm gltf-validator, run by node) judges every glTF file the tests
@@ -92,6 +92,7 @@ bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/bench_bvh.py
 	$(BIN)/python benchmarks/bench_usd.py
 	$(BIN)/python benchmarks/bench_single.py
+	$(BIN)/python benchmarks/bench_matrix.py
 	$(BIN)/python benchmarks/bench_bounds.py
 	$(BIN)/python benchmarks/bench_batch.py
 	$(BIN)/python benchmarks/accuracy.py

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import os
 import subprocess
 import sys
 
@@ -104,8 +105,9 @@ def test_the_library_does_not_load_numpy_ma_to_refuse_masked_arrays():
             "ef.unroll(ef.quat_to_euler(q, 'ZXY'), 'ZXY')\n"
             "ef.closest_euler(np.zeros(3), 'xyz', reference=np.ones(3))\n"
             "print('numpy.ma' in sys.modules)\n")
+    # The NumPy path: numba, where the compiled path runs, loads numpy.ma itself.
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          check=True)
+                          check=True, env={**os.environ, "EULERFILTER_NO_COMPILED": "1"})
     assert done.stdout == "False\n"
 
 

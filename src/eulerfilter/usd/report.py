@@ -115,7 +115,8 @@ class OpReport:
     advice : tuple of (str, float) or None
         For an op near lock or winding: the order (:func:`eulerfilter.recommend_order`,
         lowercase like the op's) whose middle angle stays farthest from lock, and how far.
-        ``fix --reorder auto`` gives the op that order (:func:`eulerfilter.usd.reorder_layer`).
+        :func:`eulerfilter.usd.reorder_layer` (``orders=`` of the repair) gives the op that
+        order.
     reordered_from : str or None
         The op type in the file (``"rotateZXY"``) where the op was given another order
         (``repair_file(..., orders=)``); ``attribute`` and ``op_type`` are then the new op's.
