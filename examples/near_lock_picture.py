@@ -11,7 +11,12 @@ as a file would hold them (canonical ZXY triplets in degrees):
 - an upper arm held near 90 degrees while its orientation circles the lock eight times;
   limits [-180, 180] on all three angles.
 
-Rows: the file, ``unroll`` without limits, ``unroll`` with ``bounds=``.
+Rows: the file, ``unroll`` without limits (the shortest steps), what ``fix`` writes (the
+shortest steps, then the file's own reading near lock where it shows nothing between keys:
+:func:`eulerfilter.repair.repair_values`), and ``unroll`` with ``bounds=``.
+
+``--knee-only`` draws the knee as the file has it and as ``fix`` writes it, side by side
+(docs/knee.png, on the README's first screen).
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from eulerfilter import bounds_violation, euler_to_quat, quat_to_euler, unroll
+from eulerfilter.repair import repair_values
 
 KNEE_LIMITS = [[-90, 90], [-10, 170], [-90, 90]]
 ARM_LIMITS = [[-180, 180]] * 3
@@ -74,15 +80,24 @@ def held_arm(frames: int = 400, circles: int = 8) -> np.ndarray:
 def main() -> None:
     """Draw the six panels and write the PNG."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("-o", "--output", default="docs/near-lock.png")
+    parser.add_argument("-o", "--output", default=None,
+                        help="default: docs/near-lock.png (docs/knee.png with --knee-only)")
+    parser.add_argument("--knee-only", action="store_true",
+                        help="the knee as the file has it and as fix writes it")
     args = parser.parse_args()
+    if args.knee_only:
+        draw_knee(args.output or "docs/knee.png")
+        return
+    args.output = args.output or "docs/near-lock.png"
     takes = [("knee (ZXY)", knee(), KNEE_LIMITS, "Z, Y in [-90, 90], X in [-10, 170]"),
              ("upper arm held near 90 (ZXY)", held_arm(), ARM_LIMITS, "all in [-180, 180]")]
-    figure = Figure(figsize=(11, 8), layout="constrained")
+    figure = Figure(figsize=(11, 10), layout="constrained")
     FigureCanvasAgg(figure)
-    axes = figure.subplots(3, 2, sharex="col")
+    axes = figure.subplots(4, 2, sharex="col")
     for col, (name, x, limits, limit_text) in enumerate(takes):
-        rows = [("file", x), ("unroll, no limits", unroll(x, "ZXY", degrees=True)),
+        rows = [("file", x), ("unroll, no limits (shortest steps)",
+                              unroll(x, "ZXY", degrees=True)),
+                ("fix: the file's own reading near lock", fixed(x)),
                 (f"unroll, bounds: {limit_text}",
                  unroll(x, "ZXY", degrees=True, bounds=limits))]
         for row, (title, curve) in enumerate(rows):
@@ -92,7 +107,7 @@ def main() -> None:
             ax.set_title(f"{name}: {title}", fontsize=9)
             ax.set_ylabel("degrees")
             ax.grid(alpha=0.3)
-            if row == 2:
+            if row == 3:
                 outside = np.flatnonzero(bounds_violation(curve, limits).any(axis=-1))
                 if len(outside):
                     ax.plot(outside, np.full(len(outside), ax.get_ylim()[0]), "|",
@@ -101,6 +116,38 @@ def main() -> None:
             ax.legend(fontsize=7, loc="upper right", ncol=4)
     figure.savefig(args.output, dpi=90)
     print(f"wrote {args.output}")
+
+
+def fixed(x: np.ndarray) -> np.ndarray:
+    """Return what ``eulerfilter fix`` writes for a joint without limits (threshold 30)."""
+    return repair_values(x, "ZXY", degrees=True, threshold=30.0)
+
+
+def draw_knee(output: str) -> None:
+    """Draw the knee as the file has it, its shortest steps, and what ``fix`` writes."""
+    # fix --limits: the engine with the limits, as the command line passes them
+    x = knee()
+    figure = Figure(figsize=(11, 5.6), layout="constrained")
+    FigureCanvasAgg(figure)
+    axes = figure.subplots(2, 2, sharex=True, sharey=True).ravel()
+    limited = repair_values(x, "ZXY", degrees=True, threshold=30.0,
+                            bounds=np.array(KNEE_LIMITS, dtype=float))
+    panels = [("the file (canonical ZXY, wraps at +-180)", x),
+              ("shortest steps: ends on the other branch", unroll(x, "ZXY", degrees=True)),
+              ("eulerfilter fix: the file's own reading", fixed(x)),
+              ("eulerfilter fix --limits (X in [-10, 170]): the bend", limited)]
+    for ax, (title, curve) in zip(axes, panels, strict=True):
+        for channel, letter in enumerate("ZXY"):
+            ax.plot(curve[:, channel], color=AXIS_COLORS[letter], lw=1.2, label=letter)
+        ax.set_title(f"knee: {title}", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right", ncol=3)
+    for ax in axes[2:]:
+        ax.set_xlabel("frame")
+    for ax in axes[::2]:
+        ax.set_ylabel("degrees")
+    figure.savefig(output, dpi=90)
+    print(f"wrote {output}")
 
 
 if __name__ == "__main__":
