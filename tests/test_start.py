@@ -122,3 +122,33 @@ def test_the_command_line_defaults_are_the_librarys():
     assert _common.REAL_JUMP_DEG == bvh_repair.REAL_JUMP_DEG == usd.REAL_JUMP_DEG \
         == gltf.REAL_JUMP_DEG
     assert _common.LOCK_MARGIN_DEG == bvh_repair.LOCK_MARGIN_DEG == usd.LOCK_MARGIN_DEG
+
+
+def test_a_small_call_does_not_load_the_compiled_path():
+    # Loading numba and its cached kernels costs about a second: a small call stays on NumPy
+    # unless the kernels are loaded already (the result is the same either way).
+    code = ("import sys, numpy as np, eulerfilter as ef\n"
+            "x = np.cumsum(np.full((500, 3), 0.3), axis=0)\n"
+            "x[100:103, 1] = np.pi / 2\n"  # locked frames: the compiled path's pieces too
+            "ef.unroll(x, 'xyz'); ef.unroll(x, 'xyz', bounds=[[-4, 4]] * 3)\n"
+            "print('numba' in sys.modules)\n")
+    env = {k: v for k, v in os.environ.items() if k != "EULERFILTER_NO_COMPILED"}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, env=env)
+    assert done.stdout == "False\n"
+
+
+def test_a_call_worth_it_loads_the_compiled_path_and_gives_the_same_values():
+    pytest.importorskip("numba")
+    code = ("import sys, numpy as np, eulerfilter as ef\n"
+            "from eulerfilter import _compiled\n"
+            "x = np.cumsum(np.full((500, 3), 0.3), axis=0)\n"
+            "x[100:103, 1] = np.pi / 2\n"
+            "small = ef.unroll(x, 'xyz')\n"
+            "with _compiled.worth(2 * _compiled.LOAD_SECONDS):\n"
+            "    big = ef.unroll(x, 'xyz')\n"
+            "print('numba' in sys.modules, np.array_equal(small, big))\n")
+    env = {k: v for k, v in os.environ.items() if k != "EULERFILTER_NO_COMPILED"}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, env=env)
+    assert done.stdout == "True True\n"

@@ -32,8 +32,9 @@ from ._jumps import rotation_angle
 from ._seq import parse_seq
 from .conversions import euler_to_quat
 
-#: Per-piece candidates kept in the dynamic programme (the cheapest ones).
-MAX_STATES = 8
+#: Per-piece states kept in the dynamic programme (the cheapest ones; the repair's own is
+#: always kept too). Four gave the same results as eight and twelve on the CMU takes.
+MAX_STATES = 4
 #: Weight of the free steps' length against the distance to the file's values: small, so it
 #: only breaks ties between readings equally near the file.
 _STEP_WEIGHT = 1e-3

@@ -8,13 +8,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _checks
+from . import _checks, _compiled
 from . import _convert as kernels
 from ._equivalents import apply_turns, fold_into_range, period_of, working_units
 from ._jumps import real_jump_angles
 from ._seq import Sequence, parse_seq
 from ._unroll.fast import unroll_off_lock
 from ._unroll.general import unroll_general
+
+#: Seconds the NumPy path takes per triplet, roughly (this machine): plain unroll, and the
+#: limits programme over many curves. They only decide whether a call is big enough to load
+#: the compiled kernels (see eulerfilter._compiled); results are the same either way.
+_NUMPY_SECONDS_PLAIN = 6e-8
+_NUMPY_SECONDS_BOUNDS = 2e-6
 
 __all__ = ["unflip_quat", "unroll", "unwrap_angles"]
 
@@ -243,16 +249,26 @@ def unroll(
         jump_threshold, "jump_threshold", "angle", optional=True
     )
     if bounds is not None:
-        from ._bounds import check_bounds, unroll_within
+        from ._bounds import check_bounds
 
         limits = check_bounds(bounds, frame_shape[:-1])
     if moved.shape[0] == 0 or moved.size == 0:
         return angles.copy()
     period, tol = working_units(degrees, lock_tol)
     flat = np.ascontiguousarray(moved).reshape(moved.shape[0], -1, 3)
-    if bounds is None:
+    # What the NumPy path would take, so that a small call does not load the compiled one.
+    per_triplet = _NUMPY_SECONDS_PLAIN if bounds is None else _NUMPY_SECONDS_BOUNDS
+    with _compiled.worth(flat.shape[0] * flat.shape[1] * per_triplet):
+        return _unroll(flat, moved.shape, axis, ref, seq_info, degrees, period, tol, lock_tol,
+                       threshold, None if bounds is None else limits, frame_shape)
+
+
+def _unroll(flat, shape, axis, ref, seq_info, degrees, period, tol, lock_tol, threshold,
+            limits, frame_shape):
+    """Unroll (frames, curves, 3) ``flat`` and return it in the caller's ``shape``."""
+    if limits is None:
         out = _closest_steps(flat, ref, seq_info, degrees, period, tol, threshold)
-        return np.moveaxis(out.reshape(moved.shape), 0, axis)
+        return np.moveaxis(out.reshape(shape), 0, axis)
     limits = np.broadcast_to(limits, frame_shape[:-1] + (3, 2)).reshape(-1, 3, 2)
     out = np.empty_like(flat)
     todo = np.ones(flat.shape[1], dtype=bool)
@@ -266,9 +282,11 @@ def unroll(
         out[:, inside] = plain[:, inside]
         todo = ~inside
     if todo.any():
+        from ._bounds import unroll_within
+
         out[:, todo] = unroll_within(flat[:, todo], None if ref is None else ref[todo],
                                      limits[todo], seq_info, degrees, lock_tol)
-    return np.moveaxis(out.reshape(moved.shape), 0, axis)
+    return np.moveaxis(out.reshape(shape), 0, axis)
 
 
 def _closest_steps(flat, ref, seq_info: Sequence, degrees: bool, period: float, tol: float,

@@ -5,7 +5,13 @@ loops run compiled instead, with the same arithmetic in the same order, so both 
 the same decisions and give the same values. Nothing here imports numba until a kernel is
 asked for (``import eulerfilter`` and ``eulerfilter --help`` stay fast), and setting the
 environment variable ``EULERFILTER_NO_COMPILED`` to anything but ``""`` or ``"0"`` forces
-the NumPy path (read at every call, so it can be switched in a running process).
+the NumPy path (read at every call, so it can be switched in a running process); ``"0"``
+forces the compiled one.
+
+Unset, the compiled path is taken once its kernels are loaded in the process, and before
+that only for a call whose NumPy time is estimated above what loading them costs (numba's
+import and the cached kernels: about a second). A command line run on one small file would
+otherwise start a second later to save milliseconds. :func:`worth` sets the estimate.
 
 - :func:`unroll_kernels`: the compiled loops of unroll (the blocked recurrence, its restarts,
   and the per-event pieces of locked runs: closest of one triplet, own steps and path,
@@ -19,19 +25,47 @@ curves with a locked frame after the first (the lock continuum inside the box).
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import importlib
 import os
 
 #: The environment variable that turns the compiled path off.
 SWITCH = "EULERFILTER_NO_COMPILED"
 
+#: Seconds of NumPy work a call must be estimated at before it loads the compiled kernels.
+LOAD_SECONDS = 1.0
+
 _loaded: dict[str, object] = {}
+_estimate: contextvars.ContextVar[float | None] = contextvars.ContextVar(
+    "eulerfilter_compiled_estimate", default=None)
+
+
+@contextlib.contextmanager
+def worth(seconds: float):
+    """Within the block, calls count as ``seconds`` of NumPy work (see the module docstring).
+
+    Nested blocks keep the larger estimate: a caller that knows its whole job is large (a
+    batch of files) may say so around many small calls.
+    """
+    outer = _estimate.get()
+    token = _estimate.set(seconds if outer is None else max(outer, seconds))
+    try:
+        yield
+    finally:
+        _estimate.reset(token)
 
 
 def enabled() -> bool:
     """Whether the compiled path may be used (numba importable and not switched off)."""
-    if os.environ.get(SWITCH, "") not in ("", "0"):
+    setting = os.environ.get(SWITCH, "")
+    if setting not in ("", "0"):
         return False
+    if setting == "" and not any(_loaded.get(name) for name in ("._unroll_loops",
+                                                                 "._bounds_loops")):
+        estimate = _estimate.get()
+        if estimate is not None and estimate < LOAD_SECONDS:
+            return False
     return _module("numba") is not None
 
 
