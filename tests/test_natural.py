@@ -231,3 +231,16 @@ def test_short_takes_are_returned_as_repaired(frames):
     np.testing.assert_array_equal(
         keep_own_reading(own, own + 360.0, "ZYX", degrees=True, margin=10.0, threshold=30.0,
                          bar=5.0), own + 360.0)
+
+
+def test_a_take_at_the_angle_bound_stays_within_it():
+    # Near +-1e8 (the largest angle any function takes or returns) the other branch of the
+    # file's reading would step past the bound: the repair's reading is kept.
+    own = HIP + [1e8 - 200.0, 0.0, 1e8 - 200.0]
+    repaired = unroll(own, "ZYX", degrees=True)
+    result = keep_own_reading(own, repaired, "ZYX", degrees=True, margin=MARGIN_DEG,
+                              threshold=THRESHOLD_DEG, bar=BAR_DEG)
+    assert np.abs(result).max() <= 1e8
+    error = rotation_error(matrix_from_euler(result, "ZYX", degrees=True),
+                           matrix_from_euler(own, "ZYX", degrees=True))
+    assert np.rad2deg(error).max() < 1e-6  # doubles near 1e8 hold about 1e-8 degrees

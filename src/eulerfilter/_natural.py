@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import MAX_ANGLE
 from ._convert import euler_to_quat as _quats
 from ._jumps import rotation_angle
 from ._seq import parse_seq
@@ -150,7 +151,10 @@ def keep_own_reading(own, repaired, seq: str, *, degrees: bool, margin: float,
             previous.append(next(s for s in states if s[1] == 0 and not s[2].any()))
         history.append(previous)
 
-    return _trace(history, starts, ends, branches, own, repaired, period)
+    result = _trace(history, starts, ends, branches, own, repaired, period)
+    # Every output stays a valid input (angles within +-MAX_ANGLE, as unroll keeps them):
+    # a take that lives at that bound keeps the repair's reading.
+    return result if np.abs(result).max() <= MAX_ANGLE else repaired
 
 
 def _cuts(own, repaired, free, proper, half) -> np.ndarray:
