@@ -7,6 +7,8 @@ in order), several curves at once, and chunk boundaries that fall at lock (moved
 
 from __future__ import annotations
 
+import re
+
 import dask
 import dask.array as da
 import numpy as np
@@ -112,3 +114,13 @@ def test_bad_input_is_named(args, message):
     array, seq, *axis = args
     with pytest.raises(ValueError, match=message):
         efd.unroll(da.from_array(array), seq, **({"axis": axis[0]} if axis else {}))
+
+
+def test_a_bad_value_names_its_chunk():
+    x = np.zeros((40, 3))
+    x[25, 1] = np.nan
+    with pytest.raises(ValueError, match=r"NaN or inf at index") as caught:
+        efd.unroll(da.from_array(x, chunks=(10, 3)), "xyz").compute()
+    index, start = map(int, re.search(r"at index (\d+) .*starts at frame (\d+)",
+                                      str(caught.value)).groups())
+    assert start + index == 25 and start > 0  # the frame of the take, in a later chunk

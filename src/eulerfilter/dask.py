@@ -108,8 +108,9 @@ def unroll(angles, seq, *, axis=0, reference=None, degrees=False, lock_tol=1e-9)
 
     blocks = list(array.to_delayed().reshape(len(array.chunks[0]), -1)[:, 0])
     settings = dict(seq=seq, degrees=degrees, lock_tol=lock_tol)
-    alone = [dask.delayed(_unroll_alone)(block, settings, reference if k == 0 else None)
-             for k, block in enumerate(blocks)]
+    starts = np.concatenate([[0], np.cumsum(array.chunks[0])[:-1]]).tolist()
+    alone = [dask.delayed(_unroll_alone)(block, settings, reference if k == 0 else None, start)
+             for k, (block, start) in enumerate(zip(blocks, starts, strict=True))]
     pieces = [alone[0]]
     last = dask.delayed(_last)(alone[0])
     for block, own in zip(blocks[1:], alone[1:], strict=True):
@@ -141,7 +142,7 @@ def _cuts(array, proper: bool, period: float) -> tuple[int, ...]:
     clearance = CUT_CLEARANCE * period / (2.0 * np.pi)
     cuts = []
     for (lo, _), middle in zip(windows, middles, strict=True):
-        distance = _lock_distance(np.asarray(middle), proper, period)
+        distance = np.nan_to_num(_lock_distance(np.asarray(middle), proper, period), nan=-1.0)
         # A locked run looks at two frames on either side of it (the exit and the frame after
         # it, the neighbour and the step beyond it): the frames from three before a cut to
         # two after it are off lock, so that no run sees across a cut.
@@ -156,8 +157,12 @@ def _cuts(array, proper: bool, period: float) -> tuple[int, ...]:
     return tuple(int(b - a) for a, b in zip(edges[:-1], edges[1:], strict=True) if b > a)
 
 
-def _unroll_alone(block: np.ndarray, settings: dict, reference) -> np.ndarray:
-    return _unroll_in_memory(block, axis=0, reference=reference, **settings)
+def _unroll_alone(block: np.ndarray, settings: dict, reference, start: int) -> np.ndarray:
+    try:
+        return _unroll_in_memory(block, axis=0, reference=reference, **settings)
+    except ValueError as error:  # its index counts from the chunk's first frame
+        raise ValueError(f"{error} (in the chunk that starts at frame {start}, time first)"
+                         ) from None
 
 
 def _last(piece: np.ndarray) -> np.ndarray:
