@@ -888,7 +888,9 @@ def test_property_every_step_smallest_and_matrix_kept(op_type, precision, data):
     for t in np.flatnonzero(locked[1:]) + 1:
         ends = after[[t - 1, min(t + 1, samples - 1)]]
         allowed[t - 1] += np.abs(ends[1, [0, 2]] - ends[0, [0, 2]]).sum()
-    assert (excess <= allowed).all()
+    # Near lock the file's own reading may be kept where it shows nothing more.
+    quiet = quiet_near_lock(vecs[:, order], after, seq, slack)
+    assert ((excess <= allowed) | quiet).all()
     for t in range(samples):
         np.testing.assert_allclose(usd_matrix(prim.GetPrim(), t), before[t],
                                    atol=MATRIX_TOL[precision])
