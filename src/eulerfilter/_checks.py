@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import sys
+from typing import Literal, overload
 
 import numpy as np
 
@@ -108,6 +109,12 @@ def check_angles(value: object, name: str = "angles") -> np.ndarray:
     return array
 
 
+@overload
+def check_positive_finite(value: object, name: str, what: str, *,
+                          optional: Literal[False] = False) -> float: ...
+@overload
+def check_positive_finite(value: object, name: str, what: str, *,
+                          optional: bool) -> float | None: ...
 def check_positive_finite(value: object, name: str, what: str, *,
                           optional: bool = False) -> float | None:
     """Validate a positive finite number (``what`` says what it is, e.g. "an angle").

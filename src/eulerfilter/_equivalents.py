@@ -134,7 +134,7 @@ def continuum_keeps(
     outer_third: np.ndarray,
     ref_first: np.ndarray,
     ref_third: np.ndarray,
-    sign: np.ndarray,
+    sign: np.ndarray | float,
     period: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Whether given outer angles already lie on the optimal segment of a lock continuum.

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 import sys
+from typing import Any
 
 import numpy as np
 
@@ -83,7 +84,7 @@ def _number(value: object) -> float | None:
     return None
 
 
-def read_vector(value: object, length: int) -> list[float] | None:
+def read_vector(value: Any, length: int) -> list[float] | None:
     """``value`` as ``length`` Python floats when it is one plain vector, else None.
 
     Plain means a tuple or list of Python floats and ints (no bools, no NumPy scalars other
@@ -109,7 +110,7 @@ def read_vector(value: object, length: int) -> list[float] | None:
     return out
 
 
-def read_matrix(value: object) -> list[float] | None:
+def read_matrix(value: Any) -> list[float] | None:
     """Return a 3x3 matrix (nested tuples/lists or a (3, 3) float array) as 9 floats."""
     kind = type(value)
     if kind is _ndarray:

@@ -139,7 +139,7 @@ def _cuts(array, proper: bool, period: float) -> tuple[int, ...]:
     windows = [(max(int(b) - CUT_WINDOW, 1), min(int(b) + CUT_WINDOW, total - 1)) for b in bounds]
     middles = dask.compute(*[array[lo:hi, ..., 1] for lo, hi in windows])
     clearance = CUT_CLEARANCE * period / (2.0 * np.pi)
-    cuts = []
+    cuts: list[int] = []
     for (lo, _), middle in zip(windows, middles, strict=True):
         distance = _lock_distance(np.asarray(middle), proper, period)
         # A locked run looks at two frames on either side of it (the exit and the frame after

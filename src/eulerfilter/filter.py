@@ -10,6 +10,8 @@ exactly where). Conventions: see :mod:`eulerfilter`.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from . import _checks, _scalar
@@ -123,11 +125,13 @@ class EulerFilter:
 
     def _reset_history(self, reference) -> None:
         self._reference = reference
-        self._shape = None  # None before the first update, () for one rotation, else a batch
-        self._last = None  # one rotation: the last output as three floats
-        self._output = None  # a batch: the last outputs, (n, 3)
-        self._input = None  # the last input triplet(s), for the jump rule
-        self._limits = None  # the bounds broadcast to the batch, (n, 3, 2), or (3, 2)
+        # None before the first update, () for one rotation, else a batch
+        self._shape: tuple[int, ...] | None = None
+        self._last: Any = None  # one rotation: the last output as three floats
+        self._output: Any = None  # a batch: the last outputs, (n, 3)
+        self._input: Any = None  # the last input triplet(s), for the jump rule
+        # the bounds broadcast to the batch, (n, 3, 2), or (3, 2)
+        self._limits: np.ndarray | None = None
         self._sides = None  # one rotation: the bounds as (lows, highs) tuples of floats
         self._frames = 0
 

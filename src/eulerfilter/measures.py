@@ -132,7 +132,7 @@ class OrderAdvice(NamedTuple):
 
 def _candidates(seq: str | None) -> tuple[str, ...]:
     """Tait-Bryan orders, and proper ones where ``seq`` is proper, in ``seq``'s case."""
-    orders = TAIT_BRYAN
+    orders: tuple[str, ...] = TAIT_BRYAN
     if seq is not None and seq[0] == seq[2]:
         orders = TAIT_BRYAN + PROPER
     if seq is not None and seq.islower():

@@ -183,7 +183,7 @@ def follow(
             if near.any():
                 tied |= near
                 tie_found = True
-        ties = ()
+        ties: np.ndarray | tuple[()] = ()
         if tie_found:  # stop before the first tie frame; the caller restarts there
             ties = np.flatnonzero(tied.reshape(tied.shape[0], -1).any(axis=1))
             stop = start + int(ties[0])

@@ -8,6 +8,8 @@ with a few locked frames costs about what a lock-free one does.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from .._equivalents import lock_sign_and_mask, other_branch, shift_nearest
@@ -123,7 +125,8 @@ def unroll_curve(
     cuts = np.zeros(count)
     resume: dict = {}  # a glitch's return frame -> (the glitch's first frame, its heading)
     if jumps is not None and jumps.any():
-        cuts, resume = classify_jumps(x, jumps, seq, period == 360.0, float(threshold))
+        cuts, resume = classify_jumps(x, jumps, seq, period == 360.0,
+                                       float(cast(float, threshold)))
     in_glitch = np.zeros(count, dtype=bool)
     for after, (first, _) in resume.items():
         in_glitch[first:after] = True
@@ -179,7 +182,7 @@ def unroll_curve(
                 out[t] = x[t]
             else:
                 # In fast motion the cut's turns are those nearest where the motion was going.
-                aim = previous
+                aim = cast(np.ndarray, previous)  # a jump has a frame before it
                 if t >= 2 and not (special[t - 2 : t].any() or locked[t - 2 : t].any()):
                     step = out[t - 1] - out[t - 2]
                     if np.abs(step).max() > 0.25 * period:

@@ -86,7 +86,7 @@ def fixed_part(values: np.ndarray, sign: float) -> np.ndarray:
     return values[..., 0] + sign * values[..., 2]
 
 
-def with_free_part(triplet: np.ndarray, free: float, sign: float) -> np.ndarray:
+def with_free_part(triplet: np.ndarray, free: float | np.ndarray, sign: float) -> np.ndarray:
     """``triplet`` with ``d = a - s*c`` set to ``free``, ``w = a + s*c`` and ``b`` kept."""
     fixed = fixed_part(triplet, sign)
     out = triplet.copy()

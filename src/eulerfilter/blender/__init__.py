@@ -142,7 +142,7 @@ def enable() -> str:
     if hasattr(bpy.types, "OBJECT_OT_eulerfilter_filter"):  # register() was called
         return __name__
     for name in extensions:
-        errors = []
+        errors: list[object] = []
         module = addon_utils.enable(name, default_set=True, handle_error=errors.append)
         if module is None or errors:
             reason = f"{type(errors[0]).__name__}: {errors[0]}" if errors else "not found"

@@ -209,7 +209,8 @@ class OBJECT_OT_eulerfilter_convert_rotation_mode(bpy.types.Operator):
     bl_label = "Convert Rotation Mode (keep animation)"
     bl_options = {"REGISTER", "UNDO"}
 
-    mode: bpy.props.EnumProperty(name="Mode", items=_MODE_ITEMS, default="XYZ")
+    # Blender reads its properties from class annotations that are calls (no stubs).
+    mode: bpy.props.EnumProperty(name="Mode", items=_MODE_ITEMS, default="XYZ")  # type: ignore[valid-type]
 
     @classmethod
     def poll(cls, context):
@@ -239,7 +240,8 @@ class POSE_OT_eulerfilter_convert_rotation_mode(bpy.types.Operator):
     bl_label = "Convert Rotation Mode (keep animation)"
     bl_options = {"REGISTER", "UNDO"}
 
-    mode: bpy.props.EnumProperty(name="Mode", items=_MODE_ITEMS, default="XYZ")
+    # Blender reads its properties from class annotations that are calls (no stubs).
+    mode: bpy.props.EnumProperty(name="Mode", items=_MODE_ITEMS, default="XYZ")  # type: ignore[valid-type]
 
     @classmethod
     def poll(cls, context):

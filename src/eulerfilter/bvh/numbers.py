@@ -8,6 +8,7 @@ exponent notation (same ``e``/``E``) if the token used it.
 from __future__ import annotations
 
 import re
+from typing import cast
 
 _STYLE = re.compile(rb"([+-]?)(\d*)(\.?)(\d*)(?:([eE])[+-]?\d+)?\Z")
 _PLAIN = re.compile(rb"-?[0-9]+(?:\.[0-9]+)?\Z")
@@ -102,4 +103,4 @@ def format_tokens(values, tokens, extra) -> list[bytes]:
         texts = ((b"%.*f\n" * len(plain)) % tuple(arguments)).split(b"\n")
         for index, text in zip(plain, texts, strict=False):
             out[index] = text
-    return out
+    return cast("list[bytes]", out)  # every token has its text by now

@@ -23,6 +23,7 @@ import math
 import os
 import re
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -156,7 +157,7 @@ def parse_bvh(text, source: str = "<string>", *, strict: bool = False) -> Motion
     values, spans, lines = _parse_frames(
         data, data_start, data_line, channel_count, declared, source, strict
     )
-    warnings = ()
+    warnings: tuple[str, ...] = ()
     if len(values) != declared:
         warnings = (
             f"{source}:{frames_line}: 'Frames:' declares {declared} frames but the file has "
@@ -208,7 +209,7 @@ def _finished(joint: _OpenJoint, line: int, layouts: dict) -> Joint:
         name=joint.name,
         index=joint.index,
         parent=joint.parent,
-        offset=joint.offset,
+        offset=cast("tuple[float, float, float]", joint.offset),  # '}' checked it is set
         channels=channels,
         columns=joint.columns,
         rotation_columns=tuple(first + i for i in rotations),
@@ -298,7 +299,7 @@ class _Header:
             raise self.error("the hierarchy has no ROOT joint", self.motion_line)
         if self.columns == 0:
             raise self.error("the hierarchy declares no channels", self.motion_line)
-        return self.joints, self.columns
+        return cast("list[Joint]", self.joints), self.columns  # each slot filled by root()
 
     def take(self) -> tuple[str, int]:
         if self.index >= len(self.tokens):
@@ -413,7 +414,7 @@ class _Header:
         names = [_CHANNEL_LOOKUP.get(w.lower()) for w, _ in words]
         if len(words) == count and None not in names and len(set(names)) == count:
             self.index += count
-            return tuple(names)
+            return cast("tuple[str, ...]", tuple(names))  # None is not in names
         # Something is wrong: find what, in list order.
         channels: list[str] = []
         name = _shown(joint_name)
@@ -534,7 +535,7 @@ def _fast_hierarchy(data: bytes, start: int, stop: int, first_line: int):
             values = tuple(float(x) for x in item.group("offset").split())
             if stack[-1].offset is not None or not all(math.isfinite(v) for v in values):
                 return None
-            stack[-1].offset = values
+            stack[-1].offset = cast("tuple[float, float, float]", values)  # the regex: 3
         elif kind == "channels":
             words = item.group("channels")
             known = layouts.get(words)
@@ -553,7 +554,7 @@ def _fast_hierarchy(data: bytes, start: int, stop: int, first_line: int):
             values = tuple(float(x) for x in item.group("site").split())
             if stack[-1].end_site is not None or not all(math.isfinite(v) for v in values):
                 return None
-            stack[-1].end_site = values
+            stack[-1].end_site = cast("tuple[float, float, float]", values)  # the regex: 3
         else:  # "}"
             if stack[-1].offset is None:
                 return None
@@ -562,8 +563,9 @@ def _fast_hierarchy(data: bytes, start: int, stop: int, first_line: int):
         return None
     newlines = np.flatnonzero(np.frombuffer(data, np.uint8, count=stop - start, offset=start) == 10)
     lines = (first_line + np.searchsorted(newlines, np.array(where) - start)).tolist()
-    layouts: dict[tuple[str, ...], tuple] = {}
-    joints = [_finished(joint, line, layouts) for joint, line in zip(opened, lines, strict=True)]
+    seq_layouts: dict[tuple[str, ...], tuple] = {}
+    joints = [_finished(joint, line, seq_layouts)
+              for joint, line in zip(opened, lines, strict=True)]
     return joints, columns
 
 

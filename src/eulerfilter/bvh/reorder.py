@@ -12,6 +12,7 @@ each frame's triplet of the new order for the same rotation. Every other byte st
 from __future__ import annotations
 
 import re
+from typing import cast
 
 import numpy as np
 
@@ -119,7 +120,8 @@ def reorder_joints(motion: Motion, orders) -> tuple[Motion, tuple[tuple[str, str
     body = _rewrite_values(motion, wanted)
     data = header + body
     moved = parse_bvh(data, motion.source)
-    done = tuple((motion.joints[i].name, motion.joints[i].seq, order)
+    # Every joint in ``wanted`` has three rotation channels (checked above), so a seq.
+    done = tuple((motion.joints[i].name, cast(str, motion.joints[i].seq), order)
                  for i, order in sorted(wanted.items()))
     return moved, done
 
@@ -159,7 +161,9 @@ def _rewrite_values(motion: Motion, wanted: dict[int, str]) -> bytes:
         return motion.data[body_start:]
     starts, ends = token_spans(motion, 0, motion.frame_count - 1)
     channel_count = motion.channel_count
-    frames, columns, texts = [], [], []
+    frame_parts: list[np.ndarray] = []
+    column_parts: list[np.ndarray] = []
+    texts: list[bytes] = []
     for index, order in wanted.items():
         joint = motion.joints[index]
         cols = list(joint.rotation_columns)
@@ -171,11 +175,11 @@ def _rewrite_values(motion: Motion, wanted: dict[int, str]) -> bytes:
         tokens = [motion.data[s:e] for s, e in zip(starts[where].ravel(), ends[where].ravel(),
                                                       strict=True)]
         written = _written(old, joint.seq, new, order, tokens)
-        frames.append(np.repeat(np.arange(motion.frame_count), 3))
-        columns.append(np.tile(cols, motion.frame_count))
+        frame_parts.append(np.repeat(np.arange(motion.frame_count), 3))
+        column_parts.append(np.tile(cols, motion.frame_count))
         texts += written
-    frames = np.concatenate(frames)
-    columns = np.concatenate(columns)
+    frames = np.concatenate(frame_parts)
+    columns = np.concatenate(column_parts)
     index = frames * channel_count + columns
     same = np.zeros(index.size, dtype=bool)
     data, _ = splice(motion.data, motion.frame_spans, frames, starts[index].tolist(),

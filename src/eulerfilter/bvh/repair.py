@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -382,7 +383,8 @@ def _three_channel_groups(motion: Motion, only=None) -> dict[str, np.ndarray]:
     groups: dict[str, list[tuple[int, ...]]] = {}
     for joint, active in zip(joints, big_step | near_lock, strict=True):
         if active:
-            groups.setdefault(joint.seq, []).append(joint.rotation_columns)
+            # ``joints`` holds only joints with a seq.
+            groups.setdefault(cast(str, joint.seq), []).append(joint.rotation_columns)
     return {seq: np.array(cols, dtype=np.intp) for seq, cols in groups.items()}
 
 

@@ -217,10 +217,11 @@ def format_bvh(joints, values, frame_time, *, decimals=6, indent="\t", newline="
         opening, index, depth = stack.pop()
         pad = indent * depth
         if not opening:
-            if end_sites[index] is not None:
+            site = end_sites[index]
+            if site is not None:
                 lines.append(f"{pad}{indent}End Site")
                 lines.append(f"{pad}{indent}{{")
-                offset = " ".join(number(x) for x in end_sites[index])
+                offset = " ".join(number(x) for x in site)
                 lines.append(f"{pad}{indent * 2}OFFSET {offset}")
                 lines.append(f"{pad}{indent}}}")
             lines.append(f"{pad}}}")

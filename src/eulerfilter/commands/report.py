@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, cast
 
 from ..bvh import RepairResult
 from ..bvh.repair import WOBBLE_DEG
@@ -30,7 +30,7 @@ class RealJump:
     """A one-frame rotation change above the threshold: ``joint``, ``frame``, ``degrees``."""
 
     joint: str
-    frame: int
+    frame: float  # a frame number; a USD time code may be fractional
     degrees: float
 
     def to_json(self) -> dict:
@@ -155,10 +155,10 @@ class JointSummary:
 
     name: str
     seq: str | None
-    wrap_frames: tuple[int, ...]
-    flip_frames: tuple[int, ...]
-    repaired_steps: tuple[int, ...]
-    real_jumps: tuple[tuple[int, float], ...]
+    wrap_frames: tuple[float, ...]
+    flip_frames: tuple[float, ...]
+    repaired_steps: tuple[float, ...]
+    real_jumps: tuple[tuple[float, float], ...]
     near_lock_frames: int
     worst_step_before: float
     worst_step_after: float
@@ -206,6 +206,7 @@ class JointSummary:
         """Wobble, lock clearance, winding, advice and reordering (BVH joints only)."""
         if self.worst_wobble_before is None:
             return {}
+        data: dict[str, Any]
         data = {"worst_wobble_before": self.worst_wobble_before,
                 "worst_wobble_after": self.worst_wobble_after,
                 "lock_clearance": self.lock_clearance, "winds": self.winds,
@@ -288,7 +289,7 @@ class FileSummary:
 
     def to_json(self) -> dict:
         """Return the JSON-ready dict (``warnings`` only when there are any)."""
-        data = {
+        data: dict[str, Any] = {
             "file": printable(self.file),
             "output": None if self.output is None else printable(self.output),
             "format": self.format,
@@ -337,7 +338,8 @@ class UsdOpSummary(JointSummary):
     op: str = ""
     value_type: str = ""
     max_rotation_change: float = 0.0
-    time_step: float = 1.0
+    # A field here, where JointSummary has a plain class attribute (an int) for BVH frames.
+    time_step: float = 1.0  # type: ignore[assignment]
 
     def to_json(self) -> dict:
         """Return the JSON form: the joint keys plus ``layer``, ``op``, ``value_type``..."""
@@ -674,9 +676,10 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
             value_type=op.value_type,
             max_rotation_change=op.max_rotation_change,
             time_step=_time_code(op.time_step),
-            worst_wobble_before=round(op.worst_wobble_before, 3) if measured else None,
-            worst_wobble_after=round(op.worst_wobble_after, 3) if measured else None,
-            lock_clearance=round(op.lock_clearance, 3) if measured else None,
+            # Measured: the three are set together.
+            worst_wobble_before=round(cast(float, op.worst_wobble_before), 3) if measured else None,
+            worst_wobble_after=round(cast(float, op.worst_wobble_after), 3) if measured else None,
+            lock_clearance=round(cast(float, op.lock_clearance), 3) if measured else None,
             winds=op.winds if measured else False,
             advice=(None if not measured or op.advice is None
                     else (op.advice[0], round(op.advice[1], 3))),
@@ -790,7 +793,7 @@ def summarize_gltf(report: GltfReport, file: str, output: str | None = None) -> 
             wide_steps=tuple((k, round(d, 3)) for k, d in c.wide_steps),
         ))
     moved = tuple(report.moved_relative_paths)
-    warnings = ()
+    warnings: tuple[str, ...] = ()
     if moved:
         verb = "resolves" if len(moved) == 1 else "resolve"
         warnings = (f"{output}: {plural(len(moved), 'relative image path')} kept as authored "
@@ -922,7 +925,7 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
     for joint in summary.joint_details:
         kind = joint.seq or getattr(joint, "op", "") or getattr(joint, "interpolation", "")
         name = f"{joint.name} ({kind or 'partial'})"
-        ranges = {"step": getattr(joint, "time_step", 1.0)}
+        ranges: dict[str, Any] = {"step": getattr(joint, "time_step", 1.0)}
         if joint.wrap_frames:
             lines.append(f"  wraps      {name}: {frame}s "
                          f"{frame_ranges(joint.wrap_frames, **ranges)}")
@@ -959,11 +962,11 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
             lines.append(f"    ... {len(jumps) - len(shown)} more (--verbose lists all)")
     near = summary.near_lock_joints
     if near:
-        shown = near if verbose else near[:8]
-        more = f" and {len(near) - len(shown)} more" if len(shown) < len(near) else ""
+        shown_near = near if verbose else near[:8]
+        more = f" and {len(near) - len(shown_near)} more" if len(shown_near) < len(near) else ""
         lines.append(
             f"  near gimbal lock (middle angle within {summary.lock_margin:g} deg of +-90): "
-            f"{', '.join(shown)}{more}"
+            f"{', '.join(shown_near)}{more}"
         )
     if summary.unmatched_limits:
         count = len(summary.unmatched_limits)
@@ -983,8 +986,9 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
                      "  (fix --reorder auto gives each op the order advised; every rotation "
                      "is kept)")
     if len(getattr(summary, "layers", ())) > 1:
-        changed = summary.layers_changed
-        lines.append(f"  layers: {len(summary.layers)} examined, "
+        usd = cast(UsdFileSummary, summary)  # only USD summaries have layers
+        changed = usd.layers_changed
+        lines.append(f"  layers: {len(usd.layers)} examined, "
                      + (f"changes in {', '.join(map(printable, changed))}" if changed
                         else "no changes"))
     return "\n".join(lines)
@@ -1008,7 +1012,8 @@ def order_lines(joint: JointSummary, name: str) -> list[str]:
         lines.append(f"  reorder    {joint.name}: {joint.reordered_from} -> {joint.seq} "
                      "(every rotation kept)")
     before, after = joint.worst_wobble_before, joint.worst_wobble_after
-    if before is not None and max(before, after) > WOBBLE_DEG:
+    # The two wobbles are measured together.
+    if before is not None and max(before, cast(float, after)) > WOBBLE_DEG:
         lines.append(f"  wobble     {name}: up to {before:.1f} deg between keys as in the "
                      f"file, {after:.1f} after fix")
     if joint.advice is not None and joint.lock_clearance is not None:

@@ -42,6 +42,7 @@ import os
 import urllib.parse
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 
@@ -311,7 +312,7 @@ def _rotation_uses(asset: GltfAsset) -> tuple[dict[int, _Use], list]:
         if not isinstance(samplers, list) or not isinstance(channels, list):
             raise GltfError("expected arrays of channels and samplers", path=str(path),
                             where=f"/animations/{a}")
-        rotation_samplers = {}
+        rotation_samplers: dict[int, list[tuple[int, Any]]] = {}
         for c, channel in enumerate(channels):
             where = f"/animations/{a}/channels/{c}"
             if not isinstance(channel, dict):
@@ -391,8 +392,9 @@ def _protected(asset: GltfAsset, repaired: set[int]):
         sparse = _obj(spec.get("sparse"))
         for view in (spec.get("bufferView"), _obj(sparse.get("indices")).get("bufferView"),
                      _obj(sparse.get("values")).get("bufferView")):
-            if _index(view) is not None:
-                read_views.add(view)
+            view_index = _index(view)
+            if view_index is not None:
+                read_views.add(view_index)
         if index in repaired:
             continue
         try:
@@ -526,9 +528,10 @@ def _written_bytes(accessor: Accessor, elements: np.ndarray) -> list[tuple[int, 
     out = []
     rest = elements
     if accessor.sparse_values is not None:
-        position = np.searchsorted(accessor.sparse_indices, elements)
-        position = np.minimum(position, len(accessor.sparse_indices) - 1)
-        hit = accessor.sparse_indices[position] == elements
+        indices = cast(np.ndarray, accessor.sparse_indices)  # set with the sparse values
+        position = np.searchsorted(indices, elements)
+        position = np.minimum(position, len(indices) - 1)
+        hit = indices[position] == elements
         out.append((accessor.sparse_values.buffer,
                     accessor.sparse_values.byte_indices(position[hit]).ravel()))
         rest = elements[~hit]
@@ -700,13 +703,14 @@ def _buffer_targets(asset: GltfAsset, target: Path, in_place: bool) -> dict[int,
     """Where each external buffer of the output goes; new URIs set in the document."""
     files = [b for b in asset.buffers if b.kind == "file"]
     out: dict[int, Path] = {}
-    inputs = [b.path for b in files]
+    # A "file" buffer has its uri and its path.
+    inputs = [cast(Path, b.path) for b in files]
     for buffer in files:
         if in_place:
             if buffer.changed:
-                out[buffer.index] = buffer.path
+                out[buffer.index] = cast(Path, buffer.path)
             continue
-        place = buffer_file(target, buffer.uri)
+        place = buffer_file(target, cast(str, buffer.uri))
         clash = any(_same(place, p) for p in inputs) or any(_same(place, p)
                                                             for p in out.values())
         if clash or not _inside(target.parent, place) or _same(place, target):
@@ -789,7 +793,7 @@ def repair_file(path_in, path_out, *, threshold=REAL_JUMP_DEG) -> GltfReport:
     if in_place and not changed:
         return GltfReport(str(source), asset.container, channels, threshold)
     buffers = _buffer_targets(asset, target, in_place)
-    moved = ()
+    moved: tuple[str, ...] = ()
     if not in_place and not _same(source.parent, target.parent):
         moved = _relative_images(asset)
     if target.parent.is_dir():  # buffer files in sub-folders of the output's folder

@@ -24,6 +24,7 @@ so the same repair keeps its matrix too. Values keep their type (``Gf.Vec3f`` st
 from __future__ import annotations
 
 import re
+from typing import Any, cast
 
 import numpy as np
 from pxr import Gf, Sdf, Tf, Usd, Vt
@@ -93,7 +94,7 @@ class _Plan:
                 self.layer.SetTimeSample(path, time, value)
 
 
-def _samples(plan: _Plan, spec) -> tuple[list[float], list[object]]:
+def _samples(plan: _Plan, spec) -> tuple[list[float], list[Any]]:
     """Sorted time codes and values of an attribute spec, value blocks left out."""
     samples = spec.GetInfo("timeSamples") if spec.HasInfo("timeSamples") else {}
     times = sorted(samples)
@@ -210,7 +211,8 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
                             lock_margin=lock_margin, turn_tol=_turn_tol(before, after, dtype))
     change = (rotation_change(before[rows], after[rows], op.seq, degrees=True) if rows.size
               else np.zeros(0))
-    plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type, op.seq,
+    # A three-axis op (the only kind repaired here) has a seq.
+    plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type, cast(str, op.seq),
                                      np.array(times, dtype=np.float64), before, after,
                                      found.near_lock))
     plan.reports.append(
