@@ -15,7 +15,9 @@ import os
 import signal
 import sys
 import uuid
+from collections.abc import Callable, Iterable
 from pathlib import Path
+from typing import Any
 
 from ._common import printable
 
@@ -27,7 +29,10 @@ GLTF_SUFFIXES = (".gltf", ".glb")
 FOLDER_SUFFIXES = (".bvh", *USD_SUFFIXES, *GLTF_SUFFIXES)
 
 
-def collect_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
+def collect_files(
+    paths: Iterable[str | os.PathLike[str]], *, skip_suffix: str | None = None,
+    skip_folder: str | os.PathLike[str] | None = None,
+):  # -> list of (Path, Path | None), or of (str, str | None) for URLs
     """Expand files and folders into ``(file, root)``: ``*.bvh``, ``*.usd[ac]``, ``*.gl[tf|b]``.
 
     Parameters
@@ -60,7 +65,7 @@ def collect_files(paths, *, skip_suffix: str | None = None, skip_folder=None):
     """
     from .urls import collect_urls, is_url
 
-    found = []
+    found: list[tuple[Path | str, Path | str | None]] = []
     skipped = None if skip_folder is None or is_url(skip_folder) else Path(
         skip_folder).resolve()
     for given in paths:
@@ -240,7 +245,7 @@ def _worker_main(function, connection) -> None:
 class _Worker:
     """One worker process, its end of the pipe and the task it is running (an index)."""
 
-    def __init__(self, context, function):
+    def __init__(self, context: Any, function: Callable[[Any], Any]) -> None:
         self.connection, child = context.Pipe()
         self.process = context.Process(target=_worker_main, args=(function, child), daemon=True)
         self.process.start()

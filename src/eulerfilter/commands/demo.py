@@ -19,7 +19,7 @@ import os
 import shlex
 import shutil
 import sys
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from ..bvh import format_bvh, parse_bvh, read_bvh, repair, write_bvh
 from . import SUMMARIES, demo_motion
@@ -31,6 +31,7 @@ from .report import check_text, fix_table
 if TYPE_CHECKING:
     from ..bvh import RepairResult
     from ._common import Subparsers
+    from .report import FileFailure, FileSummary
 
 COMMAND = "demo"
 DEFAULT_OUT = "eulerfilter-demo"
@@ -101,9 +102,10 @@ def run(args: argparse.Namespace) -> int:
     before = check_file(FileTask(naive_path))
     fixed = fix_file(FileTask(naive_path, repaired_path))
     after = check_file(FileTask(repaired_path))
-    failed = [s.message for s in (before, fixed, after) if s.failed]
+    failed = [cast("FileFailure", s).message for s in (before, fixed, after) if s.failed]
     if failed:
         return fail(COMMAND, failed[0])
+    before, after = cast("FileSummary", before), cast("FileSummary", after)  # none failed
     program = command_name()  # every command shown runs as printed
     naive, repaired = shlex.quote(naive_path), shlex.quote(repaired_path)
     print(f"$ {program} check {naive}\n{check_text(before)}\n")

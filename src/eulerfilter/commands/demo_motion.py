@@ -18,6 +18,8 @@ see Conventions). Nothing is random and nothing is read from disk, so every run 
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from ..bvh import JointSpec, channels_to_seq
@@ -45,7 +47,8 @@ SKELETON: tuple[JointSpec, ...] = (
 )
 
 #: Each joint's rotation order, the ``seq`` of its rotation channels.
-ORDERS: tuple[str, ...] = tuple(channels_to_seq(joint.channels) for joint in SKELETON)
+# (Every joint has its three rotation channels, so a seq.)
+ORDERS: tuple[str, ...] = tuple(cast(str, channels_to_seq(joint.channels)) for joint in SKELETON)
 
 
 def true_angles(frames: int = FRAMES) -> np.ndarray:

@@ -21,7 +21,9 @@ import os
 import posixpath
 import sys
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import cast
 
 from .. import gltf
 from ..bvh import BvhError, parse_bvh, read_bvh, reorder_joints, repair, write_bvh
@@ -308,11 +310,12 @@ def _usd_reorder_warning(task: FileTask) -> tuple[str, ...]:
 
 
 def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
+    output = cast(str, task.target)  # a task that fixes has an output
     usd = _usd()
     try:
         orders, notes = _usd_orders(task, kind)
-        with _output_warnings() as kept, folders_for(task.target):
-            report = usd.repair_file(task.source, task.target,
+        with _output_warnings() as kept, folders_for(output):
+            report = usd.repair_file(task.source, output,
                                      follow_references=task.follow_references,
                                      threshold=task.threshold, lock_margin=task.lock_margin,
                                      encoding=usd_encoding(kind), orders=orders)
@@ -320,15 +323,15 @@ def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
         return _usd_failure(task, error)
     except OSError as error:
         readable = os.path.isfile(task.source) and os.access(task.source, os.R_OK)
-        if readable and error.filename is not None and _on_the_way(error.filename, task.target):
-            return FileFailure(task.source, write_error_message(task.target, error))
+        if readable and error.filename is not None and _on_the_way(error.filename, output):
+            return FileFailure(task.source, write_error_message(output, error))
         raise
-    summary = summarize_usd(report, task.source, task.target, notes=notes)
+    summary = summarize_usd(report, task.source, output, notes=notes)
     return _with_warnings(summary, tuple(kept) + _usd_reorder_warning(task))
 
 
 @contextlib.contextmanager
-def _output_warnings():
+def _output_warnings() -> Iterator[list[str]]:
     """Collect the writer's :class:`~eulerfilter.fileio.OutputWarning` lines (owner, links)."""
     kept: list[str] = []
     with warnings.catch_warnings(record=True) as caught:
@@ -346,8 +349,9 @@ def _with_warnings(summary, extra):
 
 
 def _fix_gltf(task: FileTask) -> FileSummary | FileFailure:
+    output = cast(str, task.target)  # a task that fixes has an output
     # Through a symbolic link, as for BVH: the file it points to is replaced, the link stays.
-    target = os.path.realpath(task.target) if os.path.islink(task.target) else task.target
+    target = os.path.realpath(output) if os.path.islink(output) else output
 
     def repair_file():
         return gltf.repair_file(task.source, target, threshold=task.threshold)
@@ -370,10 +374,10 @@ def _fix_gltf(task: FileTask) -> FileSummary | FileFailure:
         beside = name is not None and not isinstance(error, FileNotFoundError) and _on_the_way(
             os.path.dirname(os.path.abspath(name)), target)  # a buffer file of the output
         if readable and name is not None and (_on_the_way(name, target) or beside):
-            return FileFailure(task.source, write_error_message(task.target, error))
+            return FileFailure(task.source, write_error_message(output, error))
         raise
     return _with_warnings(_gltf_sketched(task, summarize_gltf(report, task.source,
-                                                              task.target)),
+                                                              output)),
                           _gltf_reorder_warning(task))
 
 
@@ -398,8 +402,9 @@ def _gltf_sketches(task: FileTask, summary) -> tuple:
                       key=lambda c: -len(c.flip_frames))
     sketches = []
     for channel in channels[:task.sketches]:
+        # (str: GltfError joins the path into its message; the accessor was read before.)
         accessor = gltf.read_accessor(asset.document, asset.buffers, channel.accessor,
-                                      asset.path)
+                                      str(asset.path))
         values = gltf.decode(gltf.stored_values(asset.buffers, accessor),
                              accessor.component_type, accessor.normalized)
         if channel.interpolation == "CUBICSPLINE":
@@ -449,7 +454,8 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
     >>> summary.wraps, (folder / "b.bvh").read_text().splitlines()[-1]
     (1, '190 0 0')
     """
-    if is_url(task.source) or is_url(task.target):
+    output = cast(str, task.target)  # a task that fixes has an output
+    if is_url(task.source) or is_url(output):
         return _fix_url(task)
     try:
         kind = file_format(task.source)
@@ -457,16 +463,16 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
             return _fix_gltf(task)
         if kind != "bvh":
             return _fix_usd(task, kind)
-        result, summary = _bvh_summary(task, task.target)
+        result, summary = _bvh_summary(task, output)
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
-    in_place = same_file(task.source, task.target)
+    in_place = same_file(task.source, output)
     if result.needs_fix or not in_place:
         try:
-            with _output_warnings() as kept, folders_for(task.target):
-                write_bvh(result, task.target, follow_links=in_place)
+            with _output_warnings() as kept, folders_for(output):
+                write_bvh(result, output, follow_links=in_place)
         except OSError as error:
-            return FileFailure(task.source, write_error_message(task.target, error))
+            return FileFailure(task.source, write_error_message(output, error))
         except Exception as error:  # noqa: BLE001
             return failure(task, error)
         summary = _with_warnings(summary, kept)
@@ -487,22 +493,23 @@ class NotBvhUrl(ValueError):
 
 def _fix_url(task: FileTask) -> FileSummary | FileFailure:
     """:func:`fix_file` where the input or the output is an fsspec URL (BVH files)."""
+    output = cast(str, task.target)  # a task that fixes has an output
     try:
         if not is_url(task.source) and file_format(task.source) != "bvh":
             raise NotBvhUrl(f"{task.source}: only BVH files are written to fsspec URLs so far")
-        result, summary = _bvh_summary(task, task.target)
+        result, summary = _bvh_summary(task, output)
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
     try:
-        if is_url(task.target):
-            if result.needs_fix or task.target != task.source:
-                write_bytes(task.target, result.data)
+        if is_url(output):
+            if result.needs_fix or output != task.source:
+                write_bytes(output, result.data)
         else:
-            with _output_warnings() as kept, folders_for(task.target):
-                write_bvh(result, task.target)
+            with _output_warnings() as kept, folders_for(output):
+                write_bvh(result, output)
             summary = _with_warnings(summary, kept)
     except OSError as error:
-        return FileFailure(task.source, write_error_message(task.target, error))
+        return FileFailure(task.source, write_error_message(output, error))
     except Exception as error:  # noqa: BLE001
         return failure(task, error)
     return summary

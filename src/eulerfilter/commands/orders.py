@@ -17,12 +17,13 @@ from __future__ import annotations
 import argparse
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from .limits import glob_matcher
 
 if TYPE_CHECKING:
     from ..bvh import Joint, JointReport
+    from ..usd.report import OpReport
 
 __all__ = ["Reorder", "add_reorder_option", "reorder_entry", "reorder_from_args"]
 
@@ -115,7 +116,7 @@ class Reorder:
         return tuple(pattern for pattern, order in self.entries
                      if not Reorder(((pattern, order),)).named(joints))
 
-    def for_ops(self, ops) -> tuple[dict[str, str], tuple[str, ...]]:
+    def for_ops(self, ops: Iterable[OpReport]) -> tuple[dict[str, str], tuple[str, ...]]:
         """USD: attribute path -> new order, and the ``JOINT=ORDER`` patterns matching no op.
 
         ``ops``: the :class:`~eulerfilter.usd.OpReport` of a check without reordering. Only
@@ -138,10 +139,11 @@ class Reorder:
         ops = [op for op in ops if op.seq is not None]
         found = {}
         if self.auto:
-            found = {op.attribute: op.advice[0].upper() for op in ops if op.advised}
+            found = {op.attribute: cast("tuple[str, float]", op.advice)[0].upper() for op in ops
+                     if op.advised}  # an advised op has its advice
         globs = [(pattern, glob_matcher(pattern), order) for pattern, order in self.entries
                  if any(c in pattern for c in "*?[")]
-        used = set()
+        used: set[str] = set()
         for op in ops:
             prim = op.attribute.rpartition(".")[0]
             names = (prim, prim.rpartition("/")[2])
@@ -161,7 +163,8 @@ class Reorder:
         """
         found = {}
         if self.auto and reports is not None:
-            found = {r.name: r.advice[0] for r in reports if r.advised}
+            # An advised joint has its advice.
+            found = {r.name: cast("tuple[str, float]", r.advice)[0] for r in reports if r.advised}
         found.update(self.named(joints))
         return found
 

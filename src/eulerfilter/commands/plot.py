@@ -35,7 +35,7 @@ import os
 import re
 from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -366,7 +366,8 @@ def run(args: argparse.Namespace) -> int:
     except OSError as exc:
         return fail(COMMAND, describe_error(exc, output))
     lines = [f"{row.name} ({row.order}), {int(row.changed.sum())} of {len(row.after)} {unit} "
-             f"changed, {int(np.count_nonzero(row.near_lock))} near gimbal lock" for row in rows]
+             f"changed, {int(np.count_nonzero(cast(np.ndarray, row.near_lock)))} near gimbal lock"
+             for row in rows]  # (the rows here have their near-lock frames)
     if len(rows) == 1:
         print(f"wrote {printable(output)}: {lines[0]}")
     else:
@@ -479,7 +480,8 @@ def joint_curves(result: RepairResult, index: int) -> JointCurves:
     if old is not None and result.source is not None:
         # --reorder: each axis's channel as in the file, against the same axis after.
         source = list(result.source.joints[index].rotation_columns)
-        before = result.source.values[:, [source[old.index(axis)] for axis in joint.seq]]
+        seq = cast(str, joint.seq)  # a reordered joint has three rotation channels
+        before = result.source.values[:, [source[old.index(axis)] for axis in seq]]
         name = f"{name} (was {old})"
     return JointCurves(
         name=name,

@@ -31,7 +31,7 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import BinaryIO
+from typing import BinaryIO, cast
 
 import numpy as np
 
@@ -174,7 +174,7 @@ class Table:
         'data.npy: row 2'
         """
         if self.format == "csv":
-            return f"{self.source}: line {self.lines[frame]}"
+            return f"{self.source}: line {cast('list[int]', self.lines)[frame]}"  # csv: set
         return f"{self.source}: row {frame}"
 
 
@@ -346,8 +346,8 @@ def _read_npy(path: str | os.PathLike) -> Table:
                 f"{source}: the NPY header claims shape {shape} of {dtype} ({needed} bytes), "
                 f"but the file holds {body} bytes of data"
             )
-        array = np.frombuffer(file.read(needed), dtype=dtype)
-    array = array.reshape(shape, order="F" if fortran else "C").astype(np.float64)
+        array: np.ndarray = np.frombuffer(file.read(needed), dtype=dtype)
+    array = cast(np.ndarray, array.reshape(shape, order="F" if fortran else "C").astype(np.float64))
     names = [str(i) for i in range(array.shape[1])]
     return Table("npy", names, [array[:, i] for i in range(array.shape[1])], source)
 
@@ -481,11 +481,12 @@ def select_columns(table: Table, count: int, order: str, requested: list[str] | 
                 f"{table.source}: --columns names a column twice: {','.join(requested)}"
             )
     letters = [component_letter(table.names[i]) for i in indices]
-    if table.format == "csv" and None not in letters and "".join(letters) != order:
+    named = cast("list[str]", letters)  # where None is not in letters
+    if table.format == "csv" and None not in letters and "".join(named) != order:
         names = ",".join(table.names[i] for i in indices)
         raise TableError(
             f"{table.source}: the rotation columns {names} are named in the order "
-            f"{''.join(letters)}, but the format reads them as {order}; fix --from/--to or "
+            f"{''.join(named)}, but the format reads them as {order}; fix --from/--to or "
             f"name them with --columns in {order} order"
         )
     return indices
