@@ -7,16 +7,23 @@ docs/conventions.md.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from . import _checks, _scalar
 from ._equivalents import closest, working_units
 from ._seq import parse_seq
 
+if TYPE_CHECKING:
+    import numpy.typing as npt
+
 __all__ = ["closest_euler"]
 
 
-def closest_euler(angles, seq, *, reference, degrees=False, lock_tol=1e-9, bounds=None):
+def closest_euler(angles: npt.ArrayLike, seq: str, *, reference: npt.ArrayLike,
+                  degrees: bool = False, lock_tol: float = 1e-9,
+                  bounds: npt.ArrayLike | None = None) -> npt.NDArray[np.float64]:
     """Among all triplets equivalent to ``angles``, return the one nearest to ``reference``.
 
     The candidates are every whole-turn shift of each angle, on both branches

@@ -7,12 +7,22 @@ and docs/conventions.md.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any, Protocol, cast
+
 import numpy as np
 
 from . import _checks, _scalar
 from . import _convert as kernels
 from ._equivalents import closest, working_units
 from ._seq import Sequence, parse_seq
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
+
+    class _HasAsMatrix(Protocol):
+        """A rotation object with an ``as_matrix()`` method (e.g. SciPy's ``Rotation``)."""
+
+        def as_matrix(self) -> npt.ArrayLike: ...
 
 __all__ = ["euler_to_matrix", "euler_to_quat", "matrix_to_euler", "quat_to_euler", "reorder"]
 
@@ -36,7 +46,8 @@ def _finish(angles_rad: np.ndarray, seq: Sequence, reference: object, degrees: b
     return closest(angles, ref, seq, period, tol)
 
 
-def euler_to_quat(angles, seq, *, degrees=False, scalar_first=False):
+def euler_to_quat(angles: npt.ArrayLike, seq: str, *, degrees: bool = False,
+                  scalar_first: bool = False) -> npt.NDArray[np.float64]:
     """Convert Euler angles to unit quaternions.
 
     Parameters
@@ -74,7 +85,8 @@ def euler_to_quat(angles, seq, *, degrees=False, scalar_first=False):
     return np.roll(quat, 1, axis=-1) if scalar_first else quat
 
 
-def euler_to_matrix(angles, seq, *, degrees=False):
+def euler_to_matrix(angles: npt.ArrayLike, seq: str, *,
+                    degrees: bool = False) -> npt.NDArray[np.float64]:
     """Convert Euler angles to rotation matrices.
 
     Parameters
@@ -108,7 +120,9 @@ def euler_to_matrix(angles, seq, *, degrees=False):
     return kernels.quat_to_matrix(quat)
 
 
-def quat_to_euler(quat, seq, *, reference=None, degrees=False, scalar_first=False, lock_tol=1e-9):
+def quat_to_euler(quat: npt.ArrayLike, seq: str, *, reference: npt.ArrayLike | None = None,
+                  degrees: bool = False, scalar_first: bool = False,
+                  lock_tol: float = 1e-9) -> npt.NDArray[np.float64]:
     """Convert quaternions to Euler angles: canonical, or the triplet closest to a reference.
 
     Parameters
@@ -170,7 +184,9 @@ def quat_to_euler(quat, seq, *, reference=None, degrees=False, scalar_first=Fals
     return _finish(kernels.quat_to_euler(quat, seq_info), seq_info, reference, degrees, lock_tol)
 
 
-def matrix_to_euler(matrix, seq, *, reference=None, degrees=False, lock_tol=1e-9):
+def matrix_to_euler(matrix: npt.ArrayLike | _HasAsMatrix, seq: str, *,
+                    reference: npt.ArrayLike | None = None, degrees: bool = False,
+                    lock_tol: float = 1e-9) -> npt.NDArray[np.float64]:
     """Convert rotation matrices to Euler angles: canonical, or closest to a reference.
 
     Parameters
@@ -218,17 +234,21 @@ def matrix_to_euler(matrix, seq, *, reference=None, degrees=False, lock_tol=1e-9
     # The happy path validates as it converts: a cheap screen per block (orthonormal well
     # within tolerance, det > 0). Anything it does not pass gets the full check, whose error
     # names the first bad matrix, and is converted only if that accepts it.
-    array = matrix.as_matrix() if callable(getattr(matrix, "as_matrix", None)) else matrix
+    array = (cast(Any, matrix).as_matrix() if callable(getattr(matrix, "as_matrix", None))
+             else matrix)
     array = _checks.as_float_array(array, "matrix")
     angles = None
     if array.ndim >= 2 and array.shape[-2:] == (3, 3):
         angles = kernels.matrix_to_euler(array, seq_info, screen=True)
     if angles is None:
         angles = kernels.matrix_to_euler(_checks.check_matrix(array), seq_info, screen=False)
-    return _finish(angles, seq_info, reference, degrees, lock_tol)
+    # (The full check raised, or the kernel converted.)
+    return _finish(cast(np.ndarray, angles), seq_info, reference, degrees, lock_tol)
 
 
-def reorder(angles, seq, new_seq, *, reference=None, degrees=False):
+def reorder(angles: npt.ArrayLike, seq: str, new_seq: str, *,
+            reference: npt.ArrayLike | None = None,
+            degrees: bool = False) -> npt.NDArray[np.float64]:
     """Express the rotations of ``angles`` (in ``seq``) as Euler angles of ``new_seq``.
 
     Parameters

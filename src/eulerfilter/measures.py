@@ -13,7 +13,7 @@ farthest from lock over a take.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -22,6 +22,9 @@ from ._jumps import rotation_angle
 from ._seq import parse_seq
 from .conversions import _to_radians, euler_to_quat, quat_to_euler
 
+if TYPE_CHECKING:
+    import numpy.typing as npt
+
 __all__ = ["OrderAdvice", "recommend_order", "wobble"]
 
 #: The Tait-Bryan orders, then the proper Euler orders (uppercase; lowercase for extrinsic).
@@ -29,7 +32,8 @@ TAIT_BRYAN = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 PROPER = ("XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ")
 
 
-def wobble(angles, seq, *, axis=0, degrees=False):
+def wobble(angles: npt.ArrayLike, seq: str, *, axis: int = 0,
+           degrees: bool = False) -> npt.NDArray[np.float64]:
     """Return, per step of a curve, how far component-wise interpolation strays from slerp.
 
     For consecutive keys ``p`` and ``q`` (triplets of ``seq``), the wobble of the step is the
@@ -140,7 +144,8 @@ def _candidates(seq: str | None) -> tuple[str, ...]:
     return orders
 
 
-def recommend_order(rotations, seq=None, *, degrees=False, scalar_first=False):
+def recommend_order(rotations: npt.ArrayLike, seq: str | None = None, *, degrees: bool = False,
+                    scalar_first: bool = False) -> OrderAdvice:
     """Return the rotation order whose middle angle stays farthest from gimbal lock.
 
     Near lock (Tait-Bryan middle angle ``b = +-pi/2``, proper Euler ``b = 0`` or ``pi``) no

@@ -6,6 +6,8 @@ docs/conventions.md. The time axis is ``axis``.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
 import numpy as np
 
 from . import _checks
@@ -15,6 +17,9 @@ from ._jumps import real_jump_angles
 from ._seq import Sequence, parse_seq
 from ._unroll.fast import unroll_off_lock
 from ._unroll.general import unroll_general
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
 
 __all__ = ["unflip_quat", "unroll", "unwrap_angles"]
 
@@ -27,7 +32,8 @@ def _cumulative_turns(values: np.ndarray, period: float) -> np.ndarray:
     return turns
 
 
-def unwrap_angles(values, *, axis=0, degrees=False):
+def unwrap_angles(values: npt.ArrayLike, *, axis: int = 0,
+                  degrees: bool = False) -> npt.NDArray[np.float64]:
     """Remove whole-turn jumps from independent angle curves.
 
     Each value moves by whole turns (2*pi, or 360 with ``degrees=True``) so that every step
@@ -70,7 +76,7 @@ def unwrap_angles(values, *, axis=0, degrees=False):
     return np.moveaxis(fold_into_range(out, period), 0, axis)
 
 
-def unflip_quat(quat, *, axis=0):
+def unflip_quat(quat: npt.ArrayLike, *, axis: int = 0) -> npt.NDArray[np.float64]:
     """Make a quaternion curve sign-continuous.
 
     ``q`` and ``-q`` are the same rotation, so converters and solvers may hand back either;
@@ -127,9 +133,10 @@ def unflip_quat(quat, *, axis=0):
 
 
 def unroll(
-    angles, seq, *, axis=0, reference=None, degrees=False, lock_tol=1e-9, jump_threshold=None,
-    bounds=None,
-):
+    angles: npt.ArrayLike, seq: str, *, axis: int = 0, reference: npt.ArrayLike | None = None,
+    degrees: bool = False, lock_tol: float = 1e-9, jump_threshold: float | None = None,
+    bounds: npt.ArrayLike | None = None,
+) -> npt.NDArray[np.float64]:
     """Make Euler-angle curves continuous: each frame the triplet closest to the one before.
 
     The rule (see Conventions for the equivalent triplets and the L1 distance): frame 0 stays
@@ -262,7 +269,7 @@ def unroll(
         # after a real jump (a spliced T-pose) onto the other branch to save length.
         plain = _closest_steps(flat, ref, seq_info, degrees, period, tol, threshold)
         low, high = limits[None, :, :, 0], limits[None, :, :, 1]
-        inside = ((plain >= low) & (plain <= high)).all(axis=(0, 2))
+        inside = cast(np.ndarray, ((plain >= low) & (plain <= high)).all(axis=(0, 2)))  # per curve
         out[:, inside] = plain[:, inside]
         todo = ~inside
     if todo.any():
@@ -271,8 +278,8 @@ def unroll(
     return np.moveaxis(out.reshape(moved.shape), 0, axis)
 
 
-def _closest_steps(flat, ref, seq_info: Sequence, degrees: bool, period: float, tol: float,
-                   threshold: float | None) -> np.ndarray:
+def _closest_steps(flat: np.ndarray, ref: np.ndarray | None, seq_info: Sequence, degrees: bool,
+                   period: float, tol: float, threshold: float | None) -> np.ndarray:
     """Return the closest-step curves of ``flat`` (frames, curves, 3), jump rule if given."""
     jumps = None
     if threshold is not None:

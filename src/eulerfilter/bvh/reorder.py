@@ -170,7 +170,8 @@ def _rewrite_values(motion: Motion, wanted: dict[int, str]) -> bytes:
         old = motion.values[:, cols]
         # Continuous from the first frame: canonical triplets would wrap, and a wrap beside a
         # real jump stays through the repair's jump rule.
-        new = unroll(reorder(old, joint.seq, order, degrees=True), order, degrees=True)
+        seq = cast(str, joint.seq)  # a joint in ``wanted`` has three rotation channels
+        new = unroll(reorder(old, seq, order, degrees=True), order, degrees=True)
         where = (np.arange(motion.frame_count)[:, None] * channel_count + np.array(cols))
         tokens = [motion.data[s:e] for s, e in zip(starts[where].ravel(), ends[where].ravel(),
                                                       strict=True)]
