@@ -10,7 +10,7 @@ exactly where). Conventions: see :mod:`eulerfilter`.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,6 +19,11 @@ from ._equivalents import closest, lock_sign_and_mask, working_units
 from ._jumps import real_jump_angles
 from ._seq import parse_seq
 from .conversions import matrix_to_euler, quat_to_euler
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    import numpy.typing as npt
 
 
 class EulerFilter:
@@ -103,8 +108,9 @@ class EulerFilter:
     (2, 3)
     """
 
-    def __init__(self, seq, *, degrees=False, reference=None, lock_tol=1e-9, bounds=None,
-                 scalar_first=False, jump_threshold=None):
+    def __init__(self, seq: str, *, degrees: bool = False, reference: npt.ArrayLike | None = None,
+                 lock_tol: float = 1e-9, bounds: npt.ArrayLike | None = None,
+                 scalar_first: bool = False, jump_threshold: float | None = None) -> None:
         self._seq = parse_seq(seq)
         self._degrees = _checks.check_flag(degrees, "degrees")
         self._scalar_first = _checks.check_flag(scalar_first, "scalar_first")
@@ -135,7 +141,7 @@ class EulerFilter:
         self._sides = None  # one rotation: the bounds as (lows, highs) tuples of floats
         self._frames = 0
 
-    def reset(self, *, reference=None):
+    def reset(self, *, reference: npt.ArrayLike | None = None) -> None:
         """Forget the history: the next update is a first frame again.
 
         Parameters
@@ -159,7 +165,7 @@ class EulerFilter:
         self._reset_history(ref)
 
     @property
-    def state(self):
+    def state(self) -> npt.NDArray[np.float64] | None:
         """The last output (a copy), shape (3,) or the batch's (..., 3); None before any update.
 
         Examples
@@ -221,7 +227,7 @@ class EulerFilter:
 
     # ----------------------------------------------------------------- updates
 
-    def update(self, quat):
+    def update(self, quat: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Filter the next quaternion(s); return the triplet(s) closest to the previous output.
 
         Parameters
@@ -250,7 +256,7 @@ class EulerFilter:
         [0.0, 0.0, 348.540844]
         """
         if self._shape is None or self._shape == ():
-            q = _scalar.read_vector(quat, 4)
+            q: Sequence[float] | None = _scalar.read_vector(quat, 4)
             if q is not None:
                 if self._scalar_first:
                     q = (q[1], q[2], q[3], q[0])
@@ -264,7 +270,7 @@ class EulerFilter:
                           scalar_first=self._scalar_first)
         return self._step_array(x, "quat")
 
-    def update_matrix(self, matrix):
+    def update_matrix(self, matrix: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Filter the next rotation matrix (or matrices); see :meth:`update`.
 
         Parameters
@@ -301,7 +307,7 @@ class EulerFilter:
         x = matrix_to_euler(matrix, self._seq.text, degrees=self._degrees)
         return self._step_array(x, "matrix")
 
-    def update_euler(self, angles):
+    def update_euler(self, angles: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Filter the next Euler triplet(s) of the filter's ``seq``; see :meth:`update`.
 
         Parameters

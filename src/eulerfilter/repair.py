@@ -42,6 +42,7 @@ array([[170.,  10.,   0.],
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -53,6 +54,9 @@ from ._seq import parse_seq
 from .closest import closest_euler
 from .measures import OrderAdvice, recommend_order
 from .unroll import unroll, unwrap_angles
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
 
 __all__ = [
     "ADVICE_GAIN_DEG",
@@ -186,7 +190,9 @@ def _bounds(bounds, curves: int) -> np.ndarray | None:
     return check_bounds(bounds, (curves,))
 
 
-def repair_values(angles, seq, *, degrees=False, threshold=None, bounds=None, turns_only=False):
+def repair_values(angles: npt.ArrayLike, seq: str, *, degrees: bool = False,
+                  threshold: float | None = None, bounds: npt.ArrayLike | None = None,
+                  turns_only: bool = False) -> npt.NDArray[np.float64]:
     """Return repaired curves only: what :func:`repair_curves` returns as ``values``.
 
     The fast path for a format that repairs again what it wrote (to make its rounded output
@@ -280,8 +286,11 @@ def _needs_unroll(angles, seq, period, scale) -> np.ndarray:
     return moving | near.any(axis=0)
 
 
-def classify_repair(before, after, seq, *, degrees=False, threshold=None, lock_margin=None,
-                    bounds=None, turns_only=False, changed=None, turn_tol=None):
+def classify_repair(before: npt.ArrayLike, after: npt.ArrayLike, seq: str, *, degrees: bool = False,
+                    threshold: float | None = None, lock_margin: float | None = None,
+                    bounds: npt.ArrayLike | None = None, turns_only: bool = False,
+                    changed: npt.ArrayLike | None = None,
+                    turn_tol: float | npt.ArrayLike | None = None) -> CurveRepair:
     """Classify how ``after`` re-writes ``before``: the events of :func:`repair_curves`.
 
     For a format whose written values are not exactly the repair (rounded to a file's
@@ -328,16 +337,16 @@ def classify_repair(before, after, seq, *, degrees=False, threshold=None, lock_m
     period, scale = _unit(bool(degrees))
     tol = TURN_TOL_DEG * scale if turn_tol is None else np.asarray(turn_tol, dtype=np.float64)
     if single and np.ndim(tol) >= 2:
-        tol = tol[:, None]  # per frame and angle, like the angles
+        tol = cast(np.ndarray, tol)[:, None]  # per frame and angle, like the angles
     found = _classified(old, new, sequence, bool(degrees), threshold, lock_margin, limits,
                         bool(turns_only), changed, tol, period)
     if single:
-        found = CurveRepair(**{
+        found = CurveRepair(**cast("dict[str, Any]", {  # each field, one curve's
             name: (value[:, 0] if isinstance(value, np.ndarray) and value.ndim >= 2
                    else value[0] if isinstance(value, np.ndarray) or name == "advice"
                    else value)
             for name, value in vars(found).items()
-        })
+        }))
     return found
 
 
@@ -393,8 +402,9 @@ def _classified(before, after, seq, degrees, threshold, lock_margin, bounds, tur
     )
 
 
-def repair_curves(angles, seq, *, degrees=False, threshold=None, lock_margin=None, bounds=None,
-                  turns_only=False) -> CurveRepair:
+def repair_curves(angles: npt.ArrayLike, seq: str, *, degrees: bool = False,
+                  threshold: float | None = None, lock_margin: float | None = None,
+                  bounds: npt.ArrayLike | None = None, turns_only: bool = False) -> CurveRepair:
     r"""Remove wraps and flips from Euler curves; classify what changed and what must stay.
 
     Every curve becomes :func:`eulerfilter.unroll` of itself with ``jump_threshold=threshold``
@@ -450,7 +460,8 @@ def repair_curves(angles, seq, *, degrees=False, threshold=None, lock_margin=Non
                            bounds=limits, turns_only=turns_only)
 
 
-def rotation_change(before, after, seq, *, degrees=False) -> np.ndarray:
+def rotation_change(before: npt.ArrayLike, after: npt.ArrayLike, seq: str, *,
+                    degrees: bool = False) -> npt.NDArray[np.float64]:
     """Return the angle of the rotation from each triplet of ``before`` to ``after``'s.
 
     ``4 * atan2(|q - p|, |q + p|)`` of their quaternions on one hemisphere: accurate for
@@ -470,7 +481,8 @@ def rotation_change(before, after, seq, *, degrees=False) -> np.ndarray:
     return _classify.rotation_change(old, new, sequence.text, bool(degrees))
 
 
-def quat_angle(p, q, *, degrees=False) -> np.ndarray:
+def quat_angle(p: npt.ArrayLike, q: npt.ArrayLike, *,
+               degrees: bool = False) -> npt.NDArray[np.float64]:
     """Return the angle of the rotation taking unit quaternion ``p`` to ``q`` (either sign).
 
     The one rotation-angle formula of the engine: ``4 * atan2(|q - p|, |q + p|)`` after
@@ -490,7 +502,8 @@ def quat_angle(p, q, *, degrees=False) -> np.ndarray:
     return np.rad2deg(angle) if degrees else angle
 
 
-def lock_distance(middle, seq, *, degrees=False) -> np.ndarray:
+def lock_distance(middle: npt.ArrayLike, seq: str, *,
+                  degrees: bool = False) -> npt.NDArray[np.float64]:
     """Return how far each middle angle is from the nearer gimbal lock, modulo a turn.
 
     Locks: Tait-Bryan ``b = +-pi/2``, proper Euler ``b = 0`` or ``pi``.
@@ -506,7 +519,8 @@ def lock_distance(middle, seq, *, degrees=False) -> np.ndarray:
     return _classify.lock_distance(np.asarray(middle, dtype=np.float64), sequence, period)
 
 
-def worst_wobble(angles, seq, *, degrees=False, threshold=None) -> np.ndarray:
+def worst_wobble(angles: npt.ArrayLike, seq: str, *, degrees: bool = False,
+                 threshold: float | None = None) -> npt.NDArray[np.float64]:
     """Return per curve the largest wobble of a step that is not a real jump.
 
     ``angles`` (frames, curves, 3) in sequence order; see :func:`eulerfilter.wobble`.

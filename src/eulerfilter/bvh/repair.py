@@ -500,7 +500,9 @@ def _as_in_source(source: Motion, reports, old: dict, threshold: float):
         angles = source.values[:, list(joint.rotation_columns)]
         before = {"worst_step_before": 0.0, "worst_wobble_before": 0.0}
         if source.frame_count >= 2:
-            worst = worst_wobble(angles[:, None], joint.seq, degrees=True, threshold=threshold)
+            # (A joint in ``old`` was reordered: it has three rotation channels.)
+            worst = worst_wobble(angles[:, None], cast(str, joint.seq), degrees=True,
+                                 threshold=threshold)
             before = {"worst_step_before": float(np.abs(np.diff(angles, axis=0)).max()),
                       "worst_wobble_before": float(worst[0])}
         done.append(dataclasses.replace(report, reordered_from=joint.seq, **before))

@@ -191,6 +191,7 @@ def _turn_tol(before: np.ndarray, after: np.ndarray, dtype) -> np.ndarray:
 
 
 def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin: float):
+    seq = cast(str, op.seq)  # a three-axis op (the only kind repaired here) has a seq
     cls, dtype, array_type = _VEC3[spec.typeName.cppTypeName]
     times, values = _samples(plan, spec)
     _check_types(plan, spec, times, values, cls)
@@ -199,7 +200,7 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
     _finite(plan, spec, times, stored)
     order = list(op.order)
     before = stored[:, order]
-    target = repair_values(before, op.seq, degrees=True, threshold=threshold)
+    target = repair_values(before, seq, degrees=True, threshold=threshold)
     after, warnings = _stored(plan, spec, times, before, target, dtype)  # the value as stored
     rows = np.flatnonzero((after != before).any(axis=1))
     if rows.size:
@@ -207,12 +208,11 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
         back[:, order] = after[rows]
         written = array_type.FromNumpy(back)  # one conversion; items are `cls` values
         plan.writes += [(spec.path, times[r], written[i]) for i, r in enumerate(rows.tolist())]
-    found = classify_repair(before, after, op.seq, degrees=True, threshold=threshold,
+    found = classify_repair(before, after, seq, degrees=True, threshold=threshold,
                             lock_margin=lock_margin, turn_tol=_turn_tol(before, after, dtype))
-    change = (rotation_change(before[rows], after[rows], op.seq, degrees=True) if rows.size
+    change = (rotation_change(before[rows], after[rows], seq, degrees=True) if rows.size
               else np.zeros(0))
-    # A three-axis op (the only kind repaired here) has a seq.
-    plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type, cast(str, op.seq),
+    plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type, seq,
                                      np.array(times, dtype=np.float64), before, after,
                                      found.near_lock))
     plan.reports.append(
@@ -220,7 +220,7 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
             layer=plan.name,
             attribute=str(spec.path),
             op_type=op.op_type,
-            seq=op.seq,
+            seq=seq,
             value_type=str(spec.typeName),
             samples=len(times),
             wrap_samples=_at(times, found.wraps),
