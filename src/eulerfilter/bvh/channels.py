@@ -8,6 +8,8 @@ convention (uppercase = intrinsic) that is exactly ``seq = "ZXY"``, angles in ch
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from .errors import BvhError
 
 #: Canonical channel names, keyed by their lowercase spelling (BVH readers ignore case).
@@ -39,7 +41,7 @@ def canonical_channel(name: str) -> str:
         raise BvhError(f"unknown channel {name!r} (expected one of {expected})") from None
 
 
-def rotation_axes(channels) -> str:
+def rotation_axes(channels: Sequence[str]) -> str:
     """Return the axis letters of the rotation channels, in channel order (e.g. ``"ZX"``).
 
     Parameters
@@ -55,7 +57,7 @@ def rotation_axes(channels) -> str:
     return "".join(name[0] for name in channels if name.endswith("rotation"))
 
 
-def channels_to_seq(channels) -> str | None:
+def channels_to_seq(channels: Sequence[str]) -> str | None:
     """Return the rotation sequence of a joint with three rotation channels, else None.
 
     ``Zrotation Xrotation Yrotation`` gives ``"ZXY"``: ``R = Rz(a) @ Rx(b) @ Ry(c)`` with the
@@ -83,7 +85,7 @@ def channels_to_seq(channels) -> str | None:
     return axes if len(axes) == 3 else None
 
 
-def padded_seq(channels) -> str:
+def padded_seq(channels: Sequence[str]) -> str:
     """Return a three-letter sequence whose first letters are the joint's rotation axes.
 
     With the missing angles set to 0 it gives the joint's rotation: ``Zrotation Xrotation``

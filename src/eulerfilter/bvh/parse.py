@@ -56,7 +56,7 @@ _CHANNEL_LOOKUP = CHANNEL_NAMES
 _ALLOWED_BYTES = b"0123456789+-.eE \t\r\n"
 
 
-def read_bvh(path, *, strict: bool = False) -> Motion:
+def read_bvh(path: str | os.PathLike[str], *, strict: bool = False) -> Motion:
     r"""Read a BVH file.
 
     Parameters
@@ -92,7 +92,7 @@ def read_bvh(path, *, strict: bool = False) -> Motion:
     return parse_bvh(data, source=os.fspath(path), strict=strict)
 
 
-def parse_bvh(text, source: str = "<string>", *, strict: bool = False) -> Motion:
+def parse_bvh(text: str | bytes, source: str = "<string>", *, strict: bool = False) -> Motion:
     r"""Parse BVH text.
 
     Parameters

@@ -12,6 +12,7 @@ each frame's triplet of the new order for the same rotation. Every other byte st
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 from typing import cast
 
 import numpy as np
@@ -52,7 +53,9 @@ ZXY, ZYX), got 'ZXZ'
     return order
 
 
-def reorder_joints(motion: Motion, orders) -> tuple[Motion, tuple[tuple[str, str, str], ...]]:
+def reorder_joints(
+    motion: Motion, orders: Mapping[str, str],
+) -> tuple[Motion, tuple[tuple[str, str, str], ...]]:
     r"""Rewrite joints in other rotation orders, keeping every rotation.
 
     Parameters

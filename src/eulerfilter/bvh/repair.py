@@ -20,8 +20,9 @@ tokens and the fixed-point loop) is :mod:`eulerfilter.bvh.render`.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -43,6 +44,9 @@ from .channels import padded_seq
 from .model import Motion
 from .render import ROTATION_TOL_DEG, render, with_values
 from .reorder import reorder_joints
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
 
 __all__ = [
     "ADVICE_GAIN_DEG",
@@ -196,8 +200,10 @@ class RepairResult:
         return self.motion.data
 
 
-def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG, limits=None,
-           orders=None):
+def repair(motion: Motion, *, threshold: float = REAL_JUMP_DEG,
+           lock_margin: float = LOCK_MARGIN_DEG,
+           limits: Mapping[str, npt.ArrayLike | Sequence[Sequence[float] | None]] | None = None,
+           orders: Mapping[str, str] | None = None) -> RepairResult:
     r"""Remove 360-degree wraps and 180-degree flips from every joint of a motion.
 
     Parameters

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -11,7 +14,12 @@ from ..checks import MAX_ANGLE, as_float_array
 from ..fileio import atomic_output
 from .channels import canonical_channel
 from .errors import BvhError
-from .model import Motion
+from .model import Joint, Motion
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
+
+    from .repair import RepairResult
 
 #: Most decimals :func:`format_bvh` writes (float64 holds about 17 significant digits).
 MAX_DECIMALS = 20
@@ -44,7 +52,7 @@ class JointSpec:
     end_site: tuple[float, float, float] | None = None
 
 
-def bvh_bytes(motion_or_result) -> bytes:
+def bvh_bytes(motion_or_result: Motion | RepairResult) -> bytes:
     r"""Return the file bytes of a :class:`Motion` or a :class:`RepairResult` (its repaired motion).
 
     Examples
@@ -63,7 +71,7 @@ def bvh_bytes(motion_or_result) -> bytes:
     return motion.data
 
 
-def render_bvh(motion_or_result) -> str:
+def render_bvh(motion_or_result: Motion | RepairResult) -> str:
     r"""Return the file text of a :class:`Motion` or :class:`RepairResult` (see :func:`bvh_bytes`).
 
     Examples
@@ -77,7 +85,8 @@ def render_bvh(motion_or_result) -> str:
     return bvh_bytes(motion_or_result).decode("utf-8", "surrogateescape")
 
 
-def write_bvh(motion_or_result, path, *, follow_links: bool = False) -> None:
+def write_bvh(motion_or_result: Motion | RepairResult, path: str | os.PathLike[str], *,
+              follow_links: bool = False) -> None:
     r"""Write a motion (or a repair's result) to ``path`` atomically.
 
     The bytes go to a temporary file in the destination folder, are flushed to disk, and the
@@ -114,7 +123,8 @@ def write_bvh(motion_or_result, path, *, follow_links: bool = False) -> None:
         stream.write(data)
 
 
-def format_bvh(joints, values, frame_time, *, decimals=6, indent="\t", newline="\n") -> str:
+def format_bvh(joints: Sequence[JointSpec | Joint], values: npt.ArrayLike, frame_time: float, *,
+               decimals: int = 6, indent: str = "\t", newline: str = "\n") -> str:
     r"""Write a brand-new BVH file from a skeleton description and a frame table.
 
     Signature: ``format_bvh(joints, values, frame_time, *, decimals=6, indent="\t",

@@ -588,7 +588,8 @@ def _check_threshold(threshold) -> float:
     return float(threshold)
 
 
-def repair_asset(asset: GltfAsset, *, threshold=REAL_JUMP_DEG, dry_run=False) -> GltfReport:
+def repair_asset(asset: GltfAsset, *, threshold: float = REAL_JUMP_DEG,
+                 dry_run: bool = False) -> GltfReport:
     """Make the rotation channels of an asset read by :func:`read_gltf` sign-continuous.
 
     The keys are negated in the asset's buffers (in memory); write it with
@@ -647,7 +648,7 @@ def repair_asset(asset: GltfAsset, *, threshold=REAL_JUMP_DEG, dry_run=False) ->
     return GltfReport(str(asset.path), asset.container, tuple(channels), threshold)
 
 
-def check_file(path, *, threshold=REAL_JUMP_DEG) -> GltfReport:
+def check_file(path: str | os.PathLike[str], *, threshold: float = REAL_JUMP_DEG) -> GltfReport:
     """Report what :func:`repair_file` would change in a ``.gltf`` or ``.glb`` file.
 
     Parameters
@@ -736,7 +737,8 @@ def _relative_images(asset: GltfAsset) -> tuple[str, ...]:
     return tuple(uris)
 
 
-def repair_file(path_in, path_out, *, threshold=REAL_JUMP_DEG) -> GltfReport:
+def repair_file(path_in: str | os.PathLike[str], path_out: str | os.PathLike[str], *,
+                threshold: float = REAL_JUMP_DEG) -> GltfReport:
     """Repair the rotation channels of a glTF file and write it to ``path_out`` atomically.
 
     ``path_out`` gets the container read (JSON ``.gltf`` or binary ``.glb``). External
