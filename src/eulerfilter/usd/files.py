@@ -10,6 +10,7 @@ import contextlib
 import dataclasses
 import os
 import re
+from collections.abc import Mapping
 from pathlib import Path
 
 from pxr import Sdf, Tf, Usd
@@ -33,12 +34,14 @@ from .layers import (
 )
 from .reorder import reorder_layer
 from .repair import _check_degrees, _Plan, _plan_layer, stage_layers
-from .report import UsdReport
+from .report import RotationCurve, UsdReport
 
 
 @_usd_errors
-def repair_file(path_in, path_out, *, follow_references=False, threshold=REAL_JUMP_DEG,
-                lock_margin=LOCK_MARGIN_DEG, encoding=None, orders=None):
+def repair_file(path_in: str | os.PathLike[str], path_out: str | os.PathLike[str], *,
+                follow_references: bool = False, threshold: float = REAL_JUMP_DEG,
+                lock_margin: float = LOCK_MARGIN_DEG, encoding: str | None = None,
+                orders: Mapping[str, str] | None = None) -> UsdReport:
     """Repair the rotation time samples of a USD file's own layer and write it to ``path_out``.
 
     References, payloads and sublayers are other files and are not changed, unless
@@ -159,8 +162,10 @@ def _is_relative_asset(path: str) -> bool:
 
 
 @_usd_errors
-def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
-               lock_margin=LOCK_MARGIN_DEG, encoding=None, orders=None):
+def check_file(path: str | os.PathLike[str], *, follow_references: bool = False,
+               threshold: float = REAL_JUMP_DEG, lock_margin: float = LOCK_MARGIN_DEG,
+               encoding: str | None = None,
+               orders: Mapping[str, str] | None = None) -> UsdReport:
     """Report what :func:`repair_file` would change in a USD file, changing nothing.
 
     Parameters
@@ -214,8 +219,9 @@ def check_file(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
                      skipped_assets=skipped)
 
 
-def rotation_curves(path, *, follow_references=False, threshold=REAL_JUMP_DEG,
-                    lock_margin=LOCK_MARGIN_DEG, encoding=None):
+def rotation_curves(path: str | os.PathLike[str], *, follow_references: bool = False,
+                    threshold: float = REAL_JUMP_DEG, lock_margin: float = LOCK_MARGIN_DEG,
+                    encoding: str | None = None) -> tuple[RotationCurve, ...]:
     """Return the rotate ops of a USD file before and after :func:`repair_file`'s repair.
 
     The same computation as :func:`check_file` (nothing is written), kept as curves: one

@@ -10,19 +10,24 @@ import functools
 import os
 import re
 import shutil
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, ParamSpec, TypeVar, cast
 
 from pxr import Sdf, Tf
 
 from ..fileio import atomic_output, open_regular, private_folder
 from .errors import UsdRepairError
 
+if TYPE_CHECKING:
+    from ..fileio import OutputGroup
+
 #: File extensions USD reads and writes here (``.usd`` may hold either encoding).
 #: File extensions USD reads and writes here (``.usd`` may hold either encoding).
 USD_EXTENSIONS = (".usd", ".usda", ".usdc")
 
 
-def is_usd_path(path) -> bool:
+def is_usd_path(path: str | os.PathLike[str]) -> bool:
     """Tell whether ``path`` has a USD layer extension (``.usd``, ``.usda``, ``.usdc``).
 
     Examples
@@ -67,7 +72,7 @@ def _tf_message(exc: Exception) -> str:
     return " ".join(text.split())
 
 
-def read_layer(path, *, encoding=None):
+def read_layer(path: str | os.PathLike[str], *, encoding: str | None = None) -> Sdf.Layer:
     """Open a USD file as a new anonymous layer of its own (USD's layer registry untouched).
 
     Parameters
@@ -114,7 +119,7 @@ def read_layer(path, *, encoding=None):
         if is_usd_path(path):
             layer = Sdf.Layer.OpenAsAnonymous(str(path))
         else:
-            layer = _open_as(path, encoding)
+            layer = _open_as(path, cast(str, encoding))  # not USD's extension: given
     except Tf.ErrorException as exc:
         raise UsdRepairError(f"not a USD layer USD can read: {_tf_message(exc)}",
                              path=str(path)) from None
@@ -145,7 +150,8 @@ def _open_as(path: Path, encoding: str):
     return layer
 
 
-def write_layer(layer, path, *, encoding=None, follow_links=False, group=None) -> None:
+def write_layer(layer: Sdf.Layer, path: str | os.PathLike[str], *, encoding: str | None = None,
+                follow_links: bool = False, group: OutputGroup | None = None) -> None:
     """Write a layer to ``path`` atomically: a temporary file beside it, then a rename.
 
     The temporary file has the destination's extension (USD picks the format from it), so a
@@ -185,7 +191,8 @@ def write_layer(layer, path, *, encoding=None, follow_links=False, group=None) -
         raise UsdRepairError(f"expected a .usd, .usda or .usdc output, got "
                              f"{target.suffix or 'no extension'}", path=str(target))
     args = {"format": encoding} if encoding and target.suffix.lower() == ".usd" else {}
-    suffix = target.suffix if is_usd_path(target) else "." + encoding
+    # (Not USD's extension: the encoding was given, checked above.)
+    suffix = target.suffix if is_usd_path(target) else "." + cast(str, encoding)
     # USD writes only to a path whose extension names the format: export into a private
     # folder, then move the bytes into place through the one atomic writer, which writes
     # through symbolic links, keeps the file mode and leaves no temporary file behind.
@@ -204,7 +211,11 @@ def write_layer(layer, path, *, encoding=None, follow_links=False, group=None) -
             shutil.copyfileobj(source, destination)
 
 
-def _usd_errors(function):
+_P = ParamSpec("_P")
+_T = TypeVar("_T")
+
+
+def _usd_errors(function: Callable[_P, _T]) -> Callable[_P, _T]:
     """Turn what USD raises reading a bad file into a :class:`UsdRepairError` naming it.
 
     A Tf error or bytes that are not UTF-8: a bad input is never an internal error.
@@ -221,4 +232,4 @@ def _usd_errors(function):
             raise UsdRepairError("the file holds text that is not UTF-8",
                                  path=str(path)) from None
 
-    return guarded
+    return cast("Callable[_P, _T]", guarded)  # the signature of ``function``

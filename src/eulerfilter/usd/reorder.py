@@ -30,6 +30,8 @@ Vt.TokenArray(1, ('xformOp:rotateXZY',))
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 from pxr import Sdf, Vt
 
@@ -138,7 +140,10 @@ def _held(target: np.ndarray, rotations: np.ndarray, new_seq: str, dtype):
     return after, bool((error <= step).all()), float(np.max(error, initial=0.0))
 
 
-def reorder_layer(layer, orders, *, threshold=REAL_JUMP_DEG, name=None):
+def reorder_layer(layer: Sdf.Layer, orders: Mapping[str, str], *,
+                  threshold: float = REAL_JUMP_DEG,
+                  name: str | None = None,
+                  ) -> tuple[tuple[tuple[str, str, str], ...], tuple[str, ...]]:
     r"""Rewrite three-axis rotate ops of one Sdf layer in other orders, in place.
 
     Parameters

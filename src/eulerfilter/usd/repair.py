@@ -434,7 +434,8 @@ def _plan_values(layer: Sdf.Layer, name: str, threshold: float, lock_margin: flo
     return plan
 
 
-def repair_layer(layer, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG, dry_run=False):
+def repair_layer(layer: Sdf.Layer, *, threshold: float = REAL_JUMP_DEG,
+                 lock_margin: float = LOCK_MARGIN_DEG, dry_run: bool = False) -> UsdReport:
     r"""Repair the rotation time samples of one Sdf layer in place; return the report.
 
     Every attribute spec of the layer (in every prim, variant and class) is looked at: three-axis
@@ -497,7 +498,7 @@ def repair_layer(layer, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG,
                      lock_margin)
 
 
-def stage_layers(stage, *, follow_references=False) -> list:
+def stage_layers(stage: Usd.Stage, *, follow_references: bool = False) -> list:
     """Return the layers :func:`repair_stage` works on: the root layer, then the others.
 
     Parameters
@@ -539,8 +540,9 @@ def _generated(layer) -> bool:
     return layer.anonymous and layer.GetDisplayName() in _GENERATED
 
 
-def repair_stage(stage, *, follow_references=False, threshold=REAL_JUMP_DEG,
-                 lock_margin=LOCK_MARGIN_DEG, dry_run=False):
+def repair_stage(stage: Usd.Stage, *, follow_references: bool = False,
+                 threshold: float = REAL_JUMP_DEG, lock_margin: float = LOCK_MARGIN_DEG,
+                 dry_run: bool = False) -> UsdReport:
     """Repair the rotation time samples of an open stage's layers in memory; return the report.
 
     The root layer is repaired as :func:`repair_layer` does; with ``follow_references`` also
