@@ -43,7 +43,7 @@ TIE_ULPS = 32
 EPS = float(np.finfo(float).eps)
 
 
-def tie_band(scale, period: float):
+def tie_band(scale: float | np.ndarray, period: float) -> float | np.ndarray:
     """Width within which two L1 distances (or a half turn) count as a tie."""
     return TIE_ULPS * EPS * (scale + period)
 

@@ -17,10 +17,16 @@ or two branches at equal distance, decided toward the given reading). The result
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .closest import closest_euler
 from .unroll import unroll as _unroll_in_memory
+
+if TYPE_CHECKING:
+    import dask.array as da
+    import numpy.typing as npt
 
 __all__ = ["unroll"]
 
@@ -36,7 +42,9 @@ _REACH_BEFORE, _REACH_AFTER = 3, 2
 _TIE_BAND = 1e-9
 
 
-def unroll(angles, seq, *, axis=0, reference=None, degrees=False, lock_tol=1e-9):
+def unroll(angles: da.Array | npt.ArrayLike, seq: str, *, axis: int = 0,
+           reference: npt.ArrayLike | None = None, degrees: bool = False,
+           lock_tol: float = 1e-9) -> da.Array:
     """Unroll a Dask array of Euler curves chunk by chunk; equal to the in-memory unroll.
 
     Parameters

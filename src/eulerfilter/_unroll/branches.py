@@ -11,7 +11,8 @@ import numpy as np
 from .._seq import Sequence
 
 
-def branch_costs(x: np.ndarray, steps: np.ndarray, seq: Sequence, period: float):
+def branch_costs(x: np.ndarray, steps: np.ndarray, seq: Sequence,
+                 period: float) -> tuple[np.ndarray, np.ndarray]:
     """L1 costs of staying on a branch and of changing it, between consecutive frames.
 
     ``x`` is (T', N, 3) and ``steps`` its ``x[1:] - x[:-1]``. Staying costs the wrapped
@@ -41,7 +42,8 @@ def branch_costs(x: np.ndarray, steps: np.ndarray, seq: Sequence, period: float)
     return same, cross
 
 
-def branch_offsets(b: np.ndarray, branch: np.ndarray, seq: Sequence, half: float):
+def branch_offsets(b: np.ndarray, branch: np.ndarray, seq: Sequence,
+                   half: float) -> tuple[np.ndarray, np.ndarray]:
     """Return what the chosen branch adds to the outer angles (0 or half) and to the middle angle.
 
     The second branch is ``(a + half, half - b, c + half)`` (Tait-Bryan) or

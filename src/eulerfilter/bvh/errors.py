@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 
 class BvhError(ValueError):
     """A BVH file that cannot be read, or a skeleton that cannot be written.
@@ -29,7 +31,7 @@ class BvhError(ValueError):
         where = ":".join(str(part) for part in (path, line) if part is not None)
         super().__init__(f"{where}: {message}" if where else message)
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Callable[..., Exception], tuple[object, ...]]:
         # Keyword-only arguments need an explicit recipe to cross a process pool.
         return (_rebuild, (self.reason, self.path, self.line))
 

@@ -8,6 +8,7 @@ exponent notation (same ``e``/``E``) if the token used it.
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from typing import cast
 
 _STYLE = re.compile(rb"([+-]?)(\d*)(\.?)(\d*)(?:([eE])[+-]?\d+)?\Z")
@@ -71,7 +72,8 @@ def format_like(value: float, token: bytes, extra: int = 0) -> bytes:
     return text.encode()
 
 
-def format_tokens(values, tokens, extra) -> list[bytes]:
+def format_tokens(values: Sequence[float], tokens: Sequence[bytes],
+                  extra: Sequence[int]) -> list[bytes]:
     """:func:`format_like` for many values at once, with a fast path for plain decimals.
 
     Parameters

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 
 class UsdRepairError(ValueError):
     """A USD file that cannot be opened, or a rotation value that cannot be repaired.
@@ -29,7 +31,7 @@ class UsdRepairError(ValueError):
         where = ": ".join(part for part in (path, attribute) if part)
         super().__init__(f"{where}: {message}" if where else message)
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Callable[..., Exception], tuple[object, ...]]:
         # Keyword-only arguments need an explicit recipe to cross a process pool.
         return (_rebuild, (self.reason, self.path, self.attribute))
 
