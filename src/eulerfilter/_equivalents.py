@@ -43,7 +43,7 @@ TIE_ULPS = 32
 EPS = float(np.finfo(float).eps)
 
 
-def tie_band(scale, period: float):
+def tie_band(scale: float | np.ndarray, period: float) -> float | np.ndarray:
     """Width within which two L1 distances (or a half turn) count as a tie."""
     return TIE_ULPS * EPS * (scale + period)
 
@@ -134,7 +134,7 @@ def continuum_keeps(
     outer_third: np.ndarray,
     ref_first: np.ndarray,
     ref_third: np.ndarray,
-    sign: np.ndarray,
+    sign: np.ndarray | float,
     period: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Whether given outer angles already lie on the optimal segment of a lock continuum.

@@ -29,6 +29,7 @@ import contextlib
 import contextvars
 import importlib
 import os
+from collections.abc import Iterator
 
 #: The environment variable that turns the compiled path off.
 SWITCH = "EULERFILTER_NO_COMPILED"
@@ -42,7 +43,7 @@ _estimate: contextvars.ContextVar[float | None] = contextvars.ContextVar(
 
 
 @contextlib.contextmanager
-def worth(seconds: float):
+def worth(seconds: float) -> Iterator[None]:
     """Within the block, calls count as ``seconds`` of NumPy work (see the module docstring).
 
     Nested blocks keep the larger estimate: a caller that knows its whole job is large (a

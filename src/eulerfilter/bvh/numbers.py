@@ -8,6 +8,8 @@ exponent notation (same ``e``/``E``) if the token used it.
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
+from typing import cast
 
 _STYLE = re.compile(rb"([+-]?)(\d*)(\.?)(\d*)(?:([eE])[+-]?\d+)?\Z")
 _PLAIN = re.compile(rb"-?[0-9]+(?:\.[0-9]+)?\Z")
@@ -70,7 +72,8 @@ def format_like(value: float, token: bytes, extra: int = 0) -> bytes:
     return text.encode()
 
 
-def format_tokens(values, tokens, extra) -> list[bytes]:
+def format_tokens(values: Sequence[float], tokens: Sequence[bytes],
+                  extra: Sequence[int]) -> list[bytes]:
     """:func:`format_like` for many values at once, with a fast path for plain decimals.
 
     Parameters
@@ -102,4 +105,4 @@ def format_tokens(values, tokens, extra) -> list[bytes]:
         texts = ((b"%.*f\n" * len(plain)) % tuple(arguments)).split(b"\n")
         for index, text in zip(plain, texts, strict=False):
             out[index] = text
-    return out
+    return cast("list[bytes]", out)  # every token has its text by now

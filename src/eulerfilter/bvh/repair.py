@@ -20,7 +20,9 @@ tokens and the fixed-point loop) is :mod:`eulerfilter.bvh.render`.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -42,6 +44,9 @@ from .channels import padded_seq
 from .model import Motion
 from .render import ROTATION_TOL_DEG, render, with_values
 from .reorder import reorder_joints
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
 
 __all__ = [
     "ADVICE_GAIN_DEG",
@@ -195,8 +200,10 @@ class RepairResult:
         return self.motion.data
 
 
-def repair(motion: Motion, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG, limits=None,
-           orders=None):
+def repair(motion: Motion, *, threshold: float = REAL_JUMP_DEG,
+           lock_margin: float = LOCK_MARGIN_DEG,
+           limits: Mapping[str, npt.ArrayLike | Sequence[Sequence[float] | None]] | None = None,
+           orders: Mapping[str, str] | None = None) -> RepairResult:
     r"""Remove 360-degree wraps and 180-degree flips from every joint of a motion.
 
     Parameters
@@ -382,7 +389,8 @@ def _three_channel_groups(motion: Motion, only=None) -> dict[str, np.ndarray]:
     groups: dict[str, list[tuple[int, ...]]] = {}
     for joint, active in zip(joints, big_step | near_lock, strict=True):
         if active:
-            groups.setdefault(joint.seq, []).append(joint.rotation_columns)
+            # ``joints`` holds only joints with a seq.
+            groups.setdefault(cast(str, joint.seq), []).append(joint.rotation_columns)
     return {seq: np.array(cols, dtype=np.intp) for seq, cols in groups.items()}
 
 
@@ -498,7 +506,9 @@ def _as_in_source(source: Motion, reports, old: dict, threshold: float):
         angles = source.values[:, list(joint.rotation_columns)]
         before = {"worst_step_before": 0.0, "worst_wobble_before": 0.0}
         if source.frame_count >= 2:
-            worst = worst_wobble(angles[:, None], joint.seq, degrees=True, threshold=threshold)
+            # (A joint in ``old`` was reordered: it has three rotation channels.)
+            worst = worst_wobble(angles[:, None], cast(str, joint.seq), degrees=True,
+                                 threshold=threshold)
             before = {"worst_step_before": float(np.abs(np.diff(angles, axis=0)).max()),
                       "worst_wobble_before": float(worst[0])}
         done.append(dataclasses.replace(report, reordered_from=joint.seq, **before))

@@ -24,6 +24,7 @@ so the same repair keeps its matrix too. Values keep their type (``Gf.Vec3f`` st
 from __future__ import annotations
 
 import re
+from typing import Any, cast
 
 import numpy as np
 from pxr import Gf, Sdf, Tf, Usd, Vt
@@ -93,7 +94,7 @@ class _Plan:
                 self.layer.SetTimeSample(path, time, value)
 
 
-def _samples(plan: _Plan, spec) -> tuple[list[float], list[object]]:
+def _samples(plan: _Plan, spec) -> tuple[list[float], list[Any]]:
     """Sorted time codes and values of an attribute spec, value blocks left out."""
     samples = spec.GetInfo("timeSamples") if spec.HasInfo("timeSamples") else {}
     times = sorted(samples)
@@ -190,6 +191,7 @@ def _turn_tol(before: np.ndarray, after: np.ndarray, dtype) -> np.ndarray:
 
 
 def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin: float):
+    seq = cast(str, op.seq)  # a three-axis op (the only kind repaired here) has a seq
     cls, dtype, array_type = _VEC3[spec.typeName.cppTypeName]
     times, values = _samples(plan, spec)
     _check_types(plan, spec, times, values, cls)
@@ -198,7 +200,7 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
     _finite(plan, spec, times, stored)
     order = list(op.order)
     before = stored[:, order]
-    target = repair_values(before, op.seq, degrees=True, threshold=threshold)
+    target = repair_values(before, seq, degrees=True, threshold=threshold)
     after, warnings = _stored(plan, spec, times, before, target, dtype)  # the value as stored
     rows = np.flatnonzero((after != before).any(axis=1))
     if rows.size:
@@ -206,11 +208,11 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
         back[:, order] = after[rows]
         written = array_type.FromNumpy(back)  # one conversion; items are `cls` values
         plan.writes += [(spec.path, times[r], written[i]) for i, r in enumerate(rows.tolist())]
-    found = classify_repair(before, after, op.seq, degrees=True, threshold=threshold,
+    found = classify_repair(before, after, seq, degrees=True, threshold=threshold,
                             lock_margin=lock_margin, turn_tol=_turn_tol(before, after, dtype))
-    change = (rotation_change(before[rows], after[rows], op.seq, degrees=True) if rows.size
+    change = (rotation_change(before[rows], after[rows], seq, degrees=True) if rows.size
               else np.zeros(0))
-    plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type, op.seq,
+    plan.curves.append(RotationCurve(plan.name, str(spec.path), op.op_type, seq,
                                      np.array(times, dtype=np.float64), before, after,
                                      found.near_lock))
     plan.reports.append(
@@ -218,7 +220,7 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
             layer=plan.name,
             attribute=str(spec.path),
             op_type=op.op_type,
-            seq=op.seq,
+            seq=seq,
             value_type=str(spec.typeName),
             samples=len(times),
             wrap_samples=_at(times, found.wraps),
@@ -432,7 +434,8 @@ def _plan_values(layer: Sdf.Layer, name: str, threshold: float, lock_margin: flo
     return plan
 
 
-def repair_layer(layer, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG, dry_run=False):
+def repair_layer(layer: Sdf.Layer, *, threshold: float = REAL_JUMP_DEG,
+                 lock_margin: float = LOCK_MARGIN_DEG, dry_run: bool = False) -> UsdReport:
     r"""Repair the rotation time samples of one Sdf layer in place; return the report.
 
     Every attribute spec of the layer (in every prim, variant and class) is looked at: three-axis
@@ -495,7 +498,7 @@ def repair_layer(layer, *, threshold=REAL_JUMP_DEG, lock_margin=LOCK_MARGIN_DEG,
                      lock_margin)
 
 
-def stage_layers(stage, *, follow_references=False) -> list:
+def stage_layers(stage: Usd.Stage, *, follow_references: bool = False) -> list:
     """Return the layers :func:`repair_stage` works on: the root layer, then the others.
 
     Parameters
@@ -537,8 +540,9 @@ def _generated(layer) -> bool:
     return layer.anonymous and layer.GetDisplayName() in _GENERATED
 
 
-def repair_stage(stage, *, follow_references=False, threshold=REAL_JUMP_DEG,
-                 lock_margin=LOCK_MARGIN_DEG, dry_run=False):
+def repair_stage(stage: Usd.Stage, *, follow_references: bool = False,
+                 threshold: float = REAL_JUMP_DEG, lock_margin: float = LOCK_MARGIN_DEG,
+                 dry_run: bool = False) -> UsdReport:
     """Repair the rotation time samples of an open stage's layers in memory; return the report.
 
     The root layer is repaired as :func:`repair_layer` does; with ``follow_references`` also
