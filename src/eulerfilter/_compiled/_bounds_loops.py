@@ -14,31 +14,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .._equivalents import EPS, TIE_ULPS
+from ._unroll_loops import _apply, _nearest_turns, lock_distances
 
 _jit = numba.njit(cache=True, nogil=True)
-
-
-@_jit
-def _apply(value, turns, high, low):
-    """``apply_turns`` of one value: unchanged without turns, the exact part first."""
-    if turns == 0.0:
-        return value
-    shifted = value + turns * high
-    if low != 0.0:
-        shifted += turns * low
-    return shifted
-
-
-@_jit
-def _nearest_turns(angle, target, period):
-    """``nearest_turns`` of one value: at a half turn (within the tie band) the fewer."""
-    quotient = (target - angle) / period
-    toward = np.trunc(quotient)
-    band = TIE_ULPS * EPS * (max(abs(target), abs(angle)) + period) / period
-    if abs(abs(quotient - toward) - 0.5) <= band:
-        return toward
-    return np.rint(quotient)
 
 
 @_jit
@@ -197,22 +175,10 @@ def _other(a, b, c, proper, half):
 @_jit
 def locked_after_first(x, proper, period, turn_high, turn_low, tol):
     """Per curve of ``x`` (T, N, 3): whether a frame after the first is within ``tol`` of lock."""
-    quarter = 0.25 * period
-    half = 0.5 * period
     found = np.zeros(x.shape[1], dtype=np.bool_)
     for t in range(1, x.shape[0]):
         for n in range(x.shape[1]):
-            middle = x[t, n, 1]
-            turns = np.rint(middle / period)
-            wrapped = middle - turns * turn_high
-            if turn_low != 0.0:
-                wrapped -= turns * turn_low
-            if proper:
-                lower = abs(wrapped)
-                upper = half - lower
-            else:
-                upper = abs(wrapped - quarter)
-                lower = abs(wrapped + quarter)
+            upper, lower = lock_distances(x[t, n, 1], proper, period, turn_high, turn_low)
             if upper <= tol or lower <= tol:
                 found[n] = True
     return found

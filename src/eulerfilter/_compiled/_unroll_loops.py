@@ -22,23 +22,29 @@ _jit = numba.njit(cache=True, nogil=True)
 
 
 @_jit
-def any_locked(x, proper, period, high, low, tol):
-    """Whether a middle angle of ``x`` (T, N, 3) is within ``tol`` of a lock (lock_distances)."""
+def lock_distances(middle, proper, period, high, low):
+    """``_equivalents.lock_distances`` of one middle angle: (to the upper, to the lower lock)."""
     quarter = 0.25 * period
     half = 0.5 * period
+    turns = np.rint(middle / period)
+    wrapped = middle - turns * high
+    if low != 0.0:
+        wrapped -= turns * low
+    if proper:
+        lower = abs(wrapped)
+        upper = half - lower
+    else:
+        upper = abs(wrapped - quarter)
+        lower = abs(wrapped + quarter)
+    return upper, lower
+
+
+@_jit
+def any_locked(x, proper, period, high, low, tol):
+    """Whether a middle angle of ``x`` (T, N, 3) is within ``tol`` of a lock (lock_distances)."""
     for t in range(x.shape[0]):
         for n in range(x.shape[1]):
-            middle = x[t, n, 1]
-            turns = np.rint(middle / period)
-            wrapped = middle - turns * high
-            if low != 0.0:
-                wrapped -= turns * low
-            if proper:
-                lower = abs(wrapped)
-                upper = half - lower
-            else:
-                upper = abs(wrapped - quarter)
-                lower = abs(wrapped + quarter)
+            upper, lower = lock_distances(x[t, n, 1], proper, period, high, low)
             if upper <= tol or lower <= tol:
                 return True
     return False
@@ -218,18 +224,7 @@ def closest(angles, reference, proper, upper_sign, lower_sign, period, high, low
         out[1] = -out[1] if proper else half - out[1]
         out[2] += half
     # The lock (lock_distances, lock_sign_and_mask).
-    quarter = 0.25 * period
-    middle = angles[1]
-    whole = np.rint(middle / period)
-    wrapped = middle - whole * high
-    if low != 0.0:
-        wrapped -= whole * low
-    if proper:
-        lower = abs(wrapped)
-        upper = half - lower
-    else:
-        upper = abs(wrapped - quarter)
-        lower = abs(wrapped + quarter)
+    upper, lower = lock_distances(angles[1], proper, period, high, low)
     if upper <= tol or lower <= tol:
         sign = np.float64(upper_sign if upper <= tol else lower_sign)
         u = first[0] - reference[0]
