@@ -67,6 +67,7 @@ __all__ = [
     "WIND_DEG",
     "WOBBLE_DEG",
     "CurveRepair",
+    "advises",
     "classify_repair",
     "lock_distance",
     "quat_angle",
@@ -500,6 +501,35 @@ def quat_angle(p: npt.ArrayLike, q: npt.ArrayLike, *,
     """
     angle = _classify.quat_angle(np.asarray(p, dtype=np.float64), np.asarray(q, dtype=np.float64))
     return np.rad2deg(angle) if degrees else angle
+
+
+def advises(advice: tuple[str, float] | None, clearance: float | None,
+            seq: str | None) -> bool:
+    """Tell whether order advice is worth acting on: another order, ``ADVICE_GAIN_DEG`` farther.
+
+    Parameters
+    ----------
+    advice : (str, float) or None
+        The advised order and its clearance from lock (degrees), as the reports keep it.
+    clearance : float or None
+        The curve's own clearance from lock in ``seq`` (degrees).
+    seq : str or None
+        The curve's order now.
+
+    Returns
+    -------
+    bool
+        True when the advice names another order whose middle angle stays at least
+        ``ADVICE_GAIN_DEG`` (5 degrees) farther from lock.
+
+    Examples
+    --------
+    >>> from eulerfilter.repair import advises
+    >>> advises(("XZY", 79.0), 8.0, "ZXY"), advises(("ZXY", 8.0), 8.0, "ZXY")
+    (True, False)
+    """
+    return (advice is not None and clearance is not None and advice[0] != seq
+            and advice[1] >= clearance + ADVICE_GAIN_DEG)
 
 
 def lock_distance(middle: npt.ArrayLike, seq: str, *,

@@ -34,6 +34,7 @@ from ..repair import (
     REAL_JUMP_DEG,
     WIND_DEG,
     WOBBLE_DEG,
+    advises,
     classify_repair,
     lock_distance,
     quat_angle,
@@ -144,9 +145,7 @@ class JointReport:
     @property
     def advised(self) -> bool:
         """Near lock or winding, with an order at least ``ADVICE_GAIN_DEG`` farther from it."""
-        return (self.advice is not None and self.lock_clearance is not None
-                and self.advice[0] != self.seq
-                and self.advice[1] >= self.lock_clearance + ADVICE_GAIN_DEG)
+        return advises(self.advice, self.lock_clearance, self.seq)
 
     @property
     def changed_frames(self) -> tuple[int, ...]:

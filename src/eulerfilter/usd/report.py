@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..repair import advises
+
 #: Op types whose values are quaternions: only their signs change, and USD itself
 #: interpolates them along the shortest path, so their flips are counted apart.
 QUATERNION_OPS = ("rotations", "orient")
@@ -149,8 +151,7 @@ class OpReport:
     @property
     def advised(self) -> bool:
         """Another order keeps the middle angle at least 5 degrees farther from lock."""
-        return (self.advice is not None and self.lock_clearance is not None
-                and self.advice[0] != self.seq and self.advice[1] >= self.lock_clearance + 5.0)
+        return advises(self.advice, self.lock_clearance, self.seq)
 
     @property
     def changed_samples(self) -> tuple[float, ...]:
