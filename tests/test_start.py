@@ -99,6 +99,17 @@ def test_the_named_command_is_the_one_argparse_reads(argv, expected):
     assert _named_command(argv) == expected
 
 
+def fresh_output(code: str, compiled: str | None = None) -> str:
+    """What ``code`` prints in a fresh interpreter; ``compiled`` the EULERFILTER_NO_COMPILED
+    value (None: unset, the automatic choice)."""
+    env = {k: v for k, v in os.environ.items() if k != "EULERFILTER_NO_COMPILED"}
+    if compiled is not None:
+        env["EULERFILTER_NO_COMPILED"] = compiled
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, env=env)
+    return done.stdout
+
+
 def test_the_library_does_not_load_numpy_ma_to_refuse_masked_arrays():
     code = ("import sys, numpy as np, eulerfilter as ef\n"
             "q = ef.euler_to_quat(np.linspace(0, 9, 30).reshape(10, 3), 'ZXY')\n"
@@ -106,9 +117,7 @@ def test_the_library_does_not_load_numpy_ma_to_refuse_masked_arrays():
             "ef.closest_euler(np.zeros(3), 'xyz', reference=np.ones(3))\n"
             "print('numpy.ma' in sys.modules)\n")
     # The NumPy path: numba, where the compiled path runs, loads numpy.ma itself.
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          check=True, env={**os.environ, "EULERFILTER_NO_COMPILED": "1"})
-    assert done.stdout == "False\n"
+    assert fresh_output(code, compiled="1") == "False\n"
 
 
 def test_the_command_line_defaults_are_the_librarys():
@@ -132,10 +141,7 @@ def test_a_small_call_does_not_load_the_compiled_path():
             "x[100:103, 1] = np.pi / 2\n"  # locked frames: the compiled path's pieces too
             "ef.unroll(x, 'xyz'); ef.unroll(x, 'xyz', bounds=[[-4, 4]] * 3)\n"
             "print('numba' in sys.modules)\n")
-    env = {k: v for k, v in os.environ.items() if k != "EULERFILTER_NO_COMPILED"}
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          check=True, env=env)
-    assert done.stdout == "False\n"
+    assert fresh_output(code) == "False\n"
 
 
 def test_a_call_worth_it_loads_the_compiled_path_and_gives_the_same_values():
@@ -148,7 +154,4 @@ def test_a_call_worth_it_loads_the_compiled_path_and_gives_the_same_values():
             "with _compiled.worth(2 * _compiled.LOAD_SECONDS):\n"
             "    big = ef.unroll(x, 'xyz')\n"
             "print('numba' in sys.modules, np.array_equal(small, big))\n")
-    env = {k: v for k, v in os.environ.items() if k != "EULERFILTER_NO_COMPILED"}
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          check=True, env=env)
-    assert done.stdout == "True True\n"
+    assert fresh_output(code) == "True True\n"
