@@ -27,8 +27,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _classify
 from ._checks import MAX_ANGLE
 from ._convert import euler_to_quat as _quats
+from ._equivalents import other_branch
 from ._jumps import rotation_angle
 from ._seq import parse_seq
 from .conversions import euler_to_quat
@@ -46,48 +48,19 @@ _BRANCH_TURNS = 2.5
 _SNAP_TURNS = 1e-9
 
 
-def _lock_offset(proper: bool, half: float) -> float:
-    return 0.0 if proper else 0.5 * half
-
-
-def _near_lock(middle: np.ndarray, proper: bool, half: float, margin: float) -> np.ndarray:
-    """Whether the middle angle is within ``margin`` of a lock (``+-half/2`` or ``0, half``)."""
-    offset = _lock_offset(proper, half)
-    distance = np.abs(np.remainder(middle - offset + 0.5 * half, half) - 0.5 * half)
-    return distance <= margin
-
-
-def _branch(values: np.ndarray, proper: bool, half: float) -> np.ndarray:
-    """Return the other branch of every triplet: ``(a + half, half - b, c + half)``.
-
-    For proper sequences the middle is ``-b``.
-    """
-    other = values.copy()
-    other[..., 0] += half
-    other[..., 1] = -values[..., 1] if proper else half - values[..., 1]
-    other[..., 2] += half
-    return other
-
-
 def _angle(p: np.ndarray, q: np.ndarray, degrees: bool) -> np.ndarray:
     """Rotation angle between unit quaternions, as :func:`~eulerfilter.wobble` measures it."""
     angle = rotation_angle(p, q)
     return np.rad2deg(angle) if degrees else angle
 
 
-def free_steps(own: np.ndarray, seq: str, *, degrees: bool, margin: float,
-               threshold: float) -> np.ndarray:
+def _free_steps(own: np.ndarray, distance: np.ndarray, seq: str, degrees: bool,
+                margin: float, threshold: float) -> np.ndarray:
     """Which steps of one curve (T, 3) are free: near lock at both keys, not a real jump."""
-    proper = seq[0].lower() == seq[2].lower()
-    half = 180.0 if degrees else np.pi
-    near = _near_lock(own[:, 1], proper, half, margin)
+    near = distance <= margin
     free = near[:-1] & near[1:]
     if free.any():
-        quats = euler_to_quat(own, seq, degrees=degrees)
-        moved = rotation_angle(quats[:-1], quats[1:])
-        if degrees:
-            moved = np.rad2deg(moved)
-        free &= moved <= threshold
+        free &= _classify.rotation_change(own[:-1], own[1:], seq, degrees) <= threshold
     return free
 
 
@@ -103,16 +76,18 @@ def keep_own_reading(own, repaired, seq: str, *, degrees: bool, margin: float,
     repaired = np.asarray(repaired, dtype=float)
     if own.shape[0] < 3 or np.array_equal(own, repaired):
         return repaired
-    free = free_steps(own, seq, degrees=degrees, margin=margin, threshold=threshold)
-    if not free.any():
-        return repaired
-    proper = seq[0].lower() == seq[2].lower()
+    sequence = parse_seq(seq)
+    proper = sequence.proper
     half = 180.0 if degrees else np.pi
     period = 2.0 * half
-    cuts = _cuts(own, repaired, free, proper, half) + 1
+    distance = _classify.lock_distance(own[:, 1], sequence, period)  # from the nearer lock
+    free = _free_steps(own, distance, seq, degrees, margin, threshold)
+    if not free.any():
+        return repaired
+    cuts = _cuts(own, repaired, free, distance, half) + 1
     starts = np.concatenate([[0], cuts])
     ends = np.concatenate([cuts, [own.shape[0]]])
-    branches = (repaired, _branch(repaired, proper, half))
+    branches = (repaired, other_branch(repaired, sequence, half))
     # Every symmetry keeps the rotation, so the slerp midpoint of a free step is the same
     # whichever readings its two keys take: one per cut, computed once.
     keys = euler_to_quat(repaired, seq, degrees=degrees)
@@ -157,7 +132,7 @@ def keep_own_reading(own, repaired, seq: str, *, degrees: bool, margin: float,
     return result if np.abs(result).max() <= MAX_ANGLE else repaired
 
 
-def _cuts(own, repaired, free, proper, half) -> np.ndarray:
+def _cuts(own, repaired, free, distance, half) -> np.ndarray:
     """Return the free steps where a piece may end.
 
     Those where the repair leaves or changes its relation to the file (it can be undone
@@ -168,8 +143,6 @@ def _cuts(own, repaired, free, proper, half) -> np.ndarray:
     scale = np.abs(own).max() + np.abs(repaired).max() + half
     differs = (np.abs(np.diff(repaired, axis=0) - np.diff(own, axis=0)).max(axis=-1)
                > 1e-12 * scale)
-    offset = 0.0 if proper else 0.5 * half
-    distance = np.abs(np.remainder(own[:, 1] - offset + 0.5 * half, half) - 0.5 * half)
     step_distance = np.maximum(distance[:-1], distance[1:])
     chosen = free & differs
     edges = np.diff(np.concatenate([[0], free.astype(np.int8), [0]]))

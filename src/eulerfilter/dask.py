@@ -21,6 +21,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ._equivalents import lock_distances, other_branch
+from ._seq import parse_seq
 from .closest import closest_euler
 from .unroll import unroll as _unroll_in_memory
 
@@ -98,8 +100,6 @@ def unroll(angles: da.Array | npt.ArrayLike, seq: str, *, axis: int = 0,
     import dask
     import dask.array as da
 
-    from ._seq import parse_seq
-
     sequence = parse_seq(seq)
     array = angles if isinstance(angles, da.Array) else da.asarray(angles)
     if array.ndim < 2 or array.shape[-1] != 3:
@@ -131,9 +131,8 @@ def unroll(angles: da.Array | npt.ArrayLike, seq: str, *, axis: int = 0,
 
 
 def _lock_distance(middle: np.ndarray, proper: bool, period: float) -> np.ndarray:
-    half = 0.5 * period
-    offset = 0.0 if proper else 0.5 * half
-    return np.abs(np.remainder(middle - offset + 0.5 * half, half) - 0.5 * half)
+    """Distance of each middle angle from the nearer gimbal lock, modulo a turn."""
+    return np.minimum(*lock_distances(middle, proper, period))
 
 
 def _cuts(array, proper: bool, period: float) -> tuple[int, ...]:
@@ -181,8 +180,8 @@ def _stitch(own: np.ndarray, block: np.ndarray, before: np.ndarray, settings: di
     """Return the chunk as the pass over the whole take gives it, after the output ``before``."""
     seq, degrees = settings["seq"], settings["degrees"]
     period = 360.0 if degrees else 2.0 * np.pi
-    proper = seq[0].lower() == seq[2].lower()
-    if _needs_order(own, proper, period, settings["lock_tol"]):
+    sequence = parse_seq(seq)
+    if _needs_order(own, sequence.proper, period, settings["lock_tol"]):
         return _unroll_in_memory(block, axis=0, reference=before, **settings)
     # Frame 0 of the chunk alone is its input; the whole-take pass makes it the closest
     # triplet to the frame before. That is the input read on some branch with whole turns,
@@ -190,7 +189,7 @@ def _stitch(own: np.ndarray, block: np.ndarray, before: np.ndarray, settings: di
     start = closest_euler(block[0], seq, reference=before, degrees=degrees,
                           lock_tol=settings["lock_tol"])
     # Per curve (the leading axes after time): which branch, and which whole turns.
-    first_other = _other_branch(own[0], proper, period)
+    first_other = other_branch(own[0], sequence, 0.5 * period)
     same_turns = np.round((start - own[0]) / period)
     same_gap = np.abs(own[0] + period * same_turns - start).max(axis=-1, keepdims=True)
     other_turns = np.round((start - first_other) / period)
@@ -198,19 +197,10 @@ def _stitch(own: np.ndarray, block: np.ndarray, before: np.ndarray, settings: di
     keep = same_gap <= other_gap
     if keep.all():
         return own + period * same_turns
-    other = _other_branch(own, proper, period) + period * other_turns
+    other = other_branch(own, sequence, 0.5 * period) + period * other_turns
     if not keep.any():
         return other
     return np.where(keep, own + period * same_turns, other)
-
-
-def _other_branch(values: np.ndarray, proper: bool, period: float) -> np.ndarray:
-    half = 0.5 * period
-    other = values.copy()
-    other[..., 0] += half
-    other[..., 1] = -values[..., 1] if proper else half - values[..., 1]
-    other[..., 2] += half
-    return other
 
 
 def _needs_order(own: np.ndarray, proper: bool, period: float, lock_tol: float) -> bool:
