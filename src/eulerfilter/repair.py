@@ -161,6 +161,27 @@ class CurveRepair:
         """(frames, curves) bool: frames whose values change (wraps and flips)."""
         return self.wraps | self.flips
 
+    def curve(self, index: int) -> CurveRepair:
+        """Return one curve's repair: the ``(frames, 3)`` form, per-curve values 0-d.
+
+        The arrays are views of this repair's (nothing is copied).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from eulerfilter.repair import repair_curves
+        >>> take = np.array([[[0.0, 0, 0], [170, 0, 0]], [[0, 0, 0], [-175, 0, 0]]])
+        >>> second = repair_curves(take, "xyz", degrees=True).curve(1)
+        >>> second.values[:, 0], second.wraps, float(second.worst_step_after)
+        (array([170., 185.]), array([False,  True]), 15.0)
+        """
+        return CurveRepair(**cast("dict[str, Any]", {
+            name: (value[:, index] if isinstance(value, np.ndarray) and value.ndim >= 2
+                   else value[index] if isinstance(value, np.ndarray) or name == "advice"
+                   else value)
+            for name, value in vars(self).items()
+        }))
+
 
 def _unit(degrees: bool) -> tuple[float, float]:
     """(period, degrees-to-unit scale)."""
@@ -341,14 +362,7 @@ def classify_repair(before: npt.ArrayLike, after: npt.ArrayLike, seq: str, *, de
         tol = cast(np.ndarray, tol)[:, None]  # per frame and angle, like the angles
     found = _classified(old, new, sequence, bool(degrees), threshold, lock_margin, limits,
                         bool(turns_only), changed, tol, period)
-    if single:
-        found = CurveRepair(**cast("dict[str, Any]", {  # each field, one curve's
-            name: (value[:, 0] if isinstance(value, np.ndarray) and value.ndim >= 2
-                   else value[0] if isinstance(value, np.ndarray) or name == "advice"
-                   else value)
-            for name, value in vars(found).items()
-        }))
-    return found
+    return found.curve(0) if single else found
 
 
 def _classified(before, after, seq, degrees, threshold, lock_margin, bounds, turns_only,

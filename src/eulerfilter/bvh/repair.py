@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, cast
 
 import numpy as np
@@ -34,6 +34,7 @@ from ..repair import (
     REAL_JUMP_DEG,
     WIND_DEG,
     WOBBLE_DEG,
+    CurveRepair,
     advises,
     classify_repair,
     lock_distance,
@@ -120,6 +121,11 @@ class JointReport:
     reordered_from : str or None
         The joint's order in the file, where the repair was given another one
         (:func:`eulerfilter.bvh.reorder_joints`).
+    repair : CurveRepair or None
+        The engine's classification of the joint's curve (:meth:`CurveRepair.curve`, the
+        ``(frames, 3)`` form; one or two channels padded with zero columns after them):
+        ``before`` and ``values`` are the rotation values read and written, in channel
+        order. None for a joint without rotation channels. Not compared, not in the repr.
     """
 
     name: str
@@ -141,6 +147,7 @@ class JointReport:
     winds: bool = False
     advice: tuple[str, float] | None = None
     reordered_from: str | None = None
+    repair: CurveRepair | None = field(default=None, compare=False, repr=False)
 
     @property
     def advised(self) -> bool:
@@ -448,6 +455,7 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
     clearance: list = [None] * count
     winds = [False] * count
     advice: list = [None] * count
+    curves: list[CurveRepair | None] = [None] * count
     for (seq, turns_only), members in layout.groups.items():
         columns = layout.padded[members]
         found = classify_repair(
@@ -460,6 +468,8 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
         jumps[:, members] = found.jumps
         for name, measure in measures.items():
             measure[members] = getattr(found, name)
+        for i, joint in enumerate(members):
+            curves[joint] = found.curve(i)
         if turns_only or not frame_count:
             continue
         for i, joint in enumerate(members):
@@ -490,6 +500,7 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
             lock_clearance=clearance[i],
             winds=winds[i],
             advice=advice[i],
+            repair=curves[i],
         )
         for i, joint in enumerate(motion.joints)
     )

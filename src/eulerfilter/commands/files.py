@@ -35,15 +35,7 @@ from .batch import GLTF_SUFFIXES, USD_SUFFIXES, Progress, WorkerDied, run_batch,
 from .library import report_format, write_report
 from .limits import Limits
 from .orders import Reorder
-from .report import (
-    FileFailure,
-    FileSummary,
-    sketch_joints,
-    sketch_quaternion_keys,
-    summarize,
-    summarize_gltf,
-    summarize_usd,
-)
+from .report import FileFailure, FileSummary, summarize, summarize_gltf, summarize_usd
 from .urls import is_url, read_bytes, write_bytes
 
 #: First bytes of a USD crate file and of a USD text layer.
@@ -77,8 +69,8 @@ class FileTask:
         ``--reorder``: other rotation orders for BVH joints and USD rotate ops (the file's
         own layer), resolved per file.
     sketches : int
-        BVH and glTF: keep the before/after curves of this many of the worst joints
-        (channels) of a file that needs a fix, in the summary's ``sketches`` (for
+        Keep the before/after curves of this many of the worst joints (USD rotate ops,
+        glTF channels) of a file that needs a fix, in the summary's ``sketches`` (for
         ``--report R.html``).
     """
 
@@ -229,21 +221,14 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
     try:
         kind = "bvh" if is_url(task.source) else file_format(task.source)
         if kind == "gltf":
-            summary = _gltf_sketched(task, summarize_gltf(
-                gltf.check_file(task.source, threshold=task.threshold), task.source))
+            summary = summarize_gltf(gltf.check_file(task.source, threshold=task.threshold),
+                                     task.source, sketches=task.sketches)
             return _with_warnings(summary, _gltf_reorder_warning(task))
         if kind != "bvh":
             return _check_usd(task, kind)
         return _bvh_summary(task)[1]
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
-
-
-def _sketched(task: FileTask, result, summary: FileSummary) -> FileSummary:
-    """Add the worst joints' curves to a BVH summary when the task asks and a fix changes it."""
-    if not task.sketches or not result.needs_fix:
-        return summary
-    return dataclasses.replace(summary, sketches=sketch_joints(result, task.sketches))
 
 
 def _usd_failure(task: FileTask, error: BaseException) -> FileFailure:
@@ -275,7 +260,7 @@ def _check_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
     except usd.UsdRepairError as error:
         return _usd_failure(task, error)
     summary = summarize_usd(report, task.source, strict_quaternions=task.strict_quaternions,
-                            notes=notes)
+                            notes=notes, sketches=task.sketches)
     return _with_warnings(summary, _usd_reorder_warning(task))
 
 
@@ -326,7 +311,7 @@ def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
         if readable and error.filename is not None and _on_the_way(error.filename, output):
             return FileFailure(task.source, write_error_message(output, error))
         raise
-    summary = summarize_usd(report, task.source, output, notes=notes)
+    summary = summarize_usd(report, task.source, output, notes=notes, sketches=task.sketches)
     return _with_warnings(summary, tuple(kept) + _usd_reorder_warning(task))
 
 
@@ -376,41 +361,8 @@ def _fix_gltf(task: FileTask) -> FileSummary | FileFailure:
         if readable and name is not None and (_on_the_way(name, target) or beside):
             return FileFailure(task.source, write_error_message(output, error))
         raise
-    return _with_warnings(_gltf_sketched(task, summarize_gltf(report, task.source,
-                                                              output)),
+    return _with_warnings(summarize_gltf(report, task.source, output, sketches=task.sketches),
                           _gltf_reorder_warning(task))
-
-
-
-def _gltf_sketched(task: FileTask, summary):
-    """Add the curves of the channels with most keys negated, as :func:`_sketched` does.
-
-    The file was read and checked already: reading it again for a picture cannot fail it
-    (a file changed meanwhile is simply drawn without its picture).
-    """
-    if not task.sketches or not summary.needs_fix:
-        return summary
-    try:
-        return dataclasses.replace(summary, sketches=_gltf_sketches(task, summary))
-    except (OSError, GltfError):
-        return summary
-
-
-def _gltf_sketches(task: FileTask, summary) -> tuple:
-    asset = gltf.read_gltf(task.source)
-    channels = sorted((c for c in summary.joint_details if c.flip_frames),
-                      key=lambda c: -len(c.flip_frames))
-    sketches = []
-    for channel in channels[:task.sketches]:
-        # (str: GltfError joins the path into its message; the accessor was read before.)
-        accessor = gltf.read_accessor(asset.document, asset.buffers, channel.accessor,
-                                      str(asset.path))
-        values = gltf.decode(gltf.stored_values(asset.buffers, accessor),
-                             accessor.component_type, accessor.normalized)
-        if channel.interpolation == "CUBICSPLINE":
-            values = values[1::3]  # in-tangent, value, out-tangent per key
-        sketches.append(sketch_quaternion_keys(channel.name, values, channel.flip_frames))
-    return tuple(sketches)
 
 
 def _on_the_way(name, target: str) -> bool:
@@ -483,8 +435,8 @@ def _bvh_summary(task: FileTask, output: str | None = None):
     """Read and repair a BVH task: ``(result, summary)``, the summary with its pictures."""
     motion, result, notes = read_and_repair(task)
     summary = summarize(result, task.source, output, warnings=getattr(motion, "warnings", ()),
-                        notes=notes)
-    return result, _sketched(task, result, summary)
+                        notes=notes, sketches=task.sketches)
+    return result, summary
 
 
 class NotBvhUrl(ValueError):

@@ -2,25 +2,35 @@ r"""Summaries of one file's repair for people (text) and programs (``to_json()``
 
 ``eulerfilter fix`` and ``eulerfilter check`` both print these, so what ``check`` reports is
 exactly what ``fix`` changes. A file is summarised as a :class:`FileSummary` (repaired or
-checked; :class:`UsdFileSummary` for a USD file, where a "joint" is a rotation attribute and a
-"frame" a time code) or a :class:`FileFailure` (it could not be processed); names read from
-the file are
-shown through :func:`~eulerfilter.commands._common.printable`, so bytes that are not UTF-8
-appear as ``\xNN`` escapes in the text and in the JSON.
+checked) or a :class:`FileFailure` (it could not be processed). A summary is one type for
+every format: per file, one :class:`JointSummary` row per curve with something to report
+(a BVH joint; a USD rotation attribute, its frames time codes; a glTF rotation channel, its
+frames keys), and the totals of all its curves. :func:`summarize`, :func:`summarize_usd` and
+:func:`summarize_gltf` only map a format's per-curve results to rows (for Euler curves the
+facts of the engine's :class:`~eulerfilter.repair.CurveRepair`, whose before/after values
+make the pictures); the totals, the rows worth showing and the pictures are built once, here.
+
+The library's result types speak Python; only these summaries speak JSON. Names read from
+the file are shown through :func:`~eulerfilter.commands._common.printable`, so bytes that are
+not UTF-8 appear as ``\xNN`` escapes in the text and in the JSON.
 """
 
 from __future__ import annotations
 
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
 from ..bvh import RepairResult
-from ..bvh.repair import WOBBLE_DEG
+from ..repair import WOBBLE_DEG
 from ._common import plural, printable
+from .pictures import Sketch, sketch_curve, time_code
 
 if TYPE_CHECKING:  # eulerfilter.usd needs usd-core: imported only when a USD file is met
+    import numpy as np
+
     from ..gltf import GltfReport
     from ..usd import UsdReport
 
@@ -38,120 +48,69 @@ class RealJump:
         return {"joint": self.joint, "frame": self.frame, "degrees": self.degrees}
 
 
-@dataclass(frozen=True)
-class Sketch:
-    """A joint's rotation curves before and after the repair, thinned for a small picture.
-
-    Attributes
-    ----------
-    joint, seq : str, str or None
-        The joint and its rotation sequence.
-    frames : tuple of int
-        The frames kept (at most a few hundred, evenly spread, first and last included).
-    before, after : tuple of tuple of float
-        Per rotation channel (channel order), the degrees at ``frames``.
-    """
-
-    joint: str
-    seq: str | None
-    frames: tuple[int, ...]
-    before: tuple[tuple[float, ...], ...]
-    after: tuple[tuple[float, ...], ...]
+#: The keys a format adds to a row's JSON, after the common ones.
+_ROW_KEYS = {"bvh": (), "usd": ("layer", "op", "value_type", "max_rotation_change", "time_step"),
+             "gltf": ("interpolation", "accessor", "component_type", "wide_steps")}
+#: The keys a format adds to a file's JSON, after the common ones.
+_FILE_KEYS = {"bvh": (), "usd": ("layers", "layers_changed", "ops_changed",
+                                 "moved_relative_paths", "skipped_assets", "needs_euler_fix",
+                                 "quaternion_flips"),
+              "gltf": ("container", "wide_steps", "buffer_files")}
 
 
-def sketch_joints(result: RepairResult, count: int = 3, points: int = 200) -> tuple[Sketch, ...]:
-    r"""Return the curves of the ``count`` joints whose repair removes the largest step.
-
-    Parameters
-    ----------
-    result : RepairResult
-        From :func:`eulerfilter.bvh.repair`.
-    count : int, optional
-        Joints to keep: those with changed frames, by how much their worst one-frame step
-        shrinks (largest first).
-    points : int, optional
-        Frames kept per curve, evenly spread.
-
-    Returns
-    -------
-    tuple of Sketch
-
-    Examples
-    --------
-    >>> from eulerfilter.bvh import parse_bvh, repair
-    >>> motion = parse_bvh("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
-    ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\n}\n"
-    ...                    "MOTION\nFrames: 2\nFrame Time: 0.01\n170 10 0\n-175 10 0\n")
-    >>> [sketch] = sketch_joints(repair(motion))
-    >>> sketch.joint, sketch.frames, sketch.before[0], sketch.after[0]
-    ('Hips', (0, 1), (170.0, -175.0), (170.0, 185.0))
-    """
-    import numpy as np
-
-    reports = {report.name: report for report in result.joints}
-    joints = [j for j in result.motion.joints
-              if j.rotation_columns and reports[j.name].changed_frames]
-    joints.sort(key=lambda j: -(reports[j.name].worst_step_before
-                                - reports[j.name].worst_step_after))
-    kept = thinned(result.motion.values.shape[0], points)
-    sketches = []
-    for joint in joints[:count]:
-        columns = list(joint.rotation_columns)
-        before = result.original.values[np.ix_(kept, columns)].T.round(3)
-        after = result.motion.values[np.ix_(kept, columns)].T.round(3)
-        sketches.append(Sketch(printable(joint.name), joint.seq, tuple(int(f) for f in kept),
-                               tuple(tuple(map(float, row)) for row in before),
-                               tuple(tuple(map(float, row)) for row in after)))
-    return tuple(sketches)
-
-
-def thinned(frames: int, points: int = 200):
-    """Return at most ``points`` frame indices of ``range(frames)``, evenly spread, ends kept.
-
-    Examples
-    --------
-    >>> thinned(10, 4).tolist(), thinned(3).tolist()
-    ([0, 3, 6, 9], [0, 1, 2])
-    """
-    import numpy as np
-
-    return np.unique(np.linspace(0, frames - 1, min(points, frames)).round().astype(int))
-
-
-def sketch_quaternion_keys(name: str, values, negated, points: int = 200) -> Sketch:
-    """Return the sketch of a quaternion curve (glTF keys) before and after keys are negated.
-
-    Parameters
-    ----------
-    name : str
-        The channel.
-    values : array_like, shape (keys, 4)
-        The decoded ``x, y, z, w`` of each key.
-    negated : sequence of int
-        The keys the repair negates.
-    points : int, optional
-        Keys kept, evenly spread.
-
-    Examples
-    --------
-    >>> sketch = sketch_quaternion_keys("Hips", [[0, 0, 0, 1], [0, 0, 0, -1]], [1])
-    >>> sketch.seq, sketch.before[3], sketch.after[3]
-    ('xyzw', (1.0, -1.0), (1.0, 1.0))
-    """
-    import numpy as np
-
-    before = np.asarray(values, dtype=float)
-    after = before.copy()
-    after[list(negated)] *= -1
-    kept = thinned(len(before), points)
-    return Sketch(name, "xyzw", tuple(int(k) for k in kept),
-                  tuple(tuple(map(float, row)) for row in before[kept].T.round(5)),
-                  tuple(tuple(map(float, row)) for row in after[kept].T.round(5)))
+def _jsonable(value):
+    """Tuples as lists (nested too), text through :func:`printable`."""
+    if isinstance(value, tuple):
+        return [_jsonable(item) for item in value]
+    return printable(value) if isinstance(value, str) else value
 
 
 @dataclass(frozen=True)
 class JointSummary:
-    """What the repair does to one joint with something to report (see :class:`FileSummary`)."""
+    """One curve of a file with something to report: a row of :class:`FileSummary`.
+
+    A BVH joint, a USD rotation attribute (``name`` its path, the frames its time codes) or a
+    glTF rotation channel (``name`` ``"animation/node"``, the frames key indices, the flips
+    keys whose quaternion changes sign).
+
+    Attributes
+    ----------
+    name, seq : str, str or None
+        The curve and its rotation sequence (None: one or two channels, a quaternion).
+    wrap_frames, flip_frames, repaired_steps : tuple
+        The frames of the engine's wraps, flips and repaired steps.
+    real_jumps : tuple of (frame, degrees)
+        Where the rotation itself moves more than the threshold.
+    near_lock_frames : int
+        Frames whose middle angle is within the lock margin.
+    worst_step_before, worst_step_after : float
+        Largest one-frame change of an angle (a quaternion: the rotation swept), degrees.
+    limited, outside_limit_frames, unreachable_frames : bool, tuple, tuple
+        Joint limits (``--limits``/``--range``): whether the joint had any, the input
+        frames outside them, and the frames no equivalent triplet brings inside.
+    worst_wobble_before, worst_wobble_after : float or None
+        Largest wobble (degrees) of a step that is not a real jump, before and after
+        (None where not measured: single-axis USD ops, quaternions).
+    lock_clearance : float or None
+        Smallest distance (degrees) of the middle angle from gimbal lock (three channels).
+    winds : bool
+        The repaired curve winds (both outer angles span more than 1.5 turns).
+    advice, advised : (str, float) or None, bool
+        The order farthest from lock for a curve near lock or winding, and whether it is
+        worth changing to (``fix --reorder auto`` does).
+    reordered_from : str or None
+        The curve's order in the file, where ``--reorder`` gave it another.
+    format : {"bvh", "usd", "gltf"}
+        The file's format: which of the keys below are in the JSON.
+    time_step : float
+        The spacing of frames, by which reports group them as ranges (USD: the attribute's).
+    layer, op, value_type, max_rotation_change : str, str, str, float
+        USD: the attribute's layer, op type and value type, and its largest rotation change
+        from rounding to the stored type.
+    interpolation, accessor, component_type, wide_steps : str, int, str, tuple
+        glTF: the sampler's interpolation, output accessor and component type, and the
+        ``(key, degrees)`` at least 170 degrees from the key before.
+    """
 
     name: str
     seq: str | None
@@ -162,33 +121,40 @@ class JointSummary:
     near_lock_frames: int
     worst_step_before: float
     worst_step_after: float
-    #: Joint limits (``--limits``/``--range``): whether the joint had any, the input frames
-    #: outside them, and the frames no equivalent triplet brings inside.
     limited: bool = False
     outside_limit_frames: tuple[int, ...] = ()
     unreachable_frames: tuple[int, ...] = ()
-    #: Largest wobble (degrees) of a step that is not a real jump, before and after the
-    #: repair (None where not measured: USD, glTF).
     worst_wobble_before: float | None = None
     worst_wobble_after: float | None = None
-    #: Smallest distance (degrees) of the middle angle from gimbal lock (three channels).
     lock_clearance: float | None = None
-    #: The repaired curve winds (both outer angles span more than 1.5 turns).
     winds: bool = False
-    #: ``(order, clearance)``: the order farthest from lock, for a joint near lock or winding.
     advice: tuple[str, float] | None = None
-    #: The order is worth changing to (``fix --reorder auto`` does).
     advised: bool = False
-    #: The joint's order in the file, where ``--reorder`` gave it another.
     reordered_from: str | None = None
-    #: The spacing of frames, by which reports group them as ranges (USD: the attribute's).
-    time_step = 1
+    format: str = "bvh"
+    time_step: float = 1
+    layer: str = ""
+    op: str = ""
+    value_type: str = ""
+    max_rotation_change: float = 0.0
+    interpolation: str = ""
+    accessor: int = -1
+    component_type: str = ""
+    wide_steps: tuple[tuple[int, float], ...] = ()
+
+    @property
+    def worth_showing(self) -> bool:
+        """Anything to report: a change, a real jump, lock, limits, wobble, winding, a reorder."""
+        wobble = max(self.worst_wobble_before or 0.0, self.worst_wobble_after or 0.0)
+        return bool(self.wrap_frames or self.flip_frames or self.real_jumps
+                    or self.near_lock_frames or self.outside_limit_frames or wobble > WOBBLE_DEG
+                    or self.winds or self.reordered_from or self.wide_steps)
 
     def to_json(self) -> dict:
         """Return the JSON form (lists for the frame tuples; limit keys for limited joints)."""
         limits = {"outside_limit_frames": list(self.outside_limit_frames),
                   "unreachable_frames": list(self.unreachable_frames)} if self.limited else {}
-        return {
+        data = {
             **limits,
             "name": self.name,
             "seq": self.seq,
@@ -201,9 +167,11 @@ class JointSummary:
             "worst_step_after": self.worst_step_after,
             **self._order_json(),
         }
+        data.update((key, _jsonable(getattr(self, key))) for key in _ROW_KEYS[self.format])
+        return data
 
     def _order_json(self) -> dict:
-        """Wobble, lock clearance, winding, advice and reordering (BVH joints only)."""
+        """Wobble, lock clearance, winding, advice and reordering (where measured)."""
         if self.worst_wobble_before is None:
             return {}
         data: dict[str, Any]
@@ -220,14 +188,15 @@ class JointSummary:
 
 @dataclass(frozen=True)
 class FileSummary:
-    """One file repaired (``fix``) or checked (``check``).
+    """One file repaired (``fix``) or checked (``check``), whatever its format.
 
     Attributes
     ----------
     file, output : str, str or None
         The input as the user named it; where the repair was written (None for ``check``).
     frames, joints : int
-        Size of the file.
+        Size of the file (USD: the largest sample count of one attribute; joints are its
+        curves: joints, rotation attributes, rotation channels).
     needs_fix : bool
         True if ``fix`` changes any value.
     joint_frames_changed, wraps, flips : int
@@ -243,9 +212,23 @@ class FileSummary:
     threshold, lock_margin : float
         The degrees used.
     joint_details : tuple of JointSummary
-        The joints with anything to report.
+        The curves with anything to report.
     warnings : tuple of str
         What the reader accepted with a warning (e.g. a ``Frames:`` count off by one).
+    format : {"bvh", "usd", "gltf"}
+        The file's format; the JSON holds the keys it adds (below).
+    sketches : tuple of Sketch
+        Before/after curves of the worst curves, for ``--report R.html`` (not in the JSON).
+    layers, layers_changed, ops_changed, moved_relative_paths, skipped_assets
+        USD: the layers examined (the file's own first) and changed, the attributes with a
+        changed sample, the relative composition paths that resolve from another folder
+        in the output, the assets it brings in that USD cannot open as layers.
+    needs_euler_fix, quaternion_flips, strict_quaternions : bool, int, bool
+        USD: a value other than a quaternion's sign changes; the time codes where a
+        quaternion attribute changes sign; whether those count in ``needs_fix``.
+    container, wide_steps, buffer_files : str, int, tuple of str
+        glTF: JSON or binary, the keys at least 170 degrees from the key before, the
+        external buffer files ``fix`` wrote beside the output.
     """
 
     file: str
@@ -269,7 +252,7 @@ class FileSummary:
     limited: bool = False  # joint limits were given for some joint of the file
     outside_limits: int = 0  # joint-frames of the input outside the joint limits
     unreachable: int = 0  # of those, joint-frames no equivalent triplet brings inside
-    #: Largest wobble (degrees) of a step that is no real jump, any joint (None: unmeasured).
+    #: Largest wobble (degrees) of a step that is no real jump, any curve (None: unmeasured).
     worst_wobble_before: float | None = None
     worst_wobble_after: float | None = None
     #: ``(joint, old order, new order)`` per joint ``--reorder`` rewrote.
@@ -278,14 +261,23 @@ class FileSummary:
     unmatched_limits: tuple[str, ...] = ()
     #: ``--reorder JOINT=ORDER`` patterns that match no three-channel joint of the file.
     unmatched_reorder: tuple[str, ...] = ()
-    #: ``(joint, worst wobble before, after)`` for every joint with rotation channels.
+    #: ``(joint, worst wobble before, after)`` for every curve whose wobble is measured.
     joint_wobbles: tuple[tuple[str, float, float], ...] = ()
-    #: Before/after curves of the worst joints, for ``--report R.html`` (not in ``to_json``).
     sketches: tuple[Sketch, ...] = ()
+    format: str = "bvh"
+    layers: tuple[str, ...] = ()
+    layers_changed: tuple[str, ...] = ()
+    ops_changed: int = 0
+    moved_relative_paths: tuple[str, ...] = ()
+    skipped_assets: tuple[str, ...] = ()
+    needs_euler_fix: bool = False
+    quaternion_flips: int = 0
+    strict_quaternions: bool = False
+    container: str = ""
+    wide_steps: int = 0
+    buffer_files: tuple[str, ...] = ()
 
     failed = False
-    #: ``"bvh"``, or ``"usd"`` for a :class:`UsdFileSummary`.
-    format = "bvh"
 
     def to_json(self) -> dict:
         """Return the JSON-ready dict (``warnings`` only when there are any)."""
@@ -312,159 +304,27 @@ class FileSummary:
         if self.limited or self.unmatched_limits:  # without limits the JSON is as it was
             data.update(outside_limits=self.outside_limits, unreachable_limits=self.unreachable,
                         unmatched_limits=[printable(p) for p in self.unmatched_limits])
-        if self.worst_wobble_before is not None:
-            data.update(worst_wobble_before=self.worst_wobble_before,
-                        worst_wobble_after=self.worst_wobble_after,
+        reorder = {"reordered": [list(r) for r in self.reordered],
+                   "unmatched_reorder": [printable(p) for p in self.unmatched_reorder]}
+        if self.format == "bvh":  # every BVH joint's wobble is measured, and said per joint
+            data.update(worst_wobble_before=self.worst_wobble_before or 0.0,
+                        worst_wobble_after=self.worst_wobble_after or 0.0,
                         worst_wobble_per_joint={name: [before, after] for name, before, after
                                                 in self.joint_wobbles},
                         advised_joints=[j.name for j in self.joint_details if j.advised],
-                        reordered=[list(r) for r in self.reordered],
-                        unmatched_reorder=[printable(p) for p in self.unmatched_reorder])
+                        **reorder)
         if self.warnings:
             data["warnings"] = [printable(w) for w in self.warnings]
-        return data
-
-
-@dataclass(frozen=True)
-class UsdOpSummary(JointSummary):
-    """One USD rotation attribute with something to report (a :class:`JointSummary`).
-
-    ``name`` is the attribute path and the frames are time codes; the attribute's layer, op
-    type, value type, largest rotation change from rounding and own spacing of time codes
-    (the median step between its samples) are added.
-    """
-
-    layer: str = ""
-    op: str = ""
-    value_type: str = ""
-    max_rotation_change: float = 0.0
-    # A field here, where JointSummary has a plain class attribute (an int) for BVH frames.
-    time_step: float = 1.0  # type: ignore[assignment]
-
-    def to_json(self) -> dict:
-        """Return the JSON form: the joint keys plus ``layer``, ``op``, ``value_type``..."""
-        data = super().to_json()
-        data.update(layer=printable(self.layer), op=self.op, value_type=self.value_type,
-                    max_rotation_change=self.max_rotation_change, time_step=self.time_step)
-        return data
-
-
-@dataclass(frozen=True)
-class UsdFileSummary(FileSummary):
-    """One USD file repaired or checked: the keys of :class:`FileSummary`, and its layers.
-
-    A joint is a time-sampled rotation attribute, a frame a time code and ``frames`` the
-    largest sample count of one attribute (see docs/usd.md, "The report").
-
-    Attributes
-    ----------
-    layers : tuple of str
-        The layers examined (the file's own first; more with ``--follow-references``).
-    layers_changed : tuple of str
-        The layers ``fix`` changes (``fix``: has changed).
-    ops_changed : int
-        Rotation attributes with a changed sample.
-    moved_relative_paths : tuple of str
-        Relative composition paths that resolve from another folder in the output.
-    skipped_assets : tuple of str
-        Assets it brings in that USD cannot open as layers (``--follow-references``): noted
-        in a warning, not checked.
-    needs_euler_fix : bool
-        True if a value other than a quaternion's sign changes.
-    quaternion_flips : int
-        Time codes where a quaternion attribute (SkelAnimation ``rotations``,
-        ``xformOp:orient``) changes sign.
-    strict_quaternions : bool
-        Whether those flips count in ``needs_fix`` (``check --strict-quaternions``); by
-        default they are a note, since USD interpolates quaternions along the shortest path.
-    """
-
-    layers: tuple[str, ...] = ()
-    layers_changed: tuple[str, ...] = ()
-    ops_changed: int = 0
-    moved_relative_paths: tuple[str, ...] = ()
-    skipped_assets: tuple[str, ...] = ()
-    needs_euler_fix: bool = False
-    quaternion_flips: int = 0
-    strict_quaternions: bool = False
-
-    format = "usd"
-
-    def to_json(self) -> dict:
-        """Return the JSON-ready dict: :meth:`FileSummary.to_json` plus the USD keys."""
-        data = super().to_json()
-        data.update(
-            layers=[printable(layer) for layer in self.layers],
-            layers_changed=[printable(layer) for layer in self.layers_changed],
-            ops_changed=self.ops_changed,
-            moved_relative_paths=[printable(path) for path in self.moved_relative_paths],
-            skipped_assets=[printable(path) for path in self.skipped_assets],
-            needs_euler_fix=self.needs_euler_fix,
-            quaternion_flips=self.quaternion_flips,
-        )
-        if self.reordered or self.unmatched_reorder:  # --reorder: as BVH says it
-            data.update(reordered=[list(r) for r in self.reordered],
-                        unmatched_reorder=[printable(p) for p in self.unmatched_reorder])
+        data.update((key, _jsonable(getattr(self, key))) for key in _FILE_KEYS[self.format])
+        if self.format == "usd" and (self.reordered or self.unmatched_reorder):
+            data.update(reorder)  # --reorder: as BVH says it
         return data
 
     @property
     def other_layers_changed(self) -> tuple[str, ...]:
-        """Changed layers other than the file's own (``--follow-references``)."""
+        """USD: changed layers other than the file's own (``--follow-references``)."""
         return self.layers_changed[1:] if self.layers_changed[:1] == self.layers[:1] else (
             self.layers_changed)
-
-
-@dataclass(frozen=True)
-class GltfChannelSummary(JointSummary):
-    """One glTF rotation channel with something to report (a :class:`JointSummary`).
-
-    ``name`` is ``"animation/node"``, the frames are key indices and the flips are keys whose
-    quaternion changes sign; the sampler's interpolation, output accessor and component type
-    are added, and the keys at least 170 degrees from the key before (``wide_steps``).
-    """
-
-    interpolation: str = ""
-    accessor: int = -1
-    component_type: str = ""
-    wide_steps: tuple[tuple[int, float], ...] = ()
-
-    def to_json(self) -> dict:
-        """Return the JSON form: the joint keys plus the glTF keys."""
-        data = super().to_json()
-        data.update(interpolation=self.interpolation, accessor=self.accessor,
-                    component_type=self.component_type,
-                    wide_steps=[list(step) for step in self.wide_steps])
-        return data
-
-
-@dataclass(frozen=True)
-class GltfFileSummary(FileSummary):
-    """One glTF file repaired or checked: the keys of :class:`FileSummary`, and glTF's own.
-
-    A joint is an animation's rotation channel, a frame a key (see docs/gltf.md).
-
-    Attributes
-    ----------
-    container : {"gltf", "glb"}
-        JSON or binary.
-    wide_steps : int
-        Keys at least 170 degrees from the key before, over all channels.
-    buffer_files : tuple of str
-        External buffer files ``fix`` wrote beside the output.
-    """
-
-    container: str = ""
-    wide_steps: int = 0
-    buffer_files: tuple[str, ...] = ()
-
-    format = "gltf"
-
-    def to_json(self) -> dict:
-        """Return the JSON-ready dict: :meth:`FileSummary.to_json` plus the glTF keys."""
-        data = super().to_json()
-        data.update(container=self.container, wide_steps=self.wide_steps,
-                    buffer_files=[printable(p) for p in self.buffer_files])
-        return data
 
 
 @dataclass(frozen=True)
@@ -502,9 +362,78 @@ class FileFailure:
                 "line": self.line}
 
 
+@dataclass(frozen=True, eq=False)
+class _Curve:
+    """One curve of a file, as a format hands it to :func:`_file_summary`.
+
+    ``row`` is its summary row (kept in ``joint_details`` if worth showing); ``before`` and
+    ``after`` (frames, columns) its values for a picture (None: it has none), ``times`` the
+    time of each frame (None: frame indices), ``seq`` how the columns read, ``digits`` the
+    decimals a picture keeps.
+    """
+
+    row: JointSummary
+    before: np.ndarray | None = None
+    after: np.ndarray | None = None
+    times: Sequence[float] | None = None
+    seq: str | None = None
+    digits: int = 3
+
+
+def _file_summary(kind: str, file: str, output: str | None, curves: Sequence[_Curve], *,
+                  sketches: int, **facts) -> FileSummary:
+    """Build a summary, the one way: totals of every curve's row, its details, its pictures.
+
+    ``facts``: what only the format knows (``frames``, ``needs_fix``, ``channels_changed``,
+    ``frames_changed``, ``threshold``, ``lock_margin``, ``warnings``, its own keys).
+    """
+    rows = [curve.row for curve in curves]
+    details = tuple(row for row in rows if row.worth_showing)
+    measured = [row for row in rows if row.worst_wobble_before is not None]
+    return FileSummary(
+        file=file,
+        output=output,
+        joints=len(rows),
+        joint_frames_changed=sum(len(r.wrap_frames) + len(r.flip_frames) for r in rows),
+        wraps=sum(len(r.wrap_frames) for r in rows),
+        flips=sum(len(r.flip_frames) for r in rows),
+        worst_step_before=max((r.worst_step_before for r in rows), default=0),
+        worst_step_after=max((r.worst_step_after for r in rows), default=0),
+        near_lock_joints=tuple(r.name for r in rows if r.near_lock_frames),
+        real_jumps=tuple(RealJump(r.name, frame, degrees) for r in rows
+                         for frame, degrees in r.real_jumps),
+        joint_details=details,
+        limited=any(r.limited for r in rows),
+        outside_limits=sum(len(r.outside_limit_frames) for r in details),
+        unreachable=sum(len(r.unreachable_frames) for r in details),
+        worst_wobble_before=max((cast(float, r.worst_wobble_before) for r in measured),
+                                default=None),
+        worst_wobble_after=max((cast(float, r.worst_wobble_after) for r in measured),
+                               default=None),
+        joint_wobbles=tuple((r.name, cast(float, r.worst_wobble_before),
+                             cast(float, r.worst_wobble_after)) for r in measured),
+        sketches=_sketches(curves, sketches) if facts["needs_fix"] else (),
+        format=kind,
+        **facts,
+    )
+
+
+def _sketches(curves: Sequence[_Curve], count: int) -> tuple[Sketch, ...]:
+    """Draw the ``count`` changed curves whose worst step the repair shrinks most."""
+    changed = [c for c in curves if c.before is not None
+               and (c.row.wrap_frames or c.row.flip_frames)]
+    changed.sort(key=lambda c: -(c.row.worst_step_before - c.row.worst_step_after))
+    return tuple(sketch_curve(c.row.name, c.seq, c.before, c.after, c.times, digits=c.digits)
+                 for c in changed[:count])
+
+
+def _advice(advice: tuple[str, float] | None) -> tuple[str, float] | None:
+    return None if advice is None else (advice[0], round(advice[1], 3))
+
+
 def summarize(result: RepairResult, file: str, output: str | None = None,
-              warnings=(), notes=()) -> FileSummary:
-    r"""Return the summary of one file's repair.
+              warnings=(), notes=(), *, sketches: int = 0) -> FileSummary:
+    r"""Return the summary of one BVH file's repair.
 
     Parameters
     ----------
@@ -519,6 +448,9 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
     notes : sequence of (str, str), optional
         ``("limits" or "reorder", pattern)`` for each option entry that matches no joint;
         each becomes a warning and is counted.
+    sketches : int, optional
+        For a file that needs a fix, keep the before/after curves of this many joints (those
+        whose worst one-frame step the repair shrinks most) in ``sketches``.
 
     Returns
     -------
@@ -530,46 +462,42 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
     >>> motion = parse_bvh("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
     ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\n}\n"
     ...                    "MOTION\nFrames: 2\nFrame Time: 0.01\n170 10 0\n-175 10 0\n")
-    >>> summary = summarize(repair(motion), "walk.bvh")
+    >>> summary = summarize(repair(motion), "walk.bvh", sketches=1)
     >>> summary.needs_fix, summary.wraps, summary.flips, summary.worst_step_after
     (True, 1, 0, 15.0)
+    >>> [sketch] = summary.sketches
+    >>> sketch.joint, sketch.frames, sketch.before[0], sketch.after[0]
+    ('Hips', (0, 1), (170.0, -175.0), (170.0, 185.0))
     """
-    joints = []
-    real_jumps: list[RealJump] = []
-    for report in result.joints:
-        name = printable(report.name)
-        jumps = [RealJump(name, f, round(d, 3)) for f, d in report.real_jumps]
-        real_jumps += jumps
-        outside = getattr(report, "outside_frames", ())
-        unreachable = getattr(report, "unreachable_frames", ())
-        wobbly = max(report.worst_wobble_before, report.worst_wobble_after) > WOBBLE_DEG
-        if (report.changed_frames or jumps or report.near_lock_frames or outside or wobbly
-                or report.winds or report.reordered_from):
-            joints.append(
-                JointSummary(
-                    name=name,
-                    seq=report.seq,
-                    wrap_frames=tuple(report.wrap_frames),
-                    flip_frames=tuple(report.flip_frames),
-                    repaired_steps=tuple(report.repaired_steps),
-                    real_jumps=tuple((j.frame, j.degrees) for j in jumps),
-                    near_lock_frames=len(report.near_lock_frames),
-                    worst_step_before=round(report.worst_step_before, 6),
-                    worst_step_after=round(report.worst_step_after, 6),
-                    limited=bool(getattr(report, "limited", False)),
-                    outside_limit_frames=tuple(outside),
-                    unreachable_frames=tuple(unreachable),
-                    worst_wobble_before=round(report.worst_wobble_before, 3),
-                    worst_wobble_after=round(report.worst_wobble_after, 3),
-                    lock_clearance=(None if report.lock_clearance is None
-                                    else round(report.lock_clearance, 3)),
-                    winds=report.winds,
-                    advice=(None if report.advice is None
-                            else (report.advice[0], round(report.advice[1], 3))),
-                    advised=report.advised,
-                    reordered_from=report.reordered_from,
-                )
-            )
+    curves = []
+    for report, joint in zip(result.joints, result.original.joints, strict=True):
+        found, width = report.repair, len(joint.rotation_columns)
+        measured = found is not None  # a joint with rotation channels
+        row = JointSummary(
+            name=printable(report.name),
+            seq=report.seq,
+            wrap_frames=tuple(report.wrap_frames),
+            flip_frames=tuple(report.flip_frames),
+            repaired_steps=tuple(report.repaired_steps),
+            real_jumps=tuple((f, round(d, 3)) for f, d in report.real_jumps),
+            near_lock_frames=len(report.near_lock_frames),
+            worst_step_before=round(report.worst_step_before, 6),
+            worst_step_after=round(report.worst_step_after, 6),
+            limited=report.limited,
+            outside_limit_frames=tuple(report.outside_frames),
+            unreachable_frames=tuple(report.unreachable_frames),
+            worst_wobble_before=round(report.worst_wobble_before, 3) if measured else None,
+            worst_wobble_after=round(report.worst_wobble_after, 3) if measured else None,
+            lock_clearance=(None if report.lock_clearance is None
+                            else round(report.lock_clearance, 3)),
+            winds=report.winds,
+            advice=_advice(report.advice),
+            advised=report.advised,
+            reordered_from=report.reordered_from,
+        )
+        curves.append(_Curve(row, None if found is None else found.before[:, :width],
+                             None if found is None else found.values[:, :width],
+                             seq=report.seq))
     unmatched_limits = tuple(pattern for kind, pattern in notes if kind == "limits")
     unmatched_reorder = tuple(pattern for kind, pattern in notes if kind == "reorder")
     warnings = tuple(str(w) for w in warnings)
@@ -578,45 +506,27 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
     warnings += tuple(f"{file}: --reorder {printable(p)!r} matches no joint with three "
                       "rotation channels" for p in unmatched_reorder)
     changed = result.changed
-    return FileSummary(
-        file=file,
-        output=output,
+    return _file_summary(
+        "bvh", file, output, curves, sketches=sketches,
         frames=result.motion.frame_count,
-        joints=len(result.joints),
         needs_fix=result.needs_fix,
-        joint_frames_changed=sum(len(r.changed_frames) for r in result.joints),
-        wraps=sum(len(r.wrap_frames) for r in result.joints),
-        flips=sum(len(r.flip_frames) for r in result.joints),
         channels_changed=int(changed.any(axis=0).sum()),
         frames_changed=int(changed.any(axis=1).sum()),
-        worst_step_before=round(max((r.worst_step_before for r in result.joints), default=0), 6),
-        worst_step_after=round(max((r.worst_step_after for r in result.joints), default=0), 6),
-        near_lock_joints=tuple(printable(r.name) for r in result.joints if r.near_lock_frames),
-        real_jumps=tuple(real_jumps),
         threshold=result.threshold,
         lock_margin=result.lock_margin,
-        joint_details=tuple(joints),
         warnings=warnings,
-        limited=any(getattr(r, "limited", False) for r in result.joints),
-        outside_limits=sum(len(j.outside_limit_frames) for j in joints),
-        unreachable=sum(len(j.unreachable_frames) for j in joints),
-        worst_wobble_before=round(max((r.worst_wobble_before for r in result.joints),
-                                      default=0.0), 3),
-        worst_wobble_after=round(max((r.worst_wobble_after for r in result.joints),
-                                     default=0.0), 3),
         reordered=tuple((printable(name), old, new) for name, old, new in result.reordered),
         unmatched_limits=unmatched_limits,
         unmatched_reorder=unmatched_reorder,
-        joint_wobbles=tuple((printable(r.name), round(r.worst_wobble_before, 3),
-                             round(r.worst_wobble_after, 3))
-                            for r, joint in zip(result.joints, result.original.joints,
-                                                strict=True) if joint.rotation_columns),
     )
 
 
 def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
-                  strict_quaternions: bool = False, notes=()) -> UsdFileSummary:
+                  strict_quaternions: bool = False, notes=(), sketches: int = 0) -> FileSummary:
     """Return the summary of one USD file's repair or check, read from its Python report.
+
+    A joint is a time-sampled rotation attribute, a frame a time code and ``frames`` the
+    largest sample count of one attribute (see docs/usd.md, "The report").
 
     Parameters
     ----------
@@ -632,11 +542,15 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
     notes : sequence of (str, str), optional
         ``("reorder", pattern)`` for each ``--reorder`` pattern that matches no rotate op;
         each becomes a warning and is counted.
+    sketches : int, optional
+        For a file that needs a fix, keep the before/after curves of this many rotate ops
+        (at their time codes) in ``sketches``.
 
     Returns
     -------
-    UsdFileSummary
-        ``warnings`` holds one line when relative asset paths moved with the output.
+    FileSummary
+        ``format`` is ``"usd"``; ``warnings`` holds one line when relative asset paths
+        moved with the output.
 
     Examples
     --------
@@ -646,48 +560,44 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
     >>> op = UsdGeom.Xform.Define(stage, "/Lid").AddRotateXOp()
     >>> for time, x in enumerate([170.0, -175.0]):
     ...     _ = op.Set(x, time)
-    >>> summary = summarize_usd(repair_stage(stage, dry_run=True), "lid.usda")
+    >>> summary = summarize_usd(repair_stage(stage, dry_run=True), "lid.usda", sketches=1)
     >>> summary.wraps, summary.joint_details[0].name, summary.joint_details[0].wrap_frames
     (1, '/Lid.xformOp:rotateX', (1,))
+    >>> summary.sketches[0].after
+    ((170.0, 185.0),)
     """
-    details = []
-    real_jumps: list[RealJump] = []
+    curves = []
     for op in report.ops:
-        name = printable(op.attribute)
-        jumps = [RealJump(name, _time_code(t), round(d, 3)) for t, d in op.real_jumps]
-        real_jumps += jumps
-        measured = op.worst_wobble_before is not None
-        wobbly = max(op.worst_wobble_before or 0.0, op.worst_wobble_after or 0.0) > WOBBLE_DEG
-        if not (op.changed_samples or jumps or op.near_lock_samples or wobbly or op.winds
-                or op.reordered_from):
-            continue
-        details.append(UsdOpSummary(
-            name=name,
+        measured = op.worst_wobble_before is not None  # the three are set together
+        row = JointSummary(
+            name=printable(op.attribute),
             seq=op.seq,
-            wrap_frames=tuple(_time_code(t) for t in op.wrap_samples),
-            flip_frames=tuple(_time_code(t) for t in op.flip_samples),
-            repaired_steps=tuple(_time_code(t) for t in op.repaired_steps),
-            real_jumps=tuple((j.frame, j.degrees) for j in jumps),
+            wrap_frames=tuple(time_code(t) for t in op.wrap_samples),
+            flip_frames=tuple(time_code(t) for t in op.flip_samples),
+            repaired_steps=tuple(time_code(t) for t in op.repaired_steps),
+            real_jumps=tuple((time_code(t), round(d, 3)) for t, d in op.real_jumps),
             near_lock_frames=len(op.near_lock_samples),
             worst_step_before=round(op.worst_step_before, 6),
             worst_step_after=round(op.worst_step_after, 6),
-            layer=op.layer,
-            op=op.op_type,
-            value_type=op.value_type,
-            max_rotation_change=op.max_rotation_change,
-            time_step=_time_code(op.time_step),
-            # Measured: the three are set together.
             worst_wobble_before=round(cast(float, op.worst_wobble_before), 3) if measured else None,
             worst_wobble_after=round(cast(float, op.worst_wobble_after), 3) if measured else None,
             lock_clearance=round(cast(float, op.lock_clearance), 3) if measured else None,
             winds=op.winds if measured else False,
-            advice=(None if not measured or op.advice is None
-                    else (op.advice[0], round(op.advice[1], 3))),
+            advice=_advice(op.advice) if measured else None,
             advised=bool(measured and op.advice is not None and op.advised),
             reordered_from=(None if op.reordered_from is None
                             else op.reordered_from[len("rotate"):].lower()),
-        ))
-    times = {t for op in report.ops for t in op.changed_samples}
+            format="usd",
+            time_step=time_code(op.time_step),
+            layer=op.layer,
+            op=op.op_type,
+            value_type=op.value_type,
+            max_rotation_change=op.max_rotation_change,
+        )
+        found, width = op.repair, 1 if op.seq is None else 3
+        curves.append(_Curve(row, None if found is None else found.before[:, :width],
+                             None if found is None else found.values[:, :width], op.times,
+                             op.seq or op.op_type[-1].lower()))
     moved = tuple(report.moved_relative_paths)
     skipped = tuple(report.skipped_assets)
     warnings = tuple(warning for op in report.ops for warning in op.warnings)
@@ -702,33 +612,22 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
                      f"{'is not a USD layer' if one else 'are not USD layers'} here (no layer "
                      f"format for {', '.join(kinds)}), so {'it was' if one else 'they were'} "
                      f"not checked: {', '.join(skipped)}",)
-    warnings += tuple(getattr(report, "reorder_notes", ()))
+    warnings += tuple(report.reorder_notes)
     unmatched_reorder = tuple(pattern for kind, pattern in notes if kind == "reorder")
     warnings += tuple(f"{file}: --reorder {printable(p)!r} matches no prim with a three-axis "
                       "rotate op" for p in unmatched_reorder)
     ops = report.ops
-    return UsdFileSummary(
-        reordered=tuple((printable(a), old, new)
-                        for a, old, new in getattr(report, "reordered", ())),
-        unmatched_reorder=unmatched_reorder,
-        file=file,
-        output=output,
+    return _file_summary(
+        "usd", file, output, curves, sketches=sketches,
         frames=report.sample_count,
-        joints=len(ops),
         needs_fix=report.needs_fix if strict_quaternions else report.needs_euler_fix,
-        joint_frames_changed=sum(len(op.changed_samples) for op in ops),
-        wraps=sum(len(op.wrap_samples) for op in ops),
-        flips=sum(len(op.flip_samples) for op in ops),
         channels_changed=sum(op.channels_changed for op in ops),
-        frames_changed=len(times),
-        worst_step_before=round(max((op.worst_step_before for op in ops), default=0), 6),
-        worst_step_after=round(max((op.worst_step_after for op in ops), default=0), 6),
-        near_lock_joints=tuple(printable(op.attribute) for op in ops if op.near_lock_samples),
-        real_jumps=tuple(real_jumps),
+        frames_changed=len({t for op in ops for t in op.changed_samples}),
         threshold=report.threshold,
         lock_margin=report.lock_margin,
-        joint_details=tuple(details),
         warnings=warnings,
+        reordered=tuple((printable(a), old, new) for a, old, new in report.reordered),
+        unmatched_reorder=unmatched_reorder,
         layers=tuple(report.layers),
         layers_changed=tuple(report.changed_layers),
         ops_changed=sum(1 for op in ops if op.changed_samples),
@@ -740,13 +639,11 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
     )
 
 
-def _time_code(t: float) -> float | int:
-    """Return a time code as a report shows it: an int where it is a whole number."""
-    return int(t) if float(t).is_integer() else float(t)
-
-
-def summarize_gltf(report: GltfReport, file: str, output: str | None = None) -> GltfFileSummary:
+def summarize_gltf(report: GltfReport, file: str, output: str | None = None, *,
+                   sketches: int = 0) -> FileSummary:
     """Return the summary of one glTF file's repair or check, read from its Python report.
+
+    A joint is an animation's rotation channel, a frame a key (see docs/gltf.md).
 
     Parameters
     ----------
@@ -756,11 +653,15 @@ def summarize_gltf(report: GltfReport, file: str, output: str | None = None) -> 
         The input's name as the user gave it.
     output : str, optional
         Where ``fix`` wrote the repair.
+    sketches : int, optional
+        For a file that needs a fix, keep the quaternion components of this many channels,
+        before and after keys are negated, in ``sketches``.
 
     Returns
     -------
-    GltfFileSummary
-        ``warnings`` holds one line when relative image paths moved with the output.
+    FileSummary
+        ``format`` is ``"gltf"``; ``warnings`` holds one line when relative image paths
+        moved with the output.
 
     Examples
     --------
@@ -769,29 +670,27 @@ def summarize_gltf(report: GltfReport, file: str, output: str | None = None) -> 
     >>> summary.needs_fix, summary.format, summary.container
     (False, 'gltf', 'glb')
     """
-    details = []
-    real_jumps: list[RealJump] = []
+    curves = []
     for c in report.channels:
-        name = printable(c.name)
-        jumps = [RealJump(name, k, round(d, 3)) for k, d in c.real_jumps]
-        real_jumps += jumps
-        if not (c.flip_keys or c.real_jumps or c.wide_steps):
-            continue
-        details.append(GltfChannelSummary(
-            name=name,
+        row = JointSummary(
+            name=printable(c.name),
             seq=None,
             wrap_frames=(),
             flip_frames=tuple(c.flip_keys),
             repaired_steps=tuple(c.repaired_steps),
-            real_jumps=tuple((j.frame, j.degrees) for j in jumps),
+            real_jumps=tuple((k, round(d, 3)) for k, d in c.real_jumps),
             near_lock_frames=0,
             worst_step_before=round(c.worst_step_before, 6),
             worst_step_after=round(c.worst_step_after, 6),
+            format="gltf",
             interpolation=c.interpolation,
             accessor=c.accessor,
             component_type=c.component_type,
             wide_steps=tuple((k, round(d, 3)) for k, d in c.wide_steps),
-        ))
+        )
+        after = c.quat.copy()
+        after[list(c.flip_keys)] *= -1
+        curves.append(_Curve(row, c.quat, after, seq="xyzw", digits=5))
     moved = tuple(report.moved_relative_paths)
     warnings: tuple[str, ...] = ()
     if moved:
@@ -799,24 +698,14 @@ def summarize_gltf(report: GltfReport, file: str, output: str | None = None) -> 
         warnings = (f"{output}: {plural(len(moved), 'relative image path')} kept as authored "
                     f"now {verb} from the output's folder: {', '.join(moved)}",)
     channels = report.channels
-    return GltfFileSummary(
-        file=file,
-        output=output,
+    return _file_summary(
+        "gltf", file, output, curves, sketches=sketches,
         frames=max((c.keys for c in channels), default=0),
-        joints=len(channels),
         needs_fix=report.needs_fix,
-        joint_frames_changed=report.flips,
-        wraps=0,
-        flips=report.flips,
         channels_changed=sum(1 for c in channels if c.flip_keys),
         frames_changed=len({(c.accessor, k) for c in channels for k in c.flip_keys}),
-        worst_step_before=round(max((c.worst_step_before for c in channels), default=0), 6),
-        worst_step_after=round(max((c.worst_step_after for c in channels), default=0), 6),
-        near_lock_joints=(),
-        real_jumps=tuple(real_jumps),
         threshold=report.threshold,
         lock_margin=0.0,
-        joint_details=tuple(details),
         warnings=warnings,
         container=report.container,
         wide_steps=sum(len(c.wide_steps) for c in channels),
@@ -908,7 +797,7 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
                      f"({plural(steps, 'quaternion sign flip')}) in "
                      f"{plural(len(fixing), holder)}")
         else:
-            reorder = getattr(summary, "reordered", ())
+            reorder = summary.reordered
             parts = []
             if summary.joint_frames_changed or not reorder:
                 parts.append(
@@ -923,14 +812,14 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
         head += "ok"
     lines = [head]
     for joint in summary.joint_details:
-        kind = joint.seq or getattr(joint, "op", "") or getattr(joint, "interpolation", "")
+        kind = joint.seq or joint.op or joint.interpolation
         name = f"{joint.name} ({kind or 'partial'})"
-        ranges: dict[str, Any] = {"step": getattr(joint, "time_step", 1.0)}
+        ranges: dict[str, Any] = {"step": joint.time_step}
         if joint.wrap_frames:
             lines.append(f"  wraps      {name}: {frame}s "
                          f"{frame_ranges(joint.wrap_frames, **ranges)}")
-        note = (summary.format == "usd" and getattr(joint, "op", "") in _QUATERNION_OPS
-                and not getattr(summary, "strict_quaternions", True))
+        note = (summary.format == "usd" and joint.op in _QUATERNION_OPS
+                and not summary.strict_quaternions)
         if joint.flip_frames and note:
             lines.append(f"  note       {name}: {frame}s "
                          f"{frame_ranges(joint.flip_frames, **ranges)} "
@@ -946,7 +835,7 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
                          f"{frame_ranges(joint.flip_frames, **ranges)}")
         lines += limit_lines(joint, name)
         lines += order_lines(joint, name)
-        for key, degrees in getattr(joint, "wide_steps", ()):
+        for key, degrees in joint.wide_steps:
             lines.append(f"  wide step  {name}: {frame} {key}: {degrees:.1f} deg from the key "
                          "before (a spin past 180 deg cannot be stored in two keys: resample)")
     jumps = summary.real_jumps
@@ -985,10 +874,9 @@ def check_text(summary: FileSummary, verbose: bool = False) -> str:
                      "is kept)" if summary.format == "bvh" else
                      "  (fix --reorder auto gives each op the order advised; every rotation "
                      "is kept)")
-    if len(getattr(summary, "layers", ())) > 1:
-        usd = cast(UsdFileSummary, summary)  # only USD summaries have layers
-        changed = usd.layers_changed
-        lines.append(f"  layers: {len(usd.layers)} examined, "
+    if len(summary.layers) > 1:  # USD with --follow-references
+        changed = summary.layers_changed
+        lines.append(f"  layers: {len(summary.layers)} examined, "
                      + (f"changes in {', '.join(map(printable, changed))}" if changed
                         else "no changes"))
     return "\n".join(lines)
@@ -1067,7 +955,7 @@ def fix_table(summaries) -> str:
     """
     headers = ["file", "channels changed", "frames changed", "wraps", "flips", "worst step (deg)",
                "near-lock joints", "real jumps", "output"]
-    reordering = any(not s.failed and getattr(s, "reordered", ()) for s in summaries)
+    reordering = any(not s.failed and s.reordered for s in summaries)
     if reordering:  # --reorder: the joints given another order
         headers.insert(-1, "reordered")
     rows = []
@@ -1089,7 +977,7 @@ def fix_table(summaries) -> str:
             ]
         )
         if reordering:
-            rows[-1].insert(-1, str(len(getattr(s, "reordered", ()))))
+            rows[-1].insert(-1, str(len(s.reordered)))
     widths = [len(h) for h in headers]
     for row in rows:
         if len(row) == len(headers):
@@ -1105,7 +993,7 @@ def fix_table(summaries) -> str:
 
 def _output_cell(summary: FileSummary) -> str:
     cell = printable(summary.output) if summary.output else "-"
-    others = getattr(summary, "other_layers_changed", ())
+    others = summary.other_layers_changed
     if others:  # --follow-references rewrote the files it brings in
         cell += f" (+{plural(len(others), 'referenced layer')})"
     return cell

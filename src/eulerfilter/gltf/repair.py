@@ -104,6 +104,9 @@ class ChannelReport:
     worst_step_before, worst_step_after : float
         Degrees: the largest rotation that interpolating the stored components sweeps between
         two keys (``2 acos(p.q / |p||q|)``), before and after.
+    quat : ndarray, shape (keys, 4)
+        The key values as decoded, ``(x, y, z, w)`` (the repair negates ``flip_keys``). Not
+        compared, not in the repr.
     """
 
     name: str
@@ -122,6 +125,8 @@ class ChannelReport:
     wide_steps: tuple[tuple[int, float], ...]
     worst_step_before: float
     worst_step_after: float
+    quat: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)), compare=False,
+                             repr=False)
 
 
 @dataclass(frozen=True)
@@ -505,7 +510,7 @@ def _plan(asset: GltfAsset, threshold: float, *, write: bool) -> list[ChannelRep
                 flip_keys=tuple(np.flatnonzero(flips).tolist()),
                 repaired_steps=tuple(repaired.tolist()), real_jumps=jumps, wide_steps=wide,
                 worst_step_before=float(before_sweep.max(initial=0.0)),
-                worst_step_after=float(after_sweep.max(initial=0.0))))
+                worst_step_after=float(after_sweep.max(initial=0.0)), quat=quat))
     if pending:
         _check_overlaps(asset, pending)
     if write:

@@ -234,6 +234,8 @@ def _repair_three(plan: _Plan, spec, op: RotateOp, threshold: float, lock_margin
             max_rotation_change=float(change.max(initial=0.0)),
             warnings=warnings,
             time_step=_time_step(times),
+            repair=found,
+            times=tuple(times),
             **_order_report(found),
         )
     )
@@ -301,6 +303,8 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
             max_rotation_change=float(change.max(initial=0.0)),
             warnings=warnings,
             time_step=_time_step(times),
+            repair=found,
+            times=tuple(times),
         )
     )
 

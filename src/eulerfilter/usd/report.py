@@ -7,11 +7,11 @@ rotate op's values before and after, for pictures.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..repair import advises
+from ..repair import CurveRepair, advises
 
 #: Op types whose values are quaternions: only their signs change, and USD itself
 #: interpolates them along the shortest path, so their flips are counted apart.
@@ -122,6 +122,12 @@ class OpReport:
     reordered_from : str or None
         The op type in the file (``"rotateZXY"``) where the op was given another order
         (``repair_file(..., orders=)``); ``attribute`` and ``op_type`` are then the new op's.
+    repair : CurveRepair or None
+        Rotate ops: the engine's classification of the curve as stored (``before`` and
+        ``values`` in sequence order, one angle padded with two zero columns for a
+        single-axis op); None for quaternions. Not compared, not in the repr.
+    times : tuple of float
+        Rotate ops: the time code of each row of ``repair`` (value blocks left out).
     """
 
     layer: str
@@ -147,6 +153,8 @@ class OpReport:
     winds: bool = False
     advice: tuple[str, float] | None = None
     reordered_from: str | None = None
+    repair: CurveRepair | None = field(default=None, compare=False, repr=False)
+    times: tuple[float, ...] = field(default=(), compare=False, repr=False)
 
     @property
     def advised(self) -> bool:
