@@ -96,6 +96,7 @@ class Page(html.parser.HTMLParser):
         super().__init__()
         self.tags, self.resources, self.ids, self.text = [], [], [], []
         self.cells_by_table, self.flagged = [], []
+        self.svgs = {}  # flagged file -> pictures drawn under its heading
         self._in_flagged = False
 
     def handle_starttag(self, tag, attrs):
@@ -109,11 +110,14 @@ class Page(html.parser.HTMLParser):
         if tag == "tr" and self.cells_by_table:
             self.cells_by_table[-1] += 1
         self._in_flagged = tag == "h3" and attrs.get("class") == "flagged-file"
+        if tag == "svg" and self.flagged:
+            self.svgs[self.flagged[-1]] += 1
 
     def handle_data(self, data):
         self.text.append(data)
         if self._in_flagged:
             self.flagged.append(data)
+            self.svgs[data] = 0
             self._in_flagged = False
 
 
@@ -256,3 +260,68 @@ def test_report_carries_wobble_and_order_advice(capsys, tmp_path):
     code, _, _ = run(capsys, "check", tmp_path / "arm.bvh", "--report", tmp_path / "r.html")
     page = (tmp_path / "r.html").read_text()
     assert 'class="wobble"' in page and row["advice"] in page
+
+
+def usd_lid(path, angles):
+    """A USD file of one rotateXYZ op keyed at frames 0, 1, 2... with ``angles`` (x, y, z)."""
+    pytest.importorskip("pxr", reason="usd-core absent: the USD pictures are not tested")
+    from pxr import Gf, Usd, UsdGeom
+
+    stage = Usd.Stage.CreateNew(str(path))
+    op = UsdGeom.Xform.Define(stage, "/Lid").AddRotateXYZOp()
+    for time, angle in enumerate(angles):
+        op.Set(Gf.Vec3f(*angle), time)
+    stage.GetRootLayer().Save()
+
+
+@pytest.fixture
+def usd_library(tmp_path):
+    folder = tmp_path / "usd"
+    folder.mkdir()
+    # A wrap (170 -> -175 about z) and a flip (the other branch at frame 3): flagged.
+    usd_lid(folder / "wrapped.usda", [(0, 0, 150), (0, 0, 170), (0, 0, -175),
+                                      (-180, 170, 5), (0, 10, -170)])
+    usd_lid(folder / "clean.usda", [(0, 0, 10), (0, 0, 20), (0, 0, 30)])
+    return folder
+
+
+def test_a_flagged_usd_file_gets_its_picture_and_a_clean_one_none(capsys, usd_library,
+                                                                  tmp_path):
+    path = tmp_path / "r.html"
+    code, _, _ = run(capsys, "check", usd_library, "--report", path)
+    assert code == 1
+    page = Page()
+    page.feed(path.read_text())
+    assert {Path(name).name: count for name, count in page.svgs.items()} == {"wrapped.usda": 1}
+    text = "".join(page.text)
+    assert "/Lid.xformOp:rotateXYZ (xyz): " in text  # the op, its sequence, its time codes
+    assert "worst wobble" in text  # measured for a three-axis op, as for a BVH joint
+
+
+def test_usd_picture_is_the_curve_before_and_after(usd_library):
+    pytest.importorskip("pxr", reason="usd-core absent: the USD pictures are not tested")
+    from eulerfilter.commands.files import FileTask, check_file
+
+    summary = check_file(FileTask(str(usd_library / "wrapped.usda"), sketches=3))
+    [sketch] = summary.sketches
+    assert sketch.joint == "/Lid.xformOp:rotateXYZ" and sketch.seq == "xyz"
+    assert sketch.frames == (0, 1, 2, 3, 4)
+    assert sketch.before[2] == (150.0, 170.0, -175.0, 5.0, -170.0)  # z as stored
+    assert sketch.after[2] == (150.0, 170.0, 185.0, 185.0, 190.0)  # z as fix writes it
+    assert check_file(FileTask(str(usd_library / "clean.usda"), sketches=3)).sketches == ()
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium absent (Debian: apt-get "
+                    "install chromium): the USD pictures of the HTML report are not rendered")
+def test_usd_pictures_render_in_headless_chromium(capsys, usd_library, tmp_path):
+    path = tmp_path / "r.html"
+    run(capsys, "check", usd_library, "--report", path)
+    dom = subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
+                          "--no-first-run", f"--user-data-dir={tmp_path / 'profile'}",
+                          "--dump-dom", path.as_uri()], capture_output=True, text=True,
+                         timeout=120, check=True).stdout
+    page = Page()
+    page.feed(dom)
+    assert {Path(name).name: count for name, count in page.svgs.items()} == {"wrapped.usda": 1}
+    assert "polyline" in page.tags
