@@ -11,8 +11,8 @@ The three forms hold the same facts, built once by :func:`report_facts` from the
   frames it changed and the steps it repaired.
 
 The page (``.html``) is self-contained: its style, its few lines of script (click a column
-head to sort) and its pictures (inline SVG: a flagged BVH file's worst joints before and
-after) are inside it; it loads nothing from the network and opens from disk. The CSV
+head to sort) and its pictures (inline SVG: a flagged file's worst joints, USD rotate ops or
+glTF channels before and after, from the summaries' ``sketches``) are inside it; it loads nothing from the network and opens from disk. The CSV
 (``.csv``) is the rows; the JSON (``.json``) is ``{"command", "summary", "files", "rows"}``
 (``files``: one entry per file, the totals of its rows). Every
 form is written with the atomic writer: a reader never sees half a report.
