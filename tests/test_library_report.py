@@ -325,3 +325,22 @@ def test_usd_pictures_render_in_headless_chromium(capsys, usd_library, tmp_path)
     page.feed(dom)
     assert {Path(name).name: count for name, count in page.svgs.items()} == {"wrapped.usda": 1}
     assert "polyline" in page.tags
+
+
+def test_a_report_gathered_as_files_complete_is_the_report_of_the_batch(library, tmp_path):
+    # Results handed over one by one, in the order workers finish them, give the report of
+    # the whole batch at once: files in input order, the same facts, page, CSV and JSON.
+    from eulerfilter.commands.files import FileTask, check_file
+    from eulerfilter.commands.library import LibraryReport, report_facts, write_report
+
+    names = sorted(str(p) for p in library.rglob("*.bvh"))
+    summaries = [check_file(FileTask(name, sketches=3)) for name in names]
+    report = LibraryReport("check")
+    for index in reversed(range(len(summaries))):
+        report.add(summaries[index], index=index)
+    assert report.facts() == report_facts(summaries, "check")
+    for suffix in (".html", ".csv", ".json"):
+        write_report(tmp_path / f"all{suffix}", summaries)
+        report.write(tmp_path / f"streamed{suffix}")
+        assert (tmp_path / f"streamed{suffix}").read_text() == (
+            tmp_path / f"all{suffix}").read_text()

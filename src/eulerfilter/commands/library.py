@@ -1,7 +1,7 @@
 r"""The report of a whole batch (``check``/``fix --report R``): one HTML page, CSV or JSON.
 
-The three forms hold the same facts, built once by :func:`report_facts` from the summaries of
-:mod:`.report`:
+The three forms hold the same facts, gathered file by file by :class:`LibraryReport` (or
+all at once by :func:`report_facts`) from the summaries of :mod:`.report`:
 
 - ``summary``: files, files checked, files flagged (``fix`` would change them; ``fix``:
   changed), joints, wraps, flips, real jumps, near-lock joint-frames, and the files not
@@ -12,10 +12,11 @@ The three forms hold the same facts, built once by :func:`report_facts` from the
 
 The page (``.html``) is self-contained: its style, its few lines of script (click a column
 head to sort) and its pictures (inline SVG: a flagged file's worst joints, USD rotate ops or
-glTF channels before and after, from the summaries' ``sketches``) are inside it; it loads nothing from the network and opens from disk. The CSV
-(``.csv``) is the rows; the JSON (``.json``) is ``{"command", "summary", "files", "rows"}``
-(``files``: one entry per file, the totals of its rows). Every
-form is written with the atomic writer: a reader never sees half a report.
+glTF channels before and after, from the summaries' ``sketches``) are inside it; it loads
+nothing from the network and opens from disk. The CSV (``.csv``) is the rows; the JSON
+(``.json``) is ``{"command", "summary", "files", "rows"}`` (``files``: one entry per file,
+the totals of its rows). Every form is written with the atomic writer: a reader never sees
+half a report.
 """
 
 from __future__ import annotations
@@ -71,8 +72,150 @@ def _status(summary) -> str:
     return "fixed" if summary.output is not None else "needs fix"
 
 
+class LibraryReport:
+    r"""The report of a batch, built one file at a time: :meth:`add` each result as it comes.
+
+    It keeps, per file, only its entry, its rows and (flagged files) the page's section
+    with its pictures, so a batch of any size can hand each summary over as the file
+    completes and drop it. The report lists the files in input order: ``add`` takes the
+    file's index in the batch (results may arrive in any order); without one, the order of
+    the calls.
+
+    Parameters
+    ----------
+    command : str, optional
+        ``"check"`` or ``"fix"`` (``fix`` adds the columns of :data:`FIX_COLUMNS`).
+
+    Examples
+    --------
+    >>> from eulerfilter.bvh import parse_bvh, repair
+    >>> from eulerfilter.commands.report import FileFailure, summarize
+    >>> motion = parse_bvh("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
+    ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\n}\n"
+    ...                    "MOTION\nFrames: 2\nFrame Time: 0.01\n170 10 0\n-175 10 0\n")
+    >>> report = LibraryReport("check")
+    >>> report.add(FileFailure("b.bvh", "b.bvh:1: expected HIERARCHY", 1), index=1)
+    >>> report.add(summarize(repair(motion), "a.bvh", sketches=3), index=0)
+    >>> facts = report.facts()
+    >>> [entry["file"] for entry in facts["files"]], facts["summary"]["flagged"]
+    (['a.bvh', 'b.bvh'], 1)
+    >>> report.html().count("<svg")
+    1
+    """
+
+    def __init__(self, command: str = "check"):
+        self.command = command
+        self._entries: list[tuple[int, int, dict, list[dict], str]] = []
+        self._totals = dict.fromkeys(("checked", "flagged", "joints", "wraps", "flips",
+                                      "real_jumps", "near_lock_frames", "near_lock_joints",
+                                      "channels_changed"), 0)
+
+    def add(self, summary, index: int | None = None) -> None:
+        """Add one file's result (FileSummary or FileFailure); ``index``: its place in the batch."""
+        fix = self.command == "fix"
+        entry, rows = _file_facts(summary, fix)
+        section = ""
+        if not summary.failed:
+            totals = self._totals
+            totals["checked"] += 1
+            totals["flagged"] += bool(summary.needs_fix)
+            totals["joints"] += summary.joints
+            totals["wraps"] += summary.wraps
+            totals["flips"] += summary.flips
+            totals["real_jumps"] += len(summary.real_jumps)
+            totals["near_lock_frames"] += sum(j.near_lock_frames for j in summary.joint_details)
+            totals["near_lock_joints"] += len(summary.near_lock_joints)
+            totals["channels_changed"] += summary.channels_changed
+            if summary.needs_fix:
+                section = _flagged_section(summary)
+        order = len(self._entries)
+        self._entries.append((order if index is None else index, order, entry, rows, section))
+
+    def _sorted(self):
+        return sorted(self._entries, key=lambda item: item[:2])
+
+    def facts(self) -> dict:
+        """Return the facts so far: ``{"command", "summary", "files", "rows"}`` (JSON-ready)."""
+        entries = self._sorted()
+        totals = self._totals
+        summary: dict = {"files": len(entries)}
+        summary.update((key, totals[key]) for key in (
+            "checked", "flagged", "joints", "wraps", "flips", "real_jumps", "near_lock_frames",
+            "near_lock_joints"))
+        summary["not_checked"] = [{"file": entry["file"], "reason": entry["reason"]}
+                                  for _, _, entry, _, _ in entries
+                                  if entry["status"] == "not checked"]
+        if self.command == "fix":
+            summary["changed"] = totals["flagged"]
+            summary["channels_changed"] = totals["channels_changed"]
+        return {"command": self.command, "summary": summary,
+                "files": [entry for _, _, entry, _, _ in entries],
+                "rows": [row for _, _, _, rows, _ in entries for row in rows]}
+
+    def html(self, title: str | None = None) -> str:
+        """Return the page so far (:func:`report_html`)."""
+        return _page(self.facts(), [s for *_, s in self._sorted() if s], title)
+
+    def write(self, path: str | os.PathLike) -> dict:
+        """Write the report so far to ``path`` in the form its extension names; return the facts.
+
+        Raises ``ValueError`` for an extension that names no report form and ``OSError`` when
+        it cannot be written (nothing is left half-written).
+        """
+        kind = report_format(path)
+        facts = self.facts()
+        text = {"html": lambda: _page(facts, [s for *_, s in self._sorted() if s]),
+                "csv": lambda: report_csv(facts), "json": lambda: report_json(facts)}[kind]()
+        with atomic_output(path, "w", encoding="utf-8", newline="") as file:
+            file.write(text)
+        return facts
+
+
+def _file_facts(summary, fix: bool) -> tuple[dict, list[dict]]:
+    """One file's entry and its rows (see :func:`report_facts`)."""
+    base = {"file": printable(summary.file), "format": getattr(summary, "format", ""),
+            "status": _status(summary), "reason": ""}
+    if fix:
+        base["output"] = ""
+    if summary.failed:
+        base["reason"] = printable(summary.message)
+        return _fill_file(base, fix), [_fill(base, fix)]
+    base.update(frames=summary.frames, joints=summary.joints)
+    if fix:
+        base.update(output=printable(summary.output or ""),
+                    channels_changed=summary.channels_changed,
+                    frames_changed=summary.frames_changed)
+    entry = _fill_file({
+        **base, "wraps": summary.wraps, "flips": summary.flips,
+        "real_jumps": len(summary.real_jumps),
+        "near_lock_frames": sum(j.near_lock_frames for j in summary.joint_details),
+        "worst_step_before": summary.worst_step_before,
+        "worst_step_after": summary.worst_step_after,
+        "worst_wobble_before": _measured(summary.worst_wobble_before),
+        "worst_wobble_after": _measured(summary.worst_wobble_after)}, fix)
+    rows = []
+    for joint in summary.joint_details or (None,):
+        row = dict(base)
+        if joint is not None:
+            row.update(joint=joint.name, seq=joint.seq or "", wraps=len(joint.wrap_frames),
+                       flips=len(joint.flip_frames), real_jumps=len(joint.real_jumps),
+                       near_lock_frames=joint.near_lock_frames,
+                       worst_step_before=joint.worst_step_before,
+                       worst_step_after=joint.worst_step_after,
+                       worst_wobble_before=_measured(joint.worst_wobble_before),
+                       worst_wobble_after=_measured(joint.worst_wobble_after),
+                       lock_clearance=_measured(joint.lock_clearance),
+                       advice=advice_text(joint))
+            if fix:
+                row["repaired_steps"] = len(joint.repaired_steps)
+        rows.append(_fill(row, fix))
+    return entry, rows
+
+
 def report_facts(summaries, command: str = "check") -> dict:
     r"""Return the facts of a batch: ``{"command", "summary", "files", "rows"}`` (JSON-ready).
+
+    All at once what :class:`LibraryReport` gathers file by file.
 
     Parameters
     ----------
@@ -101,67 +244,14 @@ def report_facts(summaries, command: str = "check") -> dict:
     >>> [(row["file"], row["joint"], row["wraps"]) for row in facts["rows"]]
     [('a.bvh', 'Hips', 1), ('b.bvh', '', '')]
     """
-    fix = command == "fix"
-    rows, files = [], []
-    checked = [s for s in summaries if not s.failed]
+    return _gathered(summaries, command).facts()
+
+
+def _gathered(summaries, command: str) -> LibraryReport:
+    report = LibraryReport(command)
     for summary in summaries:
-        base = {"file": printable(summary.file), "format": getattr(summary, "format", ""),
-                "status": _status(summary), "reason": ""}
-        if fix:
-            base["output"] = ""
-        if summary.failed:
-            base["reason"] = printable(summary.message)
-            rows.append(_fill(base, fix))
-            files.append(_fill_file(base, fix))
-            continue
-        base.update(frames=summary.frames, joints=summary.joints)
-        if fix:
-            base.update(output=printable(summary.output or ""),
-                        channels_changed=summary.channels_changed,
-                        frames_changed=summary.frames_changed)
-        files.append(_fill_file({
-            **base, "wraps": summary.wraps, "flips": summary.flips,
-            "real_jumps": len(summary.real_jumps),
-            "near_lock_frames": sum(j.near_lock_frames for j in summary.joint_details),
-            "worst_step_before": summary.worst_step_before,
-            "worst_step_after": summary.worst_step_after,
-            "worst_wobble_before": _measured(getattr(summary, "worst_wobble_before", None)),
-            "worst_wobble_after": _measured(getattr(summary, "worst_wobble_after", None))}, fix))
-        details = summary.joint_details or (None,)
-        for joint in details:
-            row = dict(base)
-            if joint is not None:
-                row.update(joint=joint.name, seq=joint.seq or "", wraps=len(joint.wrap_frames),
-                           flips=len(joint.flip_frames), real_jumps=len(joint.real_jumps),
-                           near_lock_frames=joint.near_lock_frames,
-                           worst_step_before=joint.worst_step_before,
-                           worst_step_after=joint.worst_step_after,
-                           worst_wobble_before=_measured(getattr(joint, "worst_wobble_before",
-                                                                 None)),
-                           worst_wobble_after=_measured(getattr(joint, "worst_wobble_after",
-                                                                None)),
-                           lock_clearance=_measured(getattr(joint, "lock_clearance", None)),
-                           advice=advice_text(joint))
-                if fix:
-                    row["repaired_steps"] = len(joint.repaired_steps)
-            rows.append(_fill(row, fix))
-    facts_summary = {
-        "files": len(summaries),
-        "checked": len(checked),
-        "flagged": sum(bool(s.needs_fix) for s in checked),
-        "joints": sum(s.joints for s in checked),
-        "wraps": sum(s.wraps for s in checked),
-        "flips": sum(s.flips for s in checked),
-        "real_jumps": sum(len(s.real_jumps) for s in checked),
-        "near_lock_frames": sum(j.near_lock_frames for s in checked for j in s.joint_details),
-        "near_lock_joints": sum(len(s.near_lock_joints) for s in checked),
-        "not_checked": [{"file": printable(s.file), "reason": printable(s.message)}
-                        for s in summaries if s.failed],
-    }
-    if fix:
-        facts_summary["changed"] = sum(bool(s.needs_fix) for s in checked)
-        facts_summary["channels_changed"] = sum(s.channels_changed for s in checked)
-    return {"command": command, "summary": facts_summary, "files": files, "rows": rows}
+        report.add(summary)
+    return report
 
 
 def _measured(value):
@@ -338,7 +428,8 @@ def report_html(facts: dict, summaries=(), title: str | None = None) -> str:
     facts : dict
         From :func:`report_facts`.
     summaries : sequence, optional
-        The summaries the facts came from: the pictures come from their ``sketches``.
+        The summaries the facts came from: the flagged files' sections (their wobble,
+        advice and pictures, from their ``sketches``) come from them.
     title : str, optional
         The page's title.
 
@@ -348,6 +439,33 @@ def report_html(facts: dict, summaries=(), title: str | None = None) -> str:
     >>> page.startswith("<!DOCTYPE html>"), "http" in page.replace("http://www.w3.org", "")
     (True, False)
     """
+    return _page(facts, [_flagged_section(s) for s in summaries
+                         if not s.failed and s.needs_fix], title)
+
+
+def _flagged_section(item) -> str:
+    """Return the page's section of a flagged file: its steps, wobble, advice, pictures."""
+    parts = [f'<h3 class="flagged-file">{html.escape(printable(item.file))}</h3>'
+             f"<p>worst one-frame step {item.worst_step_before:.1f} deg, after the "
+             f"repair {item.worst_step_after:.1f} deg; {plural(item.wraps, 'wrap')}, "
+             f"{plural(item.flips, 'flip')}, {plural(len(item.real_jumps), 'real jump')}"
+             "</p>"]
+    wobble = item.worst_wobble_before
+    if wobble is not None:
+        parts.append(f'<p class="wobble">worst wobble {wobble:.1f} deg, after the repair '
+                     f"{item.worst_wobble_after:.1f} deg</p>")
+    advised = [(joint.name, joint.seq, advice_text(joint))
+               for joint in item.joint_details if advice_text(joint)]
+    if advised:
+        parts.append('<ul class="advice">' + "".join(
+            f"<li>{html.escape(printable(name))}: {html.escape(seq or '')} comes near "
+            f"lock; {html.escape(text)}</li>" for name, seq, text in advised) + "</ul>")
+    parts += [_svg(sketch) for sketch in item.sketches]
+    return "\n".join(parts)
+
+
+def _page(facts: dict, flagged: list[str], title: str | None = None) -> str:
+    """Return the page of :func:`report_html`, the flagged files' sections given."""
     command = facts["command"]
     summary = facts["summary"]
     title = title or f"eulerfilter {command}: {summary['files']} files"
@@ -375,30 +493,13 @@ def report_html(facts: dict, summaries=(), title: str | None = None) -> str:
     parts.append(f'<h2 id="files">Files ({len(files)})</h2>'
                  '<p>Click a column head to sort.</p>'
                  + _table(files, file_columns))
-    flagged = [s for s in summaries if not s.failed and s.needs_fix]
     parts.append(f'<h2 id="flagged">Flagged files ({len(flagged)})</h2>')
     legend = "".join(f'<span style="background:{c}"></span>channel {i + 1}'
                      for i, c in enumerate(_COLOURS[:3])) + (
         f'<span style="background:{_COLOURS[3]}"></span>(glTF: x, y, z, w)')
     if flagged:
         parts.append(f'<p class="legend">Worst joints, before and after: {legend}</p>')
-    for item in flagged:
-        parts.append(f'<h3 class="flagged-file">{html.escape(printable(item.file))}</h3>'
-                     f"<p>worst one-frame step {item.worst_step_before:.1f} deg, after the "
-                     f"repair {item.worst_step_after:.1f} deg; {plural(item.wraps, 'wrap')}, "
-                     f"{plural(item.flips, 'flip')}, {plural(len(item.real_jumps), 'real jump')}"
-                     "</p>")
-        wobble = getattr(item, "worst_wobble_before", None)
-        if wobble is not None:
-            parts.append(f'<p class="wobble">worst wobble {wobble:.1f} deg, after the repair '
-                         f"{item.worst_wobble_after:.1f} deg</p>")
-        advised = [(joint.name, joint.seq, advice_text(joint))
-                   for joint in item.joint_details if advice_text(joint)]
-        if advised:
-            parts.append('<ul class="advice">' + "".join(
-                f"<li>{html.escape(printable(name))}: {html.escape(seq or '')} comes near "
-                f"lock; {html.escape(text)}</li>" for name, seq, text in advised) + "</ul>")
-        parts += [_svg(sketch) for sketch in getattr(item, "sketches", ())]
+    parts += flagged
     joint_rows = [row for row in facts["rows"] if row["joint"]]
     columns = [c for c in _columns(command == "fix") if c not in ("reason", "frames", "joints",
                                                                   "output")]
@@ -439,10 +540,4 @@ def write_report(path: str | os.PathLike, summaries, command: str = "check") -> 
     >>> write_report(path, [])["summary"]["files"], json.loads(path.read_text())["rows"]
     (0, [])
     """
-    kind = report_format(path)
-    facts = report_facts(summaries, command)
-    text = {"html": lambda: report_html(facts, summaries), "csv": lambda: report_csv(facts),
-            "json": lambda: report_json(facts)}[kind]()
-    with atomic_output(path, "w", encoding="utf-8", newline="") as file:
-        file.write(text)
-    return facts
+    return _gathered(summaries, command).write(path)
