@@ -394,8 +394,8 @@ def _svg(sketch, width: int = 260, height: int = 120) -> str:
     parts.append(f'<line x1="{panel}" y1="0" x2="{panel}" y2="{height}" stroke="#ccc"/>')
     name = html.escape(f"{sketch.joint} ({sketch.seq or 'partial'})")
     quaternion = sketch.seq == "xyzw"  # glTF keys: components, not degrees
-    span_text = (f"{low:.2f} to {high:.2f}, keys" if quaternion
-                 else f"{low:.0f} to {high:.0f} deg, frames")
+    span_text = (f"{low:.2f} to {high:.2f}" if quaternion
+                 else f"{low:.0f} to {high:.0f} deg") + f", {sketch.unit}"
     return (f'<div class="sketch"><div>{name}: {span_text} '
             f'{frames[0]}-{frames[-1]}</div><svg xmlns="http://www.w3.org/2000/svg" '
             f'width="{width}" height="{height}" role="img" aria-label="{name} before and after">'

@@ -29,6 +29,8 @@ class Sketch:
         frame numbers, key indices or time codes.
     before, after : tuple of tuple of float
         Per column, the values at ``frames``.
+    unit : str
+        What ``frames`` count: ``"frames"``, ``"time codes"`` or ``"keys"``.
     """
 
     joint: str
@@ -36,6 +38,7 @@ class Sketch:
     frames: tuple[float, ...]
     before: tuple[tuple[float, ...], ...]
     after: tuple[tuple[float, ...], ...]
+    unit: str = "frames"
 
 
 def thinned(frames: int, points: int = 200) -> np.ndarray:
@@ -50,7 +53,7 @@ def thinned(frames: int, points: int = 200) -> np.ndarray:
 
 
 def sketch_curve(name: str, seq: str | None, before, after, times=None, *, points: int = 200,
-                 digits: int = 3) -> Sketch:
+                 digits: int = 3, unit: str = "frames") -> Sketch:
     """Return the sketch of one curve: ``before`` and ``after`` at ``points`` frames.
 
     Parameters
@@ -67,6 +70,8 @@ def sketch_curve(name: str, seq: str | None, before, after, times=None, *, point
         Frames kept, evenly spread.
     digits : int, optional
         Decimals kept of each value (3 for degrees, 5 for quaternion components).
+    unit : str, optional
+        What the frames count (see :class:`Sketch`).
 
     Examples
     --------
@@ -81,7 +86,7 @@ def sketch_curve(name: str, seq: str | None, before, after, times=None, *, point
     at = kept.tolist() if times is None else [times[k] for k in kept.tolist()]
     return Sketch(name, seq, tuple(time_code(t) for t in at),
                   tuple(tuple(map(float, row)) for row in old[kept].T.round(digits)),
-                  tuple(tuple(map(float, row)) for row in new[kept].T.round(digits)))
+                  tuple(tuple(map(float, row)) for row in new[kept].T.round(digits)), unit)
 
 
 def time_code(t) -> float:

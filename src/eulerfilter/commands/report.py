@@ -369,7 +369,7 @@ class _Curve:
     ``row`` is its summary row (kept in ``joint_details`` if worth showing); ``before`` and
     ``after`` (frames, columns) its values for a picture (None: it has none), ``times`` the
     time of each frame (None: frame indices), ``seq`` how the columns read, ``digits`` the
-    decimals a picture keeps.
+    decimals a picture keeps, ``unit`` what its frames count.
     """
 
     row: JointSummary
@@ -378,6 +378,7 @@ class _Curve:
     times: Sequence[float] | None = None
     seq: str | None = None
     digits: int = 3
+    unit: str = "frames"
 
 
 def _file_summary(kind: str, file: str, output: str | None, curves: Sequence[_Curve], *,
@@ -423,8 +424,8 @@ def _sketches(curves: Sequence[_Curve], count: int) -> tuple[Sketch, ...]:
     changed = [c for c in curves if c.before is not None
                and (c.row.wrap_frames or c.row.flip_frames)]
     changed.sort(key=lambda c: -(c.row.worst_step_before - c.row.worst_step_after))
-    return tuple(sketch_curve(c.row.name, c.seq, c.before, c.after, c.times, digits=c.digits)
-                 for c in changed[:count])
+    return tuple(sketch_curve(c.row.name, c.seq, c.before, c.after, c.times, digits=c.digits,
+                              unit=c.unit) for c in changed[:count])
 
 
 def _advice(advice: tuple[str, float] | None) -> tuple[str, float] | None:
@@ -597,7 +598,7 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
         found, width = op.repair, 1 if op.seq is None else 3
         curves.append(_Curve(row, None if found is None else found.before[:, :width],
                              None if found is None else found.values[:, :width], op.times,
-                             op.seq or op.op_type[-1].lower()))
+                             op.seq or op.op_type[-1].lower(), unit="time codes"))
     moved = tuple(report.moved_relative_paths)
     skipped = tuple(report.skipped_assets)
     warnings = tuple(warning for op in report.ops for warning in op.warnings)
@@ -690,7 +691,7 @@ def summarize_gltf(report: GltfReport, file: str, output: str | None = None, *,
         )
         after = c.quat.copy()
         after[list(c.flip_keys)] *= -1
-        curves.append(_Curve(row, c.quat, after, seq="xyzw", digits=5))
+        curves.append(_Curve(row, c.quat, after, seq="xyzw", digits=5, unit="keys"))
     moved = tuple(report.moved_relative_paths)
     warnings: tuple[str, ...] = ()
     if moved:
