@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     """Check the files; 3 if any could not be checked, else 1 if any would change, else 0."""
     # The formats and the report load here, not with the parser: --help starts fast.
     from .files import BatchError, FileTask, report_sketches, run_files
-    from .report import check_text
+    from .text import check_text
 
     if "-" in args.inputs and not os.path.exists("-"):
         return usage_error(COMMAND, "'-' (standard input) is not supported: name the files "

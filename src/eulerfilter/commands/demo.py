@@ -26,7 +26,7 @@ from . import SUMMARIES, demo_motion
 from ._common import ExitCode, describe_error, fail
 from .files import FileTask, check_file, fix_file
 from .plot import joint_curves
-from .report import check_text, fix_table
+from .text import check_text, fix_table
 
 if TYPE_CHECKING:
     from ..bvh import RepairResult

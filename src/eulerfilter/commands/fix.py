@@ -258,7 +258,7 @@ def run(args: argparse.Namespace) -> int:
     """Repair the files; 0 if all were written, 1 if any failed, 2 for a usage error."""
     # The formats and the report load here, not with the parser: --help starts fast.
     from .files import BatchError, FileTask, report_sketches, run_files
-    from .report import fix_table
+    from .text import fix_table
 
     pairs = plan_outputs(args)
     if isinstance(pairs, str):
