@@ -344,3 +344,19 @@ def test_a_report_gathered_as_files_complete_is_the_report_of_the_batch(library,
         report.write(tmp_path / f"streamed{suffix}")
         assert (tmp_path / f"streamed{suffix}").read_text() == (
             tmp_path / f"all{suffix}").read_text()
+
+
+def test_every_format_is_summarised_by_the_one_type(library, usd_library):
+    from gltf_synth import shepperd, simple, spin
+
+    from eulerfilter.commands.files import FileTask, check_file
+    from eulerfilter.commands.report import FileSummary, JointSummary
+
+    simple(library / "spin.glb", shepperd(spin(30, 25.0)).astype("<f4"))
+    names = [library / "wrapped.bvh", usd_library / "wrapped.usda", library / "spin.glb"]
+    summaries = [check_file(FileTask(str(name), sketches=3)) for name in names]
+    assert [type(s) for s in summaries] == [FileSummary] * 3
+    assert [s.format for s in summaries] == ["bvh", "usd", "gltf"]
+    assert all(type(j) is JointSummary for s in summaries for j in s.joint_details)
+    assert all(s.needs_fix and len(s.sketches) == 1 for s in summaries)  # a picture each
+    assert [s.sketches[0].unit for s in summaries] == ["frames", "time codes", "keys"]

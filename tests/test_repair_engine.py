@@ -282,3 +282,18 @@ def test_a_move_along_the_lock_continuum_is_a_flip_of_its_own():
     assert found.flips.tolist() == [False, True, True] and not found.wraps.any()
     # Each such frame is its own state: both steps are repaired ones.
     assert found.repaired_steps.tolist() == [False, True, True]
+
+
+def test_one_curve_of_a_repair_is_the_repair_of_that_curve_alone(rng):
+    # CurveRepair.curve(i) is what formats hand their reports: the same facts as repairing
+    # curve i on its own (every field; no curve of the batch leaks into another).
+    take, _ = corrupt(rng, smooth_take(rng, "ZXY", 40, 3, 360.0), "ZXY", 360.0)
+    together = repair_curves(take, "ZXY", degrees=True)
+    for index in range(take.shape[1]):
+        one, alone = together.curve(index), repair_curves(take[:, index], "ZXY", degrees=True)
+        for name, value in vars(alone).items():
+            got = getattr(one, name)
+            if isinstance(value, np.ndarray):
+                np.testing.assert_array_equal(got, value, err_msg=name)
+            else:
+                assert got == value, name
