@@ -52,7 +52,7 @@ def collect_files(
         Each file with the folder argument it was found in (None for a file argument).
         A path that does not exist is returned with root None; reading it reports the error.
         An fsspec URL (``memory://lib``, see :mod:`.urls`) gives ``(str, str or None)``
-        pairs: its ``.bvh`` files.
+        pairs, for the same extensions.
 
     Examples
     --------
@@ -69,8 +69,8 @@ def collect_files(
     skipped = None if skip_folder is None or is_url(skip_folder) else Path(
         skip_folder).resolve()
     for given in paths:
-        if is_url(given):  # fsspec: BVH files only so far
-            found += collect_urls(str(given), (".bvh",), skip_suffix=skip_suffix,
+        if is_url(given):  # fsspec: searched as a local folder is
+            found += collect_urls(str(given), FOLDER_SUFFIXES, skip_suffix=skip_suffix,
                                   skip_folder=None if skip_folder is None else str(skip_folder))
             continue
         path = Path(given)
@@ -272,7 +272,8 @@ class _Worker:
         return found
 
 
-def _run_pool(function, tasks, results, *, failure, workers, progress, cleanup) -> None:
+def _run_pool(function, tasks, results, *, failure, workers, progress, cleanup,
+              on_result=None) -> None:
     """Run the tasks in ``workers`` processes; a worker that dies fails its task only."""
     import multiprocessing
     from multiprocessing.connection import wait
@@ -289,8 +290,7 @@ def _run_pool(function, tasks, results, *, failure, workers, progress, cleanup) 
         nonlocal left
         results[index] = value
         left -= 1
-        if progress:
-            progress.update(_name(tasks[index]))
+        _arrived(index, value, tasks, on_result, progress)
 
     def feed(worker: _Worker) -> None:
         worker.task = None
@@ -378,7 +378,7 @@ def _stop(running, tasks, cleanup) -> None:
 
 
 def run_batch(function, tasks, *, failure, jobs: int = 1, progress: Progress | None = None,
-              cleanup=None, scheduler=None):
+              cleanup=None, scheduler=None, on_result=None, in_process: bool = False):
     """``[function(task) for task in tasks]``, in parallel processes when ``jobs > 1``.
 
     ``function`` must be importable at module level. Whatever it raises for one task (an
@@ -386,7 +386,8 @@ def run_batch(function, tasks, *, failure, jobs: int = 1, progress: Progress | N
     ``failure(task, error)``, so one bad file never stops the others. A worker process that
     dies (SIGKILL, the out-of-memory killer, ``os._exit``) fails the one task it was running
     with a :class:`WorkerDied` error; a new worker takes over the tasks left. Results keep the
-    order of ``tasks``.
+    order of ``tasks``; each is handed to ``on_result`` and counted by ``progress`` as soon as
+    it arrives, in the order the tasks end.
 
     Parameters
     ----------
@@ -408,32 +409,52 @@ def run_batch(function, tasks, *, failure, jobs: int = 1, progress: Progress | N
         Run the tasks on a Dask cluster instead (:func:`run_dask`): ``"local"`` (a
         ``LocalCluster`` of ``jobs`` worker processes), a scheduler address
         (``"tcp://HOST:PORT"``) or a connected ``Client``.
+    on_result : callable, optional
+        ``on_result(index, result)`` for each task as it ends (a report that grows as the
+        batch runs); called in this process, in the order the tasks end.
+    in_process : bool, optional
+        The tasks' files are seen by this process only (``memory://``): they run in this
+        process, one at a time (``jobs`` is not used), or with ``scheduler`` on Dask workers
+        that are threads of this process (``"local"`` starts such a cluster; another
+        scheduler must have only such workers, else :class:`ProcessLocalError`).
 
     Examples
     --------
     >>> run_batch(abs, [-2, "x", -4], failure=lambda task, error: type(error).__name__)
     [2, 'TypeError', 4]
+    >>> arrived = []
+    >>> _ = run_batch(abs, [-1, -2], failure=None, on_result=lambda i, r: arrived.append((i, r)))
+    >>> arrived
+    [(0, 1), (1, 2)]
     """
     tasks = list(tasks)
     results: list = [None] * len(tasks)
-    workers = min(jobs, len(tasks))
+    workers = 1 if in_process else min(jobs, len(tasks))
     if scheduler is not None:
         run_dask(function, tasks, results, failure=failure, scheduler=scheduler,
-                 workers=max(jobs, 1), progress=progress, cleanup=cleanup)
+                 workers=max(jobs, 1), progress=progress, cleanup=cleanup,
+                 on_result=on_result, in_process=in_process)
     elif workers <= 1:
         for index, task in enumerate(tasks):
             try:
                 results[index] = function(task)
             except Exception as error:  # noqa: BLE001 - one file's failure, reported
                 results[index] = failure(task, error)
-            if progress:
-                progress.update(_name(task))
+            _arrived(index, results[index], tasks, on_result, progress)
     else:
         _run_pool(function, tasks, results, failure=failure, workers=workers,
-                  progress=progress, cleanup=cleanup)
+                  progress=progress, cleanup=cleanup, on_result=on_result)
     if progress:
         progress.close()
     return results
+
+
+def _arrived(index: int, value, tasks, on_result, progress: Progress | None) -> None:
+    """Hand one task's result on as it arrives: to ``on_result``, then to the bar."""
+    if on_result is not None:
+        on_result(index, value)
+    if progress:
+        progress.update(_name(tasks[index]))
 
 
 def _name(task) -> str:
@@ -445,13 +466,18 @@ def _name(task) -> str:
 DASK_HINT = "pip install 'eulerfilter[dask]'"
 
 
+class ProcessLocalError(RuntimeError):
+    """Files only this process sees (``memory://``) and Dask workers in other processes."""
+
+
 @contextlib.contextmanager
-def dask_client(scheduler, workers: int = 1):
+def dask_client(scheduler, workers: int = 1, *, in_process: bool = False):
     """Open a ``distributed.Client`` for ``scheduler`` (a context manager).
 
     ``"local"`` starts a ``LocalCluster`` of ``workers`` processes with one thread each and
-    one task at a time (closed at the end); a string is the address of a running scheduler;
-    a ``Client`` is used as it is (and left open).
+    one task at a time (closed at the end; with ``in_process``, ``workers`` threads of this
+    process instead); a string is the address of a running scheduler; a ``Client`` is used
+    as it is (and left open).
 
     Raises
     ------
@@ -476,7 +502,7 @@ def dask_client(scheduler, workers: int = 1):
         settings = {"distributed.scheduler.worker-saturation": 1.0,
                     "distributed.worker.profile.enabled": False}
         with dask.config.set(settings), LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True,
+                n_workers=workers, threads_per_worker=1, processes=not in_process,
                 dashboard_address=":0", silence_logs=logging.ERROR) as cluster, \
                 Client(cluster) as client:
             yield client
@@ -504,8 +530,17 @@ def _workers_here(client) -> bool:
     return True
 
 
+def _workers_in_this_process(client) -> bool:
+    """Tell whether every worker of the client's cluster is a thread of this process."""
+    try:
+        return set(client.run(os.getpid).values()) <= {os.getpid()}
+    except Exception:  # noqa: BLE001 - the scheduler went away: nothing is known
+        return False
+
+
 def run_dask(function, tasks, results, *, failure, scheduler, workers: int = 1,
-             progress: Progress | None = None, cleanup=None) -> None:
+             progress: Progress | None = None, cleanup=None, on_result=None,
+             in_process: bool = False) -> None:
     """Run the tasks on a Dask cluster: one task per file, results stream back as they end.
 
     The workers receive the tasks (paths and settings, never file contents) and run
@@ -520,7 +555,7 @@ def run_dask(function, tasks, results, *, failure, scheduler, workers: int = 1,
 
     Parameters
     ----------
-    function, tasks, failure, progress, cleanup
+    function, tasks, failure, progress, cleanup, on_result, in_process
         As for :func:`run_batch`; ``results`` (a list as long as ``tasks``) is filled in
         place, in the order of ``tasks``.
     scheduler : str or distributed.Client
@@ -539,10 +574,14 @@ def run_dask(function, tasks, results, *, failure, scheduler, workers: int = 1,
     >>> results
     [2, 'TypeError', 4]
     """
-    with dask_client(scheduler, workers) as client:  # says how to install dask if missing
+    with dask_client(scheduler, workers, in_process=in_process) as client:
         from distributed import as_completed
         from distributed.scheduler import KilledWorker
 
+        if in_process and not _workers_in_this_process(client):
+            raise ProcessLocalError(
+                "memory:// files live in this process, and this cluster's workers run in "
+                "other processes, which cannot see them; use --scheduler local or --jobs")
         run = uuid.uuid4().hex[:12]  # keys unique on a cluster that other runs share
         futures = client.map(function, tasks, pure=False, key=[
             f"eulerfilter-{run}-{index}-{_name(task)}" for index, task in enumerate(tasks)])
@@ -559,8 +598,7 @@ def run_dask(function, tasks, results, *, failure, scheduler, workers: int = 1,
                     value = failure(tasks[index], error)
                 results[index] = value
                 future.release()
-                if progress:
-                    progress.update(_name(tasks[index]))
+                _arrived(index, value, tasks, on_result, progress)
         finally:
             client.cancel([future for future in futures if not future.done()])
         here = _workers_here(client)

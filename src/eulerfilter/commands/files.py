@@ -31,7 +31,15 @@ from ..bvh.repair import LOCK_MARGIN_DEG, REAL_JUMP_DEG
 from ..fileio import OutputWarning, folders_for, open_regular, remove_stale_temporaries
 from ..gltf import GltfError
 from ._common import os_error_message, print_error, print_warning, write_error_message
-from .batch import GLTF_SUFFIXES, USD_SUFFIXES, Progress, WorkerDied, run_batch, sigterm_deferred
+from .batch import (
+    GLTF_SUFFIXES,
+    USD_SUFFIXES,
+    ProcessLocalError,
+    Progress,
+    WorkerDied,
+    run_batch,
+    sigterm_deferred,
+)
 from .library import report_format, write_report
 from .limits import Limits
 from .orders import Reorder
@@ -44,7 +52,7 @@ from .report import (
     summarize_gltf,
     summarize_usd,
 )
-from .urls import is_url, read_bytes, write_bytes
+from .urls import Staging, is_url, process_local, read_bytes, relabeled
 
 #: First bytes of a USD crate file and of a USD text layer.
 USDC_MAGIC, USDA_MAGIC = b"PXR-USDC", b"#usda"
@@ -193,7 +201,7 @@ def read_and_repair(task: FileTask):
     """
     if is_url(task.source):
         if posixpath.splitext(task.source)[1].lower() != ".bvh":
-            raise NotBvhUrl(f"{task.source}: only BVH files are read from fsspec URLs so far")
+            raise NotBvhUrl(f"{task.source}: plot reads only BVH files from fsspec URLs")
         motion = parse_bvh(read_bytes(task.source), source=task.source, strict=task.strict)
     else:
         motion = read_bvh(task.source, strict=task.strict)
@@ -226,8 +234,10 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
     >>> check_file(FileTask("missing.bvh")).message
     'missing.bvh: No such file or directory'
     """
+    if is_url(task.source):
+        return _on_urls(task, check_file)
     try:
-        kind = "bvh" if is_url(task.source) else file_format(task.source)
+        kind = file_format(task.source)
         if kind == "gltf":
             summary = _gltf_sketched(task, summarize_gltf(
                 gltf.check_file(task.source, threshold=task.threshold), task.source))
@@ -456,7 +466,7 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
     """
     output = cast(str, task.target)  # a task that fixes has an output
     if is_url(task.source) or is_url(output):
-        return _fix_url(task)
+        return _on_urls(task, fix_file)
     try:
         kind = file_format(task.source)
         if kind == "gltf":
@@ -488,31 +498,38 @@ def _bvh_summary(task: FileTask, output: str | None = None):
 
 
 class NotBvhUrl(ValueError):
-    """A URL input that is not a BVH file (only BVH is read through fsspec so far)."""
+    """A URL input that ``plot`` cannot read (it reads BVH files only through fsspec)."""
 
 
-def _fix_url(task: FileTask) -> FileSummary | FileFailure:
-    """:func:`fix_file` where the input or the output is an fsspec URL (BVH files)."""
-    output = cast(str, task.target)  # a task that fixes has an output
+def _on_urls(task: FileTask, job) -> FileSummary | FileFailure:
+    """Run ``job`` (:func:`check_file` or :func:`fix_file`) where a task names fsspec URLs.
+
+    The URL input is copied into a private local folder (:class:`~.urls.Staging`), the job
+    runs on the copies as on local files, what it wrote for a URL output is uploaded (all
+    to temporary names first, then moved), and the summary names the URLs. The folder is
+    removed in every case.
+    """
     try:
-        if not is_url(task.source) and file_format(task.source) != "bvh":
-            raise NotBvhUrl(f"{task.source}: only BVH files are written to fsspec URLs so far")
-        result, summary = _bvh_summary(task, output)
+        with Staging() as staging:
+            source = staging.fetch(task.source) if is_url(task.source) else task.source
+            target = task.target
+            if target is not None and is_url(target):
+                target = staging.local(target)
+            if task.follow_references and file_format(source) not in ("bvh", "gltf"):
+                return FileFailure(task.source, f"{task.source}: --follow-references is not "
+                                   "available for fsspec URLs (the layers a USD file brings "
+                                   "in are not copied); repair the layer alone, without it, "
+                                   "or a local copy of the whole set")
+            summary = job(dataclasses.replace(task, source=source, target=target))
+            if not summary.failed and target != task.target:
+                try:
+                    staging.upload()
+                except OSError as error:
+                    return FileFailure(task.source,
+                                       write_error_message(cast(str, task.target), error))
+            return dataclasses.replace(relabeled(summary, staging.relabel), file=task.source)
     except Exception as error:  # noqa: BLE001 - reported as this file's failure
         return failure(task, error)
-    try:
-        if is_url(output):
-            if result.needs_fix or output != task.source:
-                write_bytes(output, result.data)
-        else:
-            with _output_warnings() as kept, folders_for(output):
-                write_bvh(result, output)
-            summary = _with_warnings(summary, kept)
-    except OSError as error:
-        return FileFailure(task.source, write_error_message(output, error))
-    except Exception as error:  # noqa: BLE001
-        return failure(task, error)
-    return summary
 
 
 def _remove_leftovers(task: FileTask) -> None:
@@ -527,6 +544,8 @@ def run_files(command: str, job, tasks: list[FileTask], args) -> list:
     Progress goes to stderr (a bar on a terminal unless ``--no-progress``), then each failed
     file's one line and each warning, in input order; with ``--json`` the summaries are
     printed. With ``--scheduler`` the tasks run on a Dask cluster (:func:`.batch.run_dask`).
+    Tasks on ``memory://`` URLs, which only this process sees, run in this process
+    (``--jobs`` one at a time; ``--scheduler local`` on worker threads).
     Returns the summaries (FileSummary or FileFailure, input order).
 
     Raises
@@ -552,10 +571,12 @@ def run_files(command: str, job, tasks: list[FileTask], args) -> list:
                       f"{f' and {len(relative) - 1} more' if len(relative) > 1 else ''}: "
                       "a relative path is found by each worker from its own folder; give "
                       "absolute paths that every worker sees")
+    here = any(process_local(name) for t in tasks for name in (t.source, t.target)
+               if name is not None)
     try:
         summaries = run_batch(job, tasks, failure=failure, jobs=args.jobs, progress=progress,
-                              cleanup=_remove_leftovers, scheduler=scheduler)
-    except (ImportError, OSError) as error:
+                              cleanup=_remove_leftovers, scheduler=scheduler, in_process=here)
+    except (ImportError, OSError, ProcessLocalError) as error:
         if scheduler is None:
             raise
         raise BatchError(f"--scheduler {scheduler}: {error}") from error

@@ -2,23 +2,47 @@
 
 Where :mod:`fsspec` is installed (it comes with ``eulerfilter[dask]``), a path with a scheme
 (``memory://lib/walk.bvh``, ``s3://bucket/takes/``) is read and written through the file
-system fsspec gives for it: a folder URL is searched recursively like a local folder, a file
-is read whole, and an output is written to a hidden temporary name beside the destination
-and moved over it, so a reader never sees half a file (on object stores, where a move is a
-copy, the destination still appears whole). So far BVH files only; ``file://`` URLs and
-plain paths go the local way.
+system fsspec gives for it. BVH, USD and glTF files alike:
+
+- A folder URL is searched recursively for the extensions a local folder is searched for
+  (:data:`~.batch.FOLDER_SUFFIXES`); a file URL is taken as it is.
+- A task on URLs is *staged* (:class:`Staging`): its input is copied into a private local
+  folder (a ``.gltf`` or ``.glb`` file with the buffer files its relative URIs name; a USD
+  file as its own layer, which is all the repair reads without ``--follow-references``),
+  the local code runs there unchanged, and what it wrote is uploaded. The local folder
+  mirrors the URLs' paths, so an output beside its input, a buffer that would replace an
+  input's, a relative path that moves, all behave as they do on a local disk.
+- Outputs are uploaded all or nothing as far as a store allows: every file first to a
+  hidden temporary name beside its destination (``.NAME.XXXXXXXX.eftmp``), then each moved
+  over its destination (a glTF document after its buffers), so a reader never sees half a
+  file (on object stores, where a move is a copy, the destination still appears whole). On
+  any error the temporary objects and the local folder are removed.
+- Errors and reports name the URLs, never the local copies.
+
+``memory://`` lives in the memory of one process: its tasks run in this process (see
+:func:`process_local`). ``file://`` URLs and plain paths go the local way.
 """
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import errno
+import json
+import os
 import posixpath
+import struct
+import urllib.parse
 import uuid
 from collections.abc import Iterable
-from typing import Any
+from pathlib import Path
+from types import TracebackType
+from typing import Any, Literal
 
 #: How to install what URLs need.
 FSSPEC_HINT = "pip install fsspec (or 'eulerfilter[dask]')"
+#: fsspec protocols whose files only this process sees.
+PROCESS_LOCAL = frozenset({"memory"})
 
 
 def is_url(path: object) -> bool:
@@ -104,10 +128,90 @@ def relative(url: str, root: str) -> str:
     return posixpath.relpath(path, top)
 
 
+def process_local(url: str) -> bool:
+    """Tell whether only this process sees the files of ``url`` (``memory://``).
+
+    Worker processes would read a copy (or nothing) and write where nobody looks, so the
+    commands run such files in this process (:func:`.files.run_files`).
+
+    Examples
+    --------
+    >>> process_local("memory://lib/a.bvh"), process_local("lib/a.bvh")
+    (True, False)
+    """
+    return is_url(url) and _protocol(file_system(url)[0]) in PROCESS_LOCAL
+
+
+def _protocol(fs: Any) -> str:
+    protocol = fs.protocol
+    return protocol if isinstance(protocol, str) else protocol[0]
+
+
+def _named(error: OSError, url: str) -> OSError:
+    """Return the error naming ``url`` (fsspec's often carry no name, or a bare path)."""
+    if isinstance(error, FileNotFoundError):
+        return FileNotFoundError(errno.ENOENT, os.strerror(errno.ENOENT), url)
+    if error.filename is None:
+        return type(error)(error.errno, error.strerror or str(error), url)
+    return error
+
+
 def read_bytes(url: str) -> bytes:
-    """Return the whole content of the file at ``url``."""
+    """Return the whole content of the file at ``url``.
+
+    Raises
+    ------
+    OSError
+        The file cannot be read; the error names ``url``.
+
+    Examples
+    --------
+    >>> read_bytes("memory://nowhere/a.bvh")
+    Traceback (most recent call last):
+    FileNotFoundError: [Errno 2] No such file or directory: 'memory://nowhere/a.bvh'
+    """
     fs, path = file_system(url)
-    return fs.cat_file(path)
+    try:
+        return fs.cat_file(path)
+    except OSError as error:
+        raise _named(error, url) from None
+
+
+def _temporary(path: str) -> str:
+    folder, name = posixpath.split(path)
+    return posixpath.join(folder, f".{name}.{uuid.uuid4().hex[:8]}.eftmp")
+
+
+def write_files(files: Iterable[tuple[str, bytes]]) -> None:
+    """Write each ``(url, data)``: all to hidden temporary names first, then each moved over.
+
+    No destination changes before every file is stored aside; the moves then go in the
+    order given (a glTF document after its buffers). If anything fails, every temporary
+    file not yet moved is removed and the destinations not yet moved are as they were.
+
+    Examples
+    --------
+    >>> write_files([("memory://group/a.bin", b"1"), ("memory://group/a.gltf", b"{}")])
+    >>> file_system("memory://group")[0].ls("/group", detail=False)
+    ['/group/a.bin', '/group/a.gltf']
+    """
+    pending: list[tuple[Any, str, str]] = []
+    try:
+        for url, data in files:
+            fs, path = file_system(url)
+            temporary = _temporary(path)
+            pending.append((fs, temporary, path))  # before the write: a part is removed too
+            fs.pipe_file(temporary, data)
+        while pending:
+            fs, temporary, path = pending[0]
+            fs.mv(temporary, path)
+            pending.pop(0)
+    except BaseException:
+        for fs, temporary, _ in pending:
+            with contextlib.suppress(Exception):
+                if fs.exists(temporary):
+                    fs.rm(temporary)
+        raise
 
 
 def write_bytes(url: str, data: bytes) -> None:
@@ -122,14 +226,185 @@ def write_bytes(url: str, data: bytes) -> None:
     ...                                    if ".eftmp" in str(p)]
     (b'HIERARCHY', [])
     """
-    fs, path = file_system(url)
-    folder, name = posixpath.split(path)
-    temporary = posixpath.join(folder, f".{name}.{uuid.uuid4().hex[:8]}.eftmp")
+    write_files([(url, data)])
+
+
+#: First bytes of a GLB file, and its JSON chunk's type.
+_GLB_MAGIC, _JSON_CHUNK = b"glTF", b"JSON"
+
+
+def buffer_uris(data: bytes) -> list[str]:
+    """Return the relative file URIs of the buffers of a glTF document (``.gltf`` or ``.glb``).
+
+    Decoded (``%20`` is a space), in document order; ``data:`` URIs, URIs with a scheme and
+    absolute ones are left out (the reader refuses them), and so is everything of a file
+    that is not a readable glTF document (the reader then says what is wrong).
+
+    Examples
+    --------
+    >>> buffer_uris(b'{"buffers": [{"uri": "walk%20a.bin"}, {"uri": "data:,"}, {}]}')
+    ['walk a.bin']
+    >>> buffer_uris(b"HIERARCHY")
+    []
+    """
     try:
-        fs.pipe_file(temporary, data)
-        fs.mv(temporary, path)
-    except BaseException:
-        with contextlib.suppress(Exception):
-            if fs.exists(temporary):
-                fs.rm(temporary)
-        raise
+        if data[:4] == _GLB_MAGIC:
+            size, kind = struct.unpack_from("<I4s", data, 12)
+            if kind != _JSON_CHUNK:
+                return []
+            data = data[20:20 + size]
+        document = json.loads(data.removeprefix(b"\xef\xbb\xbf"))
+        buffers = document.get("buffers", [])
+        uris = [b.get("uri") for b in buffers if isinstance(b, dict)]
+    except (ValueError, struct.error, AttributeError, TypeError):  # not glTF: read as it is
+        return []
+    return [urllib.parse.unquote(uri) for uri in uris
+            if isinstance(uri, str) and not uri.startswith(("data:", "/"))
+            and ":" not in uri.split("/", 1)[0]]
+
+
+#: Extensions whose files bring in no buffer files (every other may be glTF by content).
+_NO_BUFFERS = (".bvh", ".usd", ".usda", ".usdc")
+
+
+class Staging:
+    """A private local folder that mirrors the URL files of one task (a context manager).
+
+    :meth:`fetch` copies a file (a glTF file with its buffer files) to its mirror,
+    :meth:`local` names the mirror of an output, :meth:`upload` writes back what changed
+    there, and :meth:`relabel` turns the mirror's names in a message into URLs. The folder
+    mirrors the URLs' paths (``memory:///lib/a.gltf`` -> ``FOLDER/memory/lib/a.gltf``), so
+    what lies beside what, and in which folder, is as on the store. It is removed on exit,
+    also on an error; it is named for this process (:func:`~eulerfilter.fileio.private_folder`),
+    so the folder of a killed worker is removed too.
+
+    Examples
+    --------
+    >>> write_bytes("memory://staging/a.bvh", b"HIERARCHY")
+    >>> with Staging() as staging:
+    ...     copy = staging.fetch("memory://staging/a.bvh")
+    ...     output = Path(staging.local("memory://staging/b.bvh"))
+    ...     _ = output.write_bytes(Path(copy).read_bytes() + b"!")
+    ...     print(staging.upload(), staging.relabel(f"{copy}:1: bad"))
+    ['memory:///staging/b.bvh'] memory://staging/a.bvh:1: bad
+    >>> read_bytes("memory://staging/b.bvh"), os.path.exists(copy)
+    (b'HIERARCHY!', False)
+    """
+
+    def __init__(self) -> None:
+        self.root = Path()
+        self._folder: Any = None
+        self._systems: dict[str, Any] = {}
+        self._fetched: dict[Path, bytes] = {}
+        self._names: dict[str, str] = {}  # mirror -> URL as the caller named it
+        self._outputs: set[Path] = set()
+
+    def __enter__(self) -> Staging:
+        from ..fileio import private_folder
+
+        self._folder = private_folder()
+        self.root = Path(self._folder.name)
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
+                 traceback: TracebackType | None) -> Literal[False]:
+        self._folder.cleanup()
+        return False
+
+    def _mirror(self, url: str) -> tuple[Any, str, Path]:
+        fs, path = file_system(url)
+        protocol = _protocol(fs)
+        self._systems[protocol] = fs
+        # Normalised under "/": no ".." climbs out of the folder.
+        path = posixpath.normpath(posixpath.join("/", path))
+        return fs, path, self.root.joinpath(protocol, *path.split("/")[1:])
+
+    def local(self, url: str) -> str:
+        """Return the mirror's name for an output URL (its folders made)."""
+        _, _, local = self._mirror(url)
+        local.parent.mkdir(parents=True, exist_ok=True)
+        self._names[str(local)] = url
+        self._outputs.add(local)
+        return str(local)
+
+    def fetch(self, url: str) -> str:
+        """Copy the file at ``url`` to its mirror, with its buffer files; return the mirror.
+
+        Raises
+        ------
+        OSError
+            The file cannot be read (a buffer file that does not exist is left to the
+            reader, which names it).
+        """
+        fs, path, local = self._mirror(url)
+        self._names[str(local)] = url
+        data = read_bytes(url)
+        self._put(local, data)
+        if posixpath.splitext(path)[1].lower() not in _NO_BUFFERS:
+            for uri in buffer_uris(data):
+                sibling = posixpath.normpath(posixpath.join(posixpath.dirname(path), uri))
+                try:
+                    content = read_bytes(fs.unstrip_protocol(sibling))
+                except FileNotFoundError:
+                    continue
+                self._put(self._mirror(fs.unstrip_protocol(sibling))[2], content)
+        return str(local)
+
+    def _put(self, local: Path, data: bytes) -> None:
+        local.parent.mkdir(parents=True, exist_ok=True)
+        local.write_bytes(data)
+        self._fetched[local] = data
+
+    def _url(self, local: Path) -> str:
+        protocol, *parts = local.relative_to(self.root).parts
+        fs = self._systems[protocol]
+        return fs.unstrip_protocol(fs.root_marker + "/".join(parts))
+
+    def upload(self) -> list[str]:
+        """Write every file of the mirror that is new or changed to its URL; return them.
+
+        The outputs named by :meth:`local` are moved into place last (after the buffer
+        files that a glTF document names), all through :func:`write_files`.
+        """
+        changed = []
+        for local in sorted(p for p in self.root.rglob("*") if p.is_file()):
+            data = local.read_bytes()
+            if not local.name.endswith(".eftmp") and self._fetched.get(local) != data:
+                changed.append((local in self._outputs, self._url(local), data))
+        changed.sort(key=lambda item: item[0])  # (stable: sorted names within each part)
+        write_files((url, data) for _, url, data in changed)
+        return [url for _, url, _ in changed]
+
+    def relabel(self, text: str) -> str:
+        """Return ``text`` with the mirror's names replaced by their URLs."""
+        for local in sorted(self._names, key=len, reverse=True):
+            text = text.replace(local, self._names[local])
+        for protocol, fs in self._systems.items():
+            for root in {str(self.root), os.path.realpath(self.root)}:
+                text = text.replace(os.path.join(root, protocol) + os.sep,
+                                    fs.unstrip_protocol(fs.root_marker))
+        return text
+
+
+def relabeled(value: Any, relabel: Any) -> Any:
+    """Return ``value`` with ``relabel`` applied to every string in it.
+
+    Through tuples, lists and (frozen) dataclasses, as the summaries of ``fix`` and
+    ``check`` are; other values are returned as they are.
+
+    Examples
+    --------
+    >>> from eulerfilter.commands.report import FileFailure
+    >>> relabeled(FileFailure("/tmp/a", "/tmp/a: bad"), lambda s: s.replace("/tmp", "s3:/"))
+    FileFailure(file='s3://a', message='s3://a: bad', line=None, internal=False)
+    """
+    if isinstance(value, str):
+        return relabel(value)
+    if isinstance(value, (tuple, list)):
+        items = [relabeled(item, relabel) for item in value]
+        return type(value)(*items) if hasattr(value, "_fields") else type(value)(items)
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return dataclasses.replace(value, **{
+            field.name: relabeled(getattr(value, field.name), relabel)
+            for field in dataclasses.fields(value) if field.init})
+    return value
