@@ -1,17 +1,27 @@
-"""fsspec URLs as inputs and outputs of ``fix``/``check`` (``memory://``; BVH files)."""
+"""fsspec URLs as inputs and outputs of ``fix``/``check`` (``memory://``): BVH, USD, glTF.
+
+The reference is always the same command on a local copy of the same files: the outputs
+through ``memory://`` must be its bytes, and its messages the local ones with the URLs in
+place of the paths.
+"""
 
 from __future__ import annotations
 
 import json
+import os
+import tempfile
+import time
 import uuid
 from pathlib import Path
 
 import fsspec
 import pytest
 from distributed import Client
+from gltf_synth import shepperd, simple, spin
+from pxr import Gf, Sdf, Usd, UsdGeom
 
 from eulerfilter.cli import main
-from eulerfilter.commands import urls
+from eulerfilter.commands import batch, urls
 
 DATA = Path(__file__).parent / "data" / "bvh"
 SOURCES = sorted(DATA.glob("*.bvh"))[:3]
@@ -91,13 +101,6 @@ def test_a_failed_write_leaves_the_destination_and_no_temporary(memory, monkeypa
     assert fs.ls(f"{root}/out", detail=False) == [f"{root}/out/a.bvh"]
 
 
-def test_a_url_that_is_not_bvh_is_that_files_failure(capsys, memory):
-    fs, root = memory
-    fs.pipe(f"{root}/x/scene.usda", b"#usda 1.0\n")
-    code, _, err = run(capsys, "check", f"memory://{root}/x/scene.usda")
-    assert code == 3 and "only BVH files are read from fsspec URLs so far" in err
-
-
 def test_fix_in_place_on_memory_changes_only_what_needs_it(capsys, memory):
     fs, root = memory
     before = {name: fs.cat(name) for name in fs.find(f"{root}/lib")}
@@ -135,3 +138,257 @@ def test_earlier_outputs_in_a_url_folder_are_not_inputs_again(capsys, memory):
     assert sorted(fs.find(f"{root}/lib")) == before
     assert not [name for name in before if "_fixed_fixed" in name or "/out/out/" in name]
     assert [name for name in before if name.endswith("_fixed.bvh")]
+
+
+
+# ----------------------------------------------------------------------------------------
+# USD and glTF through memory://: the bytes and the messages of the same run done locally
+# ----------------------------------------------------------------------------------------
+
+def usd_scene(path: Path, zs=(170.0, -175.0, -160.0, 175.0)) -> None:
+    """An Xform whose rotateXYZ z angle wraps between the given samples (time codes 0..)."""
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    stage = Usd.Stage.Open(layer)  # (kept: the prim lives as long as its stage)
+    op = UsdGeom.Xform.Define(stage, "/Arm").AddRotateXYZOp()
+    for t, z in enumerate(zs):
+        op.Set(Gf.Vec3f(0, 10, z), t)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    assert layer.Export(str(path))  # .usdc: crate, .usda: text
+
+
+def mixed_library(folder: Path) -> Path:
+    """USD (text, crate, one clean), glTF (.gltf + .bin, .glb), a BVH take, two bad files."""
+    usd_scene(folder / "scene.usda")
+    usd_scene(folder / "sub" / "shot.usdc")
+    usd_scene(folder / "sub" / "calm.usda", zs=(10.0, 20.0, 30.0))
+    flips = shepperd(spin(30, 25.0)).astype("<f4")
+    simple(folder / "walk.gltf", flips, container="gltf")  # walk.bin beside it
+    simple(folder / "sub" / "run.glb", flips)
+    (folder / "take.bvh").write_bytes(SOURCES[2].read_bytes())
+    (folder / "broken.glb").write_bytes(b"glTF\x02\x00\x00\x00\x10\x00\x00\x00")
+    (folder / "sub" / "noise.usda").write_bytes(b"#usda 1.0\n(\n  garbage\n")
+    (folder / "notes.txt").write_text("not an input")
+    return folder
+
+
+def upload(fs, local: Path, root: str) -> None:
+    for path in sorted(local.rglob("*")):
+        if path.is_file():
+            fs.pipe(f"{root}/{path.relative_to(local).as_posix()}", path.read_bytes())
+
+
+def memory_tree(fs, root: str) -> dict[str, bytes]:
+    top = root.rstrip("/") + "/"
+    return {name[len(top):]: fs.cat(name) for name in sorted(fs.find(root))}
+
+
+def local_tree(folder: Path) -> dict[str, bytes]:
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*"))
+            if p.is_file()}
+
+
+def leftovers(fs, root: str) -> list[str]:
+    """Temporary objects in the memory folder and this process's staging folders."""
+    staged = [name for name in os.listdir(tempfile.gettempdir())
+              if name.startswith(f"eulerfilter-{os.getpid()}-")]
+    return [name for name in fs.find(root) if name.endswith(".eftmp")] + staged
+
+
+@pytest.fixture
+def mixed(memory, tmp_path):
+    """The same mixed library at ``memory://ROOT/mix`` and ``tmp_path/mix``; ROOT mapped."""
+    fs, root = memory
+    upload(fs, mixed_library(tmp_path / "mix"), f"{root}/mix")
+    return fs, root, lambda text: text.replace(f"memory://{root}", str(tmp_path))
+
+
+EXECUTORS = {"jobs 1": [], "jobs 2": ["--jobs", "2"],
+             "scheduler local": ["--scheduler", "local", "--jobs", "2"]}
+
+
+@pytest.mark.parametrize("executor", list(EXECUTORS))
+def test_fix_of_usd_and_gltf_through_memory_writes_the_bytes_of_a_local_fix(
+        capsys, mixed, tmp_path, executor):
+    fs, root, as_local = mixed
+    code, out, err = run(capsys, "fix", f"memory://{root}/mix", "--out-dir",
+                         f"memory://{root}/out", "--json", *EXECUTORS[executor])
+    local_code, local_out, local_err = run(capsys, "fix", tmp_path / "mix", "--out-dir",
+                                           tmp_path / "out", "--json")
+    assert code == local_code == 1  # the two bad files
+    assert as_local(err) == local_err and len(err.splitlines()) == 2
+    assert as_local(out) == local_out  # the summaries, the outputs' names included
+    written = memory_tree(fs, f"{root}/out")
+    assert written == local_tree(tmp_path / "out")
+    assert {"walk.gltf", "walk.bin", "sub/run.glb", "sub/shot.usdc", "scene.usda"} <= set(
+        written)
+    assert memory_tree(fs, f"{root}/mix") == local_tree(tmp_path / "mix")  # inputs as they were
+    assert not leftovers(fs, root)
+
+
+def test_check_of_usd_and_gltf_at_memory_urls_reports_as_locally(capsys, mixed, tmp_path):
+    fs, root, as_local = mixed
+    code, out, err = run(capsys, "check", f"memory://{root}/mix", "--json",
+                         "--report", tmp_path / "m.json")
+    local_code, local_out, local_err = run(capsys, "check", tmp_path / "mix", "--json",
+                                           "--report", tmp_path / "l.json")
+    assert code == local_code == 3
+    assert as_local(out) == local_out and as_local(err) == local_err
+    formats = {Path(s["file"]).suffix: s.get("format") for s in json.loads(out)}
+    assert formats[".usdc"] == "usd" and formats[".gltf"] == "gltf"
+    assert as_local((tmp_path / "m.json").read_text()) == (tmp_path / "l.json").read_text()
+    assert "memory:///" in err and "eulerfilter-" not in err  # URLs, never the local copies
+    assert not leftovers(fs, root)
+
+
+@pytest.mark.parametrize("options", [["--in-place"], ["--suffix", "_fixed"]],
+                         ids=["in place", "suffix"])
+def test_outputs_beside_the_inputs_on_memory_as_locally(capsys, mixed, tmp_path, options):
+    fs, root, as_local = mixed
+    before = memory_tree(fs, f"{root}/mix")
+    code, _, err = run(capsys, "fix", f"memory://{root}/mix", *options)
+    local_code, _, local_err = run(capsys, "fix", tmp_path / "mix", *options)
+    assert code == local_code == 1 and as_local(err) == local_err
+    after = memory_tree(fs, f"{root}/mix")
+    assert after == local_tree(tmp_path / "mix")
+    changed = {name for name in after if before.get(name) != after[name]}
+    if options == ["--in-place"]:  # only what needs it; a .gltf keeps its JSON, not its .bin
+        assert changed == {"walk.bin", "sub/run.glb", "scene.usda", "sub/shot.usdc", "take.bvh"}
+    else:  # the buffer would replace the input's: named for the output
+        assert {"walk_fixed.gltf", "walk_fixed.bin", "sub/calm_fixed.usda"} <= changed
+        assert not changed & set(before)
+    assert not leftovers(fs, root)
+
+
+def test_one_gltf_url_to_a_local_file_and_back(capsys, mixed, tmp_path):
+    fs, root, _ = mixed
+    code, _, _ = run(capsys, "fix", f"memory://{root}/mix/walk.gltf", "-o", tmp_path / "w.gltf")
+    assert code == 0
+    # The buffer goes beside the output under its own name, as from a local input.
+    assert sorted(p.name for p in tmp_path.iterdir() if p.is_file()) == ["w.gltf", "walk.bin"]
+    assert (tmp_path / "walk.bin").read_bytes() != fs.cat(f"{root}/mix/walk.bin")  # repaired
+    code, _, _ = run(capsys, "fix", tmp_path / "w.gltf", "-o", f"memory://{root}/back/w.gltf")
+    assert code == 0
+    assert memory_tree(fs, f"{root}/back") == {
+        "walk.bin": (tmp_path / "walk.bin").read_bytes(),
+        "w.gltf": (tmp_path / "w.gltf").read_bytes()}
+
+
+@pytest.mark.parametrize("name,content,expected", [
+    ("bad.glb", b"glTF\x02\x00\x00\x00\x10\x00\x00\x00", "bad.glb: "),
+    ("bad.usdc", b"PXR-USDC" + bytes(40), "bad.usdc: "),
+    ("lost.gltf", json.dumps({"asset": {"version": "2.0"}, "buffers": [
+        {"byteLength": 4, "uri": "lost.bin"}]}).encode(), "lost.bin: No such file"),
+])
+def test_a_malformed_file_at_a_url_is_one_line_naming_the_url(capsys, memory, tmp_path, name,
+                                                              content, expected):
+    fs, root = memory
+    fs.pipe(f"{root}/bad/{name}", content)
+    (tmp_path / name).write_bytes(content)
+    for command, status in (("check", 3), ("fix", 1)):
+        where = ["--out-dir", f"memory://{root}/out"] if command == "fix" else []
+        code, _, err = run(capsys, command, f"memory://{root}/bad/{name}", *where)
+        local_where = ["--out-dir", tmp_path / "out"] if command == "fix" else []
+        local_code, _, local_err = run(capsys, command, tmp_path / name, *local_where)
+        assert code == local_code == status
+        [line] = err.splitlines()
+        assert f"error: memory://{root}/bad/{expected}" in line
+        assert line.replace(f"memory://{root}/bad", str(tmp_path)) == local_err.strip()
+    assert not fs.exists(f"{root}/out") and not leftovers(fs, root)
+
+
+def test_a_failed_upload_leaves_no_output_and_no_temporary(capsys, mixed, monkeypatch):
+    fs, root, _ = mixed
+
+    def broken_move(self, *args, **kwargs):
+        raise OSError("the store went away")
+
+    monkeypatch.setattr(type(fs), "mv", broken_move)
+    code, _, err = run(capsys, "fix", f"memory://{root}/mix/walk.gltf", "-o",
+                       f"memory://{root}/out/walk.gltf")
+    assert code == 1
+    assert err.strip() == (f"eulerfilter fix: error: memory://{root}/out/walk.gltf: "
+                           "cannot write: the store went away")
+    assert not fs.exists(f"{root}/out") or not fs.find(f"{root}/out")
+    assert not leftovers(fs, root)
+
+
+def test_follow_references_is_refused_for_a_usd_url_and_bvh_goes_on(capsys, mixed):
+    fs, root, _ = mixed
+    code, _, err = run(capsys, "check", f"memory://{root}/mix/scene.usda",
+                       f"memory://{root}/mix/take.bvh", "--follow-references")
+    assert code == 3
+    [line] = err.splitlines()
+    assert f"memory://{root}/mix/scene.usda: --follow-references is not available for fsspec " \
+           "URLs" in line
+
+
+def test_a_cluster_in_other_processes_cannot_take_memory_urls(capsys, mixed, monkeypatch):
+    fs, root, _ = mixed
+    monkeypatch.setattr(batch, "_workers_in_this_process", lambda client: False)
+    with Client(processes=False, n_workers=1, threads_per_worker=1,
+                dashboard_address=":0") as client:
+        code, out, err = run(capsys, "check", f"memory://{root}/mix/take.bvh", "--scheduler",
+                             client.scheduler.address)
+    assert code == 1 and out == ""
+    [line] = err.splitlines()
+    assert "memory:// files live in this process" in line and "--scheduler local" in line
+
+
+def test_every_url_file_is_staged_alone_and_the_folder_removed(memory):
+    fs, root = memory
+    fs.pipe(f"{root}/g/a.gltf", json.dumps({"buffers": [{"uri": "a%20b.bin"},
+                                                        {"uri": "../up.bin"},
+                                                        {"uri": "gone.bin"}]}).encode())
+    fs.pipe(f"{root}/g/a b.bin", b"1")
+    fs.pipe(f"{root}/up.bin", b"2")
+    fs.pipe(f"{root}/g/other.bin", b"3")  # not named: not copied
+    with urls.Staging() as staging:
+        local = Path(staging.fetch(f"memory://{root}/g/a.gltf"))
+        copied = sorted(p.relative_to(staging.root).as_posix() for p in staging.root.rglob("*")
+                        if p.is_file())
+        top = staging.root
+    base = f"memory{root}"
+    assert copied == [f"{base}/g/a b.bin", f"{base}/g/a.gltf", f"{base}/up.bin"]
+    assert local == top / "memory" / root.strip("/") / "g" / "a.gltf"
+    assert not top.exists()
+
+
+# ----------------------------------------------------------------------------------------
+# Results stream back: each arrives when its task ends, not with the batch
+# ----------------------------------------------------------------------------------------
+
+def pause(seconds: float) -> float:
+    time.sleep(seconds)
+    return seconds
+
+
+@pytest.mark.parametrize("executor", ["jobs 2", "dask"])
+def test_results_arrive_as_each_task_ends(executor):
+    arrived: list[tuple[int, float]] = []
+    seen = []
+
+    class Bar(batch.Progress):
+        def update(self, name):
+            seen.append(len(arrived))  # the bar moves as the result is handed on
+            super().update(name)
+
+    tasks = [1.5, 0.01, 0.01, 0.01]  # the first task ends last
+    options = {"jobs": 2}
+    started = time.monotonic()
+    if executor == "dask":
+        with Client(processes=False, n_workers=2, threads_per_worker=1,
+                    dashboard_address=":0") as client:
+            results = batch.run_batch(pause, tasks, failure=None, scheduler=client,
+                                      progress=Bar(4, enabled=False),
+                                      on_result=lambda i, r: arrived.append(
+                                          (i, time.monotonic() - started)), **options)
+    else:
+        results = batch.run_batch(pause, tasks, failure=None, progress=Bar(4, enabled=False),
+                                  on_result=lambda i, r: arrived.append(
+                                      (i, time.monotonic() - started)), **options)
+    assert results == tasks  # input order in the list
+    order = [index for index, _ in arrived]
+    # Taken in input order, the slow first task would come first and hold the others back.
+    assert sorted(order) == [0, 1, 2, 3] and order[0] != 0
+    assert arrived[0][1] < dict(arrived)[0] - 0.5  # long before the slow one ended
+    assert seen == [1, 2, 3, 4]  # the bar moved with each result, not at the end
