@@ -392,3 +392,11 @@ def test_results_arrive_as_each_task_ends(executor):
     assert sorted(order) == [0, 1, 2, 3] and order[0] != 0
     assert arrived[0][1] < dict(arrived)[0] - 0.5  # long before the slow one ended
     assert seen == [1, 2, 3, 4]  # the bar moved with each result, not at the end
+
+
+def test_an_output_url_of_another_format_is_a_usage_error(capsys, mixed):
+    fs, root, _ = mixed
+    code, _, err = run(capsys, "fix", f"memory://{root}/mix/take.bvh", "-o",
+                       f"memory://{root}/out/take.usda")
+    assert code == 2 and "the output keeps its format, so name it .bvh" in err
+    assert not fs.exists(f"{root}/out")

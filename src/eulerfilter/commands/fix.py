@@ -20,7 +20,7 @@ import argparse
 import os
 import posixpath
 import shlex
-from pathlib import Path
+from pathlib import Path, PurePath, PurePosixPath
 from typing import TYPE_CHECKING
 
 from . import SUMMARIES
@@ -151,7 +151,7 @@ def _output_is_a_folder(args: argparse.Namespace) -> str:
             f"too); {_alternatives(args, '-o ' + shlex.quote(folder))}")
 
 
-def _output_kind(source: Path, target: Path) -> str | None:
+def _output_kind(source: PurePath, target: PurePath) -> str | None:
     """Return a usage-error message if ``-o`` names another format than the input's.
 
     BVH, USD and glTF differ; so do ``.gltf`` (JSON) and ``.glb`` (binary), since the output
@@ -225,6 +225,10 @@ def _plan_url_outputs(args: argparse.Namespace, files: list[tuple[Path | str, Pa
     if args.output:
         if len(files) != 1 or files[0][1] is not None:
             return "-o/--output takes exactly one input file; use --out-dir for several"
+        # (Only the extensions count: a PurePosixPath reads them from a URL as from a path.)
+        problem = _output_kind(PurePosixPath(str(files[0][0])), PurePosixPath(args.output))
+        if problem:
+            return problem
         pairs = [(str(files[0][0]), args.output)]
     elif args.out_dir:
         out = args.out_dir.rstrip("/")
