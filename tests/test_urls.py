@@ -17,6 +17,7 @@ from pathlib import Path
 import fsspec
 import pytest
 from distributed import Client
+from fsspec.registry import known_implementations
 from gltf_synth import shepperd, simple, spin
 from pxr import Gf, Sdf, Usd, UsdGeom
 
@@ -400,3 +401,19 @@ def test_an_output_url_of_another_format_is_a_usage_error(capsys, mixed):
                        f"memory://{root}/out/take.usda")
     assert code == 2 and "the output keeps its format, so name it .bvh" in err
     assert not fs.exists(f"{root}/out")
+
+
+def test_a_scheme_without_its_backend_is_one_line_per_url_naming_the_package(capsys, memory,
+                                                                             monkeypatch):
+    fs, root = memory
+    monkeypatch.setitem(known_implementations, "nosuchfs", {
+        "class": "nosuchfs_module.NoSuchFileSystem", "err": "Install nosuchfs to access it"})
+    code, _, err = run(capsys, "check", "nosuchfs://bucket/takes/", f"memory://{root}/lib/sub")
+    assert code == 3
+    assert err.splitlines() == [
+        "eulerfilter check: error: nosuchfs://bucket/takes/: Install nosuchfs to access it"]
+    code, _, err = run(capsys, "fix", f"memory://{root}/lib/sub", "--out-dir", "nosuchfs://b/o")
+    assert code == 1 and len(err.splitlines()) == len(SOURCES)
+    assert [line.split("error: ")[1] for line in err.splitlines()] == [
+        f"nosuchfs://b/o/{source.name}: cannot write: Install nosuchfs to access it"
+        for source in SOURCES]

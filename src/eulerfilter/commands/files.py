@@ -514,7 +514,10 @@ def _on_urls(task: FileTask, job) -> FileSummary | FileFailure:
             source = staging.fetch(task.source) if is_url(task.source) else task.source
             target = task.target
             if target is not None and is_url(target):
-                target = staging.local(target)
+                try:
+                    target = staging.local(target)
+                except ImportError as error:  # no backend for the output's scheme
+                    return FileFailure(task.source, f"{target}: cannot write: {error}")
             if task.follow_references and file_format(source) not in ("bvh", "gltf"):
                 return FileFailure(task.source, f"{task.source}: --follow-references is not "
                                    "available for fsspec URLs (the layers a USD file brings "

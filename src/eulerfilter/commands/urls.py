@@ -66,12 +66,13 @@ def file_system(url: str) -> tuple[Any, str]:
     Raises
     ------
     ImportError
-        fsspec is not installed; the message says how to install it.
+        fsspec, or its backend for the URL's scheme (``s3fs`` for ``s3://``), is not
+        installed; the message says what to install (a file's failure line adds the URL).
     """
     try:
         import fsspec
     except ImportError as error:
-        raise ImportError(f"{url}: fsspec URLs need fsspec: {FSSPEC_HINT}") from error
+        raise ImportError(f"fsspec URLs need fsspec: {FSSPEC_HINT}") from error
     return fsspec.core.url_to_fs(url)
 
 
@@ -85,7 +86,9 @@ def collect_urls(url: str, suffixes: Iterable[str], *, skip_suffix: str | None =
 
     Returns ``(file URL, folder URL or None)`` pairs, as ``batch.collect_files`` does, which
     also skips, inside folders, stems ending with ``skip_suffix`` and what lies below the
-    folder URL ``skip_folder`` (earlier outputs).
+    folder URL ``skip_folder`` (earlier outputs). A URL whose fsspec backend is not
+    installed is returned as a file: its task then fails with the line saying what to
+    install.
 
     Examples
     --------
@@ -98,12 +101,16 @@ def collect_urls(url: str, suffixes: Iterable[str], *, skip_suffix: str | None =
     >>> [f for f, _ in collect_urls("memory://lib", (".bvh",), skip_folder="memory://lib/sub")]
     ['memory:///lib/b.bvh']
     """
-    fs, path = file_system(url)
+    try:
+        fs, path = file_system(url)
+    except ImportError:  # no backend here: taken as a file, whose failure line says so
+        return [(url, None)]
     if not fs.isdir(path):
         return [(url, None)]
     skipped = None
     if skip_folder is not None and is_url(skip_folder):
-        skipped = file_system(skip_folder)[1].rstrip("/") + "/"
+        with contextlib.suppress(ImportError):  # (the outputs' own failure lines say it)
+            skipped = file_system(skip_folder)[1].rstrip("/") + "/"
     found: list[tuple[str, str | None]] = []
     for name in sorted(fs.find(path)):
         stem, extension = posixpath.splitext(name)
@@ -139,7 +146,10 @@ def process_local(url: str) -> bool:
     >>> process_local("memory://lib/a.bvh"), process_local("lib/a.bvh")
     (True, False)
     """
-    return is_url(url) and _protocol(file_system(url)[0]) in PROCESS_LOCAL
+    try:
+        return is_url(url) and _protocol(file_system(url)[0]) in PROCESS_LOCAL
+    except ImportError:  # no backend: the task fails, wherever it runs
+        return False
 
 
 def _protocol(fs: Any) -> str:
