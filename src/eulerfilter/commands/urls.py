@@ -39,6 +39,8 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, Literal
 
+from .batch import USD_SUFFIXES
+
 #: How to install what URLs need.
 FSSPEC_HINT = "pip install fsspec (or 'eulerfilter[dask]')"
 #: fsspec protocols whose files only this process sees.
@@ -274,7 +276,7 @@ def buffer_uris(data: bytes) -> list[str]:
 
 
 #: Extensions whose files bring in no buffer files (every other may be glTF by content).
-_NO_BUFFERS = (".bvh", ".usd", ".usda", ".usdc")
+_NO_BUFFERS = (".bvh", *USD_SUFFIXES)
 
 
 class Staging:
