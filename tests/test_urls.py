@@ -313,6 +313,25 @@ def test_a_failed_upload_leaves_no_output_and_no_temporary(capsys, mixed, monkey
     assert not leftovers(fs, root)
 
 
+def test_a_gltf_and_its_buffer_are_stored_aside_before_either_moves(capsys, mixed,
+                                                                    monkeypatch):
+    fs, root, _ = mixed
+    moves = []
+    move = type(fs).mv
+
+    def watched(self, source, destination, *args, **kwargs):
+        aside = sorted(name.rsplit("/", 1)[1] for name in fs.find(f"{root}/out")
+                       if name.endswith(".eftmp"))
+        moves.append((destination.rsplit("/", 1)[1], len(aside)))
+        return move(self, source, destination, *args, **kwargs)
+
+    monkeypatch.setattr(type(fs), "mv", watched)
+    code, _, _ = run(capsys, "fix", f"memory://{root}/mix/walk.gltf", "-o",
+                     f"memory://{root}/out/walk.gltf")
+    assert code == 0
+    assert moves == [("walk.bin", 2), ("walk.gltf", 1)]  # both aside first; the buffer first
+
+
 def test_follow_references_is_refused_for_a_usd_url_and_bvh_goes_on(capsys, mixed):
     fs, root, _ = mixed
     code, _, err = run(capsys, "check", f"memory://{root}/mix/scene.usda",
