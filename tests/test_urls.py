@@ -436,3 +436,23 @@ def test_a_scheme_without_its_backend_is_one_line_per_url_naming_the_package(cap
     assert [line.split("error: ")[1] for line in err.splitlines()] == [
         f"nosuchfs://b/o/{source.name}: cannot write: Install nosuchfs to access it"
         for source in SOURCES]
+
+
+@pytest.mark.parametrize("command", ["check", "fix"])
+def test_a_url_folder_without_inputs_is_a_warning_as_locally(capsys, memory, tmp_path, command):
+    fs, root = memory
+    fs.pipe(f"{root}/notes/readme.txt", b"no takes here")
+    (tmp_path / "notes").mkdir()
+    (tmp_path / "notes" / "readme.txt").write_text("no takes here")
+    where = ["--out-dir", f"memory://{root}/out"] if command == "fix" else []
+    code, _, err = run(capsys, command, f"memory://{root}/notes", f"memory://{root}/lib/sub",
+                       *where)
+    local_where = ["--out-dir", tmp_path / "out"] if command == "fix" else []
+    (tmp_path / "takes").mkdir()
+    (tmp_path / "takes" / SOURCES[0].name).write_bytes(SOURCES[0].read_bytes())
+    _, _, local_err = run(capsys, command, tmp_path / "notes", tmp_path / "takes", *local_where)
+    warning = [line for line in err.splitlines() if "warning" in line]
+    assert warning == [f"eulerfilter {command}: warning: memory://{root}/notes: no .bvh or "
+                       ".usd/.usda/.usdc files in this folder"]
+    assert [line.replace(str(tmp_path), f"memory://{root}") for line in local_err.splitlines()
+            if "warning" in line] == warning

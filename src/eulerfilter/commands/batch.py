@@ -98,9 +98,15 @@ def empty_folders(paths, found) -> list[str]:
     >>> empty_folders([folder, "walk.bvh"], [(Path("walk.bvh"), None)]) == [folder]
     True
     """
-    roots = {os.fspath(root) for _, root in found if root is not None}
-    return [os.fspath(path) for path in paths
-            if os.path.isdir(path) and os.fspath(Path(path)) not in roots]
+    from .urls import is_folder, is_url
+
+    def key(path) -> str:  # (a URL as given: a Path would fold its "//")
+        return str(path) if is_url(path) else os.fspath(Path(path))
+
+    roots = {key(root) for _, root in found if root is not None}
+    return [str(path) for path in paths
+            if (is_folder(str(path)) if is_url(path) else os.path.isdir(path))
+            and key(path) not in roots]
 
 
 class Progress:

@@ -28,7 +28,7 @@ from ._common import ExitCode, add_bvh_options, fail, plain, print_warning, usag
 from .batch import USD_SUFFIXES, collect_files
 from .limits import LimitsFileError, limits_from_args
 from .orders import reorder_from_args
-from .urls import is_url
+from .urls import below, is_folder, is_url
 from .urls import relative as url_relative
 
 if TYPE_CHECKING:
@@ -258,6 +258,14 @@ def _plan_url_outputs(args: argparse.Namespace, files: list[tuple[Path | str, Pa
     return pairs
 
 
+def _found_nothing(folder: str, sources: list[str]) -> bool:
+    """Tell whether ``folder`` (local or a URL) is a folder that gave no input file."""
+    if is_url(folder):
+        return is_folder(folder) and not any(is_url(s) and below(s, folder) for s in sources)
+    return os.path.isdir(folder) and not any(
+        not is_url(s) and Path(s).is_relative_to(folder) for s in sources)
+
+
 def run(args: argparse.Namespace) -> int:
     """Repair the files; 0 if all were written, 1 if any failed, 2 for a usage error."""
     # The formats and the report load here, not with the parser: --help starts fast.
@@ -271,9 +279,8 @@ def run(args: argparse.Namespace) -> int:
         limits = limits_from_args(args)
     except LimitsFileError as error:
         return usage_error(COMMAND, str(error))
-    sources = [Path(source) for source, _ in pairs]
     for folder in args.inputs:
-        if os.path.isdir(folder) and not any(source.is_relative_to(folder) for source in sources):
+        if _found_nothing(folder, [source for source, _ in pairs]):
             print_warning(COMMAND, f"{folder}: no .bvh or .usd/.usda/.usdc files in this folder")
     tasks = [FileTask(source, target, args.threshold, args.lock_margin, args.strict,
                       follow_references=args.follow_references, limits=limits,

@@ -137,6 +137,39 @@ def relative(url: str, root: str) -> str:
     return posixpath.relpath(path, top)
 
 
+def is_folder(url: str) -> bool:
+    """Tell whether ``url`` names a folder (False where its fsspec backend is missing).
+
+    Examples
+    --------
+    >>> write_bytes("memory://shelf/a.bvh", b"")
+    >>> is_folder("memory://shelf"), is_folder("memory://shelf/a.bvh")
+    (True, False)
+    """
+    try:
+        fs, path = file_system(url)
+    except ImportError:
+        return False
+    return fs.isdir(path)
+
+
+def below(url: str, folder: str) -> bool:
+    """Tell whether the file ``url`` lies in the folder URL ``folder`` (at any depth).
+
+    Examples
+    --------
+    >>> below("memory:///lib/sub/a.bvh", "memory://lib"), below("memory://libx/a", "memory://lib")
+    (True, False)
+    """
+    try:
+        fs, path = file_system(url)
+        top_fs, top = file_system(folder)
+    except ImportError:
+        return False
+    prefix = top_fs.unstrip_protocol(top.rstrip("/")) + "/"
+    return fs.unstrip_protocol(path).startswith(prefix)
+
+
 def process_local(url: str) -> bool:
     """Tell whether only this process sees the files of ``url`` (``memory://``).
 
