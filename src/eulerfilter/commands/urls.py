@@ -28,6 +28,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import errno
+import hashlib
 import json
 import os
 import posixpath
@@ -227,8 +228,10 @@ def _temporary(path: str) -> str:
     return posixpath.join(folder, f".{name}.{uuid.uuid4().hex[:8]}.eftmp")
 
 
-def write_files(files: Iterable[tuple[str, bytes]]) -> None:
+def write_files(files: Iterable[tuple[str, bytes | Path]]) -> None:
     """Write each ``(url, data)``: all to hidden temporary names first, then each moved over.
+
+    ``data`` is the bytes, or a local file whose content is streamed up.
 
     No destination changes before every file is stored aside; the moves then go in the
     order given (a glTF document after its buffers). If anything fails, every temporary
@@ -246,7 +249,10 @@ def write_files(files: Iterable[tuple[str, bytes]]) -> None:
             fs, path = file_system(url)
             temporary = _temporary(path)
             pending.append((fs, temporary, path))  # before the write: a part is removed too
-            fs.pipe_file(temporary, data)
+            if isinstance(data, Path):
+                fs.put_file(str(data), temporary)
+            else:
+                fs.pipe_file(temporary, data)
         while pending:
             fs, temporary, path = pending[0]
             fs.mv(temporary, path)
@@ -312,6 +318,15 @@ def buffer_uris(data: bytes) -> list[str]:
 _NO_BUFFERS = (".bvh", *USD_SUFFIXES)
 
 
+def _digest(path: Path) -> bytes:
+    """SHA-256 of a file, read in blocks (a large take is not held twice in memory)."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as file:
+        for block in iter(lambda: file.read(1 << 20), b""):
+            digest.update(block)
+    return digest.digest()
+
+
 class Staging:
     """A private local folder that mirrors the URL files of one task (a context manager).
 
@@ -340,7 +355,7 @@ class Staging:
         self.root = Path()
         self._folder: Any = None
         self._systems: dict[str, Any] = {}
-        self._fetched: dict[Path, bytes] = {}
+        self._fetched: dict[Path, bytes] = {}  # digests: a file's bytes are not kept twice
         self._names: dict[str, str] = {}  # mirror -> URL as the caller named it
         self._outputs: set[Path] = set()
 
@@ -398,7 +413,7 @@ class Staging:
     def _put(self, local: Path, data: bytes) -> None:
         local.parent.mkdir(parents=True, exist_ok=True)
         local.write_bytes(data)
-        self._fetched[local] = data
+        self._fetched[local] = _digest(local)
 
     def _url(self, local: Path) -> str:
         protocol, *parts = local.relative_to(self.root).parts
@@ -411,13 +426,12 @@ class Staging:
         The outputs named by :meth:`local` are moved into place last (after the buffer
         files that a glTF document names), all through :func:`write_files`.
         """
-        changed = []
-        for local in sorted(p for p in self.root.rglob("*") if p.is_file()):
-            data = local.read_bytes()
-            if not local.name.endswith(".eftmp") and self._fetched.get(local) != data:
-                changed.append((local in self._outputs, self._url(local), data))
+        changed = [(local in self._outputs, self._url(local), local)
+                   for local in sorted(p for p in self.root.rglob("*") if p.is_file())
+                   if not local.name.endswith(".eftmp")
+                   and self._fetched.get(local) != _digest(local)]
         changed.sort(key=lambda item: item[0])  # (stable: sorted names within each part)
-        write_files((url, data) for _, url, data in changed)
+        write_files((url, local) for _, url, local in changed)
         return [url for _, url, _ in changed]
 
     def relabel(self, text: str) -> str:
