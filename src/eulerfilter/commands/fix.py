@@ -20,7 +20,7 @@ import argparse
 import os
 import posixpath
 import shlex
-from pathlib import Path
+from pathlib import Path, PurePath, PurePosixPath
 from typing import TYPE_CHECKING
 
 from . import SUMMARIES
@@ -28,7 +28,7 @@ from ._common import ExitCode, add_bvh_options, fail, plain, print_warning, usag
 from .batch import USD_SUFFIXES, collect_files
 from .limits import LimitsFileError, limits_from_args
 from .orders import reorder_from_args
-from .urls import is_url
+from .urls import below, is_folder, is_url
 from .urls import relative as url_relative
 
 if TYPE_CHECKING:
@@ -151,7 +151,7 @@ def _output_is_a_folder(args: argparse.Namespace) -> str:
             f"too); {_alternatives(args, '-o ' + shlex.quote(folder))}")
 
 
-def _output_kind(source: Path, target: Path) -> str | None:
+def _output_kind(source: PurePath, target: PurePath) -> str | None:
     """Return a usage-error message if ``-o`` names another format than the input's.
 
     BVH, USD and glTF differ; so do ``.gltf`` (JSON) and ``.glb`` (binary), since the output
@@ -225,6 +225,10 @@ def _plan_url_outputs(args: argparse.Namespace, files: list[tuple[Path | str, Pa
     if args.output:
         if len(files) != 1 or files[0][1] is not None:
             return "-o/--output takes exactly one input file; use --out-dir for several"
+        # (Only the extensions count: a PurePosixPath reads them from a URL as from a path.)
+        problem = _output_kind(PurePosixPath(str(files[0][0])), PurePosixPath(args.output))
+        if problem:
+            return problem
         pairs = [(str(files[0][0]), args.output)]
     elif args.out_dir:
         out = args.out_dir.rstrip("/")
@@ -254,6 +258,14 @@ def _plan_url_outputs(args: argparse.Namespace, files: list[tuple[Path | str, Pa
     return pairs
 
 
+def _found_nothing(folder: str, sources: list[str]) -> bool:
+    """Tell whether ``folder`` (local or a URL) is a folder that gave no input file."""
+    if is_url(folder):
+        return is_folder(folder) and not any(is_url(s) and below(s, folder) for s in sources)
+    return os.path.isdir(folder) and not any(
+        not is_url(s) and Path(s).is_relative_to(folder) for s in sources)
+
+
 def run(args: argparse.Namespace) -> int:
     """Repair the files; 0 if all were written, 1 if any failed, 2 for a usage error."""
     # The formats and the report load here, not with the parser: --help starts fast.
@@ -267,9 +279,8 @@ def run(args: argparse.Namespace) -> int:
         limits = limits_from_args(args)
     except LimitsFileError as error:
         return usage_error(COMMAND, str(error))
-    sources = [Path(source) for source, _ in pairs]
     for folder in args.inputs:
-        if os.path.isdir(folder) and not any(source.is_relative_to(folder) for source in sources):
+        if _found_nothing(folder, [source for source, _ in pairs]):
             print_warning(COMMAND, f"{folder}: no .bvh or .usd/.usda/.usdc files in this folder")
     tasks = [FileTask(source, target, args.threshold, args.lock_margin, args.strict,
                       follow_references=args.follow_references, limits=limits,
