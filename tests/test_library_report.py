@@ -360,3 +360,28 @@ def test_every_format_is_summarised_by_the_one_type(library, usd_library):
     assert all(type(j) is JointSummary for s in summaries for j in s.joint_details)
     assert all(s.needs_fix and len(s.sketches) == 1 for s in summaries)  # a picture each
     assert [s.sketches[0].unit for s in summaries] == ["frames", "time codes", "keys"]
+
+
+def test_the_command_line_hands_each_file_to_the_report_as_it_ends(capsys, library, tmp_path,
+                                                                    monkeypatch):
+    from eulerfilter.commands import batch, library as library_module
+    added: list[str] = []
+    moved: list[int] = []
+    original_add, original_update = library_module.LibraryReport.add, batch.Progress.update
+
+    def add(self, summary, index=None):
+        added.append(Path(summary.file).name)
+        original_add(self, summary, index=index)
+
+    def update(self, name):
+        moved.append(len(added))  # the bar moves once the report has the file
+        original_update(self, name)
+
+    monkeypatch.setattr(library_module.LibraryReport, "add", add)
+    monkeypatch.setattr(batch.Progress, "update", update)
+    path = tmp_path / "r.json"
+    run(capsys, "check", library, "--report", path, "--jobs", "1")
+    assert sorted(added) == ["broken.bvh", "clean.bvh", "wrapped.bvh"]
+    assert moved == [1, 2, 3]
+    assert [f["file"] for f in json.loads(path.read_text())["files"]] == sorted(
+        str(p) for p in library.rglob("*.bvh"))

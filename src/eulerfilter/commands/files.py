@@ -40,7 +40,7 @@ from .batch import (
     run_batch,
     sigterm_deferred,
 )
-from .library import report_format, write_report
+from .library import LibraryReport, report_format
 from .limits import Limits
 from .orders import Reorder
 from .report import FileFailure, FileSummary, summarize, summarize_gltf, summarize_usd
@@ -528,17 +528,22 @@ def run_files(command: str, job, tasks: list[FileTask], args) -> list:
                       "absolute paths that every worker sees")
     here = any(process_local(name) for t in tasks for name in (t.source, t.target)
                if name is not None)
+    # The report takes each file as it ends (it keeps only that file's facts and picture).
+    gathered = LibraryReport(command) if getattr(args, "report", None) else None
+    on_result = None if gathered is None else (
+        lambda index, result: gathered.add(result, index=index))
     try:
         summaries = run_batch(job, tasks, failure=failure, jobs=args.jobs, progress=progress,
-                              cleanup=_remove_leftovers, scheduler=scheduler, in_process=here)
+                              cleanup=_remove_leftovers, scheduler=scheduler,
+                              on_result=on_result, in_process=here)
     except (ImportError, OSError, ProcessLocalError) as error:
         if scheduler is None:
             raise
         raise BatchError(f"--scheduler {scheduler}: {error}") from error
-    return _finish(command, args, summaries)
+    return _finish(command, args, summaries, gathered)
 
 
-def _finish(command: str, args, summaries: list) -> list:
+def _finish(command: str, args, summaries: list, gathered: LibraryReport | None = None) -> list:
     """Print each failure and warning, the JSON with ``--json``, and write ``--report``."""
     for summary in summaries:
         if summary.failed:
@@ -551,7 +556,8 @@ def _finish(command: str, args, summaries: list) -> list:
     report = getattr(args, "report", None)
     if report:
         try:
-            write_report(report, summaries, command)
+            assert gathered is not None  # run_files gathers whenever --report is given
+            gathered.write(report)
         except OSError as error:
             raise BatchError(f"--report: {write_error_message(report, error)}") from error
     return summaries
