@@ -126,12 +126,22 @@ class OrderAdvice(NamedTuple):
         The same for the order given (None when quaternions came without one).
     clearances : dict of str to float
         Every candidate order and its clearance, in candidate order.
+    wobbles : dict of str to float or None
+        Where the advice was ranked by what a user sees
+        (:func:`eulerfilter.repair.advise_order`): the worst wobble of the repaired curve in
+        every order evaluated, the given one first. None for :func:`recommend_order`, which
+        ranks by clearance alone.
+    winding : tuple of str
+        The orders evaluated whose repaired outer angles wind (both span more than 1.5
+        turns); empty for :func:`recommend_order`.
     """
 
     seq: str
     clearance: float
     current: float | None
     clearances: dict
+    wobbles: dict | None = None
+    winding: tuple[str, ...] = ()
 
 
 def _candidates(seq: str | None) -> tuple[str, ...]:

@@ -41,6 +41,7 @@ array([[170.,  10.,   0.],
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
@@ -52,6 +53,7 @@ from ._checks import MAX_ANGLE, check_angles, check_positive_finite
 from ._natural import keep_own_reading
 from ._seq import parse_seq
 from .closest import closest_euler
+from .conversions import reorder
 from .measures import OrderAdvice, recommend_order
 from .unroll import unroll, unwrap_angles
 
@@ -67,6 +69,7 @@ __all__ = [
     "WIND_DEG",
     "WOBBLE_DEG",
     "CurveRepair",
+    "advise_order",
     "advises",
     "classify_repair",
     "lock_distance",
@@ -375,10 +378,16 @@ def _classified(before, after, seq, degrees, threshold, lock_margin, bounds, tur
         distance = _classify.lock_distance(before[:, :, 1], seq, period)
         near = distance <= lock_margin
         clearance = distance.min(axis=0)
-        spans = np.ptp(after[:, :, [0, 2]], axis=0)
-        winds = (spans > 1.5 * period).all(axis=1)
-        for curve in np.flatnonzero((clearance <= lock_margin) | winds).tolist():
-            advice[curve] = recommend_order(before[:, curve], seq.text, degrees=degrees)
+        winds = _winding(after, period)
+        shows = (wobble_after > WOBBLE_DEG * period / 360.0) | winds
+        limited = (np.zeros(count, dtype=bool) if bounds is None
+                   else np.isfinite(bounds).any(axis=(1, 2)))
+        for curve in np.flatnonzero((clearance <= lock_margin) | shows).tolist():
+            if limited[curve]:  # another order's limits are not these: lock clearance only
+                advice[curve] = recommend_order(before[:, curve], seq.text, degrees=degrees)
+                continue
+            advice[curve] = _advise(before[:, curve], seq, degrees, threshold,
+                                    (float(wobble_after[curve]), bool(winds[curve])))
     outside = np.zeros((frames, count), dtype=bool)
     unreachable = np.zeros((frames, count), dtype=bool)
     if bounds is not None and frames:
@@ -504,8 +513,8 @@ def quat_angle(p: npt.ArrayLike, q: npt.ArrayLike, *,
 
 
 def advises(advice: tuple[str, float] | None, clearance: float | None,
-            seq: str | None) -> bool:
-    """Tell whether order advice is worth acting on: another order, ``ADVICE_GAIN_DEG`` farther.
+            seq: str | None, *, wobbles: Mapping[str, float] | None = None) -> bool:
+    """Tell whether order advice is worth acting on.
 
     Parameters
     ----------
@@ -515,21 +524,150 @@ def advises(advice: tuple[str, float] | None, clearance: float | None,
         The curve's own clearance from lock in ``seq`` (degrees).
     seq : str or None
         The curve's order now.
+    wobbles : mapping of str to float, optional
+        :attr:`OrderAdvice.wobbles` where :func:`advise_order` ranked the orders by what a
+        user sees: then the advice already weighs wobble, winding and clearance, and any
+        other order it names is worth taking.
 
     Returns
     -------
     bool
-        True when the advice names another order whose middle angle stays at least
-        ``ADVICE_GAIN_DEG`` (5 degrees) farther from lock.
+        Without ``wobbles``: True when the advice names another order whose middle angle
+        stays at least ``ADVICE_GAIN_DEG`` (5 degrees) farther from lock. With them: True
+        when it names another order.
 
     Examples
     --------
     >>> from eulerfilter.repair import advises
     >>> advises(("XZY", 79.0), 8.0, "ZXY"), advises(("ZXY", 8.0), 8.0, "ZXY")
     (True, False)
+    >>> advises(("XZY", 4.1), 8.3, "ZYX", wobbles={"ZYX": 6.3, "XZY": 0.4})
+    True
     """
-    return (advice is not None and clearance is not None and advice[0] != seq
-            and advice[1] >= clearance + ADVICE_GAIN_DEG)
+    if advice is None or clearance is None or advice[0] == seq:
+        return False
+    return wobbles is not None or advice[1] >= clearance + ADVICE_GAIN_DEG
+
+
+def advise_order(angles: npt.ArrayLike, seq: str, *, degrees: bool = False,
+                 threshold: float | None = None) -> OrderAdvice:
+    """Return the rotation order a curve reads best in: what a user sees first, then lock.
+
+    The rule behind ``check``'s advice and ``fix --reorder auto`` (docs/reorder.md). The
+    curve is repaired in ``seq`` (:func:`repair_curves`). It *shows* something when a step
+    of the repair wobbles more than ``WOBBLE_DEG`` (5 degrees; :func:`eulerfilter.wobble`,
+    real jumps aside) or its outer angles wind (both span more than 1.5 turns).
+
+    - It shows nothing: the order of largest lock clearance
+      (:func:`eulerfilter.recommend_order`) wins if it stays ``ADVICE_GAIN_DEG`` farther from
+      lock, and if its repaired curve shows nothing either (else the next farthest, down to
+      that gain; none: ``seq`` is kept).
+    - It shows something: every candidate order is read (the curve's rotations converted,
+      made continuous by :func:`eulerfilter.unroll`, then repaired as in ``seq``) and the
+      one that shows least wins: not winding first, then the smallest worst wobble, then the
+      largest clearance, then ``seq``. From there the rule of the first case goes on (an
+      order that shows nothing and stays ``ADVICE_GAIN_DEG`` farther from lock), so that the
+      curve rewritten in the advised order is not advised again.
+
+    Parameters
+    ----------
+    angles : array_like, shape (frames, 3)
+        One curve: triplets of ``seq`` in sequence order, time along axis 0; radians unless
+        ``degrees``.
+    seq : str
+        Three letters, scipy's rule: lowercase = extrinsic (``"xyz"``:
+        ``R = Rz(c) @ Ry(b) @ Rx(a)``), uppercase = intrinsic (``"ZXY"``:
+        ``R = Rz(a) @ Rx(b) @ Ry(c)``). The candidates are those of
+        :func:`eulerfilter.recommend_order`.
+    degrees : bool, optional
+        Angles, ``threshold`` and the results in degrees.
+    threshold : float, optional
+        A one-frame rotation change above it is a real jump (default 30 degrees).
+
+    Returns
+    -------
+    OrderAdvice
+        ``seq`` is the order advised (``seq`` itself when none is worth it, or, where nothing
+        was read in another order, the order of largest clearance, as
+        :func:`eulerfilter.recommend_order`); ``wobbles`` the worst repaired wobble of
+        every order read (None where none was: then :func:`advises` weighs clearance alone),
+        ``winding`` those that wind.
+
+    Examples
+    --------
+    A forearm keyed in ZYX that twists 140 degrees while its middle angle sweeps 0 to 80:
+    the twist, read through the other two angles, wobbles between keys. XYZ keeps it on
+    one angle.
+
+    >>> import numpy as np
+    >>> from eulerfilter import euler_to_quat, quat_to_euler
+    >>> from eulerfilter.repair import advise_order
+    >>> t = np.linspace(0, 1, 40)[:, None]
+    >>> arm = quat_to_euler(euler_to_quat(np.hstack([140 * t, 80 * t, 0 * t]), "XYZ",
+    ...                                   degrees=True), "ZYX", degrees=True)
+    >>> advice = advise_order(arm, "ZYX", degrees=True)
+    >>> advice.seq, round(advice.wobbles["ZYX"], 1), round(advice.wobbles["XYZ"], 1)
+    ('XYZ', 5.4, 0.0)
+    """
+    curves, single = _as_curves(angles, "angles")
+    if not single:
+        raise ValueError(f"angles: expected one curve, shape (frames, 3), got shape "
+                         f"{curves.shape}")
+    sequence = parse_seq(seq)
+    threshold, _ = _options(degrees, threshold, None)
+    return _advise(curves[:, 0], sequence, bool(degrees), threshold, None)
+
+
+def _advise(curve, seq, degrees, threshold, shown) -> OrderAdvice:
+    """:func:`advise_order` of one (frames, 3) curve; ``shown``: its (wobble, winds) in seq."""
+    advice = recommend_order(curve, seq.text, degrees=degrees)
+    if curve.shape[0] < 2:  # no step: nothing can show between keys
+        return advice
+    period, scale = _unit(degrees)
+    gain = ADVICE_GAIN_DEG * scale
+    read: dict[str, tuple[float, bool]] = {}  # order -> (worst wobble, winds) once repaired
+    if shown is not None:
+        read[seq.text] = shown
+
+    def shows(order: str) -> bool:
+        if order not in read:
+            read[order] = _read_in(curve, seq, order, degrees, threshold, period)
+        return read[order][0] > WOBBLE_DEG * scale or read[order][1]
+
+    base = seq.text
+    clearances = advice.clearances
+    if shows(base):
+        for order in clearances:
+            shows(order)
+        # Winding first, then the worst wobble, clearance, and seq on ties.
+        base = min(clearances, key=lambda o: (read[o][1], read[o][0], -clearances[o],
+                                              o != seq.text))
+    elif clearances[advice.seq] < clearances[base] + gain:
+        return advice  # nothing shows, no order much farther from lock: nothing to read
+    farther = sorted((o for o in clearances if clearances[o] >= clearances[base] + gain),
+                     key=lambda o: (-clearances[o], o != seq.text))
+    best = next((o for o in farther if not shows(o)), base)
+    return advice._replace(seq=best, clearance=clearances[best],
+                           wobbles={o: read[o][0] for o in read},
+                           winding=tuple(o for o in read if read[o][1]))
+
+
+def _read_in(curve, seq, order, degrees, threshold, period) -> tuple[float, bool]:
+    """(worst wobble, winds) of ``curve`` rewritten in ``order`` and repaired there."""
+    target = parse_seq(order)
+    values = curve[:, None]
+    if order != seq.text:  # continuous from frame 0, as the formats rewrite a reordered curve
+        values = unroll(reorder(values, seq.text, order, degrees=degrees), order, axis=0,
+                        degrees=degrees)
+    values = _values(values, target, degrees, threshold, None, False)
+    wobbles = _classify.worst_wobbles(values, target, degrees, threshold)
+    return float(wobbles[0]), bool(_winding(values, period)[0])
+
+
+def _winding(values: np.ndarray, period: float) -> np.ndarray:
+    """Per curve of (frames, curves, 3): both outer angles span more than ``WIND_DEG``."""
+    spans = np.ptp(values[:, :, [0, 2]], axis=0)
+    return (spans > WIND_DEG / 360.0 * period).all(axis=1)
 
 
 def lock_distance(middle: npt.ArrayLike, seq: str, *,

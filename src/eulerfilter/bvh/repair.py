@@ -114,9 +114,14 @@ class JointReport:
         near lock they wind against each other. (A spin about one axis winds one angle,
         which is how it should read.)
     advice : tuple of (str, float) or None
-        For a joint near lock or winding: the order whose middle angle stays farthest from
-        lock (:func:`eulerfilter.recommend_order`, six Tait-Bryan orders) and how far,
-        degrees. It may be the joint's own order.
+        For a joint near lock, winding or wobbling over ``WOBBLE_DEG`` after the repair: the
+        order :func:`eulerfilter.repair.advise_order` ranks first (six Tait-Bryan orders:
+        what the joint shows between keys first, then how far its middle angle stays from
+        lock) and that order's clearance from lock, degrees. It may be the joint's own order.
+    advice_wobbles : tuple of (str, float) or None
+        Where the advice read the joint in other orders: each order read and the worst
+        wobble (degrees) of its repaired curve, the joint's own order first. None where the
+        advice weighs lock clearance alone.
     reordered_from : str or None
         The joint's order in the file, where the repair was given another one
         (:func:`eulerfilter.bvh.reorder_joints`).
@@ -141,11 +146,13 @@ class JointReport:
     winds: bool = False
     advice: tuple[str, float] | None = None
     reordered_from: str | None = None
+    advice_wobbles: tuple[tuple[str, float], ...] | None = None
 
     @property
     def advised(self) -> bool:
-        """Near lock or winding, with an order at least ``ADVICE_GAIN_DEG`` farther from it."""
-        return advises(self.advice, self.lock_clearance, self.seq)
+        """Another order is worth taking (:func:`eulerfilter.repair.advises`)."""
+        wobbles = None if self.advice_wobbles is None else dict(self.advice_wobbles)
+        return advises(self.advice, self.lock_clearance, self.seq, wobbles=wobbles)
 
     @property
     def changed_frames(self) -> tuple[int, ...]:
@@ -448,6 +455,7 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
     clearance: list = [None] * count
     winds = [False] * count
     advice: list = [None] * count
+    wobbles: list = [None] * count
     for (seq, turns_only), members in layout.groups.items():
         columns = layout.padded[members]
         found = classify_repair(
@@ -467,6 +475,8 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
             winds[joint] = bool(found.winds[i])
             best = found.advice[i]
             advice[joint] = None if best is None else (best.seq, round(best.clearance, 6))
+            if best is not None and best.wobbles is not None:
+                wobbles[joint] = tuple((o, round(w, 6)) for o, w in best.wobbles.items())
     changed_columns = np.concatenate([changed.any(axis=0), [False]])[layout.padded].sum(axis=1)
     frames = {name: _per_joint(mask) for name, mask in masks.items()}
     real = _jumps_per_joint(jumps)
@@ -490,6 +500,7 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
             lock_clearance=clearance[i],
             winds=winds[i],
             advice=advice[i],
+            advice_wobbles=wobbles[i],
         )
         for i, joint in enumerate(motion.joints)
     )
