@@ -595,19 +595,24 @@ def advise_order(angles: npt.ArrayLike, seq: str, *, degrees: bool = False,
 
     Examples
     --------
-    A forearm keyed in ZYX that twists 140 degrees while its middle angle sweeps 0 to 80:
-    the twist, read through the other two angles, wobbles between keys. XYZ keeps it on
-    one angle.
+    A forearm keyed in ZYX spins fast about its parent's x axis (28 degrees a frame), its
+    Y angle at 81 degrees, then tours slowly through poses near lock in every other order.
+    ZYX stays farthest from lock (9 degrees), yet its repaired curve wobbles 7 degrees
+    between keys; ZXY reads the spin on one angle:
 
     >>> import numpy as np
-    >>> from eulerfilter import euler_to_quat, quat_to_euler
+    >>> from eulerfilter import recommend_order, reorder, unroll
     >>> from eulerfilter.repair import advise_order
-    >>> t = np.linspace(0, 1, 40)[:, None]
-    >>> arm = quat_to_euler(euler_to_quat(np.hstack([140 * t, 80 * t, 0 * t]), "XYZ",
-    ...                                   degrees=True), "ZYX", degrees=True)
+    >>> spin = np.stack([np.arange(7) * 28.0, np.full(7, 81.0), np.zeros(7)], -1)  # XYZ
+    >>> spin = reorder(spin, "XYZ", "ZYX", degrees=True)
+    >>> keys = np.vstack([spin[-1], [90, 0, 93], [87, 0, 0], [0, 0, -87]])
+    >>> tour = np.vstack([np.linspace(a, b, 60)[1:] for a, b in zip(keys[:-1], keys[1:])])
+    >>> arm = unroll(np.vstack([spin, tour]), "ZYX", degrees=True)
+    >>> recommend_order(arm, "ZYX", degrees=True).seq
+    'ZYX'
     >>> advice = advise_order(arm, "ZYX", degrees=True)
-    >>> advice.seq, round(advice.wobbles["ZYX"], 1), round(advice.wobbles["XYZ"], 1)
-    ('XYZ', 5.4, 0.0)
+    >>> advice.seq, round(advice.wobbles["ZYX"], 1), round(advice.wobbles["ZXY"], 1)
+    ('ZXY', 7.0, 0.1)
     """
     curves, single = _as_curves(angles, "angles")
     if not single:

@@ -250,6 +250,8 @@ def _order_report(found) -> dict:
         "lock_clearance": float(found.lock_clearance),
         "winds": bool(found.winds),
         "advice": None if advice is None else (advice.seq, round(advice.clearance, 6)),
+        "advice_wobbles": (None if advice is None or advice.wobbles is None
+                           else tuple((o, round(w, 6)) for o, w in advice.wobbles.items())),
     }
 
 

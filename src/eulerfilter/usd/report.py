@@ -115,13 +115,19 @@ class OpReport:
     winds : bool
         Both outer angles of the repaired curve span more than 1.5 turns.
     advice : tuple of (str, float) or None
-        For an op near lock or winding: the order (:func:`eulerfilter.recommend_order`,
-        lowercase like the op's) whose middle angle stays farthest from lock, and how far.
+        For an op near lock, winding or wobbling over 5 degrees after the repair: the order
+        (:func:`eulerfilter.repair.advise_order`, lowercase like the op's) ranked first by
+        what it shows between keys, then by how far its middle angle stays from lock, and
+        that order's clearance.
         :func:`eulerfilter.usd.reorder_layer` (``orders=`` of the repair) gives the op that
         order.
     reordered_from : str or None
         The op type in the file (``"rotateZXY"``) where the op was given another order
         (``repair_file(..., orders=)``); ``attribute`` and ``op_type`` are then the new op's.
+    advice_wobbles : tuple of (str, float) or None
+        Where the advice read the op in other orders: each order read and the worst wobble
+        (degrees) of its repaired curve, the op's own order first; None where the advice
+        weighs lock clearance alone.
     """
 
     layer: str
@@ -147,11 +153,13 @@ class OpReport:
     winds: bool = False
     advice: tuple[str, float] | None = None
     reordered_from: str | None = None
+    advice_wobbles: tuple[tuple[str, float], ...] | None = None
 
     @property
     def advised(self) -> bool:
-        """Another order keeps the middle angle at least 5 degrees farther from lock."""
-        return advises(self.advice, self.lock_clearance, self.seq)
+        """Another order is worth taking (:func:`eulerfilter.repair.advises`)."""
+        wobbles = None if self.advice_wobbles is None else dict(self.advice_wobbles)
+        return advises(self.advice, self.lock_clearance, self.seq, wobbles=wobbles)
 
     @property
     def changed_samples(self) -> tuple[float, ...]:
