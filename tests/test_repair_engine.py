@@ -31,6 +31,7 @@ from strategies import (
 
 from eulerfilter.bvh import parse_bvh, repair
 from eulerfilter.repair import (
+    WOBBLE_DEG,
     CurveRepair,
     classify_repair,
     quat_angle,
@@ -149,7 +150,8 @@ def test_near_lock_frames_and_clearance_match_the_lock_distance(seq, seed, margi
     np.testing.assert_array_equal(found.near_lock, distance <= margin)
     np.testing.assert_allclose(found.lock_clearance, distance.min(axis=0), rtol=0, atol=1e-9)
     advised = [a is not None for a in found.advice]
-    assert advised == ((found.lock_clearance <= margin) | found.winds).tolist()
+    shows = (found.worst_wobble_after > WOBBLE_DEG) | found.winds  # advice reads other orders
+    assert advised == ((found.lock_clearance <= margin) | shows).tolist()
 
 
 def test_a_continuous_curve_comes_back_bit_identical_with_no_event(rng):
