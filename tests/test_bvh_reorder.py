@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from strategies import matrix_from_euler
 
-from eulerfilter import unroll, wobble
+from eulerfilter import recommend_order, reorder, unroll, wobble
 from eulerfilter.bvh import (
     JointSpec,
     format_bvh,
@@ -24,9 +24,11 @@ from eulerfilter.bvh import (
 )
 from eulerfilter.bvh.repair import WOBBLE_DEG
 from eulerfilter.cli import main
+from eulerfilter.repair import REAL_JUMP_DEG, advise_order, advises, rotation_change
 
 ORDERS = ["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"]
 ZXY = ("Zrotation", "Xrotation", "Yrotation")
+ZYX = ("Zrotation", "Yrotation", "Xrotation")
 
 
 def run(capsys, *argv):
@@ -258,3 +260,114 @@ def test_check_reorder_says_which_joints_it_would_reorder(tmp_path, capsys):
     assert code == 1
     assert out.splitlines()[0] == f"{source}: NEEDS FIX: 1 joint to reorder"
     assert "  reorder    UpperArm_R: ZXY -> XZY (every rotation kept)" in out
+
+
+def forearm():
+    """A ZYX forearm that stays farthest from lock in ZYX (9 deg) yet wobbles there.
+
+    First a fast spin about the parent's x axis, 28 degrees a frame with the Y angle at 81
+    (XYZ triplets ``(28 k, 81, 0)``): ZYX reads it on all three angles, 9 degrees from lock,
+    and component-wise interpolation strays 7 degrees from it; ZXY reads it on its middle
+    angle alone (``Rx(s) @ Ry(81)`` is ZXY ``(0, s, 81)``). Then a slow tour (under 2
+    degrees a frame) through poses 3 degrees from lock in every other order: ZYX
+    ``(90, 0, 93)`` (XYZ, YZX, ZXY), ``(87, 0, 0)`` (XZY, YZX), ``(0, 0, -87)`` (YXZ, ZXY).
+    """
+    spin = np.stack([np.arange(7) * 28.0, np.full(7, 81.0), np.zeros(7)], -1)
+    spin = reorder(spin, "XYZ", "ZYX", degrees=True)
+    keys = np.vstack([spin[-1], [90, 0, 93], [87, 0, 0], [0, 0, -87]])
+    legs = zip(keys[:-1], keys[1:], strict=True)
+    tour = np.vstack([np.linspace(a, b, 60)[1:] for a, b in legs])
+    return unroll(np.vstack([spin, tour]), "ZYX", degrees=True)
+
+
+def write_forearm(path):
+    arm = forearm()
+    spec = [JointSpec("Hips", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition") + ZYX),
+            JointSpec("Forearm", 0, (0, 1, 0), ZYX, end_site=(0, 1, 0))]
+    table = np.hstack([np.zeros((len(arm), 6)), arm])
+    path.write_text(format_bvh(spec, table, 1 / 30, decimals=6))
+    return path
+
+
+def test_auto_takes_the_order_that_shows_least_not_the_one_farthest_from_lock(tmp_path, capsys):
+    source = write_forearm(tmp_path / "forearm.bvh")
+    motion = read_bvh(source)
+    angles = motion.values[:, list(motion.joints[1].rotation_columns)]
+    assert recommend_order(angles, "ZYX", degrees=True).seq == "ZYX"  # farthest from lock
+    report = repair(motion).joints[1]
+    assert report.lock_clearance == pytest.approx(9.0, abs=1e-3)
+    assert report.worst_wobble_after == pytest.approx(wobble(angles, "ZYX", degrees=True).max())
+    assert report.worst_wobble_after > 6.5  # the file is continuous: the repair keeps it
+    assert report.advised and report.advice[0] == "ZXY"
+    read = dict(report.advice_wobbles)
+    assert set(read) == set(ORDERS) and next(iter(read)) == "ZYX"  # every order was read
+    assert read["ZYX"] == pytest.approx(report.worst_wobble_after, abs=1e-5)
+    assert read["ZXY"] < 0.5
+    fixed = tmp_path / "fixed.bvh"
+    code, _, _ = run(capsys, "fix", source, "-o", fixed, "--reorder", "auto")
+    assert code == 0
+    written = read_bvh(fixed)
+    assert written.joints[1].seq == "ZXY" and written.joints[0].seq == "ZYX"
+    new = written.values[:, list(written.joints[1].rotation_columns)]
+    assert wobble(new, "ZXY", degrees=True).max() < 0.5
+    # Hand-checked: the spin is ZXY's middle angle alone, (0, 28 k, 81) (the input's six
+    # decimals move it by about 1e-6).
+    spin = np.stack([np.zeros(7), np.arange(7) * 28.0, np.full(7, 81.0)], -1)
+    np.testing.assert_allclose(new[:7], spin, rtol=0, atol=1e-5)
+    np.testing.assert_allclose(matrices(written, 1), matrices(motion, 1), atol=1e-8, rtol=0)
+    assert run(capsys, "check", fixed, "--reorder", "auto")[0] == 0  # not advised back
+
+
+def test_advice_reads_other_orders_only_where_needed():
+    arm = forearm()
+    failing = advise_order(arm, "ZYX", degrees=True)
+    assert failing.seq == "ZXY" and set(failing.wobbles) == set(ORDERS)
+    assert advises((failing.seq, failing.clearance), failing.current, "ZYX",
+                   wobbles=failing.wobbles)
+    assert not advises((failing.seq, failing.clearance), failing.current, "ZYX")  # by lock
+    # In ZXY the joint shows nothing; ZYX stays 9 degrees farther from lock, but would
+    # wobble: read once, it is not advised (so fix --reorder auto is its own fixed point).
+    zxy = unroll(reorder(arm, "ZYX", "ZXY", degrees=True), "ZXY", degrees=True)
+    kept = advise_order(zxy, "ZXY", degrees=True)
+    assert recommend_order(zxy, "ZXY", degrees=True).seq == "ZYX"
+    assert kept.seq == "ZXY" and list(kept.wobbles) == ["ZXY", "ZYX"]
+    assert kept.wobbles["ZYX"] > WOBBLE_DEG > kept.wobbles["ZXY"]
+    assert not advises((kept.seq, kept.clearance), kept.current, "ZXY", wobbles=kept.wobbles)
+    # Far from lock and smooth: nothing is read, lock clearance alone (recommend_order).
+    hips, _ = upper_arm()
+    calm = advise_order(hips, "ZXY", degrees=True)
+    assert calm.wobbles is None and calm == recommend_order(hips, "ZXY", degrees=True)
+
+
+def steps_over_bar(values, seq, threshold=REAL_JUMP_DEG):
+    """Wobble of every step where the rotation moves at most ``threshold`` (real jumps aside)."""
+    moves = rotation_change(values[:-1], values[1:], seq, degrees=True)
+    return wobble(values, seq, degrees=True)[moves <= threshold]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", REAL_NAMES)
+def test_reorder_auto_leaves_no_joint_winding_or_wobbling_on_the_full_takes(shared_bvh_dir,
+                                                                           name):
+    """Issue 19, item 3: after fix --reorder auto no joint winds, no step wobbles over 5."""
+    motion = read_bvh(shared_bvh_dir / name)
+    plain = repair(motion)
+    orders = {r.name: r.advice[0] for r in plain.joints if r.advised}
+    result = repair(motion, orders=orders)
+    written = parse_bvh(result.data)
+    for joint, report in zip(written.joints, result.joints, strict=True):
+        if joint.seq is None:
+            continue
+        values = written.values[:, list(joint.rotation_columns)]
+        assert steps_over_bar(values, joint.seq).max(initial=0.0) <= WOBBLE_DEG, joint.name
+        assert not report.winds, joint.name
+        error = np.abs(matrices(motion, joint.index) - matrices(written, joint.index)).max()
+        assert error < 1e-8
+    assert not any(r.advised for r in repair(written).joints)  # nothing left to advise
+    if name == "cmu_iclone_005_06.bvh":  # the joint the lock-clearance rule left at 6.3 deg
+        index = next(j.index for j in motion.joints if j.name == "CC_Base_R_Upperarm")
+        before = plain.joints[index]
+        assert before.advice_wobbles[0] == ("ZYX", pytest.approx(6.30, abs=0.01))
+        assert written.joints[index].seq == "XZY"
+        values = written.values[:, list(written.joints[index].rotation_columns)]
+        assert steps_over_bar(values, "XZY").max() == pytest.approx(0.35, abs=0.01)
