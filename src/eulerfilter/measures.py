@@ -8,7 +8,8 @@ one, a good step one near 0.
 
 Near gimbal lock no Euler reading of a rotation is smooth in its order. The cure riggers use
 is another rotation order: :func:`recommend_order` tells which one keeps its middle angle
-farthest from lock over a take.
+farthest from lock over a take (:func:`eulerfilter.repair.advise_order`, the rule of
+``fix --reorder auto``, weighs first what each order's repaired curve shows between keys).
 """
 
 from __future__ import annotations
@@ -187,9 +188,11 @@ def recommend_order(rotations: npt.ArrayLike, seq: str | None = None, *, degrees
     Returns
     -------
     OrderAdvice
-        ``(seq, clearance, current, clearances)``. Ties go to the order given, then to the
-        first candidate (``XYZ, XZY, YXZ, YZX, ZXY, ZYX``, then ``XYX ... ZYZ``). With no
-        rotation at all every clearance is a quarter turn.
+        ``(seq, clearance, current, clearances)`` (``wobbles`` None, ``winding`` empty:
+        clearance alone; :func:`eulerfilter.repair.advise_order` also reads what each order
+        shows between keys). Ties go to the order given, then to the first candidate
+        (``XYZ, XZY, YXZ, YZX, ZXY, ZYX``, then ``XYX ... ZYZ``). With no rotation at all
+        every clearance is a quarter turn.
 
     Raises
     ------

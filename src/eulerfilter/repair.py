@@ -23,7 +23,8 @@ The words, the same for every format:
 - **near lock**: a frame whose middle angle is within ``lock_margin`` of gimbal lock
   (Tait-Bryan ``b = +-pi/2``, proper ``b = 0`` or ``pi``);
 - **wobble**: :func:`eulerfilter.wobble`, the worst of a curve's steps that are not real jumps;
-- **advice**: for a curve near lock or winding, :func:`eulerfilter.recommend_order`.
+- **advice**: for a curve near lock, winding or wobbling over ``WOBBLE_DEG`` once repaired,
+  :func:`advise_order`: the order that shows least between keys, then farthest from lock.
 
 Examples
 --------
@@ -133,7 +134,9 @@ class CurveRepair:
     winds : ndarray of bool, shape (curves,)
         Both outer angles of the repaired curve span more than 1.5 turns.
     advice : tuple of OrderAdvice or None
-        Per curve near lock or winding, :func:`eulerfilter.recommend_order` of its input.
+        Per curve near lock, winding or wobbling over ``WOBBLE_DEG`` after the repair,
+        :func:`advise_order` of its input (curves with ``bounds``:
+        :func:`eulerfilter.recommend_order`, lock clearance alone).
     threshold, lock_margin : float
         The real-jump size and the lock margin used, in the unit of the angles.
     """

@@ -2,10 +2,13 @@
 
 ``--reorder JOINT=ORDER`` (repeatable) gives the BVH joints named (an exact name, else a
 case-sensitive fnmatch glob) the order ``ORDER`` (``XZY``: channels ``Xrotation Zrotation
-Yrotation``, ``R = Rx(a) @ Rz(b) @ Ry(c)``). ``--reorder auto`` gives each joint that comes
-near gimbal lock or winds the order ``check`` advises, where it keeps the middle angle at
-least ``ADVICE_GAIN_DEG`` farther from lock; a joint named by a ``JOINT=ORDER`` entry takes
-that order instead. Every rotation is kept; the CHANNELS line and the values change.
+Yrotation``, ``R = Rx(a) @ Rz(b) @ Ry(c)``). ``--reorder auto`` gives each joint the order
+``check`` advises (:func:`eulerfilter.repair.advise_order`): a joint that wobbles over 5
+degrees or winds after the repair takes the order whose repaired curve shows least; one near
+gimbal lock that shows nothing, an order that keeps the middle angle at least
+``ADVICE_GAIN_DEG`` farther from lock and shows nothing either. A joint named by a
+``JOINT=ORDER`` entry takes that order instead. Every rotation is kept; the CHANNELS line and
+the values change.
 
 For a USD file the same options name three-axis rotate ops by their prim (an exact prim path
 or name, else a glob over either): :meth:`Reorder.for_ops`; ``xformOp:rotateZXY`` becomes
@@ -182,9 +185,9 @@ def add_reorder_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--reorder", action="append", type=reorder_entry, metavar="auto|JOINT=ORDER",
         help="give BVH joints (USD: three-axis rotate ops) another rotation order, keeping "
-        "every rotation: auto (each joint near gimbal lock or winding takes the order check "
-        "advises) or JOINT=ORDER (a name or glob, e.g. '*UpperArm*=XZY'; for USD a prim "
-        "path or name; repeatable)",
+        "every rotation: auto (each joint near gimbal lock, winding or wobbling takes the "
+        "order check advises) or JOINT=ORDER (a name or glob, e.g. '*UpperArm*=XZY'; for USD "
+        "a prim path or name; repeatable)",
     )
 
 
