@@ -301,3 +301,23 @@ def unit_quats(draw):
         if np.linalg.norm(q) < 1e-3:
             q[3] = 1.0
     return q * draw(st.sampled_from([1.0, 1e-3, 1e3]))
+
+
+def forearm() -> np.ndarray:
+    """A take (frames, 3) of ZYX degrees that stays farthest from lock in ZYX (9 deg), yet wobbles.
+
+    First a fast spin about the parent's x axis, 28 degrees a frame with the Y angle at 81
+    (XYZ triplets ``(28 k, 81, 0)``): ZYX reads it on all three angles, 9 degrees from lock,
+    and component-wise interpolation strays 7 degrees from it; ZXY reads it on its middle
+    angle alone (``Rx(s) @ Ry(81)`` is ZXY ``(0, s, 81)``). Then a slow tour (under 2
+    degrees a frame, linear in ZYX) through poses 3 degrees from lock in every other order:
+    ZYX ``(90, 0, 93)`` (XYZ, YZX, ZXY), ``(87, 0, 0)`` (XZY, YZX), ``(0, 0, -87)`` (YXZ, ZXY).
+    """
+    spin = np.stack([np.arange(7) * 28.0, np.full(7, 81.0), np.zeros(7)], -1)
+    m = matrix_from_euler(spin, "XYZ", degrees=True)
+    # ZYX: m = Rz(a) @ Ry(b) @ Rx(c); the canonical readings are continuous here.
+    spin = np.degrees(np.stack([np.arctan2(m[:, 1, 0], m[:, 0, 0]), -np.arcsin(m[:, 2, 0]),
+                                np.arctan2(m[:, 2, 1], m[:, 2, 2])], -1))
+    keys = np.vstack([spin[-1], [90, 0, 93], [87, 0, 0], [0, 0, -87]])
+    legs = zip(keys[:-1], keys[1:], strict=True)
+    return np.vstack([spin] + [np.linspace(a, b, 60)[1:] for a, b in legs])

@@ -11,7 +11,7 @@ from conftest import EXCERPT_DIR, REAL_NAMES
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
-from strategies import matrix_from_euler
+from strategies import forearm, matrix_from_euler
 
 from eulerfilter import recommend_order, reorder, unroll, wobble
 from eulerfilter.bvh import (
@@ -260,24 +260,6 @@ def test_check_reorder_says_which_joints_it_would_reorder(tmp_path, capsys):
     assert code == 1
     assert out.splitlines()[0] == f"{source}: NEEDS FIX: 1 joint to reorder"
     assert "  reorder    UpperArm_R: ZXY -> XZY (every rotation kept)" in out
-
-
-def forearm():
-    """A ZYX forearm that stays farthest from lock in ZYX (9 deg) yet wobbles there.
-
-    First a fast spin about the parent's x axis, 28 degrees a frame with the Y angle at 81
-    (XYZ triplets ``(28 k, 81, 0)``): ZYX reads it on all three angles, 9 degrees from lock,
-    and component-wise interpolation strays 7 degrees from it; ZXY reads it on its middle
-    angle alone (``Rx(s) @ Ry(81)`` is ZXY ``(0, s, 81)``). Then a slow tour (under 2
-    degrees a frame) through poses 3 degrees from lock in every other order: ZYX
-    ``(90, 0, 93)`` (XYZ, YZX, ZXY), ``(87, 0, 0)`` (XZY, YZX), ``(0, 0, -87)`` (YXZ, ZXY).
-    """
-    spin = np.stack([np.arange(7) * 28.0, np.full(7, 81.0), np.zeros(7)], -1)
-    spin = reorder(spin, "XYZ", "ZYX", degrees=True)
-    keys = np.vstack([spin[-1], [90, 0, 93], [87, 0, 0], [0, 0, -87]])
-    legs = zip(keys[:-1], keys[1:], strict=True)
-    tour = np.vstack([np.linspace(a, b, 60)[1:] for a, b in legs])
-    return unroll(np.vstack([spin, tour]), "ZYX", degrees=True)
 
 
 def write_forearm(path):

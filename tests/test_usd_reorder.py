@@ -14,6 +14,7 @@ import pytest
 
 pytest.importorskip("pxr")
 from pxr import Gf, Sdf, Usd, UsdGeom, Vt  # noqa: E402
+from strategies import forearm  # noqa: E402
 
 from eulerfilter.cli import main  # noqa: E402
 from eulerfilter.usd import check_file, reorder_layer, repair_file  # noqa: E402
@@ -194,3 +195,34 @@ def test_follow_references_keeps_the_order_with_a_warning(tmp_path, capsys):
     with pytest.raises(ValueError, match="not with follow_references"):
         check_file(source, follow_references=True,
                    orders={"/Rig/Arm.xformOp:rotateZXY": "XZY"})
+
+
+def test_reorder_auto_takes_the_order_that_shows_least(tmp_path, capsys):
+    """The forearm of test_bvh_reorder as a rotateXYZ op: farthest from lock, yet wobbling."""
+    # Intrinsic ZYX (a, b, c) is extrinsic xyz (c, b, a): rotateXYZ reads Vec3 (x, y, z).
+    angles = forearm()[:, ::-1]
+    path = tmp_path / "forearm.usda"
+    stage = Usd.Stage.CreateNew(str(path))
+    op = UsdGeom.Xform.Define(stage, "/Rig/Forearm").AddRotateXYZOp(
+        precision=UsdGeom.XformOp.PrecisionDouble)
+    for time, value in enumerate(angles):
+        op.Set(Gf.Vec3d(*map(float, value)), time)
+    stage.Save()
+    code, out, _ = run(capsys, "check", path, "--json")
+    detail = json.loads(out)[0]["joint_details"][0]
+    assert detail["lock_clearance"] == pytest.approx(9.0, abs=1e-6)  # the farthest order
+    assert detail["worst_wobble_after"] > 6.5
+    assert detail["advice"]["seq"] == "yxz" and detail["advice"]["advised"]  # ZXY intrinsic
+    target = tmp_path / "out.usda"
+    code, _, err = run(capsys, "fix", path, "-o", target, "--reorder", "auto")
+    assert code == 0, err
+    assert op_order(target, "/Rig/Forearm") == ["xformOp:rotateYXZ"]
+    code, out, _ = run(capsys, "check", target, "--json")
+    assert json.loads(out)[0]["joint_details"][0]["worst_wobble_after"] < 0.5
+    assert run(capsys, "check", target, "--reorder", "auto")[0] == 0
+    stage_in, stage_out = Usd.Stage.Open(str(path)), Usd.Stage.Open(str(target))
+    for time in range(len(angles)):
+        before = UsdGeom.Xformable(stage_in.GetPrimAtPath("/Rig/Forearm"))
+        after = UsdGeom.Xformable(stage_out.GetPrimAtPath("/Rig/Forearm"))
+        np.testing.assert_allclose(np.array(after.GetLocalTransformation(time)),
+                                   np.array(before.GetLocalTransformation(time)), atol=1e-12)
