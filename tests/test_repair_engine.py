@@ -17,7 +17,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import (
     ALL_SEQS,
@@ -139,6 +139,8 @@ def test_real_jumps_are_the_steps_whose_rotation_angle_exceeds_the_threshold(seq
     np.testing.assert_allclose(found.jumps, expected, rtol=0, atol=1e-6)
 
 
+# Random angles wobble everywhere: the advice reads each curve in every other order.
+@settings(deadline=None)
 @given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1),
        margin=st.floats(0.5, 40.0))
 def test_near_lock_frames_and_clearance_match_the_lock_distance(seq, seed, margin):

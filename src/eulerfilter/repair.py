@@ -382,7 +382,7 @@ def _classified(before, after, seq, degrees, threshold, lock_margin, bounds, tur
         near = distance <= lock_margin
         clearance = distance.min(axis=0)
         winds = _winding(after, period)
-        shows = (wobble_after > WOBBLE_DEG * period / 360.0) | winds
+        shows = (wobble_after > WOBBLE_DEG * _unit(degrees)[1]) | winds
         limited = (np.zeros(count, dtype=bool) if bounds is None
                    else np.isfinite(bounds).any(axis=(1, 2)))
         for curve in np.flatnonzero((clearance <= lock_margin) | shows).tolist():
@@ -647,17 +647,22 @@ def _advise(curve, seq, degrees, threshold, shown) -> OrderAdvice:
     if shows(base):
         for order in clearances:
             shows(order)
-        # Winding first, then the worst wobble, clearance, and seq on ties.
-        base = min(clearances, key=lambda o: (read[o][1], read[o][0], -clearances[o],
-                                              o != seq.text))
+        base = _least_shown(read, clearances, seq.text)
     elif clearances[advice.seq] < clearances[base] + gain:
         return advice  # nothing shows, no order much farther from lock: nothing to read
+    # Farther from lock by the gain and showing nothing wins over base, the farthest first:
+    # then the curve rewritten in the advice is not advised again.
     farther = sorted((o for o in clearances if clearances[o] >= clearances[base] + gain),
                      key=lambda o: (-clearances[o], o != seq.text))
     best = next((o for o in farther if not shows(o)), base)
     return advice._replace(seq=best, clearance=clearances[best],
                            wobbles={o: read[o][0] for o in read},
                            winding=tuple(o for o in read if read[o][1]))
+
+
+def _least_shown(read: dict, clearances: dict, own: str) -> str:
+    """Return the order that shows least: not winding, least wobble, most clearance, ``own``."""
+    return min(clearances, key=lambda o: (read[o][1], read[o][0], -clearances[o], o != own))
 
 
 def _read_in(curve, seq, order, degrees, threshold, period) -> tuple[float, bool]:
