@@ -154,6 +154,10 @@ def test_near_lock_frames_and_clearance_match_the_lock_distance(seq, seed, margi
     advised = [a is not None for a in found.advice]
     shows = (found.worst_wobble_after > WOBBLE_DEG) | found.winds  # advice reads other orders
     assert advised == ((found.lock_clearance <= margin) | shows).tolist()
+    plain = classify_repair(take, found.values, seq, degrees=True, lock_margin=margin,
+                            advise=False)  # events only (the Blender filter's call)
+    assert plain.advice == (None, None)
+    np.testing.assert_array_equal(plain.flips, found.flips)
 
 
 def test_a_continuous_curve_comes_back_bit_identical_with_no_event(rng):

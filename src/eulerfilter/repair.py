@@ -297,7 +297,8 @@ def classify_repair(before: npt.ArrayLike, after: npt.ArrayLike, seq: str, *, de
                     threshold: float | None = None, lock_margin: float | None = None,
                     bounds: npt.ArrayLike | None = None, turns_only: bool = False,
                     changed: npt.ArrayLike | None = None,
-                    turn_tol: float | npt.ArrayLike | None = None) -> CurveRepair:
+                    turn_tol: float | npt.ArrayLike | None = None,
+                    advise: bool = True) -> CurveRepair:
     """Classify how ``after`` re-writes ``before``: the events of :func:`repair_curves`.
 
     For a format whose written values are not exactly the repair (rounded to a file's
@@ -315,6 +316,9 @@ def classify_repair(before: npt.ArrayLike, after: npt.ArrayLike, seq: str, *, de
     turn_tol : float or array_like, optional
         How close to whole turns a difference is a wrap (default ``TURN_TOL_DEG`` degrees);
         broadcasts against the angles (a float32 format's tolerance grows with magnitude).
+    advise : bool, optional
+        Give order advice (:func:`advise_order`, which may repair a curve in other orders);
+        False leaves every ``advice`` None, for a caller that needs the events only.
 
     Returns
     -------
@@ -346,7 +350,7 @@ def classify_repair(before: npt.ArrayLike, after: npt.ArrayLike, seq: str, *, de
     if single and np.ndim(tol) >= 2:
         tol = cast(np.ndarray, tol)[:, None]  # per frame and angle, like the angles
     found = _classified(old, new, sequence, bool(degrees), threshold, lock_margin, limits,
-                        bool(turns_only), changed, tol, period)
+                        bool(turns_only), changed, tol, period, bool(advise))
     if single:
         found = CurveRepair(**cast("dict[str, Any]", {  # each field, one curve's
             name: (value[:, 0] if isinstance(value, np.ndarray) and value.ndim >= 2
@@ -358,7 +362,7 @@ def classify_repair(before: npt.ArrayLike, after: npt.ArrayLike, seq: str, *, de
 
 
 def _classified(before, after, seq, degrees, threshold, lock_margin, bounds, turns_only,
-                changed, tol, period) -> CurveRepair:
+                changed, tol, period, advise=True) -> CurveRepair:
     frames, count = before.shape[:2]
     wraps = changed & _classify.is_turns(after - before, period, tol).all(axis=2)
     repaired = np.zeros((frames, count), dtype=bool)
@@ -385,7 +389,8 @@ def _classified(before, after, seq, degrees, threshold, lock_margin, bounds, tur
         shows = (wobble_after > WOBBLE_DEG * _unit(degrees)[1]) | winds
         limited = (np.zeros(count, dtype=bool) if bounds is None
                    else np.isfinite(bounds).any(axis=(1, 2)))
-        for curve in np.flatnonzero((clearance <= lock_margin) | shows).tolist():
+        wanted = ((clearance <= lock_margin) | shows) & advise
+        for curve in np.flatnonzero(wanted).tolist():
             if limited[curve]:  # another order's limits are not these: lock clearance only
                 advice[curve] = recommend_order(before[:, curve], seq.text, degrees=degrees)
                 continue

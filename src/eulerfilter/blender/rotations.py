@@ -352,7 +352,7 @@ def _filtered(old, mode):
     new = unroll(angles, seq)
     # Which keys the repair reflects (the middle angle's slope changes sign) is the engine's
     # classification; Blender's tolerance for a whole turn is 1e-6 radians.
-    found = classify_repair(angles, new, seq, turn_tol=_TURN_TOL)
+    found = classify_repair(angles, new, seq, turn_tol=_TURN_TOL, advise=False)
     signs = np.ones_like(new)
     signs[found.reflected, modes.middle_axis(mode)] = -1.0
     return modes.seq_to_axis_order(new, mode), signs
