@@ -17,7 +17,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import (
     ALL_SEQS,
@@ -31,6 +31,7 @@ from strategies import (
 
 from eulerfilter.bvh import parse_bvh, repair
 from eulerfilter.repair import (
+    WOBBLE_DEG,
     CurveRepair,
     classify_repair,
     quat_angle,
@@ -138,6 +139,8 @@ def test_real_jumps_are_the_steps_whose_rotation_angle_exceeds_the_threshold(seq
     np.testing.assert_allclose(found.jumps, expected, rtol=0, atol=1e-6)
 
 
+# Random angles wobble everywhere: the advice reads each curve in every other order.
+@settings(deadline=None)
 @given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1),
        margin=st.floats(0.5, 40.0))
 def test_near_lock_frames_and_clearance_match_the_lock_distance(seq, seed, margin):
@@ -149,7 +152,12 @@ def test_near_lock_frames_and_clearance_match_the_lock_distance(seq, seed, margi
     np.testing.assert_array_equal(found.near_lock, distance <= margin)
     np.testing.assert_allclose(found.lock_clearance, distance.min(axis=0), rtol=0, atol=1e-9)
     advised = [a is not None for a in found.advice]
-    assert advised == ((found.lock_clearance <= margin) | found.winds).tolist()
+    shows = (found.worst_wobble_after > WOBBLE_DEG) | found.winds  # advice reads other orders
+    assert advised == ((found.lock_clearance <= margin) | shows).tolist()
+    plain = classify_repair(take, found.values, seq, degrees=True, lock_margin=margin,
+                            advise=False)  # events only (the Blender filter's call)
+    assert plain.advice == (None, None)
+    np.testing.assert_array_equal(plain.flips, found.flips)
 
 
 def test_a_continuous_curve_comes_back_bit_identical_with_no_event(rng):

@@ -8,7 +8,8 @@ one, a good step one near 0.
 
 Near gimbal lock no Euler reading of a rotation is smooth in its order. The cure riggers use
 is another rotation order: :func:`recommend_order` tells which one keeps its middle angle
-farthest from lock over a take.
+farthest from lock over a take (:func:`eulerfilter.repair.advise_order`, the rule of
+``fix --reorder auto``, weighs first what each order's repaired curve shows between keys).
 """
 
 from __future__ import annotations
@@ -126,12 +127,22 @@ class OrderAdvice(NamedTuple):
         The same for the order given (None when quaternions came without one).
     clearances : dict of str to float
         Every candidate order and its clearance, in candidate order.
+    wobbles : dict of str to float or None
+        Where the advice was ranked by what a user sees
+        (:func:`eulerfilter.repair.advise_order`): the worst wobble of the repaired curve in
+        every order evaluated, the given one first. None for :func:`recommend_order`, which
+        ranks by clearance alone.
+    winding : tuple of str
+        The orders evaluated whose repaired outer angles wind (both span more than 1.5
+        turns); empty for :func:`recommend_order`.
     """
 
     seq: str
     clearance: float
     current: float | None
     clearances: dict
+    wobbles: dict | None = None
+    winding: tuple[str, ...] = ()
 
 
 def _candidates(seq: str | None) -> tuple[str, ...]:
@@ -177,9 +188,11 @@ def recommend_order(rotations: npt.ArrayLike, seq: str | None = None, *, degrees
     Returns
     -------
     OrderAdvice
-        ``(seq, clearance, current, clearances)``. Ties go to the order given, then to the
-        first candidate (``XYZ, XZY, YXZ, YZX, ZXY, ZYX``, then ``XYX ... ZYZ``). With no
-        rotation at all every clearance is a quarter turn.
+        ``(seq, clearance, current, clearances)`` (``wobbles`` None, ``winding`` empty:
+        clearance alone; :func:`eulerfilter.repair.advise_order` also reads what each order
+        shows between keys). Ties go to the order given, then to the first candidate
+        (``XYZ, XZY, YXZ, YZX, ZXY, ZYX``, then ``XYX ... ZYZ``). With no rotation at all
+        every clearance is a quarter turn.
 
     Raises
     ------

@@ -23,7 +23,8 @@ The words, the same for every format:
 - **near lock**: a frame whose middle angle is within ``lock_margin`` of gimbal lock
   (Tait-Bryan ``b = +-pi/2``, proper ``b = 0`` or ``pi``);
 - **wobble**: :func:`eulerfilter.wobble`, the worst of a curve's steps that are not real jumps;
-- **advice**: for a curve near lock or winding, :func:`eulerfilter.recommend_order`.
+- **advice**: for a curve near lock, winding or wobbling over ``WOBBLE_DEG`` once repaired,
+  :func:`advise_order`: the order that shows least between keys, then farthest from lock.
 
 Examples
 --------
@@ -41,6 +42,7 @@ array([[170.,  10.,   0.],
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
@@ -52,6 +54,7 @@ from ._checks import MAX_ANGLE, check_angles, check_positive_finite
 from ._natural import keep_own_reading
 from ._seq import parse_seq
 from .closest import closest_euler
+from .conversions import reorder
 from .measures import OrderAdvice, recommend_order
 from .unroll import unroll, unwrap_angles
 
@@ -67,6 +70,7 @@ __all__ = [
     "WIND_DEG",
     "WOBBLE_DEG",
     "CurveRepair",
+    "advise_order",
     "advises",
     "classify_repair",
     "lock_distance",
@@ -130,7 +134,9 @@ class CurveRepair:
     winds : ndarray of bool, shape (curves,)
         Both outer angles of the repaired curve span more than 1.5 turns.
     advice : tuple of OrderAdvice or None
-        Per curve near lock or winding, :func:`eulerfilter.recommend_order` of its input.
+        Per curve near lock, winding or wobbling over ``WOBBLE_DEG`` after the repair,
+        :func:`advise_order` of its input (curves with ``bounds``:
+        :func:`eulerfilter.recommend_order`, lock clearance alone).
     threshold, lock_margin : float
         The real-jump size and the lock margin used, in the unit of the angles.
     """
@@ -312,7 +318,8 @@ def classify_repair(before: npt.ArrayLike, after: npt.ArrayLike, seq: str, *, de
                     threshold: float | None = None, lock_margin: float | None = None,
                     bounds: npt.ArrayLike | None = None, turns_only: bool = False,
                     changed: npt.ArrayLike | None = None,
-                    turn_tol: float | npt.ArrayLike | None = None) -> CurveRepair:
+                    turn_tol: float | npt.ArrayLike | None = None,
+                    advise: bool = True) -> CurveRepair:
     """Classify how ``after`` re-writes ``before``: the events of :func:`repair_curves`.
 
     For a format whose written values are not exactly the repair (rounded to a file's
@@ -330,6 +337,9 @@ def classify_repair(before: npt.ArrayLike, after: npt.ArrayLike, seq: str, *, de
     turn_tol : float or array_like, optional
         How close to whole turns a difference is a wrap (default ``TURN_TOL_DEG`` degrees);
         broadcasts against the angles (a float32 format's tolerance grows with magnitude).
+    advise : bool, optional
+        Give order advice (:func:`advise_order`, which may repair a curve in other orders);
+        False leaves every ``advice`` None, for a caller that needs the events only.
 
     Returns
     -------
@@ -361,12 +371,12 @@ def classify_repair(before: npt.ArrayLike, after: npt.ArrayLike, seq: str, *, de
     if single and np.ndim(tol) >= 2:
         tol = cast(np.ndarray, tol)[:, None]  # per frame and angle, like the angles
     found = _classified(old, new, sequence, bool(degrees), threshold, lock_margin, limits,
-                        bool(turns_only), changed, tol, period)
+                        bool(turns_only), changed, tol, period, bool(advise))
     return found.curve(0) if single else found
 
 
 def _classified(before, after, seq, degrees, threshold, lock_margin, bounds, turns_only,
-                changed, tol, period) -> CurveRepair:
+                changed, tol, period, advise=True) -> CurveRepair:
     frames, count = before.shape[:2]
     wraps = changed & _classify.is_turns(after - before, period, tol).all(axis=2)
     repaired = np.zeros((frames, count), dtype=bool)
@@ -389,10 +399,17 @@ def _classified(before, after, seq, degrees, threshold, lock_margin, bounds, tur
         distance = _classify.lock_distance(before[:, :, 1], seq, period)
         near = distance <= lock_margin
         clearance = distance.min(axis=0)
-        spans = np.ptp(after[:, :, [0, 2]], axis=0)
-        winds = (spans > 1.5 * period).all(axis=1)
-        for curve in np.flatnonzero((clearance <= lock_margin) | winds).tolist():
-            advice[curve] = recommend_order(before[:, curve], seq.text, degrees=degrees)
+        winds = _winding(after, period)
+        shows = (wobble_after > WOBBLE_DEG * _unit(degrees)[1]) | winds
+        limited = (np.zeros(count, dtype=bool) if bounds is None
+                   else np.isfinite(bounds).any(axis=(1, 2)))
+        wanted = ((clearance <= lock_margin) | shows) & advise
+        for curve in np.flatnonzero(wanted).tolist():
+            if limited[curve]:  # another order's limits are not these: lock clearance only
+                advice[curve] = recommend_order(before[:, curve], seq.text, degrees=degrees)
+                continue
+            advice[curve] = _advise(before[:, curve], seq, degrees, threshold,
+                                    (float(wobble_after[curve]), bool(winds[curve])))
     outside = np.zeros((frames, count), dtype=bool)
     unreachable = np.zeros((frames, count), dtype=bool)
     if bounds is not None and frames:
@@ -518,8 +535,8 @@ def quat_angle(p: npt.ArrayLike, q: npt.ArrayLike, *,
 
 
 def advises(advice: tuple[str, float] | None, clearance: float | None,
-            seq: str | None) -> bool:
-    """Tell whether order advice is worth acting on: another order, ``ADVICE_GAIN_DEG`` farther.
+            seq: str | None, *, wobbles: Mapping[str, float] | None = None) -> bool:
+    """Tell whether order advice is worth acting on.
 
     Parameters
     ----------
@@ -529,21 +546,160 @@ def advises(advice: tuple[str, float] | None, clearance: float | None,
         The curve's own clearance from lock in ``seq`` (degrees).
     seq : str or None
         The curve's order now.
+    wobbles : mapping of str to float, optional
+        :attr:`OrderAdvice.wobbles` where :func:`advise_order` ranked the orders by what a
+        user sees: then the advice already weighs wobble, winding and clearance, and any
+        other order it names is worth taking.
 
     Returns
     -------
     bool
-        True when the advice names another order whose middle angle stays at least
-        ``ADVICE_GAIN_DEG`` (5 degrees) farther from lock.
+        Without ``wobbles``: True when the advice names another order whose middle angle
+        stays at least ``ADVICE_GAIN_DEG`` (5 degrees) farther from lock. With them: True
+        when it names another order.
 
     Examples
     --------
     >>> from eulerfilter.repair import advises
     >>> advises(("XZY", 79.0), 8.0, "ZXY"), advises(("ZXY", 8.0), 8.0, "ZXY")
     (True, False)
+    >>> advises(("XZY", 4.1), 8.3, "ZYX", wobbles={"ZYX": 6.3, "XZY": 0.4})
+    True
     """
-    return (advice is not None and clearance is not None and advice[0] != seq
-            and advice[1] >= clearance + ADVICE_GAIN_DEG)
+    if advice is None or clearance is None or advice[0] == seq:
+        return False
+    return wobbles is not None or advice[1] >= clearance + ADVICE_GAIN_DEG
+
+
+def advise_order(angles: npt.ArrayLike, seq: str, *, degrees: bool = False,
+                 threshold: float | None = None) -> OrderAdvice:
+    """Return the rotation order a curve reads best in: what a user sees first, then lock.
+
+    The rule behind ``check``'s advice and ``fix --reorder auto`` (docs/reorder.md). The
+    curve is repaired in ``seq`` (:func:`repair_curves`). It *shows* something when a step
+    of the repair wobbles more than ``WOBBLE_DEG`` (5 degrees; :func:`eulerfilter.wobble`,
+    real jumps aside) or its outer angles wind (both span more than 1.5 turns).
+
+    - It shows nothing: the order of largest lock clearance
+      (:func:`eulerfilter.recommend_order`) wins if it stays ``ADVICE_GAIN_DEG`` farther from
+      lock, and if its repaired curve shows nothing either (else the next farthest, down to
+      that gain; none: ``seq`` is kept).
+    - It shows something: every candidate order is read (the curve's rotations converted,
+      made continuous by :func:`eulerfilter.unroll`, then repaired as in ``seq``) and the
+      one that shows least wins: not winding first, then the smallest worst wobble, then the
+      largest clearance, then ``seq``. From there the rule of the first case goes on (an
+      order that shows nothing and stays ``ADVICE_GAIN_DEG`` farther from lock), so that the
+      curve rewritten in the advised order is not advised again.
+
+    Parameters
+    ----------
+    angles : array_like, shape (frames, 3)
+        One curve: triplets of ``seq`` in sequence order, time along axis 0; radians unless
+        ``degrees``.
+    seq : str
+        Three letters, scipy's rule: lowercase = extrinsic (``"xyz"``:
+        ``R = Rz(c) @ Ry(b) @ Rx(a)``), uppercase = intrinsic (``"ZXY"``:
+        ``R = Rz(a) @ Rx(b) @ Ry(c)``). The candidates are those of
+        :func:`eulerfilter.recommend_order`.
+    degrees : bool, optional
+        Angles, ``threshold`` and the results in degrees.
+    threshold : float, optional
+        A one-frame rotation change above it is a real jump (default 30 degrees).
+
+    Returns
+    -------
+    OrderAdvice
+        ``seq`` is the order advised (``seq`` itself when none is worth it, or, where nothing
+        was read in another order, the order of largest clearance, as
+        :func:`eulerfilter.recommend_order`); ``wobbles`` the worst repaired wobble of
+        every order read (None where none was: then :func:`advises` weighs clearance alone),
+        ``winding`` those that wind.
+
+    Examples
+    --------
+    A forearm keyed in ZYX spins fast about its parent's x axis (28 degrees a frame), its
+    Y angle at 81 degrees, then tours slowly through poses near lock in every other order.
+    ZYX stays farthest from lock (9 degrees), yet its repaired curve wobbles 7 degrees
+    between keys; ZXY reads the spin on one angle:
+
+    >>> import numpy as np
+    >>> from eulerfilter import recommend_order, reorder, unroll
+    >>> from eulerfilter.repair import advise_order
+    >>> spin = np.stack([np.arange(7) * 28.0, np.full(7, 81.0), np.zeros(7)], -1)  # XYZ
+    >>> spin = reorder(spin, "XYZ", "ZYX", degrees=True)
+    >>> keys = np.vstack([spin[-1], [90, 0, 93], [87, 0, 0], [0, 0, -87]])
+    >>> tour = np.vstack([np.linspace(a, b, 60)[1:] for a, b in zip(keys[:-1], keys[1:])])
+    >>> arm = unroll(np.vstack([spin, tour]), "ZYX", degrees=True)
+    >>> recommend_order(arm, "ZYX", degrees=True).seq
+    'ZYX'
+    >>> advice = advise_order(arm, "ZYX", degrees=True)
+    >>> advice.seq, round(advice.wobbles["ZYX"], 1), round(advice.wobbles["ZXY"], 1)
+    ('ZXY', 7.0, 0.1)
+    """
+    curves, single = _as_curves(angles, "angles")
+    if not single:
+        raise ValueError(f"angles: expected one curve, shape (frames, 3), got shape "
+                         f"{curves.shape}")
+    sequence = parse_seq(seq)
+    threshold, _ = _options(degrees, threshold, None)
+    return _advise(curves[:, 0], sequence, bool(degrees), threshold, None)
+
+
+def _advise(curve, seq, degrees, threshold, shown) -> OrderAdvice:
+    """:func:`advise_order` of one (frames, 3) curve; ``shown``: its (wobble, winds) in seq."""
+    advice = recommend_order(curve, seq.text, degrees=degrees)
+    if curve.shape[0] < 2:  # no step: nothing can show between keys
+        return advice
+    period, scale = _unit(degrees)
+    gain = ADVICE_GAIN_DEG * scale
+    read: dict[str, tuple[float, bool]] = {}  # order -> (worst wobble, winds) once repaired
+    if shown is not None:
+        read[seq.text] = shown
+
+    def shows(order: str) -> bool:
+        if order not in read:
+            read[order] = _read_in(curve, seq, order, degrees, threshold, period)
+        return read[order][0] > WOBBLE_DEG * scale or read[order][1]
+
+    base = seq.text
+    clearances = advice.clearances
+    if shows(base):
+        for order in clearances:
+            shows(order)
+        base = _least_shown(read, clearances, seq.text)
+    elif clearances[advice.seq] < clearances[base] + gain:
+        return advice  # nothing shows, no order much farther from lock: nothing to read
+    # Farther from lock by the gain and showing nothing wins over base, the farthest first:
+    # then the curve rewritten in the advice is not advised again.
+    farther = sorted((o for o in clearances if clearances[o] >= clearances[base] + gain),
+                     key=lambda o: (-clearances[o], o != seq.text))
+    best = next((o for o in farther if not shows(o)), base)
+    return advice._replace(seq=best, clearance=clearances[best],
+                           wobbles={o: read[o][0] for o in read},
+                           winding=tuple(o for o in read if read[o][1]))
+
+
+def _least_shown(read: dict, clearances: dict, own: str) -> str:
+    """Return the order that shows least: not winding, least wobble, most clearance, ``own``."""
+    return min(clearances, key=lambda o: (read[o][1], read[o][0], -clearances[o], o != own))
+
+
+def _read_in(curve, seq, order, degrees, threshold, period) -> tuple[float, bool]:
+    """(worst wobble, winds) of ``curve`` rewritten in ``order`` and repaired there."""
+    target = parse_seq(order)
+    values = curve[:, None]
+    if order != seq.text:  # continuous from frame 0, as the formats rewrite a reordered curve
+        values = unroll(reorder(values, seq.text, order, degrees=degrees), order, axis=0,
+                        degrees=degrees)
+    values = _values(values, target, degrees, threshold, None, False)
+    wobbles = _classify.worst_wobbles(values, target, degrees, threshold)
+    return float(wobbles[0]), bool(_winding(values, period)[0])
+
+
+def _winding(values: np.ndarray, period: float) -> np.ndarray:
+    """Per curve of (frames, curves, 3): both outer angles span more than ``WIND_DEG``."""
+    spans = np.ptp(values[:, :, [0, 2]], axis=0)
+    return (spans > WIND_DEG / 360.0 * period).all(axis=1)
 
 
 def lock_distance(middle: npt.ArrayLike, seq: str, *,

@@ -97,6 +97,10 @@ class JointSummary:
     advice, advised : (str, float) or None, bool
         The order farthest from lock for a curve near lock or winding, and whether it is
         worth changing to (``fix --reorder auto`` does).
+    advice_wobbles : tuple of (str, float) or None
+        The orders the advice read (the curve's own first) and the worst wobble (degrees) of
+        each one's repaired curve; None where it weighed lock clearance alone
+        (:func:`eulerfilter.repair.advise_order`).
     reordered_from : str or None
         The curve's order in the file, where ``--reorder`` gave it another.
     format : {"bvh", "usd", "gltf"}
@@ -129,6 +133,7 @@ class JointSummary:
     winds: bool = False
     advice: tuple[str, float] | None = None
     advised: bool = False
+    advice_wobbles: tuple[tuple[str, float], ...] | None = None
     reordered_from: str | None = None
     format: str = "bvh"
     time_step: float = 1
@@ -179,7 +184,9 @@ class JointSummary:
                 "lock_clearance": self.lock_clearance, "winds": self.winds,
                 "advice": None if self.advice is None else
                 {"seq": self.advice[0], "clearance": self.advice[1],
-                 "advised": self.advised}}
+                 "advised": self.advised,
+                 "wobbles": (None if self.advice_wobbles is None
+                             else dict(self.advice_wobbles))}}
         if self.reordered_from is not None:
             data["reordered_from"] = self.reordered_from
         return data
@@ -493,6 +500,7 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
             winds=report.winds,
             advice=_advice(report.advice),
             advised=report.advised,
+            advice_wobbles=report.advice_wobbles,
             reordered_from=report.reordered_from,
         )
         curves.append(_Curve(row, None if found is None else found.before[:, :width],
@@ -585,6 +593,7 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
             winds=op.winds if measured else False,
             advice=_advice(op.advice) if measured else None,
             advised=bool(measured and op.advice is not None and op.advised),
+            advice_wobbles=op.advice_wobbles if measured else None,
             reordered_from=(None if op.reordered_from is None
                             else op.reordered_from[len("rotate"):].lower()),
             format="usd",

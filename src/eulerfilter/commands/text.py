@@ -206,7 +206,10 @@ def order_lines(joint: JointSummary, name: str) -> list[str]:
     if before is not None and max(before, cast(float, after)) > WOBBLE_DEG:
         lines.append(f"  wobble     {name}: up to {before:.1f} deg between keys as in the "
                      f"file, {after:.1f} after fix")
-    if joint.advice is not None and joint.lock_clearance is not None:
+    why = _wobble_advice(joint)
+    if why is not None:
+        lines.append(f"  order      {joint.name}: {why}")
+    elif joint.advice is not None and joint.lock_clearance is not None:
         winds = " and its outer angles wind past 1.5 turns" if joint.winds else ""
         near = joint.lock_clearance
         head = (f"  order      {joint.name}: {joint.seq} comes within "
@@ -217,6 +220,40 @@ def order_lines(joint: JointSummary, name: str) -> list[str]:
             lines.append(head + "no other order stays much farther "
                          f"(best {joint.advice[0]}, {joint.advice[1]:.0f} deg)")
     return lines
+
+
+def _wobble_advice(joint: JointSummary) -> str | None:
+    """Return the ``order`` text where the advice read other orders (None: the lock wording).
+
+    A joint that wobbles or winds in its order is ranked by what each order shows between
+    keys; a joint that shows nothing keeps an order farther from lock that would wobble.
+
+    Examples
+    --------
+    >>> joint = JointSummary("Arm", "ZYX", (), (), (), (), 0, 1.0, 1.0, worst_wobble_before=6.3,
+    ...                      worst_wobble_after=6.3, lock_clearance=8.3, advice=("XZY", 4.1),
+    ...                      advised=True, advice_wobbles=(("ZYX", 6.3), ("XZY", 0.35)))
+    >>> _wobble_advice(joint)
+    'ZYX wobbles 6.3 deg; XZY 0.3 deg (4.1 deg from lock)'
+    """
+    read = dict(joint.advice_wobbles or ())
+    own = read.get(cast(str, joint.seq))
+    if joint.advice is None or own is None:
+        return None
+    winds = " and its outer angles wind past 1.5 turns" if joint.winds else ""
+    other = joint.advice[0]
+    if joint.advised and (own > WOBBLE_DEG or joint.winds):
+        far = joint.advice[1]
+        return (f"{joint.seq} wobbles {own:.1f} deg{winds}; {other} {read[other]:.1f} deg "
+                f"({far:.{0 if far >= 10 else 1}f} deg from lock)")
+    if joint.advised:
+        return None  # farther from lock, and it shows nothing: the lock wording says it
+    refused = ", ".join(f"{o} {w:.1f} deg" for o, w in read.items() if o != joint.seq)
+    if own > WOBBLE_DEG or joint.winds:
+        return f"{joint.seq} wobbles {own:.1f} deg{winds}; no order shows less ({refused})"
+    near = cast(float, joint.lock_clearance)
+    return (f"{joint.seq} comes within {near:.{0 if near >= 10 else 1}f} deg of lock; the "
+            f"orders farther from it would wobble ({refused})")
 
 
 def limit_lines(joint: JointSummary, name: str) -> list[str]:
