@@ -14,9 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import _checks, _scalar
-from ._equivalents import closest, lock_sign_and_mask, working_units
-from ._jumps import real_jump_angles
+from . import _checks, _scalar, _step
 from ._seq import parse_seq
 from .conversions import matrix_to_euler, quat_to_euler
 
@@ -125,6 +123,8 @@ class EulerFilter:
         self._initial = None if reference is None else _checks.check_angles(reference,
                                                                             "reference")
         self._scratch = _scalar.scratch()  # this filter's own, for the one-rotation path
+        # The step rule, shared with unroll(causal=True): every decision about a frame.
+        self._rule = _step.StepRule(self._seq, self._degrees, self._lock_tol, self._jump)
         self._reset_history(self._initial)
 
     # ----------------------------------------------------------------- state
@@ -136,9 +136,8 @@ class EulerFilter:
         self._last: Any = None  # one rotation: the last output as three floats
         self._output: Any = None  # a batch: the last outputs, (n, 3)
         self._input: Any = None  # the last input triplet(s), for the jump rule
-        # the bounds broadcast to the batch, (n, 3, 2), or (3, 2)
-        self._limits: np.ndarray | None = None
-        self._sides = None  # one rotation: the bounds as (lows, highs) tuples of floats
+        # the bounds broadcast to the batch, (n, 3, 2), or for one rotation _step.Limits
+        self._limits: Any = None
         self._frames = 0
 
     def reset(self, *, reference: npt.ArrayLike | None = None) -> None:
@@ -352,93 +351,19 @@ class EulerFilter:
         if self._last is None:
             ref = self._reference
             if ref is not None:
-                ref = np.broadcast_to(_checks.check_reference(ref, (3,), frame=True), (3,))
+                ref = np.broadcast_to(_checks.check_reference(ref, (3,), frame=True),
+                                      (3,)).tolist()
             limits = None
             if self._bounds is not None:
-                limits = _single_limits(self._bounds)
-            if limits is not None:
-                y = self._within(x, x if ref is None else ref.tolist(), limits)
-            elif ref is None:
-                y = tuple(x)
-            else:
-                y = self._closest(x, ref.tolist())
+                limits = _step.Limits(_single_limits(self._bounds))
+            y = _step.first_one(x, ref, limits, self._rule)
             self._limits = limits
-            if limits is not None:  # (lows, highs) as floats, for the scalar test
-                self._sides = (tuple(limits[:, 0].tolist()), tuple(limits[:, 1].tolist()))
-        elif self._limits is not None:
-            y = None
-            if self._jump is not None:
-                # As unroll: the jump rule's answer stands where it stays inside the bounds.
-                y = self._closest(x, self._last)
-                if _scalar.jump_candidate(x, self._input, self._degrees, self._jump):
-                    y = self._jump_step(x, y)
-                low, high = self._sides
-                if not all(low[n] <= y[n] <= high[n] for n in range(3)):
-                    y = None
-            if y is None:
-                y = self._within_single(x)
         else:
-            y = self._closest(x, self._last)
-            if self._jump is not None and _scalar.jump_candidate(x, self._input, self._degrees,
-                                                                 self._jump):
-                y = self._jump_step(x, y)
+            y = _step.step_one(x, self._input, self._last, self._limits, self._rule)
         self._shape = ()
         self._last, self._input = y, x
         self._frames += 1
         return np.array(y)
-
-    def _closest(self, x, ref):
-        """``closest_euler`` of one triplet (scalar kernel; the array one where it folds)."""
-        y = _scalar.closest_angles(x[0], x[1], x[2], ref[0], ref[1], ref[2], self._seq,
-                                   self._degrees, self._lock_tol)
-        if y is None:
-            period, tol = working_units(self._degrees, self._lock_tol)
-            y = tuple(closest(np.array(x), np.array(ref), self._seq, period, tol).tolist())
-        return y
-
-    def _within_single(self, x):
-        """``closest_euler(x, reference=<last output>, bounds=)``, scalar where it may be.
-
-        When the last output and the unbounded closest triplet both lie inside the bounds,
-        the bounded kernel returns that same triplet bit for bit (its reference is not
-        clipped, its candidates are the unbounded ones and the inside one ranks first), so
-        the scalar kernel serves; otherwise the bounded kernel decides.
-        """
-        low, high = self._sides
-        prev = self._last
-        if low[0] <= prev[0] <= high[0] and low[1] <= prev[1] <= high[1] and (
-            low[2] <= prev[2] <= high[2]
-        ):
-            y = _scalar.closest_angles(x[0], x[1], x[2], prev[0], prev[1], prev[2], self._seq,
-                                       self._degrees, self._lock_tol)
-            if y is not None and low[0] <= y[0] <= high[0] and low[1] <= y[1] <= high[1] and (
-                low[2] <= y[2] <= high[2]
-            ):
-                return y
-        return self._within(x, prev, self._limits)
-
-    def _within(self, x, ref, limits):
-        """``closest_euler(..., bounds=)`` of one triplet."""
-        from ._bounds import closest_within
-
-        y = closest_within(np.array(x), np.array(ref), limits, self._seq, self._degrees,
-                           self._lock_tol)
-        return tuple(y.tolist())
-
-    def _jump_step(self, x, nearest):
-        """Apply the real-jump rule of unroll to one frame; ``nearest`` is its closest triplet."""
-        period, tol = working_units(self._degrees, self._lock_tol)
-        if _scalar.lock_side(x[1], self._seq, *_scalar.units(self._degrees,
-                                                             self._lock_tol)) is not None:
-            return nearest  # a locked frame is no real jump
-        pair = np.array([[self._input], [x]])
-        jump = float(real_jump_angles(pair, self._seq, self._degrees, self._jump)[1, 0])
-        if jump == 0.0:
-            return nearest
-        prev = self._last
-        near = abs(nearest[0] - prev[0]) + abs(nearest[1] - prev[1]) + abs(nearest[2] - prev[2])
-        given = abs(x[0] - prev[0]) + abs(x[1] - prev[1]) + abs(x[2] - prev[2])
-        return nearest if near + jump < given else tuple(x)
 
     def _step_array(self, x: np.ndarray, name: str):
         """Advance by the canonical (or given) triplets ``x`` of a validated array input."""
@@ -453,7 +378,6 @@ class EulerFilter:
         if shape == ():
             return self._step_single(tuple(x.tolist()))
         flat = x.reshape(-1, 3)
-        period, tol = working_units(self._degrees, self._lock_tol)
         if self._shape is None:
             ref = self._reference
             if ref is not None:
@@ -464,46 +388,14 @@ class EulerFilter:
                 from ._bounds import check_bounds
 
                 limits = check_bounds(self._bounds, shape).reshape(-1, 3, 2)
-            if limits is not None:
-                y = self._within_rows(flat, flat if ref is None else ref, limits)
-            elif ref is None:
-                y = flat.copy()
-            else:
-                y = closest(flat, ref, self._seq, period, tol)
+            y = _step.first_rows(flat, ref, limits, self._rule)
             self._limits = limits
-        elif self._limits is not None:
-            y = self._within_rows(flat, self._output, self._limits)
-            if self._jump is not None:
-                # As unroll: the jump rule's answer stands where it stays inside the bounds.
-                ruled = self._jump_rows(flat, closest(flat, self._output, self._seq, period,
-                                                      tol), period, tol)
-                low, high = self._limits[..., 0], self._limits[..., 1]
-                inside = ((ruled >= low) & (ruled <= high)).all(axis=-1)
-                y = np.where(inside[:, None], ruled, y)
         else:
-            y = closest(flat, self._output, self._seq, period, tol)
-            if self._jump is not None:
-                y = self._jump_rows(flat, y, period, tol)
+            y = _step.step_rows(flat, self._input, self._output, self._limits, self._rule)
         self._shape = shape
         self._output, self._input = y, flat
         self._frames += 1
         return y.reshape(x.shape).copy()  # the caller may write to it; the state stays
-
-    def _within_rows(self, flat, ref, limits):
-        from ._bounds import closest_within
-
-        return closest_within(flat, ref, limits, self._seq, self._degrees, self._lock_tol)
-
-    def _jump_rows(self, flat, nearest, period, tol):
-        """Apply the real-jump rule of unroll, row by row (each bone its own previous input)."""
-        jumps = real_jump_angles(np.stack([self._input, flat]), self._seq, self._degrees,
-                                 self._jump)[1]
-        locked, _ = lock_sign_and_mask(flat[:, 1], self._seq, period, tol)
-        prev = self._output
-        near = np.abs(nearest - prev).sum(axis=-1)
-        given = np.abs(flat - prev).sum(axis=-1)
-        keep_given = (jumps > 0) & ~locked & ~(near + jumps < given)
-        return np.where(keep_given[:, None], flat, nearest)
 
 
 def _single_limits(bounds: np.ndarray) -> np.ndarray:

@@ -15,6 +15,8 @@ from . import _convert as kernels
 from ._equivalents import apply_turns, fold_into_range, period_of, working_units
 from ._jumps import real_jump_angles
 from ._seq import Sequence, parse_seq
+from ._step import StepRule
+from ._unroll.causal import unroll_causal
 from ._unroll.fast import unroll_off_lock
 from ._unroll.general import unroll_general
 
@@ -141,7 +143,7 @@ def unflip_quat(quat: npt.ArrayLike, *, axis: int = 0) -> npt.NDArray[np.float64
 def unroll(
     angles: npt.ArrayLike, seq: str, *, axis: int = 0, reference: npt.ArrayLike | None = None,
     degrees: bool = False, lock_tol: float = 1e-9, jump_threshold: float | None = None,
-    bounds: npt.ArrayLike | None = None,
+    bounds: npt.ArrayLike | None = None, causal: bool = False,
 ) -> npt.NDArray[np.float64]:
     """Make Euler-angle curves continuous: each frame the triplet closest to the one before.
 
@@ -242,6 +244,7 @@ def unroll(
     """
     seq_info = parse_seq(seq)
     degrees = _checks.check_flag(degrees, "degrees")
+    causal = _checks.check_flag(causal, "causal")
     lock_tol = _checks.check_lock_tol(lock_tol)
     angles = _checks.check_angles(angles)
     _checks.check_series(angles, "angles", "3 angles")
@@ -266,6 +269,12 @@ def unroll(
     # What the NumPy path would take, so that a small call does not load the compiled one.
     per_triplet = _NUMPY_SECONDS_PLAIN if bounds is None else _NUMPY_SECONDS_BOUNDS
     with _compiled.worth(flat.shape[0] * flat.shape[1] * per_triplet):
+        if causal:
+            rule = StepRule(seq_info, degrees, lock_tol, threshold)
+            if bounds is not None:
+                limits = np.broadcast_to(limits, frame_shape[:-1] + (3, 2)).reshape(-1, 3, 2)
+            out = unroll_causal(flat, ref, None if bounds is None else limits, rule)
+            return np.moveaxis(out.reshape(moved.shape), 0, axis)
         return _unroll(flat, moved.shape, axis, ref, seq_info, degrees, period, tol, lock_tol,
                        threshold, None if bounds is None else limits, frame_shape)
 

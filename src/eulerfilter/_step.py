@@ -1,0 +1,203 @@
+"""The per-frame step: one frame's output from the output and the input before it.
+
+The one rule of :class:`~eulerfilter.EulerFilter` and of ``unroll(causal=True)``. Both take
+every decision about a frame from these kernels and from nothing else, so the two cannot
+drift apart; ``unroll`` without ``causal`` adds its look-ahead on top (docs/per-frame.md).
+
+- **First frame**: the triplet closest (L1) to ``reference``, or without one the angles as
+  given; with bounds, ``closest_within`` of them from ``reference`` (or from themselves).
+- **Every later frame**: ``closest_euler`` of the frame from the previous output (whole turns,
+  both branches, within ``tol`` of lock the continuum; ties as ``closest``), with bounds
+  ``closest_within`` from the previous output (least violation, then nearest).
+- **A real jump** (with a threshold): an off-lock frame whose input rotation moves by an
+  angle ``j`` above the threshold from the previous *input* keeps its input as given (its
+  own branch and whole turns), unless a triplet nearer to the previous output by more than
+  ``j`` exists, or, with bounds, the given triplet leaves them: then the step above.
+
+Two forms with the same decisions: rows (``(N, 3)`` arrays: the filter's bones, unroll's
+event frames) and one (Python floats: the filter's one-rotation path, a few microseconds),
+equal bit for bit (``tests/test_step.py``). Nothing is validated here.
+"""
+
+from __future__ import annotations
+
+from typing import cast
+
+import numpy as np
+
+from . import _scalar
+from ._bounds import closest_within
+from ._equivalents import closest, lock_sign_and_mask, working_units
+from ._jumps import real_jump_angles
+from ._seq import Sequence
+
+
+class StepRule:
+    """The options of the step: sequence, unit, lock tolerance, jump threshold.
+
+    ``lock_tol`` is in radians; ``period`` and ``tol`` are one turn and the lock tolerance in
+    the working unit; ``threshold`` (working unit) is None for no jump rule.
+    """
+
+    def __init__(self, seq: Sequence, degrees: bool, lock_tol: float,
+                 threshold: float | None) -> None:
+        self.seq = seq
+        self.degrees = degrees
+        self.lock_tol = lock_tol
+        self.threshold = threshold
+        self.period, self.tol = working_units(degrees, lock_tol)
+        self.units = _scalar.units(degrees, lock_tol)
+
+
+# --------------------------------------------------------------------------- rows
+
+
+def first_rows(x: np.ndarray, reference: np.ndarray | None, limits: np.ndarray | None,
+               rule: StepRule) -> np.ndarray:
+    """Return the outputs of first frames ``x`` (N, 3).
+
+    ``reference`` is (N, 3) or None, ``limits`` (N, 3, 2) or None.
+    """
+    if limits is not None:
+        return closest_within(x, x if reference is None else reference, limits, rule.seq,
+                              rule.degrees, rule.lock_tol)
+    if reference is None:
+        return x.copy()
+    return closest(x, reference, rule.seq, rule.period, rule.tol)
+
+
+def keeps_input_rows(x: np.ndarray, prev_in: np.ndarray, prev_out: np.ndarray,
+                     nearest: np.ndarray, rule: StepRule,
+                     jumps: np.ndarray | None = None) -> np.ndarray:
+    """Where the jump rule keeps the input as given (N,): real jumps off lock, not beaten.
+
+    ``nearest`` is the closest triplet to ``prev_out``; ``jumps`` (N,), if given, the rotation
+    change from ``prev_in`` as :func:`~eulerfilter._jumps.real_jump_angles` gives it (unroll
+    has it for the whole curve), else it is computed here.
+    """
+    if jumps is None:
+        jumps = real_jump_angles(np.stack([prev_in, x]), rule.seq, rule.degrees,
+                                 float(rule.threshold))[1]  # type: ignore[arg-type]
+    locked, _ = lock_sign_and_mask(x[:, 1], rule.seq, rule.period, rule.tol)
+    near = np.abs(nearest - prev_out).sum(axis=-1)
+    given = np.abs(x - prev_out).sum(axis=-1)
+    return cast(np.ndarray, (jumps > 0) & ~locked & ~(near + jumps < given))
+
+
+def inside_rows(values: np.ndarray, limits: np.ndarray) -> np.ndarray:
+    """Whether each triplet (N, 3) lies inside its limits (N, 3, 2), every angle."""
+    inside: np.ndarray = ((values >= limits[..., 0]) & (values <= limits[..., 1])).all(axis=-1)
+    return inside
+
+
+def step_rows(x: np.ndarray, prev_in: np.ndarray, prev_out: np.ndarray,
+              limits: np.ndarray | None, rule: StepRule,
+              jumps: np.ndarray | None = None) -> np.ndarray:
+    """Return the outputs of frames ``x`` (N, 3) after inputs ``prev_in``, outputs ``prev_out``.
+
+    ``limits`` is (N, 3, 2) or None; ``jumps`` as :func:`keeps_input_rows` takes it.
+    """
+    keep = None
+    nearest = None
+    if rule.threshold is not None:
+        nearest = closest(x, prev_out, rule.seq, rule.period, rule.tol)
+        keep = keeps_input_rows(x, prev_in, prev_out, nearest, rule, jumps)
+    if limits is None:
+        if nearest is None:
+            return closest(x, prev_out, rule.seq, rule.period, rule.tol)
+        return np.where(keep[:, None], x, nearest)  # type: ignore[index]
+    y = closest_within(x, prev_out, limits, rule.seq, rule.degrees, rule.lock_tol)
+    if keep is not None:
+        keep &= inside_rows(x, limits)
+        y = np.where(keep[:, None], x, y)
+    return y
+
+
+# --------------------------------------------------------------------------- one rotation
+
+
+class Limits:
+    """Bounds of one rotation: the (3, 2) array for the kernel, ``(lows, highs)`` as floats."""
+
+    def __init__(self, array: np.ndarray) -> None:
+        self.array = array
+        self.low = tuple(array[:, 0].tolist())
+        self.high = tuple(array[:, 1].tolist())
+
+    def inside(self, y) -> bool:
+        low, high = self.low, self.high
+        return low[0] <= y[0] <= high[0] and low[1] <= y[1] <= high[1] and (
+            low[2] <= y[2] <= high[2])
+
+
+def closest_one(x, ref, rule: StepRule) -> tuple[float, float, float]:
+    """``closest`` of one triplet (the scalar kernel; the array one where it folds)."""
+    y = _scalar.closest_angles(x[0], x[1], x[2], ref[0], ref[1], ref[2], rule.seq,
+                               rule.degrees, rule.lock_tol)
+    if y is None:
+        y = tuple(closest(np.array(x), np.array(ref), rule.seq, rule.period,
+                          rule.tol).tolist())
+    return y
+
+
+def within_one(x, ref, limits: Limits, rule: StepRule) -> tuple[float, float, float]:
+    """``closest_within`` of one triplet from ``ref``, scalar where it may be.
+
+    When ``ref`` and the unbounded closest triplet both lie inside the bounds, the bounded
+    kernel returns that same triplet bit for bit (its reference is not clipped, its
+    candidates are the unbounded ones and the inside one ranks first), so the scalar kernel
+    serves; otherwise the bounded kernel decides.
+    """
+    if limits.inside(ref):
+        y = _scalar.closest_angles(x[0], x[1], x[2], ref[0], ref[1], ref[2], rule.seq,
+                                   rule.degrees, rule.lock_tol)
+        if y is not None and limits.inside(y):
+            return y
+    y = closest_within(np.array(x), np.array(ref), limits.array, rule.seq, rule.degrees,
+                       rule.lock_tol)
+    return tuple(y.tolist())
+
+
+def first_one(x, reference, limits: Limits | None, rule: StepRule) -> tuple[float, float, float]:
+    """:func:`first_rows` of one triplet (``reference``: three floats or None)."""
+    if limits is not None:
+        ref = x if reference is None else reference
+        y = closest_within(np.array(x), np.array(ref), limits.array, rule.seq, rule.degrees,
+                           rule.lock_tol)
+        return tuple(y.tolist())
+    if reference is None:
+        return tuple(x)
+    return closest_one(x, reference, rule)
+
+
+def keeps_input_one(x, prev_in, prev_out, nearest, rule: StepRule) -> bool:
+    """:func:`keeps_input_rows` of one triplet (Python floats)."""
+    if _scalar.lock_side(x[1], rule.seq, *rule.units) is not None:
+        return False  # a locked frame is no real jump
+    if not _scalar.jump_candidate(x, prev_in, rule.degrees, float(rule.threshold)):  # type: ignore[arg-type]
+        return False  # real_jump_angles' own pre-test: no quaternion needed
+    pair = np.array([[prev_in], [x]])
+    jump = float(real_jump_angles(pair, rule.seq, rule.degrees,
+                                  float(rule.threshold))[1, 0])  # type: ignore[arg-type]
+    if jump == 0.0:
+        return False
+    near = abs(nearest[0] - prev_out[0]) + abs(nearest[1] - prev_out[1]) + abs(
+        nearest[2] - prev_out[2])
+    given = abs(x[0] - prev_out[0]) + abs(x[1] - prev_out[1]) + abs(x[2] - prev_out[2])
+    return not near + jump < given
+
+
+def step_one(x, prev_in, prev_out, limits: Limits | None,
+             rule: StepRule) -> tuple[float, float, float]:
+    """:func:`step_rows` of one triplet: three floats in, three floats out."""
+    if rule.threshold is not None and _scalar.jump_candidate(x, prev_in, rule.degrees,
+                                                             rule.threshold):
+        nearest = closest_one(x, prev_out, rule)
+        if keeps_input_one(x, prev_in, prev_out, nearest, rule) and (
+                limits is None or limits.inside(x)):
+            return tuple(x)
+        if limits is None:
+            return nearest
+    if limits is None:
+        return closest_one(x, prev_out, rule)
+    return within_one(x, prev_out, limits, rule)
