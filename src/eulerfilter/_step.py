@@ -86,8 +86,7 @@ def keeps_input_rows(x: np.ndarray, prev_in: np.ndarray, prev_out: np.ndarray,
 
 def inside_rows(values: np.ndarray, limits: np.ndarray) -> np.ndarray:
     """Whether each triplet (N, 3) lies inside its limits (N, 3, 2), every angle."""
-    inside: np.ndarray = ((values >= limits[..., 0]) & (values <= limits[..., 1])).all(axis=-1)
-    return inside
+    return cast(np.ndarray, ((values >= limits[..., 0]) & (values <= limits[..., 1])).all(axis=-1))
 
 
 def step_rows(x: np.ndarray, prev_in: np.ndarray, prev_out: np.ndarray,
