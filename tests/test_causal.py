@@ -139,6 +139,7 @@ def test_filter_of_quaternions_is_causal_unroll_of_their_canonical_triplets(opts
     np.testing.assert_array_equal(together, unrolled)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seq", ALL_SEQS)
 @pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
 def test_every_sequence_with_every_event(seq, degrees):

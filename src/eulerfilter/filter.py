@@ -2,10 +2,11 @@
 
 A rotation manipulator in a UI, a physics step, a live mocap or IMU stream, a game's per-bone
 update: there the whole curve is never available, only the next rotation. :class:`EulerFilter`
-applies :func:`~eulerfilter.unroll`'s rule one frame at a time: each output is
-``closest_euler`` of the frame from the previous output, so a curve fed frame by frame comes
-out as ``unroll`` gives it, except where ``unroll`` looks ahead (docs/per-frame.md says
-exactly where). Conventions: see :mod:`eulerfilter`.
+applies one step rule frame by frame (``eulerfilter._step``: the closest triplet to the
+previous output, with bounds and the per-frame jump rule when asked), the very kernel that
+``unroll(..., causal=True)`` runs along a whole curve: a curve fed frame by frame comes out
+as ``unroll(causal=True)`` gives it, bit for bit. Plain ``unroll`` adds look-ahead on top of
+the same step (docs/per-frame.md says where). Conventions: see :mod:`eulerfilter`.
 """
 
 from __future__ import annotations
@@ -30,19 +31,19 @@ class EulerFilter:
     Feed rotations with :meth:`update` (quaternions), :meth:`update_matrix` or
     :meth:`update_euler`. Each call after the first returns
     ``closest_euler(frame, seq, reference=<previous output>)`` (see Conventions for the
-    equivalent triplets and the L1 distance; ties as there), which is :func:`~eulerfilter.unroll`'s
-    rule for every frame off gimbal lock, so a curve fed frame by frame gives ``unroll``'s
-    result to rounding. The first call returns the triplet closest to ``reference``, or
-    without one the canonical triplet (for :meth:`update_euler`, the angles as given), as
-    ``unroll``'s frame 0.
+    equivalent triplets and the L1 distance; ties as there; within ``lock_tol`` of gimbal
+    lock the closest point of the continuum). The first call returns the triplet closest to
+    ``reference``, or without one the canonical triplet (for :meth:`update_euler`, the angles
+    as given). ``bounds`` and ``jump_threshold`` refine the step as below.
 
-    Where the two may differ (see docs/per-frame.md): ``unroll`` looks ahead, and a filter
-    cannot, (1) across a run of two or more frames within ``lock_tol`` of lock followed by an
-    off-lock frame, where ``unroll`` spreads the free combination ``a - s*c`` over the run,
-    (2) at a locked first frame without ``reference``, whose free combination ``unroll``
-    takes from the first frame off lock, and (3) with ``bounds``, where ``unroll`` optimises
-    the whole curve. There the filter stays greedy: every output is the closest triplet to
-    the previous output (inside the bounds), and later frames follow from it.
+    This is the step rule of ``unroll(..., causal=True)``, taken from the same kernel: for
+    every combination of options, ``unroll(quat_to_euler(q, seq), seq, causal=True, ...)``
+    equals the filter fed ``q`` frame by frame, bit for bit. Plain :func:`~eulerfilter.unroll`
+    also looks ahead, which a filter cannot: across runs of locked frames and a locked first
+    frame, at real jumps (glitches, spliced poses, cuts) and with ``bounds`` (the best path
+    over the whole curve). Without those (no frame within ``lock_tol`` of lock, no
+    ``jump_threshold``, no ``bounds``) plain ``unroll`` is the same curve too
+    (docs/per-frame.md).
 
     One rotation per call takes a scalar path in plain Python floats (a few microseconds);
     an ``(n_bones, 4)`` array (or any ``(..., 4)``) filters every bone with its own state.
@@ -63,21 +64,20 @@ class EulerFilter:
         :func:`~eulerfilter.closest_euler`); an array broadcasts to the frame's leading shape
         (one limit per bone). Each update is then
         ``closest_euler(frame, seq, reference=<previous output>, bounds=bounds)``: the closest
-        triplet inside the bounds (or the one leaving them least). The first update without
-        ``reference`` takes the canonical triplet (or the given angles) moved into the
-        bounds: closest_euler with that triplet as the reference. Greedy, frame by frame:
+        triplet inside the bounds (or the one leaving them least). The first update takes
+        that triplet from ``reference``, or without one from the canonical triplet (or the
+        given angles). Greedy, frame by frame, as ``unroll(bounds=..., causal=True)``; plain
         ``unroll(bounds=...)`` chooses the best path over the whole curve and can differ.
-        With ``jump_threshold`` too, the jump rule's answer stands wherever it stays inside
-        the bounds (as in ``unroll``), and the bounded closest triplet is taken elsewhere.
     scalar_first : bool, optional
         Quaternions given to :meth:`update` are ``(w, x, y, z)``.
     jump_threshold : float, optional
         An off-lock frame whose input rotation moves by an angle ``j`` above this from the
         previous input is a real jump; it keeps its input as given (its own branch and
-        turns) unless a triplet nearer to the previous output by more than ``j`` exists,
-        which it then takes. This per-frame rule agrees with :func:`~eulerfilter.unroll` up
-        to the first real jump; unroll also looks at the motion around it
-        (docs/per-frame.md).
+        turns) unless a triplet nearer to the previous output by more than ``j`` exists, or
+        with ``bounds`` the given triplet leaves them; then it takes the step above. The
+        per-frame jump rule, as ``unroll(jump_threshold=..., causal=True)``; plain ``unroll``
+        also tells glitches, spliced poses and cuts apart by the motion around the jump
+        (docs/conventions.md, real jumps).
 
     Examples
     --------

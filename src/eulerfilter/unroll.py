@@ -198,6 +198,19 @@ def unroll(
         inside the limits comes back as that rule makes it (a real jump does not drag the
         take onto the other branch), and only curves that would leave the limits take the
         whole-curve optimum, in which jumps have no special role.
+    causal : bool, optional
+        Decide every frame from the frames before it only, by the step rule of
+        :class:`~eulerfilter.EulerFilter` (the same kernel, ``eulerfilter._step``): frame 0
+        as above (with ``bounds``, the triplet inside closest to ``reference`` or to itself);
+        every later frame ``closest_euler`` of it from the previous output, with ``bounds``
+        the closest inside them; with ``jump_threshold`` an off-lock frame whose rotation
+        moves by ``j`` above it from the input before keeps its input as given unless a
+        triplet nearer the previous output by more than ``j`` exists (or it leaves the
+        bounds). No look-ahead: locked runs are the ``closest_euler`` loop, jumps are not
+        classified, bounds are greedy. ``unroll(x, seq, causal=True, **options)`` equals
+        ``EulerFilter(seq, **options)`` fed ``x`` by ``update_euler``, bit for bit (and fed
+        quaternions ``q`` by ``update``, for ``x = quat_to_euler(q, seq)``): offline work can
+        reproduce a live stream. Default False: the look-ahead above.
 
     Returns
     -------
@@ -241,6 +254,19 @@ def unroll(
     >>> unroll([[10, 20, 30], [-168, 159, -149]], "ZYX", degrees=True)
     array([[10., 20., 30.],
            [12., 21., 31.]])
+
+    A T-pose spliced at frame 0: the jump rule keeps the take's reading; ``causal=True``
+    gives what a live :class:`~eulerfilter.EulerFilter` gives, frame by frame:
+
+    >>> from eulerfilter import EulerFilter
+    >>> take = [[0, 0, 0], [154.4, -36.8, -111.4], [-24.0, -144.0, 70.0]]
+    >>> unroll(take, "ZYX", degrees=True, jump_threshold=30, causal=True)
+    array([[   0. ,    0. ,    0. ],
+           [ 154.4,  -36.8, -111.4],
+           [ 156. ,  -36. , -110. ]])
+    >>> live = EulerFilter("ZYX", degrees=True, jump_threshold=30)
+    >>> [live.update_euler(frame).tolist() for frame in take][-1]
+    [156.0, -36.0, -110.0]
     """
     seq_info = parse_seq(seq)
     degrees = _checks.check_flag(degrees, "degrees")
