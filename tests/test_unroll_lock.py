@@ -336,11 +336,10 @@ class TestTiesWithoutRounding:
     not by how ``1.5 * pi`` happened to round: unroll is idempotent bit for bit in both units
     and, off lock, equals the loop of closest_euler."""
 
-    @pytest.mark.xfail(reason="issue 16, open: a locked frame between frames exactly a half "
-                              "turn apart is decided by the tie rule against its input, which "
-                              "a second pass has moved by whole turns: not bit-idempotent",
-                       strict=True)
-    def test_known_gap_a_locked_frame_between_half_turns_is_idempotent(self):
+    def test_a_locked_frame_between_half_turns_is_idempotent(self):
+        # Issue 16 (was a strict xfail): the locked frame's first output has outer angles
+        # whose change of a + s*c is exactly half a turn, up to rounding; a second pass must
+        # keep them (both half-turn points of the continuum are optimal), not split anew.
         curve = np.pi / 4 * np.array([[-12.0, 1, 1], [0, 0, 1], [0, 1, -2]])  # xyx: b = 0 lock
         assert locked_between_half_turns(np.array([[-12, 1, 1], [0, 0, 1], [0, 1, -2]]), "xyx")
         once = ef.unroll(curve, "xyx")
@@ -367,8 +366,7 @@ class TestTiesWithoutRounding:
         once = ef.unroll(curve, seq, degrees=degrees)
         period = 360.0 if degrees else 2 * np.pi
         tol = np.rad2deg(TOL) if degrees else TOL
-        if not locked_between_half_turns(np.array(grid), seq):  # the open gap: see below
-            np.testing.assert_array_equal(ef.unroll(once, seq, degrees=degrees), once)
+        np.testing.assert_array_equal(ef.unroll(once, seq, degrees=degrees), once)
         off_lock = lock_distance(curve[1:, 1], seq, period)[0] > tol
         before_lock = np.cumprod(off_lock).astype(bool)  # a lock run looks ahead: stop there
         expected = ef.closest_euler(curve[1:], seq, reference=once[:-1], degrees=degrees)

@@ -141,13 +141,15 @@ def continuum_keeps(
 
     Returns the mask and ``u + v``, the change of ``first + sign*third`` from the reference.
     On the optimal segment both angles move the same way (``|u| + |v| == |u + v|``) and the
-    sum needs no wrap; a few ulps of slack keep already-split values where they are.
+    sum needs no wrap; a few ulps of slack keep already-split values where they are, and at
+    a sum of half a turn (both ends optimal; ``1.75 * pi/4 + 2.25 * pi/4`` may round above
+    pi) keep given values on either end, so a second pass keeps what the first chose.
     """
     u = outer_first - ref_first
     v = sign * (outer_third - ref_third)
     total = u + v
     slack = 8 * np.finfo(float).eps * (np.abs(ref_first) + np.abs(ref_third) + period)
-    keep = (np.abs(u) + np.abs(v) <= np.abs(total) + slack) & (np.abs(total) <= 0.5 * period)
+    keep = (np.abs(u) + np.abs(v) <= np.abs(total) + slack) & (np.abs(total) <= 0.5 * period + slack)
     return keep, total
 
 

@@ -367,7 +367,7 @@ def closest_angles(a: float, b: float, c: float, ra: float, rb: float, rc: float
         v = sign * (f2 - rc)
         total = u + v
         slack = SLACK * (abs(ra) + abs(rc) + period)
-        if not (abs(u) + abs(v) <= abs(total) + slack and abs(total) <= half):
+        if not (abs(u) + abs(v) <= abs(total) + slack and abs(total) <= half + slack):
             residual = total - period * round(total / period)
             half_residual = 0.5 * residual
             if half_residual == 0:

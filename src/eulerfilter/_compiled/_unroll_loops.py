@@ -231,7 +231,7 @@ def closest(angles, reference, proper, upper_sign, lower_sign, period, high, low
         v = sign * (first[2] - reference[2])
         total = u + v
         slack = 8 * EPS * (abs(reference[0]) + abs(reference[2]) + period)
-        if abs(u) + abs(v) <= abs(total) + slack and abs(total) <= 0.5 * period:
+        if abs(u) + abs(v) <= abs(total) + slack and abs(total) <= 0.5 * period + slack:
             out[0], out[2] = first[0], first[2]
         else:
             residual = total - period * np.rint(total / period)
