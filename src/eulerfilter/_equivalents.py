@@ -149,7 +149,8 @@ def continuum_keeps(
     v = sign * (outer_third - ref_third)
     total = u + v
     slack = 8 * np.finfo(float).eps * (np.abs(ref_first) + np.abs(ref_third) + period)
-    keep = (np.abs(u) + np.abs(v) <= np.abs(total) + slack) & (np.abs(total) <= 0.5 * period + slack)
+    keep = (np.abs(u) + np.abs(v) <= np.abs(total) + slack) & (
+        np.abs(total) <= 0.5 * period + slack)
     return keep, total
 
 
