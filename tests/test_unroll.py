@@ -11,7 +11,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from paths import both_paths  # noqa: F401 (the fixture)
 from scipy.spatial.transform import Rotation
@@ -30,10 +30,7 @@ from eulerfilter._seq import ALL_SEQUENCES
 from eulerfilter._unroll.fast import block_frames
 
 # The classes of unroll's own rules run on the NumPy and on the compiled kernel path. The jump
-# rule's tests do not: real jumps go through the same (NumPy) code on both paths, and new
-# hypothesis draws find a take whose tail the rule leaves a turn off the clean take
-# (TestJumpThreshold.test_glitches_are_repaired_as_if_absent, seq="xzy", seed=2936607099:
-# glitches at frames 45, 48, 49 and 51), a fault of the rule, not of either path.
+# rule's tests do not: real jumps go through the same (NumPy) code on both paths.
 both = pytest.mark.usefixtures("both_paths")
 
 LOCK_TOL = 1e-9
@@ -445,6 +442,10 @@ class TestJumpThreshold:
     @settings(max_examples=30, deadline=None)
     @given(seq=st.sampled_from([s for s in ALL_SEQUENCES if not is_proper(s)]),
            seed=st.integers(0, 2**32 - 1))
+    # Glitches at frames 45, 48, 49 and 51: the jump at 48 came two frames after the return
+    # from 45, and opened no watch (only the frame right after a return carried the heading
+    # over), so 48..51 were cuts and the tail stayed a turn off the clean take.
+    @example(seq="xzy", seed=2936607099)
     def test_glitches_are_repaired_as_if_absent(self, seq, seed):
         # Issue 16: a smooth take with five one-frame glitches (a random rotation added to a
         # frame). Away from the glitch frames the output is the output of the same take
