@@ -1,6 +1,8 @@
 """EulerFilter: frame by frame it is unroll's rule; bad samples leave it as it was.
 
-Equality with ``unroll`` on whole curves is tested wherever the two rules are the same:
+The filter is ``unroll(causal=True)`` bit for bit for every option (tests/test_causal.py,
+and below wherever plain ``unroll`` is compared). Equality with plain ``unroll`` on whole
+curves is tested wherever it has nothing to look ahead at:
 curves with no frame within ``lock_tol`` of gimbal lock (random smooth motions, curves passing
 1e-8 .. 1e-4 rad from lock, curves full of exact ties, real jumps), in both units, and curves
 whose locked frames are single frames after an output. Where ``unroll`` looks ahead (runs of
@@ -155,6 +157,9 @@ def test_jump_threshold_matches_unroll_with_exact_ties(seq):
     first = first_jump(angles, seq, True, 60.0)
     np.testing.assert_array_equal(got[:first], expected[:first])
     assert not np.array_equal(expected, ef.unroll(angles, seq, degrees=True))  # jumps matter
+    # The filter's own rule, all the way: unroll without look-ahead.
+    np.testing.assert_array_equal(
+        got, ef.unroll(angles, seq, degrees=True, jump_threshold=60.0, causal=True))
 
 
 @pytest.mark.parametrize("seq", ["xyz", "ZYZ", "yxy"])
@@ -278,6 +283,8 @@ def test_jump_threshold_matches_unroll(seq, degrees, seed):
     got = run_filter(ef.EulerFilter(seq, degrees=degrees, jump_threshold=threshold), quat)
     first = first_jump(canonical, seq, degrees, threshold)  # as in the test above
     assert_close_angles(got[:first], expected[:first], degrees)
+    np.testing.assert_array_equal(got, ef.unroll(canonical, seq, degrees=degrees,
+                                                 jump_threshold=threshold, causal=True))
 
 
 @pytest.mark.parametrize("seq", ["ZYX", "yzy"])
@@ -292,6 +299,8 @@ def test_bones_jump_threshold_matches_unroll(seq):
     for bone in range(canonical.shape[1]):  # each bone agrees up to its own first jump
         first = first_jump(canonical[:, bone], seq, True, 30.0)
         assert_close_angles(got[:first, bone], expected[:first, bone], True)
+    np.testing.assert_array_equal(
+        got, ef.unroll(canonical, seq, degrees=True, jump_threshold=30.0, causal=True))
 
 
 BAD_SAMPLES = [
@@ -469,6 +478,7 @@ def test_single_locked_frames_match_unroll(seq, offset):
     assert_close_angles(got[off], expected[off], False)
     for t in locked:
         assert np.array_equal(got[t], ef.closest_euler(angles[t], seq, reference=got[t - 1]))
+    np.testing.assert_array_equal(got, ef.unroll(angles, seq, causal=True))
     err = rotation_error(matrix_from_euler(got, seq), matrix_from_euler(expected, seq))
     assert err.max() <= 2 * np.pi * 1e-9 + 1e-12
 
@@ -491,6 +501,7 @@ def test_locked_run_differs_only_from_the_run_on(seq, first):
     for t in range(1, len(got)):
         closest = ef.closest_euler(angles[t], seq, reference=got[t - 1])
         assert np.array_equal(got[t], closest)
+    np.testing.assert_array_equal(got, ef.unroll(angles, seq, causal=True))
 
 
 # --------------------------------------------------------------------------- bounds
@@ -537,6 +548,7 @@ def test_bounds_is_a_loop_of_closest_euler_with_bounds(seq, degrees, seed, data,
     assert np.array_equal(got, expected)
     from_euler = run_filter(ef.EulerFilter(seq, **kwargs), canonical, "update_euler")
     assert np.array_equal(from_euler, expected)
+    assert np.array_equal(ef.unroll(canonical, seq, causal=True, **kwargs), expected)
 
 
 @pytest.mark.slow

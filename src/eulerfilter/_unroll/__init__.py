@@ -6,6 +6,8 @@
   stretches between them through :mod:`.fast`;
 - :mod:`.locked`: one run of locked frames (the look-ahead, or the closest loop);
 - :mod:`.branches`: the per-frame costs of keeping or changing branch.
+- :mod:`.causal`: ``unroll(causal=True)``, the step rule of :mod:`eulerfilter._step` (the
+  filter's) along whole curves: the blocked recurrence between events, the step at them.
 
 :func:`eulerfilter.unroll.unroll` validates and chooses between the fast and general paths.
 The blocked recurrence's loop runs compiled where numba imports (:mod:`eulerfilter._compiled`),
