@@ -198,7 +198,7 @@ def classify_jumps(
                 # itself a glitch too small to be told, and gives no heading).
                 fair = moved[t - 1] <= max(threshold, 2 * speed[t - 1])
                 watch = (t, mean_step(t - 1, clean_since) if fair else identity)
-            elif watch is None and carried_on:
+            elif watch is None and carried is not None and carried_on:
                 watch = (t, carried[1])  # right after a return: the heading carried over
             if not no_heading:  # a frame that only lacks a heading is motion to head on by
                 clean_since = t + 1

@@ -357,7 +357,7 @@ def classify_jumps(
                 fair = moved[t - 1] <= max(threshold, 2 * speed[t - 1])
                 step = mean_step(t - 1, clean_since) if fair else identity
                 watch = (t, step, return_of(t, step))
-            elif watch is None and carried_on:
+            elif watch is None and carried is not None and carried_on:
                 step = carried[1]  # right after a return: the heading carried over
                 watch = (t, step, return_of(t, step))
             if not no_heading:  # a frame that only lacks a heading is motion to head on by
