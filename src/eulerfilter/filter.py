@@ -140,6 +140,16 @@ class EulerFilter:
         self._limits: Any = None
         self._frames = 0
 
+    def __setstate__(self, state: dict) -> None:
+        # A filter pickled before the step kernel (no _rule; one rotation's bounds as an array
+        # with their sides apart) resumes as it was.
+        self.__dict__.update(state)
+        if "_rule" not in state:
+            self._rule = _step.StepRule(self._seq, self._degrees, self._lock_tol, self._jump)
+        sides = self.__dict__.pop("_sides", None)
+        if sides is not None and isinstance(self._limits, np.ndarray):
+            self._limits = _step.Limits(self._limits)
+
     def reset(self, *, reference: npt.ArrayLike | None = None) -> None:
         """Forget the history: the next update is a first frame again.
 
