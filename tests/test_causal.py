@@ -33,20 +33,13 @@ def run_filter(f: ef.EulerFilter, frames, method: str) -> np.ndarray:
     return np.array([getattr(f, method)(frame) for frame in frames])
 
 
-def motion(seed: int, count: int, bones: int, degrees: bool, lock_tol: float,
-           locked_share: float, glitch_share: float, step: float) -> np.ndarray:
-    """Random-walk triplets (count, bones, 3) with locked frames (runs) and glitches."""
+def make_curve(seq, seed, count, bones, degrees, lock_tol, locked_share, glitch_share, step):
+    """Random-walk triplets (count, bones, 3) with locked runs and glitches."""
     rng = np.random.default_rng(seed)
-    seq_period = 360.0 if degrees else TWO_PI
+    period = 360.0 if degrees else TWO_PI
     angles = np.cumsum(rng.normal(0.0, step, (count, bones, 3)), axis=0)
     if degrees:
         angles = np.rad2deg(angles)
-    return angles, rng, seq_period
-
-
-def make_curve(seq, seed, count, bones, degrees, lock_tol, locked_share, glitch_share, step):
-    angles, rng, period = motion(seed, count, bones, degrees, lock_tol, locked_share,
-                                 glitch_share, step)
     # Locked runs of 1 to 4 frames, exactly at a lock or within lock_tol of it.
     locks = np.array(lock_values(seq, period))
     starts = np.flatnonzero(rng.random(count) < locked_share)
