@@ -15,6 +15,8 @@ from . import _convert as kernels
 from ._equivalents import apply_turns, fold_into_range, period_of, working_units
 from ._jumps import real_jump_angles
 from ._seq import Sequence, parse_seq
+from ._step import StepRule
+from ._unroll.causal import unroll_causal
 from ._unroll.fast import unroll_off_lock
 from ._unroll.general import unroll_general
 
@@ -141,7 +143,7 @@ def unflip_quat(quat: npt.ArrayLike, *, axis: int = 0) -> npt.NDArray[np.float64
 def unroll(
     angles: npt.ArrayLike, seq: str, *, axis: int = 0, reference: npt.ArrayLike | None = None,
     degrees: bool = False, lock_tol: float = 1e-9, jump_threshold: float | None = None,
-    bounds: npt.ArrayLike | None = None,
+    bounds: npt.ArrayLike | None = None, causal: bool = False,
 ) -> npt.NDArray[np.float64]:
     """Make Euler-angle curves continuous: each frame the triplet closest to the one before.
 
@@ -196,6 +198,19 @@ def unroll(
         inside the limits comes back as that rule makes it (a real jump does not drag the
         take onto the other branch), and only curves that would leave the limits take the
         whole-curve optimum, in which jumps have no special role.
+    causal : bool, optional
+        Decide every frame from the frames before it only, by the step rule of
+        :class:`~eulerfilter.EulerFilter` (the same kernel, ``eulerfilter._step``): frame 0
+        as above (with ``bounds``, the triplet inside closest to ``reference`` or to itself);
+        every later frame ``closest_euler`` of it from the previous output, with ``bounds``
+        the closest inside them; with ``jump_threshold`` an off-lock frame whose rotation
+        moves by ``j`` above it from the input before keeps its input as given unless a
+        triplet nearer the previous output by more than ``j`` exists (or it leaves the
+        bounds). No look-ahead: locked runs are the ``closest_euler`` loop, jumps are not
+        classified, bounds are greedy. ``unroll(x, seq, causal=True, **options)`` equals
+        ``EulerFilter(seq, **options)`` fed ``x`` by ``update_euler``, bit for bit (and fed
+        quaternions ``q`` by ``update``, for ``x = quat_to_euler(q, seq)``): offline work can
+        reproduce a live stream. Default False: the look-ahead above.
 
     Returns
     -------
@@ -239,9 +254,23 @@ def unroll(
     >>> unroll([[10, 20, 30], [-168, 159, -149]], "ZYX", degrees=True)
     array([[10., 20., 30.],
            [12., 21., 31.]])
+
+    A T-pose spliced at frame 0: the jump rule keeps the take's reading; ``causal=True``
+    gives what a live :class:`~eulerfilter.EulerFilter` gives, frame by frame:
+
+    >>> from eulerfilter import EulerFilter
+    >>> take = [[0, 0, 0], [154.4, -36.8, -111.4], [-24.0, -144.0, 70.0]]
+    >>> unroll(take, "ZYX", degrees=True, jump_threshold=30, causal=True)
+    array([[   0. ,    0. ,    0. ],
+           [ 154.4,  -36.8, -111.4],
+           [ 156. ,  -36. , -110. ]])
+    >>> live = EulerFilter("ZYX", degrees=True, jump_threshold=30)
+    >>> [live.update_euler(frame).tolist() for frame in take][-1]
+    [156.0, -36.0, -110.0]
     """
     seq_info = parse_seq(seq)
     degrees = _checks.check_flag(degrees, "degrees")
+    causal = _checks.check_flag(causal, "causal")
     lock_tol = _checks.check_lock_tol(lock_tol)
     angles = _checks.check_angles(angles)
     _checks.check_series(angles, "angles", "3 angles")
@@ -266,6 +295,12 @@ def unroll(
     # What the NumPy path would take, so that a small call does not load the compiled one.
     per_triplet = _NUMPY_SECONDS_PLAIN if bounds is None else _NUMPY_SECONDS_BOUNDS
     with _compiled.worth(flat.shape[0] * flat.shape[1] * per_triplet):
+        if causal:
+            rule = StepRule(seq_info, degrees, lock_tol, threshold)
+            if bounds is not None:
+                limits = np.broadcast_to(limits, frame_shape[:-1] + (3, 2)).reshape(-1, 3, 2)
+            out = unroll_causal(flat, ref, None if bounds is None else limits, rule)
+            return np.moveaxis(out.reshape(moved.shape), 0, axis)
         return _unroll(flat, moved.shape, axis, ref, seq_info, degrees, period, tol, lock_tol,
                        threshold, None if bounds is None else limits, frame_shape)
 
