@@ -364,7 +364,8 @@ def test_every_format_is_summarised_by_the_one_type(library, usd_library):
 
 def test_the_command_line_hands_each_file_to_the_report_as_it_ends(capsys, library, tmp_path,
                                                                     monkeypatch):
-    from eulerfilter.commands import batch, library as library_module
+    from eulerfilter.commands import batch
+    from eulerfilter.commands import library as library_module
     added: list[str] = []
     moved: list[int] = []
     original_add, original_update = library_module.LibraryReport.add, batch.Progress.update
