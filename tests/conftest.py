@@ -18,8 +18,9 @@ from strategies import ALL_SEQS, PROPER, TAIT_BRYAN
 
 # The suite is deterministic: every run (and CI) tries the same examples, chosen from each
 # test's name. HYPOTHESIS_PROFILE=explore draws new ones, to hunt for cases not yet seen.
-settings.register_profile("deterministic", derandomize=True, print_blob=True)
-settings.register_profile("explore", derandomize=False, print_blob=True)
+# No deadline: a per-example time limit is a timed assertion, and fails on a loaded machine.
+settings.register_profile("deterministic", derandomize=True, print_blob=True, deadline=None)
+settings.register_profile("explore", derandomize=False, print_blob=True, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "deterministic"))
 
 

@@ -17,8 +17,8 @@ SHARED_BVH = HERE.parent.parent / "shared" / "data" / "bvh"
 
 # The suite is deterministic: every run (and CI) tries the same examples, chosen from each
 # test's name. HYPOTHESIS_PROFILE=explore draws new ones, to hunt for cases not yet seen.
-settings.register_profile("deterministic", derandomize=True, print_blob=True)
-settings.register_profile("explore", derandomize=False, print_blob=True)
+settings.register_profile("deterministic", derandomize=True, print_blob=True, deadline=None)
+settings.register_profile("explore", derandomize=False, print_blob=True, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "deterministic"))
 
 
