@@ -80,6 +80,16 @@ def quat_angle(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     return rotation_angle(p, q)
 
 
+def quat_sweep(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Radians component-wise interpolation sweeps from ``p`` to ``q`` as stored (sign counts).
+
+    Not the rotation angle: ``q`` and ``-q`` are one rotation, but a player that blends the
+    four numbers goes the long way round to ``-q`` (``2 * arccos`` of the signed dot).
+    """
+    dot = np.sum(p * q, axis=-1) / (np.linalg.norm(p, axis=-1) * np.linalg.norm(q, axis=-1))
+    return 2.0 * np.arccos(np.clip(dot, -1.0, 1.0))
+
+
 def real_jumps(angles: np.ndarray, seq: Sequence, degrees: bool, threshold: float) -> np.ndarray:
     """(frames, curves): the rotation change of every real jump, 0 elsewhere."""
     if angles.shape[0] < 2:

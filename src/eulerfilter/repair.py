@@ -56,7 +56,7 @@ from ._seq import parse_seq
 from .closest import closest_euler
 from .conversions import reorder
 from .measures import OrderAdvice, recommend_order
-from .unroll import unroll, unwrap_angles
+from .unroll import unflip_quat, unroll, unwrap_angles
 
 if TYPE_CHECKING:
     import numpy.typing as npt
@@ -70,12 +70,14 @@ __all__ = [
     "WIND_DEG",
     "WOBBLE_DEG",
     "CurveRepair",
+    "QuatRepair",
     "advise_order",
     "advises",
     "classify_repair",
     "lock_distance",
     "quat_angle",
     "repair_curves",
+    "repair_quaternions",
     "repair_values",
     "rotation_change",
     "worst_wobble",
@@ -511,6 +513,104 @@ def rotation_change(before: npt.ArrayLike, after: npt.ArrayLike, seq: str, *,
     old = check_angles(before, "before")
     new = check_angles(after, "after")
     return _classify.rotation_change(old, new, sequence.text, bool(degrees))
+
+
+@dataclass(frozen=True, eq=False)
+class QuatRepair:
+    """Quaternion keys given sign continuity, and what the sign flips did between keys.
+
+    A player that interpolates the four components (glTF LINEAR and CUBICSPLINE, USD
+    ``quath``/``quatf`` samples, Blender's quaternion curves) turns the long way round
+    between ``q`` and a neighbour stored near ``-q``. The repair negates keys so that every
+    step has a non-negative dot product (:func:`eulerfilter.unflip_quat`); every rotation
+    stays the same. Shapes are for ``(frames, curves, 4)`` input; for
+    ``(frames, 4)`` the ``curves`` axis is dropped. Steps are indexed by their later frame:
+    row 0 of a per-step array is 0 (False).
+
+    Attributes
+    ----------
+    before, values : ndarray, shape (frames, curves, 4)
+        The keys as given and after the repair.
+    flips : ndarray of bool, shape (frames, curves)
+        Keys the repair negates.
+    repaired_steps : ndarray of bool, shape (frames, curves)
+        Frames whose step from the frame before changes (one key of the two negated).
+    sweep_before, sweep_after : ndarray, shape (frames, curves)
+        Degrees the component-wise interpolation sweeps into each frame, as stored and after.
+    moves : ndarray, shape (frames, curves)
+        Degrees of the rotation of each step (:func:`quat_angle`: the sign does not count).
+    jumps : ndarray, shape (frames, curves)
+        ``moves`` where it exceeds ``threshold`` (real jumps, kept as they are), 0 elsewhere.
+    threshold : float or None
+        The real-jump size used, degrees.
+    """
+
+    before: np.ndarray
+    values: np.ndarray
+    flips: np.ndarray
+    repaired_steps: np.ndarray
+    sweep_before: np.ndarray
+    sweep_after: np.ndarray
+    moves: np.ndarray
+    jumps: np.ndarray
+    threshold: float | None
+
+
+def repair_quaternions(quat: npt.ArrayLike, *,
+                       threshold: float | None = REAL_JUMP_DEG) -> QuatRepair:
+    """Repair quaternion keys along time (axis 0): sign continuity, and what it changed.
+
+    Parameters
+    ----------
+    quat : array_like, shape (frames, 4) or (frames, curves, 4)
+        Keys along time, either component order (scalar-last or scalar-first: nothing here
+        depends on it); need not be unit (players normalise), must be finite and nonzero.
+    threshold : float or None, optional
+        Degrees: a step whose rotation moves more than this is reported as a real jump.
+        Default ``REAL_JUMP_DEG``; None reports none.
+
+    Returns
+    -------
+    QuatRepair
+
+    Raises
+    ------
+    ValueError
+        A wrong shape, a non-finite value or a zero quaternion (the message names the index),
+        or a threshold that is not a positive number.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from eulerfilter.repair import repair_quaternions
+    >>> keys = [[0, 0, 0, 1.0], [0, 0, 0.5, -0.866], [0, 0, 0.866, -0.5]]
+    >>> found = repair_quaternions(keys)
+    >>> found.flips.tolist(), found.values[1].tolist()
+    ([False, True, True], [-0.0, -0.0, -0.5, 0.866])
+    >>> np.round(found.sweep_before, 1).tolist(), np.round(found.sweep_after, 1).tolist()
+    ([0.0, 300.0, 60.0], [0.0, 60.0, 60.0])
+    """
+    threshold = check_positive_finite(threshold, "threshold", "an angle", optional=True)
+    before = np.asarray(quat, dtype=np.float64)
+    if before.ndim not in (2, 3) or before.shape[-1] != 4:
+        raise ValueError(f"quat: expected shape (frames, 4) or (frames, curves, 4), "
+                         f"got {before.shape}")
+    # unflip_quat checks finite and nonzero (naming the index) and makes each dot >= 0.
+    values = unflip_quat(before, axis=0) if len(before) else before
+    flips = (values != before).any(axis=-1)
+    steps = np.zeros(before.shape[:-1])
+    sweep_before, sweep_after, moves = steps.copy(), steps.copy(), steps.copy()
+    if len(before) >= 2:
+        sweep_before[1:] = np.rad2deg(_classify.quat_sweep(before[:-1], before[1:]))
+        sweep_after[1:] = np.rad2deg(_classify.quat_sweep(values[:-1], values[1:]))
+        unit = before / np.linalg.norm(before, axis=-1, keepdims=True)
+        moves[1:] = np.rad2deg(_classify.quat_angle(unit[:-1], unit[1:]))
+    repaired = np.zeros_like(flips)
+    repaired[1:] = flips[1:] != flips[:-1]
+    jumps = np.where(moves > threshold, moves, 0.0) if threshold is not None else steps
+    return QuatRepair(before=before, values=values, flips=flips, repaired_steps=repaired,
+                      sweep_before=sweep_before, sweep_after=sweep_after, moves=moves,
+                      jumps=jumps, threshold=threshold)
 
 
 def quat_angle(p: npt.ArrayLike, q: npt.ArrayLike, *,

@@ -46,8 +46,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from .. import unflip_quat
-from ..repair import REAL_JUMP_DEG, quat_angle
+from ..repair import REAL_JUMP_DEG, QuatRepair, repair_quaternions
 from .accessors import (
     COMPONENT_TYPES,
     Accessor,
@@ -203,6 +202,12 @@ def key_signs(values: np.ndarray, interpolation: str) -> tuple[np.ndarray, np.nd
     >>> flips.tolist(), quat[:, 3].tolist()
     ([False, True], [1.0, -1.0])
     """
+    found = _key_repair(values, interpolation, None)
+    return found.flips, found.before
+
+
+def _key_repair(values, interpolation: str, threshold: float | None) -> QuatRepair:
+    """Repair a sampler's key values with the engine (tangents left out); see key_signs."""
     values = np.asarray(values, dtype=np.float64)
     if interpolation == "CUBICSPLINE":
         if len(values) % 3:
@@ -212,23 +217,10 @@ def key_signs(values: np.ndarray, interpolation: str) -> tuple[np.ndarray, np.nd
     else:
         quat = values
     try:
-        unflipped = unflip_quat(quat, axis=0)
+        return repair_quaternions(quat, threshold=threshold)
     except ValueError as exc:
         message = str(exc).removeprefix("quat: ")
         raise ValueError(message.replace(" at index ", " at key ")) from None
-    return (unflipped != quat).any(axis=1), quat
-
-
-def _sweeps(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Degrees swept from each p to q by component interpolation (the sign counts)."""
-    dot = np.sum(p * q, axis=-1) / (np.linalg.norm(p, axis=-1) * np.linalg.norm(q, axis=-1))
-    return np.rad2deg(2.0 * np.arccos(np.clip(dot, -1.0, 1.0)))
-
-
-def _moves(quat: np.ndarray) -> np.ndarray:
-    """Degrees of the rotation of each key step (:func:`eulerfilter.repair.quat_angle`)."""
-    unit = quat / np.linalg.norm(quat, axis=-1, keepdims=True)
-    return quat_angle(unit[:-1], unit[1:], degrees=True)
 
 
 @dataclass
@@ -472,9 +464,10 @@ def _plan(asset: GltfAsset, threshold: float, *, write: bool) -> list[ChannelRep
         values = decode(stored_values(asset.buffers, accessor), accessor.component_type,
                         accessor.normalized)
         try:
-            flips, quat = key_signs(values, interpolation)
+            found = _key_repair(values, interpolation, threshold)
         except ValueError as exc:
             raise GltfError(f"rotation keys: {exc}", path=path, where=where) from None
+        flips, quat = found.flips, found.before
         keys = len(quat)
         channel_times = {}
         for a, c, s, _node, input_ in use.channels:
@@ -492,14 +485,10 @@ def _plan(asset: GltfAsset, threshold: float, *, write: bool) -> list[ChannelRep
                                 f"{users[index][0]}: not repaired", path=path, where=where)
             elements = _elements(flips, interpolation)
             pending.append((accessor, elements))
-        after = np.where(flips[:, None], -quat, quat)
-        before_sweep = _sweeps(quat[:-1], quat[1:])
-        after_sweep = _sweeps(after[:-1], after[1:])
-        moves = _moves(quat)
-        repaired = np.flatnonzero(np.sum(quat[:-1] * quat[1:], axis=1) < 0) + 1
-        jumps = tuple((int(k) + 1, float(moves[k])) for k in np.flatnonzero(moves > threshold))
-        wide = tuple((int(k) + 1, float(moves[k]))
-                     for k in np.flatnonzero(moves >= WIDE_STEP_DEG))
+        moves = found.moves
+        repaired = np.flatnonzero(found.repaired_steps)
+        jumps = tuple((int(k), float(moves[k])) for k in np.flatnonzero(found.jumps))
+        wide = tuple((int(k), float(moves[k])) for k in np.flatnonzero(moves >= WIDE_STEP_DEG))
         for a, c, s, node, _input in use.channels:
             name = f"{_label(document, 'animations', a)}/{_label(document, 'nodes', node)}"
             reports.append(ChannelReport(
@@ -509,8 +498,8 @@ def _plan(asset: GltfAsset, threshold: float, *, write: bool) -> list[ChannelRep
                 times=tuple(channel_times[(a, c)].tolist()),
                 flip_keys=tuple(np.flatnonzero(flips).tolist()),
                 repaired_steps=tuple(repaired.tolist()), real_jumps=jumps, wide_steps=wide,
-                worst_step_before=float(before_sweep.max(initial=0.0)),
-                worst_step_after=float(after_sweep.max(initial=0.0)), quat=quat))
+                worst_step_before=float(found.sweep_before.max(initial=0.0)),
+                worst_step_after=float(found.sweep_after.max(initial=0.0)), quat=quat))
     if pending:
         _check_overlaps(asset, pending)
     if write:

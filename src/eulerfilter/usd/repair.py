@@ -10,7 +10,7 @@ every other attribute and prim stay as they are):
   previous one (:func:`eulerfilter.unroll`, ``degrees=True``);
 - a single-axis op (``rotateX/Y/Z``) gets whole-turn unwrapping (:func:`eulerfilter.unwrap_angles`);
 - the ``rotations`` quaternion array of a SkelAnimation gets sign continuity per joint
-  (:func:`eulerfilter.unflip_quat` along time), and so does an ``xformOp:orient`` op
+  (:func:`eulerfilter.repair.repair_quaternions` along time), and so does an ``xformOp:orient`` op
   (``quatf``, ``quatd`` or ``quath``; any suffix): only signs change, so the transform at
   every time code stays bit-identical. USD itself interpolates quaternion samples along the
   shortest path, so these flips matter to consumers that blend components (engines, DCC
@@ -29,14 +29,13 @@ from typing import Any, cast
 import numpy as np
 from pxr import Gf, Sdf, Tf, Usd, Vt
 
-from .. import unflip_quat
 from ..checks import MAX_ANGLE
 from ..repair import (
     LOCK_MARGIN_DEG,
     REAL_JUMP_DEG,
     WIND_DEG,  # noqa: F401 (eulerfilter.usd.repair.WIND_DEG, as before)
     classify_repair,
-    quat_angle,
+    repair_quaternions,
     repair_values,
     rotation_change,
 )
@@ -311,12 +310,6 @@ def _repair_single(plan: _Plan, spec, op: RotateOp, threshold: float):
     )
 
 
-def _sweep(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Degrees interpolation sweeps from quaternion p to q (as stored: the sign counts)."""
-    dot = np.sum(p * q, axis=-1) / (np.linalg.norm(p, axis=-1) * np.linalg.norm(q, axis=-1))
-    return np.rad2deg(2.0 * np.arccos(np.clip(dot, -1.0, 1.0)))
-
-
 def _repair_quats(plan: _Plan, spec, threshold: float):
     cls, dtype = _QUATS[spec.typeName.cppTypeName]
     times, values = _samples(plan, spec)
@@ -352,26 +345,15 @@ def _quat_plan(plan: _Plan, spec, times, before: np.ndarray, op_type: str, thres
                value) -> None:
     """Sign continuity along time for ``before`` (times, joints, 4); plan writes, report."""
     _finite(plan, spec, times, before)
-    joints = before.shape[1]
-    after = before
-    if len(times) >= 2 and joints:
-        try:
-            after = unflip_quat(before, axis=0)
-        except ValueError as exc:
-            raise plan.error(str(exc).replace("quat:", f"{op_type}:", 1), spec.path) from None
-    flipped = (after != before).any(axis=2)  # (times, joints)
+    try:
+        found = repair_quaternions(before, threshold=threshold)
+    except ValueError as exc:
+        raise plan.error(str(exc).replace("quat:", f"{op_type}:", 1), spec.path) from None
+    flipped = found.flips  # (times, joints)
     rows = np.flatnonzero(flipped.any(axis=1))
     for row in rows.tolist():
-        plan.writes.append((spec.path, times[row], value(after[row])))
-    sweep_before = _sweep(before[:-1], before[1:]) if len(times) >= 2 else np.zeros((0,))
-    sweep_after = _sweep(after[:-1], after[1:]) if len(times) >= 2 else np.zeros((0,))
-    # The rotation angle of each step (the engine's one formula), the largest over joints.
-    unit = before / np.linalg.norm(before, axis=-1, keepdims=True)
-    moves = np.zeros(len(times))
-    if len(times) >= 2:
-        moves[1:] = quat_angle(unit[:-1], unit[1:], degrees=True).max(axis=1, initial=0.0)
-    sign = np.where(flipped, 1, 0)
-    repaired = np.flatnonzero((sign[1:] != sign[:-1]).any(axis=1)) + 1
+        plan.writes.append((spec.path, times[row], value(found.values[row])))
+    repaired = np.flatnonzero(found.repaired_steps.any(axis=1))
     plan.reports.append(
         OpReport(
             layer=plan.name,
@@ -384,10 +366,10 @@ def _quat_plan(plan: _Plan, spec, times, before: np.ndarray, op_type: str, thres
             flip_samples=tuple(times[r] for r in rows.tolist()),
             repaired_steps=tuple(times[r] for r in repaired.tolist()),
             channels_changed=int(flipped.any(axis=0).sum()),
-            real_jumps=_real_jumps(times, np.where(moves > threshold, moves, 0.0)),
+            real_jumps=_real_jumps(times, found.jumps.max(axis=1, initial=0.0)),
             near_lock_samples=(),
-            worst_step_before=float(sweep_before.max(initial=0.0)),
-            worst_step_after=float(sweep_after.max(initial=0.0)),
+            worst_step_before=float(found.sweep_before.max(initial=0.0)),
+            worst_step_after=float(found.sweep_after.max(initial=0.0)),
             max_rotation_change=0.0,
             time_step=_time_step(times),
         )
