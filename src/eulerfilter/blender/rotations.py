@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from eulerfilter import euler_to_quat, quat_to_euler, recommend_order, unflip_quat, unroll
-from eulerfilter.repair import ADVICE_GAIN_DEG, classify_repair
+from eulerfilter.repair import ADVICE_GAIN_DEG, classify_repair, repair_quaternions
 
 from . import channels, modes
 
@@ -344,9 +344,8 @@ def _filter_rotation(rotation, frame_range, report):
 def _filtered(old, mode):
     """Return the continuous values and, per value, +1 (shifted) or -1 (reflected)."""
     if mode == modes.QUATERNION:
-        new = unflip_quat(old)
-        flipped = np.einsum("ij,ij->i", new, old) < 0
-        return new, np.where(flipped[:, None], -1.0, 1.0) * np.ones((1, 4))
+        found = repair_quaternions(old, threshold=None)
+        return found.values, np.where(found.flips[:, None], -1.0, 1.0) * np.ones((1, 4))
     seq = modes.mode_to_seq(mode)
     angles = modes.axis_to_seq_order(old, mode)
     new = unroll(angles, seq)
