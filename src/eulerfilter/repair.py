@@ -675,21 +675,25 @@ def advise_order(angles: npt.ArrayLike, seq: str, *, degrees: bool = False,
                  threshold: float | None = None) -> OrderAdvice:
     """Return the rotation order a curve reads best in: what a user sees first, then lock.
 
-    The rule behind ``check``'s advice and ``fix --reorder auto`` (docs/reorder.md). The
-    curve is repaired in ``seq`` (:func:`repair_curves`). It *shows* something when a step
-    of the repair wobbles more than ``WOBBLE_DEG`` (5 degrees; :func:`eulerfilter.wobble`,
-    real jumps aside) or its outer angles wind (both span more than 1.5 turns).
+    The rule behind ``check``'s advice and ``fix --reorder auto`` (docs/reorder.md). An
+    order is *read* the one same way for every order, ``seq`` included: each rotation's
+    canonical triplet in it, made continuous from frame 0 by :func:`eulerfilter.unroll`,
+    then repaired (:func:`repair_curves`). A reading *shows* something when a step of it
+    wobbles more than ``WOBBLE_DEG`` (5 degrees; :func:`eulerfilter.wobble`, real jumps
+    aside) or its outer angles wind (both span more than 1.5 turns).
 
-    - It shows nothing: the order of largest lock clearance
-      (:func:`eulerfilter.recommend_order`) wins if it stays ``ADVICE_GAIN_DEG`` farther from
-      lock, and if its repaired curve shows nothing either (else the next farthest, down to
-      that gain; none: ``seq`` is kept).
-    - It shows something: every candidate order is read (the curve's rotations converted,
-      made continuous by :func:`eulerfilter.unroll`, then repaired as in ``seq``) and the
-      one that shows least wins: not winding first, then the smallest worst wobble, then the
-      largest clearance, then ``seq``. From there the rule of the first case goes on (an
-      order that shows nothing and stays ``ADVICE_GAIN_DEG`` farther from lock), so that the
-      curve rewritten in the advised order is not advised again.
+    - The curve repaired as given shows nothing and no order stays ``ADVICE_GAIN_DEG``
+      farther from lock (:func:`eulerfilter.recommend_order`): ``seq`` is kept, nothing is
+      read.
+    - Else ``seq`` is read. If it shows something, every candidate order is read and the
+      one that shows least is the base: not winding first, then the smallest worst wobble,
+      then the largest clearance, then ``seq``; else ``seq`` is. The farthest order from
+      lock that stays ``ADVICE_GAIN_DEG`` farther than the base and shows nothing wins;
+      none: the base.
+
+    Every reading depends on the rotations alone, so the rule is a fixed point: the curve
+    rewritten in the advised order (the same rotations) reads the same in every order, and
+    the advice names that order again.
 
     Parameters
     ----------
@@ -746,29 +750,37 @@ def advise_order(angles: npt.ArrayLike, seq: str, *, degrees: bool = False,
 
 
 def _advise(curve, seq, degrees, threshold, shown) -> OrderAdvice:
-    """:func:`advise_order` of one (frames, 3) curve; ``shown``: its (wobble, winds) in seq."""
+    """:func:`advise_order` of one (frames, 3) curve; ``shown``: its (wobble, winds) in seq.
+
+    ``shown`` (the file's own repair; None: read it) only decides whether anything is read:
+    a curve that shows nothing with no order ``ADVICE_GAIN_DEG`` farther from lock keeps its
+    order. Every order ranked, the curve's own included, is read one way
+    (:func:`_read_in`), from the rotations alone, so the ranking does not depend on the
+    branch the file's triplets are on: from the advised order the same orders are read
+    alike, and the rule names it again (docs/reorder.md, the fixed point).
+    """
     advice = recommend_order(curve, seq.text, degrees=degrees)
     if curve.shape[0] < 2:  # no step: nothing can show between keys
         return advice
     period, scale = _unit(degrees)
-    gain = ADVICE_GAIN_DEG * scale
+    gain, bar = ADVICE_GAIN_DEG * scale, WOBBLE_DEG * scale
     read: dict[str, tuple[float, bool]] = {}  # order -> (worst wobble, winds) once repaired
-    if shown is not None:
-        read[seq.text] = shown
 
     def shows(order: str) -> bool:
         if order not in read:
             read[order] = _read_in(curve, seq, order, degrees, threshold, period)
-        return read[order][0] > WOBBLE_DEG * scale or read[order][1]
+        return read[order][0] > bar or read[order][1]
 
-    base = seq.text
     clearances = advice.clearances
+    if shown is None:
+        shown = _read_in(curve, seq, seq.text, degrees, threshold, period)
+    if not (shown[0] > bar or shown[1]) and clearances[advice.seq] < clearances[seq.text] + gain:
+        return advice  # nothing shows, no order much farther from lock: nothing to read
+    base = seq.text
     if shows(base):
         for order in clearances:
             shows(order)
         base = _least_shown(read, clearances, seq.text)
-    elif clearances[advice.seq] < clearances[base] + gain:
-        return advice  # nothing shows, no order much farther from lock: nothing to read
     # Farther from lock by the gain and showing nothing wins over base, the farthest first:
     # then the curve rewritten in the advice is not advised again.
     farther = sorted((o for o in clearances if clearances[o] >= clearances[base] + gain),
@@ -785,12 +797,15 @@ def _least_shown(read: dict, clearances: dict, own: str) -> str:
 
 
 def _read_in(curve, seq, order, degrees, threshold, period) -> tuple[float, bool]:
-    """(worst wobble, winds) of ``curve`` rewritten in ``order`` and repaired there."""
+    """(worst wobble, winds) of ``curve`` read in ``order`` and repaired there.
+
+    The one reading of every order, ``seq`` included: each rotation's canonical triplet in
+    ``order``, made continuous from frame 0 (as the formats rewrite a reordered curve), then
+    repaired. It depends on the rotations only, not on the branch of the triplets given.
+    """
     target = parse_seq(order)
-    values = curve[:, None]
-    if order != seq.text:  # continuous from frame 0, as the formats rewrite a reordered curve
-        values = unroll(reorder(values, seq.text, order, degrees=degrees), order, axis=0,
-                        degrees=degrees)
+    values = unroll(reorder(curve[:, None], seq.text, order, degrees=degrees), order, axis=0,
+                    degrees=degrees)
     values = _values(values, target, degrees, threshold, None, False)
     wobbles = _classify.worst_wobbles(values, target, degrees, threshold)
     return float(wobbles[0]), bool(_winding(values, period)[0])
