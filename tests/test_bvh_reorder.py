@@ -357,3 +357,167 @@ def test_reorder_auto_leaves_no_joint_winding_or_wobbling_on_the_full_takes(shar
         assert written.joints[index].seq == "XZY"
         values = written.values[:, list(written.joints[index].rotation_columns)]
         assert steps_over_bar(values, "XZY").max() == pytest.approx(0.35, abs=0.01)
+
+
+# --- One advice sentence: check's text, the report page and the CSV (review A) -------------
+
+def write_flagged(path, name, seq_channels, angles):
+    """A file of Hips (one flipped frame: the file is flagged, so the page has its section)
+    and one joint ``name`` keyed with ``angles`` in ``seq_channels``."""
+    hips = np.zeros((len(angles), 3))
+    hips[5] = (180.0, 180.0, 180.0)  # ZYX (0, 0, 0) on the other branch: a flip
+    spec = [JointSpec("Hips", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition") + ZYX),
+            JointSpec(name, 0, (0, 1, 0), seq_channels, end_site=(0, 1, 0))]
+    table = np.hstack([np.zeros((len(angles), 3)), hips, angles])
+    path.write_text(format_bvh(spec, table, 1 / 30, decimals=6))
+    return path
+
+
+def advice_everywhere(capsys, tmp_path, source, joint):
+    """(check's order sentence, the CSV's advice, the page) for ``joint`` of ``source``."""
+    import csv
+    import html
+    import io
+
+    _, text, _ = run(capsys, "check", source)
+    [line] = [line for line in text.splitlines() if line.startswith(f"  order      {joint}:")]
+    sentence = line.split(f"{joint}: ", 1)[1]
+    run(capsys, "check", source, "--report", tmp_path / "r.csv")
+    rows = list(csv.DictReader(io.StringIO((tmp_path / "r.csv").read_text(), newline="")))
+    [row] = [r for r in rows if r["joint"] == joint]
+    run(capsys, "check", source, "--report", tmp_path / "r.html")
+    page = (tmp_path / "r.html").read_text()
+    return sentence, row, page, html.escape(f"{joint}: {sentence}")
+
+
+def test_check_page_and_csv_give_the_same_reason_for_a_wobble_ranked_order(tmp_path, capsys):
+    source = write_flagged(tmp_path / "forearm.bvh", "Forearm", ZYX, forearm())
+    sentence, row, page, item = advice_everywhere(capsys, tmp_path, source, "Forearm")
+    assert sentence.startswith("ZYX wobbles ") and "ZXY" in sentence, sentence
+    assert "from lock" in sentence and "comes near" not in page
+    assert row["advice"] == sentence
+    assert f"<li>{item}</li>" in page
+
+
+def test_check_page_and_csv_give_the_same_reason_for_a_clearance_ranked_order(tmp_path,
+                                                                              capsys):
+    _, arm = upper_arm()
+    source = write_flagged(tmp_path / "arm.bvh", "UpperArm_R", ZXY, arm)
+    sentence, row, page, item = advice_everywhere(capsys, tmp_path, source, "UpperArm_R")
+    assert sentence.startswith("ZXY comes within ") and sentence.endswith(" deg away"), sentence
+    assert row["advice"] == sentence
+    assert f"<li>{item}</li>" in page
+
+
+# --- The rule is a fixed point, the text never contradicts itself (review B) ---------------
+
+def rough_take(seed, frames, joints):
+    """ZYX degrees (frames, joints, 3): smooth walks through near-lock stretches, with many
+    real jumps (a new random rotation), every frame on a random branch and random turns."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(seed)
+    takes = []
+    for _ in range(joints):
+        steps = Rotation.from_rotvec(rng.normal(scale=np.radians(6), size=(frames, 3)))
+        walk = [Rotation.random(random_state=rng)]
+        for f in range(1, frames):
+            if rng.random() < 0.25:  # a real jump
+                walk.append(Rotation.random(random_state=rng))
+            else:
+                walk.append(steps[f] * walk[-1])
+        zyx = Rotation.concatenate(walk).as_euler("ZYX", degrees=True)
+        start = rng.integers(0, frames // 2)
+        stretch = slice(start, start + frames // 3)  # near lock: Y within a few degrees of 90
+        zyx[stretch, 1] = np.sign(zyx[stretch, 1] + 1e-9) * rng.uniform(84, 89.9,
+                                                                       len(zyx[stretch]))
+        other = rng.random(frames) < 0.4  # the other branch, then whole turns
+        zyx[other] = zyx[other] + [180.0, 0, 180.0]
+        zyx[other, 1] = 180.0 - zyx[other, 1]
+        zyx += 360.0 * rng.integers(-1, 2, size=(frames, 3))
+        takes.append(zyx)
+    return np.stack(takes, 1)
+
+
+def write_rough(path, take):
+    frames, joints, _ = take.shape
+    spec = [JointSpec(f"J{j}", j - 1 if j else None, (0, 1, 0), ZYX,
+                      end_site=(0, 1, 0) if j == joints - 1 else None) for j in range(joints)]
+    path.write_text(format_bvh(spec, take.reshape(frames, -1), 1 / 30, decimals=4))
+    return path
+
+
+@settings(max_examples=25)
+@given(st.integers(0, 2**32 - 1), st.integers(20, 90), st.integers(1, 3))
+def test_reorder_auto_is_a_fixed_point_on_takes_with_many_real_jumps(seed, frames, joints):
+    import contextlib
+    import io
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as folder, contextlib.redirect_stdout(io.StringIO()), \
+            contextlib.redirect_stderr(io.StringIO()):
+        tmp = Path(folder)
+        source = write_rough(tmp / "take.bvh", rough_take(seed, frames, joints))
+        assert main(["fix", str(source), "--reorder", "auto", "-o", str(tmp / "a.bvh")]) == 0
+        assert main(["check", str(tmp / "a.bvh"), "--reorder", "auto"]) == 0
+        assert main(["fix", str(tmp / "a.bvh"), "--reorder", "auto",
+                     "-o", str(tmp / "b.bvh")]) == 0
+        assert (tmp / "b.bvh").read_bytes() == (tmp / "a.bvh").read_bytes()
+
+
+_SHOWN = r"([XYZ]{3}) (\d+\.\d) deg( and winds)?"
+
+
+def claims_hold(sentence):
+    """Check what an advice sentence claims against its own numbers; return its kind."""
+    import re
+
+    mine = re.match(r"([XYZ]{3}) wobbles (\d+\.\d) deg( and its outer angles wind past 1\.5 "
+                    r"turns)?; ", sentence)
+    others = [(o, float(w), bool(winds)) for o, w, winds in re.findall(_SHOWN, sentence)]
+    if mine:
+        own = (bool(mine.group(3)), float(mine.group(2)))
+        assert own[0] or own[1] >= WOBBLE_DEG, sentence  # it shows something
+        rest = sentence[mine.end():]
+        if rest.startswith("no order shows less ("):
+            assert others and all((winds, w) >= own for _, w, winds in others), sentence
+            return "kept"
+        [(_, w, winds)] = [item for item in others if item[0] != mine.group(1)]
+        assert (winds, w) <= own, sentence  # the order named better shows no more
+        return "advised"
+    if "the orders farther from it would show more between keys (" in sentence:
+        assert others and all(winds or w >= WOBBLE_DEG for _, w, winds in others), sentence
+        return "farther refused"
+    assert " comes within " in sentence and " deg of lock" in sentence, sentence
+    return "lock"
+
+
+@settings(max_examples=25)
+@given(st.integers(0, 2**32 - 1), st.integers(20, 90), st.integers(1, 3))
+def test_the_advice_text_never_contradicts_itself(seed, frames, joints):
+    from eulerfilter.commands.report import summarize
+    from eulerfilter.commands.text import advice_sentence
+
+    motion = parse_bvh(format_bvh(
+        [JointSpec(f"J{j}", j - 1 if j else None, (0, 1, 0), ZYX) for j in range(joints)],
+        rough_take(seed, frames, joints).reshape(frames, -1), 1 / 30, decimals=4))
+    for joint in summarize(repair(motion), "take.bvh").joint_details:
+        sentence = advice_sentence(joint)
+        if sentence is not None:
+            claims_hold(sentence)
+
+
+def test_the_reported_contradiction_is_gone():
+    # The review's t13 line: "ZYX wobbles 179.7 deg; no order shows less (... ZXY 112.3
+    # deg)": ZXY winds there, which the sentence now says.
+    from eulerfilter.commands.report import JointSummary
+    from eulerfilter.commands.text import advice_sentence
+
+    joint = JointSummary("J2", "ZYX", (), (), (), (), 0, 1.0, 1.0, worst_wobble_before=180.0,
+                         worst_wobble_after=179.7, lock_clearance=1.0, advice=("ZYX", 1.0),
+                         advised=False, advice_wobbles=(("ZYX", 179.7), ("ZXY", 112.3)),
+                         advice_winding=("ZXY",))
+    sentence = advice_sentence(joint)
+    assert sentence == "ZYX wobbles 179.7 deg; no order shows less (ZXY 112.3 deg and winds)"
+    assert claims_hold(sentence) == "kept"

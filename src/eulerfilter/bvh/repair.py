@@ -123,6 +123,8 @@ class JointReport:
         Where the advice read the joint in other orders: each order read and the worst
         wobble (degrees) of its repaired curve, the joint's own order first. None where the
         advice weighs lock clearance alone.
+    advice_winding : tuple of str
+        The orders read whose repaired outer angles wind (empty where none was read).
     reordered_from : str or None
         The joint's order in the file, where the repair was given another one
         (:func:`eulerfilter.bvh.reorder_joints`).
@@ -153,6 +155,7 @@ class JointReport:
     advice: tuple[str, float] | None = None
     reordered_from: str | None = None
     advice_wobbles: tuple[tuple[str, float], ...] | None = None
+    advice_winding: tuple[str, ...] = ()
     repair: CurveRepair | None = field(default=None, compare=False, repr=False)
 
     @property
@@ -463,6 +466,7 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
     winds = [False] * count
     advice: list = [None] * count
     wobbles: list = [None] * count
+    winding: list[tuple[str, ...]] = [()] * count
     curves: list[CurveRepair | None] = [None] * count
     for (seq, turns_only), members in layout.groups.items():
         columns = layout.padded[members]
@@ -487,6 +491,7 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
             advice[joint] = None if best is None else (best.seq, round(best.clearance, 6))
             if best is not None and best.wobbles is not None:
                 wobbles[joint] = tuple((o, round(w, 6)) for o, w in best.wobbles.items())
+                winding[joint] = best.winding
     changed_columns = np.concatenate([changed.any(axis=0), [False]])[layout.padded].sum(axis=1)
     frames = {name: _per_joint(mask) for name, mask in masks.items()}
     real = _jumps_per_joint(jumps)
@@ -511,6 +516,7 @@ def _reports(motion, layout, fixed, changed, threshold, lock_margin) -> tuple[Jo
             winds=winds[i],
             advice=advice[i],
             advice_wobbles=wobbles[i],
+            advice_winding=winding[i],
             repair=curves[i],
         )
         for i, joint in enumerate(motion.joints)

@@ -29,6 +29,7 @@ import os
 
 from ..fileio import atomic_output
 from ._common import plural, printable
+from .text import advice_sentence
 
 #: The report forms, by the extension of the name given to ``--report``.
 REPORT_FORMATS = {".html": "html", ".htm": "html", ".csv": "csv", ".json": "json"}
@@ -260,20 +261,27 @@ def _measured(value):
 
 
 def advice_text(joint) -> str:
-    """Return ``check``'s rotation-order advice for a joint, or "" where none is advised.
+    """Return ``check``'s rotation-order advice for an advised joint, or "" elsewhere.
+
+    The sentence of ``check``'s ``order`` line (:func:`.text.advice_sentence`, the one
+    function that words it), without the joint's name: the CSV's ``advice`` column and the
+    page's advice list.
 
     Examples
     --------
+    >>> from eulerfilter.commands.report import JointSummary
+    >>> arm = JointSummary("Arm", "ZYX", (), (), (), (), 0, 1.0, 1.0, worst_wobble_before=6.3,
+    ...                    worst_wobble_after=6.3, lock_clearance=8.3, advice=("XZY", 4.1),
+    ...                    advised=True, advice_wobbles=(("ZYX", 6.3), ("XZY", 0.4)))
+    >>> advice_text(arm)
+    'ZYX wobbles 6.3 deg; XZY 0.4 deg (4.1 deg from lock)'
     >>> from types import SimpleNamespace
-    >>> advice_text(SimpleNamespace(seq="ZXY", advice=("XZY", 79.2), advised=True))
-    'XZY stays 79.2 deg from lock'
     >>> advice_text(SimpleNamespace(seq="ZXY", advice=("XZY", 79.2), advised=False))
     ''
     """
-    advice = getattr(joint, "advice", None)
-    if advice is None or not getattr(joint, "advised", False):
+    if getattr(joint, "advice", None) is None or not getattr(joint, "advised", False):
         return ""
-    return f"{advice[0]} stays {advice[1]:.1f} deg from lock"
+    return advice_sentence(joint) or ""
 
 
 def _columns(fix: bool) -> tuple[str, ...]:
@@ -454,12 +462,12 @@ def _flagged_section(item) -> str:
     if wobble is not None:
         parts.append(f'<p class="wobble">worst wobble {wobble:.1f} deg, after the repair '
                      f"{item.worst_wobble_after:.1f} deg</p>")
-    advised = [(joint.name, joint.seq, advice_text(joint))
+    advised = [(joint.name, advice_text(joint))
                for joint in item.joint_details if advice_text(joint)]
     if advised:
         parts.append('<ul class="advice">' + "".join(
-            f"<li>{html.escape(printable(name))}: {html.escape(seq or '')} comes near "
-            f"lock; {html.escape(text)}</li>" for name, seq, text in advised) + "</ul>")
+            f"<li>{html.escape(printable(name))}: {html.escape(text)}</li>"
+            for name, text in advised) + "</ul>")
     parts += [_svg(sketch) for sketch in item.sketches]
     return "\n".join(parts)
 

@@ -101,6 +101,8 @@ class JointSummary:
         The orders the advice read (the curve's own first) and the worst wobble (degrees) of
         each one's repaired curve; None where it weighed lock clearance alone
         (:func:`eulerfilter.repair.advise_order`).
+    advice_winding : tuple of str
+        The orders read whose repaired outer angles wind (empty where none was read).
     reordered_from : str or None
         The curve's order in the file, where ``--reorder`` gave it another.
     format : {"bvh", "usd", "gltf"}
@@ -134,6 +136,7 @@ class JointSummary:
     advice: tuple[str, float] | None = None
     advised: bool = False
     advice_wobbles: tuple[tuple[str, float], ...] | None = None
+    advice_winding: tuple[str, ...] = ()
     reordered_from: str | None = None
     format: str = "bvh"
     time_step: float = 1
@@ -186,7 +189,8 @@ class JointSummary:
                 {"seq": self.advice[0], "clearance": self.advice[1],
                  "advised": self.advised,
                  "wobbles": (None if self.advice_wobbles is None
-                             else dict(self.advice_wobbles))}}
+                             else dict(self.advice_wobbles)),
+                 "winding": list(self.advice_winding)}}
         if self.reordered_from is not None:
             data["reordered_from"] = self.reordered_from
         return data
@@ -501,6 +505,7 @@ def summarize(result: RepairResult, file: str, output: str | None = None,
             advice=_advice(report.advice),
             advised=report.advised,
             advice_wobbles=report.advice_wobbles,
+            advice_winding=report.advice_winding,
             reordered_from=report.reordered_from,
         )
         curves.append(_Curve(row, None if found is None else found.before[:, :width],
@@ -594,6 +599,7 @@ def summarize_usd(report: UsdReport, file: str, output: str | None = None, *,
             advice=_advice(op.advice) if measured else None,
             advised=bool(measured and op.advice is not None and op.advised),
             advice_wobbles=op.advice_wobbles if measured else None,
+            advice_winding=op.advice_winding if measured else (),
             reordered_from=(None if op.reordered_from is None
                             else op.reordered_from[len("rotate"):].lower()),
             format="usd",

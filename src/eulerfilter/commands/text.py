@@ -206,54 +206,91 @@ def order_lines(joint: JointSummary, name: str) -> list[str]:
     if before is not None and max(before, cast(float, after)) > WOBBLE_DEG:
         lines.append(f"  wobble     {name}: up to {before:.1f} deg between keys as in the "
                      f"file, {after:.1f} after fix")
-    why = _wobble_advice(joint)
+    why = advice_sentence(joint)
     if why is not None:
         lines.append(f"  order      {joint.name}: {why}")
-    elif joint.advice is not None and joint.lock_clearance is not None:
-        winds = " and its outer angles wind past 1.5 turns" if joint.winds else ""
-        near = joint.lock_clearance
-        head = (f"  order      {joint.name}: {joint.seq} comes within "
-                f"{near:.{0 if near >= 10 else 1}f} deg of lock{winds}; ")
-        if joint.advised:
-            lines.append(head + f"{joint.advice[0]} stays {joint.advice[1]:.0f} deg away")
-        else:
-            lines.append(head + "no other order stays much farther "
-                         f"(best {joint.advice[0]}, {joint.advice[1]:.0f} deg)")
     return lines
 
 
-def _wobble_advice(joint: JointSummary) -> str | None:
-    """Return the ``order`` text where the advice read other orders (None: the lock wording).
+def _places(degrees: float) -> str:
+    """A clearance as the advice says it: whole degrees from 10 on, else one decimal."""
+    return f"{degrees:.{0 if degrees >= 10 else 1}f}"
 
-    A joint that wobbles or winds in its order is ranked by what each order shows between
-    keys; a joint that shows nothing keeps an order farther from lock that would wobble.
+
+def advice_sentence(joint: JointSummary) -> str | None:
+    """Return the rotation-order advice of a joint: the one sentence every report gives.
+
+    ``check``'s ``order`` line (after the joint's name), the report page's advice list and
+    the CSV's ``advice`` column are this text, so they cannot disagree. Where the advice
+    read other orders (:attr:`JointSummary.advice_wobbles`), it names what each order
+    read shows: its worst repaired wobble, and whether its outer angles wind (a winding
+    order shows more than any that does not, whatever the wobble; see
+    :func:`eulerfilter.repair.advise_order`). Elsewhere it weighs lock clearance alone.
+
+    Returns
+    -------
+    str or None
+        None for a joint without advice.
 
     Examples
     --------
+    Ranked by wobble (the reason the order won is what it shows between keys):
+
     >>> joint = JointSummary("Arm", "ZYX", (), (), (), (), 0, 1.0, 1.0, worst_wobble_before=6.3,
     ...                      worst_wobble_after=6.3, lock_clearance=8.3, advice=("XZY", 4.1),
     ...                      advised=True, advice_wobbles=(("ZYX", 6.3), ("XZY", 0.35)))
-    >>> _wobble_advice(joint)
+    >>> advice_sentence(joint)
     'ZYX wobbles 6.3 deg; XZY 0.3 deg (4.1 deg from lock)'
+
+    Ranked by lock clearance:
+
+    >>> joint = JointSummary("UpperArm_R", "ZXY", (), (), (), (), 3, 1.0, 1.0,
+    ...                      worst_wobble_before=2.0, worst_wobble_after=2.0,
+    ...                      lock_clearance=8.0, advice=("XZY", 79.0), advised=True)
+    >>> advice_sentence(joint)
+    'ZXY comes within 8.0 deg of lock; XZY stays 79 deg away'
+    """
+    if joint.advice is None or joint.lock_clearance is None:
+        return None
+    why = _wobble_sentence(joint)
+    if why is not None:
+        return why
+    winds = " and its outer angles wind past 1.5 turns" if joint.winds else ""
+    head = f"{joint.seq} comes within {_places(joint.lock_clearance)} deg of lock{winds}; "
+    if joint.advised:
+        return head + f"{joint.advice[0]} stays {joint.advice[1]:.0f} deg away"
+    return head + ("no other order stays much farther "
+                   f"(best {joint.advice[0]}, {joint.advice[1]:.0f} deg)")
+
+
+def _wobble_sentence(joint: JointSummary) -> str | None:
+    """The advice where it read other orders (None: the lock wording says it).
+
+    Every wobble and winding named is the advice's own reading, the joint's order included,
+    so an order said to show less does (docs/reorder.md).
     """
     read = dict(joint.advice_wobbles or ())
-    own = read.get(cast(str, joint.seq))
-    if joint.advice is None or own is None:
+    own = cast(str, joint.seq)
+    if joint.advice is None or own not in read:
         return None
-    winds = " and its outer angles wind past 1.5 turns" if joint.winds else ""
+    winding = set(joint.advice_winding)
+
+    def shown(order: str) -> str:
+        return f"{order} {read[order]:.1f} deg" + (" and winds" if order in winding else "")
+
+    shows = read[own] > WOBBLE_DEG or own in winding
+    mine = (f"{own} wobbles {read[own]:.1f} deg"
+            + (" and its outer angles wind past 1.5 turns" if own in winding else ""))
     other = joint.advice[0]
-    if joint.advised and (own > WOBBLE_DEG or joint.winds):
-        far = joint.advice[1]
-        return (f"{joint.seq} wobbles {own:.1f} deg{winds}; {other} {read[other]:.1f} deg "
-                f"({far:.{0 if far >= 10 else 1}f} deg from lock)")
-    if joint.advised:
-        return None  # farther from lock, and it shows nothing: the lock wording says it
-    refused = ", ".join(f"{o} {w:.1f} deg" for o, w in read.items() if o != joint.seq)
-    if own > WOBBLE_DEG or joint.winds:
-        return f"{joint.seq} wobbles {own:.1f} deg{winds}; no order shows less ({refused})"
-    near = cast(float, joint.lock_clearance)
-    return (f"{joint.seq} comes within {near:.{0 if near >= 10 else 1}f} deg of lock; the "
-            f"orders farther from it would wobble ({refused})")
+    if joint.advised and shows:
+        return f"{mine}; {shown(other)} ({_places(joint.advice[1])} deg from lock)"
+    refused = ", ".join(shown(o) for o in read if o != own)
+    if joint.advised or not refused:
+        return None  # farther from lock, showing nothing (or nothing else read): lock wording
+    if shows:
+        return f"{mine}; no order shows less ({refused})"
+    return (f"{own} comes within {_places(cast(float, joint.lock_clearance))} deg of lock; "
+            f"the orders farther from it would show more between keys ({refused})")
 
 
 def limit_lines(joint: JointSummary, name: str) -> list[str]:

@@ -253,6 +253,7 @@ def _order_report(found) -> dict:
         "advice": None if advice is None else (advice.seq, round(advice.clearance, 6)),
         "advice_wobbles": (None if advice is None or advice.wobbles is None
                            else tuple((o, round(w, 6)) for o, w in advice.wobbles.items())),
+        "advice_winding": () if advice is None else tuple(advice.winding),
     }
 
 

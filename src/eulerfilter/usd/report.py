@@ -128,6 +128,8 @@ class OpReport:
         Where the advice read the op in other orders: each order read and the worst wobble
         (degrees) of its repaired curve, the op's own order first; None where the advice
         weighs lock clearance alone.
+    advice_winding : tuple of str
+        The orders read whose repaired outer angles wind (empty where none was read).
     repair : CurveRepair or None
         Rotate ops: the engine's classification of the curve as stored (``before`` and
         ``values`` in sequence order, one angle padded with two zero columns for a
@@ -160,6 +162,7 @@ class OpReport:
     advice: tuple[str, float] | None = None
     reordered_from: str | None = None
     advice_wobbles: tuple[tuple[str, float], ...] | None = None
+    advice_winding: tuple[str, ...] = ()
     repair: CurveRepair | None = field(default=None, compare=False, repr=False)
     times: tuple[float, ...] = field(default=(), compare=False, repr=False)
 
