@@ -256,7 +256,11 @@ def test_report_carries_wobble_and_order_advice(capsys, tmp_path):
     [row] = [r for r in facts["rows"] if r["joint"] == "UpperArm_R"]
     assert row["worst_wobble_before"] > 90 > 5 > row["worst_wobble_after"]
     assert row["lock_clearance"] == pytest.approx(2.0, abs=0.1)
-    assert row["advice"].endswith("deg from lock") and not row["advice"].startswith("ZXY")
+    # the CSV's advice is check's own order sentence (one function words both)
+    [line] = [line for line in out.splitlines() if line.startswith("  order      UpperArm_R: ")]
+    assert row["advice"] == line.split("UpperArm_R: ", 1)[1]
+    assert row["advice"].startswith("ZXY comes within 2.0 deg of lock; ")
+    assert row["advice"].endswith(" deg away") and "XZY" in row["advice"]
     code, _, _ = run(capsys, "check", tmp_path / "arm.bvh", "--report", tmp_path / "r.html")
     page = (tmp_path / "r.html").read_text()
     assert 'class="wobble"' in page and row["advice"] in page

@@ -213,7 +213,7 @@ def order_lines(joint: JointSummary, name: str) -> list[str]:
 
 
 def _places(degrees: float) -> str:
-    """A clearance as the advice says it: whole degrees from 10 on, else one decimal."""
+    """Return a clearance as the advice says it: whole degrees from 10 on, else one decimal."""
     return f"{degrees:.{0 if degrees >= 10 else 1}f}"
 
 
@@ -264,7 +264,7 @@ def advice_sentence(joint: JointSummary) -> str | None:
 
 
 def _wobble_sentence(joint: JointSummary) -> str | None:
-    """The advice where it read other orders (None: the lock wording says it).
+    """Return the advice where it read other orders (None: the lock wording says it).
 
     Every wobble and winding named is the advice's own reading, the joint's order included,
     so an order said to show less does (docs/reorder.md).
