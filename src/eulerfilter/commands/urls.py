@@ -11,7 +11,12 @@ system fsspec gives for it. BVH, USD and glTF files alike:
   file as its own layer, which is all the repair reads without ``--follow-references``),
   the local code runs there unchanged, and what it wrote is uploaded. The local folder
   mirrors the URLs' paths, so an output beside its input, a buffer that would replace an
-  input's, a relative path that moves, all behave as they do on a local disk.
+  input's, a relative path that moves, are decided as on a local disk. A buffer URI is
+  resolved on the store, relative to its document's URL; one that leaves the store's root
+  (or its bucket), or that cannot be mirrored, is the document's error: nothing outside
+  the private folder is read or written.
+- Two spellings of one URL (``memory://lib/a.bvh``, ``memory:///lib//a.bvh``) are one
+  file (:func:`url_key`), as two spellings of a local path are.
 - Outputs are uploaded all or nothing as far as a store allows: every file first to a
   hidden temporary name beside its destination (``.NAME.XXXXXXXX.eftmp``), then each moved
   over its destination (a glTF document after its buffers), so a reader never sees half a
@@ -20,7 +25,9 @@ system fsspec gives for it. BVH, USD and glTF files alike:
 - Errors and reports name the URLs, never the local copies.
 
 ``memory://`` lives in the memory of one process: its tasks run in this process (see
-:func:`process_local`). ``file://`` URLs and plain paths go the local way.
+:func:`process_local`). ``file://`` URLs are local paths (:func:`local_path`); plain paths
+go the local way. A URL whose scheme is unknown or whose file system cannot be opened
+(:class:`UrlError`) is the failure line of its file; the other files go on.
 """
 
 from __future__ import annotations
@@ -34,6 +41,7 @@ import os
 import posixpath
 import struct
 import urllib.parse
+import urllib.request
 import uuid
 from collections.abc import Iterable
 from pathlib import Path
@@ -63,6 +71,31 @@ def is_url(path: object) -> bool:
     return bool(sep) and len(scheme) > 1 and scheme.isidentifier() and scheme != "file"
 
 
+def local_path(name: str) -> str:
+    """Return the local path of a ``file://`` URL; any other name as it is.
+
+    Examples
+    --------
+    >>> local_path("file:///tmp/walk%20a.bvh"), local_path("file://localhost/tmp/a.bvh")
+    ('/tmp/walk a.bvh', '/tmp/a.bvh')
+    >>> local_path("memory://lib/a.bvh"), local_path("lib/a.bvh")
+    ('memory://lib/a.bvh', 'lib/a.bvh')
+    """
+    if not isinstance(name, str) or not name.lower().startswith("file://"):
+        return name
+    parsed = urllib.parse.urlsplit(name)
+    if parsed.netloc not in ("", "localhost"):  # another host's disk: not ours to guess
+        return name
+    return urllib.request.url2pathname(parsed.path)
+
+
+class UrlError(OSError):
+    """A URL whose file system cannot be had: an unknown scheme, a chained URL's archive gone.
+
+    Its message names the URL and says why (``nosuch://a.bvh: unknown URL scheme 'nosuch'``).
+    """
+
+
 def file_system(url: str) -> tuple[Any, str]:
     """Return ``(fs, path)`` for a URL.
 
@@ -71,12 +104,62 @@ def file_system(url: str) -> tuple[Any, str]:
     ImportError
         fsspec, or its backend for the URL's scheme (``s3fs`` for ``s3://``), is not
         installed; the message says what to install (a file's failure line adds the URL).
+    UrlError
+        The scheme is unknown (schemes are case-sensitive: ``memory``, not ``MEMORY``), or
+        the file system cannot be opened (``zip://a.bvh::missing.zip``).
+
+    Examples
+    --------
+    >>> file_system("nosuch://lib/a.bvh")
+    Traceback (most recent call last):
+    eulerfilter.commands.urls.UrlError: nosuch://lib/a.bvh: unknown URL scheme 'nosuch'
     """
     try:
         import fsspec
     except ImportError as error:
         raise ImportError(f"fsspec URLs need fsspec: {FSSPEC_HINT}") from error
-    return fsspec.core.url_to_fs(url)
+    try:
+        return fsspec.core.url_to_fs(url)
+    except ImportError:
+        raise
+    except ValueError as error:
+        if "protocol not known" in str(error).lower():
+            scheme = url.partition("://")[0].split("::")[-1]
+            raise UrlError(f"{url}: unknown URL scheme {scheme!r}") from None
+        raise UrlError(f"{url}: {error}") from None
+    except OSError as error:  # a chained URL's outer file (zip://...::archive.zip)
+        reason = error.strerror or str(error) or type(error).__name__
+        raise UrlError(f"{url}: cannot open: {reason}") from None
+
+
+def url_key(url: str) -> tuple[str, str]:
+    """Return ``(protocol, normalised path)``: equal for two spellings of one file.
+
+    ``//`` and ``.`` fold, as in a local path (``..`` too: a store has no links to follow).
+
+    Examples
+    --------
+    >>> url_key("memory://lib/./a.bvh") == url_key("memory:///lib//a.bvh")
+    True
+    """
+    fs, path = file_system(url)
+    return _protocol(fs), posixpath.normpath(posixpath.join("/", path))
+
+
+def same_url(first: str, second: str) -> bool:
+    """Tell whether two names are one file of one store (False when either is no URL).
+
+    Examples
+    --------
+    >>> same_url("memory://lib/a.bvh", "memory:///lib//a.bvh"), same_url("a.bvh", "a.bvh")
+    (True, False)
+    """
+    if not (is_url(first) and is_url(second)):
+        return False
+    try:
+        return url_key(first) == url_key(second)
+    except (ImportError, OSError):
+        return first == second
 
 
 def _url(fs: Any, path: str) -> str:
@@ -106,13 +189,13 @@ def collect_urls(url: str, suffixes: Iterable[str], *, skip_suffix: str | None =
     """
     try:
         fs, path = file_system(url)
-    except ImportError:  # no backend here: taken as a file, whose failure line says so
+    except (ImportError, UrlError):  # taken as a file, whose failure line says why
         return [(url, None)]
     if not fs.isdir(path):
         return [(url, None)]
     skipped = None
     if skip_folder is not None and is_url(skip_folder):
-        with contextlib.suppress(ImportError):  # (the outputs' own failure lines say it)
+        with contextlib.suppress(ImportError, UrlError):  # (the outputs' lines say it)
             skipped = file_system(skip_folder)[1].rstrip("/") + "/"
     found: list[tuple[str, str | None]] = []
     for name in sorted(fs.find(path)):
@@ -149,9 +232,25 @@ def is_folder(url: str) -> bool:
     """
     try:
         fs, path = file_system(url)
-    except ImportError:
+    except (ImportError, UrlError):
         return False
     return fs.isdir(path)
+
+
+def exists(url: str) -> bool:
+    """Tell whether anything (a file or a folder) is at ``url`` (False if it cannot be had).
+
+    Examples
+    --------
+    >>> write_bytes("memory://shelf2/a.bvh", b"")
+    >>> exists("memory://shelf2/a.bvh"), exists("memory://shelf2/b.bvh")
+    (True, False)
+    """
+    try:
+        fs, path = file_system(url)
+        return bool(fs.exists(path))
+    except (ImportError, OSError):
+        return False
 
 
 def below(url: str, folder: str) -> bool:
@@ -163,12 +262,11 @@ def below(url: str, folder: str) -> bool:
     (True, False)
     """
     try:
-        fs, path = file_system(url)
-        top_fs, top = file_system(folder)
-    except ImportError:
+        protocol, path = url_key(url)
+        top_protocol, top = url_key(folder)
+    except (ImportError, UrlError):
         return False
-    prefix = top_fs.unstrip_protocol(top.rstrip("/")) + "/"
-    return fs.unstrip_protocol(path).startswith(prefix)
+    return protocol == top_protocol and path.startswith(top.rstrip("/") + "/")
 
 
 def process_local(url: str) -> bool:
@@ -184,7 +282,7 @@ def process_local(url: str) -> bool:
     """
     try:
         return is_url(url) and _protocol(file_system(url)[0]) in PROCESS_LOCAL
-    except ImportError:  # no backend: the task fails, wherever it runs
+    except (ImportError, UrlError):  # the task fails, wherever it runs
         return False
 
 
@@ -247,6 +345,7 @@ def write_files(files: Iterable[tuple[str, bytes | Path]]) -> None:
     try:
         for url, data in files:
             fs, path = file_system(url)
+            _not_a_folder(fs, path, url)
             temporary = _temporary(path)
             pending.append((fs, temporary, path))  # before the write: a part is removed too
             if isinstance(data, Path):
@@ -255,6 +354,7 @@ def write_files(files: Iterable[tuple[str, bytes | Path]]) -> None:
                 fs.pipe_file(temporary, data)
         while pending:
             fs, temporary, path = pending[0]
+            _not_a_folder(fs, path, fs.unstrip_protocol(path))  # (made since the check)
             fs.mv(temporary, path)
             pending.pop(0)
     except BaseException:
@@ -263,6 +363,12 @@ def write_files(files: Iterable[tuple[str, bytes | Path]]) -> None:
                 if fs.exists(temporary):
                     fs.rm(temporary)
         raise
+
+
+def _not_a_folder(fs: Any, path: str, url: str) -> None:
+    """Refuse a destination that is a folder: a move would put the file inside it."""
+    if fs.isdir(path):
+        raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), url)
 
 
 def write_bytes(url: str, data: bytes) -> None:
@@ -402,13 +508,47 @@ class Staging:
         self._put(local, data)
         if posixpath.splitext(path)[1].lower() not in _NO_BUFFERS:
             for uri in buffer_uris(data):
-                sibling = posixpath.normpath(posixpath.join(posixpath.dirname(path), uri))
+                sibling = self._buffer(fs, path, local, url, uri)
                 try:
                     content = read_bytes(fs.unstrip_protocol(sibling))
-                except FileNotFoundError:
-                    continue
+                except (FileNotFoundError, IsADirectoryError):
+                    continue  # (the reader names the file it does not find in the mirror)
                 self._put(self._mirror(fs.unstrip_protocol(sibling))[2], content)
         return str(local)
+
+    def _buffer(self, fs: Any, path: str, local: Path, url: str, uri: str) -> str:
+        """Resolve a buffer ``uri`` of the document ``url`` on the store; return its path.
+
+        The local reader resolves the same ``uri`` from the mirror of the document, step by
+        step as the system does (``sub/..`` needs ``sub``): the folders it passes are made
+        in the mirror, so it finds exactly the file fetched. A ``..`` above the store's root
+        (or bucket), or a step through a file, is refused: it would reach outside the
+        private folder, or somewhere else than the store's file.
+        """
+        folder = [part for part in posixpath.dirname(path).split("/") if part]
+        floor = 0 if fs.root_marker else 1  # s3://bucket/...: the bucket stays
+        place = local.parent
+        *steps, name = uri.split("/")
+        for step in steps:
+            if step in ("", "."):
+                continue
+            if step == "..":
+                if len(folder) <= floor:
+                    raise _buffer_error(url, uri, "it leaves the root of the store")
+                folder.pop()
+                place = place.parent
+                continue
+            folder.append(step)
+            place = place / step
+            if place.exists() and not place.is_dir():
+                raise _buffer_error(url, uri, f"it goes through the file {step!r}")
+            place.mkdir(exist_ok=True)
+        if name in ("", ".", ".."):
+            raise _buffer_error(url, uri, "it names a folder, not a file")
+        resolved = posixpath.join(fs.root_marker, *folder, name)
+        if self._mirror(fs.unstrip_protocol(resolved))[2] != place / name:
+            raise _buffer_error(url, uri, "it cannot be copied to a private folder")
+        return resolved
 
     def _put(self, local: Path, data: bytes) -> None:
         local.parent.mkdir(parents=True, exist_ok=True)
@@ -443,6 +583,13 @@ class Staging:
                 text = text.replace(os.path.join(root, protocol) + os.sep,
                                     fs.unstrip_protocol(fs.root_marker))
         return text
+
+
+def _buffer_error(url: str, uri: str, why: str) -> Exception:
+    from ..gltf import GltfError
+
+    return GltfError(f"buffer uri {uri!r} is not read: {why} (only files on the same store "
+                     "are read, relative to the document's URL)", path=url)
 
 
 def relabeled(value: Any, relabel: Any) -> Any:
