@@ -738,8 +738,8 @@ def test_a_folder_without_motion_files_in_a_batch_is_said(tmp_path, capsys, comm
     extra = ["--out-dir", tmp_path / "out"] if command == "fix" else []
     code, _, err = run(capsys, command, empty, walk, *extra)
     assert code in (0, 1)
-    assert err == (f"eulerfilter {command}: warning: {empty}: no .bvh or .usd/.usda/.usdc files "
-                   "in this folder\n")
+    assert err == (f"eulerfilter {command}: warning: {empty}: no .bvh, .usd/.usda/.usdc or "
+                   ".gltf/.glb files in this folder\n")
 
 
 @pytest.mark.parametrize("argv", [["fix", "walk.bvh", "-o", "-"], ["fix", "-", "-o", "x.bvh"],

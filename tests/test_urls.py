@@ -452,7 +452,7 @@ def test_a_url_folder_without_inputs_is_a_warning_as_locally(capsys, memory, tmp
     (tmp_path / "takes" / SOURCES[0].name).write_bytes(SOURCES[0].read_bytes())
     _, _, local_err = run(capsys, command, tmp_path / "notes", tmp_path / "takes", *local_where)
     warning = [line for line in err.splitlines() if "warning" in line]
-    assert warning == [f"eulerfilter {command}: warning: memory://{root}/notes: no .bvh or "
-                       ".usd/.usda/.usdc files in this folder"]
+    assert warning == [f"eulerfilter {command}: warning: memory://{root}/notes: no .bvh, "
+                       ".usd/.usda/.usdc or .gltf/.glb files in this folder"]
     assert [line.replace(str(tmp_path), f"memory://{root}") for line in local_err.splitlines()
             if "warning" in line] == warning

@@ -27,6 +27,8 @@ USD_SUFFIXES = (".usd", ".usda", ".usdc")
 GLTF_SUFFIXES = (".gltf", ".glb")
 #: Extensions collected from folders, in any case.
 FOLDER_SUFFIXES = (".bvh", *USD_SUFFIXES, *GLTF_SUFFIXES)
+#: What :data:`FOLDER_SUFFIXES` are, for "found nothing" messages.
+FOLDER_KINDS = ".bvh, " + "/".join(USD_SUFFIXES) + " or " + "/".join(GLTF_SUFFIXES) + " files"
 
 
 def collect_files(

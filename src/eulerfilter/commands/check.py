@@ -23,9 +23,10 @@ from typing import TYPE_CHECKING
 
 from . import SUMMARIES
 from ._common import ExitCode, add_bvh_options, fail, plain, print_warning, usage_error
-from .batch import collect_files, empty_folders
+from .batch import FOLDER_KINDS, collect_files, empty_folders
 from .limits import LimitsFileError, limits_from_args
 from .orders import reorder_from_args
+from .urls import local_paths
 
 if TYPE_CHECKING:
     from ._common import Subparsers
@@ -76,19 +77,20 @@ def run(args: argparse.Namespace) -> int:
     from .files import BatchError, FileTask, report_sketches, run_files
     from .text import check_text
 
+    local_paths(args)
     if "-" in args.inputs and not os.path.exists("-"):
         return usage_error(COMMAND, "'-' (standard input) is not supported: name the files "
                            "to check")
     files = collect_files(args.inputs)
     if not files:
-        return usage_error(COMMAND, "no .bvh, .usd/.usda/.usdc or .gltf/.glb files found in "
+        return usage_error(COMMAND, f"no {FOLDER_KINDS} found in "
                            + ", ".join(args.inputs))
     try:
         limits = limits_from_args(args)
     except LimitsFileError as error:
         return usage_error(COMMAND, str(error))
     for folder in empty_folders(args.inputs, files):
-        print_warning(COMMAND, f"{folder}: no .bvh or .usd/.usda/.usdc files in this folder")
+        print_warning(COMMAND, f"{folder}: no {FOLDER_KINDS} in this folder")
     tasks = [FileTask(str(file), None, args.threshold, args.lock_margin, args.strict,
                       follow_references=args.follow_references, limits=limits,
                       reorder=reorder_from_args(args),

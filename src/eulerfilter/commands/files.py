@@ -23,6 +23,7 @@ import sys
 import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass
+from pathlib import Path
 from typing import cast
 
 from .. import gltf
@@ -44,7 +45,15 @@ from .library import LibraryReport, report_format
 from .limits import Limits
 from .orders import Reorder
 from .report import FileFailure, FileSummary, summarize, summarize_gltf, summarize_usd
-from .urls import Staging, is_url, process_local, read_bytes, relabeled
+from .urls import (
+    Staging,
+    UrlError,
+    is_url,
+    process_local,
+    read_bytes,
+    relabeled,
+    write_files,
+)
 
 #: First bytes of a USD crate file and of a USD text layer.
 USDC_MAGIC, USDA_MAGIC = b"PXR-USDC", b"#usda"
@@ -163,6 +172,10 @@ def failure(task: FileTask, error: BaseException) -> FileFailure:
     source = task.source
     if isinstance(error, NotBvhUrl):
         return FileFailure(source, str(error))
+    if isinstance(error, UrlError):  # it names its URL: the input's, or the output's
+        message = str(error)
+        return FileFailure(source, message if message.startswith(source)
+                           else f"{source}: {message}")
     if isinstance(error, (BvhError, GltfError)):
         message = str(error)
         if not message.startswith(source):
@@ -557,10 +570,29 @@ def _finish(command: str, args, summaries: list, gathered: LibraryReport | None 
     if report:
         try:
             assert gathered is not None  # run_files gathers whenever --report is given
-            gathered.write(report)
+            if is_url(report):
+                _write_report_url(gathered, report)
+            else:
+                gathered.write(report)
         except OSError as error:
             raise BatchError(f"--report: {write_error_message(report, error)}") from error
     return summaries
+
+
+def _write_report_url(gathered: LibraryReport, report: str) -> None:
+    """Write ``--report URL``: locally first, then uploaded as an output is (all or nothing).
+
+    The local file has the URL's name, so the report's format is the one its extension says.
+    """
+    from ..fileio import private_folder
+
+    folder = private_folder()
+    try:
+        local = os.path.join(folder.name, posixpath.basename(report.rstrip("/")) or "report")
+        gathered.write(local)
+        write_files([(report, Path(local))])
+    finally:
+        folder.cleanup()
 
 
 class BatchError(Exception):

@@ -25,10 +25,21 @@ from typing import TYPE_CHECKING
 
 from . import SUMMARIES
 from ._common import ExitCode, add_bvh_options, fail, plain, print_warning, usage_error
-from .batch import USD_SUFFIXES, collect_files
+from .batch import FOLDER_KINDS, GLTF_SUFFIXES, USD_SUFFIXES, collect_files
 from .limits import LimitsFileError, limits_from_args
 from .orders import reorder_from_args
-from .urls import below, is_folder, is_url
+from .urls import (
+    UrlError,
+    below,
+    document_head,
+    exists,
+    file_system,
+    indexed_buffer_uris,
+    is_folder,
+    is_url,
+    local_paths,
+    url_key,
+)
 from .urls import relative as url_relative
 
 if TYPE_CHECKING:
@@ -73,8 +84,33 @@ def fix_file(task: FileTask) -> FileSummary | FileFailure:
     return files.fix_file(task)
 
 
-def _key(path: Path) -> str:
+def _key(path: Path | str) -> str | tuple[str, str]:
+    """One key per file: a URL's store and normalised path, a local file's real path."""
+    if is_url(path):
+        try:
+            return url_key(str(path))
+        except (ImportError, UrlError):  # (the task's line says what is wrong)
+            return str(path)
     return os.path.normcase(os.path.realpath(path))
+
+
+def _url_folder_problem(args: argparse.Namespace) -> str | None:
+    """:func:`_check_destination` for ``-o URL`` and ``--out-dir URL``, as for local ones."""
+    if args.output and is_url(args.output) and (args.output.endswith("/")
+                                                 or is_folder(args.output)):
+        return _output_is_a_folder(args)
+    if not (args.out_dir and is_url(args.out_dir)):
+        return None
+    if exists(args.out_dir) and not is_folder(args.out_dir):
+        return f"--out-dir: {args.out_dir} is a file, expected a folder"
+    out = _key(args.out_dir)
+    for name in args.inputs:
+        if is_url(name) and is_folder(name) and (_key(name) == out or below(name, args.out_dir)):
+            return (f"--out-dir {args.out_dir} holds the input folder {name}, whose files "
+                    "would be skipped as earlier outputs; "
+                    + _alternatives(args, f"--out-dir {shlex.quote(args.out_dir)}",
+                                    "name another folder"))
+    return None
 
 
 def _check_destination(args: argparse.Namespace) -> str | None:
@@ -94,6 +130,8 @@ def _check_destination(args: argparse.Namespace) -> str | None:
     if args.output == "-":
         return ("-o/--output: '-' (standard output) is not supported: a repair is written to "
                 "a file; name one")
+    if args.output and is_url(args.output) or args.out_dir and is_url(args.out_dir):
+        return _url_folder_problem(args)
     if args.output and (args.output.endswith(("/", os.sep)) or os.path.isdir(args.output)):
         return _output_is_a_folder(args)
     if args.out_dir:
@@ -128,7 +166,12 @@ def _alternatives(args: argparse.Namespace, instead: str, *first: str) -> str:
     beside the input (one input file), ``--suffix``, and ``--in-place``.
     """
     ways = list(first)
-    if len(args.inputs) == 1 and os.path.isfile(args.inputs[0]):
+    if len(args.inputs) == 1 and is_url(args.inputs[0]) and not is_folder(args.inputs[0]):
+        stem, extension = posixpath.splitext(args.inputs[0])
+        named = f"{stem}{SUGGESTED_SUFFIX}{extension}"
+        if _accepted(args, output=named):
+            ways.append(f"name a new file (-o {shlex.quote(named)})")
+    elif len(args.inputs) == 1 and os.path.isfile(args.inputs[0]):
         source = Path(args.inputs[0])
         folder = args.output if args.output and os.path.isdir(args.output) else source.parent
         named = str(Path(folder) / f"{source.stem}{SUGGESTED_SUFFIX}{source.suffix}")
@@ -178,7 +221,7 @@ def plan_outputs(args: argparse.Namespace) -> list[tuple[str, str]] | str:
     urls = [is_url(name) for name in (*args.inputs, args.out_dir or "", args.output or "")]
     files = collect_files(args.inputs, skip_suffix=args.suffix, skip_folder=args.out_dir)
     if not files:
-        return "no .bvh, .usd/.usda/.usdc or .gltf/.glb files found in " + ", ".join(args.inputs)
+        return f"no {FOLDER_KINDS} found in " + ", ".join(args.inputs)
     if any(urls):
         return _plan_url_outputs(args, files)
     if args.output:
@@ -216,7 +259,8 @@ def plan_outputs(args: argparse.Namespace) -> list[tuple[str, str]] | str:
                      f"--out-dir {shlex.quote(args.out_dir)}" if args.out_dir else
                      f"--suffix {shlex.quote(args.suffix)}")
             return f"{source}: the output is the input; {_alternatives(args, given)}"
-    return [(str(source), str(target)) for source, target in pairs]
+    planned = [(str(source), str(target)) for source, target in pairs]
+    return (None if args.in_place else _buffer_clash(planned)) or planned
 
 
 def _plan_url_outputs(args: argparse.Namespace, files: list[tuple[Path | str, Path | str | None]],
@@ -248,14 +292,79 @@ def _plan_url_outputs(args: argparse.Namespace, files: list[tuple[Path | str, Pa
             pairs.append((str(file), stem + args.suffix + extension))
     else:
         pairs = [(str(file), str(file)) for file, _ in files]
-    seen: dict[str, str] = {}
+    seen: dict[object, str] = {}
     for source, target in pairs:
-        if target in seen:
-            return f"{seen[target]} and {source} would both be written to {target}"
-        seen[target] = source
-        if not args.in_place and source == target:
-            return f"{source}: the output is the input; name another or use --in-place"
-    return pairs
+        key = _key(target)
+        if key in seen:
+            return f"{seen[key]} and {source} would both be written to {target}"
+        seen[key] = source
+        if not args.in_place and _key(source) == key:
+            given = (f"-o {shlex.quote(args.output)}" if args.output else
+                     f"--out-dir {shlex.quote(args.out_dir)}" if args.out_dir else
+                     f"--suffix {shlex.quote(args.suffix)}")
+            return f"{source}: the output is the input; {_alternatives(args, given)}"
+    return (None if args.in_place else _buffer_clash(pairs)) or pairs
+
+
+def _buffer_places(source: str, target: str) -> list[tuple[str, object, str]]:
+    """Return the buffer files the repair of a glTF ``source`` writes beside ``target``.
+
+    ``(uri, key, name)`` per external buffer, placed as :func:`eulerfilter.gltf.repair_file`
+    places them: under its URI from the output's folder, or ``<output stem>[_i].bin`` where
+    that would replace an input buffer, the output, or leave the output's folder. Nothing
+    for a file that is no glTF document or cannot be read (its task says so).
+    """
+    if posixpath.splitext(target)[1].lower() not in GLTF_SUFFIXES:
+        return []
+    try:
+        uris = indexed_buffer_uris(document_head(source))
+        inputs = {_key(_beside(source, uri)[0]) for _, uri in uris}
+    except (OSError, ImportError, ValueError):
+        return []
+    stem = posixpath.splitext(posixpath.basename(target))[0]
+    places = []
+    for index, uri in uris:
+        name, inside = _beside(target, uri)
+        if not inside or _key(name) in inputs or _key(name) == _key(target):
+            name = _beside(target, f"{stem}{'' if len(uris) == 1 else f'_{index}'}.bin")[0]
+        places.append((uri, _key(name), name))
+    return places
+
+
+def _beside(document: str, uri: str) -> tuple[str, bool]:
+    """Return the file a relative ``uri`` names from ``document``, and if it is in its folder."""
+    if is_url(document):
+        fs, path = file_system(document)
+        folder = posixpath.dirname(posixpath.normpath(posixpath.join("/", path)))
+        place = posixpath.normpath(posixpath.join(folder, uri))
+        return fs.unstrip_protocol(place), place.startswith(folder.rstrip("/") + "/")
+    folder = os.path.dirname(os.path.abspath(document))
+    place = os.path.normpath(os.path.join(folder, uri))
+    return place, place.startswith(folder.rstrip(os.sep) + os.sep)
+
+
+def _buffer_clash(pairs: list[tuple[str, str]]) -> str | None:
+    """Return the usage error where two outputs would write one buffer file, else None.
+
+    Two glTF documents that both name ``data.bin``, written to one folder, would leave one
+    ``data.bin``: one document would play the other's animation. Refused before anything
+    is written, locally and on URLs alike.
+    """
+    outputs = {_key(target): source for source, target in pairs}
+    written: dict[object, tuple[str, str]] = {}
+    for source, target in pairs:
+        for uri, key, name in _buffer_places(source, target):
+            if key in written and written[key][0] != source:
+                other, other_uri = written[key]
+                return (f"{other} and {source} would both write the buffer file {name} "
+                        f"(buffer uris {other_uri!r} and {uri!r}), and one document would "
+                        "read the other's data; write them to different folders")
+            if key in outputs and outputs[key] != source:
+                return (f"the buffer file {name} of {source} (buffer uri {uri!r}) would "
+                        f"replace the output of {outputs[key]}; write them to different "
+                        "folders")
+            written[key] = (source, uri)
+    return None
 
 
 def _found_nothing(folder: str, sources: list[str]) -> bool:
@@ -272,6 +381,7 @@ def run(args: argparse.Namespace) -> int:
     from .files import BatchError, FileTask, report_sketches, run_files
     from .text import fix_table
 
+    local_paths(args)
     pairs = plan_outputs(args)
     if isinstance(pairs, str):
         return usage_error(COMMAND, pairs)
@@ -281,7 +391,7 @@ def run(args: argparse.Namespace) -> int:
         return usage_error(COMMAND, str(error))
     for folder in args.inputs:
         if _found_nothing(folder, [source for source, _ in pairs]):
-            print_warning(COMMAND, f"{folder}: no .bvh or .usd/.usda/.usdc files in this folder")
+            print_warning(COMMAND, f"{folder}: no {FOLDER_KINDS} in this folder")
     tasks = [FileTask(source, target, args.threshold, args.lock_margin, args.strict,
                       follow_references=args.follow_references, limits=limits,
                       reorder=reorder_from_args(args),

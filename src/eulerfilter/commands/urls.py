@@ -89,6 +89,24 @@ def local_path(name: str) -> str:
     return urllib.request.url2pathname(parsed.path)
 
 
+def local_paths(args: Any) -> None:
+    """Turn the ``file://`` URLs of a command line into local paths (inputs, outputs, report).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> args = argparse.Namespace(inputs=["file:///tmp/a.bvh", "b.bvh"], out_dir="file:///o")
+    >>> local_paths(args); args.inputs, args.out_dir
+    (['/tmp/a.bvh', 'b.bvh'], '/o')
+    """
+    if hasattr(args, "inputs"):
+        args.inputs = [local_path(name) for name in args.inputs]
+    for option in ("output", "out_dir", "report"):
+        value = getattr(args, option, None)
+        if isinstance(value, str):
+            setattr(args, option, local_path(value))
+
+
 class UrlError(OSError):
     """A URL whose file system cannot be had: an unknown scheme, a chained URL's archive gone.
 
@@ -404,6 +422,17 @@ def buffer_uris(data: bytes) -> list[str]:
     >>> buffer_uris(b"HIERARCHY")
     []
     """
+    return [uri for _, uri in indexed_buffer_uris(data)]
+
+
+def indexed_buffer_uris(data: bytes) -> list[tuple[int, str]]:
+    """:func:`buffer_uris` with each buffer's index in the document's ``buffers``.
+
+    Examples
+    --------
+    >>> indexed_buffer_uris(b'{"buffers": [{"uri": "data:,"}, {"uri": "b.bin"}]}')
+    [(1, 'b.bin')]
+    """
     try:
         if data[:4] == _GLB_MAGIC:
             size, kind = struct.unpack_from("<I4s", data, 12)
@@ -412,12 +441,36 @@ def buffer_uris(data: bytes) -> list[str]:
             data = data[20:20 + size]
         document = json.loads(data.removeprefix(b"\xef\xbb\xbf"))
         buffers = document.get("buffers", [])
-        uris = [b.get("uri") for b in buffers if isinstance(b, dict)]
+        uris = [(i, b.get("uri")) for i, b in enumerate(buffers) if isinstance(b, dict)]
     except (ValueError, struct.error, AttributeError, TypeError):  # not glTF: read as it is
         return []
-    return [urllib.parse.unquote(uri) for uri in uris
+    return [(index, urllib.parse.unquote(uri)) for index, uri in uris
             if isinstance(uri, str) and not uri.startswith(("data:", "/"))
             and ":" not in uri.split("/", 1)[0]]
+
+
+def document_head(name: str) -> bytes:
+    """Return the part of a file (local or a URL) that holds a glTF document's JSON.
+
+    All of a ``.gltf`` file; of a GLB file only its header and JSON chunk (not the binary).
+
+    Examples
+    --------
+    >>> write_bytes("memory://heads/a.gltf", b'{"buffers": []}')
+    >>> document_head("memory://heads/a.gltf")
+    b'{"buffers": []}'
+    """
+    if is_url(name):
+        fs, path = file_system(name)
+        opened = fs.open(path, "rb")
+    else:
+        opened = open(name, "rb")
+    with opened as file:
+        head = file.read(20)
+        if head[:4] != _GLB_MAGIC or len(head) < 20:
+            return head + file.read()
+        size = struct.unpack_from("<I", head, 12)[0]
+        return head + file.read(size)
 
 
 #: Extensions whose files bring in no buffer files (every other may be glTF by content).
