@@ -248,7 +248,7 @@ def plan_outputs(args: argparse.Namespace) -> list[tuple[str, str]] | str:
         pairs = [(file, file.with_name(file.stem + args.suffix + file.suffix)) for file, _ in files]
     else:
         pairs = [(file, file) for file, _ in files]
-    seen: dict[str, Path] = {}
+    seen: dict[str | tuple[str, str], Path] = {}
     for source, target in pairs:
         key = _key(target)
         if key in seen:
@@ -306,7 +306,7 @@ def _plan_url_outputs(args: argparse.Namespace, files: list[tuple[Path | str, Pa
     return (None if args.in_place else _buffer_clash(pairs)) or pairs
 
 
-def _buffer_places(source: str, target: str) -> list[tuple[str, object, str]]:
+def _buffer_places(source: str, target: str) -> list[tuple[str, str | tuple[str, str], str]]:
     """Return the buffer files the repair of a glTF ``source`` writes beside ``target``.
 
     ``(uri, key, name)`` per external buffer, placed as :func:`eulerfilter.gltf.repair_file`
@@ -351,7 +351,7 @@ def _buffer_clash(pairs: list[tuple[str, str]]) -> str | None:
     is written, locally and on URLs alike.
     """
     outputs = {_key(target): source for source, target in pairs}
-    written: dict[object, tuple[str, str]] = {}
+    written: dict[str | tuple[str, str], tuple[str, str]] = {}
     for source, target in pairs:
         for uri, key, name in _buffer_places(source, target):
             if key in written and written[key][0] != source:
