@@ -165,3 +165,23 @@ def test_relative_images_of_a_moved_output_are_a_warning(tmp_path, capsys):
     assert err == (f"eulerfilter fix: warning: {tmp_path / 'out' / 'scene.gltf'}: 1 relative "
                    "image path kept as authored now resolves from the output's folder: "
                    "skin.png\n")
+
+
+def test_two_documents_naming_one_buffer_file_into_one_folder_are_refused(tmp_path, capsys):
+    for sub, degrees in (("a", 25.0), ("b", 40.0)):
+        (tmp_path / sub).mkdir()
+        simple(tmp_path / sub / "data.gltf", shepperd(spin(30, degrees)).astype("<f4"),
+               container="gltf")
+        (tmp_path / sub / "data.gltf").rename(tmp_path / sub / f"{sub}.gltf")  # uri data.bin
+    code, _, err = run(capsys, "fix", tmp_path / "a" / "a.gltf", tmp_path / "b" / "b.gltf",
+                       "--out-dir", tmp_path / "out")
+    assert code == 2
+    assert err == (f"eulerfilter fix: error: {tmp_path}/a/a.gltf and {tmp_path}/b/b.gltf would "
+                   f"both write the buffer file {tmp_path}/out/data.bin (buffer uris 'data.bin' "
+                   "and 'data.bin'), and one document would read the other's data; write them "
+                   "to different folders\n")
+    assert not (tmp_path / "out").exists()
+    # Beside their inputs they do not meet: each keeps its own buffer.
+    code, _, err = run(capsys, "fix", tmp_path / "a" / "a.gltf", tmp_path / "b" / "b.gltf",
+                       "--suffix", "_fixed")
+    assert code == 0, err

@@ -456,3 +456,148 @@ def test_a_url_folder_without_inputs_is_a_warning_as_locally(capsys, memory, tmp
                        ".usd/.usda/.usdc or .gltf/.glb files in this folder"]
     assert [line.replace(str(tmp_path), f"memory://{root}") for line in local_err.splitlines()
             if "warning" in line] == warning
+
+
+# --- review fixes: buffers stay on the store, one file per spelling, refusals as locally ---
+
+
+def gltf_with_uri(fs, name: str, uri: str, tmp_path: Path) -> bytes:
+    """A .gltf at memory ``name`` whose buffer URI is ``uri``; returns its buffer's bytes."""
+    (tmp_path / "src").mkdir(exist_ok=True)
+    simple(tmp_path / "src" / "walk.gltf", shepperd(spin(30, 25.0)).astype("<f4"),
+           container="gltf")
+    document = json.loads((tmp_path / "src" / "walk.gltf").read_text())
+    document["buffers"][0]["uri"] = uri
+    fs.pipe(name, json.dumps(document).encode())
+    return (tmp_path / "src" / "walk.bin").read_bytes()
+
+
+@pytest.mark.parametrize("where", [["--in-place"], ["-o", "OUT"]])
+def test_a_buffer_uri_leaving_the_store_reads_and_writes_nothing_local(capsys, memory,
+                                                                       tmp_path, where):
+    fs, root = memory
+    victim = tmp_path / "victim.bin"
+    uri = "../" * 40 + victim.as_posix().lstrip("/")
+    data = gltf_with_uri(fs, f"{root}/g/walk.gltf", uri, tmp_path)
+    victim.write_bytes(data)
+    where = [f"memory://{root}/out/walk.gltf" if w == "OUT" else w for w in where]
+    code, _, err = run(capsys, "fix", f"memory://{root}/g/walk.gltf", *where)
+    assert code == 1
+    assert err.startswith(f"eulerfilter fix: error: memory://{root}/g/walk.gltf: buffer uri "
+                          f"{uri!r} is not read: it leaves the root of the store")
+    assert victim.read_bytes() == data
+    assert sorted(fs.find(f"{root}/g")) == [f"{root}/g/walk.gltf"]
+    assert not fs.exists(f"{root}/out")
+    assert leftovers(fs, root) == []
+
+
+def test_a_buffer_uri_through_a_folder_and_back_reads_the_store_file(capsys, memory,
+                                                                     tmp_path):
+    fs, root = memory
+    data = gltf_with_uri(fs, f"{root}/g/walk.gltf", "sub/../walk.bin", tmp_path)
+    fs.pipe(f"{root}/g/walk.bin", data)
+    code, _, err = run(capsys, "fix", f"memory://{root}/g/walk.gltf", "--in-place")
+    assert code == 0, err
+    assert fs.cat(f"{root}/g/walk.bin") != data  # the keys were negated where they live
+    assert sorted(fs.find(f"{root}/g")) == [f"{root}/g/walk.bin", f"{root}/g/walk.gltf"]
+    code, out, _ = run(capsys, "check", f"memory://{root}/g/walk.gltf")
+    assert code == 0 and out.strip().endswith("ok")
+
+
+@pytest.mark.parametrize("spelling", ["memory:///{root}/lib/sub/{name}",
+                                      "memory://{root}/lib//sub/{name}",
+                                      "memory://{root}/lib/./sub/{name}",
+                                      "memory://{root}/lib/sub/../sub/{name}"])
+def test_o_naming_the_input_in_another_spelling_is_refused(capsys, memory, spelling):
+    fs, root = memory
+    name = SOURCES[0].name
+    before = fs.cat(f"{root}/lib/sub/{name}")
+    output = spelling.format(root=root.lstrip("/"), name=name)
+    code, _, err = run(capsys, "fix", f"memory://{root}/lib/sub/{name}", "-o", output)
+    assert code == 2 and "the output is the input" in err, err
+    assert fs.cat(f"{root}/lib/sub/{name}") == before
+
+
+def test_two_inputs_to_one_output_name_are_refused_for_urls_as_locally(capsys, memory):
+    fs, root = memory
+    name = SOURCES[0].name
+    fs.pipe(f"{root}/other/{name}", SOURCES[0].read_bytes())
+    code, _, err = run(capsys, "fix", f"memory://{root}/lib/sub/{name}",
+                       f"memory://{root}/other/{name}", "--out-dir", f"memory://{root}/out")
+    assert code == 2
+    assert err == (f"eulerfilter fix: error: memory://{root}/lib/sub/{name} and memory://"
+                   f"{root}/other/{name} would both be written to memory://{root}/out/{name}\n")
+
+
+def test_two_gltf_urls_sharing_a_buffer_name_into_one_folder_are_refused(capsys, memory,
+                                                                         tmp_path):
+    fs, root = memory
+    for sub in "ab":
+        data = gltf_with_uri(fs, f"{root}/{sub}/{sub}.gltf", "data.bin", tmp_path)
+        fs.pipe(f"{root}/{sub}/data.bin", data)
+    code, _, err = run(capsys, "fix", f"memory://{root}/a/a.gltf", f"memory://{root}/b/b.gltf",
+                       "--out-dir", f"memory://{root}/out")
+    assert code == 2
+    assert (f"memory://{root}/a/a.gltf and memory://{root}/b/b.gltf would both write the "
+            f"buffer file memory://{root}/out/data.bin") in err
+    assert not fs.exists(f"{root}/out")
+
+
+def test_o_url_naming_a_folder_is_a_usage_error_and_no_move_lands_in_one(capsys, memory,
+                                                                         monkeypatch):
+    fs, root = memory
+    name = SOURCES[0].name
+    fs.pipe(f"{root}/shelf/keep.txt", b"x")
+    code, _, err = run(capsys, "fix", f"memory://{root}/lib/sub/{name}", "-o",
+                       f"memory://{root}/shelf")
+    assert code == 2 and f"memory://{root}/shelf is a folder; use --out-dir" in err
+    assert sorted(fs.find(f"{root}/shelf")) == [f"{root}/shelf/keep.txt"]
+    with pytest.raises(IsADirectoryError, match="shelf"):
+        urls.write_bytes(f"memory://{root}/shelf", b"data")
+    assert sorted(fs.find(f"{root}/shelf")) == [f"{root}/shelf/keep.txt"]
+
+
+def test_url_out_dir_holding_the_input_or_a_file_is_a_usage_error(capsys, memory):
+    fs, root = memory
+    for spelling in (f"memory://{root}/lib", f"memory:///{root.lstrip('/')}/lib/",
+                     f"memory://{root}"):
+        code, _, err = run(capsys, "fix", f"memory://{root}/lib", "--out-dir", spelling)
+        assert code == 2 and f"--out-dir {spelling} holds the input folder" in err, err
+    fs.pipe(f"{root}/afile", b"x")
+    code, _, err = run(capsys, "fix", f"memory://{root}/lib", "--out-dir",
+                       f"memory://{root}/afile")
+    assert code == 2 and f"--out-dir: memory://{root}/afile is a file, expected a folder" in err
+    assert fs.cat(f"{root}/afile") == b"x"
+
+
+@pytest.mark.parametrize("url", ["s4://b/takes/", "MEMORY://lib", "zip://a.bvh::/nonexist.zip"])
+def test_a_broken_url_is_one_line_naming_it_and_the_others_go_on(capsys, memory, url):
+    fs, root = memory
+    name = SOURCES[0].name
+    code, out, err = run(capsys, "check", url, f"memory://{root}/lib/sub/{name}",
+                         "--no-progress")
+    assert code == 3  # as for a file that is not there
+    [line] = err.splitlines()
+    assert line.startswith(f"eulerfilter check: error: {url}: ") and "internal" not in line
+    assert f"memory://{root}/lib/sub/{name}" in out
+
+
+def test_report_at_a_url_is_uploaded(capsys, memory, tmp_path):
+    fs, root = memory
+    code, _, err = run(capsys, "check", f"memory://{root}/lib/sub", "--report",
+                       f"memory://{root}/rep/r.json")
+    assert code == 1, err
+    facts = json.loads(fs.cat(f"{root}/rep/r.json"))
+    assert len(json.dumps(facts)) > 10 and f"memory://{root}/lib/sub" in json.dumps(facts)
+    assert leftovers(fs, root) == []
+
+
+def test_file_urls_are_local_paths(capsys, local, tmp_path):
+    source = local / "sub" / SOURCES[0].name
+    out = tmp_path / "out dir" / "a.bvh"
+    code, _, err = run(capsys, "fix", source.as_uri(), "-o", out.as_uri())
+    assert code == 0, err
+    code, _, err = run(capsys, "fix", source, "-o", tmp_path / "ref.bvh")
+    assert out.read_bytes() == (tmp_path / "ref.bvh").read_bytes()
+    code, out_text, _ = run(capsys, "check", (local / "sub").as_uri())
+    assert code == 1 and str(source) in out_text
