@@ -513,7 +513,8 @@ def test_o_naming_the_input_in_another_spelling_is_refused(capsys, memory, spell
     name = SOURCES[0].name
     before = fs.cat(f"{root}/lib/sub/{name}")
     output = spelling.format(root=root.lstrip("/"), name=name)
-    code, _, err = run(capsys, "fix", f"memory://{root}/lib/sub/{name}", "-o", output)
+    code, _, err = run(capsys, "fix", f"memory://{root.lstrip('/')}/lib/sub/{name}", "-o",
+                       output)
     assert code == 2 and "the output is the input" in err, err
     assert fs.cat(f"{root}/lib/sub/{name}") == before
 
