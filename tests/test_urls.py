@@ -602,3 +602,28 @@ def test_file_urls_are_local_paths(capsys, local, tmp_path):
     assert out.read_bytes() == (tmp_path / "ref.bvh").read_bytes()
     code, out_text, _ = run(capsys, "check", (local / "sub").as_uri())
     assert code == 1 and str(source) in out_text
+
+
+def test_a_broken_destination_url_is_a_usage_error(capsys, memory):
+    fs, root = memory
+    code, _, err = run(capsys, "fix", f"memory://{root}/lib", "--out-dir", "MEMORY://x")
+    assert (code, err) == (2, "eulerfilter fix: error: --out-dir: MEMORY://x: unknown URL "
+                           "scheme 'MEMORY'\n")
+
+
+def test_a_buffer_through_a_folder_and_back_goes_to_a_new_url_as_locally(capsys, memory,
+                                                                        tmp_path):
+    fs, root = memory
+    data = gltf_with_uri(fs, f"{root}/g/walk.gltf", "sub/../walk.bin", tmp_path)
+    fs.pipe(f"{root}/g/walk.bin", data)
+    local = tmp_path / "g"
+    local.mkdir()
+    (local / "walk.gltf").write_bytes(fs.cat(f"{root}/g/walk.gltf"))
+    (local / "sub").mkdir()
+    (local / "walk.bin").write_bytes(data)
+    code, _, err = run(capsys, "fix", f"memory://{root}/g/walk.gltf", "-o",
+                       f"memory://{root}/out/walk.gltf")
+    assert code == 0, err
+    code, _, err = run(capsys, "fix", local / "walk.gltf", "-o", tmp_path / "out" / "walk.gltf")
+    assert code == 0, err
+    assert memory_tree(fs, f"{root}/out") == local_tree(tmp_path / "out")

@@ -96,6 +96,14 @@ def _key(path: Path | str) -> str | tuple[str, str]:
 
 def _url_folder_problem(args: argparse.Namespace) -> str | None:
     """:func:`_check_destination` for ``-o URL`` and ``--out-dir URL``, as for local ones."""
+    for option, value in (("-o/--output", args.output), ("--out-dir", args.out_dir)):
+        if value and is_url(value):
+            try:
+                file_system(value)
+            except UrlError as error:  # a misspelt scheme: refused before any work is done
+                return f"{option}: {error}"
+            except ImportError:  # (each file's line says what to install)
+                pass
     if args.output and is_url(args.output) and (args.output.endswith("/")
                                                  or is_folder(args.output)):
         return _output_is_a_folder(args)
