@@ -627,3 +627,18 @@ def test_a_buffer_through_a_folder_and_back_goes_to_a_new_url_as_locally(capsys,
     code, _, err = run(capsys, "fix", local / "walk.gltf", "-o", tmp_path / "out" / "walk.gltf")
     assert code == 0, err
     assert memory_tree(fs, f"{root}/out") == local_tree(tmp_path / "out")
+
+
+@pytest.mark.parametrize("command", ["check", "fix"])
+def test_a_report_url_that_cannot_be_written_is_refused_before_the_batch(capsys, memory,
+                                                                         command):
+    fs, root = memory
+    fs.pipe(f"{root}/rep.html/keep.txt", b"x")
+    extra = ["--out-dir", f"memory://{root}/out"] if command == "fix" else []
+    for report, said in ((f"memory://{root}/rep.html", "is a folder"),
+                         ("MEMORY://r.html", "unknown URL scheme 'MEMORY'")):
+        code, out, err = run(capsys, command, f"memory://{root}/lib/sub", "--report", report,
+                             *extra)
+        assert code == 2 and f"--report: {report}" in err and said in err, err
+        assert out == ""
+    assert not fs.exists(f"{root}/out")

@@ -403,7 +403,8 @@ def add_bvh_options(parser: argparse.ArgumentParser, verb: str) -> None:
         "--report", type=report_path, metavar="R",
         help="also write a report of the whole batch: R.html (a page that opens from disk: "
         "summary, sortable tables, the worst joints before and after), R.csv (one row per "
-        "file and joint) or R.json" + (", with what was changed" if verb == "process" else ""),
+        "file and joint) or R.json" + (", with what was changed" if verb == "process" else "")
+        + "; R may be an fsspec URL (uploaded as an output is)",
     )
     parser.add_argument(
         "--scheduler", type=scheduler, metavar="S",

@@ -26,7 +26,7 @@ from ._common import ExitCode, add_bvh_options, fail, plain, print_warning, usag
 from .batch import FOLDER_KINDS, collect_files, empty_folders
 from .limits import LimitsFileError, limits_from_args
 from .orders import reorder_from_args
-from .urls import local_paths
+from .urls import local_paths, report_problem
 
 if TYPE_CHECKING:
     from ._common import Subparsers
@@ -81,6 +81,9 @@ def run(args: argparse.Namespace) -> int:
     if "-" in args.inputs and not os.path.exists("-"):
         return usage_error(COMMAND, "'-' (standard input) is not supported: name the files "
                            "to check")
+    problem = report_problem(getattr(args, "report", None))
+    if problem:
+        return usage_error(COMMAND, problem)
     files = collect_files(args.inputs)
     if not files:
         return usage_error(COMMAND, f"no {FOLDER_KINDS} found in "

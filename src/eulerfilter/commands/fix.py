@@ -38,6 +38,7 @@ from .urls import (
     is_folder,
     is_url,
     local_paths,
+    report_problem,
     url_key,
 )
 from .urls import relative as url_relative
@@ -390,7 +391,7 @@ def run(args: argparse.Namespace) -> int:
     from .text import fix_table
 
     local_paths(args)
-    pairs = plan_outputs(args)
+    pairs = report_problem(getattr(args, "report", None)) or plan_outputs(args)
     if isinstance(pairs, str):
         return usage_error(COMMAND, pairs)
     try:

@@ -107,6 +107,29 @@ def local_paths(args: Any) -> None:
             setattr(args, option, local_path(value))
 
 
+def report_problem(report: str | None) -> str | None:
+    """Return the usage error for a ``--report`` URL that cannot be written, else None.
+
+    Said before the batch runs: a misspelt scheme, or a folder at that URL.
+
+    Examples
+    --------
+    >>> report_problem("MEMORY://r.html"), report_problem("r.html")
+    ("--report: MEMORY://r.html: unknown URL scheme 'MEMORY'", None)
+    """
+    if not (isinstance(report, str) and is_url(report)):
+        return None
+    try:
+        file_system(report)
+    except UrlError as error:
+        return f"--report: {error}"
+    except ImportError:  # (the write says what to install)
+        return None
+    if is_folder(report):
+        return f"--report: {report} is a folder; name the report's file (R.html, R.csv, R.json)"
+    return None
+
+
 class UrlError(OSError):
     """A URL whose file system cannot be had: an unknown scheme, a chained URL's archive gone.
 
