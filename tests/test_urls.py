@@ -642,3 +642,13 @@ def test_a_report_url_that_cannot_be_written_is_refused_before_the_batch(capsys,
         assert code == 2 and f"--report: {report}" in err and said in err, err
         assert out == ""
     assert not fs.exists(f"{root}/out")
+
+
+def test_earlier_outputs_are_skipped_whatever_the_spelling_of_the_out_dir(capsys, memory):
+    fs, root = memory
+    out = f"memory:///{root.lstrip('/')}//lib/./out"
+    for _ in range(2):
+        code, _, err = run(capsys, "fix", f"memory://{root}/lib/sub", "--out-dir", out, "--json")
+    code, text, err = run(capsys, "fix", f"memory://{root}/lib", "--out-dir", out, "--json")
+    sources = [summary["file"] for summary in json.loads(text)]
+    assert sources and not any("/out/" in source for source in sources), sources

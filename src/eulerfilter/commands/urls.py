@@ -227,6 +227,8 @@ def collect_urls(url: str, suffixes: Iterable[str], *, skip_suffix: str | None =
     ['memory:///lib/b.bvh', 'memory:///lib/sub/a.BVH']
     >>> [f for f, _ in collect_urls("memory://lib", (".bvh",), skip_folder="memory://lib/sub")]
     ['memory:///lib/b.bvh']
+    >>> [f for f, _ in collect_urls("memory://lib", (".bvh",), skip_folder="memory:///lib//sub/")]
+    ['memory:///lib/b.bvh']
     """
     try:
         fs, path = file_system(url)
@@ -237,13 +239,16 @@ def collect_urls(url: str, suffixes: Iterable[str], *, skip_suffix: str | None =
     skipped = None
     if skip_folder is not None and is_url(skip_folder):
         with contextlib.suppress(ImportError, UrlError):  # (the outputs' lines say it)
-            skipped = file_system(skip_folder)[1].rstrip("/") + "/"
+            protocol, top = url_key(skip_folder)
+            if protocol == _protocol(fs):  # (any spelling of the folder)
+                skipped = top.rstrip("/") + "/"
     found: list[tuple[str, str | None]] = []
     for name in sorted(fs.find(path)):
         stem, extension = posixpath.splitext(name)
         if extension.lower() not in suffixes or (skip_suffix and stem.endswith(skip_suffix)):
             continue
-        if skipped is not None and name.startswith(skipped):
+        if skipped is not None and posixpath.normpath(posixpath.join("/", name)).startswith(
+                skipped):
             continue
         found.append((_url(fs, name), url))
     return found
