@@ -4,7 +4,9 @@ Where the output goes must be named: ``-o OUT`` (one input file), ``--out-dir DI
 arguments keep their sub-folders), ``--suffix S`` (``walk.bvh`` -> ``walk{S}.bvh`` beside the
 input; ``scene.usdc`` -> ``scene{S}.usdc``) or ``--in-place``. A glTF file keeps its
 container (``.gltf`` JSON or ``.glb`` binary); a ``.gltf`` file's buffer files are written
-beside the output (renamed ``<output>.bin`` where they would replace an input). USD files
+beside the output (renamed ``<output>.bin`` where they would replace an input); two
+documents whose buffer files would land on one name (both ``data.bin`` in one ``--out-dir``)
+are a usage error, never one document reading the other's data. USD files
 keep their extension and encoding; ``--follow-references`` repairs the layers a USD file
 brings in where they are, so it needs ``--in-place``. Without one of them the command refuses
 with a usage error (exit 2): an input is never overwritten unless ``--in-place`` says so.
