@@ -187,22 +187,6 @@ def url_key(url: str) -> tuple[str, str]:
     return _protocol(fs), posixpath.normpath(posixpath.join("/", path))
 
 
-def same_url(first: str, second: str) -> bool:
-    """Tell whether two names are one file of one store (False when either is no URL).
-
-    Examples
-    --------
-    >>> same_url("memory://lib/a.bvh", "memory:///lib//a.bvh"), same_url("a.bvh", "a.bvh")
-    (True, False)
-    """
-    if not (is_url(first) and is_url(second)):
-        return False
-    try:
-        return url_key(first) == url_key(second)
-    except (ImportError, OSError):
-        return first == second
-
-
 def _url(fs: Any, path: str) -> str:
     return fs.unstrip_protocol(path)
 
