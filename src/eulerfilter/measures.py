@@ -8,8 +8,9 @@ one, a good step one near 0.
 
 Near gimbal lock no Euler reading of a rotation is smooth in its order. The cure riggers use
 is another rotation order: :func:`recommend_order` tells which one keeps its middle angle
-farthest from lock over a take (:func:`eulerfilter.repair.advise_order`, the rule of
-``fix --reorder auto``, weighs first what each order's repaired curve shows between keys).
+farthest from lock over a take (:func:`eulerfilter.repair.advise_order`, the rule the
+command line's automatic reorder follows, weighs first what each order's repaired curve
+shows between keys).
 """
 
 from __future__ import annotations
