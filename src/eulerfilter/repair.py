@@ -678,9 +678,10 @@ def advise_order(angles: npt.ArrayLike, seq: str, *, degrees: bool = False,
     The rule behind the order advice of the command line and its automatic reorder
     (docs/reorder.md). An order is *read* the one same way for every order, ``seq``
     included: each rotation's canonical triplet in it, made continuous from frame 0 by
-    :func:`eulerfilter.unroll`, then repaired (:func:`repair_curves`). A reading *shows* something when a step of it
-    wobbles more than ``WOBBLE_DEG`` (5 degrees; :func:`eulerfilter.wobble`, real jumps
-    aside) or its outer angles wind (both span more than 1.5 turns).
+    :func:`eulerfilter.unroll`, then repaired (:func:`repair_curves`). A reading *shows*
+    something when a step of it wobbles more than ``WOBBLE_DEG`` (5 degrees;
+    :func:`eulerfilter.wobble`, real jumps aside) or its outer angles wind (both span more
+    than 1.5 turns).
 
     - The curve repaired as given shows nothing and no order stays ``ADVICE_GAIN_DEG``
       farther from lock (:func:`eulerfilter.recommend_order`): ``seq`` is kept, nothing is
