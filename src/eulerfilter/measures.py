@@ -136,6 +136,13 @@ class OrderAdvice(NamedTuple):
     winding : tuple of str
         The orders evaluated whose repaired outer angles wind (both span more than 1.5
         turns); empty for :func:`recommend_order`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> advice = recommend_order(np.array([[0.0, 88, 0], [10, 89, 5]]), "ZXY", degrees=True)
+    >>> advice.seq, round(advice.current, 3), advice.wobbles
+    ('ZYX', 1.0, None)
     """
 
     seq: str

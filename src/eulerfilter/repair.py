@@ -141,6 +141,13 @@ class CurveRepair:
         :func:`eulerfilter.recommend_order`, lock clearance alone).
     threshold, lock_margin : float
         The real-jump size and the lock margin used, in the unit of the angles.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> found = repair_curves(np.array([[170.0, 10, 0], [-175, 10, 0]]), "ZYX", degrees=True)
+    >>> found.values[1].tolist(), found.wraps.tolist(), float(found.worst_step_after)
+    ([185.0, 10.0, 0.0], [False, True], 15.0)
     """
 
     seq: str
@@ -543,6 +550,12 @@ class QuatRepair:
         ``moves`` where it exceeds ``threshold`` (real jumps, kept as they are), 0 elsewhere.
     threshold : float or None
         The real-jump size used, degrees.
+
+    Examples
+    --------
+    >>> found = repair_quaternions([[0, 0, 0, 1.0], [0, 0, 0, -1.0]])
+    >>> found.flips.tolist(), found.sweep_before.tolist(), found.sweep_after.tolist()
+    ([False, True], [0.0, 360.0], [0.0, 0.0])
     """
 
     before: np.ndarray

@@ -160,7 +160,15 @@ class JointReport:
 
     @property
     def advised(self) -> bool:
-        """Another order is worth taking (:func:`eulerfilter.repair.advises`)."""
+        """Another order is worth taking (:func:`eulerfilter.repair.advises`).
+
+        Examples
+        --------
+        >>> arm = JointReport("Arm", "ZYX", (), (), (), 0, (), (), 1.0, 1.0,
+        ...                   lock_clearance=2.0, advice=("XZY", 80.0))
+        >>> arm.advised  # 78 degrees farther from lock
+        True
+        """
         wobbles = None if self.advice_wobbles is None else dict(self.advice_wobbles)
         return advises(self.advice, self.lock_clearance, self.seq, wobbles=wobbles)
 

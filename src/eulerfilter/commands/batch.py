@@ -491,6 +491,12 @@ def dask_client(scheduler, workers: int = 1, *, in_process: bool = False):
     ------
     ImportError
         ``dask.distributed`` is not installed; the message says how to install it.
+
+    Examples
+    --------
+    >>> with dask_client("local", 1, in_process=True) as client:
+    ...     client.submit(sum, [1, 2]).result()
+    3
     """
     if not isinstance(scheduler, str):
         yield scheduler

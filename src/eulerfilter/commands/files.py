@@ -89,6 +89,12 @@ class FileTask:
         Keep the before/after curves of this many of the worst joints (USD rotate ops,
         glTF channels) of a file that needs a fix, in the summary's ``sketches`` (for
         ``--report R.html``).
+
+    Examples
+    --------
+    >>> task = FileTask("walk.bvh", "walk_fixed.bvh")
+    >>> task.threshold, task.lock_margin, task.limits
+    (30.0, 10.0, None)
     """
 
     source: str
@@ -203,6 +209,17 @@ def read_and_repair(task: FileTask):
     hold in the new orders too). Returns ``(motion, result, notes)``, ``notes`` the
     warnings about the file's options: limits entries and ``--reorder`` patterns that match
     no joint, as ``(kind, pattern)`` pairs.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from eulerfilter.bvh import JointSpec, format_bvh
+    >>> spec = [JointSpec("Hips", None, (0, 0, 0), ("Zrotation", "Yrotation", "Xrotation"))]
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "spin.bvh"
+    >>> _ = path.write_text(format_bvh(spec, [[170, 0, 0], [-175, 0, 0]], 0.04))
+    >>> motion, result, notes = read_and_repair(FileTask(str(path)))
+    >>> result.joints[0].wrap_frames, notes
+    ((1,), ())
     """
     if is_url(task.source):
         if posixpath.splitext(task.source)[1].lower() != ".bvh":

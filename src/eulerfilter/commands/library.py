@@ -162,6 +162,16 @@ class LibraryReport:
 
         Raises ``ValueError`` for an extension that names no report form and ``OSError`` when
         it cannot be written (nothing is left half-written).
+
+        Examples
+        --------
+        >>> import json, pathlib, tempfile
+        >>> from eulerfilter.commands.report import FileFailure
+        >>> report = LibraryReport("check")
+        >>> report.add(FileFailure("gone.bvh", "gone.bvh: No such file or directory"))
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "r.json"
+        >>> report.write(path)["summary"]["files"], json.loads(path.read_text())["command"]
+        (1, 'check')
         """
         kind = report_format(path)
         facts = self.facts()

@@ -31,6 +31,12 @@ class Sketch:
         Per column, the values at ``frames``.
     unit : str
         What ``frames`` count: ``"frames"``, ``"time codes"`` or ``"keys"``.
+
+    Examples
+    --------
+    >>> sketch = Sketch("Hips", "ZYX", (0, 1), ((170.0, -175.0),), ((170.0, 185.0),))
+    >>> sketch.unit, sketch.after[0]
+    ('frames', (170.0, 185.0))
     """
 
     joint: str

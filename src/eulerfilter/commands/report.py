@@ -66,7 +66,7 @@ def _jsonable(value):
 
 @dataclass(frozen=True)
 class JointSummary:
-    """One curve of a file with something to report: a row of :class:`FileSummary`.
+    r"""One curve of a file with something to report: a row of :class:`FileSummary`.
 
     A BVH joint, a USD rotation attribute (``name`` its path, the frames its time codes) or a
     glTF rotation channel (``name`` ``"animation/node"``, the frames key indices, the flips
@@ -115,6 +115,16 @@ class JointSummary:
     interpolation, accessor, component_type, wide_steps : str, int, str, tuple
         glTF: the sampler's interpolation, output accessor and component type, and the
         ``(key, degrees)`` at least 170 degrees from the key before.
+
+    Examples
+    --------
+    >>> from eulerfilter.bvh import parse_bvh, repair
+    >>> motion = parse_bvh("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
+    ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\n}\n"
+    ...                    "MOTION\nFrames: 2\nFrame Time: 0.01\n170 10 0\n-175 10 0\n")
+    >>> [hips] = summarize(repair(motion), "walk.bvh").joint_details
+    >>> hips.name, hips.seq, hips.wrap_frames, hips.worst_step_before, hips.worst_step_after
+    ('Hips', 'ZYX', (1,), 345.0, 15.0)
     """
 
     name: str
@@ -198,7 +208,7 @@ class JointSummary:
 
 @dataclass(frozen=True)
 class FileSummary:
-    """One file repaired (``fix``) or checked (``check``), whatever its format.
+    r"""One file repaired (``fix``) or checked (``check``), whatever its format.
 
     Attributes
     ----------
@@ -239,6 +249,16 @@ class FileSummary:
     container, wide_steps, buffer_files : str, int, tuple of str
         glTF: JSON or binary, the keys at least 170 degrees from the key before, the
         external buffer files ``fix`` wrote beside the output.
+
+    Examples
+    --------
+    >>> from eulerfilter.bvh import parse_bvh, repair
+    >>> motion = parse_bvh("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n"
+    ...                    " CHANNELS 3 Zrotation Yrotation Xrotation\n}\n"
+    ...                    "MOTION\nFrames: 2\nFrame Time: 0.01\n170 10 0\n-175 10 0\n")
+    >>> summary = summarize(repair(motion), "walk.bvh")
+    >>> summary.format, summary.needs_fix, summary.wraps, summary.to_json()["file"]
+    ('bvh', True, 1, 'walk.bvh')
     """
 
     file: str

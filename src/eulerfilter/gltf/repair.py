@@ -106,6 +106,17 @@ class ChannelReport:
     quat : ndarray, shape (keys, 4)
         The key values as decoded, ``(x, y, z, w)`` (the repair negates ``flip_keys``). Not
         compared, not in the repr.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> report = ChannelReport(name="walk/Hips", animation=0, channel=0, sampler=0, node=0,
+    ...                        interpolation="LINEAR", accessor=2, component_type="FLOAT",
+    ...                        keys=2, times=(0.0, 1.0), flip_keys=(1,), repaired_steps=(1,),
+    ...                        real_jumps=(), wide_steps=(), worst_step_before=360.0,
+    ...                        worst_step_after=0.0, quat=np.array([[0, 0, 0, 1.0]] * 2))
+    >>> report.flip_keys, report.worst_step_after
+    ((1,), 0.0)
     """
 
     name: str

@@ -168,7 +168,16 @@ class OpReport:
 
     @property
     def advised(self) -> bool:
-        """Another order is worth taking (:func:`eulerfilter.repair.advises`)."""
+        """Another order is worth taking (:func:`eulerfilter.repair.advises`).
+
+        Examples
+        --------
+        >>> op = OpReport("a.usda", "/Arm.xformOp:rotateXYZ", "rotateXYZ", "xyz", "float3", 2,
+        ...               (), (), (), 0, (), (), 1.0, 1.0, 0.0, lock_clearance=2.0,
+        ...               advice=("yxz", 80.0))
+        >>> op.advised  # 78 degrees farther from lock
+        True
+        """
         wobbles = None if self.advice_wobbles is None else dict(self.advice_wobbles)
         return advises(self.advice, self.lock_clearance, self.seq, wobbles=wobbles)
 
