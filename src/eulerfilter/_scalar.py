@@ -29,6 +29,7 @@ Conventions: see :mod:`eulerfilter` (``seq``, sequence-order angles, scalar-last
 from __future__ import annotations
 
 import math
+import operator
 import sys
 from typing import Any
 
@@ -42,6 +43,7 @@ _sin = np.sin
 _cos = np.cos
 _array = np.array
 _ndarray = np.ndarray
+_FLOAT64 = np.dtype(np.float64)
 _isfinite = math.isfinite
 _fmod = math.fmod
 _frexp = math.frexp
@@ -510,3 +512,177 @@ def euler_to_quat(angles, seq, degrees, scalar_first):
         return None
     qx, qy, qz, qw = euler_to_quat4(x[0], x[1], x[2], seq_info, degrees)
     return _array((qw, qx, qy, qz) if scalar_first else (qx, qy, qz, qw))
+
+
+# --------------------------------------------------------------------------- the filter's step
+
+
+def step_plan(seq: Sequence, degrees: bool, lock_tol: float, scalar_first: bool) -> tuple:
+    """The constants of :func:`quat_step` and :func:`near_step`, computed once per filter.
+
+    ``(i, j, k, proper, even, extrinsic, scalar_first, scale, period, high, low, tol, half,
+    quarter, sure)``: the sequence's axes and flags, the radians-to-unit factor (None for
+    radians), :func:`units`, half and a quarter turn, and the first-branch-sure distance.
+    """
+    period, high, low, tol = units(degrees, lock_tol)
+    i, j, k = seq.axes
+    return (i, j, k if not seq.proper else 3 - i - j, seq.proper, seq.parity == 1,
+            seq.extrinsic, scalar_first, RAD_TO_DEG if degrees else None, period, high, low,
+            tol, 0.5 * period, 0.25 * period, FIRST_BRANCH_SURE * period)
+
+
+def near_step(a: float, b: float, c: float, ra: float, rb: float, rc: float, plan: tuple):
+    """``closest_angles`` of ``(a, b, c)`` from ``(ra, rb, rc)`` in its common case, or None.
+
+    The common case of a stream: the middle angle off lock and the first branch sure (the
+    L1 distance of the triplet moved by whole turns below ``FIRST_BRANCH_SURE`` turns), the
+    result within ``MAX_ANGLE``. There ``closest_angles`` returns the shifted triplet, which
+    this returns too, from the same operations; anywhere else None (the caller then runs
+    ``closest_angles`` or the array kernel).
+    """
+    proper, period, high, low, tol, half, quarter, sure = (
+        plan[3], plan[8], plan[9], plan[10], plan[11], plan[12], plan[13], plan[14])
+    # lock_side(b) is None: off lock.
+    turns = round(b / period)
+    wrapped = b - turns * high
+    if low:
+        wrapped -= turns * low
+    if proper:
+        lower = abs(wrapped)
+        upper = half - lower
+    else:
+        upper = abs(wrapped - quarter)
+        lower = abs(wrapped + quarter)
+    if upper <= tol or lower <= tol:
+        return None
+    # _shift of each angle.
+    if -NO_TURN < (ra - a) / period < NO_TURN:
+        f0 = a
+    else:
+        f0 = _apply(a, _turns(a, ra, period), high, low)
+    if -NO_TURN < (rb - b) / period < NO_TURN:
+        f1 = b
+    else:
+        f1 = _apply(b, _turns(b, rb, period), high, low)
+    if -NO_TURN < (rc - c) / period < NO_TURN:
+        f2 = c
+    else:
+        f2 = _apply(c, _turns(c, rc, period), high, low)
+    if not abs(f0 - ra) + abs(f1 - rb) + abs(f2 - rc) < sure:
+        return None
+    limit = _checks.MAX_ANGLE
+    if -limit <= f0 <= limit and -limit <= f1 <= limit and -limit <= f2 <= limit:
+        return f0, f1, f2
+    return None
+
+
+def quat_stepper(plan: tuple, top: np.ndarray, bottom: np.ndarray):
+    """Return ``step(quat, previous)``: one filter step of a plain quaternion, or None.
+
+    The filter's common call, with the constants of ``plan`` (:func:`step_plan`) bound once.
+    ``quat`` is a 1-D float64 array of 4 or a tuple or list of four Python floats;
+    ``previous`` the last output (three floats). ``step`` returns ``(angles, output,
+    array)``: the canonical triplet in the filter's unit (:func:`quat_to_angles`, scaled as
+    the filter's general path scales it), :func:`near_step` of it from ``previous``, and that
+    output as a new array; it returns None for anything else (other input types, NaN,
+    infinity, a zero quaternion, a norm the kernel rescales, a quaternion at lock to
+    rounding, no common case of ``near_step``), and the caller then runs its general path,
+    which raises the usual errors. ``top`` and ``bottom`` are the caller's :func:`scratch`
+    arrays; the function is the caller's own.
+    """
+    i, j, k, proper, even, extrinsic, scalar_first, scale = plan[:8]
+    period, high, low, tol, half, quarter, sure = plan[8:]
+    limit = _checks.MAX_ANGLE
+    tie = TIE_ULPS * EPS  # as _turns's band forms it, left to right
+    atan2, ndarray, float64, sqrt, trunc = _atan2, _ndarray, _FLOAT64, math.sqrt, math.trunc
+    top_view, bottom_view = memoryview(top), memoryview(bottom)  # cheaper item writes
+
+    def shifted(angle: float, target: float, quotient: float) -> float:
+        """``_apply(angle, _turns(angle, target, period))`` with ``_turns``'s quotient."""
+        toward = trunc(quotient)
+        band = tie * (max(abs(target), abs(angle)) + period) / period
+        turns = toward if abs(abs(quotient - toward) - 0.5) <= band else round(quotient)
+        if not turns:
+            return angle
+        value = angle + turns * high
+        if low:
+            value += turns * low
+        return value
+
+    # The components (q_i, q_j, q_k, w) in the order given: k is the third axis of a
+    # Tait-Bryan sequence, the remaining one of a proper sequence.
+    first = 1 if scalar_first else 0
+    pick = operator.itemgetter(i + first, j + first, k + first, 0 if scalar_first else 3)
+
+    def step(quat: Any, previous):
+        kind = type(quat)
+        if kind is ndarray:
+            if quat.shape != (4,) or quat.dtype is not float64:
+                return None
+            qi, qj, qk, w = pick(quat.tolist())
+        elif kind is tuple or kind is list:
+            if len(quat) != 4:
+                return None
+            qi, qj, qk, w = pick(quat)
+            if type(qi) is not float or type(qj) is not float or type(qk) is not float or (
+                    type(w) is not float):
+                return None
+        else:
+            return None
+        # quat_to_angles, step by step (see there).
+        if proper:
+            p_w, p_i, p_j = w, qi, qj
+            p_k = qk if even else -qk
+        elif even:
+            p_w, p_i, p_j, p_k = w - qj, qi - qk, qj + w, qk + qi
+        else:
+            p_w, p_i, p_j, p_k = w - qj, qi + qk, qj + w, qi - qk
+        outer = p_w * p_w + p_i * p_i
+        inner = p_j * p_j + p_k * p_k
+        if not TINY < outer + inner < HUGE:
+            return None  # NaN, infinity, zero, or a norm it rescales: the general path
+        if inner <= outer * LOCK_NOISE or outer <= inner * LOCK_NOISE:
+            return None
+        ij, wk = p_i * p_j, p_w * p_k
+        wj, ik = p_w * p_j, p_i * p_k
+        top_view[0], top_view[1], top_view[2] = sqrt(outer * inner) * 2.0, ij + wk, ij - wk
+        bottom_view[0], bottom_view[1], bottom_view[2] = outer - inner, wj - ik, wj + ik
+        out = atan2(top, bottom)  # a new array: it becomes the output
+        b, a, c = out.tolist()
+        if not proper:
+            b -= HALF_PI
+            if even:
+                c = 0.0 - c
+        if extrinsic:
+            a, c = c, a
+        if scale is not None:
+            a, b, c = a * scale, b * scale, c * scale
+        # near_step(a, b, c, *previous), inline (see there).
+        ra, rb, rc = previous
+        # lock_side(b) is None; a canonical middle angle is within half a turn, where its
+        # round(b / period) is 0 and the wrapped angle is b.
+        if not -half < b < half:
+            return None
+        if proper:
+            lower = abs(b)
+            upper = half - lower
+        else:
+            upper = abs(b - quarter)
+            lower = abs(b + quarter)
+        if upper <= tol or lower <= tol:
+            return None
+        quotient = (ra - a) / period
+        f0 = a if -NO_TURN < quotient < NO_TURN else shifted(a, ra, quotient)
+        quotient = (rb - b) / period
+        f1 = b if -NO_TURN < quotient < NO_TURN else shifted(b, rb, quotient)
+        quotient = (rc - c) / period
+        f2 = c if -NO_TURN < quotient < NO_TURN else shifted(c, rc, quotient)
+        if not abs(f0 - ra) + abs(f1 - rb) + abs(f2 - rc) < sure:
+            return None
+        if not (-limit <= f0 <= limit and -limit <= f1 <= limit and -limit <= f2 <= limit):
+            return None
+        view = memoryview(out)
+        view[0], view[1], view[2] = f0, f1, f2
+        return (a, b, c), (f0, f1, f2), out
+
+    return step

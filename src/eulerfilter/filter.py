@@ -123,6 +123,7 @@ class EulerFilter:
         self._initial = None if reference is None else _checks.check_angles(reference,
                                                                             "reference")
         self._scratch = _scalar.scratch()  # this filter's own, for the one-rotation path
+        self._make_fast()
         # The step rule, shared with unroll(causal=True): every decision about a frame.
         self._rule = _step.StepRule(self._seq, self._degrees, self._lock_tol, self._jump)
         self._reset_history(self._initial)
@@ -146,9 +147,25 @@ class EulerFilter:
         self.__dict__.update(state)
         if "_rule" not in state:
             self._rule = _step.StepRule(self._seq, self._degrees, self._lock_tol, self._jump)
+        self._make_fast()
         sides = self.__dict__.pop("_sides", None)
         if sides is not None and isinstance(self._limits, np.ndarray):
             self._limits = _step.Limits(self._limits)
+
+    def _make_fast(self) -> None:
+        """Bind the common one-rotation step (no bounds, no jump rule), or None."""
+        self._plan = None
+        self._fast = None
+        if self._bounds is None and self._jump is None:
+            self._plan = _scalar.step_plan(self._seq, self._degrees, self._lock_tol,
+                                           self._scalar_first)
+            top, bottom, _ = self._scratch
+            self._fast = _scalar.quat_stepper(self._plan, top, bottom)
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state.pop("_fast", None)  # a closure: rebuilt on unpickling
+        return state
 
     def reset(self, *, reference: npt.ArrayLike | None = None) -> None:
         """Forget the history: the next update is a first frame again.
@@ -264,6 +281,15 @@ class EulerFilter:
         >>> f.update([0.0, 0.0, np.sin(-0.1), np.cos(-0.1)]).round(6).tolist()
         [0.0, 0.0, 348.540844]
         """
+        fast = self._fast
+        if fast is not None and self._shape == ():
+            # The common call (one plain quaternion, no bounds, no threshold, off lock):
+            # the step of the general path below, in one scalar function.
+            step = fast(quat, self._last)
+            if step is not None:
+                self._input, self._last, out = step
+                self._frames += 1
+                return out
         if self._shape is None or self._shape == ():
             q: Sequence[float] | None = _scalar.read_vector(quat, 4)
             if q is not None:

@@ -1,0 +1,135 @@
+"""EulerFilter's common one-rotation step equals its general path bit for bit, errors too.
+
+The filter takes one scalar function for its most common call (one plain quaternion, no
+bounds, no jump threshold, after the first frame, off lock); anything that function does not
+take, it hands to the general path. Here a filter with that function and a twin without it
+(``_fast = None``: the general path only) are fed the same streams: every output is the same
+double (sign of zero included), every bad sample the same error word for word, after which
+both streams go on alike.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import SEQS
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+import eulerfilter as ef
+
+KINDS = ["array", "list", "tuple"]
+
+
+def twins(seq: str, **options) -> tuple[ef.EulerFilter, ef.EulerFilter]:
+    """A filter and its twin that takes the general path only."""
+    fast, general = ef.EulerFilter(seq, **options), ef.EulerFilter(seq, **options)
+    assert fast._fast is not None
+    general._fast = None
+    return fast, general
+
+
+def as_kind(quat: np.ndarray, kind: str):
+    """One quaternion as the caller hands it over."""
+    if kind == "array":
+        return quat.copy()
+    values = [float(v) for v in quat]
+    return values if kind == "list" else tuple(values)
+
+
+def same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    """Equal doubles, signed zeros and all."""
+    return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+
+
+def stream(seq: str, seed: int, count: int, step: float, lock_gap: float | None,
+           scale: float) -> np.ndarray:
+    """Quaternions of a random walk (random signs and norm), every third frame near lock."""
+    rng = np.random.default_rng(seed)
+    rotvec = np.cumsum(rng.normal(0.0, step, (count, 3)), axis=0)
+    quat = Rotation.from_rotvec(rotvec).as_quat()
+    if lock_gap is not None:
+        angles = rng.uniform(-np.pi, np.pi, (len(quat[::3]), 3))
+        proper = seq[0].lower() == seq[2].lower()
+        locks = [0.0, np.pi] if proper else [-np.pi / 2, np.pi / 2]
+        angles[:, 1] = rng.choice(locks, len(angles)) + rng.choice([-1.0, 1.0],
+                                                                     len(angles)) * lock_gap
+        quat[::3] = ef.euler_to_quat(angles, seq)
+    return quat * rng.choice([-1.0, 1.0], (count, 1)) * scale
+
+
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), step=st.sampled_from([0.05, 0.5, 2.0]),
+       lock_gap=st.sampled_from([None, 0.0, 1e-15, 1e-10, 1e-9, 1e-8, 1e-6]),
+       scale=st.sampled_from([1.0, 1e-3, 7.5, 1e-75, 1e75]), degrees=st.booleans(),
+       scalar_first=st.booleans(), kind=st.sampled_from(KINDS),
+       turns=st.integers(-3, 3), lock_tol=st.sampled_from([1e-9, 0.0, 1e-6]))
+def test_common_step_equals_the_general_path(seq, seed, step, lock_gap, scale, degrees,
+                                             scalar_first, kind, turns, lock_tol):
+    quat = stream(seq, seed, 30, step, lock_gap, scale)
+    if scalar_first:
+        quat = np.roll(quat, 1, axis=1)
+    period = 360.0 if degrees else 2.0 * np.pi
+    rng = np.random.default_rng(seed + 1)
+    reference = rng.uniform(-0.5, 0.5, 3) * period + turns * period  # outputs with turns
+    fast, general = twins(seq, degrees=degrees, scalar_first=scalar_first,
+                          reference=reference, lock_tol=lock_tol)
+    for q in quat:
+        got, expected = fast.update(as_kind(q, kind)), general.update(as_kind(q, kind))
+        assert same_bits(got, expected)
+    assert same_bits(fast.state, general.state) and fast.frames == general.frames
+    assert fast._input == general._input
+
+
+def test_huge_angles_take_the_general_path_alike(seq):
+    # Outputs near MAX_ANGLE (many turns from the canonical triplet): folded as the kernel.
+    fast, general = twins(seq, reference=[1e8 - 1.0, 0.0, -1e8 + 1.0])
+    for q in stream(seq, 3, 40, 0.5, None, 1.0):
+        assert same_bits(fast.update(q), general.update(q))
+
+
+BAD = [
+    [np.nan, 0.0, 0.0, 1.0],
+    [0.0, 0.0, 0.0, np.inf],
+    [0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0],
+    [0.0, 0.0, 0.0, 1.0, 0.0],
+    np.array([0.0, 0.0, 0.0, 1.0], dtype=np.float32),
+    np.array([0, 0, 0, 1]),
+    np.array([[0.0, 0.0, 0.0, 1.0]]),
+    np.array([0.0, 0.0, np.nan, 1.0]),
+    (0.0, 0.0, 0.0, "1"),
+    [0.0, 0.0, 0.0, True],
+    [0, 0, 0, 1],
+    [np.float64(0.0), 0.0, 0.0, 1.0],
+    "wxyz",
+    None,
+    np.zeros(4),
+    [1e-200, 0.0, 0.0, 1e-200],
+    [1e200, 0.0, 0.0, 1e200],
+]
+
+
+@pytest.mark.parametrize("sample", BAD, ids=[f"bad-{n}" for n in range(len(BAD))])
+@pytest.mark.parametrize("seq", ["xyz", "ZXY", "zxz"])
+def test_every_other_input_is_the_general_path_word_for_word(seq, sample):
+    fast, general = twins(seq)
+    quat = stream(seq, 7, 10, 0.3, None, 1.0)
+    for q in quat[:5]:
+        assert same_bits(fast.update(q), general.update(q))
+    outcomes = []
+    for f in (fast, general):
+        try:
+            outcomes.append(("ok", f.update(sample).tobytes()))
+        except (ValueError, TypeError) as exc:
+            outcomes.append((type(exc), str(exc)))
+    assert outcomes[0] == outcomes[1]
+    for q in quat[5:]:
+        assert same_bits(fast.update(q), general.update(q))
+    assert fast.frames == general.frames
+
+
+def test_bounds_and_threshold_keep_the_general_path():
+    assert ef.EulerFilter("xyz", bounds=[[-4.0, 4.0], None, None])._fast is None
+    assert ef.EulerFilter("xyz", jump_threshold=0.5)._fast is None
