@@ -11,7 +11,9 @@ one run, with the ratio to scipy's single ``Rotation.from_quat(q).as_euler(seq)`
 - ``quat_to_euler(q, seq)`` and ``quat_to_euler(q, seq, reference=r)`` on one quaternion;
 - ``closest_euler(x, seq, reference=r)`` on one triplet;
 - ``EulerFilter.update(q)``: the continuous triplet, one frame;
-- ``EulerFilter.update`` of a (50, 4) array: 50 bones at once, per bone-frame;
+- ``EulerFilter.update`` of a (50, 4) array: 50 bones at once, per bone-frame (compiled
+  where numba imports: ``EULERFILTER_NO_COMPILED=1`` times the NumPy path, ``=0`` the
+  compiled one; the header says which ran);
 - ``EulerFilter.update(q)`` with ``bounds`` of +-pi per angle (each step
   ``closest_euler(..., bounds=)``; scalar while the stream stays inside the bounds);
 - Blender's ``mathutils`` ``Quaternion.to_euler(order, compat)``, where it is installed and
@@ -34,7 +36,7 @@ import time
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from eulerfilter import EulerFilter, closest_euler, quat_to_euler
+from eulerfilter import EulerFilter, _compiled, closest_euler, quat_to_euler
 
 BONES = 50
 LOCK_DISTANCES = [0.0, 1e-15, 1e-12, 1e-9, 1e-6, 1e-3, 0.1, 1.0]
@@ -160,7 +162,8 @@ def main() -> None:
     rows = [(name, seconds, goal)
             for (name, _, _, goal), seconds in zip(methods, times, strict=True)]
 
-    print(f"sequence {seq!r}, {args.frames} calls, best of {repeats}; "
+    path = "compiled ([fast])" if _compiled.filter_kernels() is not None else "NumPy"
+    print(f"sequence {seq!r}, {args.frames} calls, best of {repeats}, {path} path; "
           "ratio = time / scipy single")
     print()
     print("| method | us per call | ratio to scipy | goal |")

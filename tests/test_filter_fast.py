@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import SEQS
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
@@ -133,3 +132,72 @@ def test_every_other_input_is_the_general_path_word_for_word(seq, sample):
 def test_bounds_and_threshold_keep_the_general_path():
     assert ef.EulerFilter("xyz", bounds=[[-4.0, 4.0], None, None])._fast is None
     assert ef.EulerFilter("xyz", jump_threshold=0.5)._fast is None
+
+
+@settings(max_examples=8, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), step=st.sampled_from([0.05, 0.5, 2.0]),
+       lock_gap=st.sampled_from([None, 0.0, 1e-12, 1e-9, 1e-8]),
+       scale=st.sampled_from([1.0, 1e-3, 1e-75, 1e75]), degrees=st.booleans(),
+       scalar_first=st.booleans(), turns=st.integers(-3, 3))
+def test_bones_step_equals_the_general_path(seq, seed, step, lock_gap, scale, degrees,
+                                            scalar_first, turns):
+    # Compiled where the compiled path is on; on the NumPy path both twins take the same one.
+    quat = np.stack([stream(seq, seed + bone, 12, step, lock_gap, scale) for bone in range(5)],
+                    axis=1)
+    if scalar_first:
+        quat = np.roll(quat, 1, axis=-1)
+    period = 360.0 if degrees else 2.0 * np.pi
+    rng = np.random.default_rng(seed)
+    reference = rng.uniform(-0.5, 0.5, (5, 3)) * period + turns * period
+    fast, general = twins(seq, degrees=degrees, scalar_first=scalar_first,
+                          reference=reference)
+    for frame in quat:
+        assert same_bits(fast.update(frame), general.update(frame))
+        assert same_bits(fast._input, general._input)
+    assert same_bits(fast.state, general.state) and fast.frames == general.frames
+
+
+BAD_BONES = [
+    (1, [np.nan, 0.0, 0.0, 1.0]),
+    (2, [0.0, 0.0, 0.0, 0.0]),
+    (0, [0.0, np.inf, 0.0, 1.0]),
+    (1, [1e-200, 0.0, 0.0, 1e-200]),
+]
+
+
+@pytest.mark.parametrize(("bone", "bad"), BAD_BONES, ids=[f"bad-{n}" for n in range(4)])
+def test_bones_bad_input_is_the_general_path_word_for_word(bone, bad):
+    quat = np.stack([stream("ZXY", b, 6, 0.3, None, 1.0) for b in range(3)], axis=1)
+    fast, general = twins("ZXY")
+    for frame in quat[:3]:
+        assert same_bits(fast.update(frame), general.update(frame))
+    sample = quat[3].copy()
+    sample[bone] = bad
+    outcomes = []
+    for f in (fast, general):
+        try:
+            outcomes.append(("ok", f.update(sample).tobytes()))
+        except ValueError as exc:
+            outcomes.append((type(exc), str(exc)))
+    assert outcomes[0] == outcomes[1]
+    for frame in [quat[3][:2], quat[3].astype(np.float32), quat[3][:, ::-1].copy(),
+                  np.asfortranarray(np.stack([quat[3]] * 2, axis=1))[:, 0]]:
+        outcomes = []
+        for f in (fast, general):
+            try:
+                outcomes.append(("ok", f.update(frame).tobytes()))
+            except ValueError as exc:
+                outcomes.append((type(exc), str(exc)))
+        assert outcomes[0] == outcomes[1]
+    for frame in quat[4:]:
+        assert same_bits(fast.update(frame), general.update(frame))
+
+
+def test_bones_step_is_taken_where_the_compiled_path_is_on():
+    from eulerfilter import _compiled
+
+    f = ef.EulerFilter("xyz")
+    quat = np.tile([0.0, 0.0, 0.0, 1.0], (3, 1))
+    f.update(quat)
+    taken = f._bones_step(quat) is not None
+    assert taken == (_compiled.filter_kernels() is not None)

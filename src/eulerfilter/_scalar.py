@@ -518,7 +518,7 @@ def euler_to_quat(angles, seq, degrees, scalar_first):
 
 
 def step_plan(seq: Sequence, degrees: bool, lock_tol: float, scalar_first: bool) -> tuple:
-    """The constants of :func:`quat_step` and :func:`near_step`, computed once per filter.
+    """Return the constants of :func:`quat_stepper` and :func:`near_step`, once per filter.
 
     ``(i, j, k, proper, even, extrinsic, scalar_first, scale, period, high, low, tol, half,
     quarter, sure)``: the sequence's axes and flags, the radians-to-unit factor (None for
@@ -593,21 +593,9 @@ def quat_stepper(plan: tuple, top: np.ndarray, bottom: np.ndarray):
     i, j, k, proper, even, extrinsic, scalar_first, scale = plan[:8]
     period, high, low, tol, half, quarter, sure = plan[8:]
     limit = _checks.MAX_ANGLE
-    tie = TIE_ULPS * EPS  # as _turns's band forms it, left to right
-    atan2, ndarray, float64, sqrt, trunc = _atan2, _ndarray, _FLOAT64, math.sqrt, math.trunc
-    top_view, bottom_view = memoryview(top), memoryview(bottom)  # cheaper item writes
-
-    def shifted(angle: float, target: float, quotient: float) -> float:
-        """``_apply(angle, _turns(angle, target, period))`` with ``_turns``'s quotient."""
-        toward = trunc(quotient)
-        band = tie * (max(abs(target), abs(angle)) + period) / period
-        turns = toward if abs(abs(quotient - toward) - 0.5) <= band else round(quotient)
-        if not turns:
-            return angle
-        value = angle + turns * high
-        if low:
-            value += turns * low
-        return value
+    atan2, ndarray, float64, sqrt = _atan2, _ndarray, _FLOAT64, math.sqrt
+    top_view: Any = top.data  # memoryviews: cheaper item writes than the arrays'
+    bottom_view: Any = bottom.data
 
     # The components (q_i, q_j, q_k, w) in the order given: k is the third axis of a
     # Tait-Bryan sequence, the remaining one of a proper sequence.
@@ -671,17 +659,44 @@ def quat_stepper(plan: tuple, top: np.ndarray, bottom: np.ndarray):
             lower = abs(b + quarter)
         if upper <= tol or lower <= tol:
             return None
+        # _shift of each angle. Within NO_TURN of a whole number n of turns, _turns is n
+        # (its tie band, at most 1e-7 turns, is far from there); nearer a half turn,
+        # the general path decides.
         quotient = (ra - a) / period
-        f0 = a if -NO_TURN < quotient < NO_TURN else shifted(a, ra, quotient)
+        if -NO_TURN < quotient < NO_TURN:
+            f0 = a
+        else:
+            turns = round(quotient)
+            if not -NO_TURN < quotient - turns < NO_TURN:
+                return None
+            f0 = a + turns * high
+            if low:
+                f0 += turns * low
         quotient = (rb - b) / period
-        f1 = b if -NO_TURN < quotient < NO_TURN else shifted(b, rb, quotient)
+        if -NO_TURN < quotient < NO_TURN:
+            f1 = b
+        else:
+            turns = round(quotient)
+            if not -NO_TURN < quotient - turns < NO_TURN:
+                return None
+            f1 = b + turns * high
+            if low:
+                f1 += turns * low
         quotient = (rc - c) / period
-        f2 = c if -NO_TURN < quotient < NO_TURN else shifted(c, rc, quotient)
+        if -NO_TURN < quotient < NO_TURN:
+            f2 = c
+        else:
+            turns = round(quotient)
+            if not -NO_TURN < quotient - turns < NO_TURN:
+                return None
+            f2 = c + turns * high
+            if low:
+                f2 += turns * low
         if not abs(f0 - ra) + abs(f1 - rb) + abs(f2 - rc) < sure:
             return None
         if not (-limit <= f0 <= limit and -limit <= f1 <= limit and -limit <= f2 <= limit):
             return None
-        view = memoryview(out)
+        view: Any = out.data
         view[0], view[1], view[2] = f0, f1, f2
         return (a, b, c), (f0, f1, f2), out
 

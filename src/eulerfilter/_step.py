@@ -25,9 +25,10 @@ from typing import cast
 
 import numpy as np
 
-from . import _scalar
+from . import _compiled, _scalar
 from ._bounds import closest_within
-from ._equivalents import closest, lock_sign_and_mask, working_units
+from ._checks import MAX_ANGLE
+from ._equivalents import closest, lock_sign_and_mask, turn_parts, working_units
 from ._jumps import real_jump_angles
 from ._seq import Sequence
 
@@ -47,9 +48,70 @@ class StepRule:
         self.threshold = threshold
         self.period, self.tol = working_units(degrees, lock_tol)
         self.units = _scalar.units(degrees, lock_tol)
+        # The arguments of the compiled closest_rows after the two arrays.
+        self.compiled_args = (seq.proper, seq.lock_sign(True), seq.lock_sign(False),
+                              self.period, *turn_parts(self.period), self.tol, MAX_ANGLE)
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        if "compiled_args" not in state:  # pickled before it
+            StepRule.__init__(self, self.seq, self.degrees, self.lock_tol, self.threshold)
 
 
 # --------------------------------------------------------------------------- rows
+
+
+def closest_rows(x: np.ndarray, reference: np.ndarray, rule: StepRule) -> np.ndarray:
+    """``closest`` of triplets ``x`` (N, 3) from ``reference`` (N, 3): compiled if available.
+
+    The compiled loop does the NumPy kernel's operations in the same order (the same
+    doubles); it serves C-contiguous float arrays, the filter's and unroll's rows.
+    """
+    kernels = _compiled.filter_kernels()
+    if kernels is not None and x.flags.c_contiguous and reference.flags.c_contiguous and (
+            x.dtype == np.float64 and reference.dtype == np.float64):
+        return kernels.closest_rows(x, reference, *rule.compiled_args)
+    y = near_rows(x, reference, rule)
+    return closest(x, reference, rule.seq, rule.period, rule.tol) if y is None else y
+
+
+def near_rows(x: np.ndarray, reference: np.ndarray, rule: StepRule) -> np.ndarray | None:
+    """``closest`` of (N, 3) rows in a stream's common case, in fewer array operations; or None.
+
+    The rows of :func:`eulerfilter._scalar.near_step`'s case: every middle angle within half
+    a turn and off lock, every angle within ``NO_TURN`` of a whole number of turns from its
+    reference (where ``nearest_turns`` rounds, far from its tie band), the first branch
+    sure, the result within ``MAX_ANGLE``. ``closest`` then returns the input moved by those
+    turns (``apply_turns``), which this forms with the same operations; otherwise None.
+    """
+    period = rule.period
+    high, low = turn_parts(period)
+    half = 0.5 * period
+    middle = x[:, 1]
+    if not (np.abs(middle) < half).all():
+        return None  # a middle angle beyond half a turn: its wrap, as the kernel does it
+    # lock_distances of a middle angle within half a turn (its turns are 0).
+    if rule.seq.proper:
+        lower = np.abs(middle)
+        upper = half - lower
+    else:
+        upper = np.abs(middle - 0.25 * period)
+        lower = np.abs(middle + 0.25 * period)
+    if not (np.minimum(upper, lower) > rule.tol).all():
+        return None
+    quotient = (reference - x) / period
+    turns = np.rint(quotient)
+    if not (np.abs(quotient - turns) < _scalar.NO_TURN).all():
+        return None
+    shifted = x + turns * high
+    if low:
+        shifted += turns * low
+    y = np.where(turns == 0, x, shifted)
+    if not (np.abs(y - reference).sum(axis=-1) < _scalar.FIRST_BRANCH_SURE * period).all():
+        return None
+    if not np.abs(y).max(initial=0.0) <= MAX_ANGLE:
+        return None
+    return y
 
 
 def first_rows(x: np.ndarray, reference: np.ndarray | None, limits: np.ndarray | None,
@@ -63,7 +125,7 @@ def first_rows(x: np.ndarray, reference: np.ndarray | None, limits: np.ndarray |
                               rule.degrees, rule.lock_tol)
     if reference is None:
         return x.copy()
-    return closest(x, reference, rule.seq, rule.period, rule.tol)
+    return closest_rows(x, reference, rule)
 
 
 def keeps_input_rows(x: np.ndarray, prev_in: np.ndarray, prev_out: np.ndarray,
@@ -99,11 +161,11 @@ def step_rows(x: np.ndarray, prev_in: np.ndarray, prev_out: np.ndarray,
     keep = None
     nearest = None
     if rule.threshold is not None:
-        nearest = closest(x, prev_out, rule.seq, rule.period, rule.tol)
+        nearest = closest_rows(x, prev_out, rule)
         keep = keeps_input_rows(x, prev_in, prev_out, nearest, rule, jumps)
     if limits is None:
         if nearest is None:
-            return closest(x, prev_out, rule.seq, rule.period, rule.tol)
+            return closest_rows(x, prev_out, rule)
         return np.where(keep[:, None], x, nearest)  # type: ignore[index]
     y = closest_within(x, prev_out, limits, rule.seq, rule.degrees, rule.lock_tol)
     if keep is not None:

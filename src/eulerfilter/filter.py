@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import _checks, _scalar, _step
+from . import _checks, _compiled, _scalar, _step
 from ._seq import parse_seq
 from .conversions import matrix_to_euler, quat_to_euler
 
@@ -290,6 +290,10 @@ class EulerFilter:
                 self._input, self._last, out = step
                 self._frames += 1
                 return out
+        elif fast is not None and self._shape is not None:
+            out = self._bones_step(quat)  # compiled, where it is
+            if out is not None:
+                return out
         if self._shape is None or self._shape == ():
             q: Sequence[float] | None = _scalar.read_vector(quat, 4)
             if q is not None:
@@ -381,6 +385,34 @@ class EulerFilter:
         return self._step_array(x, "angles")
 
     # ----------------------------------------------------------------- steps
+
+    def _bones_step(self, quat):
+        """Take the bones' common step: two compiled calls around NumPy's ``atan2``; or None.
+
+        For a C-contiguous float64 array of the first update's shape (no bounds, no jump
+        rule, after the first update), where the compiled path is on: the canonical triplets
+        as ``quat_to_euler`` forms them and each bone's ``closest`` from its last output,
+        the same doubles as the general path. None (nothing changed) for anything else, or
+        for a frame with a bone that the conversion would rescale, reject or find at lock
+        to rounding; the general path then takes the frame (and raises its messages).
+        """
+        kernels = _compiled.filter_kernels()
+        if kernels is None or type(quat) is not np.ndarray or quat.dtype != np.float64 or (
+                not quat.flags.c_contiguous or quat.shape[:-1] != self._shape
+                or quat.shape[-1:] != (4,)):
+            return None
+        rows = quat.reshape(-1, 4)
+        top, bottom = np.empty((len(rows), 3)), np.empty((len(rows), 3))
+        i, j, k, proper, even, extrinsic, scalar_first, scale = self._plan[:8]
+        if not kernels.quat_parts(rows, (i, j, k), proper, even, scalar_first, top, bottom):
+            return None
+        np.arctan2(top, bottom, out=top)  # NumPy's own, as quat_to_euler's
+        angles, y = kernels.step_rows(top, proper, even, extrinsic,
+                                      1.0 if scale is None else scale, self._output,
+                                      *self._rule.compiled_args[1:])
+        self._output, self._input = y, angles
+        self._frames += 1
+        return y.reshape(quat.shape[:-1] + (3,)).copy()  # the caller may write to it
 
     def _step_single(self, x):
         """Advance a one-rotation filter by the (validated) input triplet ``x``."""

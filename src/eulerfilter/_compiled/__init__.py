@@ -16,7 +16,9 @@ otherwise start a second later to save milliseconds. :func:`worth` sets the esti
 - :func:`unroll_kernels`: the compiled loops of unroll (the blocked recurrence, its restarts,
   and the per-event pieces of locked runs: closest of one triplet, own steps and path,
   outputs from anchors), or None;
-- :func:`bounds_kernels`: the compiled programme of ``unroll(bounds=)``, or None.
+- :func:`bounds_kernels`: the compiled programme of ``unroll(bounds=)``, or None;
+- :func:`filter_kernels`: the per-frame step over bones (``EulerFilter``, the event frames
+  of ``unroll(causal=True)``), or None.
 
 Still NumPy's on both paths: the event loop of the general path (which events, in what
 order, the look-ahead's decisions), the real-jump classifier, and the bounds programme of
@@ -63,7 +65,8 @@ def enabled() -> bool:
     if setting not in ("", "0"):
         return False
     if setting == "" and not any(_loaded.get(name) for name in ("._unroll_loops",
-                                                                 "._bounds_loops")):
+                                                                 "._bounds_loops",
+                                                                 "._filter_loops")):
         estimate = _estimate.get()
         if estimate is not None and estimate < LOAD_SECONDS:
             return False
@@ -92,3 +95,8 @@ def unroll_kernels():
 def bounds_kernels():
     """Return the compiled bounds programme (:mod:`._bounds_loops`), or None for NumPy."""
     return _module("._bounds_loops") if enabled() else None
+
+
+def filter_kernels():
+    """Return the compiled per-frame step over bones (:mod:`._filter_loops`), or None."""
+    return _module("._filter_loops") if enabled() else None
