@@ -16,6 +16,7 @@ one run, with the ratio to scipy's single ``Rotation.from_quat(q).as_euler(seq)`
   compiled one; the header says which ran);
 - ``EulerFilter.update(q)`` with ``bounds`` of +-pi per angle (each step
   ``closest_euler(..., bounds=)``; scalar while the stream stays inside the bounds);
+- ``EulerFilter.update_euler(x)``: the same stream as canonical triplets;
 - Blender's ``mathutils`` ``Quaternion.to_euler(order, compat)``, where it is installed and
   works (a C function in float32).
 
@@ -140,6 +141,7 @@ def main() -> None:
 
     stream, rig = EulerFilter(seq), EulerFilter(seq)
     limited = EulerFilter(seq, bounds=[[-np.pi, np.pi]] * 3)
+    triplets = EulerFilter(seq)
     label, blender = mathutils_call(seq)
     methods = [
         ("scipy `Rotation.from_quat(q).as_euler(seq)`",
@@ -153,6 +155,7 @@ def main() -> None:
         ("`EulerFilter.update(q)`", stream.update, singles, 0.1),  # issue 21's goals
         (f"`EulerFilter.update` of ({BONES}, 4), per bone-frame", rig.update, list(bones), 0.05),
         ("`EulerFilter.update(q)` with `bounds`", limited.update, singles, None),
+        ("`EulerFilter.update_euler(x)`", triplets.update_euler, canonical, None),
     ]
     if blender is not None:
         methods.append((label, blender, singles, None))
@@ -162,7 +165,7 @@ def main() -> None:
     rows = [(name, seconds, goal)
             for (name, _, _, goal), seconds in zip(methods, times, strict=True)]
 
-    path = "compiled ([fast])" if _compiled.filter_kernels() is not None else "NumPy"
+    path = "compiled ([fast])" if _compiled.enabled() else "NumPy"
     print(f"sequence {seq!r}, {args.frames} calls, best of {repeats}, {path} path; "
           "ratio = time / scipy single")
     print()

@@ -201,3 +201,47 @@ def test_bones_step_is_taken_where_the_compiled_path_is_on():
     f.update(quat)
     taken = f._bones_step(quat) is not None
     assert taken == (_compiled.filter_kernels() is not None)
+
+
+def angle_values(period: float):
+    """Angles around the places where near_step must decline: turns, half turns, locks, 1e8."""
+    return st.one_of(
+        st.floats(-period, period),
+        st.sampled_from([0.0, -0.0, 0.25 * period, -0.25 * period, 0.5 * period,
+                         -0.5 * period, 1e8, -1e8, 1e8 - 0.3 * period]),
+        st.tuples(st.integers(-5, 5), st.floats(-0.5, 0.5),
+                  st.sampled_from([0.0, 1e-15, 1e-9, 1e-7, 0.49, 0.5, 0.51])).map(
+            lambda t: (t[0] + t[1] * t[2]) * period + t[2] * period),
+    )
+
+
+@settings(max_examples=60, deadline=None)
+@given(data=st.data(), degrees=st.booleans(), lock_tol=st.sampled_from([1e-9, 0.0, 1e-4]))
+def test_near_step_is_closest_angles_or_declines(seq, data, degrees, lock_tol):
+    from eulerfilter import _scalar
+    from eulerfilter._seq import parse_seq
+
+    period = 360.0 if degrees else 2.0 * np.pi
+    values = [data.draw(angle_values(period)) for _ in range(6)]
+    info = parse_seq(seq)
+    plan = _scalar.step_plan(info, degrees, lock_tol, False)
+    got = _scalar.near_step(*values, plan)
+    if got is not None:
+        expected = _scalar.closest_angles(*values, info, degrees, lock_tol)
+        assert expected is not None
+        assert np.array(got).tobytes() == np.array(expected).tobytes()
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), degrees=st.booleans(), turns=st.integers(-3, 3))
+def test_update_euler_is_a_loop_of_closest_euler(seq, seed, degrees, turns):
+    quat = stream(seq, seed, 20, 0.5, 1e-9, 1.0)
+    angles = ef.quat_to_euler(quat, seq, degrees=degrees)
+    period = 360.0 if degrees else 2.0 * np.pi
+    angles[::4] += turns * period
+    f = ef.EulerFilter(seq, degrees=degrees)
+    previous = f.update_euler(angles[0])
+    for x in angles[1:]:
+        got = f.update_euler(x)
+        assert same_bits(got, ef.closest_euler(x, seq, reference=previous, degrees=degrees))
+        previous = got

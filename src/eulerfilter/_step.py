@@ -48,13 +48,14 @@ class StepRule:
         self.threshold = threshold
         self.period, self.tol = working_units(degrees, lock_tol)
         self.units = _scalar.units(degrees, lock_tol)
+        self.plan = _scalar.step_plan(seq, degrees, lock_tol, False)  # for near_step
         # The arguments of the compiled closest_rows after the two arrays.
         self.compiled_args = (seq.proper, seq.lock_sign(True), seq.lock_sign(False),
                               self.period, *turn_parts(self.period), self.tol, MAX_ANGLE)
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        if "compiled_args" not in state:  # pickled before it
+        if "plan" not in state:  # pickled before it
             StepRule.__init__(self, self.seq, self.degrees, self.lock_tol, self.threshold)
 
 
@@ -260,5 +261,7 @@ def step_one(x, prev_in, prev_out, limits: Limits | None,
         if limits is None:
             return nearest
     if limits is None:
-        return closest_one(x, prev_out, rule)
+        y = _scalar.near_step(x[0], x[1], x[2], prev_out[0], prev_out[1], prev_out[2],
+                              rule.plan)  # the common case at once, else the whole kernel
+        return closest_one(x, prev_out, rule) if y is None else y
     return within_one(x, prev_out, limits, rule)

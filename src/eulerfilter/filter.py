@@ -45,8 +45,10 @@ class EulerFilter:
     ``jump_threshold``, no ``bounds``) plain ``unroll`` is the same curve too
     (docs/per-frame.md).
 
-    One rotation per call takes a scalar path in plain Python floats (a few microseconds);
-    an ``(n_bones, 4)`` array (or any ``(..., 4)``) filters every bone with its own state.
+    One rotation per call takes a scalar path in plain Python floats (a few microseconds;
+    without ``bounds`` and ``jump_threshold`` one function does the whole step); an
+    ``(n_bones, 4)`` array (or any ``(..., 4)``) filters every bone with its own state, in two
+    compiled calls where numba imports (docs/per-frame.md, Speed).
 
     Parameters
     ----------
