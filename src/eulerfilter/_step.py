@@ -16,7 +16,10 @@ drift apart; ``unroll`` without ``causal`` adds its look-ahead on top (docs/per-
 
 Two forms with the same decisions: rows (``(N, 3)`` arrays: the filter's bones, unroll's
 event frames) and one (Python floats: the filter's one-rotation path, a few microseconds),
-equal bit for bit (``tests/test_step.py``). Nothing is validated here.
+equal bit for bit. Each first tries a stream's common case (off lock, whole turns far from a
+half turn, the first branch sure: :func:`near_rows`, ``_scalar.near_step``), which gives
+the kernel's doubles with fewer operations, and the rows' ``closest`` runs compiled where
+numba imports (``tests/test_filter_fast.py`` compares them). Nothing is validated here.
 """
 
 from __future__ import annotations
