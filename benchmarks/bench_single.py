@@ -12,8 +12,9 @@ one run, with the ratio to scipy's single ``Rotation.from_quat(q).as_euler(seq)`
 - ``closest_euler(x, seq, reference=r)`` on one triplet;
 - ``EulerFilter.update(q)``: the continuous triplet, one frame;
 - ``EulerFilter.update`` of a (50, 4) array: 50 bones at once, per bone-frame (compiled
-  where numba imports: ``EULERFILTER_NO_COMPILED=1`` times the NumPy path, ``=0`` the
-  compiled one; the header says which ran);
+  where numba imports and is on: ``EULERFILTER_NO_COMPILED=1`` times the NumPy path,
+  ``=0`` the compiled one; unset, a filter takes it once loaded in the process or once its
+  stream has spent about a second on the NumPy path; the header says which was asked);
 - ``EulerFilter.update(q)`` with ``bounds`` of +-pi per angle (each step
   ``closest_euler(..., bounds=)``; scalar while the stream stays inside the bounds);
 - ``EulerFilter.update_euler(x)``: the same stream as canonical triplets;
@@ -32,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.metadata
+import os
 import time
 
 import numpy as np
@@ -165,7 +167,8 @@ def main() -> None:
     rows = [(name, seconds, goal)
             for (name, _, _, goal), seconds in zip(methods, times, strict=True)]
 
-    path = "compiled ([fast])" if _compiled.enabled() else "NumPy"
+    setting = os.environ.get(_compiled.SWITCH, "")
+    path = {"": "default", "0": "compiled ([fast])"}.get(setting, "NumPy")
     print(f"sequence {seq!r}, {args.frames} calls, best of {repeats}, {path} path; "
           "ratio = time / scipy single")
     print()

@@ -199,8 +199,21 @@ def test_bones_step_is_taken_where_the_compiled_path_is_on():
     f = ef.EulerFilter("xyz")
     quat = np.tile([0.0, 0.0, 0.0, 1.0], (3, 1))
     f.update(quat)
-    taken = f._bones_step(quat) is not None
-    assert taken == (_compiled.filter_kernels() is not None)
+    with _compiled.worth(0.0):  # a short stream: forced on, or loaded already
+        expected = _compiled.filter_kernels() is not None
+    assert (f._bones_step(quat) is not None) == expected
+
+
+def test_a_long_stream_loads_the_compiled_bones_step(monkeypatch):
+    pytest.importorskip("numba")
+    from eulerfilter import _compiled
+
+    monkeypatch.setenv(_compiled.SWITCH, "")
+    f = ef.EulerFilter("xyz")
+    quat = np.tile([0.0, 0.0, 0.0, 1.0], (50, 1))
+    f.update(quat)
+    f._frames = 100_000  # 5 million bone-frames: some 10 s of NumPy steps
+    assert f._bones_step(quat) is not None
 
 
 def angle_values(period: float):

@@ -25,6 +25,10 @@ if TYPE_CHECKING:
     import numpy.typing as npt
 
 
+#: Seconds of one bone's NumPy step (conversion and closest), for the compiled path's estimate.
+_NUMPY_SECONDS_PER_BONE = 2e-6
+
+
 class EulerFilter:
     """Continuous Euler angles one frame at a time: each the triplet closest to the last.
 
@@ -396,9 +400,14 @@ class EulerFilter:
         as ``quat_to_euler`` forms them and each bone's ``closest`` from its last output,
         the same doubles as the general path. None (nothing changed) for anything else, or
         for a frame with a bone that the conversion would rescale, reject or find at lock
-        to rounding; the general path then takes the frame (and raises its messages).
+        to rounding; the general path then takes the frame (and raises its messages). Unless
+        the compiled path is forced (``EULERFILTER_NO_COMPILED=0``) or already loaded, it
+        is taken once the stream's bone-frames would have cost a second on the NumPy path.
         """
-        kernels = _compiled.filter_kernels()
+        # The stream's NumPy time so far decides whether to load the compiled path (about a
+        # second, once): a long stream loads it, a short one never waits for it.
+        with _compiled.worth(self._frames * self._output.shape[0] * _NUMPY_SECONDS_PER_BONE):
+            kernels = _compiled.filter_kernels()
         if kernels is None or type(quat) is not np.ndarray or quat.dtype != np.float64 or (
                 not quat.flags.c_contiguous or quat.shape[:-1] != self._shape
                 or quat.shape[-1:] != (4,)):
