@@ -258,3 +258,27 @@ def test_update_euler_is_a_loop_of_closest_euler(seq, seed, degrees, turns):
         got = f.update_euler(x)
         assert same_bits(got, ef.closest_euler(x, seq, reference=previous, degrees=degrees))
         previous = got
+
+
+@settings(max_examples=40, deadline=None)
+@given(data=st.data(), degrees=st.booleans(), lock_tol=st.sampled_from([1e-9, 0.0, 1e-4]),
+       rows=st.integers(1, 6))
+def test_near_rows_is_closest_or_declines(seq, data, degrees, lock_tol, rows):
+    from eulerfilter import _step
+    from eulerfilter._equivalents import closest
+    from eulerfilter._seq import parse_seq
+
+    period = 360.0 if degrees else 2.0 * np.pi
+    values = np.array([[data.draw(angle_values(period)) for _ in range(6)]
+                       for _ in range(rows)])
+    x, reference = values[:, :3].copy(), values[:, 3:].copy()
+    if data.draw(st.booleans()):  # a stream: canonical rows, a step from the last output
+        x = ef.quat_to_euler(ef.euler_to_quat(np.sin(x) * period, seq, degrees=degrees), seq,
+                             degrees=degrees)
+        step = data.draw(st.sampled_from([1e-3, 0.01, 0.05, 0.2]))
+        turns = data.draw(st.integers(-3, 3))
+        reference = x + (np.sin(reference) * step + turns) * period
+    rule = _step.StepRule(parse_seq(seq), degrees, lock_tol, None)
+    got = _step.near_rows(x, reference, rule)
+    if got is not None:
+        assert same_bits(got, closest(x, reference, rule.seq, rule.period, rule.tol))
