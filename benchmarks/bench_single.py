@@ -11,9 +11,13 @@ one run, with the ratio to scipy's single ``Rotation.from_quat(q).as_euler(seq)`
 - ``quat_to_euler(q, seq)`` and ``quat_to_euler(q, seq, reference=r)`` on one quaternion;
 - ``closest_euler(x, seq, reference=r)`` on one triplet;
 - ``EulerFilter.update(q)``: the continuous triplet, one frame;
-- ``EulerFilter.update`` of a (50, 4) array: 50 bones at once, per bone-frame;
+- ``EulerFilter.update`` of a (50, 4) array: 50 bones at once, per bone-frame (compiled
+  where numba imports and is on: ``EULERFILTER_NO_COMPILED=1`` times the NumPy path,
+  ``=0`` the compiled one; unset, a filter takes it once loaded in the process or once its
+  stream has spent about a second on the NumPy path; the header says which was asked);
 - ``EulerFilter.update(q)`` with ``bounds`` of +-pi per angle (each step
   ``closest_euler(..., bounds=)``; scalar while the stream stays inside the bounds);
+- ``EulerFilter.update_euler(x)``: the same stream as canonical triplets;
 - Blender's ``mathutils`` ``Quaternion.to_euler(order, compat)``, where it is installed and
   works (a C function in float32).
 
@@ -29,12 +33,13 @@ from __future__ import annotations
 
 import argparse
 import importlib.metadata
+import os
 import time
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from eulerfilter import EulerFilter, closest_euler, quat_to_euler
+from eulerfilter import EulerFilter, _compiled, closest_euler, quat_to_euler
 
 BONES = 50
 LOCK_DISTANCES = [0.0, 1e-15, 1e-12, 1e-9, 1e-6, 1e-3, 0.1, 1.0]
@@ -138,6 +143,7 @@ def main() -> None:
 
     stream, rig = EulerFilter(seq), EulerFilter(seq)
     limited = EulerFilter(seq, bounds=[[-np.pi, np.pi]] * 3)
+    triplets = EulerFilter(seq)
     label, blender = mathutils_call(seq)
     methods = [
         ("scipy `Rotation.from_quat(q).as_euler(seq)`",
@@ -151,6 +157,7 @@ def main() -> None:
         ("`EulerFilter.update(q)`", stream.update, singles, 0.1),  # issue 21's goals
         (f"`EulerFilter.update` of ({BONES}, 4), per bone-frame", rig.update, list(bones), 0.05),
         ("`EulerFilter.update(q)` with `bounds`", limited.update, singles, None),
+        ("`EulerFilter.update_euler(x)`", triplets.update_euler, canonical, None),
     ]
     if blender is not None:
         methods.append((label, blender, singles, None))
@@ -160,7 +167,9 @@ def main() -> None:
     rows = [(name, seconds, goal)
             for (name, _, _, goal), seconds in zip(methods, times, strict=True)]
 
-    print(f"sequence {seq!r}, {args.frames} calls, best of {repeats}; "
+    setting = os.environ.get(_compiled.SWITCH, "")
+    path = {"": "default", "0": "compiled ([fast])"}.get(setting, "NumPy")
+    print(f"sequence {seq!r}, {args.frames} calls, best of {repeats}, {path} path; "
           "ratio = time / scipy single")
     print()
     print("| method | us per call | ratio to scipy | goal |")

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import _checks, _scalar, _step
+from . import _checks, _compiled, _scalar, _step
 from ._seq import parse_seq
 from .conversions import matrix_to_euler, quat_to_euler
 
@@ -23,6 +23,10 @@ if TYPE_CHECKING:
     from collections.abc import Sequence
 
     import numpy.typing as npt
+
+
+#: Seconds of one bone's NumPy step (conversion and closest), for the compiled path's estimate.
+_NUMPY_SECONDS_PER_BONE = 2e-6
 
 
 class EulerFilter:
@@ -45,8 +49,10 @@ class EulerFilter:
     ``jump_threshold``, no ``bounds``) plain ``unroll`` is the same curve too
     (docs/per-frame.md).
 
-    One rotation per call takes a scalar path in plain Python floats (a few microseconds);
-    an ``(n_bones, 4)`` array (or any ``(..., 4)``) filters every bone with its own state.
+    One rotation per call takes a scalar path in plain Python floats (a few microseconds;
+    without ``bounds`` and ``jump_threshold`` one function does the whole step); an
+    ``(n_bones, 4)`` array (or any ``(..., 4)``) filters every bone with its own state, in two
+    compiled calls where numba imports (docs/per-frame.md, Speed).
 
     Parameters
     ----------
@@ -123,6 +129,7 @@ class EulerFilter:
         self._initial = None if reference is None else _checks.check_angles(reference,
                                                                             "reference")
         self._scratch = _scalar.scratch()  # this filter's own, for the one-rotation path
+        self._make_fast()
         # The step rule, shared with unroll(causal=True): every decision about a frame.
         self._rule = _step.StepRule(self._seq, self._degrees, self._lock_tol, self._jump)
         self._reset_history(self._initial)
@@ -146,9 +153,25 @@ class EulerFilter:
         self.__dict__.update(state)
         if "_rule" not in state:
             self._rule = _step.StepRule(self._seq, self._degrees, self._lock_tol, self._jump)
+        self._make_fast()
         sides = self.__dict__.pop("_sides", None)
         if sides is not None and isinstance(self._limits, np.ndarray):
             self._limits = _step.Limits(self._limits)
+
+    def _make_fast(self) -> None:
+        """Bind the common one-rotation step (no bounds, no jump rule), or None."""
+        self._plan = None
+        self._fast = None
+        if self._bounds is None and self._jump is None:
+            self._plan = _scalar.step_plan(self._seq, self._degrees, self._lock_tol,
+                                           self._scalar_first)
+            top, bottom, _ = self._scratch
+            self._fast = _scalar.quat_stepper(self._plan, top, bottom)
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state.pop("_fast", None)  # a closure: rebuilt on unpickling
+        return state
 
     def reset(self, *, reference: npt.ArrayLike | None = None) -> None:
         """Forget the history: the next update is a first frame again.
@@ -264,6 +287,19 @@ class EulerFilter:
         >>> f.update([0.0, 0.0, np.sin(-0.1), np.cos(-0.1)]).round(6).tolist()
         [0.0, 0.0, 348.540844]
         """
+        fast = self._fast
+        if fast is not None and self._shape == ():
+            # The common call (one plain quaternion, no bounds, no threshold, off lock):
+            # the step of the general path below, in one scalar function.
+            step = fast(quat, self._last)
+            if step is not None:
+                self._input, self._last, out = step
+                self._frames += 1
+                return out
+        elif fast is not None and self._shape is not None:
+            out = self._bones_step(quat)  # compiled, where it is
+            if out is not None:
+                return out
         if self._shape is None or self._shape == ():
             q: Sequence[float] | None = _scalar.read_vector(quat, 4)
             if q is not None:
@@ -355,6 +391,39 @@ class EulerFilter:
         return self._step_array(x, "angles")
 
     # ----------------------------------------------------------------- steps
+
+    def _bones_step(self, quat):
+        """Take the bones' common step: two compiled calls around NumPy's ``atan2``; or None.
+
+        For a C-contiguous float64 array of the first update's shape (no bounds, no jump
+        rule, after the first update), where the compiled path is on: the canonical triplets
+        as ``quat_to_euler`` forms them and each bone's ``closest`` from its last output,
+        the same doubles as the general path. None (nothing changed) for anything else, or
+        for a frame with a bone that the conversion would rescale, reject or find at lock
+        to rounding; the general path then takes the frame (and raises its messages). Unless
+        the compiled path is forced (``EULERFILTER_NO_COMPILED=0``) or already loaded, it
+        is taken once the stream's bone-frames would have cost a second on the NumPy path.
+        """
+        # The stream's NumPy time so far decides whether to load the compiled path (about a
+        # second, once): a long stream loads it, a short one never waits for it.
+        with _compiled.worth(self._frames * self._output.shape[0] * _NUMPY_SECONDS_PER_BONE):
+            kernels = _compiled.filter_kernels()
+        if kernels is None or type(quat) is not np.ndarray or quat.dtype != np.float64 or (
+                not quat.flags.c_contiguous or quat.shape[:-1] != self._shape
+                or quat.shape[-1:] != (4,)):
+            return None
+        rows = quat.reshape(-1, 4)
+        top, bottom = np.empty((len(rows), 3)), np.empty((len(rows), 3))
+        i, j, k, proper, even, extrinsic, scalar_first, scale = self._plan[:8]
+        if not kernels.quat_parts(rows, (i, j, k), proper, even, scalar_first, top, bottom):
+            return None
+        np.arctan2(top, bottom, out=top)  # NumPy's own, as quat_to_euler's
+        angles, y = kernels.step_rows(top, proper, even, extrinsic,
+                                      1.0 if scale is None else scale, self._output,
+                                      *self._rule.compiled_args[1:])
+        self._output, self._input = y, angles
+        self._frames += 1
+        return y.reshape(quat.shape[:-1] + (3,)).copy()  # the caller may write to it
 
     def _step_single(self, x):
         """Advance a one-rotation filter by the (validated) input triplet ``x``."""
