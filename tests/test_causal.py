@@ -240,3 +240,30 @@ def test_committed_cmu_excerpts_filter_equals_causal_unroll():
             offline = ef.unroll(angles, joint.seq, degrees=True, jump_threshold=30.0,
                                 causal=True)
             np.testing.assert_array_equal(live, offline, err_msg=f"{path.name} {joint.name}")
+
+
+# Found by the exploring profile: a frame at exact lock with bounds that the scalar step
+# placed an ulp away from the bounded kernel's continuum point.
+LOCKED_WITH_BOUNDS = [
+    (dict(seq="xyx", degrees=False, lock_tol=0.0, jump_threshold=None,
+          bounds=[[-0.2617993877991494, 0.2617993877991494], None,
+                  [-0.2617993877991494, 0.2617993877991494]],
+          with_reference=False, seed=0, locked_share=0.2, glitch_share=0.0, step=0.05),
+     "update", 40, 2),
+    (dict(seq="xyz", degrees=False, lock_tol=0.0, jump_threshold=None,
+          bounds=[None, [-1.5795229730548683, 1.5795229730548683],
+                  [-0.2617993877991494, 0.2617993877991494]],
+          with_reference=True, seed=1, locked_share=0.05, glitch_share=0.15, step=1.0),
+     "update_euler", 50, 3),
+]
+
+
+@pytest.mark.parametrize(("opts", "method", "count", "bones"), LOCKED_WITH_BOUNDS)
+def test_a_locked_frame_with_bounds_is_placed_alike_by_every_step(opts, method, count, bones):
+    together, alone, unrolled, curve = filter_and_unroll(opts, count=count, bones=bones,
+                                                         method=method)
+    locked = np.isclose(np.abs(curve[..., 1]), np.pi if opts["seq"] == "xyx" else np.pi / 2,
+                        rtol=0, atol=1e-12)
+    assert locked.any()  # the case exercises exact lock
+    np.testing.assert_array_equal(alone, unrolled)
+    np.testing.assert_array_equal(together, unrolled)

@@ -211,9 +211,10 @@ def within_one(x, ref, limits: Limits, rule: StepRule) -> tuple[float, float, fl
     When ``ref`` and the unbounded closest triplet both lie inside the bounds, the bounded
     kernel returns that same triplet bit for bit (its reference is not clipped, its
     candidates are the unbounded ones and the inside one ranks first), so the scalar kernel
-    serves; otherwise the bounded kernel decides.
+    serves; otherwise, and at lock (where the two kernels place the continuum's middle
+    angle by different arithmetic, an ulp apart), the bounded kernel decides.
     """
-    if limits.inside(ref):
+    if limits.inside(ref) and _scalar.lock_side(x[1], rule.seq, *rule.units) is None:
         y = _scalar.closest_angles(x[0], x[1], x[2], ref[0], ref[1], ref[2], rule.seq,
                                    rule.degrees, rule.lock_tol)
         if y is not None and limits.inside(y):
