@@ -343,3 +343,406 @@ def own_path(frames, turns, previous, has_previous, sign, period, high, low):
         for k in range(3):
             out[i, k] = _apply(frames[i, k], turns[i, k] + entry[k], high, low)
     return out
+
+
+# The whole general path of one curve with locked runs and no real jump, in one call: the
+# event loop of ``general.unroll_curve``, ``locked.locked_run`` and its helpers, and
+# ``fast.follow_from``, with NumPy's operations in NumPy's order (sums of more than two
+# values as NumPy's pairwise sum adds them, :func:`_sum`).
+
+
+@_jit
+def _sum_leaf(values, start, stop):
+    """NumPy's pairwise sum of at most 128 values: eight running sums, then the rest."""
+    n = stop - start
+    if n < 8:
+        total = -0.0
+        for i in range(start, stop):
+            total += values[i]
+        return total
+    r0, r1, r2, r3 = values[start], values[start + 1], values[start + 2], values[start + 3]
+    r4, r5, r6, r7 = values[start + 4], values[start + 5], values[start + 6], values[start + 7]
+    end = start + n - n % 8
+    for i in range(start + 8, end, 8):
+        r0 += values[i]
+        r1 += values[i + 1]
+        r2 += values[i + 2]
+        r3 += values[i + 3]
+        r4 += values[i + 4]
+        r5 += values[i + 5]
+        r6 += values[i + 6]
+        r7 += values[i + 7]
+    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    for i in range(end, stop):
+        total += values[i]
+    return total
+
+
+@_jit
+def _sum(values, start, stop):
+    """``values[start:stop].sum()`` as NumPy adds a contiguous float64 array (pairwise).
+
+    Above 128 values NumPy adds the sums of two halves (the first a multiple of 8 long),
+    recursively; here the same tree with explicit stacks (numba's cache does not keep
+    recursive functions).
+    """
+    task_start = np.empty(256, dtype=np.int64)
+    task_stop = np.empty(256, dtype=np.int64)  # -1: add the two values on top
+    sums = np.empty(128)
+    tasks, held = 1, 0
+    task_start[0], task_stop[0] = start, stop
+    while tasks:
+        tasks -= 1
+        first, last = task_start[tasks], task_stop[tasks]
+        if last < 0:
+            held -= 1
+            sums[held - 1] = sums[held - 1] + sums[held]
+            continue
+        n = last - first
+        if n <= 128:
+            sums[held] = _sum_leaf(values, first, last)
+            held += 1
+            continue
+        half = n // 2
+        half -= half % 8
+        task_start[tasks], task_stop[tasks] = 0, -1  # after both halves: add them
+        task_start[tasks + 1], task_stop[tasks + 1] = first + half, last
+        task_start[tasks + 2], task_stop[tasks + 2] = first, first + half
+        tasks += 3
+    return sums[0]
+
+
+@_jit
+def _run_path(frames, sign, period, high, low):
+    """``locked.Run``: the own path's whole turns (L, 3) and ``w_change`` (L,)."""
+    count = frames.shape[0]
+    turns = np.zeros((count, 3))
+    if count > 1:
+        steps = own_steps(frames, sign, period, high, low)
+        turns[1] = steps[0]  # np.cumsum's first value is the first step itself
+        for i in range(2, count):
+            for k in range(3):
+                turns[i, k] = turns[i - 1, k] + steps[i - 1, k]
+    w_change = np.empty(count)
+    for i in range(count):
+        r0 = _apply(frames[i, 0] - frames[0, 0], turns[i, 0], high, low)
+        r2 = _apply(frames[i, 2] - frames[0, 2], turns[i, 2], high, low)
+        w_change[i] = r0 + sign * r2
+    return turns, w_change
+
+
+@_jit
+def _snapped(out, frames, period):
+    """``locked.Run.snapped``: values within a few ulps of the input are the input."""
+    for i in range(out.shape[0]):
+        for k in range(3):
+            slack = 16 * EPS * (abs(frames[i, k]) + period)
+            if abs(out[i, k] - frames[i, k]) <= slack:
+                out[i, k] = frames[i, k]
+    return out
+
+
+@_jit
+def _all_equal(first, second):
+    """``np.array_equal`` of two triplets."""
+    return first[0] == second[0] and first[1] == second[1] and first[2] == second[2]
+
+
+@_jit
+def _own_is_continuous(own, previous, has_previous, target, has_target, trend, has_trend, sign,
+                       period, motion):
+    """``locked.own_is_continuous``."""
+    count = own.shape[0]
+    biggest = 0.0
+    for i in range(count):
+        biggest = max(biggest, max(abs(own[i, 0]), abs(own[i, 2])))
+    slack = 64 * EPS * (biggest + period)
+    if has_previous and has_target:
+        path = np.empty(count + 2)
+        path[0] = previous[0] - sign * previous[2]
+        for i in range(count):
+            path[i + 1] = own[i, 0] - sign * own[i, 2]
+        path[count + 1] = target[0] - sign * target[2]
+        frames = np.empty((count + 2, 3))
+        frames[0] = previous
+        frames[1 : count + 1] = own
+        frames[count + 1] = target
+        steps = np.empty(count + 1)
+        middles = np.empty(count + 1)
+        fixed = np.empty(count + 1)
+        for i in range(count + 1):
+            steps[i] = abs(path[i + 1] - path[i])
+            middles[i] = abs(frames[i + 1, 1] - frames[i, 1])
+            fixed[i] = abs((frames[i + 1, 0] + sign * frames[i + 1, 2])
+                           - (frames[i, 0] + sign * frames[i, 2]))
+        moved = _sum(middles, 0, count + 1) + _sum(fixed, 0, count + 1)
+        return _sum(steps, 0, count + 1) <= (abs(path[count + 1] - path[0]) + slack
+                                             + 1e-3 * moved)
+    if not (has_previous or has_target):
+        return False
+    path = np.empty(count + 1)
+    if has_previous:
+        path[0] = previous[0] - sign * previous[2]
+        for i in range(count):
+            path[i + 1] = own[i, 0] - sign * own[i, 2]
+    else:
+        for i in range(count):
+            path[i] = own[i, 0] - sign * own[i, 2]
+        path[count] = target[0] - sign * target[2]
+    if not has_trend:
+        for i in range(count):
+            if not abs(path[i + 1] - path[i]) <= 2 * motion + slack:
+                return False
+        return True
+    limit = trend
+    if abs(limit) <= slack:
+        for i in range(count):
+            if not abs(path[i + 1] - path[i]) <= slack:
+                return False
+        return True
+    direction = np.sign(limit)
+    for i in range(count):
+        along = (path[i + 1] - path[i]) * direction
+        if not (along >= -slack and along <= 2 * abs(limit) + slack):
+            return False
+    return True
+
+
+@_jit
+def _chain_outputs(w_change, frames, turns, entry, kept, shifted, sign, period, high, low):
+    """``locked.chain_outputs``: kept frames as shifted, the others from the last kept."""
+    count = kept.shape[0]
+    anchor_frame = np.zeros(count, dtype=np.int64)
+    anchors = np.empty((count, 3))
+    last = 0
+    for i in range(count):
+        if kept[i] and i > last:
+            last = i
+        anchor_frame[i] = last
+        for k in range(3):
+            anchors[i, k] = entry[k] if last == 0 else shifted[last - 1, k]
+    return from_anchor(w_change, frames, turns, anchors, anchor_frame, np.empty(0), False,
+                       sign, period, high, low)
+
+
+@_jit
+def _closest_chain(w_change, frames, turns, entry, sign, proper, upper_sign, lower_sign,
+                   period, high, low, tol, bound, rounds):
+    """``locked.closest_chain``: the keep-or-split fixed point, then a loop if it has not."""
+    count = frames.shape[0]
+    kept = np.zeros(count, dtype=np.bool_)
+    shifted = np.empty((count - 1, 3))
+    for i in range(count - 1):
+        shifted[i] = entry
+    out = _chain_outputs(w_change, frames, turns, entry, kept, shifted, sign, period, high, low)
+    new_shifted = np.empty((count - 1, 3))
+    new_kept = np.zeros(count, dtype=np.bool_)
+    for _ in range(rounds):
+        for i in range(count - 1):
+            for k in range(3):
+                new_shifted[i, k] = _apply(frames[i + 1, k], _nearest_turns(
+                    frames[i + 1, k], out[i, k], period), high, low)
+            u = new_shifted[i, 0] - out[i, 0]
+            v = sign * (new_shifted[i, 2] - out[i, 2])
+            total = u + v
+            slack = 8 * EPS * (abs(out[i, 0]) + abs(out[i, 2]) + period)
+            new_kept[i + 1] = (abs(u) + abs(v) <= abs(total) + slack) and (
+                abs(total) <= 0.5 * period + slack)
+        same = True
+        for i in range(count):
+            if new_kept[i] != kept[i]:
+                same = False
+                break
+            if new_kept[i] and not _all_equal(new_shifted[i - 1], shifted[i - 1]):
+                same = False
+                break
+        if same:
+            return out
+        kept[:] = new_kept
+        shifted[:] = new_shifted
+        out = _chain_outputs(w_change, frames, turns, entry, kept, shifted, sign, period, high,
+                             low)
+    for t in range(1, count):
+        out[t] = closest(frames[t], out[t - 1], proper, upper_sign, lower_sign, period, high,
+                         low, tol, bound)
+    return out
+
+
+@_jit
+def locked_run(x, first, last, sign, previous, has_previous, exit_frame, before, has_before,
+               exit_next, proper, upper_sign, lower_sign, period, high, low, tol, bound,
+               rounds):
+    """``locked.locked_run`` (with ``keeps_own_reading``): a run's outputs (L, 3).
+
+    ``exit_frame`` and ``exit_next`` are -1 for None.
+    """
+    frames = x[first : last + 1]
+    count = frames.shape[0]
+    turns, w_change = _run_path(frames, sign, period, high, low)
+    if has_previous:
+        entry = closest(frames[0], previous, proper, upper_sign, lower_sign, period, high, low,
+                        tol, bound)
+    else:
+        entry = frames[0].copy()
+    at_entry = np.zeros(count, dtype=np.int64)
+    anchors = np.empty((count, 3))
+    for i in range(count):
+        anchors[i] = entry
+    held = from_anchor(w_change, frames, turns, anchors, at_entry, np.empty(0), False, sign,
+                       period, high, low)
+    at_reference = first == 0 and has_previous
+    aim = held[count - 1].copy()
+    if has_previous and not at_reference:
+        fixed = aim[0] + sign * aim[2]
+        free = previous[0] - sign * previous[2]
+        aim[0] = 0.5 * (fixed + free)
+        aim[2] = sign * 0.5 * (fixed - free)
+    has_target = exit_frame >= 0
+    target = np.zeros(3)
+    if has_target:
+        target = closest(x[exit_frame], aim, proper, upper_sign, lower_sign, period, high, low,
+                         tol, bound)
+    own = own_path(frames, turns, previous, has_previous, sign, period, high, low)
+    # keeps_own_reading
+    keeps = True
+    if at_reference and not _all_equal(own[0], entry):
+        keeps = False
+    seen = target
+    if keeps and has_target:
+        exit_own = closest(x[exit_frame], own[count - 1], proper, upper_sign, lower_sign,
+                           period, high, low, tol, bound)
+        if not _all_equal(exit_own, target):
+            scale = 0.0
+            for k in range(3):
+                scale = max(scale, abs(aim[k]))
+            scale_target = 0.0
+            scale_exit = 0.0
+            for k in range(3):
+                scale_target = max(scale_target, abs(target[k]))
+                scale_exit = max(scale_exit, abs(exit_own[k]))
+            scale = max(scale, scale_target, scale_exit)
+            far_own = -0.0
+            far_target = -0.0
+            for k in range(3):
+                far_own += abs(exit_own[k] - aim[k])
+                far_target += abs(target[k] - aim[k])
+            if far_own > far_target + TIE_ULPS * EPS * (scale + period):
+                keeps = False
+            seen = exit_own
+    if keeps:
+        trend = 0.0
+        has_trend = False
+        if has_previous and has_before:
+            trend = (previous[0] - before[0]) - sign * (previous[2] - before[2])
+            has_trend = True
+        elif not has_previous and has_target and exit_next >= 0:
+            after = closest(x[exit_next], seen, proper, upper_sign, lower_sign, period, high,
+                            low, tol, bound)
+            trend = (after[0] - seen[0]) - sign * (after[2] - seen[2])
+            has_trend = True
+        motion = 0.0
+        if has_previous and not has_target:
+            motion = abs(own[0, 1] - previous[1]) + abs(
+                (own[0, 0] - previous[0]) + sign * (own[0, 2] - previous[2]))
+        elif not has_previous and has_target:
+            motion = abs(seen[1] - own[count - 1, 1]) + abs(
+                (seen[0] - own[count - 1, 0]) + sign * (seen[2] - own[count - 1, 2]))
+        if _own_is_continuous(own, previous, has_previous, seen, has_target, trend, has_trend,
+                              sign, period, motion):
+            return own
+    if not has_target:
+        return _snapped(_closest_chain(w_change, frames, turns, entry, sign, proper,
+                                       upper_sign, lower_sign, period, high, low, tol, bound,
+                                       rounds), frames, period)
+    end = held[count - 1]
+    gap = (target[0] - end[0]) - sign * (target[2] - end[2])
+    share = np.empty(count)
+    if not has_previous:
+        share[:] = gap
+    elif at_reference:
+        for i in range(count):
+            share[i] = gap * np.float64(i) / count
+    else:
+        start = (previous[0] - entry[0]) - sign * (previous[2] - entry[2])
+        total = gap - start
+        for i in range(count):
+            share[i] = start + total * np.float64(i + 1) / (count + 1)
+    return _snapped(from_anchor(w_change, frames, turns, anchors, at_entry, share, True, sign,
+                                period, high, low), frames, period)
+
+
+@_jit
+def _follow_one(x, start, stop, previous, has_previous, proper, period, high, low, block, out):
+    """``fast.follow_from`` of one curve's frames ``start..stop-1`` (restarts at ties)."""
+    length = stop - start
+    span = np.empty((length, 1, 3))
+    span[:, 0, :] = x[start:stop]
+    into = np.empty((length, 1, 3))
+    branch = np.zeros(1, dtype=np.int8)
+    turns = np.zeros((1, 3), dtype=np.int64)
+    reference = np.empty((1, 3))
+    if has_previous:
+        reference[0] = previous
+        second, whole = nearest_branch(span[0], reference, proper, period, high, low)
+        branch[0] = 1 if second[0] else 0
+        for k in range(3):
+            turns[0, k] = np.int64(whole[0, k])
+    done = 0
+    while True:
+        done += follow(span[done:], branch, turns, proper, period, high, low, block,
+                       into[done:])
+        if done >= length:
+            break
+        second, whole = nearest_branch(span[done], into[done - 1], proper, period, high, low)
+        branch[0] = 1 if second[0] else 0
+        for k in range(3):
+            turns[0, k] = np.int64(whole[0, k])
+    out[start:stop] = into[:, 0, :]
+
+
+@_jit
+def unroll_locked_curve(x, reference, has_reference, locked, signs, run_last, proper,
+                        upper_sign, lower_sign, period, high, low, tol, bound, rounds, short,
+                        block):
+    """``general.unroll_curve`` of one curve (T, 3) with locked runs and no real jump.
+
+    ``locked`` (T,) marks the locked frames, ``signs`` (T,) their lock sign, ``run_last``
+    (T,) the last frame of the run that starts at a frame (-1 elsewhere).
+    """
+    count = x.shape[0]
+    out = np.empty_like(x)
+    previous = reference.copy()
+    has_previous = has_reference
+    before = np.zeros(3)
+    t = 0
+    while t < count:
+        if locked[t]:
+            last = run_last[t]
+            after = last + 1
+            look = after < count and not locked[after]
+            beyond = after + 1
+            trend_after = look and beyond < count and not locked[beyond]
+            has_before = t >= 2 and not locked[t - 1]
+            if has_before:
+                before = out[t - 2].copy()
+            out[t : last + 1] = locked_run(
+                x, t, last, np.float64(signs[t]), previous, has_previous,
+                after if look else -1, before, has_before, beyond if trend_after else -1,
+                proper, upper_sign, lower_sign, period, high, low, tol, bound, rounds)
+            t = after
+        else:
+            stop = t + 1
+            while stop < count and not locked[stop]:
+                stop += 1
+            if stop - t <= short and has_previous:
+                for frame in range(t, stop):
+                    out[frame] = closest(x[frame], out[frame - 1] if frame > t else previous,
+                                         proper, upper_sign, lower_sign, period, high, low,
+                                         tol, bound)
+            else:
+                _follow_one(x, t, stop, previous, has_previous, proper, period, high, low,
+                            block, out)
+            t = stop
+        previous = out[t - 1].copy()
+        has_previous = True
+    return out

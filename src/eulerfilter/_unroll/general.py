@@ -12,11 +12,13 @@ from typing import cast
 
 import numpy as np
 
-from .._equivalents import lock_sign_and_mask, other_branch, shift_nearest
+from .. import _compiled
+from .._checks import MAX_ANGLE
+from .._equivalents import lock_sign_and_mask, other_branch, shift_nearest, turn_parts
 from .._jumps import MAX_GLITCH, classify_jumps, rotation_angle
 from .._seq import Sequence
-from .fast import follow_from
-from .locked import closest_one, locked_run
+from .fast import block_frames, follow_from
+from .locked import ROUNDS, closest_one, locked_run
 
 #: Off-lock stretches up to this many frames between events are done frame by frame.
 SHORT = 8
@@ -47,7 +49,13 @@ def unroll_general(
         follow_from(x[:, plain], None if reference is None else reference[plain], seq, period,
                     block)
         out[:, plain] = block
+    compiled = _compiled.unroll_kernels()
     for n in np.flatnonzero(eventful):
+        if compiled is not None and (jumps is None or not jumps[:, n].any()):
+            out[:, n] = compiled_curve(
+                compiled, x[:, n], None if reference is None else reference[n], locked[:, n],
+                sign[:, n], seq, period, tol)
+            continue
         out[:, n] = unroll_curve(
             x[:, n],
             None if reference is None else reference[n],
@@ -60,6 +68,27 @@ def unroll_general(
             threshold,
         )
     return out
+
+
+def compiled_curve(
+    compiled, x: np.ndarray, reference: np.ndarray | None, locked: np.ndarray,
+    sign: np.ndarray, seq: Sequence, period: float, tol: float,
+) -> np.ndarray:
+    """:func:`unroll_curve` of one curve with locked runs and no real jump, in one compiled call.
+
+    The event loop, the locked runs and the stretches between them run in
+    ``_compiled._unroll_loops.unroll_locked_curve``, with the operations of the NumPy
+    kernels in the same order: the same outputs bit for bit.
+    """
+    run_first, run_last = locked_runs(locked, sign)
+    last_of = np.full(x.shape[0], -1, dtype=np.int64)
+    last_of[run_first] = run_last
+    return compiled.unroll_locked_curve(
+        np.ascontiguousarray(x), np.zeros(3) if reference is None else
+        np.ascontiguousarray(reference, dtype=float), reference is not None,
+        np.ascontiguousarray(locked), sign.astype(np.float64), last_of, seq.proper,
+        seq.lock_sign(True), seq.lock_sign(False), period, *turn_parts(period), tol, MAX_ANGLE,
+        ROUNDS, SHORT, block_frames(1))
 
 
 def locked_runs(locked: np.ndarray, sign: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
