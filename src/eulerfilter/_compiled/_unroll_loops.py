@@ -177,77 +177,100 @@ def _nearest_turns(angle, target, period):
 
 
 @_jit
-def closest(angles, reference, proper, upper_sign, lower_sign, period, high, low, tol,
-            bound):
-    """``_equivalents.closest`` of one triplet (3,) from one reference (3,), as a new (3,).
+def _branch3(a0, a1, a2, r0, r1, r2, proper, period, high, low):
+    """``nearest_branch`` of one triplet, as scalars: the branch, its turns, the first branch.
+
+    Returns ``(second, t0, t1, t2, f0, f1, f2)``: whether the second branch is strictly
+    closer (beyond the tie band), the whole turns to add to the chosen branch of the input,
+    and the first-branch candidate shifted next to the reference.
+    """
+    half = 0.5 * period
+    u0 = _nearest_turns(a0, r0, period)
+    u1 = _nearest_turns(a1, r1, period)
+    u2 = _nearest_turns(a2, r2, period)
+    f0 = _apply(a0, u0, high, low)
+    f1 = _apply(a1, u1, high, low)
+    f2 = _apply(a2, u2, high, low)
+    scale = max(max(max(abs(a0), abs(r0)), max(abs(a1), abs(r1))), max(abs(a2), abs(r2)))
+    s0 = f0 + half
+    s1 = -f1 if proper else half - f1
+    s2 = f2 + half
+    v0 = _nearest_turns(s0, r0, period)
+    v1 = _nearest_turns(s1, r1, period)
+    v2 = _nearest_turns(s2, r2, period)
+    s0 = _apply(s0, v0, high, low)
+    s1 = _apply(s1, v1, high, low)
+    s2 = _apply(s2, v2, high, low)
+    far_second = (abs(s0 - r0) + abs(s1 - r1)) + abs(s2 - r2)
+    far_first = (abs(f0 - r0) + abs(f1 - r1)) + abs(f2 - r2)
+    second = far_second < far_first - TIE_ULPS * EPS * (scale + period)
+    if second:
+        # other_branch(first) is other_branch(angles) moved by the first turns, the middle
+        # negated.
+        return True, v0 + u0, v1 + (-u1), v2 + u2, f0, f1, f2
+    return False, u0, u1, u2, f0, f1, f2
+
+
+@_jit
+def _fold(value, bound, period, high, low):
+    """``fold_into_range`` of one value."""
+    if abs(value) > bound:
+        turns = np.ceil((abs(value) - bound) / period)
+        value = _apply(value, -np.sign(value) * turns, high, low)
+        if abs(value) > bound:
+            value = _apply(value, -np.sign(value), high, low)
+    return value
+
+
+@_jit
+def _closest3(a0, a1, a2, r0, r1, r2, proper, upper_sign, lower_sign, period, high, low, tol,
+              bound):
+    """``_equivalents.closest`` of one triplet from one reference, as three scalars.
 
     The same steps in the same order: the branch and whole turns (``nearest_branch``), the
     result rebuilt from the input (``branch_with_turns``), the lock continuum where the
     middle angle is within ``tol`` of lock (``continuum_point``), folded within ``bound``.
     """
     half = 0.5 * period
-    first_turns = np.empty(3)
-    first = np.empty(3)
-    second = np.empty(3)
-    second_turns = np.empty(3)
-    scale = 0.0
-    for k in range(3):
-        first_turns[k] = _nearest_turns(angles[k], reference[k], period)
-        first[k] = _apply(angles[k], first_turns[k], high, low)
-        scale = max(scale, max(abs(angles[k]), abs(reference[k])))
-    second[0] = first[0] + half
-    second[1] = -first[1] if proper else half - first[1]
-    second[2] = first[2] + half
-    far_first = 0.0
-    far_second = 0.0
-    for k in range(3):
-        second_turns[k] = _nearest_turns(second[k], reference[k], period)
-        second[k] = _apply(second[k], second_turns[k], high, low)
-        far_second = abs(second[k] - reference[k]) if k == 0 else (
-            far_second + abs(second[k] - reference[k]))
-        far_first = abs(first[k] - reference[k]) if k == 0 else (
-            far_first + abs(first[k] - reference[k]))
-    use_second = far_second < far_first - TIE_ULPS * EPS * (scale + period)
-    out = np.empty(3)
-    for k in range(3):
-        if use_second:
-            # other_branch(first) is other_branch(angles) moved by the first turns, the
-            # middle negated; its turns then come off the input with the middle's negated.
-            turns = second_turns[k] + (-first_turns[k] if k == 1 else first_turns[k])
-            if k == 1:
-                turns = -turns
-        else:
-            turns = first_turns[k]
-        out[k] = _apply(angles[k], turns, high, low)
-    if use_second:
-        out[0] += half
-        out[1] = -out[1] if proper else half - out[1]
-        out[2] += half
+    second, t0, t1, t2, f0, f1, f2 = _branch3(a0, a1, a2, r0, r1, r2, proper, period, high,
+                                              low)
+    if second:
+        o0 = _apply(a0, t0, high, low) + half
+        o1 = _apply(a1, -t1, high, low)
+        o1 = -o1 if proper else half - o1
+        o2 = _apply(a2, t2, high, low) + half
+    else:
+        o0 = _apply(a0, t0, high, low)
+        o1 = _apply(a1, t1, high, low)
+        o2 = _apply(a2, t2, high, low)
     # The lock (lock_distances, lock_sign_and_mask).
-    upper, lower = lock_distances(angles[1], proper, period, high, low)
+    upper, lower = lock_distances(a1, proper, period, high, low)
     if upper <= tol or lower <= tol:
         sign = np.float64(upper_sign if upper <= tol else lower_sign)
-        u = first[0] - reference[0]
-        v = sign * (first[2] - reference[2])
+        u = f0 - r0
+        v = sign * (f2 - r2)
         total = u + v
-        slack = 8 * EPS * (abs(reference[0]) + abs(reference[2]) + period)
+        slack = 8 * EPS * (abs(r0) + abs(r2) + period)
         if abs(u) + abs(v) <= abs(total) + slack and abs(total) <= 0.5 * period + slack:
-            out[0], out[2] = first[0], first[2]
+            o0, o2 = f0, f2
         else:
             residual = total - period * np.rint(total / period)
             half_residual = 0.5 * residual
-            out[0] = reference[0] if half_residual == 0 else reference[0] + half_residual
-            out[2] = reference[2] if half_residual == 0 else (
-                reference[2] + sign * half_residual)
-        out[1] = first[1]
-    for k in range(3):  # fold_into_range
-        value = out[k]
-        if abs(value) > bound:
-            turns = np.ceil((abs(value) - bound) / period)
-            value = _apply(value, -np.sign(value) * turns, high, low)
-            if abs(value) > bound:
-                value = _apply(value, -np.sign(value), high, low)
-            out[k] = value
+            o0 = r0 if half_residual == 0 else r0 + half_residual
+            o2 = r2 if half_residual == 0 else r2 + sign * half_residual
+        o1 = f1
+    return (_fold(o0, bound, period, high, low), _fold(o1, bound, period, high, low),
+            _fold(o2, bound, period, high, low))
+
+
+@_jit
+def closest(angles, reference, proper, upper_sign, lower_sign, period, high, low, tol,
+            bound):
+    """``_equivalents.closest`` of one triplet (3,) from one reference (3,), as a new (3,)."""
+    out = np.empty(3)
+    out[0], out[1], out[2] = _closest3(angles[0], angles[1], angles[2], reference[0],
+                                       reference[1], reference[2], proper, upper_sign,
+                                       lower_sign, period, high, low, tol, bound)
     return out
 
 
@@ -258,38 +281,13 @@ def nearest_branch(angles, reference, proper, period, high, low):
     ``second`` (N,) bool: the second branch is strictly closer (beyond the tie band);
     ``turns`` (N, 3): the whole turns to add to the chosen branch of ``angles``.
     """
-    half = 0.5 * period
     series = angles.shape[0]
     use = np.zeros(series, dtype=np.bool_)
     turns = np.empty((series, 3))
-    first_turns = np.empty(3)
-    first = np.empty(3)
-    second = np.empty(3)
-    second_turns = np.empty(3)
     for n in range(series):
-        scale = 0.0
-        for k in range(3):
-            first_turns[k] = _nearest_turns(angles[n, k], reference[n, k], period)
-            first[k] = _apply(angles[n, k], first_turns[k], high, low)
-            scale = max(scale, max(abs(angles[n, k]), abs(reference[n, k])))
-        second[0] = first[0] + half
-        second[1] = -first[1] if proper else half - first[1]
-        second[2] = first[2] + half
-        far_first = 0.0
-        far_second = 0.0
-        for k in range(3):
-            second_turns[k] = _nearest_turns(second[k], reference[n, k], period)
-            second[k] = _apply(second[k], second_turns[k], high, low)
-            far_second = abs(second[k] - reference[n, k]) if k == 0 else (
-                far_second + abs(second[k] - reference[n, k]))
-            far_first = abs(first[k] - reference[n, k]) if k == 0 else (
-                far_first + abs(first[k] - reference[n, k]))
-        use[n] = far_second < far_first - TIE_ULPS * EPS * (scale + period)
-        for k in range(3):
-            if use[n]:
-                turns[n, k] = second_turns[k] + (-first_turns[k] if k == 1 else first_turns[k])
-            else:
-                turns[n, k] = first_turns[k]
+        use[n], turns[n, 0], turns[n, 1], turns[n, 2], _, _, _ = _branch3(
+            angles[n, 0], angles[n, 1], angles[n, 2], reference[n, 0], reference[n, 1],
+            reference[n, 2], proper, period, high, low)
     return use, turns
 
 
@@ -386,6 +384,8 @@ def _sum(values, start, stop):
     recursively; here the same tree with explicit stacks (numba's cache does not keep
     recursive functions).
     """
+    if stop - start <= 128:
+        return _sum_leaf(values, start, stop)
     task_start = np.empty(256, dtype=np.int64)
     task_stop = np.empty(256, dtype=np.int64)  # -1: add the two values on top
     sums = np.empty(128)
@@ -672,45 +672,48 @@ def locked_run(x, first, last, sign, previous, has_previous, exit_frame, before,
 
 
 @_jit
-def _follow_one(x, start, stop, previous, has_previous, proper, period, high, low, block, out):
-    """``fast.follow_from`` of one curve's frames ``start..stop-1`` (restarts at ties)."""
-    length = stop - start
-    span = np.empty((length, 1, 3))
-    span[:, 0, :] = x[start:stop]
-    into = np.empty((length, 1, 3))
-    branch = np.zeros(1, dtype=np.int8)
-    turns = np.zeros((1, 3), dtype=np.int64)
-    reference = np.empty((1, 3))
+def _follow_one(x, start, stop, previous, has_previous, proper, period, high, low, block, out,
+                branch, turns):
+    """``fast.follow_from`` of frames ``start..stop-1`` of (T, 1, 3) ``x`` into ``out``.
+
+    ``branch`` (1,) int8 and ``turns`` (1, 3) int64 are work space; restarts at ties.
+    """
+    branch[0] = 0
+    turns[0, 0], turns[0, 1], turns[0, 2] = 0, 0, 0
     if has_previous:
-        reference[0] = previous
-        second, whole = nearest_branch(span[0], reference, proper, period, high, low)
-        branch[0] = 1 if second[0] else 0
-        for k in range(3):
-            turns[0, k] = np.int64(whole[0, k])
-    done = 0
+        second, t0, t1, t2, _, _, _ = _branch3(
+            x[start, 0, 0], x[start, 0, 1], x[start, 0, 2], previous[0], previous[1],
+            previous[2], proper, period, high, low)
+        branch[0] = 1 if second else 0
+        turns[0, 0], turns[0, 1], turns[0, 2] = np.int64(t0), np.int64(t1), np.int64(t2)
+    done = start
     while True:
-        done += follow(span[done:], branch, turns, proper, period, high, low, block,
-                       into[done:])
-        if done >= length:
-            break
-        second, whole = nearest_branch(span[done], into[done - 1], proper, period, high, low)
-        branch[0] = 1 if second[0] else 0
-        for k in range(3):
-            turns[0, k] = np.int64(whole[0, k])
-    out[start:stop] = into[:, 0, :]
+        done += follow(x[done:stop], branch, turns, proper, period, high, low, block,
+                       out[done:stop])
+        if done >= stop:
+            return
+        second, t0, t1, t2, _, _, _ = _branch3(
+            x[done, 0, 0], x[done, 0, 1], x[done, 0, 2], out[done - 1, 0, 0],
+            out[done - 1, 0, 1], out[done - 1, 0, 2], proper, period, high, low)
+        branch[0] = 1 if second else 0
+        turns[0, 0], turns[0, 1], turns[0, 2] = np.int64(t0), np.int64(t1), np.int64(t2)
 
 
 @_jit
-def unroll_locked_curve(x, reference, has_reference, locked, signs, run_last, proper,
+def unroll_locked_curve(x3, reference, has_reference, locked, signs, run_last, proper,
                         upper_sign, lower_sign, period, high, low, tol, bound, rounds, short,
                         block):
-    """``general.unroll_curve`` of one curve (T, 3) with locked runs and no real jump.
+    """``general.unroll_curve`` of one curve (T, 1, 3) with locked runs and no real jump.
 
     ``locked`` (T,) marks the locked frames, ``signs`` (T,) their lock sign, ``run_last``
-    (T,) the last frame of the run that starts at a frame (-1 elsewhere).
+    (T,) the last frame of the run that starts at a frame (-1 elsewhere). Returns (T, 1, 3).
     """
-    count = x.shape[0]
-    out = np.empty_like(x)
+    count = x3.shape[0]
+    out3 = np.empty_like(x3)
+    x = x3[:, 0]
+    out = out3[:, 0]
+    branch = np.zeros(1, dtype=np.int8)
+    turns = np.zeros((1, 3), dtype=np.int64)
     previous = reference.copy()
     has_previous = has_reference
     before = np.zeros(3)
@@ -740,9 +743,9 @@ def unroll_locked_curve(x, reference, has_reference, locked, signs, run_last, pr
                                          proper, upper_sign, lower_sign, period, high, low,
                                          tol, bound)
             else:
-                _follow_one(x, t, stop, previous, has_previous, proper, period, high, low,
-                            block, out)
+                _follow_one(x3, t, stop, previous, has_previous, proper, period, high, low,
+                            block, out3, branch, turns)
             t = stop
         previous = out[t - 1].copy()
         has_previous = True
-    return out
+    return out3

@@ -84,11 +84,11 @@ def compiled_curve(
     last_of = np.full(x.shape[0], -1, dtype=np.int64)
     last_of[run_first] = run_last
     return compiled.unroll_locked_curve(
-        np.ascontiguousarray(x), np.zeros(3) if reference is None else
+        np.ascontiguousarray(x)[:, None], np.zeros(3) if reference is None else
         np.ascontiguousarray(reference, dtype=float), reference is not None,
         np.ascontiguousarray(locked), sign.astype(np.float64), last_of, seq.proper,
         seq.lock_sign(True), seq.lock_sign(False), period, *turn_parts(period), tol, MAX_ANGLE,
-        ROUNDS, SHORT, block_frames(1))
+        ROUNDS, SHORT, block_frames(1))[:, 0]
 
 
 def locked_runs(locked: np.ndarray, sign: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
