@@ -23,6 +23,11 @@ from .locked import ROUNDS, closest_one, locked_run
 #: Off-lock stretches up to this many frames between events are done frame by frame.
 SHORT = 8
 
+#: Where the compiled kernels load, a curve with locked runs and no real jump goes through
+#: them in one call (:func:`compiled_curve`); False keeps the per-event loop (the reference
+#: the tests compare it with).
+WHOLE_CURVE_COMPILED = True
+
 
 def unroll_general(
     x: np.ndarray,
@@ -51,7 +56,8 @@ def unroll_general(
         out[:, plain] = block
     compiled = _compiled.unroll_kernels()
     for n in np.flatnonzero(eventful):
-        if compiled is not None and (jumps is None or not jumps[:, n].any()):
+        if compiled is not None and WHOLE_CURVE_COMPILED and (
+                jumps is None or not jumps[:, n].any()):
             out[:, n] = compiled_curve(
                 compiled, x[:, n], None if reference is None else reference[n], locked[:, n],
                 sign[:, n], seq, period, tol)
