@@ -103,8 +103,8 @@ def test_the_benchmark_curve(seq):
 def test_the_kernel_serves_locked_curves(monkeypatch):
     """A curve with a locked run takes the whole-curve kernel on the compiled path."""
     calls = []
-    original = general.compiled_curve
-    monkeypatch.setattr(general, "compiled_curve",
+    original = general._unroll_compiled
+    monkeypatch.setattr(general, "_unroll_compiled",
                         lambda *args: calls.append(1) or original(*args))
     x = np.zeros((12, 3))
     x[3:5, 1] = np.pi / 2

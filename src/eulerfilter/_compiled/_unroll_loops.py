@@ -51,6 +51,27 @@ def any_locked(x, proper, period, high, low, tol):
 
 
 @_jit
+def curves_locked(x, proper, period, high, low, tol):
+    """Per curve of ``x`` (T, N, 3): whether a middle angle is within ``tol`` of a lock."""
+    series = x.shape[1]
+    found = np.zeros(series, dtype=np.bool_)
+    for n in range(series):
+        for t in range(x.shape[0]):
+            upper, lower = lock_distances(x[t, n, 1], proper, period, high, low)
+            if upper <= tol or lower <= tol:
+                found[n] = True
+                break
+    return found
+
+
+@_jit
+def _lock_at(middle, proper, period, high, low, tol, upper_sign, lower_sign):
+    """``lock_sign_and_mask`` of one middle angle: (locked, sign)."""
+    upper, lower = lock_distances(middle, proper, period, high, low)
+    return upper <= tol or lower <= tol, upper_sign if upper <= tol else lower_sign
+
+
+@_jit
 def _write(x, t, n, t0, t1, t2, second, proper, half, high, low, out):
     """One frame of ``write_frames``: the branch of ``x[t, n]`` plus whole turns, exactly."""
     if second:
@@ -700,13 +721,12 @@ def _follow_one(x, start, stop, previous, has_previous, proper, period, high, lo
 
 
 @_jit
-def unroll_locked_curve(x3, reference, has_reference, locked, signs, run_last, proper,
-                        upper_sign, lower_sign, period, high, low, tol, bound, rounds, short,
-                        block):
-    """``general.unroll_curve`` of one curve (T, 1, 3) with locked runs and no real jump.
+def unroll_locked_curve(x3, reference, has_reference, proper, upper_sign, lower_sign, period,
+                        high, low, tol, bound, rounds, short, block):
+    """``general.unroll_curve`` of one curve (T, 1, 3) with no real jump, as (T, 1, 3).
 
-    ``locked`` (T,) marks the locked frames, ``signs`` (T,) their lock sign, ``run_last``
-    (T,) the last frame of the run that starts at a frame (-1 elsewhere). Returns (T, 1, 3).
+    Which frames are locked, and at which lock, is read per frame as ``lock_sign_and_mask``
+    reads it; a run of locked frames is a maximal one at one lock (``general.locked_runs``).
     """
     count = x3.shape[0]
     out3 = np.empty_like(x3)
@@ -717,25 +737,41 @@ def unroll_locked_curve(x3, reference, has_reference, locked, signs, run_last, p
     previous = reference.copy()
     has_previous = has_reference
     before = np.zeros(3)
+    previous_locked = False  # whether frame t - 1 is locked
     t = 0
+    locked, sign = _lock_at(x[0, 1], proper, period, high, low, tol, upper_sign, lower_sign)
     while t < count:
-        if locked[t]:
-            last = run_last[t]
+        if locked:
+            last = t
+            after_locked, after_sign = False, sign
+            while last + 1 < count:
+                after_locked, after_sign = _lock_at(x[last + 1, 1], proper, period, high, low,
+                                                    tol, upper_sign, lower_sign)
+                if not (after_locked and after_sign == sign):
+                    break
+                last += 1
             after = last + 1
-            look = after < count and not locked[after]
+            look = after < count and not after_locked
             beyond = after + 1
-            trend_after = look and beyond < count and not locked[beyond]
-            has_before = t >= 2 and not locked[t - 1]
+            trend_after = look and beyond < count and not _lock_at(
+                x[beyond, 1], proper, period, high, low, tol, upper_sign, lower_sign)[0]
+            has_before = t >= 2 and not previous_locked
             if has_before:
                 before = out[t - 2].copy()
             out[t : last + 1] = locked_run(
-                x, t, last, np.float64(signs[t]), previous, has_previous,
+                x, t, last, np.float64(sign), previous, has_previous,
                 after if look else -1, before, has_before, beyond if trend_after else -1,
                 proper, upper_sign, lower_sign, period, high, low, tol, bound, rounds)
             t = after
+            previous_locked = True
+            locked, sign = after_locked, after_sign
         else:
             stop = t + 1
-            while stop < count and not locked[stop]:
+            while stop < count:
+                locked, sign = _lock_at(x[stop, 1], proper, period, high, low, tol,
+                                        upper_sign, lower_sign)
+                if locked:
+                    break
                 stop += 1
             if stop - t <= short and has_previous:
                 for frame in range(t, stop):
@@ -746,6 +782,7 @@ def unroll_locked_curve(x3, reference, has_reference, locked, signs, run_last, p
                 _follow_one(x3, t, stop, previous, has_previous, proper, period, high, low,
                             block, out3, branch, turns)
             t = stop
+            previous_locked = False
         previous = out[t - 1].copy()
         has_previous = True
     return out3

@@ -24,7 +24,7 @@ from .locked import ROUNDS, closest_one, locked_run
 SHORT = 8
 
 #: Where the compiled kernels load, a curve with locked runs and no real jump goes through
-#: them in one call (:func:`compiled_curve`); False keeps the per-event loop (the reference
+#: them in one call (:func:`_unroll_compiled`); False keeps the per-event loop (the reference
 #: the tests compare it with).
 WHOLE_CURVE_COMPILED = True
 
@@ -43,6 +43,9 @@ def unroll_general(
     ``jumps`` (T, N), if given, holds each frame's real-jump angle (0 if none), found with
     ``threshold``; each curve's are told apart by :func:`~eulerfilter._jumps.classify_jumps`.
     """
+    compiled = _compiled.unroll_kernels() if WHOLE_CURVE_COMPILED else None
+    if compiled is not None:
+        return _unroll_compiled(compiled, x, reference, seq, period, tol, jumps, threshold)
     locked, sign = lock_sign_and_mask(x[..., 1], seq, period, tol)
     eventful = locked.any(axis=0)
     if jumps is not None:
@@ -54,14 +57,7 @@ def unroll_general(
         follow_from(x[:, plain], None if reference is None else reference[plain], seq, period,
                     block)
         out[:, plain] = block
-    compiled = _compiled.unroll_kernels()
     for n in np.flatnonzero(eventful):
-        if compiled is not None and WHOLE_CURVE_COMPILED and (
-                jumps is None or not jumps[:, n].any()):
-            out[:, n] = compiled_curve(
-                compiled, x[:, n], None if reference is None else reference[n], locked[:, n],
-                sign[:, n], seq, period, tol)
-            continue
         out[:, n] = unroll_curve(
             x[:, n],
             None if reference is None else reference[n],
@@ -76,25 +72,42 @@ def unroll_general(
     return out
 
 
-def compiled_curve(
-    compiled, x: np.ndarray, reference: np.ndarray | None, locked: np.ndarray,
-    sign: np.ndarray, seq: Sequence, period: float, tol: float,
+def _unroll_compiled(
+    compiled, x: np.ndarray, reference: np.ndarray | None, seq: Sequence, period: float,
+    tol: float, jumps: np.ndarray | None, threshold: float | None,
 ) -> np.ndarray:
-    """:func:`unroll_curve` of one curve with locked runs and no real jump, in one compiled call.
+    """:func:`unroll_general` on the compiled path: what the per-event loop gives, bit for bit.
 
-    The event loop, the locked runs and the stretches between them run in
-    ``_compiled._unroll_loops.unroll_locked_curve``, with the operations of the NumPy
-    kernels in the same order: the same outputs bit for bit.
+    A curve with locked frames and no real jump goes through one compiled call
+    (``_compiled._unroll_loops.unroll_locked_curve``: the event loop, the locked runs and the
+    stretches between them, with the operations of the NumPy kernels in the same order); a
+    curve with a real jump through :func:`unroll_curve`; the others together through the
+    blocked recurrence.
     """
-    run_first, run_last = locked_runs(locked, sign)
-    last_of = np.full(x.shape[0], -1, dtype=np.int64)
-    last_of[run_first] = run_last
-    return compiled.unroll_locked_curve(
-        np.ascontiguousarray(x)[:, None], np.zeros(3) if reference is None else
-        np.ascontiguousarray(reference, dtype=float), reference is not None,
-        np.ascontiguousarray(locked), sign.astype(np.float64), last_of, seq.proper,
-        seq.lock_sign(True), seq.lock_sign(False), period, *turn_parts(period), tol, MAX_ANGLE,
-        ROUNDS, SHORT, block_frames(1))[:, 0]
+    high, low = turn_parts(period)
+    jumpy = np.zeros(x.shape[1], dtype=bool) if jumps is None else (jumps > 0).any(axis=0)
+    eventful = jumpy | compiled.curves_locked(x, seq.proper, period, high, low, tol)
+    out = np.empty_like(x)
+    plain = np.flatnonzero(~eventful)
+    if plain.size:
+        block = np.empty((x.shape[0], plain.size, 3))
+        follow_from(x[:, plain], None if reference is None else reference[plain], seq, period,
+                    block)
+        out[:, plain] = block
+    for n in np.flatnonzero(eventful):
+        curve = x[:, n]
+        ref = None if reference is None else reference[n]
+        if jumpy[n]:
+            locked, sign = lock_sign_and_mask(curve[:, 1], seq, period, tol)
+            out[:, n] = unroll_curve(curve, ref, locked, sign, cast(np.ndarray, jumps)[:, n],
+                                     seq, period, tol, threshold)
+            continue
+        out[:, n] = compiled.unroll_locked_curve(
+            np.ascontiguousarray(curve)[:, None],
+            np.zeros(3) if ref is None else np.ascontiguousarray(ref, dtype=float),
+            ref is not None, seq.proper, seq.lock_sign(True), seq.lock_sign(False), period,
+            high, low, tol, MAX_ANGLE, ROUNDS, SHORT, block_frames(1))[:, 0]
+    return out
 
 
 def locked_runs(locked: np.ndarray, sign: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
