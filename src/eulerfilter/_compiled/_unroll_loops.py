@@ -313,23 +313,31 @@ def nearest_branch(angles, reference, proper, period, high, low):
 
 
 @_jit
+def _anchor_row(w_change, frames, turns, i, j, a0, a1, a2, free, has_free, sign, period, high,
+                low):
+    """One frame ``i`` of :func:`from_anchor`, from anchor ``(a0, a1, a2)`` at frame ``j``."""
+    change = w_change[i] - w_change[j]
+    slack = 8 * EPS * (abs(frames[i, 0]) + abs(frames[i, 2]) + period)
+    half_w = 0.5 * (0.0 if abs(change) <= slack else change)
+    half_d = 0.5 * free if has_free else 0.0
+    da, dc = half_w + half_d, sign * (half_w - half_d)
+    o0 = a0 if da == 0 else a0 + da
+    o2 = a2 if dc == 0 else a2 + dc
+    middle_turns = turns[i, 1] + _nearest_turns(
+        _apply(frames[j, 1], turns[j, 1], high, low), a1, period)
+    return o0, _apply(frames[i, 1], middle_turns, high, low), o2
+
+
+@_jit
 def from_anchor(w_change, frames, turns, anchor, anchor_frame, free, has_free, sign, period,
                 high, low):
     """``locked.Run.from_anchor``: a locked run's outputs (L, 3) from anchor triplets (L, 3)."""
     count = frames.shape[0]
     out = np.empty((count, 3))
     for i in range(count):
-        j = anchor_frame[i]
-        change = w_change[i] - w_change[j]
-        slack = 8 * EPS * (abs(frames[i, 0]) + abs(frames[i, 2]) + period)
-        half_w = 0.5 * (0.0 if abs(change) <= slack else change)
-        half_d = 0.5 * free[i] if has_free else 0.0
-        da, dc = half_w + half_d, sign * (half_w - half_d)
-        out[i, 0] = anchor[i, 0] if da == 0 else anchor[i, 0] + da
-        out[i, 2] = anchor[i, 2] if dc == 0 else anchor[i, 2] + dc
-        middle_turns = turns[i, 1] + _nearest_turns(
-            _apply(frames[j, 1], turns[j, 1], high, low), anchor[i, 1], period)
-        out[i, 1] = _apply(frames[i, 1], middle_turns, high, low)
+        out[i, 0], out[i, 1], out[i, 2] = _anchor_row(
+            w_change, frames, turns, i, anchor_frame[i], anchor[i, 0], anchor[i, 1],
+            anchor[i, 2], free[i] if has_free else 0.0, has_free, sign, period, high, low)
     return out
 
 
@@ -590,66 +598,129 @@ def _closest_chain(w_change, frames, turns, entry, sign, proper, upper_sign, low
 
 
 @_jit
+def _free(a0, a2, sign):
+    """``d = a - s*c``."""
+    return a0 - sign * a2
+
+
+@_jit
+def _continuous(own, has_previous, p0, p1, p2, has_target, g0, g1, g2, trend, has_trend,
+                sign, period, motion):
+    """``locked.own_is_continuous`` of ``own`` (L, 3), the neighbours as scalars."""
+    count = own.shape[0]
+    biggest = 0.0
+    for i in range(count):
+        biggest = max(biggest, max(abs(own[i, 0]), abs(own[i, 2])))
+    slack = 64 * EPS * (biggest + period)
+    if has_previous and has_target:
+        # Steps of d, of b and of w along previous, own..., target (pairwise sums, as NumPy).
+        work = np.empty((3, count + 1))
+        d_before, b_before, w_before = _free(p0, p2, sign), p1, p0 + sign * p2
+        for i in range(count + 1):
+            if i < count:
+                d_now, b_now, w_now = (_free(own[i, 0], own[i, 2], sign), own[i, 1],
+                                       own[i, 0] + sign * own[i, 2])
+            else:
+                d_now, b_now, w_now = _free(g0, g2, sign), g1, g0 + sign * g2
+            work[0, i] = abs(d_now - d_before)
+            work[1, i] = abs(b_now - b_before)
+            work[2, i] = abs(w_now - w_before)
+            d_before, b_before, w_before = d_now, b_now, w_now
+        moved = _sum(work[1], 0, count + 1) + _sum(work[2], 0, count + 1)
+        ends = abs(_free(g0, g2, sign) - _free(p0, p2, sign))
+        return _sum(work[0], 0, count + 1) <= ends + slack + 1e-3 * moved
+    if not (has_previous or has_target):
+        return False
+    if has_previous:
+        d_before = _free(p0, p2, sign)
+    else:
+        d_before = _free(own[0, 0], own[0, 2], sign)
+    direction = np.sign(trend)
+    for i in range(count):
+        if has_previous:
+            d_now = _free(own[i, 0], own[i, 2], sign)
+        elif i + 1 < count:
+            d_now = _free(own[i + 1, 0], own[i + 1, 2], sign)
+        else:
+            d_now = _free(g0, g2, sign)
+        step = d_now - d_before
+        d_before = d_now
+        if not has_trend:
+            if not abs(step) <= 2 * motion + slack:
+                return False
+        elif abs(trend) <= slack:
+            if not abs(step) <= slack:
+                return False
+        else:
+            along = step * direction
+            if not (along >= -slack and along <= 2 * abs(trend) + slack):
+                return False
+    return True
+
+
+@_jit
 def locked_run(x, first, last, sign, previous, has_previous, exit_frame, before, has_before,
                exit_next, proper, upper_sign, lower_sign, period, high, low, tol, bound,
-               rounds):
-    """``locked.locked_run`` (with ``keeps_own_reading``): a run's outputs (L, 3).
+               rounds, dest):
+    """``locked.locked_run`` (with ``keeps_own_reading``): a run's outputs into ``dest``.
 
-    ``exit_frame`` and ``exit_next`` are -1 for None.
+    ``dest`` is (L, 3); ``exit_frame`` and ``exit_next`` are -1 for None.
     """
     frames = x[first : last + 1]
     count = frames.shape[0]
     turns, w_change = _run_path(frames, sign, period, high, low)
     if has_previous:
-        entry = closest(frames[0], previous, proper, upper_sign, lower_sign, period, high, low,
-                        tol, bound)
+        e0, e1, e2 = _closest3(frames[0, 0], frames[0, 1], frames[0, 2], previous[0],
+                               previous[1], previous[2], proper, upper_sign, lower_sign,
+                               period, high, low, tol, bound)
     else:
-        entry = frames[0].copy()
-    at_entry = np.zeros(count, dtype=np.int64)
-    anchors = np.empty((count, 3))
-    for i in range(count):
-        anchors[i] = entry
-    held = from_anchor(w_change, frames, turns, anchors, at_entry, np.empty(0), False, sign,
-                       period, high, low)
+        e0, e1, e2 = frames[0, 0], frames[0, 1], frames[0, 2]
+    # The held end: d held at the entry's, w as the input's.
+    h0, h1, h2 = _anchor_row(w_change, frames, turns, count - 1, 0, e0, e1, e2, 0.0, False,
+                             sign, period, high, low)
     at_reference = first == 0 and has_previous
-    aim = held[count - 1].copy()
+    m0, m1, m2 = h0, h1, h2  # the aim
     if has_previous and not at_reference:
-        fixed = aim[0] + sign * aim[2]
-        free = previous[0] - sign * previous[2]
-        aim[0] = 0.5 * (fixed + free)
-        aim[2] = sign * 0.5 * (fixed - free)
+        fixed = h0 + sign * h2
+        free = _free(previous[0], previous[2], sign)
+        m0 = 0.5 * (fixed + free)
+        m2 = sign * 0.5 * (fixed - free)
     has_target = exit_frame >= 0
-    target = np.zeros(3)
+    g0, g1, g2 = 0.0, 0.0, 0.0
     if has_target:
-        target = closest(x[exit_frame], aim, proper, upper_sign, lower_sign, period, high, low,
-                         tol, bound)
-    own = own_path(frames, turns, previous, has_previous, sign, period, high, low)
+        g0, g1, g2 = _closest3(x[exit_frame, 0], x[exit_frame, 1], x[exit_frame, 2], m0, m1,
+                               m2, proper, upper_sign, lower_sign, period, high, low, tol,
+                               bound)
+    # The own path (``Run.own_path``) into dest.
+    n0, n1, n2 = 0.0, 0.0, 0.0
+    if has_previous:
+        n0 = _nearest_turns(frames[0, 0], previous[0], period)
+        n1 = _nearest_turns(frames[0, 1], previous[1], period)
+        n2 = _nearest_turns(frames[0, 2], previous[2], period)
+        step0 = _apply(frames[0, 0], n0, high, low) - previous[0]
+        step2 = _apply(frames[0, 2], n2, high, low) - previous[2]
+        n0 += _nearest_turns(step0 + sign * step2, 0.0, period)
+    for i in range(count):
+        dest[i, 0] = _apply(frames[i, 0], turns[i, 0] + n0, high, low)
+        dest[i, 1] = _apply(frames[i, 1], turns[i, 1] + n1, high, low)
+        dest[i, 2] = _apply(frames[i, 2], turns[i, 2] + n2, high, low)
     # keeps_own_reading
-    keeps = True
-    if at_reference and not _all_equal(own[0], entry):
-        keeps = False
-    seen = target
+    keeps = not (at_reference and not (dest[0, 0] == e0 and dest[0, 1] == e1
+                                       and dest[0, 2] == e2))
+    s0, s1, s2 = g0, g1, g2  # the exit as the own reading sees it
     if keeps and has_target:
-        exit_own = closest(x[exit_frame], own[count - 1], proper, upper_sign, lower_sign,
-                           period, high, low, tol, bound)
-        if not _all_equal(exit_own, target):
-            scale = 0.0
-            for k in range(3):
-                scale = max(scale, abs(aim[k]))
-            scale_target = 0.0
-            scale_exit = 0.0
-            for k in range(3):
-                scale_target = max(scale_target, abs(target[k]))
-                scale_exit = max(scale_exit, abs(exit_own[k]))
-            scale = max(scale, scale_target, scale_exit)
-            far_own = -0.0
-            far_target = -0.0
-            for k in range(3):
-                far_own += abs(exit_own[k] - aim[k])
-                far_target += abs(target[k] - aim[k])
+        o0, o1, o2 = _closest3(x[exit_frame, 0], x[exit_frame, 1], x[exit_frame, 2],
+                               dest[count - 1, 0], dest[count - 1, 1], dest[count - 1, 2],
+                               proper, upper_sign, lower_sign, period, high, low, tol, bound)
+        if not (o0 == g0 and o1 == g1 and o2 == g2):
+            scale = max(max(max(abs(m0), abs(m1)), abs(m2)),
+                        max(max(abs(g0), abs(g1)), abs(g2)),
+                        max(max(abs(o0), abs(o1)), abs(o2)))
+            far_own = ((-0.0 + abs(o0 - m0)) + abs(o1 - m1)) + abs(o2 - m2)
+            far_target = ((-0.0 + abs(g0 - m0)) + abs(g1 - m1)) + abs(g2 - m2)
             if far_own > far_target + TIE_ULPS * EPS * (scale + period):
                 keeps = False
-            seen = exit_own
+            s0, s1, s2 = o0, o1, o2
     if keeps:
         trend = 0.0
         has_trend = False
@@ -657,39 +728,46 @@ def locked_run(x, first, last, sign, previous, has_previous, exit_frame, before,
             trend = (previous[0] - before[0]) - sign * (previous[2] - before[2])
             has_trend = True
         elif not has_previous and has_target and exit_next >= 0:
-            after = closest(x[exit_next], seen, proper, upper_sign, lower_sign, period, high,
-                            low, tol, bound)
-            trend = (after[0] - seen[0]) - sign * (after[2] - seen[2])
+            a0, a1, a2 = _closest3(x[exit_next, 0], x[exit_next, 1], x[exit_next, 2], s0, s1,
+                                   s2, proper, upper_sign, lower_sign, period, high, low, tol,
+                                   bound)
+            trend = (a0 - s0) - sign * (a2 - s2)
             has_trend = True
         motion = 0.0
         if has_previous and not has_target:
-            motion = abs(own[0, 1] - previous[1]) + abs(
-                (own[0, 0] - previous[0]) + sign * (own[0, 2] - previous[2]))
+            motion = abs(dest[0, 1] - previous[1]) + abs(
+                (dest[0, 0] - previous[0]) + sign * (dest[0, 2] - previous[2]))
         elif not has_previous and has_target:
-            motion = abs(seen[1] - own[count - 1, 1]) + abs(
-                (seen[0] - own[count - 1, 0]) + sign * (seen[2] - own[count - 1, 2]))
-        if _own_is_continuous(own, previous, has_previous, seen, has_target, trend, has_trend,
-                              sign, period, motion):
-            return own
+            motion = abs(s1 - dest[count - 1, 1]) + abs(
+                (s0 - dest[count - 1, 0]) + sign * (s2 - dest[count - 1, 2]))
+        p0, p1, p2 = (previous[0], previous[1], previous[2]) if has_previous else (0.0, 0.0,
+                                                                                   0.0)
+        if _continuous(dest, has_previous, p0, p1, p2, has_target, s0, s1, s2, trend,
+                       has_trend, sign, period, motion):
+            return
     if not has_target:
-        return _snapped(_closest_chain(w_change, frames, turns, entry, sign, proper,
-                                       upper_sign, lower_sign, period, high, low, tol, bound,
-                                       rounds), frames, period)
-    end = held[count - 1]
-    gap = (target[0] - end[0]) - sign * (target[2] - end[2])
-    share = np.empty(count)
-    if not has_previous:
-        share[:] = gap
-    elif at_reference:
-        for i in range(count):
-            share[i] = gap * np.float64(i) / count
-    else:
-        start = (previous[0] - entry[0]) - sign * (previous[2] - entry[2])
+        entry = np.empty(3)
+        entry[0], entry[1], entry[2] = e0, e1, e2
+        dest[:] = _closest_chain(w_change, frames, turns, entry, sign, proper, upper_sign,
+                                 lower_sign, period, high, low, tol, bound, rounds)
+        _snapped(dest, frames, period)
+        return
+    gap = (g0 - h0) - sign * (g2 - h2)
+    start = 0.0
+    total = 0.0
+    if has_previous and not at_reference:
+        start = (previous[0] - e0) - sign * (previous[2] - e2)
         total = gap - start
-        for i in range(count):
-            share[i] = start + total * np.float64(i + 1) / (count + 1)
-    return _snapped(from_anchor(w_change, frames, turns, anchors, at_entry, share, True, sign,
-                                period, high, low), frames, period)
+    for i in range(count):
+        if not has_previous:
+            share = gap
+        elif at_reference:
+            share = gap * np.float64(i) / count
+        else:
+            share = start + total * np.float64(i + 1) / (count + 1)
+        dest[i, 0], dest[i, 1], dest[i, 2] = _anchor_row(
+            w_change, frames, turns, i, 0, e0, e1, e2, share, True, sign, period, high, low)
+    _snapped(dest, frames, period)
 
 
 @_jit
@@ -758,10 +836,10 @@ def unroll_locked_curve(x3, reference, has_reference, proper, upper_sign, lower_
             has_before = t >= 2 and not previous_locked
             if has_before:
                 before = out[t - 2].copy()
-            out[t : last + 1] = locked_run(
-                x, t, last, np.float64(sign), previous, has_previous,
-                after if look else -1, before, has_before, beyond if trend_after else -1,
-                proper, upper_sign, lower_sign, period, high, low, tol, bound, rounds)
+            locked_run(x, t, last, np.float64(sign), previous, has_previous,
+                       after if look else -1, before, has_before, beyond if trend_after else -1,
+                       proper, upper_sign, lower_sign, period, high, low, tol, bound, rounds,
+                       out[t : last + 1])
             t = after
             previous_locked = True
             locked, sign = after_locked, after_sign
