@@ -232,10 +232,11 @@ def unroll(
     as ``input + whole turns + offset`` (no drift), so a few locked frames cost about what
     none do.
 
-    With numba installed (``pip install 'eulerfilter[fast]'``) the blocked recurrence and the
-    ``bounds`` programme run compiled, with the same arithmetic in the same order: the same
-    results bit for bit, faster. The environment variable ``EULERFILTER_NO_COMPILED=1``
-    forces the NumPy path; locked runs and real jumps are NumPy's on both paths.
+    With numba installed (``pip install 'eulerfilter[fast]'``) the blocked recurrence, the
+    ``bounds`` programme and a whole curve with locked runs (event loop and look-ahead
+    included) run compiled, with the same arithmetic in the same order: the same results bit
+    for bit, faster. The environment variable ``EULERFILTER_NO_COMPILED=1`` forces the NumPy
+    path; the event loop of a curve with a real jump is NumPy's on both paths.
 
     Examples
     --------

@@ -14,12 +14,12 @@ import and the cached kernels: about a second). A command line run on one small 
 otherwise start a second later to save milliseconds. :func:`worth` sets the estimate.
 
 - :func:`unroll_kernels`: the compiled loops of unroll (the blocked recurrence, its restarts,
-  and the per-event pieces of locked runs: closest of one triplet, own steps and path,
-  outputs from anchors), or None;
+  the per-event pieces of locked runs, and a whole curve with locked runs and no real jump
+  in one call), or None;
 - :func:`bounds_kernels`: the compiled programme of ``unroll(bounds=)``, or None.
 
-Still NumPy's on both paths: the event loop of the general path (which events, in what
-order, the look-ahead's decisions), the real-jump classifier, and the bounds programme of
+Still NumPy's on both paths: the event loop of a curve with a real jump (which events, in
+what order, the look-ahead's decisions), the real-jump classifier, and the bounds programme of
 curves with a locked frame after the first (the lock continuum inside the box).
 """
 

@@ -1,4 +1,4 @@
-"""Compiled loops of unroll: the blocked path and pieces of the locked runs.
+"""Compiled loops of unroll: the blocked path, the locked runs, whole curves with locked runs.
 
 Each function is the NumPy kernel of the same name (in :mod:`eulerfilter._unroll.fast`,
 :mod:`eulerfilter._unroll.locked` or :mod:`eulerfilter._equivalents`) written as a loop over
@@ -7,8 +7,11 @@ frames and curves, with the floating-point operations of the NumPy version in th
 bit. One exception, in :func:`follow`'s decisions only: dividing by the period is multiplying
 by its reciprocal there, which moves the costs and quotients by an ulp, far inside the tie
 band that restarts the recurrence; the values written are formed as NumPy forms them. The
-tie band of a block comes from the same block as NumPy's (``block`` frames). Imported only
-by :func:`eulerfilter._compiled.unroll_kernels`.
+tie band of a block comes from the same block as NumPy's (``block`` frames).
+:func:`unroll_locked_curve` is ``general.unroll_curve`` of a curve with no real jump, the
+whole event loop in one call, so a locked frame costs about a microsecond instead of
+NumPy's hundred calls; its sums of many values add as NumPy's pairwise sum does
+(:func:`_sum`). Imported only by :func:`eulerfilter._compiled.unroll_kernels`.
 """
 
 from __future__ import annotations

@@ -3,12 +3,14 @@
 Curves with neither go through the blocked path together. Each other curve is cut into
 events (runs of locked frames, real jumps) and the off-lock stretches between them; the
 stretches go through the blocked path, starting from the output just before them, so a curve
-with a few locked frames costs about what a lock-free one does.
+with a few locked frames costs about what a lock-free one does. On the compiled path a curve
+with locked frames and no real jump goes through the whole loop in one compiled call
+(:func:`_unroll_compiled`), bit for bit what the loop here gives.
 """
 
 from __future__ import annotations
 
-from typing import cast
+from typing import Any, cast
 
 import numpy as np
 
@@ -73,7 +75,7 @@ def unroll_general(
 
 
 def _unroll_compiled(
-    compiled, x: np.ndarray, reference: np.ndarray | None, seq: Sequence, period: float,
+    compiled: Any, x: np.ndarray, reference: np.ndarray | None, seq: Sequence, period: float,
     tol: float, jumps: np.ndarray | None, threshold: float | None,
 ) -> np.ndarray:
     """:func:`unroll_general` on the compiled path: what the per-event loop gives, bit for bit.
@@ -85,7 +87,9 @@ def _unroll_compiled(
     blocked recurrence.
     """
     high, low = turn_parts(period)
-    jumpy = np.zeros(x.shape[1], dtype=bool) if jumps is None else (jumps > 0).any(axis=0)
+    jumpy = np.zeros(x.shape[1], dtype=bool)
+    if jumps is not None:
+        jumpy = cast(np.ndarray, (jumps > 0).any(axis=0))
     eventful = jumpy | compiled.curves_locked(x, seq.proper, period, high, low, tol)
     out = np.empty_like(x)
     plain = np.flatnonzero(~eventful)
