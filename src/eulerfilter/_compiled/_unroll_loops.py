@@ -449,12 +449,21 @@ def _run_path(frames, sign, period, high, low):
     """``locked.Run``: the own path's whole turns (L, 3) and ``w_change`` (L,)."""
     count = frames.shape[0]
     turns = np.zeros((count, 3))
-    if count > 1:
-        steps = own_steps(frames, sign, period, high, low)
-        turns[1] = steps[0]  # np.cumsum's first value is the first step itself
-        for i in range(2, count):
-            for k in range(3):
-                turns[i, k] = turns[i - 1, k] + steps[i - 1, k]
+    for i in range(1, count):  # own_steps, summed (np.cumsum's first value: the first step)
+        s0 = frames[i, 0] - frames[i - 1, 0]
+        s1 = frames[i, 1] - frames[i - 1, 1]
+        s2 = frames[i, 2] - frames[i - 1, 2]
+        k0 = _nearest_turns(s0, 0.0, period)
+        k1 = _nearest_turns(s1, 0.0, period)
+        k2 = _nearest_turns(s2, 0.0, period)
+        k0 += _nearest_turns(_apply(s0, k0, high, low) + sign * _apply(s2, k2, high, low), 0.0,
+                             period)
+        if i == 1:
+            turns[1, 0], turns[1, 1], turns[1, 2] = k0, k1, k2
+        else:
+            turns[i, 0] = turns[i - 1, 0] + k0
+            turns[i, 1] = turns[i - 1, 1] + k1
+            turns[i, 2] = turns[i - 1, 2] + k2
     w_change = np.empty(count)
     for i in range(count):
         r0 = _apply(frames[i, 0] - frames[0, 0], turns[i, 0], high, low)
@@ -838,7 +847,7 @@ def unroll_locked_curve(x3, reference, has_reference, proper, upper_sign, lower_
                 x[beyond, 1], proper, period, high, low, tol, upper_sign, lower_sign)[0]
             has_before = t >= 2 and not previous_locked
             if has_before:
-                before = out[t - 2].copy()
+                before[:] = out[t - 2]
             locked_run(x, t, last, np.float64(sign), previous, has_previous,
                        after if look else -1, before, has_before, beyond if trend_after else -1,
                        proper, upper_sign, lower_sign, period, high, low, tol, bound, rounds,
@@ -855,15 +864,17 @@ def unroll_locked_curve(x3, reference, has_reference, proper, upper_sign, lower_
                     break
                 stop += 1
             if stop - t <= short and has_previous:
+                r0, r1, r2 = previous[0], previous[1], previous[2]
                 for frame in range(t, stop):
-                    out[frame] = closest(x[frame], out[frame - 1] if frame > t else previous,
-                                         proper, upper_sign, lower_sign, period, high, low,
-                                         tol, bound)
+                    r0, r1, r2 = _closest3(x[frame, 0], x[frame, 1], x[frame, 2], r0, r1, r2,
+                                           proper, upper_sign, lower_sign, period, high, low,
+                                           tol, bound)
+                    out[frame, 0], out[frame, 1], out[frame, 2] = r0, r1, r2
             else:
                 _follow_one(x3, t, stop, previous, has_previous, proper, period, high, low,
                             block, out3, branch, turns)
             t = stop
             previous_locked = False
-        previous = out[t - 1].copy()
+        previous[:] = out[t - 1]
         has_previous = True
     return out3
