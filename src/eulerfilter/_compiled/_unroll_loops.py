@@ -490,66 +490,6 @@ def _all_equal(first, second):
 
 
 @_jit
-def _own_is_continuous(own, previous, has_previous, target, has_target, trend, has_trend, sign,
-                       period, motion):
-    """``locked.own_is_continuous``."""
-    count = own.shape[0]
-    biggest = 0.0
-    for i in range(count):
-        biggest = max(biggest, max(abs(own[i, 0]), abs(own[i, 2])))
-    slack = 64 * EPS * (biggest + period)
-    if has_previous and has_target:
-        path = np.empty(count + 2)
-        path[0] = previous[0] - sign * previous[2]
-        for i in range(count):
-            path[i + 1] = own[i, 0] - sign * own[i, 2]
-        path[count + 1] = target[0] - sign * target[2]
-        frames = np.empty((count + 2, 3))
-        frames[0] = previous
-        frames[1 : count + 1] = own
-        frames[count + 1] = target
-        steps = np.empty(count + 1)
-        middles = np.empty(count + 1)
-        fixed = np.empty(count + 1)
-        for i in range(count + 1):
-            steps[i] = abs(path[i + 1] - path[i])
-            middles[i] = abs(frames[i + 1, 1] - frames[i, 1])
-            fixed[i] = abs((frames[i + 1, 0] + sign * frames[i + 1, 2])
-                           - (frames[i, 0] + sign * frames[i, 2]))
-        moved = _sum(middles, 0, count + 1) + _sum(fixed, 0, count + 1)
-        return _sum(steps, 0, count + 1) <= (abs(path[count + 1] - path[0]) + slack
-                                             + 1e-3 * moved)
-    if not (has_previous or has_target):
-        return False
-    path = np.empty(count + 1)
-    if has_previous:
-        path[0] = previous[0] - sign * previous[2]
-        for i in range(count):
-            path[i + 1] = own[i, 0] - sign * own[i, 2]
-    else:
-        for i in range(count):
-            path[i] = own[i, 0] - sign * own[i, 2]
-        path[count] = target[0] - sign * target[2]
-    if not has_trend:
-        for i in range(count):
-            if not abs(path[i + 1] - path[i]) <= 2 * motion + slack:
-                return False
-        return True
-    limit = trend
-    if abs(limit) <= slack:
-        for i in range(count):
-            if not abs(path[i + 1] - path[i]) <= slack:
-                return False
-        return True
-    direction = np.sign(limit)
-    for i in range(count):
-        along = (path[i + 1] - path[i]) * direction
-        if not (along >= -slack and along <= 2 * abs(limit) + slack):
-            return False
-    return True
-
-
-@_jit
 def _chain_outputs(w_change, frames, turns, entry, kept, shifted, sign, period, high, low):
     """``locked.chain_outputs``: kept frames as shifted, the others from the last kept."""
     count = kept.shape[0]
