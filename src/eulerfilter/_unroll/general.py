@@ -3,23 +3,32 @@
 Curves with neither go through the blocked path together. Each other curve is cut into
 events (runs of locked frames, real jumps) and the off-lock stretches between them; the
 stretches go through the blocked path, starting from the output just before them, so a curve
-with a few locked frames costs about what a lock-free one does.
+with a few locked frames costs about what a lock-free one does. On the compiled path a curve
+with locked frames and no real jump goes through the whole loop in one compiled call
+(:func:`_unroll_compiled`), bit for bit what the loop here gives.
 """
 
 from __future__ import annotations
 
-from typing import cast
+from typing import Any, cast
 
 import numpy as np
 
-from .._equivalents import lock_sign_and_mask, other_branch, shift_nearest
+from .. import _compiled
+from .._checks import MAX_ANGLE
+from .._equivalents import lock_sign_and_mask, other_branch, shift_nearest, turn_parts
 from .._jumps import MAX_GLITCH, classify_jumps, rotation_angle
 from .._seq import Sequence
-from .fast import follow_from
-from .locked import closest_one, locked_run
+from .fast import block_frames, follow_from
+from .locked import ROUNDS, closest_one, locked_run
 
 #: Off-lock stretches up to this many frames between events are done frame by frame.
 SHORT = 8
+
+#: Where the compiled kernels load, a curve with locked runs and no real jump goes through
+#: them in one call (:func:`_unroll_compiled`); False keeps the per-event loop (the reference
+#: the tests compare it with).
+WHOLE_CURVE_COMPILED = True
 
 
 def unroll_general(
@@ -36,6 +45,9 @@ def unroll_general(
     ``jumps`` (T, N), if given, holds each frame's real-jump angle (0 if none), found with
     ``threshold``; each curve's are told apart by :func:`~eulerfilter._jumps.classify_jumps`.
     """
+    compiled = _compiled.unroll_kernels() if WHOLE_CURVE_COMPILED else None
+    if compiled is not None:
+        return _unroll_compiled(compiled, x, reference, seq, period, tol, jumps, threshold)
     locked, sign = lock_sign_and_mask(x[..., 1], seq, period, tol)
     eventful = locked.any(axis=0)
     if jumps is not None:
@@ -59,6 +71,46 @@ def unroll_general(
             tol,
             threshold,
         )
+    return out
+
+
+def _unroll_compiled(
+    compiled: Any, x: np.ndarray, reference: np.ndarray | None, seq: Sequence, period: float,
+    tol: float, jumps: np.ndarray | None, threshold: float | None,
+) -> np.ndarray:
+    """:func:`unroll_general` on the compiled path: what the per-event loop gives, bit for bit.
+
+    A curve with locked frames and no real jump goes through one compiled call
+    (``_compiled._unroll_loops.unroll_locked_curve``: the event loop, the locked runs and the
+    stretches between them, with the operations of the NumPy kernels in the same order); a
+    curve with a real jump through :func:`unroll_curve`; the others together through the
+    blocked recurrence.
+    """
+    high, low = turn_parts(period)
+    jumpy = np.zeros(x.shape[1], dtype=bool)
+    if jumps is not None:
+        jumpy = cast(np.ndarray, (jumps > 0).any(axis=0))
+    eventful = jumpy | compiled.curves_locked(x, seq.proper, period, high, low, tol)
+    out = np.empty_like(x)
+    plain = np.flatnonzero(~eventful)
+    if plain.size:
+        block = np.empty((x.shape[0], plain.size, 3))
+        follow_from(x[:, plain], None if reference is None else reference[plain], seq, period,
+                    block)
+        out[:, plain] = block
+    for n in np.flatnonzero(eventful):
+        curve = x[:, n]
+        ref = None if reference is None else reference[n]
+        if jumpy[n]:
+            locked, sign = lock_sign_and_mask(curve[:, 1], seq, period, tol)
+            out[:, n] = unroll_curve(curve, ref, locked, sign, cast(np.ndarray, jumps)[:, n],
+                                     seq, period, tol, threshold)
+            continue
+        out[:, n] = compiled.unroll_locked_curve(
+            np.ascontiguousarray(curve)[:, None],
+            np.zeros(3) if ref is None else np.ascontiguousarray(ref, dtype=float),
+            ref is not None, seq.proper, seq.lock_sign(True), seq.lock_sign(False), period,
+            high, low, tol, MAX_ANGLE, ROUNDS, SHORT, block_frames(1))[:, 0]
     return out
 
 
