@@ -176,9 +176,13 @@ def classify_jumps(
     - a frame in the watch that lies within ``threshold`` (plus the typical deviation for
       each frame of the gap, up to another ``threshold``) of where the motion before the
       jump was heading, and whose next frame lies as near one such step on, at the motion's
-      pace (the one look ahead), is a **return**, if the glitch is shorter than the motion
-      before it: the frames from the jump to it were a glitch, and it connects to the clean
-      frames before the glitch as if the glitch were absent. The watch closes.
+      pace (the one look ahead), ends a glitch, if the glitch is shorter than the motion
+      before it. The **return** is the last real jump (candidate) after the watch's jump up
+      to that frame: the frames from the jump to the return were a glitch, and the return
+      connects to the clean frames before the glitch as if the glitch were absent (the
+      frames from the return on move within ``threshold`` of each other: clean motion).
+      With no real jump after the watch's own, the take came back without one, and there
+      is no glitch. The watch closes.
 
     Returns
     -------
@@ -284,8 +288,9 @@ def classify_jumps(
         lies as near one such step on, at the motion's own pace (a glitch pose that a fast
         spin passes by chance is not followed by the motion); near the start, only while the
         glitch is shorter than the motion before it (else what came before was a spliced
-        pose). The decisions depend on the jump and its heading alone, so every frame of the
-        watch is asked at once.
+        pose). The return is the last real jump up to that frame (None if there is none
+        after ``first``): every boundary of a glitch is a real jump. The decisions depend
+        on the jump and its heading alone, so every frame of the watch is asked at once.
         """
         frames = np.arange(first + 1, min(first + MAX_GLITCH, count - 1, 2 * first - 1) + 1)
         if not frames.size:
@@ -305,7 +310,13 @@ def classify_jumps(
         ahead &= np.abs(moved[after] - pace) <= threshold + typical[first]
         ahead |= frames + 1 == count
         found = np.flatnonzero(near & ahead)
-        return int(frames[found[0]]) if found.size else None
+        if not found.size:
+            return None
+        # The glitch ends with the last real jump up to that frame: the frames from there on
+        # move within the threshold, so they are clean motion, nearest each other. With no
+        # real jump after the first, the take came back without one: no glitch.
+        back = first + 1 + np.flatnonzero(candidates[first + 1 : frames[found[0]] + 1] > 0)
+        return int(back[-1]) if back.size else None
 
     watch = None  # (first frame of the jump, the step before it, its return) while watching
     clean_since = 0  # first frame whose step into it is clean motion
