@@ -204,9 +204,12 @@ def unroll_curve(
     spliced = np.flatnonzero(splices)
     if spliced.size > 1:
         # The take after a spliced pose (of several jumps) keeps its reading from the last
-        # jump on; the plain frames just before that jump (back to the jump before it)
-        # belong to the take too, and take the triplet nearest the frame after them.
+        # jump on; the plain frames just before that jump (back to the jump before it, and
+        # that one too where the step out of it is no real jump) belong to the take too,
+        # and take the triplet nearest the frame after them.
         last, stop = int(spliced[-1]), int(spliced[-2])
+        if not cast(np.ndarray, jumps)[stop + 1] > 0:
+            stop -= 1
         for frame in range(last - 1, stop, -1):
             if locked[frame]:
                 break
