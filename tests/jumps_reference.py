@@ -151,13 +151,13 @@ def classify_jumps(
         body = quat_multiply(inverse(quats[last - span]), quats[last])
         return np.stack([quat_power(world, 1.0 / span), quat_power(body, 1.0 / span)])
 
-    watch = None  # (first frame of the jump, the step before it, open for a return)
+    watch = None  # (first frame of the jump, the step before it) while watching
     clean_since = 0  # first frame whose step into it is clean motion
     carried = None  # (the frame after a return, the heading carried over the glitch)
     t = 1
     while t < count:
         if watch is not None:
-            first, step, open_for_return = watch
+            first, step = watch
             gap = t - first + 1
             pace = rotation_angle(step[0], identity[0]) / scale  # the motion's speed before
             # (At most twice the threshold: a rough motion does not make anything a return.)
@@ -167,7 +167,7 @@ def classify_jumps(
             # the motion's own step drifts by the typical deviation a frame.
             # (Near the start, a glitch no shorter than the motion before it is the motion:
             # what came before was a spliced pose.)
-            if open_for_return and t - first < first and (
+            if t - first < first and (
                     missed(first - 1, step, gap, t) <= bound) and (
                     t + 1 == count or (
                     missed(t, step, 1, t + 1) <= bound
@@ -179,7 +179,7 @@ def classify_jumps(
                 while back > first and not candidates[back] > 0:
                     back -= 1
                 if back == first:
-                    watch = (first, step, False)  # open to its end, with no return
+                    watch = None
                     t += 1
                     continue
                 t = back
@@ -210,9 +210,9 @@ def classify_jumps(
                 # The step before, if it is no faster than the motion before it (else it was
                 # itself a glitch too small to be told, and gives no heading).
                 fair = moved[t - 1] <= max(threshold, 2 * speed[t - 1])
-                watch = (t, mean_step(t - 1, clean_since) if fair else identity, True)
+                watch = (t, mean_step(t - 1, clean_since) if fair else identity)
             elif watch is None and carried is not None and carried_on:
-                watch = (t, carried[1], True)  # right after a return: the heading carried over
+                watch = (t, carried[1])  # right after a return: the heading carried over
             if not no_heading:  # a frame that only lacks a heading is motion to head on by
                 clean_since = t + 1
         t += 1

@@ -279,8 +279,11 @@ def classify_jumps(
         body = quat_multiply(inverse(quats[last - span]), quats[last])
         return np.stack([quat_power(world, 1.0 / span), quat_power(body, 1.0 / span)])
 
-    def return_of(first: int, step: np.ndarray) -> int | None:
+    def return_of(first: int, step: np.ndarray) -> tuple[int | None, int]:
         """Return the return frame of the glitch that starts with the jump at ``first``, or None.
+
+        Also the last frame the watch is open for (a later jump may open another watch):
+        its ``MAX_GLITCH - 1``-th after ``first``, or the frame that comes back if sooner.
 
         The first frame of the watch (``MAX_GLITCH`` frames after the jump) that lies within
         ``threshold`` (plus the typical deviation for each frame of the gap, up to another
@@ -294,7 +297,7 @@ def classify_jumps(
         """
         frames = np.arange(first + 1, min(first + MAX_GLITCH, count - 1, 2 * first - 1) + 1)
         if not frames.size:
-            return None
+            return None, first + MAX_GLITCH - 1
         gap = frames - first + 1
         pace = rotation_angle(step[0], identity[0]) / scale  # the motion's speed before
         # (At most twice the threshold: a rough motion does not make anything a return.)
@@ -311,14 +314,16 @@ def classify_jumps(
         ahead |= frames + 1 == count
         found = np.flatnonzero(near & ahead)
         if not found.size:
-            return None
+            return None, first + MAX_GLITCH - 1
         # The glitch ends with the last real jump up to that frame: the frames from there on
         # move within the threshold, so they are clean motion, nearest each other. With no
-        # real jump after the first, the take came back without one: no glitch.
-        back = first + 1 + np.flatnonzero(candidates[first + 1 : frames[found[0]] + 1] > 0)
-        return int(back[-1]) if back.size else None
+        # real jump after the first, the take came back without one: no glitch, and the
+        # watch closes there.
+        end = int(frames[found[0]])
+        back = first + 1 + np.flatnonzero(candidates[first + 1 : end + 1] > 0)
+        return (int(back[-1]) if back.size else None), min(end, first + MAX_GLITCH - 1)
 
-    watch = None  # (first frame of the jump, the step before it, its return) while watching
+    watch = None  # (first frame of the jump, the step before it, its return, its last frame)
     clean_since = 0  # first frame whose step into it is clean motion
     carried = None  # (the frame after a return, the heading carried over the glitch)
     # Only candidates and returns decide anything: the frames between them are skipped.
@@ -335,7 +340,7 @@ def classify_jumps(
         if t >= count:
             break
         if watch is not None:
-            first, step, back = watch
+            first, step, back, end = watch
             if t == back:
                 returns[t] = (first, step[0])
                 watch = None
@@ -351,7 +356,7 @@ def classify_jumps(
                     deviation[later] = np.minimum(misses[: later.size], misses[later.size :])
                 t += 1
                 continue
-            if t - first + 1 > MAX_GLITCH:
+            if t > end:
                 watch = None
         # The heading into t comes from a jump frame (and is none) right after a jump; after
         # a return the heading carried over the glitch stands in for the next two frames.
@@ -367,10 +372,10 @@ def classify_jumps(
                 # itself a glitch too small to be told, and gives no heading).
                 fair = moved[t - 1] <= max(threshold, 2 * speed[t - 1])
                 step = mean_step(t - 1, clean_since) if fair else identity
-                watch = (t, step, return_of(t, step))
+                watch = (t, step, *return_of(t, step))
             elif watch is None and carried is not None and carried_on:
                 step = carried[1]  # right after a return: the heading carried over
-                watch = (t, step, return_of(t, step))
+                watch = (t, step, *return_of(t, step))
             if not no_heading:  # a frame that only lacks a heading is motion to head on by
                 clean_since = t + 1
         t += 1
