@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from strategies import ALL_SEQS, is_proper, rotation_error
+from strategies import ALL_SEQS, best_distance, is_proper, lock_values, rotation_error
 from strategies import matrix_from_euler as matrix
 
 import eulerfilter as ef
@@ -119,3 +119,54 @@ def test_hand_checked_spin_with_a_t_pose():
     out = ef.unroll(spin, "xyz", degrees=True, jump_threshold=THRESHOLD)
     np.testing.assert_array_equal(out[6:, 2], np.arange(6, 11) * 50.0)
     np.testing.assert_array_equal(out[:5, 2], np.arange(5) * 50.0)
+
+
+def dense_glitch_take(seq: str, rng: np.random.Generator, frames: int, step: float,
+                      share: float) -> np.ndarray:
+    """A random walk (``step`` degrees a frame per angle) with ``share`` of its frames
+    replaced by random rotations, read back canonically (degrees)."""
+    walk = np.cumsum(rng.normal(0.0, step, (frames, 3)), axis=0)
+    glitch = rng.random(frames) < share
+    quat = rng.normal(size=(int(glitch.sum()), 4))
+    walk[glitch] = ef.quat_to_euler(quat / np.linalg.norm(quat, axis=-1, keepdims=True), seq,
+                                    degrees=True)
+    return ef.quat_to_euler(ef.euler_to_quat(walk, seq, degrees=True), seq, degrees=True)
+
+
+def assert_small_steps_are_closest(curve: np.ndarray, seq: str, degrees: bool) -> None:
+    """Off lock, every step whose rotation moves no more than the threshold is the closest.
+
+    The rotation move is measured on the input with rotation matrices and the closest step
+    by brute force (``tests/strategies.py``), independently of the library. Steps within
+    1e-9 radians of the threshold and frames within 1e-6 radians of lock are left out.
+    """
+    period = 360.0 if degrees else 2 * np.pi
+    scale = np.pi / 180.0 if degrees else 1.0
+    threshold = THRESHOLD if degrees else np.deg2rad(THRESHOLD)
+    out = ef.unroll(curve, seq, degrees=degrees, jump_threshold=threshold)
+    rot = matrix(curve, seq, degrees=degrees)
+    moved = rotation_error(rot[:-1], rot[1:]) / scale
+    middle = out[:, 1, None] - np.array(lock_values(seq, period))
+    lock = np.abs(middle - period * np.round(middle / period)).min(axis=1) * scale
+    off = (lock[:-1] > 1e-6) & (lock[1:] > 1e-6)
+    ask = np.flatnonzero(off & (moved * scale <= np.deg2rad(THRESHOLD) - 1e-9)) + 1
+    if not ask.size:
+        return
+    step = np.abs(out[ask] - out[ask - 1]).sum(axis=1)
+    best = best_distance(out[ask], out[ask - 1], seq, degrees)
+    worse = step - best > 1e-9 / scale  # 1e-9 radians
+    assert not worse.any(), (ask[worse].tolist(), out[ask[worse] - 1].tolist(),
+                             out[ask[worse]].tolist(), (step - best)[worse].tolist())
+
+
+@settings(max_examples=150, deadline=None)
+@given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1),
+       step=st.sampled_from([3.0, 10.0, 25.0]), share=st.sampled_from([0.05, 0.2, 0.5]),
+       degrees=st.booleans(), frames=st.integers(3, 120))
+def test_dense_glitches_leave_every_small_step_the_closest(seq, seed, step, share, degrees,
+                                                           frames):
+    # Glitch frames chain nearest each other, clean frames nearest each other, and every
+    # boundary between clean frames and a glitch (or at a cut, or a spliced pose) is a real
+    # jump: a step whose rotation moves no more than the threshold is the closest step.
+    curve = dense_glitch_take(seq, np.random.default_rng(seed), frames, step, share)
+    assert_small_steps_are_closest(curve if degrees else np.deg2rad(curve), seq, degrees)
