@@ -170,3 +170,48 @@ def test_dense_glitches_leave_every_small_step_the_closest(seq, seed, step, shar
     # jump: a step whose rotation moves no more than the threshold is the closest step.
     curve = dense_glitch_take(seq, np.random.default_rng(seed), frames, step, share)
     assert_small_steps_are_closest(curve if degrees else np.deg2rad(curve), seq, degrees)
+
+
+#: The smallest takes found where a small step was not the closest (before the fix).
+#: xyz: a jump at frame 12 came back at 13 without a real jump (a 16-degree step), which
+#: was taken for the glitch's return and placed near frame 11 instead of next to frame 12.
+#: YXY: poses spliced at the start (jumps 1, 4, 5, 9): the frames before the last jump took
+#: the triplet nearest the frame after them back to frame 6, and the 12-degree step 5 -> 6
+#: was left a long way round.
+SMALL_STEP_TAKES = {
+    "xyz": np.array([
+        [-35.5, 11.1, -109.5],
+        [-26.5, 11.7, -0.8],
+        [-19.5, 15.2, 3.1],
+        [-136.6, -32.8, -95.1],
+        [8.5, -8.8, 18.1],
+        [8.8, -6.0, 23.3],
+        [72.1, -52.4, 70.3],
+        [30.9, 18.9, 28.7],
+        [36.3, 34.4, 40.9],
+        [0.5, 15.4, 176.3],
+        [28.2, 21.8, 35.8],
+        [-27.1, 29.6, -108.4],
+        [23.0, 18.2, 43.9],
+        [34.0, 7.5, 41.3],
+    ]),
+    "YXY": np.array([
+        [2.5, 144.4, -100.7],
+        [-9.6, 7.2, -0.9],
+        [-0.3, 6.6, 0.4],
+        [173.3, 4.3, 168.4],
+        [50.0, 129.4, 107.6],
+        [160.3, 0.7, 154.3],
+        [172.7, 12.8, 154.7],
+        [-166.0, 38.3, 140.6],
+        [-173.2, 37.2, 123.5],
+        [-10.8, 84.3, -18.1],
+    ]),
+}
+
+
+@pytest.mark.parametrize("seq", sorted(SMALL_STEP_TAKES))
+@pytest.mark.parametrize("degrees", [True, False])
+def test_small_steps_around_jumps_are_the_closest(seq, degrees):
+    curve = SMALL_STEP_TAKES[seq]
+    assert_small_steps_are_closest(curve if degrees else np.deg2rad(curve), seq, degrees)
