@@ -167,10 +167,23 @@ def classify_jumps(
             # the motion's own step drifts by the typical deviation a frame.
             # (Near the start, a glitch no shorter than the motion before it is the motion:
             # what came before was a spliced pose.)
-            if t - first < first and missed(first - 1, step, gap, t) <= bound and (
+            if t - first < first and (
+                    missed(first - 1, step, gap, t) <= bound) and (
                     t + 1 == count or (
                     missed(t, step, 1, t + 1) <= bound
                     and abs(moved[t + 1] - pace) <= threshold + typical[first])):
+                # The glitch ends with the last real jump up to t (every boundary of a
+                # glitch is a real jump): back there, undoing that frame's jump; with none
+                # after the watch's own, the take came back without a jump: no glitch.
+                back = t
+                while back > first and not candidates[back] > 0:
+                    back -= 1
+                if back == first:
+                    watch = None
+                    t += 1
+                    continue
+                t = back
+                jumps[t] = 0.0
                 returns[t] = (first, step[0])
                 watch = None
                 clean_since = t + 1

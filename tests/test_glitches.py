@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from strategies import ALL_SEQS, is_proper, rotation_error
+from strategies import ALL_SEQS, best_distance, is_proper, lock_values, rotation_error
 from strategies import matrix_from_euler as matrix
 
 import eulerfilter as ef
@@ -119,3 +119,99 @@ def test_hand_checked_spin_with_a_t_pose():
     out = ef.unroll(spin, "xyz", degrees=True, jump_threshold=THRESHOLD)
     np.testing.assert_array_equal(out[6:, 2], np.arange(6, 11) * 50.0)
     np.testing.assert_array_equal(out[:5, 2], np.arange(5) * 50.0)
+
+
+def dense_glitch_take(seq: str, rng: np.random.Generator, frames: int, step: float,
+                      share: float) -> np.ndarray:
+    """A random walk (``step`` degrees a frame per angle) with ``share`` of its frames
+    replaced by random rotations, read back canonically (degrees)."""
+    walk = np.cumsum(rng.normal(0.0, step, (frames, 3)), axis=0)
+    glitch = rng.random(frames) < share
+    quat = rng.normal(size=(int(glitch.sum()), 4))
+    walk[glitch] = ef.quat_to_euler(quat / np.linalg.norm(quat, axis=-1, keepdims=True), seq,
+                                    degrees=True)
+    return ef.quat_to_euler(ef.euler_to_quat(walk, seq, degrees=True), seq, degrees=True)
+
+
+def assert_small_steps_are_closest(curve: np.ndarray, seq: str, degrees: bool) -> None:
+    """Off lock, every step whose rotation moves no more than the threshold is the closest.
+
+    The rotation move is measured on the input with rotation matrices and the closest step
+    by brute force (``tests/strategies.py``), independently of the library. Steps within
+    1e-9 radians of the threshold and frames within 1e-6 radians of lock are left out.
+    """
+    period = 360.0 if degrees else 2 * np.pi
+    scale = np.pi / 180.0 if degrees else 1.0
+    threshold = THRESHOLD if degrees else np.deg2rad(THRESHOLD)
+    out = ef.unroll(curve, seq, degrees=degrees, jump_threshold=threshold)
+    rot = matrix(curve, seq, degrees=degrees)
+    moved = rotation_error(rot[:-1], rot[1:]) / scale
+    middle = out[:, 1, None] - np.array(lock_values(seq, period))
+    lock = np.abs(middle - period * np.round(middle / period)).min(axis=1) * scale
+    off = (lock[:-1] > 1e-6) & (lock[1:] > 1e-6)
+    ask = np.flatnonzero(off & (moved * scale <= np.deg2rad(THRESHOLD) - 1e-9)) + 1
+    if not ask.size:
+        return
+    step = np.abs(out[ask] - out[ask - 1]).sum(axis=1)
+    best = best_distance(out[ask], out[ask - 1], seq, degrees)
+    worse = step - best > 1e-9 / scale  # 1e-9 radians
+    assert not worse.any(), (ask[worse].tolist(), out[ask[worse] - 1].tolist(),
+                             out[ask[worse]].tolist(), (step - best)[worse].tolist())
+
+
+@settings(max_examples=150, deadline=None)
+@given(seq=st.sampled_from(ALL_SEQS), seed=st.integers(0, 2**32 - 1),
+       step=st.sampled_from([3.0, 10.0, 25.0]), share=st.sampled_from([0.05, 0.2, 0.5]),
+       degrees=st.booleans(), frames=st.integers(3, 120))
+def test_dense_glitches_leave_every_small_step_the_closest(seq, seed, step, share, degrees,
+                                                           frames):
+    # Glitch frames chain nearest each other, clean frames nearest each other, and every
+    # boundary between clean frames and a glitch (or at a cut, or a spliced pose) is a real
+    # jump: a step whose rotation moves no more than the threshold is the closest step.
+    curve = dense_glitch_take(seq, np.random.default_rng(seed), frames, step, share)
+    assert_small_steps_are_closest(curve if degrees else np.deg2rad(curve), seq, degrees)
+
+
+#: The smallest takes found where a small step was not the closest (before the fix).
+#: xyz: a jump at frame 12 came back at 13 without a real jump (a 16-degree step), which
+#: was taken for the glitch's return and placed near frame 11 instead of next to frame 12.
+#: YXY: poses spliced at the start (jumps 1, 4, 5, 9): the frames before the last jump took
+#: the triplet nearest the frame after them back to frame 6, and the 12-degree step 5 -> 6
+#: was left a long way round.
+SMALL_STEP_TAKES = {
+    "xyz": np.array([
+        [-35.5, 11.1, -109.5],
+        [-26.5, 11.7, -0.8],
+        [-19.5, 15.2, 3.1],
+        [-136.6, -32.8, -95.1],
+        [8.5, -8.8, 18.1],
+        [8.8, -6.0, 23.3],
+        [72.1, -52.4, 70.3],
+        [30.9, 18.9, 28.7],
+        [36.3, 34.4, 40.9],
+        [0.5, 15.4, 176.3],
+        [28.2, 21.8, 35.8],
+        [-27.1, 29.6, -108.4],
+        [23.0, 18.2, 43.9],
+        [34.0, 7.5, 41.3],
+    ]),
+    "YXY": np.array([
+        [2.5, 144.4, -100.7],
+        [-9.6, 7.2, -0.9],
+        [-0.3, 6.6, 0.4],
+        [173.3, 4.3, 168.4],
+        [50.0, 129.4, 107.6],
+        [160.3, 0.7, 154.3],
+        [172.7, 12.8, 154.7],
+        [-166.0, 38.3, 140.6],
+        [-173.2, 37.2, 123.5],
+        [-10.8, 84.3, -18.1],
+    ]),
+}
+
+
+@pytest.mark.parametrize("seq", sorted(SMALL_STEP_TAKES))
+@pytest.mark.parametrize("degrees", [True, False])
+def test_small_steps_around_jumps_are_the_closest(seq, degrees):
+    curve = SMALL_STEP_TAKES[seq]
+    assert_small_steps_are_closest(curve if degrees else np.deg2rad(curve), seq, degrees)
