@@ -185,3 +185,11 @@ def test_two_documents_naming_one_buffer_file_into_one_folder_are_refused(tmp_pa
     code, _, err = run(capsys, "fix", tmp_path / "a" / "a.gltf", tmp_path / "b" / "b.gltf",
                        "--suffix", "_fixed")
     assert code == 0, err
+
+
+def test_limits_on_a_gltf_file_are_named_as_not_applied(tmp_path, capsys):
+    source = flipped(tmp_path)
+    code, _, err = run(capsys, "check", source, "--range", "-10:10")
+    assert code == 1  # the flips, as without limits
+    assert (f"warning: {source}: --limits and --range apply to BVH joints; not applied to "
+            "this glTF file") in err

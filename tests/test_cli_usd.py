@@ -706,3 +706,15 @@ def test_plot_usd_skel_animation_says_why_nothing_is_drawn(tmp_path, capsys):
     assert err == (f"eulerfilter plot: error: {path}: no time-sampled rotate op "
                    "(xformOp:rotate*) to plot; its rotations are UsdSkel quaternions, which "
                    "plot does not draw (check and fix repair them)\n")
+
+
+@pytest.mark.parametrize("command", ["fix", "check"])
+def test_limits_on_a_usd_file_are_named_as_not_applied(tmp_path, capsys, command):
+    source = write_scene(tmp_path / "scene.usda")
+    out = ["-o", tmp_path / "out.usda"] if command == "fix" else []
+    plain = run(capsys, command, source, *out)
+    limited = run(capsys, command, source, *out, "--range", "-180:180")
+    assert limited[0] == plain[0] and limited[1] == plain[1]  # same answer, same table
+    assert (f"warning: {source}: --limits and --range apply to BVH joints; not applied to "
+            "this USD file") in limited[2]
+    assert "--limits" not in plain[2]

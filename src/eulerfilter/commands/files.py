@@ -263,7 +263,7 @@ def check_file(task: FileTask) -> FileSummary | FileFailure:
         if kind == "gltf":
             summary = summarize_gltf(gltf.check_file(task.source, threshold=task.threshold),
                                      task.source, sketches=task.sketches)
-            return _with_warnings(summary, _gltf_reorder_warning(task))
+            return _with_warnings(summary, _gltf_option_warnings(task))
         if kind != "bvh":
             return _check_usd(task, kind)
         return _bvh_summary(task)[1]
@@ -301,7 +301,7 @@ def _check_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
         return _usd_failure(task, error)
     summary = summarize_usd(report, task.source, strict_quaternions=task.strict_quaternions,
                             notes=notes, sketches=task.sketches)
-    return _with_warnings(summary, _usd_reorder_warning(task))
+    return _with_warnings(summary, _usd_option_warnings(task))
 
 
 def _usd_orders(task: FileTask, kind: str) -> tuple[dict[str, str] | None, tuple]:
@@ -318,19 +318,37 @@ def _usd_orders(task: FileTask, kind: str) -> tuple[dict[str, str] | None, tuple
     return orders, tuple(("reorder", pattern) for pattern in unmatched)
 
 
-def _gltf_reorder_warning(task: FileTask) -> tuple[str, ...]:
-    """``--reorder`` names BVH joints: glTF rotations are quaternions, without an order."""
+def _gltf_option_warnings(task: FileTask) -> tuple[str, ...]:
+    """``--limits`` and ``--reorder`` name BVH joints: glTF rotations are quaternions."""
+    found = _limits_warning(task, "glTF")
     if task.reorder is None:
+        return found
+    return found + (f"{task.source}: --reorder applies to BVH joints; glTF rotations are "
+                    "quaternions and have no rotation order",)
+
+
+def _limits_warning(task: FileTask, kind: str) -> tuple[str, ...]:
+    """Joint limits are BVH's (channels by joint name): say so, not silently ignore them.
+
+    Examples
+    --------
+    >>> from eulerfilter.commands.limits import Limits
+    >>> task = FileTask("scene.usda", limits=Limits((), (-180.0, 180.0)))
+    >>> _limits_warning(task, "USD")[0]
+    'scene.usda: --limits and --range apply to BVH joints; not applied to this USD file'
+    """
+    if task.limits is None:
         return ()
-    return (f"{task.source}: --reorder applies to BVH joints; glTF rotations are quaternions "
-            "and have no rotation order",)
+    return (f"{task.source}: --limits and --range apply to BVH joints; not applied to this "
+            f"{kind} file",)
 
 
-def _usd_reorder_warning(task: FileTask) -> tuple[str, ...]:
-    """``--reorder`` with ``--follow-references``: the ops keep their order (said once)."""
+def _usd_option_warnings(task: FileTask) -> tuple[str, ...]:
+    """``--limits`` (BVH only), and ``--reorder`` with ``--follow-references`` (not done)."""
+    found = _limits_warning(task, "USD")
     if task.reorder is None or not task.follow_references:
-        return ()
-    return (f"{task.source}: --reorder is not applied with --follow-references; the rotate "
+        return found
+    return found + (f"{task.source}: --reorder is not applied with --follow-references; the rotate "
             "ops keep their order (check gives the advice)",)
 
 
@@ -352,7 +370,7 @@ def _fix_usd(task: FileTask, kind: str) -> FileSummary | FileFailure:
             return FileFailure(task.source, write_error_message(output, error))
         raise
     summary = summarize_usd(report, task.source, output, notes=notes, sketches=task.sketches)
-    return _with_warnings(summary, tuple(kept) + _usd_reorder_warning(task))
+    return _with_warnings(summary, tuple(kept) + _usd_option_warnings(task))
 
 
 @contextlib.contextmanager
@@ -402,7 +420,7 @@ def _fix_gltf(task: FileTask) -> FileSummary | FileFailure:
             return FileFailure(task.source, write_error_message(output, error))
         raise
     return _with_warnings(summarize_gltf(report, task.source, output, sketches=task.sketches),
-                          _gltf_reorder_warning(task))
+                          _gltf_option_warnings(task))
 
 
 def _on_the_way(name, target: str) -> bool:
