@@ -17,11 +17,14 @@ block); the restarts at ties stay here, so both paths restart at the same frames
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .. import _compiled
 from .._equivalents import lock_distances, nearest_branch, tie_band, turn_parts
 from .._seq import Sequence
+from . import locked
 from .branches import branch_costs, branch_offsets
 
 #: Bytes of one block of frames (all curves, three angles, float64): large enough to amortise
@@ -93,6 +96,15 @@ def decide(
     if compiled is not None:
         return compiled.nearest_branch(angles, reference, seq.proper, period,
                                        *turn_parts(period))
+    if locked.SCALAR_EVENTS and angles.shape == (1, 3) and reference.shape == (1, 3):
+        # One curve (the event loop's stretches): Python floats, without NumPy's per-call
+        # cost; the same decision bit for bit.
+        a0, a1, a2 = (float(v) for v in angles[0])
+        r0, r1, r2 = (float(v) for v in reference[0])
+        if math.isfinite(a0 + a1 + a2 + r0 + r1 + r2):  # no inf or nan: no NumPy case
+            use, t0, t1, t2, _, _, _ = locked.scalar_branch(a0, a1, a2, r0, r1, r2,
+                                                            seq.proper, period)
+            return np.array([use]), np.array([[t0, t1, t2]])
     second, turns, _, _ = nearest_branch(angles, reference, seq, period)
     return second, turns
 

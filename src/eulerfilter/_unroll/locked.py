@@ -25,11 +25,15 @@ nothing is dropped, so ``unroll(unroll(x)) == unroll(x)`` bit for bit.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .. import _compiled
 from .._checks import MAX_ANGLE
 from .._equivalents import (
+    EPS,
+    TIE_ULPS,
     apply_turns,
     closest,
     continuum_keeps,
@@ -43,6 +47,138 @@ from .._seq import Sequence
 #: Rounds of the keep-or-split fixed point before a frame-by-frame loop takes over.
 ROUNDS = 12
 
+#: On the NumPy path, the event loop's single triplets (:func:`closest_one`, and the
+#: decision at the start of each stretch) go through plain Python floats
+#: (:func:`scalar_closest`): the same operations in the same order as the NumPy kernels,
+#: without NumPy's per-call cost, which is most of an event's time. False keeps the NumPy
+#: kernels (the reference the tests compare with).
+SCALAR_EVENTS = True
+
+
+def _rint(value: float) -> float:
+    """``np.rint`` of one float (round half to even)."""
+    return float(round(value))
+
+
+def _apply(value: float, turns: float, high: float, low: float) -> float:
+    """``apply_turns`` of one value: unchanged without turns, the exact part first."""
+    if turns == 0.0:
+        return value
+    shifted = value + turns * high
+    if low != 0.0:
+        shifted += turns * low
+    return shifted
+
+
+def _nearest_turns(angle: float, target: float, period: float) -> float:
+    """``nearest_turns`` of one value: at a half turn (within the tie band) the fewer."""
+    quotient = (target - angle) / period
+    toward = float(math.trunc(quotient))
+    band = TIE_ULPS * EPS * (max(abs(target), abs(angle)) + period) / period
+    if abs(abs(quotient - toward) - 0.5) <= band:
+        return toward
+    return _rint(quotient)
+
+
+def scalar_branch(
+    a0: float, a1: float, a2: float, r0: float, r1: float, r2: float, proper: bool,
+    period: float,
+) -> tuple[bool, float, float, float, float, float, float]:
+    """``nearest_branch`` of one triplet from one reference, in Python floats.
+
+    Returns ``(second, t0, t1, t2, f0, f1, f2)``: whether the second branch is strictly
+    closer (beyond the tie band), the whole turns to add to the chosen branch of the input,
+    and the first-branch candidate shifted next to the reference.
+    """
+    high, low = turn_parts(period)
+    half = 0.5 * period
+    u0 = _nearest_turns(a0, r0, period)
+    u1 = _nearest_turns(a1, r1, period)
+    u2 = _nearest_turns(a2, r2, period)
+    f0 = _apply(a0, u0, high, low)
+    f1 = _apply(a1, u1, high, low)
+    f2 = _apply(a2, u2, high, low)
+    scale = max(max(abs(a0), abs(r0)), max(abs(a1), abs(r1)), max(abs(a2), abs(r2)))
+    s0 = f0 + half
+    s1 = -f1 if proper else half - f1
+    s2 = f2 + half
+    v0 = _nearest_turns(s0, r0, period)
+    v1 = _nearest_turns(s1, r1, period)
+    v2 = _nearest_turns(s2, r2, period)
+    s0 = _apply(s0, v0, high, low)
+    s1 = _apply(s1, v1, high, low)
+    s2 = _apply(s2, v2, high, low)
+    # NumPy sums three values left to right.
+    far_second = (abs(s0 - r0) + abs(s1 - r1)) + abs(s2 - r2)
+    far_first = (abs(f0 - r0) + abs(f1 - r1)) + abs(f2 - r2)
+    if far_second < far_first - TIE_ULPS * EPS * (scale + period):
+        # other_branch(first) is other_branch(angles) moved by the first turns, the middle
+        # negated.
+        return True, v0 + u0, v1 + (-u1), v2 + u2, f0, f1, f2
+    return False, u0, u1, u2, f0, f1, f2
+
+
+def _fold(value: float, period: float, high: float, low: float) -> float:
+    """``fold_into_range`` of one value."""
+    if abs(value) > MAX_ANGLE:
+        turns = float(math.ceil((abs(value) - MAX_ANGLE) / period))
+        value = _apply(value, -math.copysign(1.0, value) * turns, high, low)
+        if abs(value) > MAX_ANGLE:
+            value = _apply(value, -math.copysign(1.0, value), high, low)
+    return value
+
+
+def scalar_closest(
+    a0: float, a1: float, a2: float, r0: float, r1: float, r2: float, seq: Sequence,
+    period: float, tol: float,
+) -> tuple[float, float, float]:
+    """``closest`` of one finite triplet from one finite reference, in Python floats.
+
+    The steps of the NumPy kernels in their order (``nearest_branch``, ``branch_with_turns``,
+    ``continuum_point`` at lock, ``fold_into_range``), each operation an IEEE double one as
+    NumPy's, so the result is theirs bit for bit.
+    """
+    high, low = turn_parts(period)
+    half = 0.5 * period
+    proper = seq.proper
+    second, t0, t1, t2, f0, f1, f2 = scalar_branch(a0, a1, a2, r0, r1, r2, proper, period)
+    if second:
+        o0 = _apply(a0, t0, high, low) + half
+        o1 = _apply(a1, -t1, high, low)
+        o1 = -o1 if proper else half - o1
+        o2 = _apply(a2, t2, high, low) + half
+    else:
+        o0 = _apply(a0, t0, high, low)
+        o1 = _apply(a1, t1, high, low)
+        o2 = _apply(a2, t2, high, low)
+    # lock_distances and lock_sign_and_mask of the middle angle.
+    turns = _rint(a1 / period)
+    wrapped = a1 - turns * high
+    if low != 0.0:
+        wrapped -= turns * low
+    if proper:
+        lower = abs(wrapped)
+        upper = half - lower
+    else:
+        upper = abs(wrapped - 0.25 * period)
+        lower = abs(wrapped + 0.25 * period)
+    if upper <= tol or lower <= tol:
+        sign = float(seq.lock_sign(upper <= tol))
+        u = f0 - r0
+        v = sign * (f2 - r2)
+        total = u + v
+        slack = 8 * EPS * (abs(r0) + abs(r2) + period)
+        if abs(u) + abs(v) <= abs(total) + slack and abs(total) <= 0.5 * period + slack:
+            o0, o2 = f0, f2
+        else:
+            residual = total - period * _rint(total / period)
+            half_residual = 0.5 * residual
+            o0 = r0 if half_residual == 0 else r0 + half_residual
+            o2 = r2 if half_residual == 0 else r2 + sign * half_residual
+        o1 = f1
+    return _fold(o0, period, high, low), _fold(o1, period, high, low), _fold(o2, period, high,
+                                                                             low)
+
 
 def closest_one(
     angles: np.ndarray, reference: np.ndarray, seq: Sequence, period: float, tol: float
@@ -53,7 +189,14 @@ def closest_one(
     the time; the compiled version does the same operations in the same order.
     """
     compiled = _compiled.unroll_kernels()
-    if compiled is None or np.shape(angles) != (3,) or np.shape(reference) != (3,):
+    if np.shape(angles) != (3,) or np.shape(reference) != (3,):
+        return closest(angles, reference, seq, period, tol)
+    if compiled is None:
+        if SCALAR_EVENTS:
+            a0, a1, a2 = (float(v) for v in angles)
+            r0, r1, r2 = (float(v) for v in reference)
+            if math.isfinite(a0 + a1 + a2 + r0 + r1 + r2):  # no inf or nan: no NumPy case
+                return np.array(scalar_closest(a0, a1, a2, r0, r1, r2, seq, period, tol))
         return closest(angles, reference, seq, period, tol)
     return compiled.closest(np.asarray(angles, dtype=float), np.asarray(reference, dtype=float),
                             seq.proper, seq.lock_sign(True), seq.lock_sign(False), period,
