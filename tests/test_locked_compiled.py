@@ -8,6 +8,11 @@ path's with the whole-curve kernel switched off. Curves: every sequence, many lo
 of random lengths (1 included) at either lock, a run at the first or the last frame, short
 and long stretches between runs, keyed ramps through lock (the run's own reading kept),
 values within 1e-10 of lock and whole turns away from it, several curves at once.
+
+Curves with real jumps go through ``unroll_event_curve`` (the classifier's decisions passed
+in per frame): glitches of random rotations (single, long, dense, at the start and at the
+end), cuts to other rotations, poses spliced at the start, fast spins, and locked runs
+among them, with the command line's threshold.
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ from hypothesis import strategies as st
 from paths import HAVE_NUMBA
 from strategies import lock_values
 
+import eulerfilter as ef
 from eulerfilter import unroll
 from eulerfilter._compiled import SWITCH
 from eulerfilter._seq import ALL_SEQUENCES
@@ -49,6 +55,41 @@ def locked_curves(seq: str, frames: int, curves: int, seed: int, ramp: bool,
         if last_locked:
             x[-1, n, 1] = locks[int(rng.integers(0, 2))]
     return np.rad2deg(x) if degrees else x
+
+
+def jump_curves(seq: str, frames: int, curves: int, seed: int, degrees: bool) -> np.ndarray:
+    """Curves (frames, curves, 3) with real jumps: glitches, cuts, splices, locked runs."""
+    rng = np.random.default_rng(seed)
+    x = np.cumsum(rng.normal(0.0, rng.choice([1.0, 5.0, 20.0]), (frames, curves, 3)), axis=0)
+    if rng.random() < 0.3:  # a fast spin on one axis
+        x[:, :, 0] += rng.choice([-1.0, 1.0]) * rng.uniform(35.0, 150.0) * np.arange(
+            frames)[:, None]
+    locks = np.rad2deg(lock_values(seq))
+    for n in range(curves):
+        for _ in range(int(rng.integers(0, 4))):  # locked runs
+            t = int(rng.integers(0, frames))
+            x[t : t + int(rng.integers(1, 6)), n, 1] = locks[int(rng.integers(0, 2))]
+        kind = rng.choice(["dense", "glitches", "cuts", "start", "end"])
+        share = {"dense": rng.choice([0.05, 0.2, 0.5]), "glitches": 0.03, "cuts": 0.0,
+                 "start": 0.0, "end": 0.0}[kind]
+        replaced = rng.random(frames) < share
+        if kind == "start":  # a spliced pose of a few frames, or several jumps near the start
+            replaced[: int(rng.integers(1, 12))] = True
+            replaced &= rng.random(frames) < 0.7
+        elif kind == "end":
+            replaced[frames - int(rng.integers(1, 12)):] = True
+        elif kind == "glitches" and frames > 12:  # a long glitch too
+            t = int(rng.integers(0, frames - 12))
+            replaced[t : t + int(rng.integers(1, 12))] = True
+        quat = rng.normal(size=(int(replaced.sum()), 4))
+        x[replaced, n] = ef.quat_to_euler(quat / np.linalg.norm(quat, axis=-1, keepdims=True),
+                                          seq, degrees=True)
+        if kind == "cuts":  # the take moves on from another rotation: whole stretches turned
+            for t in rng.integers(1, frames, int(rng.integers(1, 4))):
+                x[t:, n] += rng.uniform(-180.0, 180.0, 3)
+    if rng.random() < 0.5:  # read back canonically, as a file holds them
+        x = ef.quat_to_euler(ef.euler_to_quat(x, seq, degrees=True), seq, degrees=True)
+    return x if degrees else np.deg2rad(x)
 
 
 def on_path(path: str, x: np.ndarray, seq: str, whole: bool = True, **options) -> np.ndarray:
@@ -82,8 +123,24 @@ def test_whole_curve_kernel_equals_the_per_event_loop(seq, frames, curves, seed,
     options: dict = {"degrees": degrees}
     if with_reference:
         options["reference"] = x[0] + (40.0 if degrees else 0.7)
-    if threshold is not None:  # curves with a real jump keep the loop; the others do not
+    if threshold is not None:  # some curves with a real jump, through unroll_event_curve
         options["jump_threshold"] = np.rad2deg(threshold) if degrees else threshold
+    whole = on_path("compiled", x, seq, **options)
+    assert_same(per_event(x, seq, **options), whole)
+    assert_same(on_path("numpy", x, seq, **options), whole)
+
+
+@settings(max_examples=400, deadline=None)
+@given(seq=st.sampled_from(ALL_SEQUENCES), frames=st.integers(2, 200),
+       curves=st.integers(1, 3), seed=st.integers(0, 2**32 - 1), degrees=st.booleans(),
+       with_reference=st.booleans(), threshold=st.sampled_from([30.0, 30.0, 10.0, 90.0]))
+def test_curves_with_real_jumps_equal_the_per_event_loop(seq, frames, curves, seed, degrees,
+                                                         with_reference, threshold):
+    x = jump_curves(seq, frames, curves, seed, degrees)
+    options: dict = {"degrees": degrees,
+                     "jump_threshold": threshold if degrees else np.deg2rad(threshold)}
+    if with_reference:
+        options["reference"] = x[0] + (40.0 if degrees else 0.7)
     whole = on_path("compiled", x, seq, **options)
     assert_same(per_event(x, seq, **options), whole)
     assert_same(on_path("numpy", x, seq, **options), whole)

@@ -14,15 +14,15 @@ import and the cached kernels: about a second). A command line run on one small 
 otherwise start a second later to save milliseconds. :func:`worth` sets the estimate.
 
 - :func:`unroll_kernels`: the compiled loops of unroll (the blocked recurrence, its restarts,
-  the per-event pieces of locked runs, and a whole curve with locked runs and no real jump
-  in one call), or None;
+  the per-event pieces of locked runs, and a whole curve with locked runs or real jumps in
+  one call), or None;
 - :func:`bounds_kernels`: the compiled programme of ``unroll(bounds=)``, or None;
 - :func:`filter_kernels`: the per-frame step over bones (``EulerFilter``, the event frames
   of ``unroll(causal=True)``), or None.
 
-Still NumPy's on both paths: the event loop of a curve with a real jump (which events, in
-what order, the look-ahead's decisions), the real-jump classifier, and the bounds programme of
-curves with a locked frame after the first (the lock continuum inside the box).
+Still NumPy's on both paths: the real-jump classifier (its decisions are passed to the
+compiled event loop per frame), and the bounds programme of curves with a locked frame after
+the first (the lock continuum inside the box).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Compiled loops of unroll: the blocked path, the locked runs, whole curves with locked runs.
+"""Compiled loops of unroll: the blocked path, the locked runs, whole curves with events.
 
 Each function is the NumPy kernel of the same name (in :mod:`eulerfilter._unroll.fast`,
 :mod:`eulerfilter._unroll.locked` or :mod:`eulerfilter._equivalents`) written as a loop over
@@ -8,10 +8,11 @@ bit. One exception, in :func:`follow`'s decisions only: dividing by the period i
 by its reciprocal there, which moves the costs and quotients by an ulp, far inside the tie
 band that restarts the recurrence; the values written are formed as NumPy forms them. The
 tie band of a block comes from the same block as NumPy's (``block`` frames).
-:func:`unroll_locked_curve` is ``general.unroll_curve`` of a curve with no real jump, the
-whole event loop in one call, so a locked frame costs about a microsecond instead of
-NumPy's hundred calls; its sums of many values add as NumPy's pairwise sum does
-(:func:`_sum`). Imported only by :func:`eulerfilter._compiled.unroll_kernels`.
+:func:`unroll_event_curve` is ``general.unroll_curve``, the whole event loop in one call
+(the real jumps told apart by the classifier beforehand, in NumPy, and passed in per
+frame), so a locked frame or a real jump costs about a microsecond instead of NumPy's tens
+or hundred calls; its sums of many values add as NumPy's pairwise sum does (:func:`_sum`).
+Imported only by :func:`eulerfilter._compiled.unroll_kernels`.
 """
 
 from __future__ import annotations
@@ -755,6 +756,35 @@ def unroll_locked_curve(x3, reference, has_reference, proper, upper_sign, lower_
                         high, low, tol, bound, rounds, short, block):
     """``general.unroll_curve`` of one curve (T, 1, 3) with no real jump, as (T, 1, 3).
 
+    :func:`unroll_event_curve` with no jump, glitch, return or splice.
+    """
+    count = x3.shape[0]
+    none = np.zeros(count, dtype=np.bool_)
+    return unroll_event_curve(x3, reference, has_reference, none, none, none,
+                              np.full(count, -1, dtype=np.int64), none, np.zeros(count),
+                              proper, upper_sign, lower_sign, period, high, low, tol, bound,
+                              rounds, short, block)
+
+
+@_jit
+def _whole_turns(value, period):
+    """``general.jump_step``'s test: whether ``value`` is a whole number of turns."""
+    turns = value / period
+    # Python's round, like np.rint, rounds half to even.
+    return abs(turns - np.rint(turns)) <= 1e-9 * (1.0 + abs(turns))
+
+
+@_jit
+def unroll_event_curve(x3, reference, has_reference, jump, special, splices, resume_first,
+                       resume_far, jumps, proper, upper_sign, lower_sign, period, high, low,
+                       tol, bound, rounds, short, block):
+    """``general.unroll_curve`` of one curve (T, 1, 3), as (T, 1, 3): the whole event loop.
+
+    The classifier's decisions come in per frame (from ``general._jump_events``): ``jump``
+    the cuts (``jump_step``), ``special`` the cuts and the glitch frames, ``splices`` the
+    cuts that end a spliced pose, ``resume_first`` a return's first glitch frame (-1 if the
+    frame is no return), ``resume_far`` whether the motion before that glitch turns by more
+    than 0.4 of a turn over the gap (``carried_over``), ``jumps`` the real-jump angles.
     Which frames are locked, and at which lock, is read per frame as ``lock_sign_and_mask``
     reads it; a run of locked frames is a maximal one at one lock (``general.locked_runs``).
     """
@@ -762,46 +792,91 @@ def unroll_locked_curve(x3, reference, has_reference, proper, upper_sign, lower_
     out3 = np.empty_like(x3)
     x = x3[:, 0]
     out = out3[:, 0]
+    half = 0.5 * period
+    locked = np.zeros(count, dtype=np.bool_)
+    sign = np.zeros(count)
+    for t in range(count):
+        locked[t], s = _lock_at(x[t, 1], proper, period, high, low, tol, upper_sign,
+                                lower_sign)
+        sign[t] = np.float64(s)
     branch = np.zeros(1, dtype=np.int8)
     turns = np.zeros((1, 3), dtype=np.int64)
     previous = reference.copy()
     has_previous = has_reference
     before = np.zeros(3)
-    previous_locked = False  # whether frame t - 1 is locked
+    aim = np.zeros(3)
     t = 0
-    locked, sign = _lock_at(x[0, 1], proper, period, high, low, tol, upper_sign, lower_sign)
     while t < count:
-        if locked:
+        first = resume_first[t]
+        if first >= 0:
+            # carried_over: the output before the glitch, moved on by its last step for
+            # every frame of the gap where the motion was fast.
+            gap = t - first + 1
+            moving = first >= 2 and resume_far[t]
+            for k in range(3):
+                last_k = out[first - 1, k]
+                aim[k] = last_k + gap * (last_k - out[first - 2, k]) if moving else last_k
+            reach = 0.25 * period
+            if first >= 2:
+                reach += (t - first + 1) * max(max(abs(out[first - 1, 0] - out[first - 2, 0]),
+                                                   abs(out[first - 1, 1] - out[first - 2, 1])),
+                                               abs(out[first - 1, 2] - out[first - 2, 2]))
+            c0, c1, c2 = _closest3(x[t, 0], x[t, 1], x[t, 2], aim[0], aim[1], aim[2], proper,
+                                   upper_sign, lower_sign, period, high, low, tol, bound)
+            if moving or max(max(abs(c0 - aim[0]), abs(c1 - aim[1])),
+                             abs(c2 - aim[2])) <= reach:
+                previous[:] = aim
+                has_previous = True
+        if locked[t]:
             last = t
-            after_locked, after_sign = False, sign
-            while last + 1 < count:
-                after_locked, after_sign = _lock_at(x[last + 1, 1], proper, period, high, low,
-                                                    tol, upper_sign, lower_sign)
-                if not (after_locked and after_sign == sign):
-                    break
+            while last + 1 < count and locked[last + 1] and sign[last + 1] == sign[t]:
                 last += 1
             after = last + 1
-            look = after < count and not after_locked
+            look = after < count and not locked[after] and not special[after]
             beyond = after + 1
-            trend_after = look and beyond < count and not _lock_at(
-                x[beyond, 1], proper, period, high, low, tol, upper_sign, lower_sign)[0]
-            has_before = t >= 2 and not previous_locked
+            trend_after = (look and beyond < count and not locked[beyond]
+                           and not special[beyond])
+            has_before = (t >= 2 and not locked[t - 1] and not special[t - 1]
+                          and resume_first[t] < 0)
             if has_before:
                 before[:] = out[t - 2]
-            locked_run(x, t, last, np.float64(sign), previous, has_previous,
+            locked_run(x, t, last, sign[t], previous, has_previous,
                        after if look else -1, before, has_before, beyond if trend_after else -1,
                        proper, upper_sign, lower_sign, period, high, low, tol, bound, rounds,
                        out[t : last + 1])
             t = after
-            previous_locked = True
-            locked, sign = after_locked, after_sign
+        elif jump[t]:
+            if splices[t]:
+                out[t] = x[t]  # the end of a spliced pose keeps its reading
+            else:
+                # jump_step, aimed where fast plain motion was going.
+                aim[:] = previous
+                if t >= 2 and not (special[t - 2] or special[t - 1] or locked[t - 2]
+                                   or locked[t - 1]):
+                    s0 = out[t - 1, 0] - out[t - 2, 0]
+                    s1 = out[t - 1, 1] - out[t - 2, 1]
+                    s2 = out[t - 1, 2] - out[t - 2, 2]
+                    if max(max(abs(s0), abs(s1)), abs(s2)) > 0.25 * period:
+                        aim[0] = previous[0] + s0
+                        aim[1] = previous[1] + s1
+                        aim[2] = previous[2] + s2
+                b_in = x[t - 1, 1]
+                mirrored = -b_in if proper else half - b_in
+                other = (not _whole_turns(out[t - 1, 1] - b_in, period)
+                         and _whole_turns(out[t - 1, 1] - mirrored, period))
+                if other:
+                    v0 = x[t, 0] + half
+                    v1 = -x[t, 1] if proper else half - x[t, 1]
+                    v2 = x[t, 2] + half
+                else:
+                    v0, v1, v2 = x[t, 0], x[t, 1], x[t, 2]
+                out[t, 0] = _apply(v0, _nearest_turns(v0, aim[0], period), high, low)
+                out[t, 1] = _apply(v1, _nearest_turns(v1, aim[1], period), high, low)
+                out[t, 2] = _apply(v2, _nearest_turns(v2, aim[2], period), high, low)
+            t += 1
         else:
             stop = t + 1
-            while stop < count:
-                locked, sign = _lock_at(x[stop, 1], proper, period, high, low, tol,
-                                        upper_sign, lower_sign)
-                if locked:
-                    break
+            while stop < count and not (locked[stop] or jump[stop] or resume_first[stop] >= 0):
                 stop += 1
             if stop - t <= short and has_previous:
                 r0, r1, r2 = previous[0], previous[1], previous[2]
@@ -814,7 +889,22 @@ def unroll_locked_curve(x3, reference, has_reference, proper, upper_sign, lower_
                 _follow_one(x3, t, stop, previous, has_previous, proper, period, high, low,
                             block, out3, branch, turns)
             t = stop
-            previous_locked = False
         previous[:] = out[t - 1]
         has_previous = True
+    # The splice's backward pass: the plain frames before the last jump of a spliced pose
+    # take the triplet nearest the frame after them.
+    last_splice, stop = -1, -1
+    for frame in range(count):
+        if splices[frame]:
+            last_splice, stop = frame, last_splice
+    if stop >= 0:
+        if not jumps[stop + 1] > 0:
+            stop -= 1
+        for frame in range(last_splice - 1, stop, -1):
+            if locked[frame]:
+                break
+            out[frame, 0], out[frame, 1], out[frame, 2] = _closest3(
+                x[frame, 0], x[frame, 1], x[frame, 2], out[frame + 1, 0], out[frame + 1, 1],
+                out[frame + 1, 2], proper, upper_sign, lower_sign, period, high, low, tol,
+                bound)
     return out3

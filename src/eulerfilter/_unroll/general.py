@@ -3,9 +3,10 @@
 Curves with neither go through the blocked path together. Each other curve is cut into
 events (runs of locked frames, real jumps) and the off-lock stretches between them; the
 stretches go through the blocked path, starting from the output just before them, so a curve
-with a few locked frames costs about what a lock-free one does. On the compiled path a curve
-with locked frames and no real jump goes through the whole loop in one compiled call
-(:func:`_unroll_compiled`), bit for bit what the loop here gives.
+with a few locked frames costs about what a lock-free one does. On the compiled path each such
+curve goes through the whole loop in one compiled call (:func:`_unroll_compiled`; a curve
+with real jumps after the classifier has told them apart here), bit for bit what the loop
+here gives.
 """
 
 from __future__ import annotations
@@ -25,9 +26,9 @@ from .locked import ROUNDS, closest_one, locked_run
 #: Off-lock stretches up to this many frames between events are done frame by frame.
 SHORT = 8
 
-#: Where the compiled kernels load, a curve with locked runs and no real jump goes through
-#: them in one call (:func:`_unroll_compiled`); False keeps the per-event loop (the reference
-#: the tests compare it with).
+#: Where the compiled kernels load, a curve with locked runs or real jumps goes through them
+#: in one call (:func:`_unroll_compiled`); False keeps the per-event loop (the reference the
+#: tests compare it with).
 WHOLE_CURVE_COMPILED = True
 
 
@@ -83,8 +84,9 @@ def _unroll_compiled(
     A curve with locked frames and no real jump goes through one compiled call
     (``_compiled._unroll_loops.unroll_locked_curve``: the event loop, the locked runs and the
     stretches between them, with the operations of the NumPy kernels in the same order); a
-    curve with a real jump through :func:`unroll_curve`; the others together through the
-    blocked recurrence.
+    curve with a real jump too (``unroll_event_curve``), once the classifier has told its
+    jumps apart in NumPy (:func:`_jump_events`); the others together through the blocked
+    recurrence.
     """
     high, low = turn_parts(period)
     jumpy = np.zeros(x.shape[1], dtype=bool)
@@ -99,19 +101,53 @@ def _unroll_compiled(
                     block)
         out[:, plain] = block
     for n in np.flatnonzero(eventful):
-        curve = x[:, n]
-        ref = None if reference is None else reference[n]
+        curve = np.ascontiguousarray(x[:, n])
+        ref = np.zeros(3) if reference is None else np.ascontiguousarray(reference[n],
+                                                                         dtype=float)
+        constants = (seq.proper, seq.lock_sign(True), seq.lock_sign(False), period, high, low,
+                     tol, MAX_ANGLE, ROUNDS, SHORT, block_frames(1))
         if jumpy[n]:
-            locked, sign = lock_sign_and_mask(curve[:, 1], seq, period, tol)
-            out[:, n] = unroll_curve(curve, ref, locked, sign, cast(np.ndarray, jumps)[:, n],
-                                     seq, period, tol, threshold)
+            curve_jumps = np.ascontiguousarray(cast(np.ndarray, jumps)[:, n], dtype=float)
+            out[:, n] = compiled.unroll_event_curve(
+                curve[:, None], ref, reference is not None,
+                *_jump_events(curve, reference is None, curve_jumps, seq, period, tol,
+                              float(cast(float, threshold))),
+                curve_jumps, *constants)[:, 0]
             continue
-        out[:, n] = compiled.unroll_locked_curve(
-            np.ascontiguousarray(curve)[:, None],
-            np.zeros(3) if ref is None else np.ascontiguousarray(ref, dtype=float),
-            ref is not None, seq.proper, seq.lock_sign(True), seq.lock_sign(False), period,
-            high, low, tol, MAX_ANGLE, ROUNDS, SHORT, block_frames(1))[:, 0]
+        out[:, n] = compiled.unroll_locked_curve(curve[:, None], ref, reference is not None,
+                                                 *constants)[:, 0]
     return out
+
+
+def _jump_events(
+    x: np.ndarray, no_reference: bool, jumps: np.ndarray, seq: Sequence, period: float,
+    tol: float, threshold: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Return the decisions :func:`unroll_curve` takes before its loop, as per-frame arrays.
+
+    They are ``jump`` (the cuts), ``special`` (the cuts and the glitch frames), ``splices``,
+    ``resume_first`` (a return's first glitch frame, -1 elsewhere) and ``resume_far``
+    (:func:`carried_over`'s test: the motion turns by more than 0.4 of a turn over the gap),
+    for the compiled event loop. The same rules as :func:`unroll_curve`'s (kept side by side:
+    the compiled tests compare the two bit for bit).
+    """
+    count = x.shape[0]
+    locked, _ = lock_sign_and_mask(x[:, 1], seq, period, tol)
+    cuts, resume = classify_jumps(x, jumps, seq, period == 360.0, threshold)
+    in_glitch = np.zeros(count, dtype=bool)
+    resume_first = np.full(count, -1, dtype=np.int64)
+    resume_far = np.zeros(count, dtype=bool)
+    for after, (first, heading) in resume.items():
+        in_glitch[first:after] = True
+        resume_first[after] = first
+        turned = (after - first + 1) * rotation_angle(heading, np.array([0.0, 0.0, 0.0, 1.0]))
+        resume_far[after] = not turned <= 0.8 * np.pi
+    jump = (cuts > 0) & ~locked & ~in_glitch
+    splice_end = min([MAX_GLITCH + 1] + [first for first, _ in resume.values()])
+    splices = np.zeros(count, dtype=bool)
+    if no_reference:
+        splices[:splice_end] = jump[:splice_end] & (cuts[:splice_end] > 0.125 * period)
+    return jump, jump | in_glitch, splices, resume_first, resume_far
 
 
 def locked_runs(locked: np.ndarray, sign: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
