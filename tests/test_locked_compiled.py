@@ -167,3 +167,16 @@ def test_the_kernel_serves_locked_curves(monkeypatch):
     x[3:5, 1] = np.pi / 2
     on_path("compiled", x, "xyz")
     assert calls == [1]
+
+
+def test_the_kernel_serves_curves_with_real_jumps(monkeypatch):
+    """A curve with a real jump takes the compiled event loop, not the per-event one."""
+    x = np.zeros((12, 3))
+    x[5:7] = [100.0, 20.0, -60.0]  # a glitch of two frames
+    expected = per_event(x, "xyz", degrees=True, jump_threshold=30.0)
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the per-event loop ran")
+
+    monkeypatch.setattr(general, "unroll_curve", refuse)
+    assert_same(expected, on_path("compiled", x, "xyz", degrees=True, jump_threshold=30.0))
