@@ -321,3 +321,18 @@ def forearm() -> np.ndarray:
     keys = np.vstack([spin[-1], [90, 0, 93], [87, 0, 0], [0, 0, -87]])
     legs = zip(keys[:-1], keys[1:], strict=True)
     return np.vstack([spin] + [np.linspace(a, b, 60)[1:] for a, b in legs])
+
+
+@st.composite
+def limits(draw, degrees: bool):
+    """Per angle None or ``[low, high]`` of width 30 .. 400 degrees around -200 .. 200 (the
+    filter's and unroll's ``bounds``; radians unless ``degrees``)."""
+    out = []
+    for _ in range(3):
+        if draw(st.booleans()):
+            out.append(None)
+            continue
+        centre, width = draw(st.floats(-200, 200)), draw(st.floats(30, 400))
+        side = [centre - width / 2, centre + width / 2]
+        out.append(side if degrees else list(np.deg2rad(side)))
+    return out

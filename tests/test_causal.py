@@ -16,7 +16,7 @@ from conftest import EXCERPT_DIR
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from paths import both_paths  # noqa: F401 (the fixture)
-from strategies import ALL_SEQS, TWO_PI, lock_values
+from strategies import ALL_SEQS, TWO_PI, limits, lock_values
 
 import eulerfilter as ef
 from eulerfilter import _step
@@ -54,20 +54,6 @@ def make_curve(seq, seed, count, bones, degrees, lock_tol, locked_share, glitch_
         length = int(rng.integers(1, 3))
         angles[start : start + length] = rng.uniform(-0.5, 0.5, (bones, 3)) * period
     return angles
-
-
-@st.composite
-def limits(draw, degrees):
-    """Per angle None or ``[low, high]``, 30 .. 400 degrees wide, around -200 .. 200."""
-    out = []
-    for _ in range(3):
-        if draw(st.booleans()):
-            out.append(None)
-            continue
-        centre, width = draw(st.floats(-200, 200)), draw(st.floats(30, 400))
-        side = [centre - width / 2, centre + width / 2]
-        out.append(side if degrees else list(np.deg2rad(side)))
-    return out
 
 
 @st.composite

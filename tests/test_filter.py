@@ -27,6 +27,7 @@ from strategies import (
     TWO_PI,
     brute_force,
     l1,
+    limits,
     lock_distance,
     lock_values,
     matrix_from_euler,
@@ -515,20 +516,6 @@ def closest_loop(frames, seq, bounds, reference, degrees):
         out.append(ef.closest_euler(frame, seq, reference=out[-1], bounds=bounds,
                                     degrees=degrees))
     return np.array(out)
-
-
-@st.composite
-def limits(draw, degrees):
-    """Per angle None or ``[low, high]`` of width 30 .. 400 degrees around -200 .. 200."""
-    out = []
-    for _ in range(3):
-        if draw(st.booleans()):
-            out.append(None)
-            continue
-        centre, width = draw(st.floats(-200, 200)), draw(st.floats(30, 400))
-        side = [centre - width / 2, centre + width / 2]
-        out.append(side if degrees else list(np.deg2rad(side)))
-    return out
 
 
 @pytest.mark.slow
