@@ -50,16 +50,10 @@ def unroll_general(
     if compiled is not None:
         return _unroll_compiled(compiled, x, reference, seq, period, tol, jumps, threshold)
     locked, sign = lock_sign_and_mask(x[..., 1], seq, period, tol)
-    eventful = locked.any(axis=0)
+    eventful = cast(np.ndarray, locked.any(axis=0))
     if jumps is not None:
         eventful |= (jumps > 0).any(axis=0)
-    out = np.empty_like(x)
-    plain = np.flatnonzero(~eventful)
-    if plain.size:
-        block = np.empty((x.shape[0], plain.size, 3))
-        follow_from(x[:, plain], None if reference is None else reference[plain], seq, period,
-                    block)
-        out[:, plain] = block
+    out = _plain_curves(x, reference, eventful, seq, period)
     for n in np.flatnonzero(eventful):
         out[:, n] = unroll_curve(
             x[:, n],
@@ -72,6 +66,19 @@ def unroll_general(
             tol,
             threshold,
         )
+    return out
+
+
+def _plain_curves(x: np.ndarray, reference: np.ndarray | None, eventful: np.ndarray,
+                  seq: Sequence, period: float) -> np.ndarray:
+    """Return an output array whose curves without events the blocked recurrence has filled."""
+    out = np.empty_like(x)
+    plain = np.flatnonzero(~eventful)
+    if plain.size:
+        block = np.empty((x.shape[0], plain.size, 3))
+        follow_from(x[:, plain], None if reference is None else reference[plain], seq, period,
+                    block)
+        out[:, plain] = block
     return out
 
 
@@ -93,13 +100,7 @@ def _unroll_compiled(
     if jumps is not None:
         jumpy = cast(np.ndarray, (jumps > 0).any(axis=0))
     eventful = jumpy | compiled.curves_locked(x, seq.proper, period, high, low, tol)
-    out = np.empty_like(x)
-    plain = np.flatnonzero(~eventful)
-    if plain.size:
-        block = np.empty((x.shape[0], plain.size, 3))
-        follow_from(x[:, plain], None if reference is None else reference[plain], seq, period,
-                    block)
-        out[:, plain] = block
+    out = _plain_curves(x, reference, eventful, seq, period)
     for n in np.flatnonzero(eventful):
         curve = np.ascontiguousarray(x[:, n])
         ref = np.zeros(3) if reference is None else np.ascontiguousarray(reference[n],
